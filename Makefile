@@ -1,0 +1,69 @@
+# grit: build, run and test.
+#
+#   make run    build and run the default scene ($(SCENE)) into out/
+#   make test   the whole suite: lint, cargo tests (release), Python reader tests
+#
+# Needs the Rust toolchain, Python 3 with pip, and apt (for libnetcdf-dev, which
+# `deps` installs when `nc-config` is missing).
+
+SHELL := /bin/bash
+.SHELLFLAGS := -euo pipefail -c
+.NOTPARALLEL:
+.DEFAULT_GOAL := help
+
+CARGO   ?= cargo
+PYTHON  ?= python3
+SCENE   ?= scenarios/column.toml
+OUT     ?= out
+NAME     = $(basename $(notdir $(SCENE)))
+VENV    := .venv
+REQS    := tests/python/requirements.txt
+GRIT    := $(CURDIR)/target/release/grit
+
+# apt-get as root, else through sudo.
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+APT  := $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get
+
+.PHONY: help deps venv build run lint test
+
+help:
+	@echo "make run   - build and run $(SCENE) -> $(OUT)/$(NAME).nc, $(OUT)/$(NAME).json"
+	@echo "make test  - lint, cargo test --release, Python reader tests"
+	@echo "make deps | venv | build | lint"
+
+# System libraries: libnetcdf-dev (brings HDF5) for the netcdf crate, and the
+# venv module for the test readers. Quiet and quick when already there.
+deps:
+	@if ! command -v nc-config >/dev/null 2>&1; then \
+	  echo "deps: installing libnetcdf-dev"; \
+	  $(APT) update -qq && $(APT) install -y -qq libnetcdf-dev pkg-config >/dev/null; \
+	fi
+	@if ! $(PYTHON) -c 'import ensurepip, venv' >/dev/null 2>&1; then \
+	  echo "deps: installing python3-venv"; \
+	  $(APT) update -qq && $(APT) install -y -qq python3-venv >/dev/null; \
+	fi
+
+# Python readers for tests/python (netCDF4, OVITO ~116 MB, pytest, numpy),
+# reinstalled only when the requirements change.
+venv: $(VENV)/.stamp
+
+$(VENV)/.stamp: $(REQS)
+	@echo "venv: installing $(REQS) into $(VENV)/"
+	@[ -x $(VENV)/bin/python ] || $(PYTHON) -m venv $(VENV)
+	@$(VENV)/bin/python -m pip install -q --disable-pip-version-check -r $(REQS)
+	@touch $@
+
+build: deps
+	$(CARGO) build --release --workspace
+
+run: deps build
+	@mkdir -p $(OUT)
+	$(GRIT) run $(SCENE) --out $(OUT)/$(NAME).nc --summary $(OUT)/$(NAME).json
+
+lint: deps
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+
+test: deps venv lint build
+	$(CARGO) test --workspace --release
+	GRIT=$(GRIT) $(VENV)/bin/python -m pytest -q -p no:cacheprovider tests/python

@@ -1,0 +1,10 @@
+//! grit-coupling: the co-simulation unit interface shared by grit's solvers.
+//!
+//! A unit follows the FMI 2.0 co-simulation life cycle (instantiate, set up
+//! the experiment, enter/exit initialisation, set inputs, do step, get
+//! outputs, terminate) and describes its variables so that a
+//! modelDescription.xml can be generated from it.
+
+pub mod variable;
+
+pub use variable::{Causality, Variable};

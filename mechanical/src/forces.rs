@@ -1,0 +1,244 @@
+//! Narrow phase: contact forces over the half neighbour list, then a gather
+//! per particle in a fixed order (its own pairs first, in CSR order, then the
+//! pairs it is the second member of, then its bonds), so that the sums do not
+//! depend on the thread count.
+
+use crate::Vec3;
+use crate::bond::BondSet;
+use crate::contact::{ContactKinematics, NormalLaw, TangentialLaw};
+use crate::material::PairTable;
+use crate::neighbour::{NeighbourList, PairSlot};
+use crate::parallel::{Split, for_each_chunk};
+use crate::particles::ParticleSet;
+use rayon::prelude::*;
+
+/// Per-particle energy terms of the last step, for the whole pairs a particle
+/// is the first member of: (elastic, damping, friction).
+pub type PairEnergies = Vec3;
+
+struct ContactState<'a> {
+    force: &'a mut [Vec3],
+    torque: &'a mut [Vec3],
+    dissipated: &'a mut [f64],
+    energies: &'a mut [PairEnergies],
+    slots: &'a mut [PairSlot],
+    history: &'a mut [Vec3],
+}
+
+impl Split for ContactState<'_> {
+    fn split(self, particle: usize, pair: usize) -> (Self, Self) {
+        let (f0, f1) = self.force.split_at_mut(particle);
+        let (t0, t1) = self.torque.split_at_mut(particle);
+        let (d0, d1) = self.dissipated.split_at_mut(particle);
+        let (e0, e1) = self.energies.split_at_mut(particle);
+        let (s0, s1) = self.slots.split_at_mut(pair);
+        let (h0, h1) = if self.history.is_empty() {
+            (Default::default(), Default::default())
+        } else {
+            self.history.split_at_mut(pair)
+        };
+        (
+            ContactState {
+                force: f0,
+                torque: t0,
+                dissipated: d0,
+                energies: e0,
+                slots: s0,
+                history: h0,
+            },
+            ContactState {
+                force: f1,
+                torque: t1,
+                dissipated: d1,
+                energies: e1,
+                slots: s1,
+                history: h1,
+            },
+        )
+    }
+}
+
+/// Contact forces of every neighbour pair: the first member's share goes
+/// straight into `particles.force`/`torque`/`dissipated`, the second
+/// member's into the pair's slot. Cost: O(pairs).
+pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
+    normal_law: &N,
+    tangential_law: &T,
+    particles: &mut ParticleSet,
+    list: &mut NeighbourList,
+    table: &PairTable,
+    shifts: &[Vec3; 27],
+    energies: &mut [PairEnergies],
+    dt: f64,
+) {
+    let ParticleSet {
+        position,
+        velocity,
+        angular_velocity,
+        radius,
+        force,
+        torque,
+        dissipated,
+        ..
+    } = particles;
+    let (position, velocity, angular_velocity, radius) = (&*position, &*velocity, &*angular_velocity, &*radius);
+    let NeighbourList {
+        start,
+        pairs,
+        slots,
+        history,
+        chunk_particles,
+        chunk_pairs,
+        ..
+    } = list;
+    let state = ContactState {
+        force,
+        torque,
+        dissipated,
+        energies,
+        slots,
+        history,
+    };
+    let (start, pairs) = (&*start, &*pairs);
+    for_each_chunk(chunk_particles, chunk_pairs, state, &|c, s: ContactState| {
+        let i0 = chunk_particles[c];
+        let p0 = chunk_pairs[c];
+        for (k, i) in (i0..chunk_particles[c + 1]).enumerate() {
+            let xi = position[i];
+            let vi = velocity[i];
+            let wi = angular_velocity[i];
+            let ri = radius[i];
+            let mut f = Vec3::zeros();
+            let mut t = Vec3::zeros();
+            let mut elastic = 0.0;
+            let mut damped = 0.0;
+            let mut slipped = 0.0;
+            for p in start[i] as usize..start[i + 1] as usize {
+                let e = &pairs[p];
+                let slot = &mut s.slots[p - p0];
+                let j = e.j as usize;
+                let d = position[j] + shifts[e.shift as usize] - xi;
+                let r2 = d.norm_squared();
+                let rj = radius[j];
+                let reach = ri + rj;
+                if r2 >= reach * reach {
+                    *slot = PairSlot::default();
+                    if T::ACTIVE {
+                        s.history[p - p0] = Vec3::zeros();
+                    }
+                    continue;
+                }
+                let dist = r2.sqrt();
+                let n = d / dist;
+                let overlap = reach - dist;
+                let vrel = velocity[j] - vi;
+                let vn = vrel.dot(&n);
+                let (arm_i, arm_j) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+                let tangential_velocity = if T::ACTIVE {
+                    vrel - n * vn - (wi * arm_i + angular_velocity[j] * arm_j).cross(&n)
+                } else {
+                    Vec3::zeros()
+                };
+                let kin = ContactKinematics {
+                    normal: n,
+                    overlap,
+                    approach_rate: -vn,
+                    tangential_velocity,
+                    dt,
+                };
+                let pc = NeighbourList::constants(table, e);
+                let fnorm = normal_law.normal_force(&kin, &pc);
+                let mut pair_force = -n * fnorm.magnitude;
+                let mut pair_lost = fnorm.dissipated;
+                damped += fnorm.dissipated;
+                elastic += fnorm.elastic_energy;
+                let mut torque_j = Vec3::zeros();
+                if T::ACTIVE {
+                    let ft = tangential_law.tangential_force(&kin, &pc, fnorm.magnitude, &mut s.history[p - p0]);
+                    pair_force += ft.force;
+                    pair_lost += ft.dissipated;
+                    slipped += ft.dissipated;
+                    elastic += ft.elastic_energy;
+                    let nxf = n.cross(&ft.force);
+                    t += nxf * arm_i;
+                    torque_j = nxf * arm_j;
+                }
+                f += pair_force;
+                *slot = PairSlot {
+                    force_j: -pair_force,
+                    torque_j,
+                    dissipated: pair_lost,
+                };
+            }
+            s.force[k] = f;
+            s.torque[k] = t;
+            s.dissipated[k] = 0.5 * (damped + slipped);
+            s.energies[k] = Vec3::new(elastic, damped, slipped);
+        }
+    });
+}
+
+/// Adds to every particle the shares of the pairs it is the second member of,
+/// and of its bonds, and counts its intact bonds.
+pub fn gather(particles: &mut ParticleSet, list: &NeighbourList, bonds: Option<&mut BondSet>) {
+    let ParticleSet {
+        force,
+        torque,
+        dissipated,
+        ..
+    } = particles;
+    let incoming_start = &list.incoming_start;
+    let incoming = &list.incoming;
+    let slots = &list.slots;
+    let contacts = |i: usize, f: &mut Vec3, t: &mut Vec3, d: &mut f64| {
+        for &p in &incoming[incoming_start[i] as usize..incoming_start[i + 1] as usize] {
+            let s = &slots[p as usize];
+            *f += s.force_j;
+            *t += s.torque_j;
+            *d += 0.5 * s.dissipated;
+        }
+    };
+    match bonds {
+        None => force
+            .par_iter_mut()
+            .zip(torque.par_iter_mut())
+            .zip(dissipated.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((f, t), d))| contacts(i, f, t, d)),
+        Some(bonds) => {
+            let BondSet {
+                incidence_start,
+                incidence,
+                slots: bslots,
+                intact,
+                count,
+                ..
+            } = bonds;
+            let (incidence_start, incidence, bslots, intact) = (&*incidence_start, &*incidence, &*bslots, &*intact);
+            force
+                .par_iter_mut()
+                .zip(torque.par_iter_mut())
+                .zip(dissipated.par_iter_mut())
+                .zip(count.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (((f, t), d), c))| {
+                    contacts(i, f, t, d);
+                    let mut alive = 0;
+                    for &code in &incidence[incidence_start[i] as usize..incidence_start[i + 1] as usize] {
+                        let b = (code >> 1) as usize;
+                        let s = &bslots[b];
+                        if code & 1 == 0 {
+                            *f += s.force_i;
+                            *t += s.torque_i;
+                        } else {
+                            *f -= s.force_i;
+                            *t += s.torque_j;
+                        }
+                        *d += 0.5 * s.dissipated;
+                        alive += intact[b] as u16;
+                    }
+                    *c = alive;
+                });
+        }
+    }
+}

@@ -1,0 +1,146 @@
+//! Groups of particles and the drivers of rigid ones (walls, tools).
+//!
+//! A rigid group translates as one body (no rotation): a [`Driver`] sets its
+//! velocity at each half kick from the force the other particles exert on it.
+//! The work a driver does is booked so that the energy balance closes.
+
+use crate::Vec3;
+use crate::setup::Motion;
+use std::fmt::Debug;
+
+/// Sets the velocity of a rigid group at a half kick of velocity Verlet.
+pub trait Driver: Send + Sync + Debug {
+    /// `force` is the contact and bond force on the group, plus M g when
+    /// [`Driver::feels_gravity`]; `mass` the group's total mass.
+    fn kick(&self, velocity: &mut Vec3, force: &Vec3, mass: f64, half_dt: f64);
+    fn feels_gravity(&self) -> bool {
+        false
+    }
+}
+
+/// Held in place (fixed particles).
+#[derive(Debug, Clone, Copy)]
+pub struct Held;
+
+impl Driver for Held {
+    fn kick(&self, velocity: &mut Vec3, _: &Vec3, _: f64, _: f64) {
+        *velocity = Vec3::zeros();
+    }
+}
+
+/// Constant imposed velocity.
+#[derive(Debug, Clone, Copy)]
+pub struct ImposedVelocity(pub Vec3);
+
+impl Driver for ImposedVelocity {
+    fn kick(&self, velocity: &mut Vec3, _: &Vec3, _: f64, _: f64) {
+        *velocity = self.0;
+    }
+}
+
+/// Imposed force along one axis and free motion along it (normal load);
+/// the other velocity components are imposed. Feels gravity.
+#[derive(Debug, Clone, Copy)]
+pub struct ImposedForce {
+    pub axis: usize,
+    pub force: f64,
+    pub velocity: Vec3,
+}
+
+impl Driver for ImposedForce {
+    fn kick(&self, velocity: &mut Vec3, force: &Vec3, mass: f64, half_dt: f64) {
+        let along = velocity[self.axis] + (force[self.axis] + self.force) / mass * half_dt;
+        *velocity = self.velocity;
+        velocity[self.axis] = along;
+    }
+    fn feels_gravity(&self) -> bool {
+        true
+    }
+}
+
+/// A group's motion and its state.
+#[derive(Debug)]
+pub struct Group {
+    pub name: String,
+    /// None for free particles.
+    pub driver: Option<Box<dyn Driver>>,
+    /// Member indices in particle order.
+    pub members: Vec<u32>,
+    pub mass: f64,
+    pub velocity: Vec3,
+    /// Contact and bond force on the group at the last step (rigid groups; free
+    /// groups compute it on demand).
+    pub force: Vec3,
+    /// Work done on the scene by the driver since the start.
+    pub driver_work: f64,
+    /// Displacement since the start.
+    pub displacement: Vec3,
+}
+
+impl Group {
+    pub fn new(name: String, motion: Motion) -> Group {
+        let driver: Option<Box<dyn Driver>> = match motion {
+            Motion::Free => None,
+            Motion::Fixed => Some(Box::new(Held)),
+            Motion::Velocity(v) => Some(Box::new(ImposedVelocity(v))),
+            Motion::Force { axis, force, velocity } => Some(Box::new(ImposedForce { axis, force, velocity })),
+        };
+        Group {
+            name,
+            driver,
+            members: Vec::new(),
+            mass: 0.0,
+            velocity: Vec3::zeros(),
+            force: Vec3::zeros(),
+            driver_work: 0.0,
+            displacement: Vec3::zeros(),
+        }
+    }
+
+    pub fn is_rigid(&self) -> bool {
+        self.driver.is_some()
+    }
+
+    /// Half kick of a rigid group: the driver sets the velocity; the impulse
+    /// it adds beyond what `force` gives is booked as driver work J·v̄.
+    pub fn kick(&mut self, gravity: &Vec3, half_dt: f64) {
+        let Some(driver) = &self.driver else { return };
+        let mut load = self.force;
+        if driver.feels_gravity() {
+            load += gravity * self.mass;
+        }
+        let before = self.velocity;
+        driver.kick(&mut self.velocity, &load, self.mass, half_dt);
+        let impulse = (self.velocity - before) * self.mass - load * half_dt;
+        self.driver_work += impulse.dot(&(0.5 * (before + self.velocity)));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn imposed_force_moves_along_its_axis_only() {
+        let d = ImposedForce {
+            axis: 2,
+            force: -10.0,
+            velocity: Vec3::new(1.0, 0.0, 0.0),
+        };
+        let mut v = Vec3::zeros();
+        d.kick(&mut v, &Vec3::new(5.0, 5.0, 4.0), 2.0, 0.5);
+        assert_eq!(v, Vec3::new(1.0, 0.0, -1.5));
+    }
+
+    #[test]
+    fn imposed_velocity_driver_work_balances_the_load() {
+        let mut g = Group::new("tool".into(), Motion::Velocity(Vec3::new(2.0, 0.0, 0.0)));
+        g.mass = 1.0;
+        g.velocity = Vec3::new(2.0, 0.0, 0.0);
+        g.force = Vec3::new(-3.0, 0.0, 0.0);
+        g.kick(&Vec3::zeros(), 0.5);
+        g.kick(&Vec3::zeros(), 0.5);
+        // the driver pushes with +3 over a distance of 2 in one unit of time
+        assert!((g.driver_work - 6.0).abs() < 1e-14);
+    }
+}

@@ -1,0 +1,54 @@
+//! Velocity Verlet (Swope et al. 1982) for translation and rotation:
+//! v ← v + Δt/2 a, x ← x + Δt v, forces at the new positions (velocity-
+//! dependent forces see the half-step velocity), v ← v + Δt/2 a.
+//! Spheres and discs have isotropic inertia, so rotation needs no gyroscopic term.
+
+use crate::Vec3;
+use crate::group::Group;
+use crate::particles::ParticleSet;
+use rayon::prelude::*;
+
+/// Half kick of the free particles: v += Δt/2 (F/m + g), ω += Δt/2 T/I.
+pub fn kick_free(particles: &mut ParticleSet, gravity: &Vec3, half_dt: f64) {
+    let ParticleSet {
+        velocity,
+        angular_velocity,
+        force,
+        torque,
+        inv_mass,
+        inv_inertia,
+        free,
+        ..
+    } = particles;
+    velocity
+        .par_iter_mut()
+        .zip(angular_velocity.par_iter_mut())
+        .zip(force.par_iter())
+        .zip(torque.par_iter())
+        .zip(inv_mass.par_iter())
+        .zip(inv_inertia.par_iter())
+        .zip(free.par_iter())
+        .for_each(|((((((v, w), f), t), im), ii), free)| {
+            if *free {
+                *v += (f * *im + gravity) * half_dt;
+                *w += t * (*ii * half_dt);
+            }
+        });
+}
+
+/// x += Δt v for every particle.
+pub fn drift(particles: &mut ParticleSet, dt: f64) {
+    particles
+        .position
+        .par_iter_mut()
+        .zip(particles.velocity.par_iter())
+        .for_each(|(x, v)| *x += v * dt);
+}
+
+/// Gives every member of a rigid group the group's velocity and no spin.
+pub fn impose_group_velocity(particles: &mut ParticleSet, group: &Group) {
+    for &m in &group.members {
+        particles.velocity[m as usize] = group.velocity;
+        particles.angular_velocity[m as usize] = Vec3::zeros();
+    }
+}

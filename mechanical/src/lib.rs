@@ -1,0 +1,35 @@
+//! grit-mechanical: the discrete element solver of Iordanoff et al. (NUMIFORM 2010).
+//!
+//! Data and pipelines are kept apart: [`particles::ParticleSet`], the contact pair
+//! lists of [`neighbour::NeighbourList`] and the [`bond::BondSet`] are plain
+//! structure-of-arrays data; the stages that transform them per step are
+//! the neighbour search (broad phase), the contact and bond force loops (narrow
+//! phase, [`forces`]) and velocity Verlet integration ([`integrator`]), composed
+//! by [`solver::MechanicalSolver`].
+//!
+//! Every physical model is a type implementing one trait: a contact law
+//! ([`contact::NormalLaw`], [`contact::TangentialLaw`]), a bond rupture criterion
+//! ([`bond::Rupture`]), a driver of a rigid group ([`group::Driver`]).
+
+pub mod bond;
+pub mod contact;
+pub mod domain;
+pub mod energy;
+pub mod error;
+pub mod forces;
+pub mod group;
+pub mod integrator;
+pub mod material;
+pub mod neighbour;
+pub mod orientation;
+pub mod parallel;
+pub mod particles;
+pub mod setup;
+pub mod solver;
+
+/// Three-component vector of the particle state (2D scenes keep y = 0).
+pub type Vec3 = nalgebra::Vector3<f64>;
+
+pub use error::SetupError;
+pub use setup::MechanicalSetup;
+pub use solver::MechanicalSolver;

@@ -1,0 +1,388 @@
+//! Broad phase: linked cells with a Verlet skin (Allen & Tildesley §5.3).
+//!
+//! Cells are at least 2 R_max + skin wide; each particle keeps the partners
+//! j > i within R_i + R_j + skin (a half list, CSR by particle). The list is
+//! rebuilt once any particle has moved more than skin / 2 since the last build,
+//! which guarantees that no contact is missed in between. Building costs
+//! O(N) for bounded density; between builds a step costs one O(N) displacement
+//! check. Periodic images are resolved at build time: each pair stores the
+//! image shift that gives the minimum-image separation.
+
+use crate::Vec3;
+use crate::contact::PairConstants;
+use crate::domain::Domain;
+use crate::error::SetupError;
+use crate::material::PairTable;
+use crate::parallel::CHUNK;
+use crate::particles::ParticleSet;
+use crate::setup::Dimension;
+use rayon::prelude::*;
+
+/// One neighbour pair (i, j) with j > i; i is implied by the CSR row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairEntry {
+    pub j: u32,
+    /// Index into [`Domain::image_shifts`].
+    pub shift: u8,
+    /// Index into the [`PairTable`].
+    pub params: u16,
+    /// 2 α √(K M_ij).
+    pub damping: f64,
+}
+
+/// What a pair hands to its second particle j, and its dissipation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairSlot {
+    pub force_j: Vec3,
+    pub torque_j: Vec3,
+    /// Energy dissipated in the contact over the last step (0 when not touching).
+    pub dissipated: f64,
+}
+
+/// Cell grid of one build.
+#[derive(Debug, Clone, Default)]
+struct CellGrid {
+    origin: Vec3,
+    size: Vec3,
+    count: [usize; 3],
+}
+
+impl CellGrid {
+    #[inline]
+    fn coord(&self, x: &Vec3) -> [usize; 3] {
+        std::array::from_fn(|a| {
+            let c = ((x[a] - self.origin[a]) / self.size[a]).floor();
+            (c.max(0.0) as usize).min(self.count[a] - 1)
+        })
+    }
+
+    #[inline]
+    fn linear(&self, c: [usize; 3]) -> usize {
+        c[0] + self.count[0] * (c[1] + self.count[1] * c[2])
+    }
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct NeighbourList {
+    pub skin: f64,
+    /// CSR row starts: pairs of particle i are `start[i]..start[i + 1]`.
+    pub start: Vec<u32>,
+    pub pairs: Vec<PairEntry>,
+    pub slots: Vec<PairSlot>,
+    /// Tangential spring elongations per pair; empty when no pair has friction.
+    pub history: Vec<Vec3>,
+    /// Transposed CSR: pairs in which particle j is the second member.
+    pub incoming_start: Vec<u32>,
+    pub incoming: Vec<u32>,
+    /// Particle and pair bounds of the fixed work chunks of the force loop.
+    pub chunk_particles: Vec<usize>,
+    pub chunk_pairs: Vec<usize>,
+    reference: Vec<Vec3>,
+    grid: CellGrid,
+    cell_start: Vec<u32>,
+    pub builds: u64,
+}
+
+impl NeighbourList {
+    pub fn new(skin: f64) -> Self {
+        NeighbourList {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    /// Interaction range of the cells: 2 R_max + skin.
+    pub fn cutoff(&self, particles: &ParticleSet) -> f64 {
+        2.0 * particles.radius.iter().cloned().fold(0.0, f64::max) + self.skin
+    }
+
+    /// Refuses periodic axes too short for three cells (a pair would then be
+    /// seen through two images).
+    pub fn check_domain(&self, domain: &Domain, particles: &ParticleSet) -> Result<(), SetupError> {
+        let cutoff = self.cutoff(particles);
+        for a in 0..3 {
+            if domain.periodic[a] && domain.length(a) < 3.0 * cutoff {
+                return Err(SetupError::invalid(
+                    "domain.periodic",
+                    format!(
+                        "periodic axis {} is {:e} long; it must be at least 3 × (2 R_max + skin) = {:e}",
+                        ["x", "y", "z"][a],
+                        domain.length(a),
+                        3.0 * cutoff
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// True once some particle has moved more than skin / 2 since the last build.
+    pub fn needs_rebuild(&self, particles: &ParticleSet) -> bool {
+        if self.reference.len() != particles.len() {
+            return true;
+        }
+        let limit = 0.25 * self.skin * self.skin;
+        particles
+            .position
+            .par_iter()
+            .zip(self.reference.par_iter())
+            .any(|(x, r)| (x - r).norm_squared() > limit)
+    }
+
+    /// Cell grid for the current positions (wrapped on periodic axes), and
+    /// the spatial order of the particles: by cell, then by id.
+    pub fn spatial_order(&mut self, domain: &Domain, particles: &ParticleSet) -> Vec<u32> {
+        let cutoff = self.cutoff(particles);
+        let n = particles.len();
+        let mut lo = Vec3::repeat(f64::INFINITY);
+        let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+        for x in &particles.position {
+            lo = lo.inf(x);
+            hi = hi.sup(x);
+        }
+        let mut grid = CellGrid::default();
+        for a in 0..3 {
+            let (origin, extent) = if domain.periodic[a] {
+                (domain.lower[a], domain.length(a))
+            } else {
+                (lo[a], (hi[a] - lo[a]).max(0.0))
+            };
+            let inactive = domain.dimension == Dimension::Two && a == 1;
+            let count = if inactive {
+                1
+            } else {
+                ((extent / cutoff).floor() as usize).max(1)
+            };
+            grid.origin[a] = origin;
+            grid.count[a] = count;
+            grid.size[a] = if extent > 0.0 { extent / count as f64 } else { cutoff };
+        }
+        // Keep the cell count bounded when a few particles fly far away.
+        let limit = (8 * n).max(27);
+        while grid.count.iter().product::<usize>() > limit {
+            let a = (0..3)
+                .filter(|&a| !domain.periodic[a] && grid.count[a] > 1)
+                .max_by_key(|&a| grid.count[a])
+                .unwrap_or(0);
+            grid.count[a] = grid.count[a].div_ceil(2);
+            grid.size[a] *= 2.0;
+        }
+        self.grid = grid;
+        let mut keyed: Vec<(u32, u32, u32)> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let c = self.grid.linear(self.grid.coord(&particles.position[i]));
+                (c as u32, particles.id[i], i as u32)
+            })
+            .collect();
+        keyed.par_sort_unstable();
+        keyed.into_iter().map(|(_, _, i)| i).collect()
+    }
+
+    /// Builds the pair list for particles already in spatial order (see
+    /// [`Self::spatial_order`]); `carried` are tangential elongations of the
+    /// previous list keyed by (id_a < id_b).
+    pub fn build(
+        &mut self,
+        domain: &Domain,
+        particles: &ParticleSet,
+        table: &PairTable,
+        carried: &[((u32, u32), Vec3)],
+        with_history: bool,
+    ) {
+        let n = particles.len();
+        let grid = &self.grid;
+        let ncell = grid.count.iter().product::<usize>();
+        self.cell_start.clear();
+        self.cell_start.resize(ncell + 1, 0);
+        let cells: Vec<usize> = particles
+            .position
+            .iter()
+            .map(|x| grid.linear(grid.coord(x)))
+            .collect();
+        for &c in &cells {
+            self.cell_start[c + 1] += 1;
+        }
+        for c in 0..ncell {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        let skin = self.skin;
+        let cell_start = &self.cell_start;
+        let stencil_y: &[isize] = if domain.dimension == Dimension::Two {
+            &[0]
+        } else {
+            &[-1, 0, 1]
+        };
+        let shifts = domain.image_shifts();
+        let mass_of = |i: usize| (particles.free[i], particles.mass[i]);
+        // Pairs per fixed chunk of particles, concatenated in order.
+        let chunks: Vec<(Vec<u32>, Vec<PairEntry>)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut counts = Vec::with_capacity(CHUNK);
+                let mut list = Vec::with_capacity(CHUNK * 8);
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let before = list.len();
+                    let xi = particles.position[i];
+                    let ri = particles.radius[i];
+                    let ci = grid.coord(&xi);
+                    for &dz in &[-1isize, 0, 1] {
+                        for &dy in stencil_y {
+                            for &dx in &[-1isize, 0, 1] {
+                                let mut cell = [0usize; 3];
+                                let mut s = [0i32; 3];
+                                let mut inside = true;
+                                for (a, d) in [dx, dy, dz].into_iter().enumerate() {
+                                    let k = ci[a] as isize + d;
+                                    let m = grid.count[a] as isize;
+                                    if k < 0 || k >= m {
+                                        if !domain.periodic[a] {
+                                            inside = false;
+                                            break;
+                                        }
+                                        s[a] = if k < 0 { -1 } else { 1 };
+                                        cell[a] = k.rem_euclid(m) as usize;
+                                    } else {
+                                        cell[a] = k as usize;
+                                    }
+                                }
+                                if !inside {
+                                    continue;
+                                }
+                                let shift_code = ((s[0] + 1) + 3 * (s[1] + 1) + 9 * (s[2] + 1)) as u8;
+                                let shift = shifts[shift_code as usize];
+                                let lc = grid.linear(cell);
+                                for j in cell_start[lc] as usize..cell_start[lc + 1] as usize {
+                                    if j <= i {
+                                        continue;
+                                    }
+                                    let (fi, mi) = mass_of(i);
+                                    let (fj, mj) = mass_of(j);
+                                    if !fi && !fj && particles.group[i] == particles.group[j] {
+                                        continue;
+                                    }
+                                    let d = particles.position[j] + shift - xi;
+                                    let reach = ri + particles.radius[j] + skin;
+                                    if d.norm_squared() >= reach * reach {
+                                        continue;
+                                    }
+                                    let params = table.index(particles.material[i], particles.material[j]);
+                                    let p = table.get(params);
+                                    let m_eq = match (fi, fj) {
+                                        (true, true) | (false, false) => mi * mj / (mi + mj),
+                                        (true, false) => mi,
+                                        (false, true) => mj,
+                                    };
+                                    list.push(PairEntry {
+                                        j: j as u32,
+                                        shift: shift_code,
+                                        params,
+                                        damping: 2.0 * p.damping * (p.stiffness * m_eq).sqrt(),
+                                    });
+                                }
+                            }
+                        }
+                    }
+                    list[before..].sort_unstable_by_key(|e| e.j);
+                    counts.push((list.len() - before) as u32);
+                }
+                (counts, list)
+            })
+            .collect();
+
+        self.start.clear();
+        self.start.push(0);
+        self.pairs.clear();
+        self.chunk_particles.clear();
+        self.chunk_pairs.clear();
+        self.chunk_particles.push(0);
+        self.chunk_pairs.push(0);
+        for (counts, list) in &chunks {
+            for &k in counts {
+                let last = *self.start.last().unwrap_or(&0);
+                self.start.push(last + k);
+            }
+            self.pairs.extend_from_slice(list);
+            self.chunk_particles.push(self.start.len() - 1);
+            self.chunk_pairs.push(self.pairs.len());
+        }
+        let np = self.pairs.len();
+        self.slots.clear();
+        self.slots.resize(np, PairSlot::default());
+
+        // Transposed list, pair indices ascending per particle.
+        self.incoming_start.clear();
+        self.incoming_start.resize(n + 1, 0);
+        for e in &self.pairs {
+            self.incoming_start[e.j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.incoming_start[k + 1] += self.incoming_start[k];
+        }
+        self.incoming.clear();
+        self.incoming.resize(np, 0);
+        let mut fill: Vec<u32> = self.incoming_start[..n].to_vec();
+        for i in 0..n {
+            for p in self.start[i]..self.start[i + 1] {
+                let j = self.pairs[p as usize].j as usize;
+                self.incoming[fill[j] as usize] = p;
+                fill[j] += 1;
+            }
+        }
+
+        self.history.clear();
+        if with_history {
+            self.history.resize(np, Vec3::zeros());
+            if !carried.is_empty() {
+                let ids = &particles.id;
+                let start = &self.start;
+                let pairs = &self.pairs;
+                for i in 0..n {
+                    for p in start[i] as usize..start[i + 1] as usize {
+                        let (a, b) = (ids[i], ids[pairs[p].j as usize]);
+                        let (key, sign) = if a < b { ((a, b), 1.0) } else { ((b, a), -1.0) };
+                        if let Ok(k) = carried.binary_search_by(|(c, _)| c.cmp(&key)) {
+                            self.history[p] = carried[k].1 * sign;
+                        }
+                    }
+                }
+            }
+        }
+        self.reference.clear();
+        self.reference.extend_from_slice(&particles.position);
+        self.builds += 1;
+    }
+
+    /// Tangential elongations of the touching pairs, keyed by (id_a < id_b),
+    /// sorted, to carry over a rebuild.
+    pub fn carry_history(&self, particles: &ParticleSet) -> Vec<((u32, u32), Vec3)> {
+        let mut carried = Vec::new();
+        if self.history.is_empty() {
+            return carried;
+        }
+        for i in 0..self.start.len().saturating_sub(1) {
+            for p in self.start[i] as usize..self.start[i + 1] as usize {
+                let h = self.history[p];
+                if h != Vec3::zeros() {
+                    let (a, b) = (particles.id[i], particles.id[self.pairs[p].j as usize]);
+                    carried.push(if a < b { ((a, b), h) } else { ((b, a), -h) });
+                }
+            }
+        }
+        carried.sort_unstable_by(|x, y| x.0.cmp(&y.0));
+        carried
+    }
+
+    /// Pair constants of entry `e`.
+    #[inline]
+    pub fn constants(table: &PairTable, e: &PairEntry) -> PairConstants {
+        let p = table.get(e.params);
+        PairConstants {
+            stiffness: p.stiffness,
+            damping_coefficient: e.damping,
+            adhesion: p.adhesion,
+            friction: p.friction,
+            tangential_stiffness: p.tangential_stiffness,
+        }
+    }
+}

@@ -1,0 +1,72 @@
+//! Structure-of-arrays particle storage.
+
+use crate::Vec3;
+use crate::orientation::Orientation;
+
+/// Per-particle state. Index order is a spatial (cell) order that changes at
+/// neighbour rebuilds; `id` is the persistent input order.
+#[derive(Debug, Clone, Default)]
+pub struct ParticleSet {
+    pub id: Vec<u32>,
+    pub position: Vec<Vec3>,
+    pub velocity: Vec<Vec3>,
+    pub angular_velocity: Vec<Vec3>,
+    /// Force from contacts and bonds (gravity excluded).
+    pub force: Vec<Vec3>,
+    pub torque: Vec<Vec3>,
+    pub radius: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub inv_mass: Vec<f64>,
+    /// 1 / I with I = 2/5 m R² (sphere) or 1/2 m R² (disc).
+    pub inv_inertia: Vec<f64>,
+    pub material: Vec<u16>,
+    pub group: Vec<u16>,
+    /// True for particles integrated on their own (not in a rigid or fixed group).
+    pub free: Vec<bool>,
+    /// Mechanical energy dissipated into each particle over the last step
+    /// (damping, friction, bond rupture), split half and half between the two
+    /// particles of a contact or bond.
+    pub dissipated: Vec<f64>,
+    pub orientation: Orientation,
+}
+
+impl ParticleSet {
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    /// Reorders every per-particle array to `new[k] = old[order[k]]`.
+    pub fn permute(&mut self, order: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            *v = order.iter().map(|&o| v[o as usize]).collect();
+        }
+        apply(&mut self.id, order);
+        apply(&mut self.position, order);
+        apply(&mut self.velocity, order);
+        apply(&mut self.angular_velocity, order);
+        apply(&mut self.force, order);
+        apply(&mut self.torque, order);
+        apply(&mut self.radius, order);
+        apply(&mut self.mass, order);
+        apply(&mut self.inv_mass, order);
+        apply(&mut self.inv_inertia, order);
+        apply(&mut self.material, order);
+        apply(&mut self.group, order);
+        apply(&mut self.free, order);
+        apply(&mut self.dissipated, order);
+        self.orientation.permute(order);
+    }
+
+    /// `index[id]` = current index of the particle with that id.
+    pub fn index_of_id(&self) -> Vec<u32> {
+        let mut index = vec![0u32; self.len()];
+        for (i, &id) in self.id.iter().enumerate() {
+            index[id as usize] = i as u32;
+        }
+        index
+    }
+}

@@ -1,0 +1,133 @@
+//! Plain description of a mechanical scene, as the scene loader hands it to
+//! [`crate::MechanicalSolver::new`]. Indices refer into the vectors of the setup.
+
+use crate::Vec3;
+
+/// Spatial dimension: 3D spheres, or 2D discs in the x–z plane (y = 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dimension {
+    Two,
+    Three,
+}
+
+/// Parameters of the contact law (paper eq. 1–4) and of optional Coulomb friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactParams {
+    /// Repulsive stiffness K (force / length).
+    pub stiffness: f64,
+    /// Damping ratio α, 0 ≤ α < 1.
+    pub damping: f64,
+    /// Constant adhesion γ (force), acting while the overlap is ≥ 0.
+    pub adhesion: f64,
+    /// Coulomb coefficient μ; 0 turns friction off.
+    pub friction: f64,
+    /// Tangential spring stiffness k_t (force / length), used when μ > 0.
+    pub tangential_stiffness: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct MaterialSpec {
+    pub name: String,
+    /// Mass density: per volume in 3D, per area (unit thickness) in 2D.
+    pub density: f64,
+    pub contact: ContactParams,
+}
+
+/// Contact parameters for one pair of materials, overriding the mixing rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InteractionSpec {
+    pub materials: (usize, usize),
+    pub contact: ContactParams,
+}
+
+/// How a group of particles moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Motion {
+    /// Each particle integrated on its own.
+    Free,
+    /// Held in place.
+    Fixed,
+    /// Rigid body translating at an imposed velocity.
+    Velocity(Vec3),
+    /// Rigid body under an imposed force along `axis` (0 = x, 1 = y, 2 = z),
+    /// free along it, with the other velocity components imposed.
+    Force { axis: usize, force: f64, velocity: Vec3 },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupSpec {
+    pub name: String,
+    pub motion: Motion,
+}
+
+/// When a solid joint breaks (only ever in traction).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RuptureSpec {
+    Unbreakable,
+    /// F_eq = √(F₁² + 3F₂²) ≥ F_y (paper eq. 6).
+    Equivalent { yield_force: f64 },
+    /// F₁ ≥ normal or |F₂| ≥ tangential.
+    Separate { normal: f64, tangential: f64 },
+}
+
+/// Solid-joint law of one solid (paper eq. 5–6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BondLawSpec {
+    /// Normal stiffness of F₁ (force / length).
+    pub stiffness: f64,
+    /// Tangential stiffness k of F₂ = k l u (force / length).
+    pub tangential_stiffness: f64,
+    /// Damping ratio α of F₁.
+    pub damping: f64,
+    pub rupture: RuptureSpec,
+}
+
+/// A solid: the particles tagged with it are bonded to each neighbour of the
+/// same solid whose surface gap is below `tolerance` × the smaller radius at set-up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolidSpec {
+    pub name: String,
+    pub bond: BondLawSpec,
+    pub tolerance: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParticleSpec {
+    pub position: Vec3,
+    pub velocity: Vec3,
+    pub angular_velocity: Vec3,
+    pub radius: f64,
+    pub material: usize,
+    pub group: usize,
+    pub solid: Option<usize>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeStep {
+    /// Fraction of the critical step Δt_c (see `solver::critical_time_step`).
+    Fraction(f64),
+    /// Absolute step; refused above Δt_c.
+    Absolute(f64),
+}
+
+/// Everything the mechanical solver needs to start.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MechanicalSetup {
+    pub dimension: Dimension,
+    /// Periodic axes (x, y, z); a 2D scene may not be periodic along y.
+    pub periodic: [bool; 3],
+    /// Box bounds; used on periodic axes only.
+    pub box_lower: Vec3,
+    pub box_upper: Vec3,
+    pub gravity: Vec3,
+    pub materials: Vec<MaterialSpec>,
+    pub interactions: Vec<InteractionSpec>,
+    /// Group 0 is conventionally the free particles.
+    pub groups: Vec<GroupSpec>,
+    pub solids: Vec<SolidSpec>,
+    pub particles: Vec<ParticleSpec>,
+    pub time_step: TimeStep,
+    /// Verlet skin (length): neighbours are kept within R_i + R_j + skin and the
+    /// list is rebuilt once a particle has moved more than skin / 2.
+    pub skin: f64,
+}

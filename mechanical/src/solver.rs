@@ -1,0 +1,585 @@
+//! The mechanical pipeline: per step, half kick → drift → (rebuild the
+//! neighbour list if needed) → contact and bond forces → gather → half kick.
+
+use crate::Vec3;
+use crate::bond::BondSet;
+use crate::contact::{CoulombSpring, Frictionless, LinearNormal};
+use crate::domain::Domain;
+use crate::energy::{Dissipation, Energies};
+use crate::error::SetupError;
+use crate::forces::{PairEnergies, contact_forces, gather};
+use crate::group::Group;
+use crate::integrator::{drift, impose_group_velocity, kick_free};
+use crate::material::PairTable;
+use crate::neighbour::NeighbourList;
+use crate::orientation::Orientation;
+use crate::parallel;
+use crate::particles::ParticleSet;
+use crate::setup::{BondLawSpec, Dimension, MechanicalSetup, RuptureSpec, TimeStep};
+use nalgebra::UnitQuaternion;
+use std::f64::consts::PI;
+
+/// The critical step and what sets it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CriticalStep {
+    pub step: f64,
+    pub reason: String,
+}
+
+/// Δt_c = min over contact pair types and bond laws of (2/ω)(√(1+α²) − α),
+/// ω = √(K_eff / M_min): the stability limit of a two-body spring–dashpot
+/// integrated by velocity Verlet with the half-step velocity in the damping.
+/// M_min = m_min / 2 (the lightest pair of free particles); K_eff is the
+/// larger of the normal stiffness and (1 + m R²/I) k_t for a tangential spring,
+/// whose frequency rotation raises by that factor (3.5 for spheres, 3 for discs).
+pub fn critical_time_step(
+    table: &PairTable,
+    bond_laws: &[BondLawSpec],
+    lightest_mass: f64,
+    dimension: Dimension,
+) -> CriticalStep {
+    let rot = match dimension {
+        Dimension::Three => 3.5,
+        Dimension::Two => 3.0,
+    };
+    let m = 0.5 * lightest_mass;
+    let limit = |k: f64, alpha: f64| 2.0 * (m / k).sqrt() * ((1.0 + alpha * alpha).sqrt() - alpha);
+    let mut best = CriticalStep {
+        step: f64::INFINITY,
+        reason: String::new(),
+    };
+    let mut consider = |k: f64, alpha: f64, what: &str| {
+        let s = limit(k, alpha);
+        if s < best.step {
+            best = CriticalStep {
+                step: s,
+                reason: format!("{what}: K_eff = {k:e}, α = {alpha}, M = {m:e}"),
+            };
+        }
+    };
+    for p in table.iter() {
+        consider(p.stiffness, p.damping, "contact normal spring");
+        if p.friction > 0.0 {
+            consider(rot * p.tangential_stiffness, p.damping, "contact tangential spring");
+        }
+    }
+    for b in bond_laws {
+        consider(b.stiffness, b.damping, "solid joint normal spring");
+        consider(rot * b.tangential_stiffness, b.damping, "solid joint tangential spring");
+    }
+    best
+}
+
+/// Discrete element solver of one scene.
+#[derive(Debug)]
+pub struct MechanicalSolver {
+    domain: Domain,
+    particles: ParticleSet,
+    table: PairTable,
+    neighbours: NeighbourList,
+    bonds: Option<BondSet>,
+    groups: Vec<Group>,
+    solid_names: Vec<String>,
+    gravity: Vec3,
+    friction: bool,
+    dt: f64,
+    critical: CriticalStep,
+    time: f64,
+    steps: u64,
+    dissipated: Dissipation,
+    energies: Vec<PairEnergies>,
+    shifts: [Vec3; 27],
+    scratch: Vec<f64>,
+    scratch_vec: Vec<Vec3>,
+}
+
+fn positive(key: String, value: f64) -> Result<(), SetupError> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(SetupError::invalid(key, format!("must be > 0 and finite, got {value}")))
+    }
+}
+
+fn non_negative(key: String, value: f64) -> Result<(), SetupError> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(SetupError::invalid(key, format!("must be ≥ 0 and finite, got {value}")))
+    }
+}
+
+fn damping_ratio(key: String, value: f64) -> Result<(), SetupError> {
+    if (0.0..1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(SetupError::invalid(key, format!("damping ratio α must be in [0, 1), got {value}")))
+    }
+}
+
+fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
+    if setup.particles.is_empty() {
+        return Err(SetupError::invalid("particles", "the scene has no particles"));
+    }
+    if setup.particles.len() > u32::MAX as usize / 2 {
+        return Err(SetupError::invalid("particles", "too many particles"));
+    }
+    if setup.materials.is_empty() || setup.materials.len() > 255 {
+        return Err(SetupError::invalid("material", "between 1 and 255 materials are needed"));
+    }
+    if setup.groups.is_empty() || setup.groups.len() > u16::MAX as usize {
+        return Err(SetupError::invalid("group", "between 1 and 65535 groups are needed"));
+    }
+    for (m, mat) in setup.materials.iter().enumerate() {
+        positive(format!("material[{m}].density"), mat.density)?;
+        let c = &mat.contact;
+        positive(format!("material[{m}].stiffness"), c.stiffness)?;
+        damping_ratio(format!("material[{m}].damping"), c.damping)?;
+        non_negative(format!("material[{m}].adhesion"), c.adhesion)?;
+        non_negative(format!("material[{m}].friction"), c.friction)?;
+        positive(format!("material[{m}].tangential_stiffness"), c.tangential_stiffness)?;
+    }
+    for (k, it) in setup.interactions.iter().enumerate() {
+        let (a, b) = it.materials;
+        if a >= setup.materials.len() || b >= setup.materials.len() {
+            return Err(SetupError::invalid(format!("interaction[{k}].materials"), "unknown material"));
+        }
+        let c = &it.contact;
+        positive(format!("interaction[{k}].stiffness"), c.stiffness)?;
+        damping_ratio(format!("interaction[{k}].damping"), c.damping)?;
+        non_negative(format!("interaction[{k}].adhesion"), c.adhesion)?;
+        non_negative(format!("interaction[{k}].friction"), c.friction)?;
+        positive(format!("interaction[{k}].tangential_stiffness"), c.tangential_stiffness)?;
+    }
+    for (s, solid) in setup.solids.iter().enumerate() {
+        let b = &solid.bond;
+        positive(format!("solid[{s}].bond.stiffness"), b.stiffness)?;
+        positive(format!("solid[{s}].bond.tangential_stiffness"), b.tangential_stiffness)?;
+        damping_ratio(format!("solid[{s}].bond.damping"), b.damping)?;
+        non_negative(format!("solid[{s}].tolerance"), solid.tolerance)?;
+        match b.rupture {
+            RuptureSpec::Unbreakable => {}
+            RuptureSpec::Equivalent { yield_force } => positive(format!("solid[{s}].bond.yield_force"), yield_force)?,
+            RuptureSpec::Separate { normal, tangential } => {
+                positive(format!("solid[{s}].bond.normal_rupture"), normal)?;
+                positive(format!("solid[{s}].bond.tangential_rupture"), tangential)?;
+            }
+        }
+    }
+    for (g, group) in setup.groups.iter().enumerate() {
+        if let crate::setup::Motion::Force { axis, force, .. } = group.motion {
+            if axis > 2 {
+                return Err(SetupError::invalid(format!("group[{g}].axis"), "axis must be x, y or z"));
+            }
+            if !force.is_finite() {
+                return Err(SetupError::invalid(format!("group[{g}].force"), "must be finite"));
+            }
+        }
+    }
+    positive("neighbour.skin".into(), setup.skin)?;
+    for a in 0..3 {
+        if setup.periodic[a] && !(setup.box_upper[a] > setup.box_lower[a]) {
+            return Err(SetupError::invalid("domain.upper", "upper must exceed lower on periodic axes"));
+        }
+    }
+    let two_d = setup.dimension == Dimension::Two;
+    if two_d && (setup.periodic[1] || setup.gravity.y != 0.0) {
+        return Err(SetupError::invalid("domain", "a 2D scene lies in the x–z plane: no periodic y, no gravity along y"));
+    }
+    for (k, p) in setup.particles.iter().enumerate() {
+        positive(format!("particle[{k}].radius"), p.radius)?;
+        if p.material >= setup.materials.len() {
+            return Err(SetupError::invalid(format!("particle[{k}].material"), "unknown material"));
+        }
+        if p.group >= setup.groups.len() {
+            return Err(SetupError::invalid(format!("particle[{k}].group"), "unknown group"));
+        }
+        if p.solid.is_some_and(|s| s >= setup.solids.len()) {
+            return Err(SetupError::invalid(format!("particle[{k}].solid"), "unknown solid"));
+        }
+        let finite = p.position.iter().chain(p.velocity.iter()).chain(p.angular_velocity.iter()).all(|v| v.is_finite());
+        if !finite {
+            return Err(SetupError::invalid(format!("particle[{k}].position"), "non-finite position or velocity"));
+        }
+        if two_d && (p.position.y != 0.0 || p.velocity.y != 0.0 || p.angular_velocity.x != 0.0 || p.angular_velocity.z != 0.0) {
+            return Err(SetupError::invalid(
+                format!("particle[{k}].position"),
+                "a 2D scene lies in the x–z plane: y, v_y, ω_x and ω_z must be 0",
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl MechanicalSolver {
+    pub fn new(setup: &MechanicalSetup) -> Result<Self, SetupError> {
+        validate(setup)?;
+        let domain = Domain {
+            dimension: setup.dimension,
+            periodic: setup.periodic,
+            lower: setup.box_lower,
+            upper: setup.box_upper,
+        };
+        let n = setup.particles.len();
+        let mut groups: Vec<Group> = setup.groups.iter().map(|g| Group::new(g.name.clone(), g.motion)).collect();
+        let mut p = ParticleSet::default();
+        for (k, s) in setup.particles.iter().enumerate() {
+            let rho = setup.materials[s.material].density;
+            let (mass, inertia) = match setup.dimension {
+                Dimension::Three => {
+                    let m = rho * 4.0 / 3.0 * PI * s.radius.powi(3);
+                    (m, 0.4 * m * s.radius * s.radius)
+                }
+                Dimension::Two => {
+                    let m = rho * PI * s.radius * s.radius;
+                    (m, 0.5 * m * s.radius * s.radius)
+                }
+            };
+            let free = !groups[s.group].is_rigid();
+            p.id.push(k as u32);
+            p.position.push(s.position);
+            p.velocity.push(s.velocity);
+            p.angular_velocity.push(if free { s.angular_velocity } else { Vec3::zeros() });
+            p.radius.push(s.radius);
+            p.mass.push(mass);
+            p.inv_mass.push(1.0 / mass);
+            p.inv_inertia.push(1.0 / inertia);
+            p.material.push(s.material as u16);
+            p.group.push(s.group as u16);
+            p.free.push(free);
+            groups[s.group].mass += mass;
+        }
+        p.force = vec![Vec3::zeros(); n];
+        p.torque = vec![Vec3::zeros(); n];
+        p.dissipated = vec![0.0; n];
+        let has_solids = setup.particles.iter().any(|s| s.solid.is_some());
+        p.orientation = match (has_solids, setup.dimension) {
+            (false, _) => Orientation::Untracked,
+            (true, Dimension::Two) => Orientation::Planar(vec![0.0; n]),
+            (true, Dimension::Three) => Orientation::Spatial(vec![UnitQuaternion::identity(); n]),
+        };
+        for (g, spec) in groups.iter_mut().zip(&setup.groups) {
+            if let crate::setup::Motion::Velocity(v) = spec.motion {
+                g.velocity = v;
+            }
+            if let crate::setup::Motion::Force { velocity, axis, .. } = spec.motion {
+                g.velocity = velocity;
+                g.velocity[axis] = 0.0;
+            }
+        }
+        let table = PairTable::new(&setup.materials, &setup.interactions);
+        let bond_laws: Vec<BondLawSpec> = setup.solids.iter().map(|s| s.bond).collect();
+        let lightest = p
+            .mass
+            .iter()
+            .zip(&p.free)
+            .filter(|(_, f)| **f)
+            .map(|(m, _)| *m)
+            .fold(f64::INFINITY, f64::min);
+        let lightest = if lightest.is_finite() {
+            lightest
+        } else {
+            p.mass.iter().cloned().fold(f64::INFINITY, f64::min)
+        };
+        let critical = critical_time_step(&table, if has_solids { &bond_laws } else { &[] }, lightest, setup.dimension);
+        let dt = match setup.time_step {
+            TimeStep::Fraction(f) => {
+                if !(f > 0.0 && f <= 1.0) {
+                    return Err(SetupError::invalid("time.step_fraction", format!("must be in (0, 1], got {f}")));
+                }
+                f * critical.step
+            }
+            TimeStep::Absolute(dt) => {
+                positive("time.step".into(), dt)?;
+                if dt > critical.step {
+                    return Err(SetupError::StepAboveCritical {
+                        step: dt,
+                        critical: critical.step,
+                        reason: critical.reason.clone(),
+                    });
+                }
+                dt
+            }
+        };
+        let friction = table.any_friction();
+        let mut solver = MechanicalSolver {
+            shifts: domain.image_shifts(),
+            domain,
+            particles: p,
+            table,
+            neighbours: NeighbourList::new(setup.skin),
+            bonds: None,
+            groups,
+            solid_names: setup.solids.iter().map(|s| s.name.clone()).collect(),
+            gravity: setup.gravity,
+            friction,
+            dt,
+            critical,
+            time: 0.0,
+            steps: 0,
+            dissipated: Dissipation::default(),
+            energies: vec![Vec3::zeros(); n],
+            scratch: Vec::new(),
+            scratch_vec: Vec::new(),
+        };
+        solver.neighbours.check_domain(&solver.domain, &solver.particles)?;
+        for g in &solver.groups {
+            if g.is_rigid() {
+                for &m in &g.members {
+                    solver.particles.velocity[m as usize] = g.velocity;
+                }
+            }
+        }
+        solver.rebuild();
+        if has_solids {
+            let solid_of: Vec<Option<usize>> = solver.particles.id.iter().map(|&id| setup.particles[id as usize].solid).collect();
+            solver.bonds = Some(solver.make_bonds(setup, &solid_of, bond_laws));
+        }
+        solver.compute_forces();
+        Ok(solver)
+    }
+
+    /// Joints between neighbours of one solid closer than its tolerance.
+    fn make_bonds(&self, setup: &MechanicalSetup, solid_of: &[Option<usize>], laws: Vec<BondLawSpec>) -> BondSet {
+        let p = &self.particles;
+        let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
+        let tol = setup.solids.iter().map(|s| s.tolerance).fold(0.0, f64::max);
+        let mut search = NeighbourList::new((tol * r_max).max(1e-12 * r_max));
+        // the search list sees every pair, rigid ones included
+        let mut all_free = p.clone();
+        all_free.free.iter_mut().for_each(|f| *f = true);
+        search.spatial_order(&self.domain, &all_free);
+        search.build(&self.domain, &all_free, &self.table, &[], false);
+        let mut pairs = Vec::new();
+        for i in 0..p.len() {
+            for e in &search.pairs[search.start[i] as usize..search.start[i + 1] as usize] {
+                let j = e.j as usize;
+                let (Some(si), Some(sj)) = (solid_of[i], solid_of[j]) else { continue };
+                if si != sj || (!p.free[i] && !p.free[j] && p.group[i] == p.group[j]) {
+                    continue;
+                }
+                let d = p.position[j] + self.shifts[e.shift as usize] - p.position[i];
+                let gap = d.norm() - p.radius[i] - p.radius[j];
+                if gap < setup.solids[si].tolerance * p.radius[i].min(p.radius[j]) {
+                    pairs.push((i as u32, j as u32, si as u16));
+                }
+            }
+        }
+        let solid_index = solid_of.iter().map(|s| s.map_or(u16::MAX, |s| s as u16)).collect();
+        BondSet::new(p, &self.domain, &pairs, laws, solid_index)
+    }
+
+    /// Wraps positions, sorts particles into cell order and rebuilds the pair list.
+    fn rebuild(&mut self) {
+        for x in &mut self.particles.position {
+            self.domain.wrap(x);
+        }
+        let carried = self.neighbours.carry_history(&self.particles);
+        let order = self.neighbours.spatial_order(&self.domain, &self.particles);
+        let identity = order.iter().enumerate().all(|(k, &o)| k as u32 == o);
+        if !identity {
+            self.particles.permute(&order);
+            let mut new_index = vec![0u32; order.len()];
+            for (k, &o) in order.iter().enumerate() {
+                new_index[o as usize] = k as u32;
+            }
+            if let Some(b) = &mut self.bonds {
+                b.permute_particles(&order, &new_index, &self.domain, &self.particles);
+            }
+            self.energies = order.iter().map(|&o| self.energies[o as usize]).collect();
+        } else if let Some(b) = &mut self.bonds {
+            b.refresh_shifts(&self.domain, &self.particles);
+        }
+        for g in &mut self.groups {
+            g.members.clear();
+        }
+        for (i, &g) in self.particles.group.iter().enumerate() {
+            self.groups[g as usize].members.push(i as u32);
+        }
+        self.neighbours
+            .build(&self.domain, &self.particles, &self.table, &carried, self.friction);
+    }
+
+    fn compute_forces(&mut self) {
+        let (p, nl, t, s, e, dt) = (
+            &mut self.particles,
+            &mut self.neighbours,
+            &self.table,
+            &self.shifts,
+            &mut self.energies,
+            self.dt,
+        );
+        if self.friction {
+            contact_forces(&LinearNormal, &CoulombSpring, p, nl, t, s, e, dt);
+        } else {
+            contact_forces(&LinearNormal, &Frictionless, p, nl, t, s, e, dt);
+        }
+        if let Some(b) = &mut self.bonds {
+            b.compute(&self.particles, &self.shifts, self.dt);
+        }
+        gather(&mut self.particles, &self.neighbours, self.bonds.as_mut());
+        for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
+            g.force = g
+                .members
+                .iter()
+                .fold(Vec3::zeros(), |a, &m| a + self.particles.force[m as usize]);
+        }
+        let e = &self.energies;
+        let lost = parallel::sum_vec(e.len(), &mut self.scratch_vec, |i| e[i]);
+        self.dissipated.contact_damping += lost.y;
+        self.dissipated.friction += lost.z;
+        if let Some(b) = &mut self.bonds {
+            let slots = &b.slots;
+            let bl = parallel::sum_vec(slots.len(), &mut self.scratch_vec, |k| {
+                let s = &slots[k];
+                Vec3::new(s.dissipated - s.released, s.released, s.broke as u8 as f64)
+            });
+            self.dissipated.bond_damping += bl.x;
+            self.dissipated.rupture += bl.y;
+            b.broken += bl.z as u64;
+        }
+    }
+
+    fn kick(&mut self) {
+        let half = 0.5 * self.dt;
+        kick_free(&mut self.particles, &self.gravity, half);
+        for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
+            g.kick(&self.gravity, half);
+            impose_group_velocity(&mut self.particles, g);
+        }
+    }
+
+    /// Advances one step of Δt.
+    pub fn step(&mut self) {
+        self.kick();
+        drift(&mut self.particles, self.dt);
+        self.particles.orientation.advance(&self.particles.angular_velocity, self.dt);
+        for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
+            g.displacement += g.velocity * self.dt;
+        }
+        self.time += self.dt;
+        self.steps += 1;
+        if self.neighbours.needs_rebuild(&self.particles) {
+            self.rebuild();
+        }
+        self.compute_forces();
+        self.kick();
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    pub fn time_step(&self) -> f64 {
+        self.dt
+    }
+    pub fn critical_step(&self) -> &CriticalStep {
+        &self.critical
+    }
+    pub fn particles(&self) -> &ParticleSet {
+        &self.particles
+    }
+    pub fn domain(&self) -> &Domain {
+        &self.domain
+    }
+    pub fn groups(&self) -> &[Group] {
+        &self.groups
+    }
+    pub fn bonds(&self) -> Option<&BondSet> {
+        self.bonds.as_ref()
+    }
+    pub fn neighbours(&self) -> &NeighbourList {
+        &self.neighbours
+    }
+    pub fn solid_names(&self) -> &[String] {
+        &self.solid_names
+    }
+
+    /// Contact and bond force on group `g` (gravity excluded).
+    pub fn group_force(&self, g: usize) -> Vec3 {
+        let group = &self.groups[g];
+        if group.is_rigid() {
+            return group.force;
+        }
+        let (f, m) = (&self.particles.force, &group.members);
+        let mut scratch = Vec::new();
+        parallel::sum_vec(m.len(), &mut scratch, |k| f[m[k] as usize])
+    }
+
+    pub fn broken_bonds(&self) -> u64 {
+        self.bonds.as_ref().map_or(0, |b| b.broken)
+    }
+
+    pub fn bond_count(&self) -> usize {
+        self.bonds.as_ref().map_or(0, |b| b.len())
+    }
+
+    /// Particles of solid `s` that had joints at set-up and have none left.
+    pub fn detached(&self, s: usize) -> u64 {
+        self.bonds.as_ref().map_or(0, |b| {
+            (0..b.count.len())
+                .filter(|&i| b.solid[i] as usize == s && b.initial_count[i] > 0 && b.count[i] == 0)
+                .count() as u64
+        })
+    }
+
+    /// Number of touching pairs.
+    pub fn contact_count(&self) -> usize {
+        let p = &self.particles;
+        let nl = &self.neighbours;
+        (0..p.len())
+            .map(|i| {
+                nl.pairs[nl.start[i] as usize..nl.start[i + 1] as usize]
+                    .iter()
+                    .filter(|e| {
+                        let d = p.position[e.j as usize] + self.shifts[e.shift as usize] - p.position[i];
+                        let r = p.radius[i] + p.radius[e.j as usize];
+                        d.norm_squared() < r * r
+                    })
+                    .count()
+            })
+            .sum()
+    }
+
+    /// The scene's energies now, summed in a fixed order.
+    pub fn energies(&mut self) -> Energies {
+        let p = &self.particles;
+        let gravity_on: Vec<bool> = self
+            .groups
+            .iter()
+            .map(|g| g.driver.as_ref().is_none_or(|d| d.feels_gravity()))
+            .collect();
+        let s = &mut self.scratch;
+        let kinetic = parallel::sum(p.len(), s, |i| 0.5 * p.mass[i] * p.velocity[i].norm_squared());
+        let rotational = parallel::sum(p.len(), s, |i| 0.5 * p.angular_velocity[i].norm_squared() / p.inv_inertia[i]);
+        let g = self.gravity;
+        let gravitational = parallel::sum(p.len(), s, |i| {
+            if gravity_on[p.group[i] as usize] {
+                -p.mass[i] * g.dot(&p.position[i])
+            } else {
+                0.0
+            }
+        });
+        let e = &self.energies;
+        let mut elastic = parallel::sum(e.len(), s, |i| e[i].x);
+        if let Some(b) = &self.bonds {
+            let slots = &b.slots;
+            elastic += parallel::sum(slots.len(), s, |k| slots[k].elastic_energy);
+        }
+        Energies {
+            kinetic,
+            rotational,
+            elastic,
+            gravitational,
+            dissipated: self.dissipated,
+            driver_work: self.groups.iter().map(|g| g.driver_work).sum(),
+        }
+    }
+
+    /// Particle ids in index order → index; use to write arrays in id order.
+    pub fn index_of_id(&self) -> Vec<u32> {
+        self.particles.index_of_id()
+    }
+}
