@@ -34,7 +34,13 @@ pub struct Variable {
 
 impl Variable {
     /// The block of variables `name[1]`…`name[count]` starting at `first_reference`.
-    pub fn block(name: &str, first_reference: u32, count: usize, causality: Causality, unit: &str) -> Vec<Variable> {
+    pub fn block(
+        name: &str,
+        first_reference: u32,
+        count: usize,
+        causality: Causality,
+        unit: &str,
+    ) -> Vec<Variable> {
         (0..count)
             .map(|k| Variable {
                 name: format!("{name}[{}]", k + 1),

@@ -23,7 +23,9 @@ impl RuptureSpec {
     pub fn breaks(&self, f1: f64, f2: f64) -> bool {
         match *self {
             RuptureSpec::Unbreakable => false,
-            RuptureSpec::Equivalent { yield_force } => (f1 * f1 + 3.0 * f2 * f2).sqrt() >= yield_force,
+            RuptureSpec::Equivalent { yield_force } => {
+                (f1 * f1 + 3.0 * f2 * f2).sqrt() >= yield_force
+            }
             RuptureSpec::Separate { normal, tangential } => f1.abs() >= normal || f2 >= tangential,
         }
     }
@@ -104,10 +106,13 @@ impl BondSet {
             b.i.push(i);
             b.j.push(j);
             b.law.push(law);
-            b.grip_i.push(particles.orientation.rotate_inverse(iu, &(n * ri)));
-            b.grip_j.push(particles.orientation.rotate_inverse(ju, &(-n * rj)));
+            b.grip_i
+                .push(particles.orientation.rotate_inverse(iu, &(n * ri)));
+            b.grip_j
+                .push(particles.orientation.rotate_inverse(ju, &(-n * rj)));
             b.rest_gap.push(dist - ri - rj);
-            b.damping.push(2.0 * spec.damping * (spec.stiffness * m_eq).sqrt());
+            b.damping
+                .push(2.0 * spec.damping * (spec.stiffness * m_eq).sqrt());
             b.shift.push(NO_SHIFT);
             b.intact.push(true);
         }
@@ -153,7 +158,13 @@ impl BondSet {
 
     /// Follows a particle reordering `new[k] = old[order[k]]`; `new_index[old]`
     /// is its inverse. Bond shifts are refreshed for the wrapped positions.
-    pub fn permute_particles(&mut self, order: &[u32], new_index: &[u32], domain: &Domain, particles: &ParticleSet) {
+    pub fn permute_particles(
+        &mut self,
+        order: &[u32],
+        new_index: &[u32],
+        domain: &Domain,
+        particles: &ParticleSet,
+    ) {
         for k in &mut self.i {
             *k = new_index[*k as usize];
         }
@@ -205,7 +216,8 @@ impl BondSet {
                 }
                 let (pi, pj) = (i[b] as usize, j[b] as usize);
                 let spec = &laws[law[b] as usize];
-                let centres = particles.position[pj] + shifts[shift[b] as usize] - particles.position[pi];
+                let centres =
+                    particles.position[pj] + shifts[shift[b] as usize] - particles.position[pi];
                 let n = centres / centres.norm();
                 let ai = orientation.rotate(pi, &grip_i[b]);
                 let aj = orientation.rotate(pj, &grip_j[b]);
@@ -219,7 +231,8 @@ impl BondSet {
                 let f1 = spec.stiffness * delta - damping[b] * opening_rate;
                 let f2 = l * spec.tangential_stiffness;
                 let f2_len = f2.norm();
-                let elastic = 0.5 * spec.stiffness * delta * delta + 0.5 * spec.tangential_stiffness * l.norm_squared();
+                let elastic = 0.5 * spec.stiffness * delta * delta
+                    + 0.5 * spec.tangential_stiffness * l.norm_squared();
                 let damped = damping[b] * opening_rate * opening_rate * dt;
                 if delta < 0.0 && spec.rupture.breaks(f1, f2_len) {
                     *intact = false;
@@ -260,7 +273,10 @@ mod tests {
         assert!(eq.breaks(-2.0, 0.0));
         assert!(eq.breaks(-1.0, 1.0)); // √(1 + 3) = 2
         assert!(!eq.breaks(-1.0, 0.99));
-        let sep = RuptureSpec::Separate { normal: 1.0, tangential: 0.1 };
+        let sep = RuptureSpec::Separate {
+            normal: 1.0,
+            tangential: 0.1,
+        };
         assert!(sep.breaks(-1.0, 0.0));
         assert!(sep.breaks(-0.1, 0.1));
         assert!(!sep.breaks(-0.9, 0.09));

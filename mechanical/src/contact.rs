@@ -107,8 +107,8 @@ impl TangentialLaw for Frictionless {
     }
 }
 
-/// Cundall–Strack: the spring elongation ξ is kept in the tangent plane
-/// (rotated with the normal, length preserved), grows by v_t Δt, and
+/// Cundall–Strack: the spring elongation ξ is projected onto the current
+/// tangent plane (as LAMMPS's `gran/hooke/history` does), grows by v_t Δt, and
 /// F_t = k_t ξ is capped at μ max(F_n, 0); on slip ξ is reset to F_t / k_t and
 /// the work μ F_n × (slip length) is dissipated.
 #[derive(Debug, Clone, Copy, Default)]
@@ -125,24 +125,15 @@ impl TangentialLaw for CoulombSpring {
         history: &mut Vec3,
     ) -> TangentialForce {
         let n = c.normal;
-        let old_len2 = history.norm_squared();
-        let mut xi = *history - n * n.dot(history);
-        let new_len2 = xi.norm_squared();
-        if new_len2 > 0.0 && new_len2 != old_len2 {
-            xi *= (old_len2 / new_len2).sqrt();
-        }
-        xi += c.tangential_velocity * c.dt;
+        let xi = *history - n * n.dot(history) + c.tangential_velocity * c.dt;
         let kt = p.tangential_stiffness;
         let trial = xi * kt;
         let limit = p.friction * normal_force.max(0.0);
-        let trial_len = trial.norm();
-        if trial_len > limit {
-            let force = if trial_len > 0.0 {
-                trial * (limit / trial_len)
-            } else {
-                Vec3::zeros()
-            };
-            *history = force / kt;
+        let trial2 = trial.norm_squared();
+        if trial2 > limit * limit {
+            let trial_len = trial2.sqrt();
+            let force = trial * (limit / trial_len);
+            *history = force * (1.0 / kt);
             TangentialForce {
                 force,
                 dissipated: limit * (trial_len - limit) / kt,
@@ -153,7 +144,7 @@ impl TangentialLaw for CoulombSpring {
             TangentialForce {
                 force: trial,
                 dissipated: 0.0,
-                elastic_energy: 0.5 * trial_len * trial_len / kt,
+                elastic_energy: 0.5 * trial2 / kt,
             }
         }
     }
@@ -192,18 +183,23 @@ mod tests {
     #[test]
     fn coulomb_spring_sticks_then_slips() {
         let mut h = Vec3::zeros();
-        let stick = CoulombSpring.tangential_force(&kin(0.0, 0.0, Vec3::y() * 0.1), &P, 10.0, &mut h);
+        let stick =
+            CoulombSpring.tangential_force(&kin(0.0, 0.0, Vec3::y() * 0.1), &P, 10.0, &mut h);
         assert!((stick.force - Vec3::y() * 0.4).norm() < 1e-14);
         assert_eq!(stick.dissipated, 0.0);
-        let slip = CoulombSpring.tangential_force(&kin(0.0, 0.0, Vec3::y() * 10.0), &P, 10.0, &mut h);
+        let slip =
+            CoulombSpring.tangential_force(&kin(0.0, 0.0, Vec3::y() * 10.0), &P, 10.0, &mut h);
         // trial 0.4 + 40 = 40.4, cap 5
         assert!((slip.force.norm() - 5.0).abs() < 1e-12);
         assert!((slip.dissipated - 5.0 * (40.4 - 5.0) / 40.0).abs() < 1e-12);
         assert!((h.norm() - 5.0 / 40.0).abs() < 1e-14);
-        // elongation is rotated into a new tangent plane, keeping its length
+        // elongation is projected onto the new tangent plane
         let mut h2 = Vec3::new(0.1, 0.1, 0.0);
         CoulombSpring.tangential_force(&kin(0.0, 0.0, Vec3::zeros()), &P, 1e9, &mut h2);
-        assert!((h2.norm() - 0.02f64.sqrt()).abs() < 1e-14);
-        assert!(h2.x.abs() < 1e-15);
+        assert_eq!(h2, Vec3::new(0.0, 0.1, 0.0));
+        // zero limit (no normal force): no tangential force
+        let mut h3 = Vec3::new(0.0, 0.1, 0.0);
+        let none = CoulombSpring.tangential_force(&kin(0.0, 0.0, Vec3::zeros()), &P, -1.0, &mut h3);
+        assert_eq!(none.force, Vec3::zeros());
     }
 }

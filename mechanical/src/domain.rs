@@ -19,7 +19,13 @@ impl Domain {
 
     /// Box lengths with 0 on non-periodic axes (AMBER `cell_lengths`).
     pub fn cell_lengths(&self) -> [f64; 3] {
-        std::array::from_fn(|a| if self.periodic[a] { self.length(a) } else { 0.0 })
+        std::array::from_fn(|a| {
+            if self.periodic[a] {
+                self.length(a)
+            } else {
+                0.0
+            }
+        })
     }
 
     /// Axes that carry motion: x, z in 2D, all three in 3D.

@@ -81,7 +81,8 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         dissipated,
         ..
     } = particles;
-    let (position, velocity, angular_velocity, radius) = (&*position, &*velocity, &*angular_velocity, &*radius);
+    let (position, velocity, angular_velocity, radius) =
+        (&*position, &*velocity, &*angular_velocity, &*radius);
     let NeighbourList {
         start,
         pairs,
@@ -100,82 +101,95 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         history,
     };
     let (start, pairs) = (&*start, &*pairs);
-    for_each_chunk(chunk_particles, chunk_pairs, state, &|c, s: ContactState| {
-        let i0 = chunk_particles[c];
-        let p0 = chunk_pairs[c];
-        for (k, i) in (i0..chunk_particles[c + 1]).enumerate() {
-            let xi = position[i];
-            let vi = velocity[i];
-            let wi = angular_velocity[i];
-            let ri = radius[i];
-            let mut f = Vec3::zeros();
-            let mut t = Vec3::zeros();
-            let mut elastic = 0.0;
-            let mut damped = 0.0;
-            let mut slipped = 0.0;
-            for p in start[i] as usize..start[i + 1] as usize {
-                let e = &pairs[p];
-                let slot = &mut s.slots[p - p0];
-                let j = e.j as usize;
-                let d = position[j] + shifts[e.shift as usize] - xi;
-                let r2 = d.norm_squared();
-                let rj = radius[j];
-                let reach = ri + rj;
-                if r2 >= reach * reach {
-                    *slot = PairSlot::default();
-                    if T::ACTIVE {
-                        s.history[p - p0] = Vec3::zeros();
+    for_each_chunk(
+        chunk_particles,
+        chunk_pairs,
+        state,
+        &|c, s: ContactState| {
+            let i0 = chunk_particles[c];
+            let p0 = chunk_pairs[c];
+            for (k, i) in (i0..chunk_particles[c + 1]).enumerate() {
+                let xi = position[i];
+                let vi = velocity[i];
+                let wi = angular_velocity[i];
+                let ri = radius[i];
+                let mut f = Vec3::zeros();
+                let mut t = Vec3::zeros();
+                let mut elastic = 0.0;
+                let mut damped = 0.0;
+                let mut slipped = 0.0;
+                for p in start[i] as usize..start[i + 1] as usize {
+                    let e = &pairs[p];
+                    let slot = &mut s.slots[p - p0];
+                    let j = e.j as usize;
+                    let d = position[j] + shifts[e.shift as usize] - xi;
+                    let r2 = d.norm_squared();
+                    let rj = radius[j];
+                    let reach = ri + rj;
+                    if r2 >= reach * reach {
+                        // most separated pairs stay separated: skip the store when already clear
+                        if slot.dissipated != 0.0 || slot.force_j != Vec3::zeros() {
+                            *slot = PairSlot::default();
+                        }
+                        if T::ACTIVE && s.history[p - p0] != Vec3::zeros() {
+                            s.history[p - p0] = Vec3::zeros();
+                        }
+                        continue;
                     }
-                    continue;
+                    let dist = r2.sqrt();
+                    let n = d * (1.0 / dist);
+                    let overlap = reach - dist;
+                    let vrel = velocity[j] - vi;
+                    let vn = vrel.dot(&n);
+                    let (arm_i, arm_j) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+                    let tangential_velocity = if T::ACTIVE {
+                        vrel - n * vn - (wi * arm_i + angular_velocity[j] * arm_j).cross(&n)
+                    } else {
+                        Vec3::zeros()
+                    };
+                    let kin = ContactKinematics {
+                        normal: n,
+                        overlap,
+                        approach_rate: -vn,
+                        tangential_velocity,
+                        dt,
+                    };
+                    let pc = NeighbourList::constants(table, e);
+                    let fnorm = normal_law.normal_force(&kin, &pc);
+                    let mut pair_force = -n * fnorm.magnitude;
+                    let mut pair_lost = fnorm.dissipated;
+                    damped += fnorm.dissipated;
+                    elastic += fnorm.elastic_energy;
+                    let mut torque_j = Vec3::zeros();
+                    if T::ACTIVE {
+                        let ft = tangential_law.tangential_force(
+                            &kin,
+                            &pc,
+                            fnorm.magnitude,
+                            &mut s.history[p - p0],
+                        );
+                        pair_force += ft.force;
+                        pair_lost += ft.dissipated;
+                        slipped += ft.dissipated;
+                        elastic += ft.elastic_energy;
+                        let nxf = n.cross(&ft.force);
+                        t += nxf * arm_i;
+                        torque_j = nxf * arm_j;
+                    }
+                    f += pair_force;
+                    *slot = PairSlot {
+                        force_j: -pair_force,
+                        torque_j,
+                        dissipated: pair_lost,
+                    };
                 }
-                let dist = r2.sqrt();
-                let n = d / dist;
-                let overlap = reach - dist;
-                let vrel = velocity[j] - vi;
-                let vn = vrel.dot(&n);
-                let (arm_i, arm_j) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
-                let tangential_velocity = if T::ACTIVE {
-                    vrel - n * vn - (wi * arm_i + angular_velocity[j] * arm_j).cross(&n)
-                } else {
-                    Vec3::zeros()
-                };
-                let kin = ContactKinematics {
-                    normal: n,
-                    overlap,
-                    approach_rate: -vn,
-                    tangential_velocity,
-                    dt,
-                };
-                let pc = NeighbourList::constants(table, e);
-                let fnorm = normal_law.normal_force(&kin, &pc);
-                let mut pair_force = -n * fnorm.magnitude;
-                let mut pair_lost = fnorm.dissipated;
-                damped += fnorm.dissipated;
-                elastic += fnorm.elastic_energy;
-                let mut torque_j = Vec3::zeros();
-                if T::ACTIVE {
-                    let ft = tangential_law.tangential_force(&kin, &pc, fnorm.magnitude, &mut s.history[p - p0]);
-                    pair_force += ft.force;
-                    pair_lost += ft.dissipated;
-                    slipped += ft.dissipated;
-                    elastic += ft.elastic_energy;
-                    let nxf = n.cross(&ft.force);
-                    t += nxf * arm_i;
-                    torque_j = nxf * arm_j;
-                }
-                f += pair_force;
-                *slot = PairSlot {
-                    force_j: -pair_force,
-                    torque_j,
-                    dissipated: pair_lost,
-                };
+                s.force[k] = f;
+                s.torque[k] = t;
+                s.dissipated[k] = 0.5 * (damped + slipped);
+                s.energies[k] = Vec3::new(elastic, damped, slipped);
             }
-            s.force[k] = f;
-            s.torque[k] = t;
-            s.dissipated[k] = 0.5 * (damped + slipped);
-            s.energies[k] = Vec3::new(elastic, damped, slipped);
-        }
-    });
+        },
+    );
 }
 
 /// Adds to every particle the shares of the pairs it is the second member of,
@@ -185,6 +199,7 @@ pub fn gather(particles: &mut ParticleSet, list: &NeighbourList, bonds: Option<&
         force,
         torque,
         dissipated,
+        dissipated_total,
         ..
     } = particles;
     let incoming_start = &list.incoming_start;
@@ -203,8 +218,12 @@ pub fn gather(particles: &mut ParticleSet, list: &NeighbourList, bonds: Option<&
             .par_iter_mut()
             .zip(torque.par_iter_mut())
             .zip(dissipated.par_iter_mut())
+            .zip(dissipated_total.par_iter_mut())
             .enumerate()
-            .for_each(|(i, ((f, t), d))| contacts(i, f, t, d)),
+            .for_each(|(i, (((f, t), d), total))| {
+                contacts(i, f, t, d);
+                *total += *d;
+            }),
         Some(bonds) => {
             let BondSet {
                 incidence_start,
@@ -214,17 +233,21 @@ pub fn gather(particles: &mut ParticleSet, list: &NeighbourList, bonds: Option<&
                 count,
                 ..
             } = bonds;
-            let (incidence_start, incidence, bslots, intact) = (&*incidence_start, &*incidence, &*bslots, &*intact);
+            let (incidence_start, incidence, bslots, intact) =
+                (&*incidence_start, &*incidence, &*bslots, &*intact);
             force
                 .par_iter_mut()
                 .zip(torque.par_iter_mut())
                 .zip(dissipated.par_iter_mut())
+                .zip(dissipated_total.par_iter_mut())
                 .zip(count.par_iter_mut())
                 .enumerate()
-                .for_each(|(i, (((f, t), d), c))| {
+                .for_each(|(i, ((((f, t), d), total), c))| {
                     contacts(i, f, t, d);
                     let mut alive = 0;
-                    for &code in &incidence[incidence_start[i] as usize..incidence_start[i + 1] as usize] {
+                    for &code in
+                        &incidence[incidence_start[i] as usize..incidence_start[i + 1] as usize]
+                    {
                         let b = (code >> 1) as usize;
                         let s = &bslots[b];
                         if code & 1 == 0 {
@@ -238,6 +261,7 @@ pub fn gather(particles: &mut ParticleSet, list: &NeighbourList, bonds: Option<&
                         alive += intact[b] as u16;
                     }
                     *c = alive;
+                    *total += *d;
                 });
         }
     }

@@ -83,7 +83,15 @@ impl Group {
             Motion::Free => None,
             Motion::Fixed => Some(Box::new(Held)),
             Motion::Velocity(v) => Some(Box::new(ImposedVelocity(v))),
-            Motion::Force { axis, force, velocity } => Some(Box::new(ImposedForce { axis, force, velocity })),
+            Motion::Force {
+                axis,
+                force,
+                velocity,
+            } => Some(Box::new(ImposedForce {
+                axis,
+                force,
+                velocity,
+            })),
         };
         Group {
             name,

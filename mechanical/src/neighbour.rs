@@ -155,7 +155,11 @@ impl NeighbourList {
             };
             grid.origin[a] = origin;
             grid.count[a] = count;
-            grid.size[a] = if extent > 0.0 { extent / count as f64 } else { cutoff };
+            grid.size[a] = if extent > 0.0 {
+                extent / count as f64
+            } else {
+                cutoff
+            };
         }
         // Keep the cell count bounded when a few particles fly far away.
         let limit = (8 * n).max(27);
@@ -249,7 +253,8 @@ impl NeighbourList {
                                 if !inside {
                                     continue;
                                 }
-                                let shift_code = ((s[0] + 1) + 3 * (s[1] + 1) + 9 * (s[2] + 1)) as u8;
+                                let shift_code =
+                                    ((s[0] + 1) + 3 * (s[1] + 1) + 9 * (s[2] + 1)) as u8;
                                 let shift = shifts[shift_code as usize];
                                 let lc = grid.linear(cell);
                                 for j in cell_start[lc] as usize..cell_start[lc + 1] as usize {
@@ -266,7 +271,8 @@ impl NeighbourList {
                                     if d.norm_squared() >= reach * reach {
                                         continue;
                                     }
-                                    let params = table.index(particles.material[i], particles.material[j]);
+                                    let params =
+                                        table.index(particles.material[i], particles.material[j]);
                                     let p = table.get(params);
                                     let m_eq = match (fi, fj) {
                                         (true, true) | (false, false) => mi * mj / (mi + mj),

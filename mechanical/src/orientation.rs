@@ -29,8 +29,7 @@ impl Orientation {
                 q.par_iter_mut()
                     .zip(angular_velocity.par_iter())
                     .for_each(|(q, w)| {
-                        *q = UnitQuaternion::from_scaled_axis(Vector3::new(w.x, w.y, w.z) * dt)
-                            * *q
+                        *q = UnitQuaternion::from_scaled_axis(Vector3::new(w.x, w.y, w.z) * dt) * *q
                     })
             }
         }

@@ -110,10 +110,15 @@ mod tests {
         let qb = [0, 1, 1, 4];
         let mut particles = vec![0; 6];
         let mut pairs = vec![0; 4];
-        for_each_chunk(&pb, &qb, Pieces(&mut particles, &mut pairs), &|c, s: Pieces| {
-            s.0.iter_mut().for_each(|x| *x = c + 1);
-            s.1.iter_mut().for_each(|x| *x = 10 * (c + 1));
-        });
+        for_each_chunk(
+            &pb,
+            &qb,
+            Pieces(&mut particles, &mut pairs),
+            &|c, s: Pieces| {
+                s.0.iter_mut().for_each(|x| *x = c + 1);
+                s.1.iter_mut().for_each(|x| *x = 10 * (c + 1));
+            },
+        );
         assert_eq!(particles, [1, 1, 2, 2, 2, 3]);
         assert_eq!(pairs, [10, 30, 30, 30]);
     }

@@ -27,6 +27,8 @@ pub struct ParticleSet {
     /// (damping, friction, bond rupture), split half and half between the two
     /// particles of a contact or bond.
     pub dissipated: Vec<f64>,
+    /// Σ of `dissipated` since the start.
+    pub dissipated_total: Vec<f64>,
     pub orientation: Orientation,
 }
 
@@ -58,6 +60,7 @@ impl ParticleSet {
         apply(&mut self.group, order);
         apply(&mut self.free, order);
         apply(&mut self.dissipated, order);
+        apply(&mut self.dissipated_total, order);
         self.orientation.permute(order);
     }
 

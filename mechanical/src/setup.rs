@@ -51,7 +51,11 @@ pub enum Motion {
     Velocity(Vec3),
     /// Rigid body under an imposed force along `axis` (0 = x, 1 = y, 2 = z),
     /// free along it, with the other velocity components imposed.
-    Force { axis: usize, force: f64, velocity: Vec3 },
+    Force {
+        axis: usize,
+        force: f64,
+        velocity: Vec3,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -65,9 +69,14 @@ pub struct GroupSpec {
 pub enum RuptureSpec {
     Unbreakable,
     /// F_eq = √(F₁² + 3F₂²) ≥ F_y (paper eq. 6).
-    Equivalent { yield_force: f64 },
+    Equivalent {
+        yield_force: f64,
+    },
     /// F₁ ≥ normal or |F₂| ≥ tangential.
-    Separate { normal: f64, tangential: f64 },
+    Separate {
+        normal: f64,
+        tangential: f64,
+    },
 }
 
 /// Solid-joint law of one solid (paper eq. 5–6).

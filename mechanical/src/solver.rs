@@ -60,12 +60,20 @@ pub fn critical_time_step(
     for p in table.iter() {
         consider(p.stiffness, p.damping, "contact normal spring");
         if p.friction > 0.0 {
-            consider(rot * p.tangential_stiffness, p.damping, "contact tangential spring");
+            consider(
+                rot * p.tangential_stiffness,
+                p.damping,
+                "contact tangential spring",
+            );
         }
     }
     for b in bond_laws {
         consider(b.stiffness, b.damping, "solid joint normal spring");
-        consider(rot * b.tangential_stiffness, b.damping, "solid joint tangential spring");
+        consider(
+            rot * b.tangential_stiffness,
+            b.damping,
+            "solid joint tangential spring",
+        );
     }
     best
 }
@@ -97,7 +105,10 @@ fn positive(key: String, value: f64) -> Result<(), SetupError> {
     if value > 0.0 && value.is_finite() {
         Ok(())
     } else {
-        Err(SetupError::invalid(key, format!("must be > 0 and finite, got {value}")))
+        Err(SetupError::invalid(
+            key,
+            format!("must be > 0 and finite, got {value}"),
+        ))
     }
 }
 
@@ -105,7 +116,10 @@ fn non_negative(key: String, value: f64) -> Result<(), SetupError> {
     if value >= 0.0 && value.is_finite() {
         Ok(())
     } else {
-        Err(SetupError::invalid(key, format!("must be ≥ 0 and finite, got {value}")))
+        Err(SetupError::invalid(
+            key,
+            format!("must be ≥ 0 and finite, got {value}"),
+        ))
     }
 }
 
@@ -113,22 +127,34 @@ fn damping_ratio(key: String, value: f64) -> Result<(), SetupError> {
     if (0.0..1.0).contains(&value) {
         Ok(())
     } else {
-        Err(SetupError::invalid(key, format!("damping ratio α must be in [0, 1), got {value}")))
+        Err(SetupError::invalid(
+            key,
+            format!("damping ratio α must be in [0, 1), got {value}"),
+        ))
     }
 }
 
 fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
     if setup.particles.is_empty() {
-        return Err(SetupError::invalid("particles", "the scene has no particles"));
+        return Err(SetupError::invalid(
+            "particles",
+            "the scene has no particles",
+        ));
     }
     if setup.particles.len() > u32::MAX as usize / 2 {
         return Err(SetupError::invalid("particles", "too many particles"));
     }
     if setup.materials.is_empty() || setup.materials.len() > 255 {
-        return Err(SetupError::invalid("material", "between 1 and 255 materials are needed"));
+        return Err(SetupError::invalid(
+            "material",
+            "between 1 and 255 materials are needed",
+        ));
     }
     if setup.groups.is_empty() || setup.groups.len() > u16::MAX as usize {
-        return Err(SetupError::invalid("group", "between 1 and 65535 groups are needed"));
+        return Err(SetupError::invalid(
+            "group",
+            "between 1 and 65535 groups are needed",
+        ));
     }
     for (m, mat) in setup.materials.iter().enumerate() {
         positive(format!("material[{m}].density"), mat.density)?;
@@ -137,29 +163,43 @@ fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
         damping_ratio(format!("material[{m}].damping"), c.damping)?;
         non_negative(format!("material[{m}].adhesion"), c.adhesion)?;
         non_negative(format!("material[{m}].friction"), c.friction)?;
-        positive(format!("material[{m}].tangential_stiffness"), c.tangential_stiffness)?;
+        positive(
+            format!("material[{m}].tangential_stiffness"),
+            c.tangential_stiffness,
+        )?;
     }
     for (k, it) in setup.interactions.iter().enumerate() {
         let (a, b) = it.materials;
         if a >= setup.materials.len() || b >= setup.materials.len() {
-            return Err(SetupError::invalid(format!("interaction[{k}].materials"), "unknown material"));
+            return Err(SetupError::invalid(
+                format!("interaction[{k}].materials"),
+                "unknown material",
+            ));
         }
         let c = &it.contact;
         positive(format!("interaction[{k}].stiffness"), c.stiffness)?;
         damping_ratio(format!("interaction[{k}].damping"), c.damping)?;
         non_negative(format!("interaction[{k}].adhesion"), c.adhesion)?;
         non_negative(format!("interaction[{k}].friction"), c.friction)?;
-        positive(format!("interaction[{k}].tangential_stiffness"), c.tangential_stiffness)?;
+        positive(
+            format!("interaction[{k}].tangential_stiffness"),
+            c.tangential_stiffness,
+        )?;
     }
     for (s, solid) in setup.solids.iter().enumerate() {
         let b = &solid.bond;
         positive(format!("solid[{s}].bond.stiffness"), b.stiffness)?;
-        positive(format!("solid[{s}].bond.tangential_stiffness"), b.tangential_stiffness)?;
+        positive(
+            format!("solid[{s}].bond.tangential_stiffness"),
+            b.tangential_stiffness,
+        )?;
         damping_ratio(format!("solid[{s}].bond.damping"), b.damping)?;
         non_negative(format!("solid[{s}].tolerance"), solid.tolerance)?;
         match b.rupture {
             RuptureSpec::Unbreakable => {}
-            RuptureSpec::Equivalent { yield_force } => positive(format!("solid[{s}].bond.yield_force"), yield_force)?,
+            RuptureSpec::Equivalent { yield_force } => {
+                positive(format!("solid[{s}].bond.yield_force"), yield_force)?
+            }
             RuptureSpec::Separate { normal, tangential } => {
                 positive(format!("solid[{s}].bond.normal_rupture"), normal)?;
                 positive(format!("solid[{s}].bond.tangential_rupture"), tangential)?;
@@ -169,39 +209,73 @@ fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
     for (g, group) in setup.groups.iter().enumerate() {
         if let crate::setup::Motion::Force { axis, force, .. } = group.motion {
             if axis > 2 {
-                return Err(SetupError::invalid(format!("group[{g}].axis"), "axis must be x, y or z"));
+                return Err(SetupError::invalid(
+                    format!("group[{g}].axis"),
+                    "axis must be x, y or z",
+                ));
             }
             if !force.is_finite() {
-                return Err(SetupError::invalid(format!("group[{g}].force"), "must be finite"));
+                return Err(SetupError::invalid(
+                    format!("group[{g}].force"),
+                    "must be finite",
+                ));
             }
         }
     }
     positive("neighbour.skin".into(), setup.skin)?;
     for a in 0..3 {
         if setup.periodic[a] && !(setup.box_upper[a] > setup.box_lower[a]) {
-            return Err(SetupError::invalid("domain.upper", "upper must exceed lower on periodic axes"));
+            return Err(SetupError::invalid(
+                "domain.upper",
+                "upper must exceed lower on periodic axes",
+            ));
         }
     }
     let two_d = setup.dimension == Dimension::Two;
     if two_d && (setup.periodic[1] || setup.gravity.y != 0.0) {
-        return Err(SetupError::invalid("domain", "a 2D scene lies in the x–z plane: no periodic y, no gravity along y"));
+        return Err(SetupError::invalid(
+            "domain",
+            "a 2D scene lies in the x–z plane: no periodic y, no gravity along y",
+        ));
     }
     for (k, p) in setup.particles.iter().enumerate() {
         positive(format!("particle[{k}].radius"), p.radius)?;
         if p.material >= setup.materials.len() {
-            return Err(SetupError::invalid(format!("particle[{k}].material"), "unknown material"));
+            return Err(SetupError::invalid(
+                format!("particle[{k}].material"),
+                "unknown material",
+            ));
         }
         if p.group >= setup.groups.len() {
-            return Err(SetupError::invalid(format!("particle[{k}].group"), "unknown group"));
+            return Err(SetupError::invalid(
+                format!("particle[{k}].group"),
+                "unknown group",
+            ));
         }
         if p.solid.is_some_and(|s| s >= setup.solids.len()) {
-            return Err(SetupError::invalid(format!("particle[{k}].solid"), "unknown solid"));
+            return Err(SetupError::invalid(
+                format!("particle[{k}].solid"),
+                "unknown solid",
+            ));
         }
-        let finite = p.position.iter().chain(p.velocity.iter()).chain(p.angular_velocity.iter()).all(|v| v.is_finite());
+        let finite = p
+            .position
+            .iter()
+            .chain(p.velocity.iter())
+            .chain(p.angular_velocity.iter())
+            .all(|v| v.is_finite());
         if !finite {
-            return Err(SetupError::invalid(format!("particle[{k}].position"), "non-finite position or velocity"));
+            return Err(SetupError::invalid(
+                format!("particle[{k}].position"),
+                "non-finite position or velocity",
+            ));
         }
-        if two_d && (p.position.y != 0.0 || p.velocity.y != 0.0 || p.angular_velocity.x != 0.0 || p.angular_velocity.z != 0.0) {
+        if two_d
+            && (p.position.y != 0.0
+                || p.velocity.y != 0.0
+                || p.angular_velocity.x != 0.0
+                || p.angular_velocity.z != 0.0)
+        {
             return Err(SetupError::invalid(
                 format!("particle[{k}].position"),
                 "a 2D scene lies in the x–z plane: y, v_y, ω_x and ω_z must be 0",
@@ -221,7 +295,11 @@ impl MechanicalSolver {
             upper: setup.box_upper,
         };
         let n = setup.particles.len();
-        let mut groups: Vec<Group> = setup.groups.iter().map(|g| Group::new(g.name.clone(), g.motion)).collect();
+        let mut groups: Vec<Group> = setup
+            .groups
+            .iter()
+            .map(|g| Group::new(g.name.clone(), g.motion))
+            .collect();
         let mut p = ParticleSet::default();
         for (k, s) in setup.particles.iter().enumerate() {
             let rho = setup.materials[s.material].density;
@@ -239,7 +317,11 @@ impl MechanicalSolver {
             p.id.push(k as u32);
             p.position.push(s.position);
             p.velocity.push(s.velocity);
-            p.angular_velocity.push(if free { s.angular_velocity } else { Vec3::zeros() });
+            p.angular_velocity.push(if free {
+                s.angular_velocity
+            } else {
+                Vec3::zeros()
+            });
             p.radius.push(s.radius);
             p.mass.push(mass);
             p.inv_mass.push(1.0 / mass);
@@ -252,6 +334,7 @@ impl MechanicalSolver {
         p.force = vec![Vec3::zeros(); n];
         p.torque = vec![Vec3::zeros(); n];
         p.dissipated = vec![0.0; n];
+        p.dissipated_total = vec![0.0; n];
         let has_solids = setup.particles.iter().any(|s| s.solid.is_some());
         p.orientation = match (has_solids, setup.dimension) {
             (false, _) => Orientation::Untracked,
@@ -281,11 +364,19 @@ impl MechanicalSolver {
         } else {
             p.mass.iter().cloned().fold(f64::INFINITY, f64::min)
         };
-        let critical = critical_time_step(&table, if has_solids { &bond_laws } else { &[] }, lightest, setup.dimension);
+        let critical = critical_time_step(
+            &table,
+            if has_solids { &bond_laws } else { &[] },
+            lightest,
+            setup.dimension,
+        );
         let dt = match setup.time_step {
             TimeStep::Fraction(f) => {
                 if !(f > 0.0 && f <= 1.0) {
-                    return Err(SetupError::invalid("time.step_fraction", format!("must be in (0, 1], got {f}")));
+                    return Err(SetupError::invalid(
+                        "time.step_fraction",
+                        format!("must be in (0, 1], got {f}"),
+                    ));
                 }
                 f * critical.step
             }
@@ -322,7 +413,9 @@ impl MechanicalSolver {
             scratch: Vec::new(),
             scratch_vec: Vec::new(),
         };
-        solver.neighbours.check_domain(&solver.domain, &solver.particles)?;
+        solver
+            .neighbours
+            .check_domain(&solver.domain, &solver.particles)?;
         for g in &solver.groups {
             if g.is_rigid() {
                 for &m in &g.members {
@@ -332,15 +425,32 @@ impl MechanicalSolver {
         }
         solver.rebuild();
         if has_solids {
-            let solid_of: Vec<Option<usize>> = solver.particles.id.iter().map(|&id| setup.particles[id as usize].solid).collect();
+            let solid_of: Vec<Option<usize>> = solver
+                .particles
+                .id
+                .iter()
+                .map(|&id| setup.particles[id as usize].solid)
+                .collect();
             solver.bonds = Some(solver.make_bonds(setup, &solid_of, bond_laws));
         }
         solver.compute_forces();
+        // the forces at t = 0 start the first step; they dissipate nothing yet
+        solver.dissipated = Dissipation::default();
+        solver
+            .particles
+            .dissipated_total
+            .iter_mut()
+            .for_each(|d| *d = 0.0);
         Ok(solver)
     }
 
     /// Joints between neighbours of one solid closer than its tolerance.
-    fn make_bonds(&self, setup: &MechanicalSetup, solid_of: &[Option<usize>], laws: Vec<BondLawSpec>) -> BondSet {
+    fn make_bonds(
+        &self,
+        setup: &MechanicalSetup,
+        solid_of: &[Option<usize>],
+        laws: Vec<BondLawSpec>,
+    ) -> BondSet {
         let p = &self.particles;
         let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
         let tol = setup.solids.iter().map(|s| s.tolerance).fold(0.0, f64::max);
@@ -354,7 +464,9 @@ impl MechanicalSolver {
         for i in 0..p.len() {
             for e in &search.pairs[search.start[i] as usize..search.start[i + 1] as usize] {
                 let j = e.j as usize;
-                let (Some(si), Some(sj)) = (solid_of[i], solid_of[j]) else { continue };
+                let (Some(si), Some(sj)) = (solid_of[i], solid_of[j]) else {
+                    continue;
+                };
                 if si != sj || (!p.free[i] && !p.free[j] && p.group[i] == p.group[j]) {
                     continue;
                 }
@@ -365,7 +477,10 @@ impl MechanicalSolver {
                 }
             }
         }
-        let solid_index = solid_of.iter().map(|s| s.map_or(u16::MAX, |s| s as u16)).collect();
+        let solid_index = solid_of
+            .iter()
+            .map(|s| s.map_or(u16::MAX, |s| s as u16))
+            .collect();
         BondSet::new(p, &self.domain, &pairs, laws, solid_index)
     }
 
@@ -396,8 +511,13 @@ impl MechanicalSolver {
         for (i, &g) in self.particles.group.iter().enumerate() {
             self.groups[g as usize].members.push(i as u32);
         }
-        self.neighbours
-            .build(&self.domain, &self.particles, &self.table, &carried, self.friction);
+        self.neighbours.build(
+            &self.domain,
+            &self.particles,
+            &self.table,
+            &carried,
+            self.friction,
+        );
     }
 
     fn compute_forces(&mut self) {
@@ -453,7 +573,9 @@ impl MechanicalSolver {
     pub fn step(&mut self) {
         self.kick();
         drift(&mut self.particles, self.dt);
-        self.particles.orientation.advance(&self.particles.angular_velocity, self.dt);
+        self.particles
+            .orientation
+            .advance(&self.particles.angular_velocity, self.dt);
         for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
             g.displacement += g.velocity * self.dt;
         }
@@ -534,7 +656,8 @@ impl MechanicalSolver {
                 nl.pairs[nl.start[i] as usize..nl.start[i + 1] as usize]
                     .iter()
                     .filter(|e| {
-                        let d = p.position[e.j as usize] + self.shifts[e.shift as usize] - p.position[i];
+                        let d = p.position[e.j as usize] + self.shifts[e.shift as usize]
+                            - p.position[i];
                         let r = p.radius[i] + p.radius[e.j as usize];
                         d.norm_squared() < r * r
                     })
@@ -552,8 +675,12 @@ impl MechanicalSolver {
             .map(|g| g.driver.as_ref().is_none_or(|d| d.feels_gravity()))
             .collect();
         let s = &mut self.scratch;
-        let kinetic = parallel::sum(p.len(), s, |i| 0.5 * p.mass[i] * p.velocity[i].norm_squared());
-        let rotational = parallel::sum(p.len(), s, |i| 0.5 * p.angular_velocity[i].norm_squared() / p.inv_inertia[i]);
+        let kinetic = parallel::sum(p.len(), s, |i| {
+            0.5 * p.mass[i] * p.velocity[i].norm_squared()
+        });
+        let rotational = parallel::sum(p.len(), s, |i| {
+            0.5 * p.angular_velocity[i].norm_squared() / p.inv_inertia[i]
+        });
         let g = self.gravity;
         let gravitational = parallel::sum(p.len(), s, |i| {
             if gravity_on[p.group[i] as usize] {
@@ -576,6 +703,35 @@ impl MechanicalSolver {
             dissipated: self.dissipated,
             driver_work: self.groups.iter().map(|g| g.driver_work).sum(),
         }
+    }
+
+    /// Bytes held by the particle, pair and bond arrays.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let n = self.particles.len();
+        let per_particle =
+            7 * size_of::<Vec3>() + 6 * size_of::<f64>() + 5 + size_of::<PairEnergies>();
+        let nl = &self.neighbours;
+        let per_pair = size_of::<crate::neighbour::PairEntry>()
+            + size_of::<crate::neighbour::PairSlot>()
+            + size_of::<u32>()
+            + if nl.history.is_empty() {
+                0
+            } else {
+                size_of::<Vec3>()
+            };
+        let bonds = self.bonds.as_ref().map_or(0, |b| {
+            b.len()
+                * (2 * 4
+                    + 2
+                    + 2 * size_of::<Vec3>()
+                    + 2 * 8
+                    + 2
+                    + size_of::<crate::bond::BondSlot>()
+                    + 8)
+                + n * 10
+        });
+        n * per_particle + nl.pairs.capacity() * per_pair + bonds
     }
 
     /// Particle ids in index order → index; use to write arrays in id order.

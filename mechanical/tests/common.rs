@@ -34,7 +34,12 @@ pub fn particle(x: Vec3, v: Vec3, radius: f64) -> ParticleSpec {
     }
 }
 
-pub fn setup(dimension: Dimension, materials: Vec<MaterialSpec>, particles: Vec<ParticleSpec>, fraction: f64) -> MechanicalSetup {
+pub fn setup(
+    dimension: Dimension,
+    materials: Vec<MaterialSpec>,
+    particles: Vec<ParticleSpec>,
+    fraction: f64,
+) -> MechanicalSetup {
     MechanicalSetup {
         dimension,
         periodic: [false; 3],

@@ -14,7 +14,10 @@ fn impact(alpha: f64, dimension: Dimension) -> (f64, f64) {
     let s = setup(
         dimension,
         vec![material(rho, contact(k, alpha))],
-        vec![particle(a, Vec3::new(v0, 0.0, 0.0), r), particle(b, Vec3::new(-v0, 0.0, 0.0), r)],
+        vec![
+            particle(a, Vec3::new(v0, 0.0, 0.0), r),
+            particle(b, Vec3::new(-v0, 0.0, 0.0), r),
+        ],
         0.002,
     );
     let mut m = MechanicalSolver::new(&s).unwrap();
@@ -56,18 +59,27 @@ fn restitution_and_contact_duration_match_the_linear_spring_dashpot() {
         (0.2, 0.5266, 3.2064),
         (0.3, 0.3723, 3.2933),
         (0.5, 0.1630, 3.6276),
-        (0.9, (-0.9 * std::f64::consts::PI / (1.0f64 - 0.81).sqrt()).exp(), std::f64::consts::PI / (1.0f64 - 0.81).sqrt()),
+        (
+            0.9,
+            (-0.9 * std::f64::consts::PI / (1.0f64 - 0.81).sqrt()).exp(),
+            std::f64::consts::PI / (1.0f64 - 0.81).sqrt(),
+        ),
     ];
     for (alpha, e, wtc) in cases {
         for dim in [Dimension::Three, Dimension::Two] {
             let (e_sim, wtc_sim) = impact(alpha, dim);
-            eprintln!("α = {alpha} {dim:?}: e = {e_sim:.5} ({e:.5}), ω t_c = {wtc_sim:.5} ({wtc:.5})");
+            eprintln!(
+                "α = {alpha} {dim:?}: e = {e_sim:.5} ({e:.5}), ω t_c = {wtc_sim:.5} ({wtc:.5})"
+            );
             // tolerance: 0.5 % of e (and 1e-4 absolute for the tiny α = 0.9 value), 0.5 % of ω t_c
             assert!(
                 (e_sim - e).abs() < 0.005 * e + 1e-4,
                 "α = {alpha} ({dim:?}): e = {e_sim}, expected {e}"
             );
-            assert!((wtc_sim - wtc).abs() < 0.005 * wtc, "α = {alpha}: ω t_c = {wtc_sim}, expected {wtc}");
+            assert!(
+                (wtc_sim - wtc).abs() < 0.005 * wtc,
+                "α = {alpha}: ω t_c = {wtc_sim}, expected {wtc}"
+            );
         }
     }
 }

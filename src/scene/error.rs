@@ -62,6 +62,8 @@ impl std::error::Error for SceneError {}
 /// Formats a number for a message: plain for ordinary magnitudes, scientific
 /// otherwise (`-3`, `0.25`, `1e-6`, `2.5e9`).
 pub(crate) fn num(x: f64) -> String {
+    // 9 significant digits: enough to show a value as written, not round-off.
+    let x: f64 = format!("{x:.8e}").parse().unwrap_or(x);
     let a = x.abs();
     if x == 0.0 || (1e-4..1e6).contains(&a) {
         format!("{x}")

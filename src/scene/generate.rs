@@ -45,7 +45,12 @@ impl LatticeKind {
 }
 
 /// Node centres of a lattice; `spacing` is the nearest-neighbour distance.
-pub(crate) fn lattice(kind: LatticeKind, origin: [f64; 3], count: [u64; 3], spacing: f64) -> Vec<[f64; 3]> {
+pub(crate) fn lattice(
+    kind: LatticeKind,
+    origin: [f64; 3],
+    count: [u64; 3],
+    spacing: f64,
+) -> Vec<[f64; 3]> {
     let n = kind.node_count(count).unwrap_or(0) as usize;
     let mut out = Vec::with_capacity(n);
     let s = spacing;
@@ -68,13 +73,22 @@ pub(crate) fn lattice(kind: LatticeKind, origin: [f64; 3], count: [u64; 3], spac
             for k in 0..count[2] {
                 let shift = if k % 2 == 1 { s / 2.0 } else { 0.0 };
                 for i in 0..count[0] {
-                    out.push([origin[0] + i as f64 * s + shift, origin[1], origin[2] + k as f64 * dz]);
+                    out.push([
+                        origin[0] + i as f64 * s + shift,
+                        origin[1],
+                        origin[2] + k as f64 * dz,
+                    ]);
                 }
             }
         }
         LatticeKind::Fcc => {
             let a = s * 2f64.sqrt();
-            let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
+            let basis = [
+                [0.0, 0.0, 0.0],
+                [0.5, 0.5, 0.0],
+                [0.5, 0.0, 0.5],
+                [0.0, 0.5, 0.5],
+            ];
             for k in 0..count[2] {
                 for j in 0..count[1] {
                     for i in 0..count[0] {
@@ -144,13 +158,27 @@ const EMPTY: u32 = u32::MAX;
 impl Grid {
     /// A grid over [lower, upper] with cells no smaller than `min_cell` and at
     /// most about `max_cells` cells.
-    fn new(lower: [f64; 3], upper: [f64; 3], wrap: [bool; 3], min_cell: f64, max_cells: usize) -> Self {
+    fn new(
+        lower: [f64; 3],
+        upper: [f64; 3],
+        wrap: [bool; 3],
+        min_cell: f64,
+        max_cells: usize,
+    ) -> Self {
         let extent = [0, 1, 2].map(|a| (upper[a] - lower[a]).max(0.0));
-        let mut c = if min_cell > 0.0 && min_cell.is_finite() { min_cell } else { 1.0 };
+        let mut c = if min_cell > 0.0 && min_cell.is_finite() {
+            min_cell
+        } else {
+            1.0
+        };
         let counts = |c: f64| -> [usize; 3] {
             [0, 1, 2].map(|a| {
                 let k = (extent[a] / c).floor();
-                if k.is_finite() && k >= 1.0 { (k as usize).min(1 << 20) } else { 1 }
+                if k.is_finite() && k >= 1.0 {
+                    (k as usize).min(1 << 20)
+                } else {
+                    1
+                }
             })
         };
         let mut n = counts(c);
@@ -160,7 +188,13 @@ impl Grid {
         }
         // Non-periodic axes keep the cell size c (the last cell takes the rest);
         // periodic ones divide their period evenly.
-        let cell = [0, 1, 2].map(|a| if wrap[a] { (extent[a] / n[a] as f64).max(c) } else { c });
+        let cell = [0, 1, 2].map(|a| {
+            if wrap[a] {
+                (extent[a] / n[a] as f64).max(c)
+            } else {
+                c
+            }
+        });
         Grid {
             lower,
             cell,
@@ -267,7 +301,10 @@ pub(crate) fn find_overlap(
     rel_tol: f64,
 ) -> (OverlapStats, Option<Overlap>) {
     let n = positions.len().min(radii.len());
-    let mut stats = OverlapStats { particles: n, pairs: 0 };
+    let mut stats = OverlapStats {
+        particles: n,
+        pairs: 0,
+    };
     if n < 2 {
         return (stats, None);
     }
@@ -384,7 +421,10 @@ impl PackingSpec {
 
     /// Volume (area in 2D) of the box.
     pub fn box_volume(&self) -> f64 {
-        self.axes().iter().map(|&a| self.upper[a] - self.lower[a]).product()
+        self.axes()
+            .iter()
+            .map(|&a| self.upper[a] - self.lower[a])
+            .product()
     }
 
     pub fn particle_volume(&self, r: f64) -> f64 {
@@ -433,13 +473,22 @@ pub(crate) fn pack(
     }
     let near: Vec<&([f64; 3], f64)> = existing
         .iter()
-        .filter(|(p, _)| (0..3).all(|a| spec.wrap[a] || per.periodic[a] || (p[a] >= glo[a] && p[a] <= ghi[a])))
+        .filter(|(p, _)| {
+            (0..3).all(|a| spec.wrap[a] || per.periodic[a] || (p[a] >= glo[a] && p[a] <= ghi[a]))
+        })
         .collect();
     let r_near = near.iter().map(|e| e.1).fold(0.0, f64::max);
     let expected = spec.expected_count().clamp(1.0, MAX_PARTICLES as f64) as usize;
-    let mut grid = Grid::new(glo, ghi, spec.wrap, (2.0 * r_new).max(r_new + r_near), 2 * (expected + near.len()) + 64);
-    let mut pos: Vec<[f64; 3]> = Vec::with_capacity(near.len() + expected);
-    let mut rad: Vec<f64> = Vec::with_capacity(near.len() + expected);
+    let mut grid = Grid::new(
+        glo,
+        ghi,
+        spec.wrap,
+        (2.0 * r_new).max(r_new + r_near),
+        2 * (expected + near.len()) + 64,
+    );
+    let reserve = near.len() + expected.min(1 << 20);
+    let mut pos: Vec<[f64; 3]> = Vec::with_capacity(reserve);
+    let mut rad: Vec<f64> = Vec::with_capacity(reserve);
     for (p, r) in &near {
         grid.insert(pos.len() as u32, p);
         pos.push(*p);

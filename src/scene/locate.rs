@@ -65,8 +65,10 @@ impl BlockInfo {
             (BlockKind::Particles, "position") => listed("positions", "positions"),
             (BlockKind::Lattice, "position") => listed("origin", "origin"),
             (BlockKind::Packing, "position") => listed("lower", "lower"),
-            (_, "radius") => listed("radii", "radius")
-                .or_else(|| s.key_line("radius_min").map(|l| (l, "radius_min".to_string()))),
+            (_, "radius") => listed("radii", "radius").or_else(|| {
+                s.key_line("radius_min")
+                    .map(|l| (l, "radius_min".to_string()))
+            }),
             (_, "velocity") => listed("velocities", "velocity"),
             (_, "angular_velocity") => listed("angular_velocities", "angular_velocity"),
             (_, f @ ("material" | "group" | "solid")) => s.key_line(f).map(|l| (l, f.to_string())),
@@ -116,11 +118,16 @@ fn split_key(key: &str) -> Vec<(&str, Option<usize>)> {
 
 impl SceneSource {
     pub(crate) fn section(&self, name: &str) -> Option<&SectionInfo> {
-        self.sections.iter().find(|(n, _)| *n == name).map(|(_, s)| s)
+        self.sections
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, s)| s)
     }
 
     pub(crate) fn block_of(&self, particle: usize) -> Option<&BlockInfo> {
-        let i = self.blocks.partition_point(|b| b.first + b.count <= particle);
+        let i = self
+            .blocks
+            .partition_point(|b| b.first + b.count <= particle);
         self.blocks
             .get(i)
             .filter(|b| b.first <= particle && particle < b.first + b.count)
@@ -150,7 +157,9 @@ impl SceneSource {
             other => {
                 let text = other.to_string();
                 let prefix = format!("{}: ", other.key());
-                text.strip_prefix(&prefix).map(str::to_string).unwrap_or(text)
+                text.strip_prefix(&prefix)
+                    .map(str::to_string)
+                    .unwrap_or(text)
             }
         };
         let key = err.key();
@@ -188,7 +197,12 @@ impl SceneSource {
             },
             ("solid", Some(i)) => match self.solids.get(i) {
                 Some(info) => {
-                    let rupture = ["yield_force", "normal_rupture", "tangential_rupture", "unbreakable"];
+                    let rupture = [
+                        "yield_force",
+                        "normal_rupture",
+                        "tangential_rupture",
+                        "unbreakable",
+                    ];
                     match last {
                         "normal" => in_section(info, &["normal_rupture"]),
                         "tangential" if segs.iter().any(|s| s.0 == "rupture") => {
@@ -204,7 +218,8 @@ impl SceneSource {
                 Some(b) => {
                     let field = segs.get(1).map(|s| s.0).unwrap_or("position");
                     let (line, scene_key) = b.field(field, k - b.first);
-                    let message = format!("particle {k} (#{} of the block): {message}", k - b.first);
+                    let message =
+                        format!("particle {k} (#{} of the block): {message}", k - b.first);
                     self.error(line, &b.section.label, &scene_key, &message)
                 }
                 None => self.error(1, "", key, &message),
@@ -227,7 +242,10 @@ impl SceneSource {
                 Some(info) => in_section(info, &["skin"]),
                 None => self.error(1, "[neighbour]", "skin", &message),
             },
-            (h @ ("dimension" | "periodic" | "box_lower" | "box_upper" | "gravity" | "domain"), _) => {
+            (
+                h @ ("dimension" | "periodic" | "box_lower" | "box_upper" | "gravity" | "domain"),
+                _,
+            ) => {
                 let name = match (h, last) {
                     ("box_lower", _) => "lower",
                     ("box_upper", _) => "upper",
@@ -235,11 +253,15 @@ impl SceneSource {
                     (h, _) => h,
                 };
                 match self.section("domain") {
+                    Some(info) if h == "domain" && segs.len() == 1 => {
+                        self.error(info.line, &info.label, "", &message)
+                    }
                     Some(info) => in_section(info, &[name]),
                     None => self.error(1, "[domain]", name, &message),
                 }
             }
             (h, _) => match self.section(h) {
+                Some(info) if segs.len() == 1 => self.error(info.line, &info.label, "", &message),
                 Some(info) => in_section(info, &[last]),
                 None => self.error(1, "", key, &message),
             },

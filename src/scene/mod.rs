@@ -20,6 +20,7 @@ mod tests;
 use std::path::{Path, PathBuf};
 
 pub use error::SceneError;
+#[allow(unused_imports)]
 pub use locate::{ParticleOrigin, SceneSource};
 
 /// Labels of the scene's consistent unit set. Nothing is converted: the
@@ -95,8 +96,9 @@ pub struct Scene {
 /// is written.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| SceneError::new(&file, 0, "", "", format!("cannot read the scene file: {e}")))?;
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        SceneError::new(&file, 0, "", "", format!("cannot read the scene file: {e}"))
+    })?;
     parse(&text, &file)
 }
 

@@ -125,22 +125,26 @@ fn distance(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
-/// A hint naming the closest of `allowed`, or the list of them.
-pub(crate) fn expected_one_of(word: &str, allowed: &[&str]) -> String {
-    let best = allowed
+/// The entry of `allowed` closest to `word`, if it is close enough to be a typo.
+pub(crate) fn closest<'b>(word: &str, allowed: &[&'b str]) -> Option<&'b str> {
+    allowed
         .iter()
         .map(|a| (distance(word, a), *a))
-        .min_by_key(|(d, _)| *d);
+        .min_by_key(|(d, _)| *d)
+        .filter(|(d, a)| *d <= 2 || (*d <= 3 && a.chars().count() > 8))
+        .map(|(_, a)| a)
+}
+
+/// A hint naming the closest of `allowed`, and the list of them.
+pub(crate) fn expected_one_of(word: &str, allowed: &[&str]) -> String {
     let list = allowed
         .iter()
         .map(|a| format!("'{a}'"))
         .collect::<Vec<_>>()
         .join(", ");
-    match best {
-        Some((d, a)) if d <= 2 || (d <= 3 && a.len() > 8) => {
-            format!("did you mean '{a}'? (expected one of {list})")
-        }
-        _ => format!("expected one of {list}"),
+    match closest(word, allowed) {
+        Some(a) => format!("did you mean '{a}'? (expected one of {list})"),
+        None => format!("expected one of {list}"),
     }
 }
 
@@ -202,10 +206,6 @@ impl<'a> Section<'a> {
         })
     }
 
-    pub fn label(&self) -> &str {
-        &self.info.label
-    }
-
     pub fn line(&self) -> usize {
         self.info.line
     }
@@ -224,10 +224,6 @@ impl<'a> Section<'a> {
             .unwrap_or(self.info.line)
     }
 
-    pub fn has(&self, key: &str) -> bool {
-        self.table.get(key).is_some_and(|i| !i.is_none())
-    }
-
     /// An error about `key` (already prefixed or not: the caller's key is used as is).
     pub fn err_at(&self, key: &str, line: usize, message: impl Into<String>) -> SceneError {
         self.cx.err(line, self.info.label.clone(), key, message)
@@ -239,7 +235,11 @@ impl<'a> Section<'a> {
     }
 
     pub fn missing(&self, key: &str) -> SceneError {
-        self.err_at(&self.full_key(key), self.info.line, "required key is missing")
+        self.err_at(
+            &self.full_key(key),
+            self.info.line,
+            "required key is missing",
+        )
     }
 
     pub fn req<T>(&self, key: &str, value: Option<T>) -> Result<T, SceneError> {
@@ -259,16 +259,19 @@ impl<'a> Section<'a> {
         match self.table.get(key) {
             None | Some(Item::None) => Ok(None),
             Some(Item::Value(v)) => Ok(Some((v, self.cx.line_of(v.span(), self.key_line(key))))),
-            Some(other) => Err(self.err(
-                key,
-                format!("expected a value, got {}", type_name(other)),
-            )),
+            Some(other) => {
+                Err(self.err(key, format!("expected a value, got {}", type_name(other))))
+            }
         }
     }
 
     fn number(&self, v: &Value, key: &str, line: usize) -> Result<f64, SceneError> {
         let x = value_f64(v).ok_or_else(|| {
-            self.err_at(key, line, format!("expected a number, got {}", value_type_name(v)))
+            self.err_at(
+                key,
+                line,
+                format!("expected a number, got {}", value_type_name(v)),
+            )
         })?;
         if !x.is_finite() {
             return Err(self.err_at(key, line, format!("must be a finite number, got {x}")));
@@ -280,9 +283,8 @@ impl<'a> Section<'a> {
         match v {
             Value::Integer(i) => {
                 let i = *i.value();
-                u64::try_from(i).map_err(|_| {
-                    self.err_at(key, line, format!("must be an integer ≥ 0, got {i}"))
-                })
+                u64::try_from(i)
+                    .map_err(|_| self.err_at(key, line, format!("must be an integer ≥ 0, got {i}")))
             }
             Value::Float(f) => {
                 let x = *f.value();
@@ -306,7 +308,11 @@ impl<'a> Section<'a> {
         };
         let full = self.full_key(key);
         let x = self.number(v, &full, line)?;
-        Ok(Some(Loc { v: x, line, key: full }))
+        Ok(Some(Loc {
+            v: x,
+            line,
+            key: full,
+        }))
     }
 
     pub fn int(&self, key: &str) -> Result<Option<Loc<u64>>, SceneError> {
@@ -315,7 +321,11 @@ impl<'a> Section<'a> {
         };
         let full = self.full_key(key);
         let x = self.integer(v, &full, line)?;
-        Ok(Some(Loc { v: x, line, key: full }))
+        Ok(Some(Loc {
+            v: x,
+            line,
+            key: full,
+        }))
     }
 
     pub fn string(&self, key: &str) -> Result<Option<Loc<String>>, SceneError> {
@@ -350,7 +360,11 @@ impl<'a> Section<'a> {
                 .map(|c| format!("\"{c}\""))
                 .collect::<Vec<_>>()
                 .join(", ");
-            Err(self.err_at(&s.key, s.line, format!("must be one of {list}, got \"{}\"", s.v)))
+            Err(self.err_at(
+                &s.key,
+                s.line,
+                format!("must be one of {list}, got \"{}\"", s.v),
+            ))
         }
     }
 
@@ -392,7 +406,10 @@ impl<'a> Section<'a> {
             return Err(self.err_at(
                 key,
                 line,
-                format!("expected an array of 3 numbers [x, y, z], got {}", value_type_name(v)),
+                format!(
+                    "expected an array of 3 numbers [x, y, z], got {}",
+                    value_type_name(v)
+                ),
             ));
         };
         if a.len() != 3 {
@@ -415,7 +432,11 @@ impl<'a> Section<'a> {
         };
         let full = self.full_key(key);
         let t = self.triple(v, &full, line)?;
-        Ok(Some(Loc { v: t, line, key: full }))
+        Ok(Some(Loc {
+            v: t,
+            line,
+            key: full,
+        }))
     }
 
     pub fn count3(&self, key: &str) -> Result<Option<Loc<[u64; 3]>>, SceneError> {
@@ -434,7 +455,11 @@ impl<'a> Section<'a> {
         for (c, e) in a.iter().enumerate() {
             out[c] = self.integer(e, &format!("{full}[{c}]"), self.cx.line_of(e.span(), line))?;
         }
-        Ok(Some(Loc { v: out, line, key: full }))
+        Ok(Some(Loc {
+            v: out,
+            line,
+            key: full,
+        }))
     }
 
     fn record(&mut self, key: &str, lines: &[usize]) {
@@ -457,7 +482,12 @@ impl<'a> Section<'a> {
             lines.push(l);
         }
         self.record(key, &lines);
-        Ok(Some(LocList { v, lines, line, key: full }))
+        Ok(Some(LocList {
+            v,
+            lines,
+            line,
+            key: full,
+        }))
     }
 
     pub fn f64_list(&mut self, key: &str) -> Result<Option<LocList<f64>>, SceneError> {
@@ -473,7 +503,12 @@ impl<'a> Section<'a> {
             lines.push(l);
         }
         self.record(key, &lines);
-        Ok(Some(LocList { v, lines, line, key: full }))
+        Ok(Some(LocList {
+            v,
+            lines,
+            line,
+            key: full,
+        }))
     }
 
     pub fn string_list(&self, key: &str) -> Result<Option<LocList<String>>, SceneError> {
@@ -497,7 +532,12 @@ impl<'a> Section<'a> {
             }
             lines.push(l);
         }
-        Ok(Some(LocList { v, lines, line, key: full }))
+        Ok(Some(LocList {
+            v,
+            lines,
+            line,
+            key: full,
+        }))
     }
 
     /// A nested table (inline or not) under `key`, with its own allowed keys;

@@ -175,7 +175,10 @@ pub(crate) fn array_sections<'a>(
                         line,
                         "",
                         format!("{name}[{i}]"),
-                        format!("expected a table, got {}", super::reader::value_type_name(v)),
+                        format!(
+                            "expected a table, got {}",
+                            super::reader::value_type_name(v)
+                        ),
                     ));
                 };
                 let offset = v.span().map(|s| s.start).unwrap_or(0);
@@ -187,7 +190,10 @@ pub(crate) fn array_sections<'a>(
                 key_line,
                 "",
                 name,
-                format!("expected an array of tables [[{name}]], got {}", type_name(other)),
+                format!(
+                    "expected an array of tables [[{name}]], got {}",
+                    type_name(other)
+                ),
             ));
         }
     }
@@ -231,7 +237,8 @@ pub(crate) fn read_contact(sec: &Section) -> Result<ContactParams, SceneError> {
     let damping = damping(sec, "damping")?;
     let adhesion = non_negative(sec, "adhesion")?.map_or(0.0, |l| l.v);
     let friction = non_negative(sec, "friction")?.map_or(0.0, |l| l.v);
-    let tangential_stiffness = positive(sec, "tangential_stiffness")?.map_or(2.0 / 7.0 * stiffness, |l| l.v);
+    let tangential_stiffness =
+        positive(sec, "tangential_stiffness")?.map_or(2.0 / 7.0 * stiffness, |l| l.v);
     Ok(ContactParams {
         stiffness,
         damping,
@@ -313,14 +320,20 @@ pub(crate) fn read_group<'a>(sec: Section<'a>) -> Result<RawGroup<'a>, SceneErro
             "\"free\" is the implicit group of free particles (group 0); leave `group` out of a block to use it",
         ));
     }
-    let motion = sec.req("motion", sec.choice("motion", &["free", "fixed", "velocity", "force"])?)?;
+    let motion = sec.req(
+        "motion",
+        sec.choice("motion", &["free", "fixed", "velocity", "force"])?,
+    )?;
     let velocity = sec.vec3("velocity")?;
     let axis = sec.choice("axis", &["x", "y", "z"])?;
     let force = sec.f64("force")?;
     let not_for = |key: &str, used: &str| -> SceneError {
         sec.err(
             key,
-            format!("is only used with {used}, not with motion = \"{}\"", motion.v),
+            format!(
+                "is only used with {used}, not with motion = \"{}\"",
+                motion.v
+            ),
         )
     };
     let motion_value = match motion.v.as_str() {
@@ -334,7 +347,11 @@ pub(crate) fn read_group<'a>(sec: Section<'a>) -> Result<RawGroup<'a>, SceneErro
             if force.is_some() {
                 return Err(not_for("force", "motion = \"force\""));
             }
-            if motion.v == "free" { Motion::Free } else { Motion::Fixed }
+            if motion.v == "free" {
+                Motion::Free
+            } else {
+                Motion::Fixed
+            }
         }
         "velocity" => {
             if axis.is_some() {
@@ -383,7 +400,7 @@ pub(crate) fn read_group<'a>(sec: Section<'a>) -> Result<RawGroup<'a>, SceneErro
 pub(crate) struct RawSolid<'a> {
     pub sec: Section<'a>,
     pub name: Loc<String>,
-    /// Fraction of the smaller radius.
+    /// Fraction of the smaller radius (as `SolidSpec::tolerance`).
     pub tolerance: f64,
     pub bond: BondLawSpec,
 }
@@ -396,12 +413,15 @@ pub(crate) fn read_solid<'a>(sec: Section<'a>) -> Result<RawSolid<'a>, SceneErro
     let tolerance = non_negative(&sec, "tolerance")?.map_or(DEFAULT_TOLERANCE, |l| l.v);
     let stiffness = sec.req("stiffness", positive(&sec, "stiffness")?)?.v;
     let tangential_stiffness = sec
-        .req("tangential_stiffness", positive(&sec, "tangential_stiffness")?)?
+        .req(
+            "tangential_stiffness",
+            positive(&sec, "tangential_stiffness")?,
+        )?
         .v;
     let damping = damping(&sec, "damping")?;
-    let yield_force = non_negative(&sec, "yield_force")?;
-    let normal = non_negative(&sec, "normal_rupture")?;
-    let tangential = non_negative(&sec, "tangential_rupture")?;
+    let yield_force = positive(&sec, "yield_force")?;
+    let normal = positive(&sec, "normal_rupture")?;
+    let tangential = positive(&sec, "tangential_rupture")?;
     let unbreakable = sec.boolean("unbreakable")?;
     // Which of the three rupture choices are given, with their lines.
     let mut given: Vec<(&str, usize)> = Vec::new();
@@ -409,7 +429,14 @@ pub(crate) fn read_solid<'a>(sec: Section<'a>) -> Result<RawSolid<'a>, SceneErro
         given.push(("yield_force", l.line));
     }
     if let Some(l) = normal.as_ref().or(tangential.as_ref()) {
-        given.push((if normal.is_some() { "normal_rupture" } else { "tangential_rupture" }, l.line));
+        given.push((
+            if normal.is_some() {
+                "normal_rupture"
+            } else {
+                "tangential_rupture"
+            },
+            l.line,
+        ));
     }
     if let Some(l) = unbreakable.as_ref().filter(|l| l.v) {
         given.push(("unbreakable", l.line));
@@ -417,7 +444,11 @@ pub(crate) fn read_solid<'a>(sec: Section<'a>) -> Result<RawSolid<'a>, SceneErro
     const CHOICES: &str = "give exactly one of yield_force, normal_rupture + tangential_rupture, or unbreakable = true";
     let rupture = match given.as_slice() {
         [] => {
-            return Err(sec.err_at("yield_force", sec.line(), format!("no rupture law: {CHOICES}")));
+            return Err(sec.err_at(
+                "yield_force",
+                sec.line(),
+                format!("no rupture law: {CHOICES}"),
+            ));
         }
         [_] => {
             if let Some(y) = yield_force {
@@ -434,7 +465,11 @@ pub(crate) fn read_solid<'a>(sec: Section<'a>) -> Result<RawSolid<'a>, SceneErro
             }
         }
         [(first, _), (second, line), ..] => {
-            return Err(sec.err_at(second, *line, format!("{second} and {first} are both given: {CHOICES}")));
+            return Err(sec.err_at(
+                second,
+                *line,
+                format!("{second} and {first} are both given: {CHOICES}"),
+            ));
         }
     };
     Ok(RawSolid {
@@ -513,40 +548,61 @@ pub(crate) struct RawBlock<'a> {
 }
 
 /// `single` xor `list` (both → refused at the second one's line).
-fn one_or_each_f64(sec: &mut Section, single: &str, list: &str) -> Result<PerParticle<f64>, SceneError> {
+fn one_or_each_f64(
+    sec: &mut Section,
+    single: &str,
+    list: &str,
+) -> Result<PerParticle<f64>, SceneError> {
     let one = sec.f64(single)?;
     let each = sec.f64_list(list)?;
     match (one, each) {
-        (Some(_), Some(e)) => Err(sec.err_at(&e.key, e.line, format!("give {single} or {list}, not both"))),
+        (Some(_), Some(e)) => {
+            Err(sec.err_at(&e.key, e.line, format!("give {single} or {list}, not both")))
+        }
         (Some(o), None) => Ok(PerParticle::One(o)),
         (None, Some(e)) => Ok(PerParticle::Each(e)),
         (None, None) => Ok(PerParticle::None),
     }
 }
 
-fn one_or_each_vec3(sec: &mut Section, single: &str, list: &str) -> Result<PerParticle<[f64; 3]>, SceneError> {
+fn one_or_each_vec3(
+    sec: &mut Section,
+    single: &str,
+    list: &str,
+) -> Result<PerParticle<[f64; 3]>, SceneError> {
     let one = sec.vec3(single)?;
     let each = sec.vec3_list(list)?;
     match (one, each) {
-        (Some(_), Some(e)) => Err(sec.err_at(&e.key, e.line, format!("give {single} or {list}, not both"))),
+        (Some(_), Some(e)) => {
+            Err(sec.err_at(&e.key, e.line, format!("give {single} or {list}, not both")))
+        }
         (Some(o), None) => Ok(PerParticle::One(o)),
         (None, Some(e)) => Ok(PerParticle::Each(e)),
         (None, None) => Ok(PerParticle::None),
     }
 }
 
-fn names(sec: &Section) -> Result<(Loc<String>, Option<Loc<String>>, Option<Loc<String>>), SceneError> {
+fn names(
+    sec: &Section,
+) -> Result<(Loc<String>, Option<Loc<String>>, Option<Loc<String>>), SceneError> {
     let material = sec.req("material", sec.string("material")?)?;
     Ok((material, sec.string("group")?, sec.string("solid")?))
 }
 
-pub(crate) fn read_particles<'a>(offset: usize, mut sec: Section<'a>) -> Result<RawBlock<'a>, SceneError> {
+pub(crate) fn read_particles<'a>(
+    offset: usize,
+    mut sec: Section<'a>,
+) -> Result<RawBlock<'a>, SceneError> {
     let (material, group, solid) = names(&sec)?;
     let positions = sec.vec3_list("positions")?;
     let positions = sec.req("positions", positions)?;
     let n = positions.v.len();
     if n == 0 {
-        return Err(sec.err_at(&positions.key, positions.line, "must list at least one position"));
+        return Err(sec.err_at(
+            &positions.key,
+            positions.line,
+            "must list at least one position",
+        ));
     }
     let radii = one_or_each_f64(&mut sec, "radius", "radii")?;
     match &radii {
@@ -567,7 +623,11 @@ pub(crate) fn read_particles<'a>(offset: usize, mut sec: Section<'a>) -> Result<
     let angular_velocities = one_or_each_vec3(&mut sec, "angular_velocity", "angular_velocities")?;
     let check_len = |sec: &Section, key: &str, line: usize, len: usize| -> Result<(), SceneError> {
         if len != n {
-            Err(sec.err_at(key, line, format!("has {len} entries but positions has {n}")))
+            Err(sec.err_at(
+                key,
+                line,
+                format!("has {len} entries but positions has {n}"),
+            ))
         } else {
             Ok(())
         }
@@ -594,9 +654,15 @@ pub(crate) fn read_particles<'a>(offset: usize, mut sec: Section<'a>) -> Result<
     })
 }
 
-pub(crate) fn read_lattice<'a>(offset: usize, sec: Section<'a>) -> Result<RawBlock<'a>, SceneError> {
+pub(crate) fn read_lattice<'a>(
+    offset: usize,
+    sec: Section<'a>,
+) -> Result<RawBlock<'a>, SceneError> {
     let (material, group, solid) = names(&sec)?;
-    let kind = sec.req("kind", sec.choice("kind", &["square", "hexagonal", "cubic", "fcc"])?)?;
+    let kind = sec.req(
+        "kind",
+        sec.choice("kind", &["square", "hexagonal", "cubic", "fcc"])?,
+    )?;
     let lattice = LatticeKind::parse(&kind.v).unwrap_or(LatticeKind::Cubic);
     let origin = sec.req("origin", sec.vec3("origin")?)?;
     let count = sec.req("count", sec.count3("count")?)?;
@@ -632,7 +698,9 @@ pub(crate) fn read_lattice<'a>(offset: usize, sec: Section<'a>) -> Result<RawBlo
         }
         None => 2.0 * radius.v,
     };
-    let velocities = sec.vec3("velocity")?.map_or(PerParticle::None, PerParticle::One);
+    let velocities = sec
+        .vec3("velocity")?
+        .map_or(PerParticle::None, PerParticle::One);
     let angular_velocities = sec
         .vec3("angular_velocity")?
         .map_or(PerParticle::None, PerParticle::One);
@@ -656,7 +724,10 @@ pub(crate) fn read_lattice<'a>(offset: usize, sec: Section<'a>) -> Result<RawBlo
     })
 }
 
-pub(crate) fn read_packing<'a>(offset: usize, sec: Section<'a>) -> Result<RawBlock<'a>, SceneError> {
+pub(crate) fn read_packing<'a>(
+    offset: usize,
+    sec: Section<'a>,
+) -> Result<RawBlock<'a>, SceneError> {
     let (material, group, solid) = names(&sec)?;
     let lower = sec.req("lower", sec.vec3("lower")?)?;
     let upper = sec.req("upper", sec.vec3("upper")?)?;
@@ -666,7 +737,11 @@ pub(crate) fn read_packing<'a>(offset: usize, sec: Section<'a>) -> Result<RawBlo
     let radius = match (single, rmin, rmax) {
         (Some(r), None, None) => RadiusLaw::Fixed(r.v),
         (Some(_), Some(o), _) | (Some(_), None, Some(o)) => {
-            return Err(sec.err_at(&o.key, o.line, "give radius, or radius_min and radius_max, not both"));
+            return Err(sec.err_at(
+                &o.key,
+                o.line,
+                "give radius, or radius_min and radius_max, not both",
+            ));
         }
         (None, Some(a), Some(b)) => {
             if b.v < a.v {
@@ -719,7 +794,9 @@ pub(crate) fn read_packing<'a>(offset: usize, sec: Section<'a>) -> Result<RawBlo
         Some(l) if l.v == 0 => return Err(sec.err_at(&l.key, l.line, "must be ≥ 1, got 0")),
         other => other.map(|l| l.v),
     };
-    let velocities = sec.vec3("velocity")?.map_or(PerParticle::None, PerParticle::One);
+    let velocities = sec
+        .vec3("velocity")?
+        .map_or(PerParticle::None, PerParticle::One);
     let angular_velocities = sec
         .vec3("angular_velocity")?
         .map_or(PerParticle::None, PerParticle::One);

@@ -12,7 +12,7 @@ use toml_edit::Document;
 use super::error::{SceneError, num};
 use super::generate::{self, MAX_PARTICLES, PackingSpec, Periodicity, Target};
 use super::locate::{BlockInfo, BlockKind, SceneSource};
-use super::reader::{Cx, Lines, Loc, Section, expected_one_of};
+use super::reader::{Cx, Lines, Loc, Section, closest};
 use super::schema::*;
 use super::{OutputSettings, Scene, StopConditions, Units};
 
@@ -35,14 +35,24 @@ fn syntax_error(cx: &Cx, text: &str, e: toml_edit::TomlError) -> SceneError {
 }
 
 /// Resolves a name among `defined`, or refuses it with the list.
-fn resolve(sec: &Section, loc: &Loc<String>, what: &str, defined: &[&str]) -> Result<usize, SceneError> {
+fn resolve(
+    sec: &Section,
+    loc: &Loc<String>,
+    what: &str,
+    defined: &[&str],
+) -> Result<usize, SceneError> {
     if let Some(i) = defined.iter().position(|d| *d == loc.v) {
         return Ok(i);
     }
-    let hint = if defined.is_empty() {
-        format!("no [[{what}]] is defined")
-    } else {
-        expected_one_of(&loc.v, defined)
+    let list = defined
+        .iter()
+        .map(|d| format!("\"{d}\""))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let hint = match (defined.is_empty(), closest(&loc.v, defined)) {
+        (true, _) => format!("no [[{what}]] is defined"),
+        (false, Some(c)) => format!("did you mean \"{c}\"? (defined: {list})"),
+        (false, None) => format!("defined: {list}"),
     };
     Err(sec.err_at(
         &loc.key,
@@ -57,7 +67,10 @@ fn unique(kind: &str, names: &[(&Section, &Loc<String>)]) -> Result<(), SceneErr
             return Err(sec.err_at(
                 &n.key,
                 n.line,
-                format!("{kind} \"{}\" is already defined at line {}", n.v, first.line),
+                format!(
+                    "{kind} \"{}\" is already defined at line {}",
+                    n.v, first.line
+                ),
             ));
         }
     }
@@ -72,7 +85,14 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     let doc = Document::parse(text).map_err(|e| syntax_error(&cx, text, e))?;
     let root = doc.as_table();
     let top = Section::new(&cx, root, "", 1, TOP_KEYS)?;
-    let missing_section = |name: &str, what: &str| cx.err(1, "", name, format!("required section [{name}] is missing ({what})"));
+    let missing_section = |name: &str, what: &str| {
+        cx.err(
+            1,
+            "",
+            name,
+            format!("required section [{name}] is missing ({what})"),
+        )
+    };
 
     // ---- title, units
     let title = match top.string("title")? {
@@ -129,7 +149,11 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 ));
             };
             if periodic[a] {
-                return Err(dom.err_at(&list.elem_key(i), list.elem_line(i), format!("axis \"{s}\" is listed twice")));
+                return Err(dom.err_at(
+                    &list.elem_key(i),
+                    list.elem_line(i),
+                    format!("axis \"{s}\" is listed twice"),
+                ));
             }
             if two_d && a == 1 {
                 return Err(dom.err_at(
@@ -172,7 +196,10 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         return Err(dom.err_at(
             "gravity[1]",
             g.line,
-            format!("a 2D scene lies in the x–z plane: y must be 0, got {}", num(g.v[1])),
+            format!(
+                "a 2D scene lies in the x–z plane: y must be 0, got {}",
+                num(g.v[1])
+            ),
         ));
     }
     let gravity = gravity.map_or([0.0; 3], |g| g.v);
@@ -282,16 +309,29 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
 
     // ---- materials
     let mut materials = Vec::new();
-    for (_, sec) in array_sections(&cx, root, "material", MATERIAL_KEYS, |t, i| match peek_str(t, "name") {
+    for (_, sec) in array_sections(&cx, root, "material", MATERIAL_KEYS, |t, i| match peek_str(
+        t, "name",
+    ) {
         Some(n) => format!("material \"{n}\""),
         None => format!("[[material]] #{}", i + 1),
     })? {
         materials.push(read_material(sec)?);
     }
     if materials.is_empty() {
-        return Err(cx.err(1, "", "material", "no [[material]] is given; at least one is required"));
+        return Err(cx.err(
+            1,
+            "",
+            "material",
+            "no [[material]] is given; at least one is required",
+        ));
     }
-    unique("material", &materials.iter().map(|m| (&m.sec, &m.name)).collect::<Vec<_>>())?;
+    unique(
+        "material",
+        &materials
+            .iter()
+            .map(|m| (&m.sec, &m.name))
+            .collect::<Vec<_>>(),
+    )?;
     let material_names: Vec<&str> = materials.iter().map(|m| m.name.v.as_str()).collect();
 
     // ---- interactions
@@ -341,13 +381,18 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
 
     // ---- groups
     let mut groups = Vec::new();
-    for (_, sec) in array_sections(&cx, root, "group", GROUP_KEYS, |t, i| match peek_str(t, "name") {
-        Some(n) => format!("group \"{n}\""),
-        None => format!("[[group]] #{}", i + 1),
+    for (_, sec) in array_sections(&cx, root, "group", GROUP_KEYS, |t, i| {
+        match peek_str(t, "name") {
+            Some(n) => format!("group \"{n}\""),
+            None => format!("[[group]] #{}", i + 1),
+        }
     })? {
         groups.push(read_group(sec)?);
     }
-    unique("group", &groups.iter().map(|g| (&g.sec, &g.name)).collect::<Vec<_>>())?;
+    unique(
+        "group",
+        &groups.iter().map(|g| (&g.sec, &g.name)).collect::<Vec<_>>(),
+    )?;
     if two_d {
         for g in &groups {
             if let Some(v) = &g.velocity
@@ -356,13 +401,20 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 return Err(g.sec.err_at(
                     "velocity[1]",
                     v.line,
-                    format!("a 2D scene lies in the x–z plane: y must be 0, got {}", num(v.v[1])),
+                    format!(
+                        "a 2D scene lies in the x–z plane: y must be 0, got {}",
+                        num(v.v[1])
+                    ),
                 ));
             }
             if let Some(a) = &g.axis
                 && a.v == "y"
             {
-                return Err(g.sec.err_at(&a.key, a.line, "a 2D scene lies in the x–z plane: axis must be \"x\" or \"z\""));
+                return Err(g.sec.err_at(
+                    &a.key,
+                    a.line,
+                    "a 2D scene lies in the x–z plane: axis must be \"x\" or \"z\"",
+                ));
             }
         }
     }
@@ -379,13 +431,18 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
 
     // ---- solids
     let mut solids = Vec::new();
-    for (_, sec) in array_sections(&cx, root, "solid", SOLID_KEYS, |t, i| match peek_str(t, "name") {
-        Some(n) => format!("solid \"{n}\""),
-        None => format!("[[solid]] #{}", i + 1),
+    for (_, sec) in array_sections(&cx, root, "solid", SOLID_KEYS, |t, i| {
+        match peek_str(t, "name") {
+            Some(n) => format!("solid \"{n}\""),
+            None => format!("[[solid]] #{}", i + 1),
+        }
     })? {
         solids.push(read_solid(sec)?);
     }
-    unique("solid", &solids.iter().map(|s| (&s.sec, &s.name)).collect::<Vec<_>>())?;
+    unique(
+        "solid",
+        &solids.iter().map(|s| (&s.sec, &s.name)).collect::<Vec<_>>(),
+    )?;
     let solid_names: Vec<&str> = solids.iter().map(|s| s.name.v.as_str()).collect();
 
     let detached = match &detached {
@@ -395,13 +452,19 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
 
     // ---- particle blocks, in file order
     let mut blocks = Vec::new();
-    for (offset, sec) in array_sections(&cx, root, "particles", PARTICLES_KEYS, |_, i| format!("[[particles]] #{}", i + 1))? {
+    for (offset, sec) in array_sections(&cx, root, "particles", PARTICLES_KEYS, |_, i| {
+        format!("[[particles]] #{}", i + 1)
+    })? {
         blocks.push(read_particles(offset, sec)?);
     }
-    for (offset, sec) in array_sections(&cx, root, "lattice", LATTICE_KEYS, |_, i| format!("[[lattice]] #{}", i + 1))? {
+    for (offset, sec) in array_sections(&cx, root, "lattice", LATTICE_KEYS, |_, i| {
+        format!("[[lattice]] #{}", i + 1)
+    })? {
         blocks.push(read_lattice(offset, sec)?);
     }
-    for (offset, sec) in array_sections(&cx, root, "packing", PACKING_KEYS, |_, i| format!("[[packing]] #{}", i + 1))? {
+    for (offset, sec) in array_sections(&cx, root, "packing", PACKING_KEYS, |_, i| {
+        format!("[[packing]] #{}", i + 1)
+    })? {
         blocks.push(read_packing(offset, sec)?);
     }
     blocks.sort_by_key(|b| b.offset);
@@ -433,7 +496,10 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 Err(b.sec.err_at(
                     key,
                     line,
-                    format!("a 2D scene lies in the x–z plane: y must be 0, got {}", num(v[1])),
+                    format!(
+                        "a 2D scene lies in the x–z plane: y must be 0, got {}",
+                        num(v[1])
+                    ),
                 ))
             } else {
                 Ok(())
@@ -454,11 +520,18 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 ..
             } => {
                 if lattice.is_2d() != two_d {
-                    let allowed = if two_d { "\"square\" or \"hexagonal\"" } else { "\"cubic\" or \"fcc\"" };
+                    let allowed = if two_d {
+                        "\"square\" or \"hexagonal\""
+                    } else {
+                        "\"cubic\" or \"fcc\""
+                    };
                     return Err(b.sec.err_at(
                         &kind.key,
                         kind.line,
-                        format!("a {}D scene takes kind = {allowed}, got \"{}\"", dimension.v, kind.v),
+                        format!(
+                            "a {}D scene takes kind = {allowed}, got \"{}\"",
+                            dimension.v, kind.v
+                        ),
                     ));
                 }
                 y_zero(&origin.key, origin.line, &origin.v)?;
@@ -466,7 +539,10 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                     return Err(b.sec.err_at(
                         "count[1]",
                         count.line,
-                        format!("a 2D lattice has one node along y: must be 1, got {}", count.v[1]),
+                        format!(
+                            "a 2D lattice has one node along y: must be 1, got {}",
+                            count.v[1]
+                        ),
                     ));
                 }
                 expected_total += lattice.node_count(count.v).unwrap_or(u64::MAX) as f64;
@@ -506,7 +582,12 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         }
     }
     if expected_total > MAX_PARTICLES as f64 {
-        return Err(cx.err(1, "", "particles", format!("the scene would hold more than {MAX_PARTICLES} particles")));
+        return Err(cx.err(
+            1,
+            "",
+            "particles",
+            format!("the scene would hold more than {MAX_PARTICLES} particles"),
+        ));
     }
 
     // Fixed-position particles first (explicit lists and lattices) ...
@@ -540,7 +621,9 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 for a in 0..3 {
                     if periodic[a] && (p[a] < box_lower[a] || p[a] > box_upper[a]) {
                         let (line, key) = match &b.body {
-                            BlockBody::Explicit { positions, .. } => (positions.elem_line(i), positions.elem_key(i)),
+                            BlockBody::Explicit { positions, .. } => {
+                                (positions.elem_line(i), positions.elem_key(i))
+                            }
                             BlockBody::Lattice { origin, .. } => (origin.line, origin.key.clone()),
                             BlockBody::Packing { .. } => (b.sec.line(), String::new()),
                         };
@@ -587,12 +670,17 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 return Err(b.sec.err_at(
                     &format!("upper[{a}]"),
                     upper.line,
-                    format!("must be > lower[{a}] = {}, got {}", num(lower.v[a]), num(upper.v[a])),
+                    format!(
+                        "must be > lower[{a}] = {}, got {}",
+                        num(lower.v[a]),
+                        num(upper.v[a])
+                    ),
                 ));
             }
             if periodic[a] {
                 let l = box_upper[a] - box_lower[a];
-                let same = (lower.v[a] - box_lower[a]).abs() <= 1e-9 * l && (upper.v[a] - box_upper[a]).abs() <= 1e-9 * l;
+                let same = (lower.v[a] - box_lower[a]).abs() <= 1e-9 * l
+                    && (upper.v[a] - box_upper[a]).abs() <= 1e-9 * l;
                 if same {
                     wrap[a] = true;
                 } else if lower.v[a] < box_lower[a] || upper.v[a] > box_upper[a] {
@@ -638,10 +726,14 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
             return Err(b.sec.err_at(
                 &target_key.key,
                 target_key.line,
-                format!("would make about {} particles, more than {MAX_PARTICLES}", num(expected.round())),
+                format!(
+                    "would make about {} particles, more than {MAX_PARTICLES}",
+                    num(expected.round())
+                ),
             ));
         }
-        spec.max_attempts = max_attempts.unwrap_or_else(|| (1000.0 * expected.max(1.0)) as u64 + 100_000);
+        spec.max_attempts =
+            max_attempts.unwrap_or_else(|| (1000.0 * expected.max(1.0)) as u64 + 100_000);
         let existing: Vec<([f64; 3], f64)> = made
             .iter()
             .flatten()
@@ -719,7 +811,10 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     }
 
     // ---- overlaps
-    let positions: Vec<[f64; 3]> = particles.iter().map(|p| [p.position.x, p.position.y, p.position.z]).collect();
+    let positions: Vec<[f64; 3]> = particles
+        .iter()
+        .map(|p| [p.position.x, p.position.y, p.position.z])
+        .collect();
     let radii: Vec<f64> = particles.iter().map(|p| p.radius).collect();
     let (_, overlap) = generate::find_overlap(&positions, &radii, &per, OVERLAP_TOLERANCE);
     if let Some(o) = overlap {
@@ -730,23 +825,19 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     let mean_radius = radii.iter().sum::<f64>() / radii.len() as f64;
     let solid_specs = solids
         .iter()
-        .enumerate()
-        .map(|(s, raw)| {
-            let r_min = particles
-                .iter()
-                .filter(|p| p.solid == Some(s))
-                .map(|p| p.radius)
-                .fold(f64::INFINITY, f64::min);
-            SolidSpec {
-                name: raw.name.v.clone(),
-                bond: raw.bond,
-                tolerance: if r_min.is_finite() { raw.tolerance * r_min } else { 0.0 },
-            }
+        .map(|raw| SolidSpec {
+            name: raw.name.v.clone(),
+            bond: raw.bond,
+            tolerance: raw.tolerance,
         })
         .collect();
 
     let setup = MechanicalSetup {
-        dimension: if two_d { Dimension::Two } else { Dimension::Three },
+        dimension: if two_d {
+            Dimension::Two
+        } else {
+            Dimension::Three
+        },
         periodic,
         box_lower: v3(box_lower),
         box_upper: v3(box_upper),
@@ -789,16 +880,29 @@ fn overlap_error(source: &SceneSource, o: generate::Overlap, radii: &[f64]) -> S
                 let local = k - b.first;
                 let (line, key) = b.field("position", local);
                 let what = match b.kind {
-                    BlockKind::Particles => format!("positions[{local}] of {} (line {line})", b.section.label),
-                    _ => format!("particle #{local} of {} (line {})", b.section.label, b.section.line),
+                    BlockKind::Particles => {
+                        format!("positions[{local}] of {} (line {line})", b.section.label)
+                    }
+                    _ => format!(
+                        "particle #{local} of {} (line {})",
+                        b.section.label, b.section.line
+                    ),
                 };
                 (b.section.label.clone(), line, key, what)
             }
             None => (String::new(), 1, String::new(), format!("particle {k}")),
         }
     };
-    let explicit = |k: usize| source.block_of(k).is_some_and(|b| b.kind == BlockKind::Particles);
-    let blamed = if explicit(o.j) || !explicit(o.i) { o.j } else { o.i };
+    let explicit = |k: usize| {
+        source
+            .block_of(k)
+            .is_some_and(|b| b.kind == BlockKind::Particles)
+    };
+    let blamed = if explicit(o.j) || !explicit(o.i) {
+        o.j
+    } else {
+        o.i
+    };
     let (label, line, key, _) = describe(blamed);
     let (_, _, _, what_i) = describe(o.i);
     let (_, _, _, what_j) = describe(o.j);

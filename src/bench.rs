@@ -1,0 +1,202 @@
+//! `grit bench`: the reference granular bed of `shared/bench/` (32,000 settled
+//! spheres, LAMMPS `atom_style sphere` data file), with the workload the peers
+//! were timed on (`in.bed.lmp`: Hookean normal spring kn = 2·10⁵ with viscous
+//! damping γn = 50, tangential spring kt = 2/7 kn with Coulomb μ = 0.5, gravity,
+//! Δt = 10⁻⁴, skin 0.3, type 2 frozen), timed for each thread count.
+
+use grit_mechanical::setup::*;
+use grit_mechanical::{MechanicalSolver, Vec3};
+use std::path::Path;
+use std::time::Instant;
+
+/// Spheres read from a LAMMPS data file.
+pub struct LammpsBed {
+    pub lower: Vec3,
+    pub upper: Vec3,
+    /// (type, diameter, density, position), in id order.
+    pub atoms: Vec<(u32, f64, f64, Vec3)>,
+}
+
+fn bad(path: &Path, line: usize, what: &str) -> String {
+    format!("{}:{}: {}", path.display(), line, what)
+}
+
+/// Reads the header box and the `Atoms` section (`id type diameter density x y z [ix iy iz]`).
+pub fn read_lammps_data(path: &Path) -> Result<LammpsBed, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lower = Vec3::zeros();
+    let mut upper = Vec3::zeros();
+    let mut count = None;
+    let mut atoms: Vec<(u32, u32, f64, f64, Vec3)> = Vec::new();
+    let mut in_atoms = false;
+    for (k, raw) in text.lines().enumerate().skip(1) {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let words: Vec<&str> = line.split_whitespace().collect();
+        if in_atoms {
+            if words[0].chars().next().is_some_and(|c| c.is_alphabetic()) {
+                in_atoms = false;
+            } else {
+                if words.len() < 7 {
+                    return Err(bad(
+                        path,
+                        k + 1,
+                        "an atom line needs id type diameter density x y z",
+                    ));
+                }
+                let num = |w: &str| {
+                    w.parse::<f64>()
+                        .map_err(|_| bad(path, k + 1, &format!("not a number: {w}")))
+                };
+                let id = words[0]
+                    .parse::<u32>()
+                    .map_err(|_| bad(path, k + 1, "bad atom id"))?;
+                let ty = words[1]
+                    .parse::<u32>()
+                    .map_err(|_| bad(path, k + 1, "bad atom type"))?;
+                let x = Vec3::new(num(words[4])?, num(words[5])?, num(words[6])?);
+                atoms.push((id, ty, num(words[2])?, num(words[3])?, x));
+                continue;
+            }
+        }
+        match words.as_slice() {
+            [n, "atoms"] => count = n.parse::<usize>().ok(),
+            [lo, hi, axis, _] if axis.ends_with("lo") => {
+                let a = match *axis {
+                    "xlo" => 0,
+                    "ylo" => 1,
+                    _ => 2,
+                };
+                lower[a] = lo.parse().map_err(|_| bad(path, k + 1, "bad box bound"))?;
+                upper[a] = hi.parse().map_err(|_| bad(path, k + 1, "bad box bound"))?;
+            }
+            ["Atoms", ..] => in_atoms = true,
+            _ => {}
+        }
+    }
+    if count != Some(atoms.len()) {
+        return Err(format!(
+            "{}: header says {:?} atoms, the Atoms section has {}",
+            path.display(),
+            count,
+            atoms.len()
+        ));
+    }
+    atoms.sort_by_key(|a| a.0);
+    Ok(LammpsBed {
+        lower,
+        upper,
+        atoms: atoms
+            .into_iter()
+            .map(|(_, t, d, r, x)| (t, d, r, x))
+            .collect(),
+    })
+}
+
+/// The LAMMPS workload as a grit scene. LAMMPS damps with m_eff γn v_n; the
+/// paper's law damps with 2α√(K M_ij) δ̇, so α = γn √(m_eff) / (2√kn) for two
+/// moving spheres (m_eff = m/2).
+pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
+    let (kn, gamma_n): (f64, f64) = (2.0e5, 50.0);
+    let (d0, rho0) = (bed.atoms[0].1, bed.atoms[0].2);
+    let m = rho0 * std::f64::consts::PI / 6.0 * d0.powi(3);
+    let alpha = gamma_n * (0.5 * m).sqrt() / (2.0 * kn.sqrt());
+    let material = MaterialSpec {
+        name: "bed".into(),
+        density: rho0,
+        contact: ContactParams {
+            stiffness: kn,
+            damping: alpha,
+            adhesion: 0.0,
+            friction: 0.5,
+            tangential_stiffness: kn * 2.0 / 7.0,
+        },
+    };
+    MechanicalSetup {
+        dimension: Dimension::Three,
+        periodic: [true, true, false],
+        box_lower: bed.lower,
+        box_upper: bed.upper,
+        gravity: Vec3::new(0.0, 0.0, -1.0),
+        materials: vec![material],
+        interactions: vec![],
+        groups: vec![
+            GroupSpec {
+                name: "free".into(),
+                motion: Motion::Free,
+            },
+            GroupSpec {
+                name: "base".into(),
+                motion: Motion::Fixed,
+            },
+        ],
+        solids: vec![],
+        particles: bed
+            .atoms
+            .iter()
+            .map(|&(ty, d, _, x)| ParticleSpec {
+                position: x,
+                velocity: Vec3::zeros(),
+                angular_velocity: Vec3::zeros(),
+                radius: 0.5 * d,
+                material: 0,
+                group: if ty == 2 { 1 } else { 0 },
+                solid: None,
+            })
+            .collect(),
+        time_step: TimeStep::Absolute(1.0e-4),
+        skin: 0.3,
+    }
+}
+
+/// One timing: median particle-steps per second over `repeats` blocks.
+pub struct Timing {
+    pub particle_steps_per_second: Vec<f64>,
+    pub contacts_per_particle: f64,
+    pub rebuilds: u64,
+}
+
+impl Timing {
+    pub fn median(&self) -> f64 {
+        let mut v = self.particle_steps_per_second.clone();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    }
+}
+
+pub fn time_bed(
+    setup: &MechanicalSetup,
+    threads: usize,
+    warmup: u64,
+    steps: u64,
+    repeats: usize,
+) -> Result<Timing, String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    pool.install(|| {
+        let mut solver = MechanicalSolver::new(setup).map_err(|e| e.to_string())?;
+        for _ in 0..warmup {
+            solver.step();
+        }
+        let builds = solver.neighbours().builds;
+        let n = solver.particles().len() as f64;
+        let mut rates = Vec::new();
+        for _ in 0..repeats {
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                solver.step();
+            }
+            rates.push(n * steps as f64 / t0.elapsed().as_secs_f64());
+        }
+        let moving = solver.particles().free.iter().filter(|f| **f).count() as f64;
+        Ok(Timing {
+            particle_steps_per_second: rates,
+            contacts_per_particle: 2.0 * solver.contact_count() as f64 / moving,
+            rebuilds: solver.neighbours().builds - builds,
+        })
+    })
+}

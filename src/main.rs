@@ -1,0 +1,187 @@
+//! grit: coupled thermo-mechanical discrete element solver (command line).
+
+mod bench;
+mod output;
+mod run;
+mod scene;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "grit",
+    version,
+    about = "Coupled thermo-mechanical discrete element solver"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene: NetCDF trajectory (AMBER convention) and a JSON summary.
+    Run {
+        scene: PathBuf,
+        /// Trajectory file (default: the scene's output.file, else SCENE.nc here).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Summary JSON file.
+        #[arg(long)]
+        summary: Option<PathBuf>,
+        /// Worker threads (default: one per core). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Check a scene and print its derived figures; runs nothing.
+    Check { scene: PathBuf },
+    /// Time the solver on the reference granular bed (LAMMPS data file).
+    Bench {
+        /// LAMMPS data file of the bed.
+        #[arg(long, default_value = "../shared/bench/bed32k.data")]
+        data: PathBuf,
+        /// Thread counts to time, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        threads: Vec<usize>,
+        /// Steps per timed block.
+        #[arg(long, default_value_t = 1000)]
+        steps: u64,
+        /// Untimed steps before the timed blocks.
+        #[arg(long, default_value_t = 200)]
+        warmup: u64,
+        /// Timed blocks; the median is reported.
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run {
+            scene,
+            out,
+            summary,
+            threads,
+        } => run::run(
+            &scene,
+            &run::RunOptions {
+                out,
+                summary,
+                threads,
+            },
+        )
+        .map(|s| {
+            println!(
+                "{}: {} steps, t = {:e}, {} frames -> {} ({:.3e} particle-steps/s, {})",
+                scene.display(),
+                s["steps"],
+                s["time"].as_f64().unwrap_or(0.0),
+                s["frames"],
+                s["output"].as_str().unwrap_or(""),
+                s["particle_steps_per_second"].as_f64().unwrap_or(0.0),
+                s["stop_reason"].as_str().unwrap_or("")
+            );
+        }),
+        Command::Check { scene } => check(&scene),
+        Command::Bench {
+            data,
+            threads,
+            steps,
+            warmup,
+            repeats,
+        } => run_bench(&data, &threads, steps, warmup, repeats),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("grit: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn check(path: &std::path::Path) -> Result<(), String> {
+    let (scene, m) = run::prepare(path)?;
+    let p = m.particles();
+    let free = p.free.iter().filter(|f| **f).count();
+    println!("scene        {} ({})", path.display(), scene.title);
+    println!(
+        "dimension    {:?}, periodic {:?}",
+        m.domain().dimension,
+        m.domain().periodic
+    );
+    println!("particles    {} ({} free)", p.len(), free);
+    println!("bonds        {}", m.bond_count());
+    for g in m.groups() {
+        println!(
+            "group        {:<12} {:>8} particles, mass {:e}, rigid {}",
+            g.name,
+            g.members.len(),
+            g.mass,
+            g.is_rigid()
+        );
+    }
+    println!(
+        "contacts     {} at t = 0, {} neighbour pairs",
+        m.contact_count(),
+        m.neighbours().pairs.len()
+    );
+    let c = m.critical_step();
+    println!(
+        "critical Δt  {:e} {} ({})",
+        c.step, scene.units.time, c.reason
+    );
+    println!(
+        "time step    {:e} {} = {:.4} Δt_c",
+        m.time_step(),
+        scene.units.time,
+        m.time_step() / c.step
+    );
+    if let Some(t) = scene.stop.end_time {
+        println!(
+            "steps        {} to end_time {t}",
+            (t / m.time_step()).round() as u64
+        );
+    }
+    println!(
+        "memory       {:.1} MiB (particle, pair and bond arrays)",
+        m.memory_bytes() as f64 / (1 << 20) as f64
+    );
+    Ok(())
+}
+
+fn run_bench(
+    data: &std::path::Path,
+    threads: &[usize],
+    steps: u64,
+    warmup: u64,
+    repeats: usize,
+) -> Result<(), String> {
+    let bed = bench::read_lammps_data(data)?;
+    let setup = bench::bed_setup(&bed);
+    println!(
+        "bed: {} spheres from {}, {} warm-up + {} × {} timed steps",
+        bed.atoms.len(),
+        data.display(),
+        warmup,
+        repeats,
+        steps
+    );
+    println!("threads  particle-steps/s (median)  per thread  contacts/sphere  rebuilds");
+    for &t in threads {
+        let timing = bench::time_bed(&setup, t, warmup, steps, repeats)?;
+        let m = timing.median();
+        println!(
+            "{:>7}  {:>26.3e}  {:>10.3e}  {:>15.2}  {:>8}",
+            t,
+            m,
+            m / t as f64,
+            timing.contacts_per_particle,
+            timing.rebuilds
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,465 @@
+//! `grit run`: a scene from its file to the trajectory and the summary.
+
+use crate::output::trajectory::{
+    FieldSpec, Frame, SeriesSpec, TrajectoryHeader, TrajectoryWriter, Units as OutUnits,
+};
+use crate::scene::{self, Scene};
+use grit_mechanical::MechanicalSolver;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+pub struct RunOptions {
+    pub out: Option<PathBuf>,
+    pub summary: Option<PathBuf>,
+    pub threads: Option<usize>,
+}
+
+/// Loads a scene and builds its solver, with every refusal located in the file.
+pub fn prepare(path: &Path) -> Result<(Scene, MechanicalSolver), String> {
+    let scene = scene::load(path).map_err(|e| e.to_string())?;
+    let solver =
+        MechanicalSolver::new(&scene.setup).map_err(|e| scene.source.locate(&e).to_string())?;
+    Ok((scene, solver))
+}
+
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        if t == 0 {
+            return Err("--threads must be at least 1".into());
+        }
+        b = b.num_threads(t);
+    }
+    b.build()
+        .map_err(|e| format!("cannot start the thread pool: {e}"))
+}
+
+/// Why a run stopped.
+fn stop_reason(scene: &Scene, m: &MechanicalSolver) -> Option<String> {
+    let s = &scene.stop;
+    if let Some(t) = s.end_time {
+        // stop at the step closest to the end time
+        if m.time() + 0.5 * m.time_step() >= t {
+            return Some(format!("end_time {t} reached"));
+        }
+    }
+    if let Some(n) = s.steps {
+        if m.steps() >= n {
+            return Some(format!("{n} steps done"));
+        }
+    }
+    if let Some(n) = s.broken_bonds {
+        if m.broken_bonds() >= n {
+            return Some(format!("{} bonds broken (limit {n})", m.broken_bonds()));
+        }
+    }
+    if let Some((solid, n)) = s.detached {
+        let d = m.detached(solid);
+        if d >= n {
+            return Some(format!(
+                "{d} particles detached from solid '{}' (limit {n})",
+                m.solid_names()[solid]
+            ));
+        }
+    }
+    None
+}
+
+/// Estimated steps of the run, when the stop conditions fix it.
+fn expected_steps(scene: &Scene, m: &MechanicalSolver) -> Option<u64> {
+    let by_time = scene
+        .stop
+        .end_time
+        .map(|t| (t / m.time_step()).round() as u64);
+    match (by_time, scene.stop.steps) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Per-frame series of the scene, in the order of [`series_specs`].
+fn series_values(m: &mut MechanicalSolver) -> Vec<Vec<f64>> {
+    let e = m.energies();
+    let groups = m.groups().len();
+    let mut forces = Vec::with_capacity(3 * groups);
+    let mut moved = Vec::with_capacity(3 * groups);
+    for g in 0..groups {
+        forces.extend(m.group_force(g).iter());
+        moved.extend(m.groups()[g].displacement.iter());
+    }
+    vec![
+        vec![e.kinetic],
+        vec![e.rotational],
+        vec![e.elastic],
+        vec![e.gravitational],
+        vec![e.dissipated.total()],
+        vec![e.driver_work],
+        vec![e.balance()],
+        vec![m.broken_bonds() as f64],
+        forces,
+        moved,
+    ]
+}
+
+fn series_specs(scene: &Scene, groups: usize) -> Vec<SeriesSpec> {
+    let u = &scene.units;
+    let s = |name: &str, units: &str, long: &str, width: usize| SeriesSpec {
+        name: name.into(),
+        units: units.into(),
+        long_name: long.into(),
+        width,
+    };
+    vec![
+        s(
+            "kinetic_energy",
+            &u.energy,
+            "translational kinetic energy",
+            1,
+        ),
+        s(
+            "rotational_energy",
+            &u.energy,
+            "rotational kinetic energy",
+            1,
+        ),
+        s(
+            "elastic_energy",
+            &u.energy,
+            "energy stored in contacts and bonds",
+            1,
+        ),
+        s(
+            "gravitational_energy",
+            &u.energy,
+            "gravitational potential energy",
+            1,
+        ),
+        s(
+            "dissipated_energy",
+            &u.energy,
+            "energy dissipated since the start",
+            1,
+        ),
+        s(
+            "driver_work",
+            &u.energy,
+            "work done by the group drivers since the start",
+            1,
+        ),
+        s(
+            "energy_balance",
+            &u.energy,
+            "kinetic + elastic + gravitational + dissipated - driver work",
+            1,
+        ),
+        s(
+            "broken_bonds",
+            "1",
+            "solid joints broken since the start",
+            1,
+        ),
+        s(
+            "group_force",
+            &u.force,
+            "contact and bond force on each group (x, y, z per group)",
+            3 * groups,
+        ),
+        s(
+            "group_displacement",
+            &u.length,
+            "displacement of each rigid group since the start",
+            3 * groups,
+        ),
+    ]
+}
+
+struct FrameData {
+    coordinates: Vec<[f64; 3]>,
+    velocities: Vec<[f64; 3]>,
+    forces: Vec<[f64; 3]>,
+    scalars: Vec<Vec<f64>>,
+    ints: Vec<Vec<i32>>,
+}
+
+/// Gathers the particle arrays in id order.
+fn frame_data(m: &MechanicalSolver, order: &mut Vec<u32>) -> FrameData {
+    let p = m.particles();
+    *order = m.index_of_id();
+    let v3 = |a: &[grit_mechanical::Vec3]| {
+        order
+            .iter()
+            .map(|&i| a[i as usize].into())
+            .collect::<Vec<[f64; 3]>>()
+    };
+    let f64s = |a: &[f64]| order.iter().map(|&i| a[i as usize]).collect::<Vec<f64>>();
+    let mut ints = vec![
+        order.iter().map(|&i| p.id[i as usize] as i32 + 1).collect(),
+        order.iter().map(|&i| p.group[i as usize] as i32).collect(),
+        order
+            .iter()
+            .map(|&i| p.material[i as usize] as i32 + 1)
+            .collect(),
+    ];
+    if let Some(b) = m.bonds() {
+        ints.push(order.iter().map(|&i| b.count[i as usize] as i32).collect());
+    }
+    FrameData {
+        coordinates: v3(&p.position),
+        velocities: v3(&p.velocity),
+        forces: v3(&p.force),
+        scalars: vec![
+            f64s(&p.radius),
+            f64s(&p.mass),
+            f64s(&p.dissipated_total),
+            order
+                .iter()
+                .map(|&i| p.angular_velocity[i as usize].norm())
+                .collect(),
+        ],
+        ints,
+    }
+}
+
+/// First particle with a non-finite position or velocity, as a message.
+fn non_finite(m: &MechanicalSolver) -> Option<String> {
+    let p = m.particles();
+    for i in 0..p.len() {
+        for (what, v) in [("position", &p.position[i]), ("velocity", &p.velocity[i])] {
+            if !v.iter().all(|x| x.is_finite()) {
+                return Some(format!(
+                    "the run went non-finite at step {} (t = {:e}): particle {} has {} {:?}; the output holds the frames before",
+                    m.steps(),
+                    m.time(),
+                    p.id[i] + 1,
+                    what,
+                    v.as_slice()
+                ));
+            }
+        }
+    }
+    None
+}
+
+pub fn run(scene_path: &Path, options: &RunOptions) -> Result<Value, String> {
+    let pool = thread_pool(options.threads)?;
+    pool.install(|| run_in_pool(scene_path, options, pool.current_num_threads()))
+}
+
+fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Result<Value, String> {
+    let (scene, mut m) = prepare(scene_path)?;
+    let out = options
+        .out
+        .clone()
+        .or_else(|| scene.output.file.clone())
+        .unwrap_or_else(|| {
+            PathBuf::from(format!(
+                "{}.nc",
+                scene_path
+                    .file_stem()
+                    .map_or("grit".into(), |s| s.to_string_lossy())
+            ))
+        });
+    let u = &scene.units;
+    let field = |name: &str, units: &str, long: &str| FieldSpec {
+        name: name.into(),
+        units: units.into(),
+        long_name: long.into(),
+    };
+    let mut int_fields = vec![
+        field("id", "1", "particle identifier, 1-based, in scene order"),
+        field("group", "1", "group index (0: free particles)"),
+        field("type", "1", "material index, 1-based"),
+    ];
+    if m.bonds().is_some() {
+        int_fields.push(field("bonds", "1", "intact solid joints of the particle"));
+    }
+    let groups = m.groups().len();
+    let header = TrajectoryHeader {
+        n_atoms: m.particles().len(),
+        title: scene.title.clone(),
+        program_version: env!("CARGO_PKG_VERSION").into(),
+        units: OutUnits {
+            length: u.length.clone(),
+            time: u.time.clone(),
+            mass: u.mass.clone(),
+            velocity: u.velocity.clone(),
+            force: u.force.clone(),
+            energy: u.energy.clone(),
+        },
+        periodic: m.domain().periodic,
+        cell_origin: m.domain().lower.into(),
+        cell_lengths: m.domain().cell_lengths(),
+        scalar_fields: vec![
+            field("radius", &u.length, "particle radius"),
+            field("mass", &u.mass, "particle mass"),
+            field(
+                "dissipated",
+                &u.energy,
+                "mechanical energy dissipated into the particle since the start",
+            ),
+            field("spin", &format!("1/{}", u.time), "angular speed"),
+        ],
+        int_fields,
+        series: series_specs(&scene, groups),
+        series_labels: vec![],
+    };
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    let mut writer = TrajectoryWriter::create(&out, header).map_err(|e| e.to_string())?;
+    let mut order = Vec::new();
+    let mut write =
+        |m: &mut MechanicalSolver, writer: &mut TrajectoryWriter| -> Result<(), String> {
+            if let Some(message) = non_finite(m) {
+                return Err(message);
+            }
+            let series = series_values(m);
+            let d = frame_data(m, &mut order);
+            let scalars: Vec<&[f64]> = d.scalars.iter().map(|v| v.as_slice()).collect();
+            let ints: Vec<&[i32]> = d.ints.iter().map(|v| v.as_slice()).collect();
+            let series: Vec<&[f64]> = series.iter().map(|v| v.as_slice()).collect();
+            writer
+                .write_frame(&Frame {
+                    time: m.time(),
+                    coordinates: &d.coordinates,
+                    velocities: &d.velocities,
+                    forces: &d.forces,
+                    scalars: &scalars,
+                    ints: &ints,
+                    series: &series,
+                })
+                .map_err(|e| e.to_string())
+        };
+    let total = expected_steps(&scene, &m);
+    let bar = match total {
+        Some(n) => ProgressBar::new(n),
+        None => ProgressBar::new_spinner(),
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps, ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let n = m.particles().len() as f64;
+    let started = Instant::now();
+    write(&mut m, &mut writer)?;
+    let every = scene.output.every.max(1);
+    let mut last_written = 0;
+    let reason = loop {
+        if let Some(r) = stop_reason(&scene, &m) {
+            break r;
+        }
+        m.step();
+        if m.steps() % every == 0 {
+            write(&mut m, &mut writer)?;
+            last_written = m.steps();
+        }
+        if m.steps() % 100 == 0 {
+            bar.set_position(m.steps());
+            let rate = n * m.steps() as f64 / started.elapsed().as_secs_f64();
+            bar.set_message(format!(
+                "t = {:.4e} {}, {:.3e} particle-steps/s",
+                m.time(),
+                scene.units.time,
+                rate
+            ));
+        }
+    };
+    if last_written != m.steps() {
+        write(&mut m, &mut writer)?;
+    }
+    let frames = writer.frames_written();
+    writer.finish().map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let summary = summary(
+        scene_path, &scene, &mut m, &out, frames, wall, threads, &reason,
+    );
+    if let Some(path) = &options.summary {
+        let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+        std::fs::write(path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(summary)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn summary(
+    scene_path: &Path,
+    scene: &Scene,
+    m: &mut MechanicalSolver,
+    out: &Path,
+    frames: usize,
+    wall: f64,
+    threads: usize,
+    reason: &str,
+) -> Value {
+    let e = m.energies();
+    let groups: Vec<Value> = (0..m.groups().len())
+        .map(|g| {
+            let group = &m.groups()[g];
+            json!({
+                "name": group.name,
+                "particles": group.members.len(),
+                "rigid": group.is_rigid(),
+                "force": m.group_force(g).as_slice(),
+                "velocity": group.velocity.as_slice(),
+                "displacement": group.displacement.as_slice(),
+                "driver_work": group.driver_work,
+            })
+        })
+        .collect();
+    let detached: serde_json::Map<String, Value> = m
+        .solid_names()
+        .iter()
+        .enumerate()
+        .map(|(s, name)| (name.clone(), json!(m.detached(s))))
+        .collect();
+    let n = m.particles().len();
+    json!({
+        "scene": scene_path.display().to_string(),
+        "title": scene.title,
+        "output": out.display().to_string(),
+        "stop_reason": reason,
+        "particles": n,
+        "bonds": m.bond_count(),
+        "steps": m.steps(),
+        "time": m.time(),
+        "time_step": m.time_step(),
+        "critical_time_step": m.critical_step().step,
+        "frames": frames,
+        "threads": threads,
+        "wall_seconds": wall,
+        "particle_steps_per_second": n as f64 * m.steps() as f64 / wall,
+        "neighbour_rebuilds": m.neighbours().builds,
+        "contacts": m.contact_count(),
+        "broken_bonds": m.broken_bonds(),
+        "detached": detached,
+        "energies": {
+            "kinetic": e.kinetic,
+            "rotational": e.rotational,
+            "elastic": e.elastic,
+            "gravitational": e.gravitational,
+            "dissipated": {
+                "contact_damping": e.dissipated.contact_damping,
+                "friction": e.dissipated.friction,
+                "bond_damping": e.dissipated.bond_damping,
+                "rupture": e.dissipated.rupture,
+                "total": e.dissipated.total(),
+            },
+            "driver_work": e.driver_work,
+            "balance": e.balance(),
+        },
+        "groups": groups,
+        "units": {
+            "length": scene.units.length,
+            "mass": scene.units.mass,
+            "time": scene.units.time,
+            "force": scene.units.force,
+            "energy": scene.units.energy,
+            "velocity": scene.units.velocity,
+        },
+    })
+}
