@@ -303,7 +303,17 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         ],
         int_fields,
         series: series_specs(&scene, groups),
-        series_labels: vec![],
+        series_labels: ["group_force", "group_displacement"]
+            .iter()
+            .map(|series| {
+                let labels = m
+                    .groups()
+                    .iter()
+                    .flat_map(|g| ["x", "y", "z"].map(|a| format!("{}.{a}", g.name)))
+                    .collect();
+                (series.to_string(), labels)
+            })
+            .collect(),
     };
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;

@@ -12,25 +12,25 @@ use crate::parallel::{Split, for_each_chunk};
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
-/// Per-particle energy terms of the last step, for the whole pairs a particle
-/// is the first member of: (elastic, damping, friction).
-pub type PairEnergies = Vec3;
+/// Energy terms of the last step of one chunk of particles, for the pairs
+/// whose first member is in the chunk: (elastic, damping, friction).
+pub type ChunkEnergies = Vec3;
 
 struct ContactState<'a> {
     force: &'a mut [Vec3],
     torque: &'a mut [Vec3],
     dissipated: &'a mut [f64],
-    energies: &'a mut [PairEnergies],
+    energies: &'a mut [ChunkEnergies],
     slots: &'a mut [PairSlot],
     history: &'a mut [Vec3],
 }
 
 impl Split for ContactState<'_> {
-    fn split(self, particle: usize, pair: usize) -> (Self, Self) {
+    fn split(self, chunk: usize, particle: usize, pair: usize) -> (Self, Self) {
         let (f0, f1) = self.force.split_at_mut(particle);
         let (t0, t1) = self.torque.split_at_mut(particle);
         let (d0, d1) = self.dissipated.split_at_mut(particle);
-        let (e0, e1) = self.energies.split_at_mut(particle);
+        let (e0, e1) = self.energies.split_at_mut(chunk);
         let (s0, s1) = self.slots.split_at_mut(pair);
         let (h0, h1) = if self.history.is_empty() {
             (Default::default(), Default::default())
@@ -68,7 +68,7 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
     list: &mut NeighbourList,
     table: &PairTable,
     shifts: &[Vec3; 27],
-    energies: &mut [PairEnergies],
+    energies: &mut [ChunkEnergies],
     dt: f64,
 ) {
     let ParticleSet {
@@ -108,6 +108,7 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         &|c, s: ContactState| {
             let i0 = chunk_particles[c];
             let p0 = chunk_pairs[c];
+            let mut chunk_energy = Vec3::zeros();
             for (k, i) in (i0..chunk_particles[c + 1]).enumerate() {
                 let xi = position[i];
                 let vi = velocity[i];
@@ -186,8 +187,9 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                 s.force[k] = f;
                 s.torque[k] = t;
                 s.dissipated[k] = 0.5 * (damped + slipped);
-                s.energies[k] = Vec3::new(elastic, damped, slipped);
+                chunk_energy += Vec3::new(elastic, damped, slipped);
             }
+            s.energies[0] = chunk_energy;
         },
     );
 }

@@ -36,13 +36,28 @@ pub fn kick_free(particles: &mut ParticleSet, gravity: &Vec3, half_dt: f64) {
         });
 }
 
-/// x += Δt v for every particle.
-pub fn drift(particles: &mut ParticleSet, dt: f64) {
+/// x += Δt v for every particle; returns whether one of them is now further
+/// than √`limit2` from its `reference` position (the neighbour-list check,
+/// fused into the same pass).
+pub fn drift(particles: &mut ParticleSet, dt: f64, reference: &[Vec3], limit2: f64) -> bool {
+    if reference.len() != particles.len() {
+        particles
+            .position
+            .par_iter_mut()
+            .zip(particles.velocity.par_iter())
+            .for_each(|(x, v)| *x += v * dt);
+        return true;
+    }
     particles
         .position
         .par_iter_mut()
         .zip(particles.velocity.par_iter())
-        .for_each(|(x, v)| *x += v * dt);
+        .zip(reference.par_iter())
+        .map(|((x, v), r)| {
+            *x += v * dt;
+            (*x - r).norm_squared() > limit2
+        })
+        .reduce(|| false, |a, b| a || b)
 }
 
 /// Gives every member of a rigid group the group's velocity and no spin.

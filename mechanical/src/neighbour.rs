@@ -116,17 +116,10 @@ impl NeighbourList {
         Ok(())
     }
 
-    /// True once some particle has moved more than skin / 2 since the last build.
-    pub fn needs_rebuild(&self, particles: &ParticleSet) -> bool {
-        if self.reference.len() != particles.len() {
-            return true;
-        }
-        let limit = 0.25 * self.skin * self.skin;
-        particles
-            .position
-            .par_iter()
-            .zip(self.reference.par_iter())
-            .any(|(x, r)| (x - r).norm_squared() > limit)
+    /// Positions at the last build, and the squared displacement (skin/2)²
+    /// beyond which the list must be rebuilt.
+    pub fn rebuild_check(&self) -> (&[Vec3], f64) {
+        (&self.reference, 0.25 * self.skin * self.skin)
     }
 
     /// Cell grid for the current positions (wrapped on periodic axes), and

@@ -37,9 +37,9 @@ where
     scratch.iter().fold(Vec3::zeros(), |a, b| a + b)
 }
 
-/// Mutable state that can be cut in two at a particle index and a pair index.
+/// Mutable state that can be cut in two at a chunk, a particle and a pair index.
 pub trait Split: Sized + Send {
-    fn split(self, particle: usize, pair: usize) -> (Self, Self);
+    fn split(self, chunk: usize, particle: usize, pair: usize) -> (Self, Self);
 }
 
 /// Runs `f(chunk, state)` for every chunk `c` of particles
@@ -64,7 +64,7 @@ where
             return;
         }
         let mid = (c0 + c1) / 2;
-        let (left, right) = state.split(pb[mid] - pb[c0], qb[mid] - qb[c0]);
+        let (left, right) = state.split(mid - c0, pb[mid] - pb[c0], qb[mid] - qb[c0]);
         rayon::join(
             || recurse(c0, mid, pb, qb, left, f),
             || recurse(mid, c1, pb, qb, right, f),
@@ -97,7 +97,7 @@ mod tests {
 
     struct Pieces<'a>(&'a mut [usize], &'a mut [usize]);
     impl Split for Pieces<'_> {
-        fn split(self, p: usize, q: usize) -> (Self, Self) {
+        fn split(self, _: usize, p: usize, q: usize) -> (Self, Self) {
             let (a, b) = self.0.split_at_mut(p);
             let (c, d) = self.1.split_at_mut(q);
             (Pieces(a, c), Pieces(b, d))

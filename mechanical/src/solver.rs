@@ -7,7 +7,7 @@ use crate::contact::{CoulombSpring, Frictionless, LinearNormal};
 use crate::domain::Domain;
 use crate::energy::{Dissipation, Energies};
 use crate::error::SetupError;
-use crate::forces::{PairEnergies, contact_forces, gather};
+use crate::forces::{ChunkEnergies, contact_forces, gather};
 use crate::group::Group;
 use crate::integrator::{drift, impose_group_velocity, kick_free};
 use crate::material::PairTable;
@@ -95,7 +95,8 @@ pub struct MechanicalSolver {
     time: f64,
     steps: u64,
     dissipated: Dissipation,
-    energies: Vec<PairEnergies>,
+    /// Energy terms of the last step per force-loop chunk.
+    energies: Vec<ChunkEnergies>,
     shifts: [Vec3; 27],
     scratch: Vec<f64>,
     scratch_vec: Vec<Vec3>,
@@ -409,7 +410,7 @@ impl MechanicalSolver {
             time: 0.0,
             steps: 0,
             dissipated: Dissipation::default(),
-            energies: vec![Vec3::zeros(); n],
+            energies: Vec::new(),
             scratch: Vec::new(),
             scratch_vec: Vec::new(),
         };
@@ -501,7 +502,6 @@ impl MechanicalSolver {
             if let Some(b) = &mut self.bonds {
                 b.permute_particles(&order, &new_index, &self.domain, &self.particles);
             }
-            self.energies = order.iter().map(|&o| self.energies[o as usize]).collect();
         } else if let Some(b) = &mut self.bonds {
             b.refresh_shifts(&self.domain, &self.particles);
         }
@@ -518,6 +518,8 @@ impl MechanicalSolver {
             &carried,
             self.friction,
         );
+        self.energies
+            .resize(self.neighbours.chunk_particles.len() - 1, Vec3::zeros());
     }
 
     fn compute_forces(&mut self) {
@@ -544,8 +546,7 @@ impl MechanicalSolver {
                 .iter()
                 .fold(Vec3::zeros(), |a, &m| a + self.particles.force[m as usize]);
         }
-        let e = &self.energies;
-        let lost = parallel::sum_vec(e.len(), &mut self.scratch_vec, |i| e[i]);
+        let lost = self.energies.iter().fold(Vec3::zeros(), |a, b| a + b);
         self.dissipated.contact_damping += lost.y;
         self.dissipated.friction += lost.z;
         if let Some(b) = &mut self.bonds {
@@ -572,7 +573,8 @@ impl MechanicalSolver {
     /// Advances one step of Δt.
     pub fn step(&mut self) {
         self.kick();
-        drift(&mut self.particles, self.dt);
+        let (reference, limit2) = self.neighbours.rebuild_check();
+        let moved = drift(&mut self.particles, self.dt, reference, limit2);
         self.particles
             .orientation
             .advance(&self.particles.angular_velocity, self.dt);
@@ -581,7 +583,7 @@ impl MechanicalSolver {
         }
         self.time += self.dt;
         self.steps += 1;
-        if self.neighbours.needs_rebuild(&self.particles) {
+        if moved {
             self.rebuild();
         }
         self.compute_forces();
@@ -689,8 +691,7 @@ impl MechanicalSolver {
                 0.0
             }
         });
-        let e = &self.energies;
-        let mut elastic = parallel::sum(e.len(), s, |i| e[i].x);
+        let mut elastic = self.energies.iter().map(|e| e.x).sum::<f64>();
         if let Some(b) = &self.bonds {
             let slots = &b.slots;
             elastic += parallel::sum(slots.len(), s, |k| slots[k].elastic_energy);
@@ -709,8 +710,7 @@ impl MechanicalSolver {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         let n = self.particles.len();
-        let per_particle =
-            7 * size_of::<Vec3>() + 6 * size_of::<f64>() + 5 + size_of::<PairEnergies>();
+        let per_particle = 7 * size_of::<Vec3>() + 6 * size_of::<f64>() + 5 + 0;
         let nl = &self.neighbours;
         let per_pair = size_of::<crate::neighbour::PairEntry>()
             + size_of::<crate::neighbour::PairSlot>()

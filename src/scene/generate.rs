@@ -166,10 +166,12 @@ impl Grid {
         max_cells: usize,
     ) -> Self {
         let extent = [0, 1, 2].map(|a| (upper[a] - lower[a]).max(0.0));
+        // A cell size that is not a finite positive number (radii near f64::MAX)
+        // gives a single cell: slow but right.
         let mut c = if min_cell > 0.0 && min_cell.is_finite() {
             min_cell
         } else {
-            1.0
+            f64::INFINITY
         };
         let counts = |c: f64| -> [usize; 3] {
             [0, 1, 2].map(|a| {
@@ -189,11 +191,12 @@ impl Grid {
         // Non-periodic axes keep the cell size c (the last cell takes the rest);
         // periodic ones divide their period evenly.
         let cell = [0, 1, 2].map(|a| {
-            if wrap[a] {
+            let c = if wrap[a] {
                 (extent[a] / n[a] as f64).max(c)
             } else {
                 c
-            }
+            };
+            if c.is_finite() { c } else { f64::MAX }
         });
         Grid {
             lower,
@@ -400,6 +403,9 @@ pub(crate) struct PackingSpec {
     pub max_attempts: u64,
 }
 
+/// The packing gives up after this many trials in a row without placing a particle.
+pub(crate) const MAX_FAILURES_IN_A_ROW: u64 = 1_000_000;
+
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Packed {
     pub positions: Vec<[f64; 3]>,
@@ -506,10 +512,11 @@ pub(crate) fn pack(
     };
     let mut volume = 0.0;
     let mut attempts = 0u64;
+    let mut failures = 0u64;
     let mut cells = Vec::with_capacity(27);
     let mut r = draw_radius(&mut rng);
     while !done(pos.len() - n_existing, volume) {
-        if attempts >= spec.max_attempts {
+        if attempts >= spec.max_attempts || failures >= MAX_FAILURES_IN_A_ROW {
             return Err(Unreached {
                 placed: pos.len() - n_existing,
                 fraction: volume / box_volume,
@@ -551,6 +558,9 @@ pub(crate) fn pack(
             rad.push(r);
             volume += spec.particle_volume(r);
             r = draw_radius(&mut rng);
+            failures = 0;
+        } else {
+            failures += 1;
         }
     }
     Ok(Packed {

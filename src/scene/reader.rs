@@ -127,8 +127,12 @@ fn distance(a: &str, b: &str) -> usize {
 
 /// The entry of `allowed` closest to `word`, if it is close enough to be a typo.
 pub(crate) fn closest<'b>(word: &str, allowed: &[&'b str]) -> Option<&'b str> {
+    if word.len() > 64 {
+        return None;
+    }
     allowed
         .iter()
+        .filter(|a| a.len() <= 64)
         .map(|a| (distance(word, a), *a))
         .min_by_key(|(d, _)| *d)
         .filter(|(d, a)| *d <= 2 || (*d <= 3 && a.chars().count() > 8))

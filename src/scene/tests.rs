@@ -1249,3 +1249,62 @@ fn overlap_check_sees_through_periodic_boundaries() {
     let (_, found) = generate::find_overlap(&p, &r, &Periodicity::none(), 1e-6);
     assert!(found.is_none());
 }
+
+#[test]
+fn refuses_a_packing_denser_than_any_packing() {
+    let src = format!(
+        "{BASE}\n[[packing]]\nmaterial = \"steel\"\nlower = [0.0, 0.0, 0.01]\nupper = [0.01, 0.01, 0.02]\nradius = 0.001\ncount = 200\n"
+    );
+    refused(
+        &src,
+        line_of(&src, "count = 200"),
+        "count",
+        "above even the closest packing",
+    );
+}
+
+#[test]
+fn never_panics_on_mangled_scenes() {
+    // Deterministic mutations of valid scenes: every one is parsed or refused
+    // with a located error, none panics.
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let pieces = [
+        "-", "0", "1e308", "-1e308", "\"", "[", "]", "=", "\n", ",", ".", "nan", "inf", "{", "}",
+        "x", "[[", "1e-300",
+    ];
+    let mut refused_count = 0;
+    for base in [BASE, IMPACT, BAR] {
+        for _ in 0..700 {
+            let mut s: Vec<char> = base.chars().collect();
+            for _ in 0..rng.random_range(1..4usize) {
+                let at = rng.random_range(0..s.len());
+                match rng.random_range(0..3u32) {
+                    0 => {
+                        s.remove(at);
+                    }
+                    1 => {
+                        let p = pieces[rng.random_range(0..pieces.len())];
+                        for (k, c) in p.chars().enumerate() {
+                            s.insert(at + k, c);
+                        }
+                    }
+                    _ => {
+                        let p = pieces[rng.random_range(0..pieces.len())];
+                        let end = (at + p.len()).min(s.len());
+                        s.splice(at..end, p.chars());
+                    }
+                }
+            }
+            let src: String = s.into_iter().collect();
+            if let Err(e) = parse(&src, "m.toml") {
+                refused_count += 1;
+                assert!(e.line >= 1 && e.to_string().starts_with("m.toml:"), "{e}");
+            }
+        }
+    }
+    assert!(
+        refused_count > 1000,
+        "only {refused_count} of 2100 mangled scenes refused"
+    );
+}

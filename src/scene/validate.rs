@@ -607,6 +607,13 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 ..
             } => {
                 let p = generate::lattice(*lattice, origin.v, count.v, *spacing);
+                if p.iter().any(|q| q.iter().any(|x| !x.is_finite())) {
+                    return Err(b.sec.err_at(
+                        &count.key,
+                        count.line,
+                        "the lattice reaches beyond the range of numbers",
+                    ));
+                }
                 let r = vec![radius.v; p.len()];
                 Some((p, r))
             }
@@ -666,6 +673,13 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         let axes: &[usize] = if two_d { &[0, 2] } else { &[0, 1, 2] };
         let mut wrap = [false; 3];
         for &a in axes {
+            if !(upper.v[a] - lower.v[a]).is_finite() {
+                return Err(b.sec.err_at(
+                    &upper.key,
+                    upper.line,
+                    "the box is wider than the range of numbers",
+                ));
+            }
             if upper.v[a] <= lower.v[a] {
                 return Err(b.sec.err_at(
                     &format!("upper[{a}]"),
@@ -729,6 +743,18 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 format!(
                     "would make about {} particles, more than {MAX_PARTICLES}",
                     num(expected.round())
+                ),
+            ));
+        }
+        let closest = if two_d { 0.9069 } else { 0.7405 };
+        let asked = expected * spec.particle_volume(radius.mean()) / spec.box_volume();
+        if asked > closest {
+            return Err(b.sec.err_at(
+                &target_key.key,
+                target_key.line,
+                format!(
+                    "cannot be reached: it asks for a volume fraction of about {asked:.3}, above even the closest packing ({closest}); random sequential addition jams near {}",
+                    if two_d { "0.55 in 2D" } else { "0.38 in 3D" }
                 ),
             ));
         }
