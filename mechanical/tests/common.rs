@@ -62,3 +62,55 @@ pub fn setup(
 fn particles_mean_radius() -> f64 {
     1.0
 }
+
+pub fn group(name: &str, motion: Motion) -> GroupSpec {
+    GroupSpec {
+        name: name.into(),
+        motion,
+    }
+}
+
+pub fn bond_law(stiffness: f64, damping: f64, rupture: RuptureSpec) -> BondLawSpec {
+    BondLawSpec {
+        stiffness,
+        // a quarter of the normal stiffness: 3.5 k (spheres) or 3 k (discs) stays
+        // below K, so the normal spring sets the critical step
+        tangential_stiffness: 0.25 * stiffness,
+        damping,
+        rupture,
+    }
+}
+
+pub fn solid(bond: BondLawSpec, tolerance: f64) -> SolidSpec {
+    SolidSpec {
+        name: "solid".into(),
+        bond,
+        tolerance,
+    }
+}
+
+/// Mass of a sphere (3D, density per volume) or a disc (2D, per area).
+pub fn mass_of(dimension: Dimension, density: f64, radius: f64) -> f64 {
+    match dimension {
+        Dimension::Three => density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3),
+        Dimension::Two => density * std::f64::consts::PI * radius * radius,
+    }
+}
+
+/// Current index of the particle with input id `id`.
+pub fn index(m: &grit_mechanical::MechanicalSolver, id: usize) -> usize {
+    m.index_of_id()[id] as usize
+}
+
+/// Deterministic hash in [0, 1) of (k, salt): no random-number crate needed.
+pub fn hash01(k: u64, salt: u64) -> f64 {
+    let mut x = k
+        .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(salt.wrapping_mul(0xD1B5_4A32_D192_ED03));
+    x ^= x >> 31;
+    x = x.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x ^= x >> 29;
+    x = x.wrapping_mul(0x94D0_49BB_1331_11EB);
+    x ^= x >> 32;
+    (x >> 11) as f64 / (1u64 << 53) as f64
+}

@@ -582,9 +582,10 @@ fn one_or_each_vec3(
     }
 }
 
-fn names(
-    sec: &Section,
-) -> Result<(Loc<String>, Option<Loc<String>>, Option<Loc<String>>), SceneError> {
+/// `material`, `group` and `solid` of a block.
+type BlockNames = (Loc<String>, Option<Loc<String>>, Option<Loc<String>>);
+
+fn names(sec: &Section) -> Result<BlockNames, SceneError> {
     let material = sec.req("material", sec.string("material")?)?;
     Ok((material, sec.string("group")?, sec.string("solid")?))
 }

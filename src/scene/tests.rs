@@ -1147,8 +1147,8 @@ fn packing_reaches_its_count_without_overlap_inside_the_box() {
     assert_eq!(a.positions.len(), 300);
     assert_no_overlap(&a.positions, &a.radii, &Periodicity::none());
     for (p, r) in a.positions.iter().zip(&a.radii) {
-        for ax in 0..3 {
-            assert!(p[ax] - r >= spec.lower[ax] && p[ax] + r <= spec.upper[ax]);
+        for ((x, lo), hi) in p.iter().zip(spec.lower).zip(spec.upper) {
+            assert!(x - r >= lo && x + r <= hi);
         }
     }
     let b = generate::pack(&spec, &Periodicity::none(), &[]).unwrap();

@@ -21,6 +21,9 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 /// Relative overlap (of the smaller radius) above which two particles are refused.
 pub(crate) const OVERLAP_TOLERANCE: f64 = 1e-6;
 
+/// Centres and radii of the particles of one block.
+type Placed = (Vec<[f64; 3]>, Vec<f64>);
+
 fn syntax_error(cx: &Cx, text: &str, e: toml_edit::TomlError) -> SceneError {
     let line = cx.line_of(e.span(), 1);
     let mut message = format!("TOML syntax error: {}", e.message().trim());
@@ -591,7 +594,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     }
 
     // Fixed-position particles first (explicit lists and lattices) ...
-    let mut made: Vec<Option<(Vec<[f64; 3]>, Vec<f64>)>> = Vec::with_capacity(blocks.len());
+    let mut made: Vec<Option<Placed>> = Vec::with_capacity(blocks.len());
     for b in &blocks {
         made.push(match &b.body {
             BlockBody::Explicit { positions, radii } => {

@@ -1,0 +1,180 @@
+//! End-to-end tests of the `grit` program: scenes in, exit codes, messages and
+//! files out.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn grit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_grit"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("grit runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("grit-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn write_scene(dir: &Path, text: &str) -> PathBuf {
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const TWO_SPHERES: &str = r#"
+[domain]
+dimension = 3
+
+[time]
+step_fraction = 0.05
+
+[stop]
+end_time = 2.0e-4
+
+[output]
+every = 50
+
+[[material]]
+name = "steel"
+density = 7800.0
+stiffness = 1.0e5
+damping = 0.1
+
+[[particles]]
+material = "steel"
+positions = [[0.0, 0.0, 0.0], [0.0025, 0.0, 0.0]]
+radius = 0.001
+velocities = [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]
+"#;
+
+/// Line (1-based) of the first line of `text` that starts with `prefix`.
+fn line_of(text: &str, prefix: &str) -> usize {
+    text.lines()
+        .position(|l| l.trim_start().starts_with(prefix))
+        .unwrap()
+        + 1
+}
+
+/// Runs a refused scene; returns stderr after checking that nothing was written.
+fn refused(name: &str, text: &str) -> String {
+    let dir = scratch(name);
+    let scene = write_scene(&dir, text);
+    let out = dir.join("out.nc");
+    let o = grit(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success(), "{name}: accepted\n{stderr}");
+    assert!(
+        !out.exists(),
+        "{name}: an output file was written for a refused scene"
+    );
+    assert!(
+        stderr.contains("scene.toml:"),
+        "{name}: the file is not named: {stderr}"
+    );
+    stderr
+}
+
+#[test]
+fn refusals_name_file_line_and_key() {
+    let t = TWO_SPHERES.replace("damping = 0.1", "damping = 0.1\nhardness = 3.0");
+    let e = refused("unknown-key", &t);
+    assert!(
+        e.contains("hardness") && e.contains(&format!(":{}:", line_of(&t, "hardness"))),
+        "{e}"
+    );
+
+    let t = TWO_SPHERES.replace("stiffness = 1.0e5", "stiffness = -1.0e5");
+    let e = refused("negative-stiffness", &t);
+    assert!(
+        e.contains("stiffness") && e.contains(&format!(":{}:", line_of(&t, "stiffness"))),
+        "{e}"
+    );
+
+    let t = TWO_SPHERES.replace("damping = 0.1", "damping = 1.0");
+    let e = refused("alpha-one", &t);
+    assert!(
+        e.contains("damping") && e.contains(&format!(":{}:", line_of(&t, "damping"))),
+        "{e}"
+    );
+
+    let t = TWO_SPHERES.replace("radius = 0.001", "radius = 0.0");
+    let e = refused("zero-radius", &t);
+    assert!(
+        e.contains("radius") && e.contains(&format!(":{}:", line_of(&t, "radius"))),
+        "{e}"
+    );
+
+    // 10 % overlap between the two explicit spheres
+    let t = TWO_SPHERES.replace("[0.0025, 0.0, 0.0]]", "[0.0018, 0.0, 0.0]]");
+    let e = refused("overlap", &t);
+    assert!(e.contains("overlap"), "{e}");
+
+    // an absolute step above the critical one: the limit is in the message
+    let t = TWO_SPHERES.replace("step_fraction = 0.05", "step = 1.0e-3");
+    let e = refused("step-above-critical", &t);
+    assert!(e.contains("critical") && e.contains("e-5"), "{e}");
+}
+
+#[test]
+fn check_prints_the_derived_figures() {
+    let dir = scratch("check");
+    let scene = write_scene(&dir, TWO_SPHERES);
+    let o = grit(&["check", scene.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("particles    2 (2 free)"), "{out}");
+    // Δt_c = 2 √(M/K) (√(1+α²) − α), M = m/2, m = 7800 · 4/3 π 10⁻⁹
+    let m = 7800.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-9;
+    let critical = 2.0 * (0.5 * m / 1.0e5f64).sqrt() * ((1.0f64 + 0.01).sqrt() - 0.1);
+    let line = out.lines().find(|l| l.starts_with("critical")).unwrap();
+    let printed: f64 = line.split_whitespace().nth(2).unwrap().parse().unwrap();
+    assert!(
+        (printed / critical - 1.0).abs() < 1e-12,
+        "{line} vs {critical}"
+    );
+    assert!(out.contains("= 0.0500 Δt_c"), "{out}");
+    assert!(!dir.join("scene.nc").exists());
+}
+
+/// The trajectory and the summary of a run with a given thread count.
+fn run_column(threads: &str, dir: &Path) -> (Vec<u8>, serde_json::Value) {
+    let out = dir.join(format!("column-{threads}.nc"));
+    let summary = dir.join(format!("column-{threads}.json"));
+    let o = grit(&[
+        "run",
+        "tests/data/small_column.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+        "--threads",
+        threads,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    (std::fs::read(&out).unwrap(), json)
+}
+
+#[test]
+fn output_does_not_depend_on_the_thread_count() {
+    let dir = scratch("threads");
+    let (one, s1) = run_column("1", &dir);
+    let (four, s4) = run_column("4", &dir);
+    assert!(
+        s1["neighbour_rebuilds"].as_u64().unwrap() > 1,
+        "the run must rebuild its lists"
+    );
+    assert!(s1["frames"].as_u64().unwrap() >= 3);
+    assert_eq!(s1["threads"], 1);
+    assert_eq!(s4["threads"], 4);
+    assert_eq!(s1["energies"], s4["energies"]);
+    assert!(one == four, "trajectories differ between 1 and 4 threads");
+}
