@@ -39,21 +39,21 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> 
 /// Why a run stopped.
 fn stop_reason(scene: &Scene, m: &MechanicalSolver) -> Option<String> {
     let s = &scene.stop;
-    if let Some(t) = s.end_time {
-        // stop at the step closest to the end time
-        if m.time() + 0.5 * m.time_step() >= t {
-            return Some(format!("end_time {t} reached"));
-        }
+    // stop at the step closest to the end time
+    if let Some(t) = s.end_time
+        && m.time() + 0.5 * m.time_step() >= t
+    {
+        return Some(format!("end_time {t} reached"));
     }
-    if let Some(n) = s.steps {
-        if m.steps() >= n {
-            return Some(format!("{n} steps done"));
-        }
+    if let Some(n) = s.steps
+        && m.steps() >= n
+    {
+        return Some(format!("{n} steps done"));
     }
-    if let Some(n) = s.broken_bonds {
-        if m.broken_bonds() >= n {
-            return Some(format!("{} bonds broken (limit {n})", m.broken_bonds()));
-        }
+    if let Some(n) = s.broken_bonds
+        && m.broken_bonds() >= n
+    {
+        return Some(format!("{} bonds broken (limit {n})", m.broken_bonds()));
     }
     if let Some((solid, n)) = s.detached {
         let d = m.detached(solid);

@@ -61,16 +61,29 @@ impl Split for ContactState<'_> {
 /// Contact forces of every neighbour pair: the first member's share goes
 /// straight into `particles.force`/`torque`/`dissipated`, the second
 /// member's into the pair's slot. Cost: O(pairs).
+/// What the contact loop reads besides the particles and pairs.
+pub struct ContactContext<'a, N, T> {
+    pub normal_law: &'a N,
+    pub tangential_law: &'a T,
+    pub table: &'a PairTable,
+    /// Periodic image shifts (see `Domain::image_shifts`).
+    pub shifts: &'a [Vec3; 27],
+    pub dt: f64,
+}
+
 pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
-    normal_law: &N,
-    tangential_law: &T,
+    cx: &ContactContext<N, T>,
     particles: &mut ParticleSet,
     list: &mut NeighbourList,
-    table: &PairTable,
-    shifts: &[Vec3; 27],
     energies: &mut [ChunkEnergies],
-    dt: f64,
 ) {
+    let ContactContext {
+        normal_law,
+        tangential_law,
+        table,
+        shifts,
+        dt,
+    } = *cx;
     let ParticleSet {
         position,
         velocity,
@@ -119,8 +132,8 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                 let mut elastic = 0.0;
                 let mut damped = 0.0;
                 let mut slipped = 0.0;
-                for p in start[i] as usize..start[i + 1] as usize {
-                    let e = &pairs[p];
+                let row = start[i] as usize..start[i + 1] as usize;
+                for (p, e) in row.clone().zip(&pairs[row]) {
                     let slot = &mut s.slots[p - p0];
                     let j = e.j as usize;
                     let d = position[j] + shifts[e.shift as usize] - xi;

@@ -368,7 +368,7 @@ impl NeighbourList {
                 }
             }
         }
-        carried.sort_unstable_by(|x, y| x.0.cmp(&y.0));
+        carried.sort_unstable_by_key(|x| x.0);
         carried
     }
 

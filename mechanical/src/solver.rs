@@ -7,7 +7,7 @@ use crate::contact::{CoulombSpring, Frictionless, LinearNormal};
 use crate::domain::Domain;
 use crate::energy::{Dissipation, Energies};
 use crate::error::SetupError;
-use crate::forces::{ChunkEnergies, contact_forces, gather};
+use crate::forces::{ChunkEnergies, ContactContext, contact_forces, gather};
 use crate::group::Group;
 use crate::integrator::{drift, impose_group_velocity, kick_free};
 use crate::material::PairTable;
@@ -225,7 +225,10 @@ fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
     }
     positive("neighbour.skin".into(), setup.skin)?;
     for a in 0..3 {
-        if setup.periodic[a] && !(setup.box_upper[a] > setup.box_lower[a]) {
+        if setup.periodic[a]
+            && (setup.box_upper[a] - setup.box_lower[a]).partial_cmp(&0.0)
+                != Some(std::cmp::Ordering::Greater)
+        {
             return Err(SetupError::invalid(
                 "domain.upper",
                 "upper must exceed lower on periodic axes",
@@ -523,18 +526,30 @@ impl MechanicalSolver {
     }
 
     fn compute_forces(&mut self) {
-        let (p, nl, t, s, e, dt) = (
+        let (p, nl, e) = (
             &mut self.particles,
             &mut self.neighbours,
-            &self.table,
-            &self.shifts,
             &mut self.energies,
-            self.dt,
         );
+        let (table, shifts, dt) = (&self.table, &self.shifts, self.dt);
         if self.friction {
-            contact_forces(&LinearNormal, &CoulombSpring, p, nl, t, s, e, dt);
+            let cx = ContactContext {
+                normal_law: &LinearNormal,
+                tangential_law: &CoulombSpring,
+                table,
+                shifts,
+                dt,
+            };
+            contact_forces(&cx, p, nl, e);
         } else {
-            contact_forces(&LinearNormal, &Frictionless, p, nl, t, s, e, dt);
+            let cx = ContactContext {
+                normal_law: &LinearNormal,
+                tangential_law: &Frictionless,
+                table,
+                shifts,
+                dt,
+            };
+            contact_forces(&cx, p, nl, e);
         }
         if let Some(b) = &mut self.bonds {
             b.compute(&self.particles, &self.shifts, self.dt);
@@ -710,7 +725,7 @@ impl MechanicalSolver {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         let n = self.particles.len();
-        let per_particle = 7 * size_of::<Vec3>() + 6 * size_of::<f64>() + 5 + 0;
+        let per_particle = 7 * size_of::<Vec3>() + 6 * size_of::<f64>() + 5;
         let nl = &self.neighbours;
         let per_pair = size_of::<crate::neighbour::PairEntry>()
             + size_of::<crate::neighbour::PairSlot>()

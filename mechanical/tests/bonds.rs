@@ -15,6 +15,11 @@ const K: f64 = 1.0e4;
 /// 0.05 R, so joints exist but contacts stay open in traction.
 const SPACING: f64 = 2.0 * R * 1.02;
 const TOLERANCE: f64 = 0.05;
+/// Step fraction. Δt_c is the two-body limit; a chain's shortest mode is
+/// faster (2√(K/m) against √(2K/m)) and, with α = 0.5, more damped (ζ = √2 α):
+/// it turns unstable above ≈ 0.59 Δt_c in traction, and above ≈ 0.33 Δt_c in
+/// compression, where the contacts close and act in parallel with the joints.
+const FRACTION: f64 = 0.2;
 
 /// A straight chain of `n` particles along x (id = position along the chain),
 /// all in solid 0. Groups: 0 free, 1 fixed, 2 = `end` (the last particle).
@@ -69,11 +74,11 @@ fn chain_stretches_as_springs_in_series() {
                 force,
                 velocity: Vec3::zeros(),
             }),
-            0.5,
+            FRACTION,
         );
         let mut m = MechanicalSolver::new(&s).unwrap();
         assert_eq!(m.bond_count(), n - 1, "one joint between neighbours only");
-        // slowest mode decays as exp(−ζ₁ω₁t), ζ₁ω₁ ≈ 0.01 ω₀: 10⁴ steps of 0.44/ω₀ settle it
+        // slowest mode decays as exp(−ζ₁ω₁t), ζ₁ω₁ ≈ 0.01 ω₀: 10⁴ steps of 0.17/ω₀ settle it
         for _ in 0..10_000 {
             m.step();
         }
@@ -308,7 +313,7 @@ fn chain_breaks_at_the_separate_normal_limit() {
             normal,
             tangential: 1e3 * FY,
         };
-        let p = pull(dim, rupture, normal, 1e-5, 1.0);
+        let p = pull(dim, rupture, normal, 2.5e-5, 1.0);
         check_first_rupture("separate", dim, &p, normal);
     }
 }
@@ -334,7 +339,7 @@ fn unbreakable_chain_holds_at_ten_times_the_yield_elongation() {
         assert_eq!(p.broken_total, 0);
         assert!(p.elongation >= 10.0 * yield_elongation);
         assert!(p.final_force > 9.0 * FY, "the chain carries ~10 F_y");
-        // tolerance 1 % (quasi-static pull at c/10⁴)
+        // tolerance 1 % (quasi-static pull at c/4000)
         assert!(
             err < 1e-2,
             "{dim:?}: end force {} vs {}",
@@ -359,7 +364,7 @@ fn compressed_joints_do_not_break() {
                 force: -push,
                 velocity: Vec3::zeros(),
             }),
-            0.5,
+            FRACTION,
         );
         let mut m = MechanicalSolver::new(&s).unwrap();
         let mut max_compression: f64 = 0.0;
@@ -372,12 +377,28 @@ fn compressed_joints_do_not_break() {
         }
         let reaction = m.group_force(2).x;
         let err = (reaction - push).abs() / push;
+        // in compression past the 0.04 R gap each contact (K) acts in parallel with
+        // its joint (K): K δ + K (δ − g₀) = F per link
+        let gap0 = SPACING - 2.0 * R;
+        let per_link = (push + K * gap0) / (2.0 * K);
+        assert!(per_link > gap0, "contacts are closed at equilibrium");
+        let shortening = (n - 1) as f64 * SPACING
+            - (m.particles().position[index(&m, n - 1)].x - m.particles().position[index(&m, 0)].x);
+        let expected = (n - 1) as f64 * per_link;
+        let err_x = (shortening - expected).abs() / expected;
         eprintln!(
             "compression {dim:?}: largest F₁ {max_compression:.2} = {:.2} F_y, broken {}, end force \
-             {reaction:.6} vs {push} (rel. error {err:.2e}), contacts {}",
+             {reaction:.6} vs {push} (rel. error {err:.2e}), contacts {}, shortening {shortening:.6e} \
+             vs {expected:.6e} (rel. error {err_x:.2e})",
             max_compression / FY,
             m.broken_bonds(),
             m.contact_count()
+        );
+        assert_eq!(m.contact_count(), n - 1);
+        // tolerance 0.1 %
+        assert!(
+            err_x < 1e-3,
+            "{dim:?}: shortening {shortening}, expected {expected}"
         );
         assert!(
             max_compression > 5.0 * FY,
@@ -401,7 +422,12 @@ fn shear_pair(dim: Dimension, rupture: RuptureSpec, vz: f64) -> MechanicalSolver
     let mut b = particle(Vec3::new(SPACING, 0.0, 0.0), Vec3::zeros(), R);
     b.group = 2;
     b.solid = Some(0);
-    let mut s = setup(dim, vec![material(RHO, contact(K, 0.0))], vec![a, b], 0.5);
+    let mut s = setup(
+        dim,
+        vec![material(RHO, contact(K, 0.0))],
+        vec![a, b],
+        FRACTION,
+    );
     s.groups.push(group("fixed", Motion::Fixed));
     s.groups
         .push(group("slider", Motion::Velocity(Vec3::new(0.0, 0.0, vz))));

@@ -114,3 +114,13 @@ pub fn hash01(k: u64, salt: u64) -> f64 {
     x ^= x >> 32;
     (x >> 11) as f64 / (1u64 << 53) as f64
 }
+
+/// Makes the global rayon pool single-threaded (if it is not built yet): the
+/// few-particle scenes of the verification tests are dominated by the cost of
+/// waking worker threads, and the machine is shared. The code path is the same
+/// for any thread count (`tests/determinism.rs` checks the results are too).
+pub fn one_thread() {
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build_global();
+}
