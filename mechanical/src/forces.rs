@@ -7,7 +7,7 @@ use crate::Vec3;
 use crate::bond::BondSet;
 use crate::contact::{ContactKinematics, NormalLaw, TangentialLaw};
 use crate::material::PairTable;
-use crate::neighbour::{NeighbourList, PairSlot};
+use crate::neighbour::{NeighbourList, PairEntry, PairSlot};
 use crate::parallel::{Split, for_each_chunk};
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
@@ -21,6 +21,7 @@ struct ContactState<'a> {
     torque: &'a mut [Vec3],
     dissipated: &'a mut [f64],
     energies: &'a mut [ChunkEnergies],
+    pairs: &'a mut [PairEntry],
     slots: &'a mut [PairSlot],
     history: &'a mut [Vec3],
 }
@@ -32,6 +33,7 @@ impl Split for ContactState<'_> {
         let (d0, d1) = self.dissipated.split_at_mut(particle);
         let (e0, e1) = self.energies.split_at_mut(chunk);
         let (s0, s1) = self.slots.split_at_mut(pair);
+        let (q0, q1) = self.pairs.split_at_mut(pair);
         let (h0, h1) = if self.history.is_empty() {
             (Default::default(), Default::default())
         } else {
@@ -43,6 +45,7 @@ impl Split for ContactState<'_> {
                 torque: t0,
                 dissipated: d0,
                 energies: e0,
+                pairs: q0,
                 slots: s0,
                 history: h0,
             },
@@ -51,6 +54,7 @@ impl Split for ContactState<'_> {
                 torque: t1,
                 dissipated: d1,
                 energies: e1,
+                pairs: q1,
                 slots: s1,
                 history: h1,
             },
@@ -58,9 +62,6 @@ impl Split for ContactState<'_> {
     }
 }
 
-/// Contact forces of every neighbour pair: the first member's share goes
-/// straight into `particles.force`/`torque`/`dissipated`, the second
-/// member's into the pair's slot. Cost: O(pairs).
 /// What the contact loop reads besides the particles and pairs.
 pub struct ContactContext<'a, N, T> {
     pub normal_law: &'a N,
@@ -71,6 +72,9 @@ pub struct ContactContext<'a, N, T> {
     pub dt: f64,
 }
 
+/// Contact forces of every neighbour pair: the first member's share goes
+/// straight into `particles.force`/`torque`/`dissipated`, the second
+/// member's into the pair's slot. Cost: O(pairs).
 pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
     cx: &ContactContext<N, T>,
     particles: &mut ParticleSet,
@@ -110,10 +114,11 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         torque,
         dissipated,
         energies,
+        pairs,
         slots,
         history,
     };
-    let (start, pairs) = (&*start, &*pairs);
+    let start = &*start;
     for_each_chunk(
         chunk_particles,
         chunk_pairs,
@@ -132,8 +137,8 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                 let mut elastic = 0.0;
                 let mut damped = 0.0;
                 let mut slipped = 0.0;
-                let row = start[i] as usize..start[i + 1] as usize;
-                for (p, e) in row.clone().zip(&pairs[row]) {
+                for p in start[i] as usize..start[i + 1] as usize {
+                    let e = &mut s.pairs[p - p0];
                     let slot = &mut s.slots[p - p0];
                     let j = e.j as usize;
                     let d = position[j] + shifts[e.shift as usize] - xi;
@@ -141,15 +146,17 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                     let rj = radius[j];
                     let reach = ri + rj;
                     if r2 >= reach * reach {
-                        // most separated pairs stay separated: skip the store when already clear
-                        if slot.dissipated != 0.0 || slot.force_j != Vec3::zeros() {
+                        // most separated pairs stay separated: clear only on separation
+                        if e.touching {
+                            e.touching = false;
                             *slot = PairSlot::default();
-                        }
-                        if T::ACTIVE && s.history[p - p0] != Vec3::zeros() {
-                            s.history[p - p0] = Vec3::zeros();
+                            if T::ACTIVE {
+                                s.history[p - p0] = Vec3::zeros();
+                            }
                         }
                         continue;
                     }
+                    e.touching = true;
                     let dist = r2.sqrt();
                     let n = d * (1.0 / dist);
                     let overlap = reach - dist;

@@ -28,6 +28,9 @@ pub struct PairEntry {
     pub params: u16,
     /// 2 α √(K M_ij).
     pub damping: f64,
+    /// Whether the pair touched at the last force computation (its slot and
+    /// history are zero otherwise).
+    pub touching: bool,
 }
 
 /// What a pair hands to its second particle j, and its dissipation.
@@ -277,6 +280,7 @@ impl NeighbourList {
                                         shift: shift_code,
                                         params,
                                         damping: 2.0 * p.damping * (p.stiffness * m_eq).sqrt(),
+                                        touching: true,
                                     });
                                 }
                             }
