@@ -78,6 +78,15 @@ pub fn critical_time_step(
     best
 }
 
+/// One touching pair, as [`MechanicalSolver::contacts`] reports it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactRecord {
+    pub i: usize,
+    pub j: usize,
+    pub overlap: f64,
+    pub dissipated: f64,
+}
+
 /// Discrete element solver of one scene.
 #[derive(Debug)]
 pub struct MechanicalSolver {
@@ -661,6 +670,28 @@ impl MechanicalSolver {
             (0..b.count.len())
                 .filter(|&i| b.solid[i] as usize == s && b.initial_count[i] > 0 && b.count[i] == 0)
                 .count() as u64
+        })
+    }
+
+    /// Every touching pair of the last force computation: particle indices
+    /// (current order), overlap δ, and the energy the contact dissipated
+    /// over the last step.
+    pub fn contacts(&self) -> impl Iterator<Item = ContactRecord> + '_ {
+        let p = &self.particles;
+        let nl = &self.neighbours;
+        (0..p.len()).flat_map(move |i| {
+            (nl.start[i] as usize..nl.start[i + 1] as usize).filter_map(move |k| {
+                let e = &nl.pairs[k];
+                let j = e.j as usize;
+                let d = p.position[j] + self.shifts[e.shift as usize] - p.position[i];
+                let overlap = p.radius[i] + p.radius[j] - d.norm();
+                (e.touching && overlap > 0.0).then(|| ContactRecord {
+                    i,
+                    j,
+                    overlap,
+                    dissipated: nl.slots[k].dissipated,
+                })
+            })
         })
     }
 

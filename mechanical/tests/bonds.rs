@@ -61,103 +61,108 @@ const DIMS: [Dimension; 2] = [Dimension::Three, Dimension::Two];
 
 #[test]
 fn chain_stretches_as_springs_in_series() {
-    let n = 10;
-    let force = 0.01 * K * R; // 0.01 R per joint
-    for dim in DIMS {
-        let s = chain(
-            dim,
-            n,
-            0.5,
-            RuptureSpec::Unbreakable,
-            Some(Motion::Force {
-                axis: 0,
-                force,
-                velocity: Vec3::zeros(),
-            }),
-            FRACTION,
-        );
-        let mut m = MechanicalSolver::new(&s).unwrap();
-        assert_eq!(m.bond_count(), n - 1, "one joint between neighbours only");
-        // slowest mode decays as exp(−ζ₁ω₁t), ζ₁ω₁ ≈ 0.01 ω₀: 10⁴ steps of 0.17/ω₀ settle it
-        for _ in 0..10_000 {
-            m.step();
+    serial(|| {
+        let n = 10;
+        let force = 0.01 * K * R; // 0.01 R per joint
+        for dim in DIMS {
+            let s = chain(
+                dim,
+                n,
+                0.5,
+                RuptureSpec::Unbreakable,
+                Some(Motion::Force {
+                    axis: 0,
+                    force,
+                    velocity: Vec3::zeros(),
+                }),
+                FRACTION,
+            );
+            let mut m = MechanicalSolver::new(&s).unwrap();
+            assert_eq!(m.bond_count(), n - 1, "one joint between neighbours only");
+            // slowest mode decays as exp(−ζ₁ω₁t), ζ₁ω₁ ≈ 0.01 ω₀: 10⁴ steps of 0.17/ω₀ settle it
+            for _ in 0..10_000 {
+                m.step();
+            }
+            let (first, last) = (index(&m, 0), index(&m, n - 1));
+            let p = m.particles();
+            let elongation = p.position[last].x - p.position[first].x - (n - 1) as f64 * SPACING;
+            let expected = force * (n - 1) as f64 / K; // n − 1 springs in series
+            let err = (elongation - expected).abs() / expected;
+            let reaction = m.group_force(2).x;
+            let err_force = (reaction + force).abs() / force;
+            eprintln!(
+                "{dim:?}: elongation {elongation:.9e} vs {expected:.9e} (rel. error {err:.2e}), \
+                 end force {reaction:.9e} vs {:.9e} (rel. error {err_force:.2e})",
+                -force
+            );
+            // tolerance 0.1 % (DESIGN §6 case 3)
+            assert!(
+                err < 1e-3,
+                "{dim:?}: elongation {elongation}, expected {expected}"
+            );
+            assert!(
+                err_force < 1e-3,
+                "{dim:?}: end force {reaction}, expected {}",
+                -force
+            );
+            assert!(p.position[last].y == 0.0 && p.position[last].z == 0.0);
         }
-        let (first, last) = (index(&m, 0), index(&m, n - 1));
-        let p = m.particles();
-        let elongation = p.position[last].x - p.position[first].x - (n - 1) as f64 * SPACING;
-        let expected = force * (n - 1) as f64 / K; // n − 1 springs in series
-        let err = (elongation - expected).abs() / expected;
-        let reaction = m.group_force(2).x;
-        let err_force = (reaction + force).abs() / force;
-        eprintln!(
-            "{dim:?}: elongation {elongation:.9e} vs {expected:.9e} (rel. error {err:.2e}), \
-             end force {reaction:.9e} vs {:.9e} (rel. error {err_force:.2e})",
-            -force
-        );
-        // tolerance 0.1 % (DESIGN §6 case 3)
-        assert!(
-            err < 1e-3,
-            "{dim:?}: elongation {elongation}, expected {expected}"
-        );
-        assert!(
-            err_force < 1e-3,
-            "{dim:?}: end force {reaction}, expected {}",
-            -force
-        );
-        assert!(p.position[last].y == 0.0 && p.position[last].z == 0.0);
-    }
+    })
 }
 
 #[test]
 fn lowest_axial_mode_has_the_discrete_chain_frequency() {
-    // Fixed–free chain: particle 0 fixed, 1..=N free, N joints. Its modes are
-    // u_n = sin((2k−1) n π/(2N+1)), ω_k = 2√(K/m) sin((2k−1)π/(2(2N+1))); for
-    // long waves the chain is a bar with wave speed c = d √(K/m) (d the spacing),
-    // and ω₁ ≈ c (π/2) / ((N + ½) d).
-    //
-    // Joints take their rest length from the set-up positions, so the chain cannot
-    // start displaced in the mode shape at rest; it starts undeformed with the
-    // mode shape as its velocity field, v_n = V sin(nθ): u_N(t) ∝ sin(ω₁ t), whose
-    // zero crossings are half a period apart.
-    let n_free = 10;
-    let theta = std::f64::consts::PI / (2 * n_free + 1) as f64;
-    for dim in DIMS {
-        let mass = mass_of(dim, RHO, R);
-        let omega0 = (K / mass).sqrt();
-        let omega1 = 2.0 * omega0 * (0.5 * theta).sin();
-        let amplitude = 1e-3 * R; // ≪ the 0.04 R gap
-        let mut s = chain(dim, n_free + 1, 0.0, RuptureSpec::Unbreakable, None, 0.1);
-        for (k, p) in s.particles.iter_mut().enumerate().skip(1) {
-            p.velocity = Vec3::new(amplitude * omega1 * (k as f64 * theta).sin(), 0.0, 0.0);
-        }
-        let mut m = MechanicalSolver::new(&s).unwrap();
-        let x_end = s.particles[n_free].position.x;
-        let u = |m: &MechanicalSolver| m.particles().position[index(m, n_free)].x - x_end;
-        let mut crossings = Vec::new();
-        // the displacement starts at 0: skip t = 0, collect 10 later crossings
-        m.step();
-        let mut previous = (m.time(), u(&m));
-        while crossings.len() < 10 {
-            m.step();
-            let now = (m.time(), u(&m));
-            if now.1 == 0.0 || (now.1 > 0.0) != (previous.1 > 0.0) {
-                crossings
-                    .push(previous.0 + (now.0 - previous.0) * previous.1 / (previous.1 - now.1));
+    serial(|| {
+        // Fixed–free chain: particle 0 fixed, 1..=N free, N joints. Its modes are
+        // u_n = sin((2k−1) n π/(2N+1)), ω_k = 2√(K/m) sin((2k−1)π/(2(2N+1))); for
+        // long waves the chain is a bar with wave speed c = d √(K/m) (d the spacing),
+        // and ω₁ ≈ c (π/2) / ((N + ½) d).
+        //
+        // Joints take their rest length from the set-up positions, so the chain cannot
+        // start displaced in the mode shape at rest; it starts undeformed with the
+        // mode shape as its velocity field, v_n = V sin(nθ): u_N(t) ∝ sin(ω₁ t), whose
+        // zero crossings are half a period apart.
+        let n_free = 10;
+        let theta = std::f64::consts::PI / (2 * n_free + 1) as f64;
+        for dim in DIMS {
+            let mass = mass_of(dim, RHO, R);
+            let omega0 = (K / mass).sqrt();
+            let omega1 = 2.0 * omega0 * (0.5 * theta).sin();
+            let amplitude = 1e-3 * R; // ≪ the 0.04 R gap
+            let mut s = chain(dim, n_free + 1, 0.0, RuptureSpec::Unbreakable, None, 0.1);
+            for (k, p) in s.particles.iter_mut().enumerate().skip(1) {
+                p.velocity = Vec3::new(amplitude * omega1 * (k as f64 * theta).sin(), 0.0, 0.0);
             }
-            previous = now;
-            assert!(m.time() < 1e3 / omega1, "no oscillation");
+            let mut m = MechanicalSolver::new(&s).unwrap();
+            let x_end = s.particles[n_free].position.x;
+            let u = |m: &MechanicalSolver| m.particles().position[index(m, n_free)].x - x_end;
+            let mut crossings = Vec::new();
+            // the displacement starts at 0: skip t = 0, collect 10 later crossings
+            m.step();
+            let mut previous = (m.time(), u(&m));
+            while crossings.len() < 10 {
+                m.step();
+                let now = (m.time(), u(&m));
+                if now.1 == 0.0 || (now.1 > 0.0) != (previous.1 > 0.0) {
+                    crossings.push(
+                        previous.0 + (now.0 - previous.0) * previous.1 / (previous.1 - now.1),
+                    );
+                }
+                previous = now;
+                assert!(m.time() < 1e3 / omega1, "no oscillation");
+            }
+            let half_period = (crossings[9] - crossings[0]) / 9.0;
+            let measured = std::f64::consts::PI / half_period;
+            let err = (measured - omega1).abs() / omega1;
+            eprintln!(
+                "{dim:?}: ω₁ = {measured:.7} vs 2√(K/m) sin(π/(2(2N+1))) = {omega1:.7} (rel. error {err:.2e}); \
+                 c = d√(K/m) = {:.4}",
+                SPACING * omega0
+            );
+            // tolerance 0.5 % (Verlet's own phase error here is (ω₁Δt)²/24 ≈ 2e-5)
+            assert!(err < 5e-3, "{dim:?}: ω₁ = {measured}, expected {omega1}");
         }
-        let half_period = (crossings[9] - crossings[0]) / 9.0;
-        let measured = std::f64::consts::PI / half_period;
-        let err = (measured - omega1).abs() / omega1;
-        eprintln!(
-            "{dim:?}: ω₁ = {measured:.7} vs 2√(K/m) sin(π/(2(2N+1))) = {omega1:.7} (rel. error {err:.2e}); \
-             c = d√(K/m) = {:.4}",
-            SPACING * omega0
-        );
-        // tolerance 0.5 % (Verlet's own phase error here is (ω₁Δt)²/24 ≈ 2e-5)
-        assert!(err < 5e-3, "{dim:?}: ω₁ = {measured}, expected {omega1}");
-    }
+    })
 }
 
 /// Result of a slow pull of a chain of `n` particles.
@@ -199,7 +204,7 @@ fn pull(dim: Dimension, rupture: RuptureSpec, limit: f64, speed: f64, max_elonga
         alpha,
         rupture,
         Some(Motion::Velocity(Vec3::new(v, 0.0, 0.0))),
-        0.5,
+        FRACTION,
     );
     let mg = 2e-3 * limit;
     s.gravity = Vec3::new(-mg / mass, 0.0, 0.0);
@@ -292,123 +297,132 @@ const FY: f64 = 0.005 * K * R;
 
 #[test]
 fn chain_breaks_at_the_yield_force_of_eq6() {
-    for dim in DIMS {
-        let p = pull(
-            dim,
-            RuptureSpec::Equivalent { yield_force: FY },
-            FY,
-            1e-5,
-            1.0,
-        );
-        check_first_rupture("eq. 6", dim, &p, FY);
-    }
+    serial(|| {
+        for dim in DIMS {
+            let p = pull(
+                dim,
+                RuptureSpec::Equivalent { yield_force: FY },
+                FY,
+                2.5e-5,
+                1.0,
+            );
+            check_first_rupture("eq. 6", dim, &p, FY);
+        }
+    })
 }
 
 #[test]
 fn chain_breaks_at_the_separate_normal_limit() {
-    let normal = 0.5 * FY;
-    for dim in DIMS {
-        // tangential limit far away: a straight chain carries no F₂
-        let rupture = RuptureSpec::Separate {
-            normal,
-            tangential: 1e3 * FY,
-        };
-        let p = pull(dim, rupture, normal, 2.5e-5, 1.0);
-        check_first_rupture("separate", dim, &p, normal);
-    }
+    serial(|| {
+        let normal = 0.5 * FY;
+        for dim in DIMS {
+            // tangential limit far away: a straight chain carries no F₂
+            let rupture = RuptureSpec::Separate {
+                normal,
+                tangential: 1e3 * FY,
+            };
+            let p = pull(dim, rupture, normal, 2.5e-5, 1.0);
+            check_first_rupture("separate", dim, &p, normal);
+        }
+    })
 }
 
 #[test]
 fn unbreakable_chain_holds_at_ten_times_the_yield_elongation() {
-    for dim in DIMS {
-        let yield_elongation = 9.0 * FY / K;
-        // ten times faster than the rupture tests: same number of steps
-        let p = pull(
-            dim,
-            RuptureSpec::Unbreakable,
-            FY,
-            1e-4,
-            10.0 * yield_elongation,
-        );
-        let err = (p.final_force - p.expected_final_force).abs() / p.expected_final_force;
-        eprintln!(
-            "unbreakable {dim:?}: elongation {:.4e} (10 × {yield_elongation:.4e}), end force {:.4} vs \
-             quasi-static {:.4} (rel. error {err:.2e}), broken {}",
-            p.elongation, p.final_force, p.expected_final_force, p.broken_total
-        );
-        assert_eq!(p.broken_total, 0);
-        assert!(p.elongation >= 10.0 * yield_elongation);
-        assert!(p.final_force > 9.0 * FY, "the chain carries ~10 F_y");
-        // tolerance 1 % (quasi-static pull at c/4000)
-        assert!(
-            err < 1e-2,
-            "{dim:?}: end force {} vs {}",
-            p.final_force,
-            p.expected_final_force
-        );
-    }
+    serial(|| {
+        for dim in DIMS {
+            let yield_elongation = 9.0 * FY / K;
+            // ten times faster than the rupture tests: same number of steps
+            let p = pull(
+                dim,
+                RuptureSpec::Unbreakable,
+                FY,
+                2.5e-4,
+                10.0 * yield_elongation,
+            );
+            let err = (p.final_force - p.expected_final_force).abs() / p.expected_final_force;
+            eprintln!(
+                "unbreakable {dim:?}: elongation {:.4e} (10 × {yield_elongation:.4e}), end force {:.4} vs \
+                 quasi-static {:.4} (rel. error {err:.2e}), broken {}",
+                p.elongation, p.final_force, p.expected_final_force, p.broken_total
+            );
+            assert_eq!(p.broken_total, 0);
+            assert!(p.elongation >= 10.0 * yield_elongation);
+            assert!(p.final_force > 9.0 * FY, "the chain carries ~10 F_y");
+            // tolerance 1 % (quasi-static pull at c/4000)
+            assert!(
+                err < 1e-2,
+                "{dim:?}: end force {} vs {}",
+                p.final_force,
+                p.expected_final_force
+            );
+        }
+    })
 }
 
 #[test]
 fn compressed_joints_do_not_break() {
-    let n = 10;
-    let push = 10.0 * FY;
-    for dim in DIMS {
-        let s = chain(
-            dim,
-            n,
-            0.5,
-            RuptureSpec::Equivalent { yield_force: FY },
-            Some(Motion::Force {
-                axis: 0,
-                force: -push,
-                velocity: Vec3::zeros(),
-            }),
-            FRACTION,
-        );
-        let mut m = MechanicalSolver::new(&s).unwrap();
-        let mut max_compression: f64 = 0.0;
-        for _ in 0..10_000 {
-            m.step();
-            let b = m.bonds().unwrap();
-            for slot in &b.slots {
-                max_compression = max_compression.max(slot.normal_force);
+    serial(|| {
+        let n = 10;
+        let push = 10.0 * FY;
+        for dim in DIMS {
+            let s = chain(
+                dim,
+                n,
+                0.5,
+                RuptureSpec::Equivalent { yield_force: FY },
+                Some(Motion::Force {
+                    axis: 0,
+                    force: -push,
+                    velocity: Vec3::zeros(),
+                }),
+                FRACTION,
+            );
+            let mut m = MechanicalSolver::new(&s).unwrap();
+            let mut max_compression: f64 = 0.0;
+            for _ in 0..10_000 {
+                m.step();
+                let b = m.bonds().unwrap();
+                for slot in &b.slots {
+                    max_compression = max_compression.max(slot.normal_force);
+                }
             }
+            let reaction = m.group_force(2).x;
+            let err = (reaction - push).abs() / push;
+            // in compression past the 0.04 R gap each contact (K) acts in parallel with
+            // its joint (K): K δ + K (δ − g₀) = F per link
+            let gap0 = SPACING - 2.0 * R;
+            let per_link = (push + K * gap0) / (2.0 * K);
+            assert!(per_link > gap0, "contacts are closed at equilibrium");
+            let shortening = (n - 1) as f64 * SPACING
+                - (m.particles().position[index(&m, n - 1)].x
+                    - m.particles().position[index(&m, 0)].x);
+            let expected = (n - 1) as f64 * per_link;
+            let err_x = (shortening - expected).abs() / expected;
+            eprintln!(
+                "compression {dim:?}: largest F₁ {max_compression:.2} = {:.2} F_y, broken {}, end force \
+                 {reaction:.6} vs {push} (rel. error {err:.2e}), contacts {}, shortening {shortening:.6e} \
+                 vs {expected:.6e} (rel. error {err_x:.2e})",
+                max_compression / FY,
+                m.broken_bonds(),
+                m.contact_count()
+            );
+            assert_eq!(m.contact_count(), n - 1);
+            // tolerance 0.1 %
+            assert!(
+                err_x < 1e-3,
+                "{dim:?}: shortening {shortening}, expected {expected}"
+            );
+            assert!(
+                max_compression > 5.0 * FY,
+                "joints were loaded well past F_y in compression"
+            );
+            assert_eq!(m.broken_bonds(), 0, "eq. 6 applies in traction only");
+            assert_eq!(m.bond_count(), n - 1);
+            // equilibrium, tolerance 0.1 %
+            assert!(err < 1e-3, "{dim:?}: end force {reaction}, expected {push}");
         }
-        let reaction = m.group_force(2).x;
-        let err = (reaction - push).abs() / push;
-        // in compression past the 0.04 R gap each contact (K) acts in parallel with
-        // its joint (K): K δ + K (δ − g₀) = F per link
-        let gap0 = SPACING - 2.0 * R;
-        let per_link = (push + K * gap0) / (2.0 * K);
-        assert!(per_link > gap0, "contacts are closed at equilibrium");
-        let shortening = (n - 1) as f64 * SPACING
-            - (m.particles().position[index(&m, n - 1)].x - m.particles().position[index(&m, 0)].x);
-        let expected = (n - 1) as f64 * per_link;
-        let err_x = (shortening - expected).abs() / expected;
-        eprintln!(
-            "compression {dim:?}: largest F₁ {max_compression:.2} = {:.2} F_y, broken {}, end force \
-             {reaction:.6} vs {push} (rel. error {err:.2e}), contacts {}, shortening {shortening:.6e} \
-             vs {expected:.6e} (rel. error {err_x:.2e})",
-            max_compression / FY,
-            m.broken_bonds(),
-            m.contact_count()
-        );
-        assert_eq!(m.contact_count(), n - 1);
-        // tolerance 0.1 %
-        assert!(
-            err_x < 1e-3,
-            "{dim:?}: shortening {shortening}, expected {expected}"
-        );
-        assert!(
-            max_compression > 5.0 * FY,
-            "joints were loaded well past F_y in compression"
-        );
-        assert_eq!(m.broken_bonds(), 0, "eq. 6 applies in traction only");
-        assert_eq!(m.bond_count(), n - 1);
-        // equilibrium, tolerance 0.1 %
-        assert!(err < 1e-3, "{dim:?}: end force {reaction}, expected {push}");
-    }
+    })
 }
 
 /// Two bonded particles: 0 fixed at the origin, 1 at (d, 0, 0) in a rigid group
@@ -450,108 +464,114 @@ fn shear_expected(s: f64, k_t: f64) -> (f64, f64, Vec3) {
 
 #[test]
 fn joint_shear_force_is_k_times_the_grip_displacement() {
-    let k_t = bond_law(K, 0.0, RuptureSpec::Unbreakable).tangential_stiffness;
-    for dim in DIMS {
-        let mut m = shear_pair(dim, RuptureSpec::Unbreakable, 1e-3);
-        assert_eq!(m.bond_count(), 1);
-        let steps = (0.01 * R / (1e-3 * m.time_step())).round() as usize; // s ≈ 0.01 R
-        for _ in 0..steps {
-            m.step();
+    serial(|| {
+        let k_t = bond_law(K, 0.0, RuptureSpec::Unbreakable).tangential_stiffness;
+        for dim in DIMS {
+            let mut m = shear_pair(dim, RuptureSpec::Unbreakable, 1e-3);
+            assert_eq!(m.bond_count(), 1);
+            let steps = (0.01 * R / (1e-3 * m.time_step())).round() as usize; // s ≈ 0.01 R
+            for _ in 0..steps {
+                m.step();
+            }
+            let (ia, ib) = (index(&m, 0), index(&m, 1));
+            let p = m.particles();
+            let s = p.position[ib].z - p.position[ia].z;
+            assert!(
+                (s - 1e-3 * m.time()).abs() < 1e-12,
+                "imposed displacement v t"
+            );
+            let force = p.force[ia];
+            let n = (p.position[ib] - p.position[ia]).normalize();
+            let tangential = force - n * force.dot(&n);
+            let (f1, l, expected) = shear_expected(s, k_t);
+            // |l| = 2R s / √(d² + s²): the grip points sit at ±R x̂ from the centres
+            // (they turn only with their particles), so only 2R of the arm d turns
+            assert!((l - 2.0 * R * s / (SPACING * SPACING + s * s).sqrt()).abs() < 1e-15);
+            let err = (tangential.norm() - k_t * l).abs() / (k_t * l);
+            eprintln!(
+                "{dim:?}: s = {s:.6e}, |F₂| on the fixed particle {:.9e} vs k l = {:.9e} (rel. error \
+                 {err:.2e}); k s = {:.9e}; F₁ = {:.3e} vs {f1:.3e}; torque {:.6e}",
+                tangential.norm(),
+                k_t * l,
+                k_t * s,
+                -force.dot(&n),
+                p.torque[ia].y
+            );
+            // tolerance 0.5 % (eq. 5); the force is along +z on the fixed particle,
+            // pulled towards its partner
+            assert!(
+                err < 5e-3,
+                "{dim:?}: F₂ = {}, k l = {}",
+                tangential.norm(),
+                k_t * l
+            );
+            assert!((force - expected).norm() < 1e-9 * expected.norm());
+            assert!(force.z > 0.0);
+            // the force acts at the grip point R x̂: torque R x̂ × F
+            let arm = Vec3::new(R, 0.0, 0.0);
+            assert!((p.torque[ia] - arm.cross(&force)).norm() < 1e-9 * (R * force.norm()));
+            // the joint acts on the slider with the opposite force
+            assert!((m.group_force(2) + force).norm() < 1e-9 * force.norm());
+            assert_eq!(m.broken_bonds(), 0);
         }
-        let (ia, ib) = (index(&m, 0), index(&m, 1));
-        let p = m.particles();
-        let s = p.position[ib].z - p.position[ia].z;
-        assert!(
-            (s - 1e-3 * m.time()).abs() < 1e-12,
-            "imposed displacement v t"
-        );
-        let force = p.force[ia];
-        let n = (p.position[ib] - p.position[ia]).normalize();
-        let tangential = force - n * force.dot(&n);
-        let (f1, l, expected) = shear_expected(s, k_t);
-        // |l| = 2R s / √(d² + s²): the grip points sit at ±R x̂ from the centres
-        // (they turn only with their particles), so only 2R of the arm d turns
-        assert!((l - 2.0 * R * s / (SPACING * SPACING + s * s).sqrt()).abs() < 1e-15);
-        let err = (tangential.norm() - k_t * l).abs() / (k_t * l);
-        eprintln!(
-            "{dim:?}: s = {s:.6e}, |F₂| on the fixed particle {:.9e} vs k l = {:.9e} (rel. error \
-             {err:.2e}); k s = {:.9e}; F₁ = {:.3e} vs {f1:.3e}; torque {:.6e}",
-            tangential.norm(),
-            k_t * l,
-            k_t * s,
-            -force.dot(&n),
-            p.torque[ia].y
-        );
-        // tolerance 0.5 % (eq. 5); the force is along +z on the fixed particle,
-        // pulled towards its partner
-        assert!(
-            err < 5e-3,
-            "{dim:?}: F₂ = {}, k l = {}",
-            tangential.norm(),
-            k_t * l
-        );
-        assert!((force - expected).norm() < 1e-9 * expected.norm());
-        assert!(force.z > 0.0);
-        // the force acts at the grip point R x̂: torque R x̂ × F
-        let arm = Vec3::new(R, 0.0, 0.0);
-        assert!((p.torque[ia] - arm.cross(&force)).norm() < 1e-9 * (R * force.norm()));
-        // the joint acts on the slider with the opposite force
-        assert!((m.group_force(2) + force).norm() < 1e-9 * force.norm());
-        assert_eq!(m.broken_bonds(), 0);
-    }
+    })
 }
 
 #[test]
 fn sheared_joint_breaks_at_fy_over_sqrt3() {
-    // eq. 6 with F₁ ≈ 0 (it is second order in s): the joint breaks when
-    // √3 |F₂| = F_y, i.e. at a tangential force F_y/√3.
-    for dim in DIMS {
-        let mut m = shear_pair(dim, RuptureSpec::Equivalent { yield_force: FY }, 1e-3);
-        let mut last = (0.0, 0.0);
-        while m.broken_bonds() == 0 {
+    serial(|| {
+        // eq. 6 with F₁ ≈ 0 (it is second order in s): the joint breaks when
+        // √3 |F₂| = F_y, i.e. at a tangential force F_y/√3.
+        for dim in DIMS {
+            let mut m = shear_pair(dim, RuptureSpec::Equivalent { yield_force: FY }, 1e-3);
+            let mut last = (0.0, 0.0);
+            while m.broken_bonds() == 0 {
+                let slot = m.bonds().unwrap().slots[0];
+                last = (slot.normal_force, slot.tangential_force);
+                m.step();
+                assert!(m.time() < 100.0, "no rupture");
+            }
             let slot = m.bonds().unwrap().slots[0];
-            last = (slot.normal_force, slot.tangential_force);
-            m.step();
-            assert!(m.time() < 100.0, "no rupture");
+            assert!(slot.broke);
+            let feq = |(f1, f2): (f64, f64)| (f1 * f1 + 3.0 * f2 * f2).sqrt();
+            let err = (last.1 - FY / 3f64.sqrt()).abs() / (FY / 3f64.sqrt());
+            eprintln!(
+                "{dim:?}: last intact F₂ = {:.6} vs F_y/√3 = {:.6} (rel. error {err:.2e}), F₁ = {:.3e}; \
+                 F_eq {:.6} → {:.6} (F_y = {FY})",
+                last.1,
+                FY / 3f64.sqrt(),
+                last.0,
+                feq(last),
+                feq((slot.normal_force, slot.tangential_force))
+            );
+            assert!(feq(last) < FY && feq((slot.normal_force, slot.tangential_force)) >= FY);
+            assert!(slot.normal_force < 0.0, "breaks in traction");
+            // tolerance 1 %
+            assert!(err < 1e-2);
+            assert_eq!(m.broken_bonds(), 1);
+            assert_eq!(m.detached(0), 2);
+            // a broken joint carries nothing
+            assert_eq!(m.particles().force[index(&m, 0)], Vec3::zeros());
         }
-        let slot = m.bonds().unwrap().slots[0];
-        assert!(slot.broke);
-        let feq = |(f1, f2): (f64, f64)| (f1 * f1 + 3.0 * f2 * f2).sqrt();
-        let err = (last.1 - FY / 3f64.sqrt()).abs() / (FY / 3f64.sqrt());
-        eprintln!(
-            "{dim:?}: last intact F₂ = {:.6} vs F_y/√3 = {:.6} (rel. error {err:.2e}), F₁ = {:.3e}; \
-             F_eq {:.6} → {:.6} (F_y = {FY})",
-            last.1,
-            FY / 3f64.sqrt(),
-            last.0,
-            feq(last),
-            feq((slot.normal_force, slot.tangential_force))
-        );
-        assert!(feq(last) < FY && feq((slot.normal_force, slot.tangential_force)) >= FY);
-        assert!(slot.normal_force < 0.0, "breaks in traction");
-        // tolerance 1 %
-        assert!(err < 1e-2);
-        assert_eq!(m.broken_bonds(), 1);
-        assert_eq!(m.detached(0), 2);
-        // a broken joint carries nothing
-        assert_eq!(m.particles().force[index(&m, 0)], Vec3::zeros());
-    }
+    })
 }
 
 #[test]
 fn critical_step_of_the_chain_is_set_by_the_joint_law() {
-    // (2/ω)(√(1+α²) − α), ω = √(K / (m/2)); the tangential spring 3.5 k = 0.875 K is softer
-    let s = chain(
-        Dimension::Three,
-        3,
-        0.5,
-        RuptureSpec::Unbreakable,
-        None,
-        1.0,
-    );
-    let m = MechanicalSolver::new(&s).unwrap();
-    let mass = mass_of(Dimension::Three, RHO, R);
-    let expected = 2.0 * (0.5 * mass / K).sqrt() * ((1.25f64).sqrt() - 0.5);
-    // tolerance: round-off
-    assert!((m.critical_step().step - expected).abs() < 1e-12 * expected);
+    serial(|| {
+        // (2/ω)(√(1+α²) − α), ω = √(K / (m/2)); the tangential spring 3.5 k = 0.875 K is softer
+        let s = chain(
+            Dimension::Three,
+            3,
+            0.5,
+            RuptureSpec::Unbreakable,
+            None,
+            1.0,
+        );
+        let m = MechanicalSolver::new(&s).unwrap();
+        let mass = mass_of(Dimension::Three, RHO, R);
+        let expected = 2.0 * (0.5 * mass / K).sqrt() * ((1.25f64).sqrt() - 0.5);
+        // tolerance: round-off
+        assert!((m.critical_step().step - expected).abs() < 1e-12 * expected);
+    })
 }

@@ -115,12 +115,14 @@ pub fn hash01(k: u64, salt: u64) -> f64 {
     (x >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// Makes the global rayon pool single-threaded (if it is not built yet): the
+/// Runs `f` inside a one-thread rayon pool, on that pool's worker: the
 /// few-particle scenes of the verification tests are dominated by the cost of
 /// waking worker threads, and the machine is shared. The code path is the same
-/// for any thread count (`tests/determinism.rs` checks the results are too).
-pub fn one_thread() {
-    let _ = rayon::ThreadPoolBuilder::new()
+/// for any thread count (`tests/determinism.rs` checks that the results are too).
+pub fn serial<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    rayon::ThreadPoolBuilder::new()
         .num_threads(1)
-        .build_global();
+        .build()
+        .unwrap()
+        .install(f)
 }

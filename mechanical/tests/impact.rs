@@ -28,10 +28,12 @@ fn impact(alpha: f64, dimension: Dimension) -> (f64, f64) {
         (p.position[1] - p.position[0]).norm() - 2.0 * r
     };
     let mut start = None;
+    let mut contact_losses = 0.0;
     let mut end = None;
     let mut previous = (0.0, gap(&m));
     while end.is_none() {
         m.step();
+        contact_losses += m.contacts().map(|c| c.dissipated).sum::<f64>();
         let g = gap(&m);
         // contact begins and ends where the gap crosses 0, interpolated in time
         let crossing = previous.0 + (m.time() - previous.0) * previous.1 / (previous.1 - g);
@@ -43,6 +45,9 @@ fn impact(alpha: f64, dimension: Dimension) -> (f64, f64) {
         previous = (m.time(), g);
         assert!(m.time() < 10.0, "no rebound");
     }
+    // the per-contact dissipation adds up to the ledger's total, to round-off
+    let booked = m.energies().dissipated.total();
+    assert!((contact_losses - booked).abs() <= 1e-12 * booked.max(1e-300), "{contact_losses} vs {booked}");
     let p = m.particles();
     let id = m.index_of_id();
     let v_rel = (p.velocity[id[1] as usize] - p.velocity[id[0] as usize]).x;
