@@ -83,7 +83,7 @@ impl BlockInfo {
 pub struct ParticleOrigin {
     /// The block that made it, e.g. `[[particles]] #1` or `[[lattice]] #2`.
     pub block: String,
-    /// Line of the particle's position in an explicit list, else of the block header.
+    /// Line of the particle's position in an explicit list, else of the block's header.
     pub line: usize,
     /// Index of the particle within its block.
     pub index: usize,
@@ -137,7 +137,10 @@ impl SceneSource {
     pub fn particle_origin(&self, k: usize) -> Option<ParticleOrigin> {
         let b = self.block_of(k)?;
         let index = k - b.first;
-        let (line, _) = b.field("position", index);
+        let line = match b.kind {
+            BlockKind::Particles => b.field("position", index).0,
+            _ => b.section.line,
+        };
         Some(ParticleOrigin {
             block: b.section.label.clone(),
             line,

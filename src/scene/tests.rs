@@ -159,12 +159,15 @@ fn column_scene() {
     assert!((s.setup.skin - 0.2e-3).abs() < 1e-12);
     assert_eq!(s.setup.gravity.z, -9.81);
     assert_eq!(s.setup.materials[0].contact.friction, 0.3);
-    // Cost estimate of the scene: particles × steps ≤ 3e8 at step_fraction 0.2.
+    // Cost estimate of the scene: particles × steps ≤ 3e8 at step_fraction 0.2, with
+    // the stable step of a damped pair, (2/ω)(√(1+α²) − α), ω = √(K/M), M = m/2.
     let TimeStep::Fraction(f) = s.setup.time_step else {
         panic!()
     };
     let m = 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-9;
-    let dt = f * 2.0 * (m / s.setup.materials[0].contact.stiffness).sqrt();
+    let c = s.setup.materials[0].contact;
+    let omega = (c.stiffness / (m / 2.0)).sqrt();
+    let dt = f * 2.0 / omega * ((1.0 + c.damping * c.damping).sqrt() - c.damping);
     let steps = s.stop.end_time.unwrap() / dt;
     assert!(p.len() as f64 * steps <= 3e8);
     let frames = steps / s.output.every as f64;
@@ -192,7 +195,8 @@ fn bar_scene() {
         RuptureSpec::Equivalent { yield_force: 5.0 }
     );
     assert_eq!(s.setup.solids[0].tolerance, 0.05);
-    assert_eq!(s.stop.broken_bonds, Some(10));
+    assert_eq!(s.stop.broken_bonds, Some(8));
+    assert_eq!(s.stop.end_time, Some(0.15));
     // The blocks continue one another: every disc has a touching neighbour in the next column.
     let max_x = p.iter().map(|q| q.position.x).fold(f64::MIN, f64::max);
     assert!(

@@ -904,22 +904,21 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
 /// Refusal of two overlapping particles, blamed on the later explicit one.
 fn overlap_error(source: &SceneSource, o: generate::Overlap, radii: &[f64]) -> SceneError {
     let describe = |k: usize| -> (String, usize, String, String) {
-        match source.block_of(k) {
-            Some(b) => {
-                let local = k - b.first;
-                let (line, key) = b.field("position", local);
+        match (source.block_of(k), source.particle_origin(k)) {
+            (Some(b), Some(origin)) => {
+                let (line, key) = b.field("position", origin.index);
                 let what = match b.kind {
-                    BlockKind::Particles => {
-                        format!("positions[{local}] of {} (line {line})", b.section.label)
-                    }
-                    _ => format!(
-                        "particle #{local} of {} (line {})",
-                        b.section.label, b.section.line
-                    ),
+                    BlockKind::Particles => format!("{key} of {}", origin.block),
+                    _ => format!("particle #{} of {}", origin.index, origin.block),
                 };
-                (b.section.label.clone(), line, key, what)
+                (
+                    origin.block,
+                    line,
+                    key,
+                    format!("{what} (line {})", origin.line),
+                )
             }
-            None => (String::new(), 1, String::new(), format!("particle {k}")),
+            _ => (String::new(), 1, String::new(), format!("particle {k}")),
         }
     };
     let explicit = |k: usize| {
