@@ -36,26 +36,47 @@ pub fn kick_free(particles: &mut ParticleSet, gravity: &Vec3, half_dt: f64) {
         });
 }
 
-/// x += Δt v for every particle; returns whether one of them is now further
-/// than √`limit2` from its `reference` position (the neighbour-list check,
-/// fused into the same pass).
-pub fn drift(particles: &mut ParticleSet, dt: f64, reference: &[Vec3], limit2: f64) -> bool {
-    if reference.len() != particles.len() {
-        particles
-            .position
-            .par_iter_mut()
-            .zip(particles.velocity.par_iter())
-            .for_each(|(x, v)| *x += v * dt);
-        return true;
-    }
-    particles
-        .position
+/// First half kick of the free particles fused with the drift of every
+/// particle: v += Δt/2 (F/m + g), ω += Δt/2 T/I (free only), then x += Δt v.
+/// Returns whether a particle is now further than √`limit2` from its
+/// `reference` position (the neighbour-list check, in the same pass).
+pub fn kick_and_drift(
+    particles: &mut ParticleSet,
+    gravity: &Vec3,
+    dt: f64,
+    reference: &[Vec3],
+    limit2: f64,
+) -> bool {
+    let half_dt = 0.5 * dt;
+    let ParticleSet {
+        position,
+        velocity,
+        angular_velocity,
+        force,
+        torque,
+        inv_mass,
+        inv_inertia,
+        free,
+        ..
+    } = particles;
+    let fresh = reference.len() != position.len();
+    position
         .par_iter_mut()
-        .zip(particles.velocity.par_iter())
-        .zip(reference.par_iter())
-        .map(|((x, v), r)| {
-            *x += v * dt;
-            (*x - r).norm_squared() > limit2
+        .zip(velocity.par_iter_mut())
+        .zip(angular_velocity.par_iter_mut())
+        .zip(force.par_iter())
+        .zip(torque.par_iter())
+        .zip(inv_mass.par_iter())
+        .zip(inv_inertia.par_iter())
+        .zip(free.par_iter())
+        .enumerate()
+        .map(|(i, (((((((x, v), w), f), t), im), ii), free))| {
+            if *free {
+                *v += (f * *im + gravity) * half_dt;
+                *w += t * (*ii * half_dt);
+            }
+            *x += *v * dt;
+            fresh || (*x - reference[i]).norm_squared() > limit2
         })
         .reduce(|| false, |a, b| a || b)
 }

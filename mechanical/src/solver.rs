@@ -9,7 +9,7 @@ use crate::energy::{Dissipation, Energies};
 use crate::error::SetupError;
 use crate::forces::{ChunkEnergies, ContactContext, contact_forces, gather};
 use crate::group::Group;
-use crate::integrator::{drift, impose_group_velocity, kick_free};
+use crate::integrator::{impose_group_velocity, kick_and_drift, kick_free};
 use crate::material::PairTable;
 use crate::neighbour::NeighbourList;
 use crate::orientation::Orientation;
@@ -585,20 +585,25 @@ impl MechanicalSolver {
         }
     }
 
-    fn kick(&mut self) {
-        let half = 0.5 * self.dt;
-        kick_free(&mut self.particles, &self.gravity, half);
+    /// Half kick of the rigid groups through their drivers.
+    fn kick_groups(&mut self) {
         for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
-            g.kick(&self.gravity, half);
+            g.kick(&self.gravity, 0.5 * self.dt);
             impose_group_velocity(&mut self.particles, g);
         }
     }
 
     /// Advances one step of Δt.
     pub fn step(&mut self) {
-        self.kick();
+        self.kick_groups();
         let (reference, limit2) = self.neighbours.rebuild_check();
-        let moved = drift(&mut self.particles, self.dt, reference, limit2);
+        let moved = kick_and_drift(
+            &mut self.particles,
+            &self.gravity,
+            self.dt,
+            reference,
+            limit2,
+        );
         self.particles
             .orientation
             .advance(&self.particles.angular_velocity, self.dt);
@@ -611,7 +616,8 @@ impl MechanicalSolver {
             self.rebuild();
         }
         self.compute_forces();
-        self.kick();
+        kick_free(&mut self.particles, &self.gravity, 0.5 * self.dt);
+        self.kick_groups();
     }
 
     pub fn time(&self) -> f64 {
