@@ -11,22 +11,24 @@
 //! its elastic energy is released as dissipation.
 
 use crate::Vec3;
-use crate::domain::{Domain, NO_SHIFT};
+use crate::domain::Domain;
 use crate::orientation::Orientation;
 use crate::particles::ParticleSet;
 use crate::setup::{BondLawSpec, RuptureSpec};
 use rayon::prelude::*;
 
 impl RuptureSpec {
-    /// Whether a joint in traction carrying F₁ (normal, signed) and |F₂| breaks.
+    /// Whether a stretched joint breaks, given the tensile part of its normal
+    /// force, `tension` = max(−F₁, 0), and |F₂|: √(t² + 3F₂²) ≥ F_y (eq. 6), or
+    /// t ≥ F_n,r or |F₂| ≥ F_t,r.
     #[inline]
-    pub fn breaks(&self, f1: f64, f2: f64) -> bool {
+    pub fn breaks(&self, tension: f64, f2: f64) -> bool {
         match *self {
             RuptureSpec::Unbreakable => false,
             RuptureSpec::Equivalent { yield_force } => {
-                (f1 * f1 + 3.0 * f2 * f2).sqrt() >= yield_force
+                (tension * tension + 3.0 * f2 * f2).sqrt() >= yield_force
             }
-            RuptureSpec::Separate { normal, tangential } => f1.abs() >= normal || f2 >= tangential,
+            RuptureSpec::Separate { normal, tangential } => tension >= normal || f2 >= tangential,
         }
     }
 }
@@ -113,7 +115,8 @@ impl BondSet {
             b.rest_gap.push(dist - ri - rj);
             b.damping
                 .push(2.0 * spec.damping * (spec.stiffness * m_eq).sqrt());
-            b.shift.push(NO_SHIFT);
+            b.shift
+                .push(domain.image_code(&(particles.position[ju] - particles.position[iu])));
             b.intact.push(true);
         }
         b.slots = vec![BondSlot::default(); b.i.len()];
@@ -234,7 +237,7 @@ impl BondSet {
                 let elastic = 0.5 * spec.stiffness * delta * delta
                     + 0.5 * spec.tangential_stiffness * l.norm_squared();
                 let damped = damping[b] * opening_rate * opening_rate * dt;
-                if delta < 0.0 && spec.rupture.breaks(f1, f2_len) {
+                if delta < 0.0 && spec.rupture.breaks((-f1).max(0.0), f2_len) {
                     *intact = false;
                     *slot = BondSlot {
                         normal_force: f1,
@@ -269,17 +272,17 @@ mod tests {
     #[test]
     fn rupture_criteria() {
         let eq = RuptureSpec::Equivalent { yield_force: 2.0 };
-        assert!(!eq.breaks(-1.9, 0.0));
-        assert!(eq.breaks(-2.0, 0.0));
-        assert!(eq.breaks(-1.0, 1.0)); // √(1 + 3) = 2
-        assert!(!eq.breaks(-1.0, 0.99));
+        assert!(!eq.breaks(1.9, 0.0));
+        assert!(eq.breaks(2.0, 0.0));
+        assert!(eq.breaks(1.0, 1.0)); // √(1 + 3) = 2
+        assert!(!eq.breaks(1.0, 0.99));
         let sep = RuptureSpec::Separate {
             normal: 1.0,
             tangential: 0.1,
         };
-        assert!(sep.breaks(-1.0, 0.0));
-        assert!(sep.breaks(-0.1, 0.1));
-        assert!(!sep.breaks(-0.9, 0.09));
-        assert!(!RuptureSpec::Unbreakable.breaks(-1e300, 1e300));
+        assert!(sep.breaks(1.0, 0.0));
+        assert!(sep.breaks(0.1, 0.1));
+        assert!(!sep.breaks(0.9, 0.09));
+        assert!(!RuptureSpec::Unbreakable.breaks(1e300, 1e300));
     }
 }

@@ -137,9 +137,11 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                 let mut elastic = 0.0;
                 let mut damped = 0.0;
                 let mut slipped = 0.0;
-                for p in start[i] as usize..start[i + 1] as usize {
-                    let e = &mut s.pairs[p - p0];
-                    let slot = &mut s.slots[p - p0];
+                let row = start[i] as usize - p0..start[i + 1] as usize - p0;
+                let rows = s.pairs[row.clone()]
+                    .iter_mut()
+                    .zip(&mut s.slots[row.clone()]);
+                for (q, (e, slot)) in row.zip(rows) {
                     let j = e.j as usize;
                     let d = position[j] + shifts[e.shift as usize] - xi;
                     let r2 = d.norm_squared();
@@ -151,7 +153,7 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                             e.touching = false;
                             *slot = PairSlot::default();
                             if T::ACTIVE {
-                                s.history[p - p0] = Vec3::zeros();
+                                s.history[q] = Vec3::zeros();
                             }
                         }
                         continue;
@@ -187,7 +189,7 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                             &kin,
                             &pc,
                             fnorm.magnitude,
-                            &mut s.history[p - p0],
+                            &mut s.history[q],
                         );
                         pair_force += ft.force;
                         pair_lost += ft.dissipated;

@@ -67,6 +67,14 @@ pub fn critical_time_step(
             );
         }
     }
+    // A joint whose particles also touch acts in parallel with the contact:
+    // K = K_j + K_c, α = (α_j √K_j + α_c √K_c) / √K.
+    let parallel = |kj: f64, aj: f64, kc: f64, ac: f64| {
+        (
+            kj + kc,
+            (aj * kj.sqrt() + ac * kc.sqrt()) / (kj + kc).sqrt(),
+        )
+    };
     for b in bond_laws {
         consider(b.stiffness, b.damping, "solid joint normal spring");
         consider(
@@ -74,6 +82,23 @@ pub fn critical_time_step(
             b.damping,
             "solid joint tangential spring",
         );
+        for p in table.iter() {
+            let (k, a) = parallel(b.stiffness, b.damping, p.stiffness, p.damping);
+            consider(k, a, "solid joint and contact normal springs in parallel");
+            if p.friction > 0.0 {
+                let (k, a) = parallel(
+                    b.tangential_stiffness,
+                    b.damping,
+                    p.tangential_stiffness,
+                    p.damping,
+                );
+                consider(
+                    rot * k,
+                    a,
+                    "solid joint and contact tangential springs in parallel",
+                );
+            }
+        }
     }
     best
 }

@@ -185,8 +185,8 @@ struct Pull {
 }
 
 /// Pulls the chain's right end at constant speed `speed` (in units of the
-/// long-wave speed c) for at most `max_elongation`, stopping `after` steps
-/// past the first break. `limit` is the traction F₁ at which a joint breaks.
+/// long-wave speed c) until the first joint breaks or the elongation v t
+/// reaches `max_elongation`. `limit` is the traction |F₁| at which a joint breaks.
 ///
 /// A small gravity along −x (a tension gradient of m g per joint, 0.2 % of
 /// the limit) makes the joint at the pulled end the most loaded one: without it
@@ -559,7 +559,10 @@ fn sheared_joint_breaks_at_fy_over_sqrt3() {
 #[test]
 fn critical_step_of_the_chain_is_set_by_the_joint_law() {
     serial(|| {
-        // (2/ω)(√(1+α²) − α), ω = √(K / (m/2)); the tangential spring 3.5 k = 0.875 K is softer
+        // (2/ω)(√(1+α²) − α), ω = √(K_eff / (m/2)), with the joint (K, α) and a
+        // contact (K, α) in parallel as the stiffest case: K_eff = 2K, and the
+        // combined damping ratio (α√K + α√K)/√(2K) = √2 α; the tangential
+        // spring 3.5 k = 0.875 K is softer
         let s = chain(
             Dimension::Three,
             3,
@@ -570,8 +573,64 @@ fn critical_step_of_the_chain_is_set_by_the_joint_law() {
         );
         let m = MechanicalSolver::new(&s).unwrap();
         let mass = mass_of(Dimension::Three, RHO, R);
-        let expected = 2.0 * (0.5 * mass / K).sqrt() * ((1.25f64).sqrt() - 0.5);
+        let alpha = 0.5 * 2f64.sqrt();
+        let expected = 2.0 * (0.5 * mass / (2.0 * K)).sqrt() * ((1.0 + alpha * alpha).sqrt() - alpha);
         // tolerance: round-off
         assert!((m.critical_step().step - expected).abs() < 1e-12 * expected);
+    })
+}
+
+#[test]
+fn joint_pushing_while_stretched_does_not_break() {
+    // eq. 6 applies to a joint "under traction". A joint stretched a little
+    // (L > L₀) whose ends close fast carries a compressive F₁ = K δ + 2α√(KM) δ̇ > 0:
+    // it pushes, it is not in traction, and must not break however large F₁ is.
+    // Particle 0 fixed, particle 1 free and bonded to it, pre-stretched by a
+    // gravity along +x to a tension m g = F_y/2; particle 2 (not bonded) is a
+    // rigid hammer moving at −1 along x that knocks particle 1 back towards 0.
+    serial(|| {
+        for dim in DIMS {
+            let mass = mass_of(dim, RHO, R);
+            let alpha = 0.9;
+            let mut s = chain(
+                dim,
+                2,
+                alpha,
+                RuptureSpec::Equivalent { yield_force: FY },
+                None,
+                FRACTION,
+            );
+            let mut hammer = particle(
+                Vec3::new(SPACING + 2.0 * R + 0.2 * R, 0.0, 0.0),
+                Vec3::zeros(),
+                R,
+            );
+            hammer.group = 2;
+            s.particles.push(hammer);
+            s.groups[2].motion = Motion::Velocity(Vec3::new(-1.0, 0.0, 0.0));
+            s.gravity = Vec3::new(0.5 * FY / mass, 0.0, 0.0);
+            let mut m = MechanicalSolver::new(&s).unwrap();
+            assert_eq!(m.bond_count(), 1);
+            let mut tension: f64 = 0.0;
+            let mut broke_with = None;
+            while m.time() < 0.3 {
+                m.step();
+                let slot = m.bonds().unwrap().slots[0];
+                if slot.broke {
+                    broke_with = Some(slot.normal_force);
+                    break;
+                }
+                tension = tension.max(-slot.normal_force);
+            }
+            eprintln!(
+                "{dim:?}: largest tension {tension:.3} (F_y = {FY}), broke with F₁ = {broke_with:?} \
+                 (positive: compressive)"
+            );
+            assert!(tension < FY, "the joint was never pulled to F_y");
+            assert_eq!(
+                broke_with, None,
+                "{dim:?}: a joint carrying a compressive F₁ broke"
+            );
+        }
     })
 }

@@ -47,7 +47,10 @@ fn impact(alpha: f64, dimension: Dimension) -> (f64, f64) {
     }
     // the per-contact dissipation adds up to the ledger's total, to round-off
     let booked = m.energies().dissipated.total();
-    assert!((contact_losses - booked).abs() <= 1e-12 * booked.max(1e-300), "{contact_losses} vs {booked}");
+    assert!(
+        (contact_losses - booked).abs() <= 1e-12 * booked.max(1e-300),
+        "{contact_losses} vs {booked}"
+    );
     let p = m.particles();
     let id = m.index_of_id();
     let v_rel = (p.velocity[id[1] as usize] - p.velocity[id[0] as usize]).x;
