@@ -574,7 +574,8 @@ fn critical_step_of_the_chain_is_set_by_the_joint_law() {
         let m = MechanicalSolver::new(&s).unwrap();
         let mass = mass_of(Dimension::Three, RHO, R);
         let alpha = 0.5 * 2f64.sqrt();
-        let expected = 2.0 * (0.5 * mass / (2.0 * K)).sqrt() * ((1.0 + alpha * alpha).sqrt() - alpha);
+        let expected =
+            2.0 * (0.5 * mass / (2.0 * K)).sqrt() * ((1.0 + alpha * alpha).sqrt() - alpha);
         // tolerance: round-off
         assert!((m.critical_step().step - expected).abs() < 1e-12 * expected);
     })
