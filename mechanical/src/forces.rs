@@ -1,7 +1,10 @@
-//! Narrow phase: contact forces over the half neighbour list, then a gather
-//! per particle in a fixed order (its own pairs first, in CSR order, then the
-//! pairs it is the second member of, then its bonds), so that the sums do not
-//! depend on the thread count.
+//! Narrow phase: contact forces over the half neighbour list, in parallel
+//! over chunks of particles fixed by the data. A pair whose second particle
+//! lies in the same chunk adds to both particles at once; a pair that crosses
+//! into a later chunk leaves the second particle's share in a slot, which a
+//! gather adds afterwards. Every particle therefore sums its contributions in
+//! an order fixed by the data (pairs of earlier particles of its chunk, its own
+//! pairs, slots of crossing pairs, its joints), whatever the thread count.
 
 use crate::Vec3;
 use crate::bond::BondSet;
@@ -23,6 +26,7 @@ struct ContactState<'a> {
     energies: &'a mut [ChunkEnergies],
     pairs: &'a mut [PairEntry],
     slots: &'a mut [PairSlot],
+    pair_dissipated: &'a mut [f64],
     history: &'a mut [Vec3],
 }
 
@@ -34,6 +38,7 @@ impl Split for ContactState<'_> {
         let (e0, e1) = self.energies.split_at_mut(chunk);
         let (s0, s1) = self.slots.split_at_mut(pair);
         let (q0, q1) = self.pairs.split_at_mut(pair);
+        let (w0, w1) = self.pair_dissipated.split_at_mut(pair);
         let (h0, h1) = if self.history.is_empty() {
             (Default::default(), Default::default())
         } else {
@@ -47,6 +52,7 @@ impl Split for ContactState<'_> {
                 energies: e0,
                 pairs: q0,
                 slots: s0,
+                pair_dissipated: w0,
                 history: h0,
             },
             ContactState {
@@ -56,6 +62,7 @@ impl Split for ContactState<'_> {
                 energies: e1,
                 pairs: q1,
                 slots: s1,
+                pair_dissipated: w1,
                 history: h1,
             },
         )
@@ -104,6 +111,7 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         start,
         pairs,
         slots,
+        dissipated: pair_dissipated,
         history,
         chunk_particles,
         chunk_pairs,
@@ -116,6 +124,7 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         energies,
         pairs,
         slots,
+        pair_dissipated,
         history,
     };
     let start = &*start;
@@ -125,8 +134,12 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         state,
         &|c, s: ContactState| {
             let i0 = chunk_particles[c];
+            let i1 = chunk_particles[c + 1];
             let p0 = chunk_pairs[c];
             let mut chunk_energy = Vec3::zeros();
+            s.force.fill(Vec3::zeros());
+            s.torque.fill(Vec3::zeros());
+            s.dissipated.fill(0.0);
             for (k, i) in (i0..chunk_particles[c + 1]).enumerate() {
                 let xi = position[i];
                 let vi = velocity[i];
@@ -151,7 +164,10 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                         // most separated pairs stay separated: clear only on separation
                         if e.touching {
                             e.touching = false;
-                            *slot = PairSlot::default();
+                            s.pair_dissipated[q] = 0.0;
+                            if j >= i1 {
+                                *slot = PairSlot::default();
+                            }
                             if T::ACTIVE {
                                 s.history[q] = Vec3::zeros();
                             }
@@ -200,15 +216,22 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                         torque_j = nxf * arm_j;
                     }
                     f += pair_force;
-                    *slot = PairSlot {
-                        force_j: -pair_force,
-                        torque_j,
-                        dissipated: pair_lost,
-                    };
+                    s.pair_dissipated[q] = pair_lost;
+                    if j < i1 {
+                        s.force[j - i0] -= pair_force;
+                        s.torque[j - i0] += torque_j;
+                        s.dissipated[j - i0] += 0.5 * pair_lost;
+                    } else {
+                        *slot = PairSlot {
+                            force_j: -pair_force,
+                            torque_j,
+                            dissipated: pair_lost,
+                        };
+                    }
                 }
-                s.force[k] = f;
-                s.torque[k] = t;
-                s.dissipated[k] = 0.5 * (damped + slipped);
+                s.force[k] += f;
+                s.torque[k] += t;
+                s.dissipated[k] += 0.5 * (damped + slipped);
                 chunk_energy += Vec3::new(elastic, damped, slipped);
             }
             s.energies[0] = chunk_energy;
@@ -216,8 +239,8 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
     );
 }
 
-/// Adds to every particle the shares of the pairs it is the second member of,
-/// and of its bonds, and counts its intact bonds.
+/// Adds to every particle the shares of the crossing pairs it is the second
+/// member of, and of its joints, and counts its intact joints.
 pub fn gather(particles: &mut ParticleSet, list: &NeighbourList, bonds: Option<&mut BondSet>) {
     let ParticleSet {
         force,

@@ -33,12 +33,12 @@ pub struct PairEntry {
     pub touching: bool,
 }
 
-/// What a pair hands to its second particle j, and its dissipation.
+/// What a pair crossing into a later chunk hands to its second particle j.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PairSlot {
     pub force_j: Vec3,
     pub torque_j: Vec3,
-    /// Energy dissipated in the contact over the last step (0 when not touching).
+    /// Energy dissipated in the contact over the last step.
     pub dissipated: f64,
 }
 
@@ -71,10 +71,13 @@ pub struct NeighbourList {
     /// CSR row starts: pairs of particle i are `start[i]..start[i + 1]`.
     pub start: Vec<u32>,
     pub pairs: Vec<PairEntry>,
+    /// Per pair: the second particle's share, for pairs that cross chunks.
     pub slots: Vec<PairSlot>,
+    /// Per pair: energy dissipated in the contact over the last step.
+    pub dissipated: Vec<f64>,
     /// Tangential spring elongations per pair; empty when no pair has friction.
     pub history: Vec<Vec3>,
-    /// Transposed CSR: pairs in which particle j is the second member.
+    /// Transposed CSR: crossing pairs in which particle j is the second member.
     pub incoming_start: Vec<u32>,
     pub incoming: Vec<u32>,
     /// Particle and pair bounds of the fixed work chunks of the force loop.
@@ -312,24 +315,35 @@ impl NeighbourList {
         let np = self.pairs.len();
         self.slots.clear();
         self.slots.resize(np, PairSlot::default());
+        self.dissipated.clear();
+        self.dissipated.resize(np, 0.0);
 
-        // Transposed list, pair indices ascending per particle.
+        // Transposed list of the pairs that cross chunks, ascending per particle.
+        let chunk_end: Vec<usize> = (0..n)
+            .map(|i| self.chunk_particles[i / CHUNK + 1])
+            .collect();
         self.incoming_start.clear();
         self.incoming_start.resize(n + 1, 0);
-        for e in &self.pairs {
-            self.incoming_start[e.j as usize + 1] += 1;
+        for i in 0..n {
+            for e in &self.pairs[self.start[i] as usize..self.start[i + 1] as usize] {
+                if e.j as usize >= chunk_end[i] {
+                    self.incoming_start[e.j as usize + 1] += 1;
+                }
+            }
         }
         for k in 0..n {
             self.incoming_start[k + 1] += self.incoming_start[k];
         }
         self.incoming.clear();
-        self.incoming.resize(np, 0);
+        self.incoming.resize(self.incoming_start[n] as usize, 0);
         let mut fill: Vec<u32> = self.incoming_start[..n].to_vec();
         for i in 0..n {
             for p in self.start[i]..self.start[i + 1] {
                 let j = self.pairs[p as usize].j as usize;
-                self.incoming[fill[j] as usize] = p;
-                fill[j] += 1;
+                if j >= chunk_end[i] {
+                    self.incoming[fill[j] as usize] = p;
+                    fill[j] += 1;
+                }
             }
         }
 

@@ -5,8 +5,9 @@
 use crate::Vec3;
 use rayon::prelude::*;
 
-/// Particles per chunk of the force loops and reductions.
-pub const CHUNK: usize = 512;
+/// Particles per chunk of the force loops and reductions. Large enough that
+/// most pairs of a cell-sorted packing fall inside one chunk.
+pub const CHUNK: usize = 2048;
 
 /// Σ f(k) for k in 0..n, summed per fixed chunk, then over chunks in order.
 /// `scratch` is reused between calls.

@@ -720,7 +720,7 @@ impl MechanicalSolver {
                     i,
                     j,
                     overlap,
-                    dissipated: nl.slots[k].dissipated,
+                    dissipated: nl.dissipated[k],
                 })
             })
         })
@@ -791,6 +791,7 @@ impl MechanicalSolver {
         let nl = &self.neighbours;
         let per_pair = size_of::<crate::neighbour::PairEntry>()
             + size_of::<crate::neighbour::PairSlot>()
+            + size_of::<f64>()
             + size_of::<u32>()
             + if nl.history.is_empty() {
                 0
