@@ -24,11 +24,12 @@ GRIT    := $(CURDIR)/target/release/grit
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT  := $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get
 
-.PHONY: help deps venv build run lint test
+.PHONY: help deps venv build run lint test bench
 
 help:
 	@echo "make run   - build and run $(SCENE) -> $(OUT)/$(NAME).nc, $(OUT)/$(NAME).json"
 	@echo "make test  - lint, cargo test --release, Python reader tests"
+	@echo "make bench - grit and LAMMPS on the reference bed of ../shared/bench"
 	@echo "make deps | venv | build | lint"
 
 # System libraries: libnetcdf-dev (brings HDF5) for the netcdf crate, and the
@@ -67,3 +68,7 @@ lint: deps
 test: deps venv lint build
 	$(CARGO) test --workspace --release
 	GRIT=$(GRIT) $(VENV)/bin/python -m pytest -q -p no:cacheprovider tests/python
+
+# grit against LAMMPS on the reference bed (installs LAMMPS through apt if missing).
+bench: deps build
+	bench/run.sh ../shared/bench/bed32k.data 2000

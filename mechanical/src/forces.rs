@@ -15,6 +15,15 @@ use crate::parallel::{Split, for_each_chunk};
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
+/// Position, radius, velocity and spin of a particle, packed for the pair loop.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Kinematics {
+    pub x: Vec3,
+    pub r: f64,
+    pub v: Vec3,
+    pub w: Vec3,
+}
+
 /// Energy terms of the last step of one chunk of particles, for the pairs
 /// whose first member is in the chunk: (elastic, damping, friction).
 pub type ChunkEnergies = Vec3;
@@ -105,10 +114,23 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         dissipated,
         ..
     } = particles;
-    let (position, velocity, angular_velocity, radius) =
-        (&*position, &*velocity, &*angular_velocity, &*radius);
+    // the partner's state in one record: one bounds check, two cache lines
+    let NeighbourList { kinematics, .. } = list;
+    position
+        .par_iter()
+        .zip(velocity.par_iter())
+        .zip(angular_velocity.par_iter())
+        .zip(radius.par_iter())
+        .map(|(((x, v), w), r)| Kinematics {
+            x: *x,
+            r: *r,
+            v: *v,
+            w: *w,
+        })
+        .collect_into_vec(kinematics);
     let NeighbourList {
         start,
+        kinematics,
         pairs,
         slots,
         dissipated: pair_dissipated,
@@ -127,7 +149,7 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         pair_dissipated,
         history,
     };
-    let start = &*start;
+    let (start, kinematics) = (&*start, &*kinematics);
     for_each_chunk(
         chunk_particles,
         chunk_pairs,
@@ -141,10 +163,12 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
             s.torque.fill(Vec3::zeros());
             s.dissipated.fill(0.0);
             for (k, i) in (i0..chunk_particles[c + 1]).enumerate() {
-                let xi = position[i];
-                let vi = velocity[i];
-                let wi = angular_velocity[i];
-                let ri = radius[i];
+                let Kinematics {
+                    x: xi,
+                    r: ri,
+                    v: vi,
+                    w: wi,
+                } = kinematics[i];
                 let mut f = Vec3::zeros();
                 let mut t = Vec3::zeros();
                 let mut elastic = 0.0;
@@ -156,9 +180,10 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                     .zip(&mut s.slots[row.clone()]);
                 for (q, (e, slot)) in row.zip(rows) {
                     let j = e.j as usize;
-                    let d = position[j] + shifts[e.shift as usize] - xi;
+                    let kj = &kinematics[j];
+                    let d = kj.x + shifts[e.shift as usize] - xi;
                     let r2 = d.norm_squared();
-                    let rj = radius[j];
+                    let rj = kj.r;
                     let reach = ri + rj;
                     if r2 >= reach * reach {
                         // most separated pairs stay separated: clear only on separation
@@ -178,11 +203,11 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                     let dist = r2.sqrt();
                     let n = d * (1.0 / dist);
                     let overlap = reach - dist;
-                    let vrel = velocity[j] - vi;
+                    let vrel = kj.v - vi;
                     let vn = vrel.dot(&n);
                     let (arm_i, arm_j) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
                     let tangential_velocity = if T::ACTIVE {
-                        vrel - n * vn - (wi * arm_i + angular_velocity[j] * arm_j).cross(&n)
+                        vrel - n * vn - (wi * arm_i + kj.w * arm_j).cross(&n)
                     } else {
                         Vec3::zeros()
                     };

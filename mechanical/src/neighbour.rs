@@ -84,6 +84,8 @@ pub struct NeighbourList {
     pub chunk_particles: Vec<usize>,
     pub chunk_pairs: Vec<usize>,
     reference: Vec<Vec3>,
+    /// Scratch of the force loop: the particles' state packed per particle.
+    pub kinematics: Vec<crate::forces::Kinematics>,
     grid: CellGrid,
     cell_start: Vec<u32>,
     pub builds: u64,
@@ -319,14 +321,12 @@ impl NeighbourList {
         self.dissipated.resize(np, 0.0);
 
         // Transposed list of the pairs that cross chunks, ascending per particle.
-        let chunk_end: Vec<usize> = (0..n)
-            .map(|i| self.chunk_particles[i / CHUNK + 1])
-            .collect();
+        let chunk_end = |i: usize| self.chunk_particles[i / CHUNK + 1];
         self.incoming_start.clear();
         self.incoming_start.resize(n + 1, 0);
         for i in 0..n {
             for e in &self.pairs[self.start[i] as usize..self.start[i + 1] as usize] {
-                if e.j as usize >= chunk_end[i] {
+                if e.j as usize >= chunk_end(i) {
                     self.incoming_start[e.j as usize + 1] += 1;
                 }
             }
@@ -340,7 +340,7 @@ impl NeighbourList {
         for i in 0..n {
             for p in self.start[i]..self.start[i + 1] {
                 let j = self.pairs[p as usize].j as usize;
-                if j >= chunk_end[i] {
+                if j >= chunk_end(i) {
                     self.incoming[fill[j] as usize] = p;
                     fill[j] += 1;
                 }
