@@ -10,30 +10,7 @@ use rayon::prelude::*;
 
 /// Half kick of the free particles: v += Δt/2 (F/m + g), ω += Δt/2 T/I.
 pub fn kick_free(particles: &mut ParticleSet, gravity: &Vec3, half_dt: f64) {
-    let ParticleSet {
-        velocity,
-        angular_velocity,
-        force,
-        torque,
-        inv_mass,
-        inv_inertia,
-        free,
-        ..
-    } = particles;
-    velocity
-        .par_iter_mut()
-        .zip(angular_velocity.par_iter_mut())
-        .zip(force.par_iter())
-        .zip(torque.par_iter())
-        .zip(inv_mass.par_iter())
-        .zip(inv_inertia.par_iter())
-        .zip(free.par_iter())
-        .for_each(|((((((v, w), f), t), im), ii), free)| {
-            if *free {
-                *v += (f * *im + gravity) * half_dt;
-                *w += t * (*ii * half_dt);
-            }
-        });
+    kick_pass(particles, gravity, half_dt, None);
 }
 
 /// First half kick of the free particles fused with the drift of every
@@ -47,7 +24,17 @@ pub fn kick_and_drift(
     reference: &[Vec3],
     limit2: f64,
 ) -> bool {
-    let half_dt = 0.5 * dt;
+    kick_pass(particles, gravity, 0.5 * dt, Some((dt, reference, limit2)))
+}
+
+/// One pass over the particles: a half kick, and the drift with the
+/// displacement check when `drift` = (Δt, reference positions, limit²) is given.
+fn kick_pass(
+    particles: &mut ParticleSet,
+    gravity: &Vec3,
+    half_dt: f64,
+    drift: Option<(f64, &[Vec3], f64)>,
+) -> bool {
     let ParticleSet {
         position,
         velocity,
@@ -59,7 +46,7 @@ pub fn kick_and_drift(
         free,
         ..
     } = particles;
-    let fresh = reference.len() != position.len();
+    let fresh = drift.is_some_and(|(_, reference, _)| reference.len() != position.len());
     position
         .par_iter_mut()
         .zip(velocity.par_iter_mut())
@@ -75,8 +62,13 @@ pub fn kick_and_drift(
                 *v += (f * *im + gravity) * half_dt;
                 *w += t * (*ii * half_dt);
             }
-            *x += *v * dt;
-            fresh || (*x - reference[i]).norm_squared() > limit2
+            match drift {
+                None => false,
+                Some((dt, reference, limit2)) => {
+                    *x += *v * dt;
+                    fresh || (*x - reference[i]).norm_squared() > limit2
+                }
+            }
         })
         .reduce(|| false, |a, b| a || b)
 }
