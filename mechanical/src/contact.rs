@@ -144,7 +144,7 @@ impl TangentialLaw for CoulombSpring {
             TangentialForce {
                 force: trial,
                 dissipated: 0.0,
-                elastic_energy: 0.5 * trial2 / kt,
+                elastic_energy: 0.5 * trial.dot(&xi),
             }
         }
     }
