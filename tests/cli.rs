@@ -178,3 +178,47 @@ fn output_does_not_depend_on_the_thread_count() {
     assert_eq!(s1["energies"], s4["energies"]);
     assert!(one == four, "trajectories differ between 1 and 4 threads");
 }
+
+/// Last frame's coordinates of a trajectory, flattened.
+fn last_coordinates(path: &Path) -> Vec<f64> {
+    let file = netcdf::open(path).unwrap();
+    let frames = file.dimension("frame").unwrap().len();
+    let var = file.variable("coordinates").unwrap();
+    var.get_values::<f64, _>((frames - 1, .., ..)).unwrap()
+}
+
+#[test]
+fn output_frequency_does_not_change_the_result() {
+    let dir = scratch("every");
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/small_column.toml"),
+    )
+    .unwrap();
+    let mut last = Vec::new();
+    for every in [10, 100] {
+        let scene = dir.join(format!("every-{every}.toml"));
+        std::fs::write(
+            &scene,
+            text.replace("every = 500", &format!("every = {every}")),
+        )
+        .unwrap();
+        let out = dir.join(format!("every-{every}.nc"));
+        let o = grit(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let file = netcdf::open(&out).unwrap();
+        // frames at 0, every `every` steps of the 1500, and none extra at the end
+        assert_eq!(file.dimension("frame").unwrap().len(), 1500 / every + 1);
+        last.push(last_coordinates(&out));
+    }
+    assert!(
+        last[0]
+            .iter()
+            .zip(&last[1])
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    );
+}
