@@ -1,4 +1,44 @@
-//! grit-thermal: the particle-level heat solver (DESIGN.md §3). For now it
-//! holds the conductance laws; the solver itself comes with its own issue.
+//! grit-thermal: the particle-level heat solver (DESIGN.md §3).
+//!
+//! Every particle carries a temperature; heat flows through the conductances
+//! of a graph handed in each step (contacts and bonds, from the mechanical
+//! solver through the coupling layer) and is released by mechanical
+//! dissipation:
+//!
+//! C_i dT_i/dt = Σ_j H_ij (T_j − T_i) + Q_i + boundary terms.
+//!
+//! Data and stages are apart: [`ThermalSetup`] (plain data),
+//! [`ConductanceGraph`] (pattern + conductances), the solver state inside
+//! [`ThermalSolver`]; the stages are an [`Integrator`] (explicit Euler,
+//! θ-scheme) and a [`LinearSolver`] (faer Cholesky, faer CG, automatic).
+//! The conductance laws are in [`conductance`]. The crate depends on
+//! `grit-coupling` for the unit interface only, never on `grit-mechanical`.
 
 pub mod conductance;
+pub mod error;
+pub mod graph;
+pub mod integrator;
+pub mod linear;
+pub mod material;
+pub mod ordering;
+pub mod report;
+pub mod setup;
+pub mod solver;
+pub mod system;
+
+pub use error::{SetupError, ThermalError};
+pub use graph::ConductanceGraph;
+pub use integrator::{ExplicitEuler, Integrator, ThetaMethod};
+pub use linear::auto::{AutoRule, AutoSolver};
+pub use linear::direct::DirectSolver;
+pub use linear::iterative::IterativeSolver;
+pub use linear::{
+    LinearSolver, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
+};
+pub use material::{TemperatureDependence, ThermalMaterial};
+pub use report::StepReport;
+pub use setup::{
+    Capacity, FillOrdering, ImposedFlux, ImposedTemperature, IntegratorKind, LinearSolverKind,
+    LinearSolverSettings, ThermalSetup, WarmStart,
+};
+pub use solver::ThermalSolver;

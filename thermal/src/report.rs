@@ -1,0 +1,136 @@
+//! The per-step report: the energy balance and the discrete maximum principle.
+//!
+//! Balance over the free particles f, for a scheme of weight θ:
+//!
+//! Σ_f C_i ΔT_i = Σ_f Q_i + Σ_f P_i Δt + Δt Σ_{i∈f, j∈b} H_ij (T_j^θ − T_i^θ),
+//!
+//! T^θ = θ T⁽ⁿ⁺¹⁾ + (1−θ) T⁽ⁿ⁾, b the imposed-temperature particles (their
+//! exchange with the free ones is the boundary heat; heat and flux handed to
+//! an imposed particle are absorbed by its reservoir and reported apart).
+//! Conduction between free particles cancels pairwise, so the residual is
+//! round-off for the explicit scheme and the direct solver, and round-off
+//! again after the implicit integrators' defect correction.
+//!
+//! Maximum principle: with no sources, every new free temperature lies within
+//! [min, max] of the old temperatures and the imposed values (old and new);
+//! a source Q_i widens particle i's share of the bound by Q_i/C_i. Backward
+//! Euler (A an M-matrix, row sums ≥ C_i/Δt), explicit Euler below its limit
+//! and Crank–Nicolson below min_i 2C_i/Σ_j H_ij satisfy it; a violation
+//! beyond 10⁻⁶ of the range is reported as an oscillation.
+
+use crate::linear::SolverUsed;
+use crate::system::{NONE, Unknowns};
+
+/// What one step did, and its energy balance (J).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    pub dt: f64,
+    /// Σ_f C_i ΔT_i, with C_i at the start-of-step temperatures.
+    pub stored: f64,
+    /// Heat released into free particles (the `heat` array).
+    pub source_heat: f64,
+    /// Imposed flux into free particles, P Δt.
+    pub flux_heat: f64,
+    /// Heat from imposed-temperature particles into free ones.
+    pub boundary_heat: f64,
+    /// Heat and flux handed to imposed-temperature particles (absorbed).
+    pub absorbed_by_imposed: f64,
+    /// stored − (source_heat + flux_heat + boundary_heat).
+    pub residual: f64,
+    /// The scale against which `residual` is round-off (≲ 1e-14 × this):
+    /// Σ_f (C_i |T_i| + |C_i ΔT_i| + |Q_i| + |P_i| Δt) + Σ_{f–b pairs} Δt H (|T_f| + |T_b|)
+    /// (differences of temperatures carry the round-off of the temperatures).
+    pub balance_scale: f64,
+    pub solver: SolverUsed,
+    pub cg_iterations: usize,
+    pub cg_relative_residual: f64,
+    /// The symbolic factorisation was (re)done this step.
+    pub symbolic_factorised: bool,
+    /// The numeric factorisation was redone this step.
+    pub refactorised: bool,
+    /// Energy defect of the linear solve removed by the uniform shift (J).
+    pub energy_correction: f64,
+    /// Largest amount (K) by which a free temperature left its
+    /// maximum-principle bounds (0 if none).
+    pub max_principle_excess: f64,
+    /// `max_principle_excess` is above 10⁻⁶ of the temperature range: the
+    /// scheme oscillates (Crank–Nicolson at a large step).
+    pub oscillating: bool,
+}
+
+impl StepReport {
+    /// Σ of the heat that came in: sources + flux + boundaries.
+    pub fn heat_in(&self) -> f64 {
+        self.source_heat + self.flux_heat + self.boundary_heat
+    }
+}
+
+/// Inputs of the balance.
+pub struct BalanceInput<'a> {
+    pub dt: f64,
+    pub theta: f64,
+    pub pairs: &'a [[u32; 2]],
+    pub conductance: &'a [f64],
+    pub capacity: &'a [f64],
+    pub heat: &'a [f64],
+    pub flux_power: &'a [f64],
+    pub old: &'a [f64],
+    pub new: &'a [f64],
+    pub unknowns: &'a Unknowns,
+}
+
+/// Fills the balance and maximum-principle fields of `report`. Cost O(pairs + N).
+pub fn fill_balance(report: &mut StepReport, b: &BalanceInput<'_>) {
+    let free = &b.unknowns.free_index;
+    let (mut stored, mut source, mut flux, mut absorbed) = (0.0, 0.0, 0.0, 0.0);
+    let mut scale = 0.0;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (i, &r) in free.iter().enumerate() {
+        if r != NONE {
+            stored += b.capacity[i] * (b.new[i] - b.old[i]);
+            source += b.heat[i];
+            flux += b.flux_power[i] * b.dt;
+            scale += b.capacity[i] * b.new[i].abs()
+                + (b.capacity[i] * (b.new[i] - b.old[i])).abs()
+                + b.heat[i].abs()
+                + (b.flux_power[i] * b.dt).abs();
+            let e = (b.heat[i] + b.flux_power[i] * b.dt) / b.capacity[i];
+            lo = lo.min(b.old[i] + e.min(0.0));
+            hi = hi.max(b.old[i] + e.max(0.0));
+        } else {
+            absorbed += b.heat[i] + b.flux_power[i] * b.dt;
+            lo = lo.min(b.old[i]).min(b.new[i]);
+            hi = hi.max(b.old[i]).max(b.new[i]);
+        }
+    }
+    let mut boundary = 0.0;
+    let theta = b.theta;
+    for (&[i, j], &h) in b.pairs.iter().zip(b.conductance) {
+        let (i, j) = (i as usize, j as usize);
+        let (fi, fj) = (free[i] != NONE, free[j] != NONE);
+        if fi != fj {
+            let (f, g) = if fi { (i, j) } else { (j, i) };
+            let tf = theta * b.new[f] + (1.0 - theta) * b.old[f];
+            let tg = theta * b.new[g] + (1.0 - theta) * b.old[g];
+            boundary += b.dt * h * (tg - tf);
+            scale += b.dt * h * (tg.abs() + tf.abs());
+        }
+    }
+    let mut excess: f64 = 0.0;
+    for (i, &r) in free.iter().enumerate() {
+        if r != NONE {
+            excess = excess.max(b.new[i] - hi).max(lo - b.new[i]);
+        }
+    }
+    let range = hi - lo;
+    let magnitude = hi.abs().max(lo.abs()).max(1.0);
+    report.stored = stored;
+    report.source_heat = source;
+    report.flux_heat = flux;
+    report.boundary_heat = boundary;
+    report.absorbed_by_imposed = absorbed;
+    report.residual = stored - (source + flux + boundary);
+    report.balance_scale = scale;
+    report.max_principle_excess = excess;
+    report.oscillating = excess > 1e-6 * range + 1e-12 * magnitude;
+}

@@ -1,0 +1,385 @@
+//! The plain-data description of a thermal problem: particles (heat capacity,
+//! material, initial temperature, optional positions), boundaries, the
+//! integrator and the linear solver. [`ThermalSetup::validate`] refuses a bad
+//! one with the key and the limit; [`crate::ThermalSolver::new`] calls it.
+
+use crate::error::SetupError;
+use crate::material::ThermalMaterial;
+
+/// Heat capacities of the particles.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Capacity {
+    /// C_i in J/K, one per particle.
+    HeatCapacity(Vec<f64>),
+    /// m_i in kg, one per particle; C_i = m_i c with c the specific heat of
+    /// the particle's material.
+    Mass(Vec<f64>),
+}
+
+/// Particles held at a temperature (a wall, a reservoir, a tool).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImposedTemperature {
+    pub particles: Vec<usize>,
+    /// Temperature in K; changeable between steps with
+    /// [`crate::ThermalSolver::set_imposed_temperature`].
+    pub temperature: f64,
+}
+
+/// A heat flow imposed on a group of particles: `power` (W, negative to cool)
+/// split evenly over the group's particles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImposedFlux {
+    pub particles: Vec<usize>,
+    pub power: f64,
+}
+
+/// The time integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum IntegratorKind {
+    /// Forward Euler, first order, refused above min_i C_i / Σ_j H_ij.
+    ExplicitEuler,
+    /// θ = 1: first order, unconditionally stable and monotone.
+    #[default]
+    BackwardEuler,
+    /// θ = ½: second order, unconditionally stable, oscillates above
+    /// min_i 2C_i / Σ_j H_ij (reported per step).
+    CrankNicolson,
+}
+
+/// Which linear solver the implicit integrators use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LinearSolverKind {
+    /// Chosen per step by size, dimension and diagonal dominance
+    /// (see [`crate::linear::auto`]).
+    #[default]
+    Auto,
+    /// Sparse Cholesky (faer), symbolic factorisation kept per pattern.
+    Direct,
+    /// Jacobi-preconditioned conjugate gradient (faer), warm-started.
+    Iterative,
+}
+
+/// Fill-reducing ordering for the direct solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FillOrdering {
+    /// Geometric nested dissection when positions are given, else AMD.
+    #[default]
+    Auto,
+    /// faer's approximate minimum degree.
+    Amd,
+    /// Geometric nested dissection from the particle positions.
+    NestedDissection,
+}
+
+/// Initial guess of the iterative solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WarmStart {
+    /// From the previous temperatures T⁽ⁿ⁾ (increment δ₀ = 0).
+    PreviousTemperatures,
+    /// From the previous step's increment scaled by its optimal factor,
+    /// δ₀ = α δ⁽ⁿ⁻¹⁾, α = (δ⁽ⁿ⁻¹⁾·b)/(δ⁽ⁿ⁻¹⁾·A δ⁽ⁿ⁻¹⁾): never worse than
+    /// δ₀ = 0 in the A-norm; falls back to δ₀ = 0 after a pattern change.
+    #[default]
+    PreviousIncrement,
+}
+
+/// Linear-solver settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearSolverSettings {
+    pub kind: LinearSolverKind,
+    /// CG stops when ‖b − A x‖₂ ≤ tolerance · ‖b‖₂, b the right-hand side of
+    /// the increment system (so the tolerance is relative to the step's
+    /// change, not to the absolute temperatures).
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    pub ordering: FillOrdering,
+    /// Refuse a Cholesky factor larger than this (bytes of its values).
+    pub max_factor_bytes: u64,
+    /// Initial guess of CG.
+    pub warm_start: WarmStart,
+}
+
+impl Default for LinearSolverSettings {
+    fn default() -> Self {
+        LinearSolverSettings {
+            kind: LinearSolverKind::Auto,
+            tolerance: 1e-10,
+            max_iterations: 10_000,
+            ordering: FillOrdering::Auto,
+            max_factor_bytes: 4 << 30,
+            warm_start: WarmStart::default(),
+        }
+    }
+}
+
+/// A thermal problem, as plain data.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThermalSetup {
+    /// 2 (discs of unit thickness in the x–z plane) or 3 (spheres).
+    pub dimension: usize,
+    pub capacity: Capacity,
+    /// Initial temperatures T_i in K; their count is the particle count.
+    pub temperature: Vec<f64>,
+    /// Material index per particle; empty means every particle uses material 0.
+    pub material: Vec<usize>,
+    pub materials: Vec<ThermalMaterial>,
+    /// Optional positions (m), for the geometric fill-reducing ordering.
+    pub positions: Option<Vec<[f64; 3]>>,
+    pub imposed_temperature: Vec<ImposedTemperature>,
+    pub imposed_flux: Vec<ImposedFlux>,
+    pub integrator: IntegratorKind,
+    pub solver: LinearSolverSettings,
+}
+
+impl ThermalSetup {
+    /// A 3D, adiabatic setup with heat capacities `heat_capacity` (J/K),
+    /// initial temperatures `temperature` (K), one material of conductivity
+    /// 1 W/(m·K), backward Euler and the automatic linear solver.
+    pub fn new(heat_capacity: Vec<f64>, temperature: Vec<f64>) -> Self {
+        ThermalSetup {
+            dimension: 3,
+            capacity: Capacity::HeatCapacity(heat_capacity),
+            temperature,
+            material: Vec::new(),
+            materials: vec![ThermalMaterial::new(1.0)],
+            positions: None,
+            imposed_temperature: Vec::new(),
+            imposed_flux: Vec::new(),
+            integrator: IntegratorKind::BackwardEuler,
+            solver: LinearSolverSettings::default(),
+        }
+    }
+
+    /// The number of particles.
+    pub fn particle_count(&self) -> usize {
+        self.temperature.len()
+    }
+
+    /// Checks every entry; the error names the key and the limit.
+    pub fn validate(&self) -> Result<(), SetupError> {
+        let n = self.particle_count();
+        if self.dimension != 2 && self.dimension != 3 {
+            return Err(SetupError::invalid(
+                "dimension",
+                format!("must be 2 or 3, got {}", self.dimension),
+            ));
+        }
+        if n == 0 {
+            return Err(SetupError::invalid(
+                "temperature",
+                "at least one particle is needed",
+            ));
+        }
+        if u32::try_from(n).is_err() {
+            return Err(SetupError::invalid(
+                "temperature",
+                format!("{n} particles is above the limit of {}", u32::MAX),
+            ));
+        }
+        for (i, t) in self.temperature.iter().enumerate() {
+            if !t.is_finite() {
+                return Err(SetupError::invalid(
+                    format!("particle[{i}].temperature"),
+                    format!("must be finite, got {t}"),
+                ));
+            }
+        }
+        if self.materials.is_empty() {
+            return Err(SetupError::invalid(
+                "materials",
+                "at least one material is needed",
+            ));
+        }
+        for (m, mat) in self.materials.iter().enumerate() {
+            if !(mat.conductivity.is_finite() && mat.conductivity > 0.0) {
+                return Err(SetupError::invalid(
+                    format!("material[{m}].conductivity"),
+                    format!("must be finite and > 0, got {}", mat.conductivity),
+                ));
+            }
+            if let Some(c) = mat.specific_heat
+                && !(c.is_finite() && c > 0.0)
+            {
+                return Err(SetupError::invalid(
+                    format!("material[{m}].specific_heat"),
+                    format!("must be finite and > 0, got {c}"),
+                ));
+            }
+            if let Some(d) = &mat.temperature_dependence {
+                for (name, v) in [
+                    ("reference_temperature", d.reference_temperature),
+                    ("conductivity_slope", d.conductivity_slope),
+                    ("heat_capacity_slope", d.heat_capacity_slope),
+                ] {
+                    if !v.is_finite() {
+                        return Err(SetupError::invalid(
+                            format!("material[{m}].temperature_dependence.{name}"),
+                            format!("must be finite, got {v}"),
+                        ));
+                    }
+                }
+            }
+        }
+        if !self.material.is_empty() && self.material.len() != n {
+            return Err(SetupError::invalid(
+                "material",
+                format!(
+                    "has {} entries for {n} particles (give one per particle, or none)",
+                    self.material.len()
+                ),
+            ));
+        }
+        for (i, &m) in self.material.iter().enumerate() {
+            if m >= self.materials.len() {
+                return Err(SetupError::invalid(
+                    format!("particle[{i}].material"),
+                    format!(
+                        "index {m} is above the last material {}",
+                        self.materials.len() - 1
+                    ),
+                ));
+            }
+        }
+        let material_of = |i: usize| self.material.get(i).copied().unwrap_or(0);
+        let (values, what) = match &self.capacity {
+            Capacity::HeatCapacity(c) => (c, "heat_capacity"),
+            Capacity::Mass(m) => (m, "mass"),
+        };
+        if values.len() != n {
+            return Err(SetupError::invalid(
+                format!("capacity.{what}"),
+                format!("has {} entries for {n} particles", values.len()),
+            ));
+        }
+        for (i, v) in values.iter().enumerate() {
+            if !(v.is_finite() && *v > 0.0) {
+                return Err(SetupError::invalid(
+                    format!("particle[{i}].{what}"),
+                    format!("must be finite and > 0, got {v}"),
+                ));
+            }
+            if matches!(self.capacity, Capacity::Mass(_))
+                && self.materials[material_of(i)].specific_heat.is_none()
+            {
+                return Err(SetupError::invalid(
+                    format!("material[{}].specific_heat", material_of(i)),
+                    format!("is needed: particle {i} has its heat capacity given as a mass"),
+                ));
+            }
+        }
+        // Temperature-dependent properties must stay positive at the start.
+        for i in 0..n {
+            let mat = &self.materials[material_of(i)];
+            let t = self.temperature[i];
+            if mat.conductivity_factor(t) <= 0.0 {
+                return Err(SetupError::invalid(
+                    format!(
+                        "material[{}].temperature_dependence.conductivity_slope",
+                        material_of(i)
+                    ),
+                    format!("gives k ≤ 0 at particle {i}'s initial temperature {t} K"),
+                ));
+            }
+            if mat.capacity_factor(t) <= 0.0 {
+                return Err(SetupError::invalid(
+                    format!(
+                        "material[{}].temperature_dependence.heat_capacity_slope",
+                        material_of(i)
+                    ),
+                    format!("gives c ≤ 0 at particle {i}'s initial temperature {t} K"),
+                ));
+            }
+        }
+        if let Some(p) = &self.positions {
+            if p.len() != n {
+                return Err(SetupError::invalid(
+                    "positions",
+                    format!("has {} entries for {n} particles", p.len()),
+                ));
+            }
+            for (i, x) in p.iter().enumerate() {
+                if x.iter().any(|c| !c.is_finite()) {
+                    return Err(SetupError::invalid(
+                        format!("positions[{i}]"),
+                        format!("must be finite, got {x:?}"),
+                    ));
+                }
+            }
+        }
+        let mut owner = vec![usize::MAX; n];
+        for (g, group) in self.imposed_temperature.iter().enumerate() {
+            if !group.temperature.is_finite() {
+                return Err(SetupError::invalid(
+                    format!("imposed_temperature[{g}].temperature"),
+                    format!("must be finite, got {}", group.temperature),
+                ));
+            }
+            if group.particles.is_empty() {
+                return Err(SetupError::invalid(
+                    format!("imposed_temperature[{g}].particles"),
+                    "is empty",
+                ));
+            }
+            for (k, &i) in group.particles.iter().enumerate() {
+                if i >= n {
+                    return Err(SetupError::invalid(
+                        format!("imposed_temperature[{g}].particles[{k}]"),
+                        format!("index {i} is above the last particle {}", n - 1),
+                    ));
+                }
+                if owner[i] != usize::MAX {
+                    return Err(SetupError::invalid(
+                        format!("imposed_temperature[{g}].particles[{k}]"),
+                        format!(
+                            "particle {i} is already held by imposed_temperature[{}]",
+                            owner[i]
+                        ),
+                    ));
+                }
+                owner[i] = g;
+            }
+        }
+        for (g, group) in self.imposed_flux.iter().enumerate() {
+            if !group.power.is_finite() {
+                return Err(SetupError::invalid(
+                    format!("imposed_flux[{g}].power"),
+                    format!("must be finite, got {}", group.power),
+                ));
+            }
+            if group.particles.is_empty() {
+                return Err(SetupError::invalid(
+                    format!("imposed_flux[{g}].particles"),
+                    "is empty",
+                ));
+            }
+            for (k, &i) in group.particles.iter().enumerate() {
+                if i >= n {
+                    return Err(SetupError::invalid(
+                        format!("imposed_flux[{g}].particles[{k}]"),
+                        format!("index {i} is above the last particle {}", n - 1),
+                    ));
+                }
+            }
+        }
+        let s = &self.solver;
+        if !(s.tolerance.is_finite() && s.tolerance > 0.0 && s.tolerance < 1.0) {
+            return Err(SetupError::invalid(
+                "solver.tolerance",
+                format!("must lie in (0, 1), got {}", s.tolerance),
+            ));
+        }
+        if s.max_iterations == 0 {
+            return Err(SetupError::invalid(
+                "solver.max_iterations",
+                "must be at least 1",
+            ));
+        }
+        if s.ordering == FillOrdering::NestedDissection && self.positions.is_none() {
+            return Err(SetupError::invalid(
+                "solver.ordering",
+                "nested dissection needs the particle positions",
+            ));
+        }
+        Ok(())
+    }
+}

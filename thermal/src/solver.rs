@@ -1,0 +1,505 @@
+//! The thermal solver: the state (temperatures, heat capacities), the
+//! boundaries, and one integrator, advanced one step at a time on the
+//! conductance graph handed in.
+//!
+//! C_i dT_i/dt = Σ_j H_ij (T_j − T_i) + Q_i/Δt + P_i  (DESIGN.md §3), with Q_i
+//! the heat released into particle i over the step (energy, spread evenly
+//! over the step) and P_i its share of an imposed flux.
+//!
+//! **Temperature-dependent properties** are evaluated at the start-of-step
+//! temperatures T⁽ⁿ⁾ (a linearly implicit, "lagged" treatment): C_i = C_i(T_i⁽ⁿ⁾)
+//! and H_ij scaled by k̄(T_i⁽ⁿ⁾, T_j⁽ⁿ⁾)/k̄₀, k̄ the harmonic mean. Each step is
+//! then linear and SPD, the balance uses these C_i, and the scheme stays
+//! unconditionally stable; the lag makes the time error first order in the
+//! property variation (Crank–Nicolson stays second order only for constant
+//! properties).
+
+use crate::error::{SetupError, ThermalError};
+use crate::graph::ConductanceGraph;
+use crate::integrator::{ExplicitEuler, Integrator, StepProblem, ThetaMethod, explicit_limit};
+use crate::linear::auto::AutoSolver;
+use crate::linear::direct::DirectSolver;
+use crate::linear::iterative::IterativeSolver;
+use crate::linear::{LinearSolver, LinearTimings, SolverCounters};
+use crate::material::ThermalMaterial;
+use crate::report::{BalanceInput, StepReport, fill_balance};
+use crate::setup::{
+    Capacity, IntegratorKind, LinearSolverKind, LinearSolverSettings, ThermalSetup,
+};
+use crate::system::{StepData, Unknowns};
+
+struct Group {
+    particles: Vec<u32>,
+    value: f64,
+}
+
+/// The particle-level heat solver.
+pub struct ThermalSolver {
+    dimension: usize,
+    materials: Vec<ThermalMaterial>,
+    material: Vec<u32>,
+    temperature_dependent: bool,
+    base_capacity: Vec<f64>,
+    capacity: Vec<f64>,
+    temperature: Vec<f64>,
+    imposed: Vec<Group>,
+    fluxes: Vec<Group>,
+    flux_power: Vec<f64>,
+    unknowns: Unknowns,
+    positions: Option<Vec<[f64; 3]>>,
+    integrator: Box<dyn Integrator>,
+    // Reused buffers.
+    next: Vec<f64>,
+    target: Vec<f64>,
+    energy: Vec<f64>,
+    conductance: Vec<f64>,
+    k_factor: Vec<f64>,
+    limit_buffer: Vec<f64>,
+    steps: usize,
+    time: f64,
+}
+
+/// The linear solver the settings ask for.
+pub fn linear_solver(settings: &LinearSolverSettings) -> Box<dyn LinearSolver> {
+    match settings.kind {
+        LinearSolverKind::Direct => Box::new(DirectSolver::new(
+            settings.ordering,
+            settings.max_factor_bytes,
+        )),
+        LinearSolverKind::Iterative => Box::new(IterativeSolver::new(
+            settings.tolerance,
+            settings.max_iterations,
+        )),
+        LinearSolverKind::Auto => Box::new(AutoSolver::new(settings)),
+    }
+}
+
+/// The integrator the setup asks for.
+pub fn integrator(setup: &ThermalSetup) -> Box<dyn Integrator> {
+    match setup.integrator {
+        IntegratorKind::ExplicitEuler => Box::new(ExplicitEuler::new()),
+        IntegratorKind::BackwardEuler => Box::new(
+            ThetaMethod::backward_euler(linear_solver(&setup.solver))
+                .with_warm_start(setup.solver.warm_start),
+        ),
+        IntegratorKind::CrankNicolson => Box::new(
+            ThetaMethod::crank_nicolson(linear_solver(&setup.solver))
+                .with_warm_start(setup.solver.warm_start),
+        ),
+    }
+}
+
+impl ThermalSolver {
+    /// Validates `setup` and builds the solver with the integrator it names.
+    pub fn new(setup: ThermalSetup) -> Result<Self, SetupError> {
+        let integrator = integrator(&setup);
+        ThermalSolver::with_integrator(setup, integrator)
+    }
+
+    /// As [`ThermalSolver::new`], with a caller's integrator (any type
+    /// implementing [`Integrator`]); `setup.integrator` is then ignored.
+    pub fn with_integrator(
+        setup: ThermalSetup,
+        integrator: Box<dyn Integrator>,
+    ) -> Result<Self, SetupError> {
+        setup.validate()?;
+        let n = setup.particle_count();
+        let material: Vec<u32> = if setup.material.is_empty() {
+            vec![0; n]
+        } else {
+            setup.material.iter().map(|&m| m as u32).collect()
+        };
+        let base_capacity: Vec<f64> = match &setup.capacity {
+            Capacity::HeatCapacity(c) => c.clone(),
+            Capacity::Mass(m) => m
+                .iter()
+                .zip(&material)
+                .map(|(m, &k)| m * setup.materials[k as usize].specific_heat.unwrap_or(0.0))
+                .collect(),
+        };
+        let mut temperature = setup.temperature.clone();
+        let mut imposed_flag = vec![false; n];
+        let imposed: Vec<Group> = setup
+            .imposed_temperature
+            .iter()
+            .map(|g| {
+                for &i in &g.particles {
+                    temperature[i] = g.temperature;
+                    imposed_flag[i] = true;
+                }
+                Group {
+                    particles: g.particles.iter().map(|&i| i as u32).collect(),
+                    value: g.temperature,
+                }
+            })
+            .collect();
+        let fluxes: Vec<Group> = setup
+            .imposed_flux
+            .iter()
+            .map(|g| Group {
+                particles: g.particles.iter().map(|&i| i as u32).collect(),
+                value: g.power,
+            })
+            .collect();
+        let temperature_dependent = setup
+            .materials
+            .iter()
+            .any(|m| m.temperature_dependence.is_some());
+        let capacity = base_capacity
+            .iter()
+            .zip(&material)
+            .zip(&temperature)
+            .map(|((c, &m), &t)| c * setup.materials[m as usize].capacity_factor(t))
+            .collect();
+        let mut solver = ThermalSolver {
+            dimension: setup.dimension,
+            materials: setup.materials,
+            material,
+            temperature_dependent,
+            base_capacity,
+            capacity,
+            temperature,
+            imposed,
+            fluxes,
+            flux_power: vec![0.0; n],
+            unknowns: Unknowns::new(&imposed_flag),
+            positions: setup.positions,
+            integrator,
+            next: vec![0.0; n],
+            target: vec![0.0; n],
+            energy: vec![0.0; n],
+            conductance: Vec::new(),
+            k_factor: vec![1.0; n],
+            limit_buffer: Vec::new(),
+            steps: 0,
+            time: 0.0,
+        };
+        solver.update_flux_power();
+        Ok(solver)
+    }
+
+    fn update_flux_power(&mut self) {
+        self.flux_power.fill(0.0);
+        for g in &self.fluxes {
+            let share = g.value / g.particles.len() as f64;
+            for &i in &g.particles {
+                self.flux_power[i as usize] += share;
+            }
+        }
+    }
+
+    /// Number of particles.
+    pub fn particle_count(&self) -> usize {
+        self.temperature.len()
+    }
+
+    /// 2 or 3.
+    pub fn dimension(&self) -> usize {
+        self.dimension
+    }
+
+    /// Temperatures T_i (K).
+    pub fn temperatures(&self) -> &[f64] {
+        &self.temperature
+    }
+
+    /// Heat capacities C_i (J/K) at the current temperatures (the ones the
+    /// next step uses).
+    pub fn heat_capacities(&self) -> &[f64] {
+        &self.capacity
+    }
+
+    /// Σ_i C_i T_i over every particle (J), with the current C_i.
+    pub fn heat_content(&self) -> f64 {
+        self.capacity
+            .iter()
+            .zip(&self.temperature)
+            .map(|(c, t)| c * t)
+            .sum()
+    }
+
+    /// Whether particle `i` is held at an imposed temperature.
+    pub fn is_imposed(&self, i: usize) -> bool {
+        self.unknowns
+            .free_index
+            .get(i)
+            .is_some_and(|&r| r == crate::system::NONE)
+    }
+
+    /// Steps taken and simulated time (s).
+    pub fn progress(&self) -> (usize, f64) {
+        (self.steps, self.time)
+    }
+
+    /// Changes the temperature of imposed group `group` (applies at the end of
+    /// the next step; the step interpolates from the old value).
+    pub fn set_imposed_temperature(
+        &mut self,
+        group: usize,
+        value: f64,
+    ) -> Result<(), ThermalError> {
+        let count = self.imposed.len();
+        let g = self.imposed.get_mut(group).ok_or_else(|| {
+            ThermalError::invalid(
+                format!("imposed_temperature[{group}]"),
+                format!("no such group: there are {count}"),
+            )
+        })?;
+        if !value.is_finite() {
+            return Err(ThermalError::invalid(
+                format!("imposed_temperature[{group}].temperature"),
+                format!("must be finite, got {value}"),
+            ));
+        }
+        g.value = value;
+        Ok(())
+    }
+
+    /// Changes the power (W) of flux group `group`.
+    pub fn set_flux_power(&mut self, group: usize, power: f64) -> Result<(), ThermalError> {
+        let count = self.fluxes.len();
+        let g = self.fluxes.get_mut(group).ok_or_else(|| {
+            ThermalError::invalid(
+                format!("imposed_flux[{group}]"),
+                format!("no such group: there are {count}"),
+            )
+        })?;
+        if !power.is_finite() {
+            return Err(ThermalError::invalid(
+                format!("imposed_flux[{group}].power"),
+                format!("must be finite, got {power}"),
+            ));
+        }
+        g.value = power;
+        self.update_flux_power();
+        Ok(())
+    }
+
+    /// Replaces the positions used by the geometric ordering at the next
+    /// pattern change.
+    pub fn set_positions(&mut self, positions: &[[f64; 3]]) -> Result<(), ThermalError> {
+        if positions.len() != self.particle_count() {
+            return Err(ThermalError::invalid(
+                "positions",
+                format!(
+                    "has {} entries for {} particles",
+                    positions.len(),
+                    self.particle_count()
+                ),
+            ));
+        }
+        if let Some(i) = positions
+            .iter()
+            .position(|x| x.iter().any(|c| !c.is_finite()))
+        {
+            return Err(ThermalError::invalid(
+                format!("positions[{i}]"),
+                "must be finite",
+            ));
+        }
+        self.positions = Some(positions.to_vec());
+        Ok(())
+    }
+
+    /// Linear-solver counters (symbolic and numeric factorisations, CG iterations).
+    pub fn counters(&self) -> SolverCounters {
+        self.integrator.counters()
+    }
+
+    /// Linear-solver durations of the last step.
+    pub fn timings(&self) -> LinearTimings {
+        self.integrator.timings()
+    }
+
+    /// Entries of the Cholesky factor held (8 bytes each), 0 if none.
+    pub fn factor_len(&self) -> usize {
+        self.integrator.factor_len()
+    }
+
+    /// The explicit limit min_i C_i / Σ_j H_ij for `graph` at the current
+    /// temperatures, and the particle that sets it.
+    pub fn explicit_limit(
+        &mut self,
+        graph: &ConductanceGraph,
+    ) -> Result<(f64, usize), ThermalError> {
+        self.check_graph(graph)?;
+        self.evaluate_properties(graph)?;
+        let h = if self.temperature_dependent {
+            &self.conductance[..]
+        } else {
+            graph.conductances()
+        };
+        Ok(explicit_limit(
+            graph.pairs(),
+            h,
+            &self.capacity,
+            &self.unknowns,
+            &mut self.limit_buffer,
+        ))
+    }
+
+    fn check_graph(&self, graph: &ConductanceGraph) -> Result<(), ThermalError> {
+        if graph.particle_count() != self.particle_count() {
+            return Err(ThermalError::invalid(
+                "graph",
+                format!(
+                    "is over {} particles, the solver has {}",
+                    graph.particle_count(),
+                    self.particle_count()
+                ),
+            ));
+        }
+        graph.check_conductances()
+    }
+
+    /// C_i and the effective conductances at T⁽ⁿ⁾ (only with T-dependence).
+    fn evaluate_properties(&mut self, graph: &ConductanceGraph) -> Result<(), ThermalError> {
+        if !self.temperature_dependent {
+            return Ok(());
+        }
+        for i in 0..self.particle_count() {
+            let m = self.material[i] as usize;
+            let mat = &self.materials[m];
+            let t = self.temperature[i];
+            let fc = mat.capacity_factor(t);
+            let fk = mat.conductivity_factor(t);
+            if fc.is_nan() || fc <= 0.0 {
+                return Err(ThermalError::invalid(
+                    format!("material[{m}].temperature_dependence.heat_capacity_slope"),
+                    format!("gives c ≤ 0 at particle {i}'s temperature {t} K"),
+                ));
+            }
+            if fk.is_nan() || fk <= 0.0 {
+                return Err(ThermalError::invalid(
+                    format!("material[{m}].temperature_dependence.conductivity_slope"),
+                    format!("gives k ≤ 0 at particle {i}'s temperature {t} K"),
+                ));
+            }
+            self.capacity[i] = self.base_capacity[i] * fc;
+            self.k_factor[i] = fk;
+        }
+        self.conductance.resize(graph.len(), 0.0);
+        for ((h, &[i, j]), &h0) in self
+            .conductance
+            .iter_mut()
+            .zip(graph.pairs())
+            .zip(graph.conductances())
+        {
+            let (i, j) = (i as usize, j as usize);
+            let ki = self.materials[self.material[i] as usize].conductivity;
+            let kj = self.materials[self.material[j] as usize].conductivity;
+            let (fi, fj) = (self.k_factor[i], self.k_factor[j]);
+            // k̄(T)/k̄₀ = f_i f_j (k_i + k_j)/(k_i f_i + k_j f_j).
+            *h = h0 * fi * fj * (ki + kj) / (ki * fi + kj * fj);
+        }
+        Ok(())
+    }
+
+    /// Advances the temperatures by `dt` (s) on `graph`, with `heat[i]` the
+    /// energy (J) released into particle i over the step. On error the state
+    /// is unchanged. Cost: O(pairs + N) plus the linear solve of an implicit
+    /// integrator; no allocation unless the graph's pattern changed.
+    pub fn step(
+        &mut self,
+        dt: f64,
+        graph: &ConductanceGraph,
+        heat: &[f64],
+    ) -> Result<StepReport, ThermalError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(ThermalError::invalid(
+                "step",
+                format!("Δt must be finite and > 0, got {dt}"),
+            ));
+        }
+        let n = self.particle_count();
+        if heat.len() != n {
+            return Err(ThermalError::invalid(
+                "heat",
+                format!("has {} entries for {n} particles", heat.len()),
+            ));
+        }
+        if let Some(i) = heat.iter().position(|q| !q.is_finite()) {
+            return Err(ThermalError::invalid(
+                format!("heat[{i}]"),
+                format!("must be finite, got {}", heat[i]),
+            ));
+        }
+        self.check_graph(graph)?;
+        // C_i and H_ij at T⁽ⁿ⁾ (C_i already is: it is refreshed after each step,
+        // so a refusal here leaves it as it was).
+        self.evaluate_properties(graph)?;
+        for ((e, q), p) in self.energy.iter_mut().zip(heat).zip(&self.flux_power) {
+            *e = q + p * dt;
+        }
+        self.next.copy_from_slice(&self.temperature);
+        for g in &self.imposed {
+            for &i in &g.particles {
+                self.target[i as usize] = g.value;
+                self.next[i as usize] = g.value;
+            }
+        }
+        let conductance = if self.temperature_dependent {
+            &self.conductance[..]
+        } else {
+            graph.conductances()
+        };
+        let theta = self.integrator.theta();
+        let problem = StepProblem {
+            data: StepData {
+                dt,
+                theta,
+                conductance,
+                capacity: &self.capacity,
+                energy: &self.energy,
+                temperature: &self.temperature,
+                next: &self.target,
+            },
+            graph,
+            unknowns: &self.unknowns,
+            dimension: self.dimension,
+            positions: self.positions.as_deref(),
+        };
+        let advance = self.integrator.advance(&problem, &mut self.next)?;
+        let mut report = StepReport {
+            dt,
+            solver: advance.solve.used,
+            cg_iterations: advance.solve.iterations,
+            cg_relative_residual: advance.solve.relative_residual,
+            symbolic_factorised: advance.solve.symbolic,
+            refactorised: advance.solve.numeric,
+            energy_correction: advance.energy_correction,
+            ..Default::default()
+        };
+        fill_balance(
+            &mut report,
+            &BalanceInput {
+                dt,
+                theta,
+                pairs: graph.pairs(),
+                conductance,
+                capacity: &self.capacity,
+                heat,
+                flux_power: &self.flux_power,
+                old: &self.temperature,
+                new: &self.next,
+                unknowns: &self.unknowns,
+            },
+        );
+        std::mem::swap(&mut self.temperature, &mut self.next);
+        if self.temperature_dependent {
+            // Heat capacities at the new temperatures (a value ≤ 0 is refused
+            // by the next step).
+            for ((c, (&c0, &m)), &t) in self
+                .capacity
+                .iter_mut()
+                .zip(self.base_capacity.iter().zip(&self.material))
+                .zip(&self.temperature)
+            {
+                *c = c0 * self.materials[m as usize].capacity_factor(t);
+            }
+        }
+        self.steps += 1;
+        self.time += dt;
+        Ok(report)
+    }
+}
