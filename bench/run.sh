@@ -17,7 +17,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 echo "== grit"
 target/release/grit bench --data "$data" --threads 1,2 --steps "$steps" --warmup 200 --repeats 3
-echo "== LAMMPS (Debian package $(dpkg-query -W -f="${Version}" lammps 2>/dev/null || echo "?"))"
+echo "== LAMMPS (Debian package $(dpkg-query -W -f="\${Version}" lammps 2>/dev/null || echo "?"))"
 for np in 1 2; do
   for k in 1 2 3; do
     (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$np" lmp -in "$OLDPWD/bench/in.bed.lmp" \
