@@ -15,15 +15,6 @@ use crate::parallel::{Split, for_each_chunk};
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
-/// Position, radius, velocity and spin of a particle, packed for the pair loop.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Kinematics {
-    pub x: Vec3,
-    pub r: f64,
-    pub v: Vec3,
-    pub w: Vec3,
-}
-
 /// Energy terms of the last step of one chunk of particles, for the pairs
 /// whose first member is in the chunk: (elastic, damping, friction).
 pub type ChunkEnergies = Vec3;
@@ -114,23 +105,10 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         dissipated,
         ..
     } = particles;
-    // the partner's state in one record: one bounds check, two cache lines
-    let NeighbourList { kinematics, .. } = list;
-    position
-        .par_iter()
-        .zip(velocity.par_iter())
-        .zip(angular_velocity.par_iter())
-        .zip(radius.par_iter())
-        .map(|(((x, v), w), r)| Kinematics {
-            x: *x,
-            r: *r,
-            v: *v,
-            w: *w,
-        })
-        .collect_into_vec(kinematics);
+    let (position, velocity, angular_velocity, radius) =
+        (&*position, &*velocity, &*angular_velocity, &*radius);
     let NeighbourList {
         start,
-        kinematics,
         pairs,
         slots,
         dissipated: pair_dissipated,
@@ -149,7 +127,7 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
         pair_dissipated,
         history,
     };
-    let (start, kinematics) = (&*start, &*kinematics);
+    let start = &*start;
     for_each_chunk(
         chunk_particles,
         chunk_pairs,
@@ -163,12 +141,10 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
             s.torque.fill(Vec3::zeros());
             s.dissipated.fill(0.0);
             for (k, i) in (i0..chunk_particles[c + 1]).enumerate() {
-                let Kinematics {
-                    x: xi,
-                    r: ri,
-                    v: vi,
-                    w: wi,
-                } = kinematics[i];
+                let xi = position[i];
+                let vi = velocity[i];
+                let wi = angular_velocity[i];
+                let ri = radius[i];
                 let mut f = Vec3::zeros();
                 let mut t = Vec3::zeros();
                 let mut elastic = 0.0;
@@ -180,10 +156,9 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                     .zip(&mut s.slots[row.clone()]);
                 for (q, (e, slot)) in row.zip(rows) {
                     let j = e.j as usize;
-                    let kj = &kinematics[j];
-                    let d = kj.x + shifts[e.shift as usize] - xi;
+                    let d = position[j] + shifts[e.shift as usize] - xi;
                     let r2 = d.norm_squared();
-                    let rj = kj.r;
+                    let rj = radius[j];
                     let reach = ri + rj;
                     if r2 >= reach * reach {
                         // most separated pairs stay separated: clear only on separation
@@ -203,11 +178,11 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                     let dist = r2.sqrt();
                     let n = d * (1.0 / dist);
                     let overlap = reach - dist;
-                    let vrel = kj.v - vi;
+                    let vrel = velocity[j] - vi;
                     let vn = vrel.dot(&n);
                     let (arm_i, arm_j) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
                     let tangential_velocity = if T::ACTIVE {
-                        vrel - n * vn - (wi * arm_i + kj.w * arm_j).cross(&n)
+                        vrel - n * vn - (wi * arm_i + angular_velocity[j] * arm_j).cross(&n)
                     } else {
                         Vec3::zeros()
                     };

@@ -84,8 +84,6 @@ pub struct NeighbourList {
     pub chunk_particles: Vec<usize>,
     pub chunk_pairs: Vec<usize>,
     reference: Vec<Vec3>,
-    /// Scratch of the force loop: the particles' state packed per particle.
-    pub kinematics: Vec<crate::forces::Kinematics>,
     grid: CellGrid,
     cell_start: Vec<u32>,
     pub builds: u64,
