@@ -289,7 +289,16 @@ impl NeighbourList {
                             }
                         }
                     }
-                    list[before..].sort_unstable_by_key(|e| e.j);
+                    // closest partners first: the pairs in contact lead each row,
+                    // which keeps the touching test of the force loop predictable
+                    let gap = |e: &PairEntry| {
+                        let j = e.j as usize;
+                        (particles.position[j] + shifts[e.shift as usize] - xi).norm()
+                            - ri
+                            - particles.radius[j]
+                    };
+                    list[before..]
+                        .sort_unstable_by(|a, b| gap(a).total_cmp(&gap(b)).then(a.j.cmp(&b.j)));
                     counts.push((list.len() - before) as u32);
                 }
                 (counts, list)
