@@ -13,6 +13,7 @@
 
 pub mod bond;
 pub mod contact;
+pub mod critical;
 pub mod domain;
 pub mod energy;
 pub mod error;
@@ -26,6 +27,7 @@ pub mod parallel;
 pub mod particles;
 pub mod setup;
 pub mod solver;
+pub mod validate;
 
 /// Three-component vector of the particle state (2D scenes keep y = 0).
 pub type Vec3 = nalgebra::Vector3<f64>;

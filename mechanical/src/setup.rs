@@ -113,7 +113,7 @@ pub struct ParticleSpec {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TimeStep {
-    /// Fraction of the critical step Δt_c (see `solver::critical_time_step`).
+    /// Fraction of the critical step Δt_c (see `critical::critical_time_step`).
     Fraction(f64),
     /// Absolute step; refused above Δt_c.
     Absolute(f64),

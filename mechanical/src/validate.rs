@@ -1,0 +1,191 @@
+//! Checks of a [`MechanicalSetup`] before anything is built.
+
+use crate::error::SetupError;
+use crate::setup::{Dimension, MechanicalSetup, RuptureSpec};
+
+pub fn positive(key: String, value: f64) -> Result<(), SetupError> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(SetupError::invalid(
+            key,
+            format!("must be > 0 and finite, got {value}"),
+        ))
+    }
+}
+
+fn non_negative(key: String, value: f64) -> Result<(), SetupError> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(SetupError::invalid(
+            key,
+            format!("must be ≥ 0 and finite, got {value}"),
+        ))
+    }
+}
+
+fn damping_ratio(key: String, value: f64) -> Result<(), SetupError> {
+    if (0.0..1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(SetupError::invalid(
+            key,
+            format!("damping ratio α must be in [0, 1), got {value}"),
+        ))
+    }
+}
+
+pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
+    if setup.particles.is_empty() {
+        return Err(SetupError::invalid(
+            "particles",
+            "the scene has no particles",
+        ));
+    }
+    if setup.particles.len() > u32::MAX as usize / 2 {
+        return Err(SetupError::invalid("particles", "too many particles"));
+    }
+    if setup.materials.is_empty() || setup.materials.len() > 255 {
+        return Err(SetupError::invalid(
+            "material",
+            "between 1 and 255 materials are needed",
+        ));
+    }
+    if setup.groups.is_empty() || setup.groups.len() > u16::MAX as usize {
+        return Err(SetupError::invalid(
+            "group",
+            "between 1 and 65535 groups are needed",
+        ));
+    }
+    for (m, mat) in setup.materials.iter().enumerate() {
+        positive(format!("material[{m}].density"), mat.density)?;
+        let c = &mat.contact;
+        positive(format!("material[{m}].stiffness"), c.stiffness)?;
+        damping_ratio(format!("material[{m}].damping"), c.damping)?;
+        non_negative(format!("material[{m}].adhesion"), c.adhesion)?;
+        non_negative(format!("material[{m}].friction"), c.friction)?;
+        positive(
+            format!("material[{m}].tangential_stiffness"),
+            c.tangential_stiffness,
+        )?;
+    }
+    for (k, it) in setup.interactions.iter().enumerate() {
+        let (a, b) = it.materials;
+        if a >= setup.materials.len() || b >= setup.materials.len() {
+            return Err(SetupError::invalid(
+                format!("interaction[{k}].materials"),
+                "unknown material",
+            ));
+        }
+        let c = &it.contact;
+        positive(format!("interaction[{k}].stiffness"), c.stiffness)?;
+        damping_ratio(format!("interaction[{k}].damping"), c.damping)?;
+        non_negative(format!("interaction[{k}].adhesion"), c.adhesion)?;
+        non_negative(format!("interaction[{k}].friction"), c.friction)?;
+        positive(
+            format!("interaction[{k}].tangential_stiffness"),
+            c.tangential_stiffness,
+        )?;
+    }
+    for (s, solid) in setup.solids.iter().enumerate() {
+        let b = &solid.bond;
+        positive(format!("solid[{s}].bond.stiffness"), b.stiffness)?;
+        positive(
+            format!("solid[{s}].bond.tangential_stiffness"),
+            b.tangential_stiffness,
+        )?;
+        damping_ratio(format!("solid[{s}].bond.damping"), b.damping)?;
+        non_negative(format!("solid[{s}].tolerance"), solid.tolerance)?;
+        match b.rupture {
+            RuptureSpec::Unbreakable => {}
+            RuptureSpec::Equivalent { yield_force } => {
+                positive(format!("solid[{s}].bond.yield_force"), yield_force)?
+            }
+            RuptureSpec::Separate { normal, tangential } => {
+                positive(format!("solid[{s}].bond.normal_rupture"), normal)?;
+                positive(format!("solid[{s}].bond.tangential_rupture"), tangential)?;
+            }
+        }
+    }
+    for (g, group) in setup.groups.iter().enumerate() {
+        if let crate::setup::Motion::Force { axis, force, .. } = group.motion {
+            if axis > 2 {
+                return Err(SetupError::invalid(
+                    format!("group[{g}].axis"),
+                    "axis must be x, y or z",
+                ));
+            }
+            if !force.is_finite() {
+                return Err(SetupError::invalid(
+                    format!("group[{g}].force"),
+                    "must be finite",
+                ));
+            }
+        }
+    }
+    positive("neighbour.skin".into(), setup.skin)?;
+    for a in 0..3 {
+        if setup.periodic[a]
+            && (setup.box_upper[a] - setup.box_lower[a]).partial_cmp(&0.0)
+                != Some(std::cmp::Ordering::Greater)
+        {
+            return Err(SetupError::invalid(
+                "domain.upper",
+                "upper must exceed lower on periodic axes",
+            ));
+        }
+    }
+    let two_d = setup.dimension == Dimension::Two;
+    if two_d && (setup.periodic[1] || setup.gravity.y != 0.0) {
+        return Err(SetupError::invalid(
+            "domain",
+            "a 2D scene lies in the x–z plane: no periodic y, no gravity along y",
+        ));
+    }
+    for (k, p) in setup.particles.iter().enumerate() {
+        positive(format!("particle[{k}].radius"), p.radius)?;
+        if p.material >= setup.materials.len() {
+            return Err(SetupError::invalid(
+                format!("particle[{k}].material"),
+                "unknown material",
+            ));
+        }
+        if p.group >= setup.groups.len() {
+            return Err(SetupError::invalid(
+                format!("particle[{k}].group"),
+                "unknown group",
+            ));
+        }
+        if p.solid.is_some_and(|s| s >= setup.solids.len()) {
+            return Err(SetupError::invalid(
+                format!("particle[{k}].solid"),
+                "unknown solid",
+            ));
+        }
+        let finite = p
+            .position
+            .iter()
+            .chain(p.velocity.iter())
+            .chain(p.angular_velocity.iter())
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err(SetupError::invalid(
+                format!("particle[{k}].position"),
+                "non-finite position or velocity",
+            ));
+        }
+        if two_d
+            && (p.position.y != 0.0
+                || p.velocity.y != 0.0
+                || p.angular_velocity.x != 0.0
+                || p.angular_velocity.z != 0.0)
+        {
+            return Err(SetupError::invalid(
+                format!("particle[{k}].position"),
+                "a 2D scene lies in the x–z plane: y, v_y, ω_x and ω_z must be 0",
+            ));
+        }
+    }
+    Ok(())
+}
