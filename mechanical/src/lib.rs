@@ -9,7 +9,7 @@
 //!
 //! Every physical model is a type implementing one trait: a contact law
 //! ([`contact::NormalLaw`], [`contact::TangentialLaw`]), a bond rupture criterion
-//! ([`bond::Rupture`]), a driver of a rigid group ([`group::Driver`]).
+//! ([`setup::RuptureSpec`]), a driver of a rigid group ([`group::Driver`]).
 
 pub mod bond;
 pub mod contact;
