@@ -318,7 +318,22 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    let mut writer = TrajectoryWriter::create(&out, header).map_err(|e| e.to_string())?;
+    // the summary file is opened before the run, so that a path that cannot be
+    // written is refused before any work, and holds nothing until the run ends
+    let mut summary_file = match &options.summary {
+        Some(path) => Some(
+            std::fs::File::create(path)
+                .map(|f| (path.clone(), f))
+                .map_err(|e| format!("{}: cannot write the summary: {e}", path.display()))?,
+        ),
+        None => None,
+    };
+    let mut writer = TrajectoryWriter::create(&out, header).map_err(|e| {
+        if let Some((path, _)) = &summary_file {
+            let _ = std::fs::remove_file(path);
+        }
+        e.to_string()
+    })?;
     let mut order = Vec::new();
     let mut write =
         |m: &mut MechanicalSolver, writer: &mut TrajectoryWriter| -> Result<(), String> {
@@ -388,9 +403,10 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
     let summary = summary(
         scene_path, &scene, &mut m, &out, frames, wall, threads, &reason,
     );
-    if let Some(path) = &options.summary {
+    if let Some((path, file)) = &mut summary_file {
+        use std::io::Write;
         let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
-        std::fs::write(path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
+        writeln!(file, "{text}").map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(summary)
 }

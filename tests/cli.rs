@@ -124,6 +124,29 @@ fn refusals_name_file_line_and_key() {
 }
 
 #[test]
+fn an_unwritable_summary_is_refused_before_the_run() {
+    let dir = scratch("summary");
+    let scene = write_scene(&dir, TWO_SPHERES);
+    let out = dir.join("out.nc");
+    let summary = dir.join("missing-folder").join("s.json");
+    let o = grit(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        stderr.contains("cannot write the summary") && stderr.contains("s.json"),
+        "{stderr}"
+    );
+    assert!(!out.exists(), "the run went ahead");
+}
+
+#[test]
 fn check_prints_the_derived_figures() {
     let dir = scratch("check");
     let scene = write_scene(&dir, TWO_SPHERES);
