@@ -10,15 +10,17 @@
 //!
 //! cargo run --release -p grit-thermal --example bench_implicit [-- MODE]
 //!
-//! MODE: none (the main table, ~1 min), `--quick` (10⁴ only), `--crossover`
+//! MODE: none (the main table, ~1 min; `--cg-only` skips the direct rows),
+//! `--quick` (10⁴ only), `--precond` (3D 10⁶, CG with each preconditioner;
+//! options in [`precond`]), `--crossover`
 //! (direct vs CG over sizes and steps, for the automatic rule, ~1 min),
 //! `--ordering` (AMD vs nested dissection), `--fields [--large]` (CG
 //! iterations for three temperature fields), `--sequence [--large]` (ten
 //! steps, both warm starts), `--first` (the first factorisations of 2D 10⁶).
 
 use grit_thermal::{
-    AutoRule, ConductanceGraph, FillOrdering, IntegratorKind, LinearSolverKind, SolverUsed,
-    SparseSystem, ThermalSetup, ThermalSolver, WarmStart,
+    AutoRule, ConductanceGraph, FillOrdering, IntegratorKind, LinearSolverKind, Preconditioner,
+    SolverUsed, SparseSystem, ThermalSetup, ThermalSolver, WarmStart,
 };
 use std::time::Instant;
 
@@ -173,6 +175,7 @@ const MULTIPLES: [f64; 3] = [1.0, 100.0, 1e4];
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let quick = args.iter().any(|a| a == "--quick");
+    let cg_only = args.iter().any(|a| a == "--cg-only");
     if args.iter().any(|a| a == "--crossover") {
         crossover();
         return;
@@ -203,6 +206,10 @@ fn main() {
         }
         return;
     }
+    if args.iter().any(|a| a == "--precond") {
+        precond(&args);
+        return;
+    }
     if args.iter().any(|a| a == "--fields") {
         fields(args.iter().any(|a| a == "--large"));
         return;
@@ -224,7 +231,9 @@ fn main() {
         let limit = probe.explicit_limit(&graph).expect("limit").0;
         drop(probe);
         // Direct: one solver, so the symbolic factorisation is done once and reused.
-        if dim == 3 && n > 500_000 {
+        if cg_only {
+            // Only the CG rows.
+        } else if dim == 3 && n > 500_000 {
             println!(
                 "| {dim}D | {n} | {} | direct | – | skipped: the factor needs ~10 GB and ~150 s (NOTES.md trial) | | | | | | |",
                 p.pairs.len()
@@ -267,8 +276,10 @@ fn main() {
                 .expect("CG step");
             let total = start.elapsed();
             let t = solver.timings();
-            // CSR values + columns, diagonal, and faer's CG vectors (≈ 5 N).
-            let mb = (p.pairs.len() as f64 * 2.0 * 12.0 + n as f64 * 8.0 * 7.0) / 1e6;
+            // CSR values + columns, diagonal, and faer's CG vectors (≈ 5 N);
+            // the Chebyshev preconditioner adds f32 values, a_ii^{-½} and
+            // three work vectors.
+            let mb = (p.pairs.len() as f64 * 2.0 * 16.0 + n as f64 * 8.0 * 11.0) / 1e6;
             println!(
                 "| {dim}D | {n} | {} | CG | {m:e} | {:.0} | – | {:.0} | {:.0} | {} | {mb:.0} | {} |",
                 p.pairs.len(),
@@ -430,5 +441,131 @@ fn sequence(large: bool) {
             total += ms(solver.timings().solve);
         }
         println!("| {warm:?} | {n} | {its:?} | {total:.0} |");
+    }
+}
+
+fn flag<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|k| args.get(k + 1))
+        .map(String::as_str)
+}
+
+fn parse_precond(name: &str) -> Preconditioner {
+    match name {
+        "jacobi" => Preconditioner::Jacobi,
+        _ => Preconditioner::Chebyshev {
+            degree: name
+                .strip_prefix("cheb")
+                .and_then(|d| d.parse().ok())
+                .expect("--pre: jacobi or chebM"),
+        },
+    }
+}
+
+/// One CG step (backward Euler) per preconditioner and step multiple, on the
+/// 3D packing graph (default 100³ = 10⁶ unknowns).
+///
+/// --precond [--side S] [--multiples 1,100,1e4] [--pre jacobi,cheb2,cheb3]
+///           [--tol 1e-8,1e-6] [--repeat R] [--error]
+///
+/// `--error` also solves each case at tolerance 1e-13 (Jacobi) and reports
+/// ‖T − T_ref‖₂/‖T_ref − T⁽⁰⁾‖₂ and max |T − T_ref| (K).
+fn precond(args: &[String]) {
+    let side: usize = flag(args, "--side").map_or(100, |s| s.parse().expect("--side"));
+    let multiples: Vec<f64> = flag(args, "--multiples")
+        .unwrap_or("1,100,1e4")
+        .split(',')
+        .map(|m| m.parse().expect("--multiples"))
+        .collect();
+    let pres: Vec<Preconditioner> = flag(args, "--pre")
+        .unwrap_or("jacobi,cheb2,cheb3,cheb4")
+        .split(',')
+        .map(parse_precond)
+        .collect();
+    let tols: Vec<f64> = flag(args, "--tol")
+        .unwrap_or("1e-8")
+        .split(',')
+        .map(|t| t.parse().expect("--tol"))
+        .collect();
+    let with_error = args.iter().any(|a| a == "--error");
+    let repeat: usize = flag(args, "--repeat").map_or(1, |r| r.parse().expect("--repeat"));
+    let p = problem(3, side, 42);
+    let n = p.capacity.len();
+    let make = |pre: Preconditioner, tol: f64| {
+        let mut setup = ThermalSetup::new(p.capacity.clone(), p.temperature.clone());
+        setup.dimension = 3;
+        setup.positions = Some(p.positions.clone());
+        setup.solver.kind = LinearSolverKind::Iterative;
+        setup.solver.tolerance = tol;
+        setup.solver.preconditioner = pre;
+        let solver = ThermalSolver::new(setup).expect("setup");
+        let mut graph = ConductanceGraph::with_pairs(n, p.pairs.iter().copied()).expect("graph");
+        graph.conductances_mut().copy_from_slice(&p.conductance);
+        (solver, graph)
+    };
+    let limit = {
+        let (mut s, g) = make(Preconditioner::Jacobi, 1e-8);
+        s.explicit_limit(&g).expect("limit").0
+    };
+    println!(
+        "3D N = {n}, pairs = {}, CG tolerances {tols:?}, {} rayon threads",
+        p.pairs.len(),
+        rayon::current_num_threads()
+    );
+    println!(
+        "| Δt/Δt_e | tolerance | preconditioner | CG iter | CSR build ms | solve ms | step ms | ms/iter |{}",
+        if with_error {
+            " ‖T − T_ref‖/‖ΔT‖ | max \\|T − T_ref\\| K |"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "|---|---|---|---|---|---|---|---|{}",
+        if with_error { "---|---|" } else { "" }
+    );
+    for &m in &multiples {
+        let reference = with_error.then(|| {
+            let (mut s, g) = make(Preconditioner::Jacobi, 1e-13);
+            s.step(m * limit, &g, &vec![0.0; n]).expect("reference");
+            s.temperatures().to_vec()
+        });
+        for (&tol, &pre) in tols.iter().flat_map(|t| pres.iter().map(move |p| (t, p))) {
+            // The fastest of `repeat` runs (the machine is shared).
+            let mut best: Option<(ThermalSolver, grit_thermal::StepReport, f64, f64, f64)> = None;
+            for _ in 0..repeat {
+                let (mut solver, graph) = make(pre, tol);
+                let start = Instant::now();
+                let r = solver
+                    .step(m * limit, &graph, &vec![0.0; n])
+                    .expect("CG step");
+                let total = ms(start.elapsed());
+                let solve = ms(solver.timings().solve);
+                let build = ms(solver.timings().symbolic);
+                if best.as_ref().is_none_or(|b| total < b.2) {
+                    best = Some((solver, r, total, solve, build));
+                }
+            }
+            let Some((solver, r, total, solve, build)) = best else {
+                return;
+            };
+            let mut line = format!(
+                "| {m:e} | {tol:e} | {pre:?} | {} | {build:.0} | {solve:.0} | {total:.0} | {:.1} |",
+                r.cg_iterations,
+                solve / r.cg_iterations.max(1) as f64
+            );
+            if let Some(t_ref) = &reference {
+                let t = solver.temperatures();
+                let (mut err, mut change, mut worst) = (0.0f64, 0.0f64, 0.0f64);
+                for ((a, b), t0) in t.iter().zip(t_ref).zip(&p.temperature) {
+                    err += (a - b) * (a - b);
+                    change += (b - t0) * (b - t0);
+                    worst = worst.max((a - b).abs());
+                }
+                line += &format!(" {:.1e} | {worst:.1e} |", (err / change).sqrt());
+            }
+            println!("{line}");
+        }
     }
 }

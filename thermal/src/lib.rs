@@ -39,6 +39,6 @@ pub use material::{TemperatureDependence, ThermalMaterial};
 pub use report::StepReport;
 pub use setup::{
     Capacity, FillOrdering, ImposedFlux, ImposedTemperature, IntegratorKind, LinearSolverKind,
-    LinearSolverSettings, ThermalSetup, WarmStart,
+    LinearSolverSettings, MAX_CHEBYSHEV_DEGREE, Preconditioner, ThermalSetup, WarmStart,
 };
 pub use solver::ThermalSolver;

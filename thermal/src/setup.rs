@@ -55,7 +55,8 @@ pub enum LinearSolverKind {
     Auto,
     /// Sparse Cholesky (faer), symbolic factorisation kept per pattern.
     Direct,
-    /// Jacobi-preconditioned conjugate gradient (faer), warm-started.
+    /// Preconditioned conjugate gradient (faer), warm-started; the
+    /// preconditioner is [`LinearSolverSettings::preconditioner`].
     Iterative,
 }
 
@@ -83,6 +84,33 @@ pub enum WarmStart {
     PreviousIncrement,
 }
 
+/// The largest degree of the Chebyshev preconditioner.
+pub const MAX_CHEBYSHEV_DEGREE: usize = 16;
+
+/// Preconditioner of the iterative solver (faer's conjugate gradient).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preconditioner {
+    /// Jacobi: z = D⁻¹ r. One O(N) pass per CG iteration.
+    Jacobi,
+    /// Chebyshev polynomial of `degree` m in D⁻¹A, the best uniform
+    /// approximation of 1/λ on the Gershgorin interval [1 − ρ, 1 + ρ] of D⁻¹A
+    /// (ρ = max_i Σ_j |a_ij| / a_ii < 1): z = p_m(D⁻¹A) D⁻¹ r, symmetric
+    /// positive definite. Each application costs m sparse products; CG needs
+    /// about m + 1 times fewer iterations (and so fewer of faer's vector
+    /// updates). `degree` in 1..=16.
+    Chebyshev { degree: usize },
+}
+
+impl Default for Preconditioner {
+    /// Chebyshev of degree 8: among the fastest measured on the 3D benchmark
+    /// graphs at 10⁵ and 10⁶ unknowns, 1–10⁴ × the explicit limit (degrees
+    /// 4–12 within ~15 % of each other; the solve 2–3 × faster than with
+    /// Jacobi at 100 × and 10⁴ ×, no gain at 1 ×; docs/thermal.md).
+    fn default() -> Self {
+        Preconditioner::Chebyshev { degree: 8 }
+    }
+}
+
 /// Linear-solver settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearSolverSettings {
@@ -97,6 +125,8 @@ pub struct LinearSolverSettings {
     pub max_factor_bytes: u64,
     /// Initial guess of CG.
     pub warm_start: WarmStart,
+    /// Preconditioner of CG.
+    pub preconditioner: Preconditioner,
 }
 
 impl Default for LinearSolverSettings {
@@ -108,6 +138,7 @@ impl Default for LinearSolverSettings {
             ordering: FillOrdering::Auto,
             max_factor_bytes: 4 << 30,
             warm_start: WarmStart::default(),
+            preconditioner: Preconditioner::default(),
         }
     }
 }
@@ -372,6 +403,14 @@ impl ThermalSetup {
             return Err(SetupError::invalid(
                 "solver.max_iterations",
                 "must be at least 1",
+            ));
+        }
+        if let Preconditioner::Chebyshev { degree } = s.preconditioner
+            && !(1..=MAX_CHEBYSHEV_DEGREE).contains(&degree)
+        {
+            return Err(SetupError::invalid(
+                "solver.preconditioner.degree",
+                format!("must lie in 1..={MAX_CHEBYSHEV_DEGREE}, got {degree}"),
             ));
         }
         if s.ordering == FillOrdering::NestedDissection && self.positions.is_none() {

@@ -66,10 +66,10 @@ pub fn linear_solver(settings: &LinearSolverSettings) -> Box<dyn LinearSolver> {
             settings.ordering,
             settings.max_factor_bytes,
         )),
-        LinearSolverKind::Iterative => Box::new(IterativeSolver::new(
-            settings.tolerance,
-            settings.max_iterations,
-        )),
+        LinearSolverKind::Iterative => Box::new(
+            IterativeSolver::new(settings.tolerance, settings.max_iterations)
+                .with_preconditioner(settings.preconditioner),
+        ),
         LinearSolverKind::Auto => Box::new(AutoSolver::new(settings)),
     }
 }

@@ -6,8 +6,8 @@
 mod common;
 use common::*;
 use grit_thermal::{
-    AutoRule, FillOrdering, IntegratorKind, LinearSolverKind, SolverUsed, SparseSystem,
-    ThermalSolver,
+    AutoRule, FillOrdering, IntegratorKind, LinearSolverKind, Preconditioner, SolverUsed,
+    SparseSystem, ThermalSolver,
 };
 
 fn one_step(
@@ -158,8 +158,13 @@ fn symbolic_factorisation_is_kept_while_the_pattern_holds() {
 #[test]
 fn the_automatic_rule() {
     // Against the faster solver measured by `bench_implicit --crossover`
-    // (docs/thermal.md), on 6-neighbour graphs (≈ 3N pairs).
-    let rule = AutoRule::default();
+    // (docs/thermal.md), on 6-neighbour graphs (≈ 3N pairs). This table was
+    // measured with the Jacobi preconditioner (the Chebyshev default's is in
+    // `preconditioners::the_automatic_rule_with_chebyshev`).
+    let rule = AutoRule {
+        preconditioner: Preconditioner::Jacobi,
+        ..AutoRule::default()
+    };
     let pick = |n: usize, dimension: usize, dominance: f64, factored: bool| {
         let diag = vec![1.0; n];
         let pairs = vec![[0u32, 1u32]; 3 * n];

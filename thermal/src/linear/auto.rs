@@ -4,19 +4,26 @@
 //! not depend on the machine's load), with constants measured on this
 //! project's 2-core machine by `bench_implicit --crossover` (docs/thermal.md):
 //!
-//! * CG: t = c_cg (N + 2 pairs) · it(d), with d = max_i θ Σ_j H_ij Δt / C_i
-//!   the dominance (the Jacobi-scaled condition number is at most 1 + 2d) and
-//!   it(d) the fitted iteration count ([`AutoRule::cg_iterations`]).
+//! * CG: t = c_cg (N + 2 pairs) · it(d) · f, with d = max_i θ Σ_j H_ij Δt / C_i
+//!   the dominance (the Jacobi-scaled condition number is at most 1 + 2d),
+//!   it(d) the fitted Jacobi-CG iteration count ([`AutoRule::cg_iterations`],
+//!   capped by 8.5 N^{1/dim}, [`AutoRule::cg_iterations_for`])
+//!   and f the cost of the preconditioner against Jacobi: 1 for Jacobi,
+//!   (1 + q m)/(m + 1)^0.9 for Chebyshev of degree m (its m products cost q
+//!   of a Jacobi-CG iteration each, and it cuts the iterations by
+//!   ~(m + 1)^0.9; [`AutoRule::preconditioner_factor`]).
 //! * Cholesky (numeric + solve, nested-dissection ordering, 6-neighbour
 //!   graphs): t = a N^p, factor bytes = b N^q, with (a, p, b, q) per dimension;
 //!   when the factor of this very matrix is already held, only the solve,
 //!   t = s · factor bytes.
 //! * A factor estimated above `max_factor_bytes` rules the direct solver out.
 //!
-//! The solver with the smaller estimate is used. In practice: CG for every
-//! step at or below a few tens of times the explicit limit, and for 3D above
-//! ~2·10⁴ unknowns at any step up to 10⁴ × the limit; the direct solver for
-//! 2D and small 3D systems at large steps.
+//! The solver with the smaller estimate is used. In practice, with the
+//! default Chebyshev preconditioner: CG for every step up to ~100 × the
+//! explicit limit at any size, and for 3D above ~3·10³ unknowns at any step
+//! up to 10⁴ × the limit; the direct solver for 2D at ≳ 10³ × the limit and
+//! for tiny 3D systems at large steps. (With Jacobi the CG region is
+//! smaller: a few tens of times the limit, 3D above ~2·10⁴ unknowns.)
 
 use crate::error::ThermalError;
 use crate::linear::direct::DirectSolver;
@@ -24,7 +31,7 @@ use crate::linear::iterative::IterativeSolver;
 use crate::linear::{
     LinearSolver, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
 };
-use crate::setup::LinearSolverSettings;
+use crate::setup::{LinearSolverSettings, Preconditioner};
 
 /// A power law t = coefficient · N^exponent.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,8 +49,17 @@ impl PowerLaw {
 /// The constants of the cost model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AutoRule {
-    /// Seconds per stored matrix entry (N + 2 pairs) per CG iteration.
+    /// Seconds per stored matrix entry (N + 2 pairs) per Jacobi-CG iteration.
     pub cg_entry_seconds: f64,
+    /// The Jacobi-CG iteration count is also capped by this × N^{1/dim}
+    /// (the graph's own conditioning bounds it at very large steps: κ of a
+    /// lattice Laplacian grows like its side squared).
+    pub cg_iterations_per_side: f64,
+    /// The CG preconditioner the estimate is for.
+    pub preconditioner: Preconditioner,
+    /// Cost of one product of the Chebyshev preconditioner, as a fraction of
+    /// one Jacobi-CG iteration (q).
+    pub chebyshev_product_cost: f64,
     /// Cholesky numeric factorisation + solve, seconds, in 2D and 3D.
     pub direct_seconds_2d: PowerLaw,
     pub direct_seconds_3d: PowerLaw,
@@ -60,6 +76,9 @@ impl Default for AutoRule {
     fn default() -> Self {
         AutoRule {
             cg_entry_seconds: 4.0e-9,
+            cg_iterations_per_side: 8.5,
+            preconditioner: Preconditioner::default(),
+            chebyshev_product_cost: 0.25,
             direct_seconds_2d: PowerLaw {
                 coefficient: 3.9e-7,
                 exponent: 1.097,
@@ -95,10 +114,35 @@ impl AutoRule {
         }
     }
 
+    /// CG time with `self.preconditioner` over Jacobi-CG time: 1 for
+    /// Jacobi, (1 + q m)/(m + 1)^0.9 for Chebyshev of degree m (measured:
+    /// the iterations fall as (m + 1)^-0.9, e.g. 53 → 12, 9, 7 for m = 4, 6,
+    /// 8 at 3D 10⁶ and 100 ×; one product costs q ≈ 0.2–0.35 of a Jacobi
+    /// iteration, most of which is faer's vector updates).
+    pub fn preconditioner_factor(&self) -> f64 {
+        match self.preconditioner {
+            Preconditioner::Jacobi => 1.0,
+            Preconditioner::Chebyshev { degree } => {
+                let m = degree as f64;
+                (1.0 + self.chebyshev_product_cost * m) / (m + 1.0).powf(0.9)
+            }
+        }
+    }
+
+    /// Estimated Jacobi-CG iterations for `system`: [`Self::cg_iterations`]
+    /// capped by `cg_iterations_per_side` N^{1/dim}.
+    pub fn cg_iterations_for(&self, system: &SparseSystem<'_>) -> f64 {
+        let side = (system.len() as f64).powf(1.0 / system.dimension.max(1) as f64);
+        Self::cg_iterations(system.dominance).min(self.cg_iterations_per_side * side)
+    }
+
     /// Estimated CG time (s) for `system`.
     pub fn cg_seconds(&self, system: &SparseSystem<'_>) -> f64 {
         let entries = (system.len() + 2 * system.pairs.len()) as f64;
-        self.cg_entry_seconds * entries * Self::cg_iterations(system.dominance)
+        self.cg_entry_seconds
+            * entries
+            * self.cg_iterations_for(system)
+            * self.preconditioner_factor()
     }
 
     /// Estimated Cholesky factor size (bytes) for `system`.
@@ -149,10 +193,12 @@ impl AutoSolver {
         AutoSolver {
             rule: AutoRule {
                 max_factor_bytes: settings.max_factor_bytes as f64,
+                preconditioner: settings.preconditioner,
                 ..AutoRule::default()
             },
             direct: DirectSolver::new(settings.ordering, settings.max_factor_bytes),
-            iterative: IterativeSolver::new(settings.tolerance, settings.max_iterations),
+            iterative: IterativeSolver::new(settings.tolerance, settings.max_iterations)
+                .with_preconditioner(settings.preconditioner),
             last: SolverUsed::None,
         }
     }

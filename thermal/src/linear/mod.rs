@@ -5,8 +5,8 @@
 //! per pattern and refills only the values each step.
 //!
 //! * [`direct::DirectSolver`]: faer's supernodal/simplicial sparse Cholesky.
-//! * [`iterative::IterativeSolver`]: faer's conjugate gradient with a Jacobi
-//!   preconditioner.
+//! * [`iterative::IterativeSolver`]: faer's conjugate gradient with a
+//!   Chebyshev-polynomial (default) or Jacobi preconditioner.
 //! * [`auto::AutoSolver`]: picks one of the two per step.
 
 pub mod auto;
