@@ -380,6 +380,15 @@ impl RadiusLaw {
     }
 }
 
+/// How a `[[packing]]` places its particles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum PackingMethod {
+    /// Random sequential addition ([`pack`]): loose.
+    Rsa,
+    /// Collective rearrangement ([`super::dense::pack_dense`]): dense.
+    Dense,
+}
+
 /// When a packing is complete.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Target {

@@ -7,6 +7,7 @@
 //! finds later (a [`grit_mechanical::SetupError`]) can be located in the file
 //! too ([`SceneSource::locate`]).
 
+mod dense;
 mod error;
 mod generate;
 mod locate;

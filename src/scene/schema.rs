@@ -7,7 +7,7 @@ use grit_mechanical::setup::{BondLawSpec, ContactParams, Motion, RuptureSpec};
 use toml_edit::{Item, Table, Value};
 
 use super::error::{SceneError, num};
-use super::generate::{LatticeKind, MAX_PARTICLES, RadiusLaw, Target};
+use super::generate::{LatticeKind, MAX_PARTICLES, PackingMethod, RadiusLaw, Target};
 use super::locate::BlockKind;
 use super::reader::{Cx, Loc, LocList, Section, type_name};
 
@@ -99,7 +99,9 @@ pub(crate) const PACKING_KEYS: &[&str] = &[
     "count",
     "volume_fraction",
     "seed",
+    "method",
     "max_attempts",
+    "max_iterations",
     "velocity",
     "angular_velocity",
 ];
@@ -531,7 +533,9 @@ pub(crate) enum BlockBody {
         target: Target,
         target_key: Loc<f64>,
         seed: u64,
+        method: PackingMethod,
         max_attempts: Option<u64>,
+        max_iterations: Option<u64>,
     },
 }
 
@@ -791,10 +795,26 @@ pub(crate) fn read_packing<'a>(
         (None, None) => return Err(sec.missing("count")),
     };
     let seed = sec.int("seed")?.map_or(0, |l| l.v);
-    let max_attempts = match sec.int("max_attempts")? {
-        Some(l) if l.v == 0 => return Err(sec.err_at(&l.key, l.line, "must be ≥ 1, got 0")),
-        other => other.map(|l| l.v),
+    let method = match sec.choice("method", &["rsa", "dense"])? {
+        Some(m) if m.v == "dense" => PackingMethod::Dense,
+        _ => PackingMethod::Rsa,
     };
+    let at_least_one = |key: &str, only: PackingMethod| -> Result<Option<u64>, SceneError> {
+        match sec.int(key)? {
+            Some(l) if method != only => Err(sec.err_at(
+                &l.key,
+                l.line,
+                match only {
+                    PackingMethod::Rsa => "is only used with method = \"rsa\" (the default), not with method = \"dense\"",
+                    PackingMethod::Dense => "is only used with method = \"dense\", not with method = \"rsa\"",
+                },
+            )),
+            Some(l) if l.v == 0 => Err(sec.err_at(&l.key, l.line, "must be ≥ 1, got 0")),
+            other => Ok(other.map(|l| l.v)),
+        }
+    };
+    let max_attempts = at_least_one("max_attempts", PackingMethod::Rsa)?;
+    let max_iterations = at_least_one("max_iterations", PackingMethod::Dense)?;
     let velocities = sec
         .vec3("velocity")?
         .map_or(PerParticle::None, PerParticle::One);
@@ -817,7 +837,9 @@ pub(crate) fn read_packing<'a>(
             target,
             target_key,
             seed,
+            method,
             max_attempts,
+            max_iterations,
         },
     })
 }

@@ -9,8 +9,9 @@ use grit_mechanical::setup::{
 };
 use toml_edit::Document;
 
+use super::dense::{self, Relaxation};
 use super::error::{SceneError, num};
-use super::generate::{self, MAX_PARTICLES, PackingSpec, Periodicity, Target};
+use super::generate::{self, MAX_PARTICLES, PackingMethod, PackingSpec, Periodicity, Target};
 use super::locate::{BlockInfo, BlockKind, SceneSource};
 use super::reader::{Cx, Lines, Loc, Section, closest};
 use super::schema::*;
@@ -668,7 +669,9 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
             target,
             target_key,
             seed,
+            method,
             max_attempts,
+            max_iterations,
         } = &b.body
         else {
             continue;
@@ -751,41 +754,86 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         }
         let closest = if two_d { 0.9069 } else { 0.7405 };
         let asked = expected * spec.particle_volume(radius.mean()) / spec.box_volume();
+        let reach = match (method, two_d) {
+            (PackingMethod::Rsa, true) => "random sequential addition jams near 0.55 in 2D",
+            (PackingMethod::Rsa, false) => "random sequential addition jams near 0.38 in 3D",
+            (PackingMethod::Dense, true) => {
+                "the dense method reaches about 0.80 in 2D (random close packing ≈ 0.84)"
+            }
+            (PackingMethod::Dense, false) => {
+                "the dense method reaches about 0.60 in 3D (random close packing ≈ 0.64)"
+            }
+        };
         if asked > closest {
             return Err(b.sec.err_at(
                 &target_key.key,
                 target_key.line,
                 format!(
-                    "cannot be reached: it asks for a volume fraction of about {asked:.3}, above even the closest packing ({closest}); random sequential addition jams near {}",
-                    if two_d { "0.55 in 2D" } else { "0.38 in 3D" }
+                    "cannot be reached: it asks for a volume fraction of about {asked:.3}, above even the closest packing ({closest}); {reach}"
                 ),
             ));
         }
-        spec.max_attempts =
-            max_attempts.unwrap_or_else(|| (1000.0 * expected.max(1.0)) as u64 + 100_000);
         let existing: Vec<([f64; 3], f64)> = made
             .iter()
             .flatten()
             .flat_map(|(p, r)| p.iter().copied().zip(r.iter().copied()))
             .collect();
-        match generate::pack(&spec, &per, &existing) {
-            Ok(p) => made[k] = Some((p.positions, p.radii)),
-            Err(u) => {
-                let goal = match target {
-                    Target::Count(n) => format!("count = {n}"),
-                    Target::Fraction(f) => format!("volume_fraction = {}", num(*f)),
-                };
-                let jam = if two_d { "0.55 in 2D" } else { "0.38 in 3D" };
-                return Err(b.sec.err_at(
-                    &target_key.key,
-                    target_key.line,
-                    format!(
-                        "{goal} cannot be reached: random sequential addition placed {} particles (volume fraction {:.3}) in {} attempts and gave up; it jams near {jam}. Lower the target or enlarge the box, and let the loose packing settle under gravity",
-                        u.placed, u.fraction, u.attempts
-                    ),
-                ));
+        let goal = match target {
+            Target::Count(n) => format!("count = {n}"),
+            Target::Fraction(f) => format!("volume_fraction = {}", num(*f)),
+        };
+        made[k] = Some(match method {
+            PackingMethod::Rsa => {
+                spec.max_attempts =
+                    max_attempts.unwrap_or_else(|| (1000.0 * expected.max(1.0)) as u64 + 100_000);
+                match generate::pack(&spec, &per, &existing) {
+                    Ok(p) => (p.positions, p.radii),
+                    Err(u) => {
+                        return Err(b.sec.err_at(
+                            &target_key.key,
+                            target_key.line,
+                            format!(
+                                "{goal} cannot be reached: random sequential addition placed {} particles (volume fraction {:.3}) in {} attempts and gave up; {reach}. Lower the target or enlarge the box, and let the loose packing settle under gravity, or use method = \"dense\"",
+                                u.placed, u.fraction, u.attempts
+                            ),
+                        ));
+                    }
+                }
             }
-        }
+            PackingMethod::Dense => {
+                // Half the limit of the overlap check below, so that rounding
+                // can never make it disagree.
+                let relax = Relaxation::standard(
+                    max_iterations.unwrap_or(dense::DEFAULT_MAX_ITERATIONS),
+                    0.5 * OVERLAP_TOLERANCE,
+                );
+                match dense::pack_dense(&spec, &per, &existing, &relax) {
+                    Ok(p) => (p.positions, p.radii),
+                    Err(u) => {
+                        let why = if u.stalled {
+                            format!(
+                                "the overlaps stopped shrinking: the largest did not halve in {} iterations",
+                                relax.stall
+                            )
+                        } else {
+                            "max_iterations reached".to_string()
+                        };
+                        return Err(b.sec.err_at(
+                            &target_key.key,
+                            target_key.line,
+                            format!(
+                                "{goal} cannot be reached: the dense packing of {} particles at volume fraction {:.3} still overlaps by {} = {} of the smaller radius after {} iterations ({why}); {reach}, less in a small box with walls. Lower the volume fraction",
+                                u.particles,
+                                u.fraction,
+                                num(three_digits(u.overlap)),
+                                num(three_digits(u.relative)),
+                                u.iterations
+                            ),
+                        ));
+                    }
+                }
+            }
+        });
     }
 
     // ---- particles and where each came from
@@ -899,6 +947,11 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         title,
         source,
     })
+}
+
+/// `x` rounded to 3 significant digits.
+fn three_digits(x: f64) -> f64 {
+    format!("{x:.2e}").parse().unwrap_or(x)
 }
 
 /// Refusal of two overlapping particles, blamed on the later explicit one.
