@@ -378,6 +378,10 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
             break r;
         }
         m.step();
+        if m.went_non_finite() {
+            return Err(non_finite(&m)
+                .unwrap_or_else(|| format!("the run went non-finite at step {}", m.steps())));
+        }
         if m.steps() % every == 0 {
             write(&mut m, &mut writer)?;
             last_written = m.steps();

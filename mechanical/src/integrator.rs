@@ -16,15 +16,25 @@ pub fn kick_free(particles: &mut ParticleSet, gravity: &Vec3, half_dt: f64) {
 /// First half kick of the free particles fused with the drift of every
 /// particle: v += Δt/2 (F/m + g), ω += Δt/2 T/I (free only), then x += Δt v.
 /// Returns whether a particle is now further than √`limit2` from its
-/// `reference` position (the neighbour-list check, in the same pass).
+/// `reference` position (the neighbour-list check, in the same pass), and
+/// whether a position went non-finite.
 pub fn kick_and_drift(
     particles: &mut ParticleSet,
     gravity: &Vec3,
     dt: f64,
     reference: &[Vec3],
     limit2: f64,
-) -> bool {
+) -> DriftCheck {
     kick_pass(particles, gravity, 0.5 * dt, Some((dt, reference, limit2)))
+}
+
+/// What the drift found.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DriftCheck {
+    /// Some particle moved more than the rebuild limit.
+    pub beyond: bool,
+    /// Some position is NaN or infinite.
+    pub non_finite: bool,
 }
 
 /// One pass over the particles: a half kick, and the drift with the
@@ -34,7 +44,7 @@ fn kick_pass(
     gravity: &Vec3,
     half_dt: f64,
     drift: Option<(f64, &[Vec3], f64)>,
-) -> bool {
+) -> DriftCheck {
     let ParticleSet {
         position,
         velocity,
@@ -63,14 +73,21 @@ fn kick_pass(
                 *w += t * (*ii * half_dt);
             }
             match drift {
-                None => false,
+                None => DriftCheck::default(),
                 Some((dt, reference, limit2)) => {
                     *x += *v * dt;
-                    fresh || (*x - reference[i]).norm_squared() > limit2
+                    let finite = x.iter().all(|c| c.is_finite());
+                    DriftCheck {
+                        beyond: finite && (fresh || (*x - reference[i]).norm_squared() > limit2),
+                        non_finite: !finite,
+                    }
                 }
             }
         })
-        .reduce(|| false, |a, b| a || b)
+        .reduce(DriftCheck::default, |a, b| DriftCheck {
+            beyond: a.beyond || b.beyond,
+            non_finite: a.non_finite || b.non_finite,
+        })
 }
 
 /// Gives every member of a rigid group the group's velocity and no spin.

@@ -46,6 +46,8 @@ pub struct MechanicalSolver {
     critical: CriticalStep,
     time: f64,
     steps: u64,
+    /// Set once a position went NaN or infinite.
+    non_finite: bool,
     dissipated: Dissipation,
     /// Energy terms of the last step per force-loop chunk.
     energies: Vec<ChunkEnergies>,
@@ -177,6 +179,7 @@ impl MechanicalSolver {
             critical,
             time: 0.0,
             steps: 0,
+            non_finite: false,
             dissipated: Dissipation::default(),
             energies: Vec::new(),
             scratch: Vec::new(),
@@ -368,7 +371,10 @@ impl MechanicalSolver {
         }
         self.time += self.dt;
         self.steps += 1;
-        if moved {
+        // a non-finite state is left as it is for the caller to report
+        // (`went_non_finite`); rebuilding cells around it would be meaningless
+        self.non_finite |= moved.non_finite;
+        if moved.beyond && !self.non_finite {
             self.rebuild();
         }
         self.compute_forces();
@@ -378,6 +384,11 @@ impl MechanicalSolver {
 
     pub fn time(&self) -> f64 {
         self.time
+    }
+
+    /// Whether a position has gone NaN or infinite (checked at every drift).
+    pub fn went_non_finite(&self) -> bool {
+        self.non_finite
     }
     pub fn steps(&self) -> u64 {
         self.steps
@@ -514,6 +525,11 @@ impl MechanicalSolver {
         }
     }
 
+    #[cfg(test)]
+    pub(crate) fn particles_mut(&mut self) -> &mut ParticleSet {
+        &mut self.particles
+    }
+
     /// Bytes held by the particle, pair and bond arrays.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
@@ -546,5 +562,66 @@ impl MechanicalSolver {
     /// Particle ids in index order → index; use to write arrays in id order.
     pub fn index_of_id(&self) -> Vec<u32> {
         self.particles.index_of_id()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::setup::*;
+
+    fn pair() -> MechanicalSetup {
+        let contact = ContactParams {
+            stiffness: 1.0e3,
+            damping: 0.1,
+            adhesion: 0.0,
+            friction: 0.0,
+            tangential_stiffness: 1.0,
+        };
+        let particle = |x: f64| ParticleSpec {
+            position: Vec3::new(x, 0.0, 0.0),
+            velocity: Vec3::zeros(),
+            angular_velocity: Vec3::zeros(),
+            radius: 1.0,
+            material: 0,
+            group: 0,
+            solid: None,
+        };
+        MechanicalSetup {
+            dimension: Dimension::Three,
+            periodic: [false; 3],
+            box_lower: Vec3::zeros(),
+            box_upper: Vec3::zeros(),
+            gravity: Vec3::zeros(),
+            materials: vec![MaterialSpec {
+                name: "m".into(),
+                density: 1.0,
+                contact,
+            }],
+            interactions: vec![],
+            groups: vec![GroupSpec {
+                name: "free".into(),
+                motion: Motion::Free,
+            }],
+            solids: vec![],
+            particles: vec![particle(0.0), particle(3.0)],
+            time_step: TimeStep::Fraction(0.1),
+            skin: 0.1,
+        }
+    }
+
+    #[test]
+    fn a_non_finite_velocity_is_caught_at_the_next_drift() {
+        let mut m = MechanicalSolver::new(&pair()).unwrap();
+        m.step();
+        assert!(!m.went_non_finite());
+        m.particles_mut().velocity[1].x = f64::NAN;
+        m.step();
+        assert!(m.went_non_finite());
+        // it stays set, and the state is not rebuilt around the NaN
+        let builds = m.neighbours().builds;
+        m.step();
+        assert!(m.went_non_finite());
+        assert_eq!(m.neighbours().builds, builds);
     }
 }
