@@ -5,6 +5,8 @@
 //! outputs, terminate) and describes its variables so that a
 //! modelDescription.xml can be generated from it.
 
+pub mod unit;
 pub mod variable;
 
+pub use unit::{Call, LifeCycle, State, Unit, UnitError};
 pub use variable::{Causality, Variable};

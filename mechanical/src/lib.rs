@@ -27,6 +27,7 @@ pub mod parallel;
 pub mod particles;
 pub mod setup;
 pub mod solver;
+pub mod unit;
 pub mod validate;
 
 /// Three-component vector of the particle state (2D scenes keep y = 0).
@@ -35,3 +36,4 @@ pub type Vec3 = nalgebra::Vector3<f64>;
 pub use error::SetupError;
 pub use setup::MechanicalSetup;
 pub use solver::MechanicalSolver;
+pub use unit::MechanicalUnit;

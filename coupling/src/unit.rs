@@ -1,0 +1,419 @@
+//! The co-simulation unit interface (FMI 2.0 co-simulation, §4) and the life
+//! cycle state machine every unit uses to check the order of calls.
+//!
+//! The states follow the co-simulation state machine of FMI 2.0 §4.2.4, reduced
+//! to what an in-process unit needs: `Instantiated` (after fmi2Instantiate),
+//! `InitializationMode`, `StepMode` (the standard's "slaveInitialized":
+//! stepComplete / stepInProgress) and `Terminated`. Reset, free, the stepFailed /
+//! error states and asynchronous steps are not modelled here.
+
+use crate::variable::{Causality, Variable};
+use std::fmt;
+use thiserror::Error;
+
+/// One state of the co-simulation life cycle (FMI 2.0 §4.2.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum State {
+    Instantiated,
+    InitializationMode,
+    StepMode,
+    Terminated,
+}
+
+impl fmt::Display for State {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            State::Instantiated => "Instantiated",
+            State::InitializationMode => "InitializationMode",
+            State::StepMode => "StepMode",
+            State::Terminated => "Terminated",
+        })
+    }
+}
+
+/// A call of the unit interface, named by its FMI 2.0 function.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Call {
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    GetReal,
+    SetReal,
+    DoStep,
+    Terminate,
+}
+
+impl Call {
+    /// Every call, in life-cycle order.
+    pub const ALL: [Call; 7] = [
+        Call::SetupExperiment,
+        Call::EnterInitializationMode,
+        Call::ExitInitializationMode,
+        Call::GetReal,
+        Call::SetReal,
+        Call::DoStep,
+        Call::Terminate,
+    ];
+
+    /// The FMI 2.0 function name.
+    pub fn fmi_name(self) -> &'static str {
+        match self {
+            Call::SetupExperiment => "fmi2SetupExperiment",
+            Call::EnterInitializationMode => "fmi2EnterInitializationMode",
+            Call::ExitInitializationMode => "fmi2ExitInitializationMode",
+            Call::GetReal => "fmi2GetReal",
+            Call::SetReal => "fmi2SetReal",
+            Call::DoStep => "fmi2DoStep",
+            Call::Terminate => "fmi2Terminate",
+        }
+    }
+}
+
+impl fmt::Display for Call {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.fmi_name())
+    }
+}
+
+/// Why a unit refused a call.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum UnitError {
+    #[error("{call} is not allowed in state {state}")]
+    OutOfOrder { call: Call, state: State },
+    #[error("unknown value reference {0}")]
+    UnknownReference(u32),
+    #[error(
+        "{name} (value reference {reference}) is {} and cannot be set{}",
+        causality.as_fmi(),
+        if *causality == Causality::Parameter { " after initialisation" } else { "" }
+    )]
+    NotSettable {
+        name: String,
+        reference: u32,
+        causality: Causality,
+    },
+    #[error("{call}: {references} value references but {values} values")]
+    LengthMismatch {
+        call: Call,
+        references: usize,
+        values: usize,
+    },
+    #[error("step failed: {0}")]
+    StepFailed(String),
+}
+
+/// The life-cycle state of one unit; [`LifeCycle::advance`] refuses a call the
+/// current state does not allow and applies the transition otherwise.
+///
+/// | call                     | allowed in                                  | next state           |
+/// |--------------------------|---------------------------------------------|----------------------|
+/// | setup_experiment         | Instantiated                                | (unchanged)          |
+/// | enter_initialization_mode| Instantiated                                | InitializationMode   |
+/// | exit_initialization_mode | InitializationMode                          | StepMode             |
+/// | set_real                 | Instantiated, InitializationMode, StepMode  | (unchanged)          |
+/// | get_real                 | InitializationMode, StepMode, Terminated    | (unchanged)          |
+/// | do_step                  | StepMode                                    | (unchanged)          |
+/// | terminate                | StepMode                                    | Terminated           |
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LifeCycle {
+    state: State,
+}
+
+impl Default for LifeCycle {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl LifeCycle {
+    /// A freshly instantiated unit.
+    pub fn new() -> Self {
+        LifeCycle {
+            state: State::Instantiated,
+        }
+    }
+
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// The state after `call`, or `None` when the current state refuses it.
+    pub fn next(&self, call: Call) -> Option<State> {
+        use State::*;
+        match (call, self.state) {
+            (Call::SetupExperiment, Instantiated) => Some(Instantiated),
+            (Call::EnterInitializationMode, Instantiated) => Some(InitializationMode),
+            (Call::ExitInitializationMode, InitializationMode) => Some(StepMode),
+            (Call::SetReal, s @ (Instantiated | InitializationMode | StepMode)) => Some(s),
+            (Call::GetReal, s @ (InitializationMode | StepMode | Terminated)) => Some(s),
+            (Call::DoStep, StepMode) => Some(StepMode),
+            (Call::Terminate, StepMode) => Some(Terminated),
+            _ => None,
+        }
+    }
+
+    /// Checks that `call` is allowed now, without changing the state (for a unit
+    /// that has fallible work to do before committing the transition).
+    pub fn check(&self, call: Call) -> Result<(), UnitError> {
+        self.next(call).map(|_| ()).ok_or(UnitError::OutOfOrder {
+            call,
+            state: self.state,
+        })
+    }
+
+    /// Checks `call` and applies its transition.
+    pub fn advance(&mut self, call: Call) -> Result<(), UnitError> {
+        let next = self.next(call).ok_or(UnitError::OutOfOrder {
+            call,
+            state: self.state,
+        })?;
+        self.state = next;
+        Ok(())
+    }
+
+    /// Checks that `variable` may be set now: inputs always (where set_real is
+    /// allowed), parameters before step mode only (they are fixed parameters),
+    /// outputs and locals never.
+    pub fn check_settable(&self, variable: &Variable) -> Result<(), UnitError> {
+        let allowed = match variable.causality {
+            Causality::Input => true,
+            Causality::Parameter => self.state != State::StepMode,
+            Causality::Output | Causality::Local => false,
+        };
+        if allowed {
+            Ok(())
+        } else {
+            Err(UnitError::NotSettable {
+                name: variable.name.clone(),
+                reference: variable.value_reference,
+                causality: variable.causality,
+            })
+        }
+    }
+}
+
+/// The variable with value reference `reference`: direct when `variables[r]`
+/// has reference `r` (the usual layout of contiguous blocks from 0), a search
+/// otherwise.
+pub fn lookup(variables: &[Variable], reference: u32) -> Result<&Variable, UnitError> {
+    match variables.get(reference as usize) {
+        Some(v) if v.value_reference == reference => Ok(v),
+        _ => variables
+            .iter()
+            .find(|v| v.value_reference == reference)
+            .ok_or(UnitError::UnknownReference(reference)),
+    }
+}
+
+/// Refuses `call` when `references` and `values` differ in length.
+pub fn check_lengths(call: Call, references: usize, values: usize) -> Result<(), UnitError> {
+    if references == values {
+        Ok(())
+    } else {
+        Err(UnitError::LengthMismatch {
+            call,
+            references,
+            values,
+        })
+    }
+}
+
+/// A co-simulation unit following the FMI 2.0 co-simulation life cycle
+/// (instantiation is the implementing type's constructor). Units check the
+/// order of calls with a [`LifeCycle`].
+pub trait Unit {
+    /// Every variable of the unit, per-particle fields as contiguous blocks of
+    /// value references (see [`Variable::block`]).
+    fn variables(&self) -> &[Variable];
+
+    /// fmi2SetupExperiment: the start time and, when defined, the stop time the
+    /// master will not step past.
+    fn setup_experiment(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), UnitError>;
+
+    /// fmi2EnterInitializationMode.
+    fn enter_initialization_mode(&mut self) -> Result<(), UnitError>;
+
+    /// fmi2ExitInitializationMode.
+    fn exit_initialization_mode(&mut self) -> Result<(), UnitError>;
+
+    /// fmi2GetReal: `out[k]` = value of the variable `refs[k]`.
+    fn get_real(&self, refs: &[u32], out: &mut [f64]) -> Result<(), UnitError>;
+
+    /// fmi2SetReal: the variable `refs[k]` takes `values[k]`.
+    fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), UnitError>;
+
+    /// fmi2DoStep: advances the communication step [current_time, current_time + step].
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), UnitError>;
+
+    /// fmi2Terminate.
+    fn terminate(&mut self) -> Result<(), UnitError>;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn in_state(state: State) -> LifeCycle {
+        let mut l = LifeCycle::new();
+        let path: &[Call] = match state {
+            State::Instantiated => &[],
+            State::InitializationMode => &[Call::EnterInitializationMode],
+            State::StepMode => &[Call::EnterInitializationMode, Call::ExitInitializationMode],
+            State::Terminated => &[
+                Call::EnterInitializationMode,
+                Call::ExitInitializationMode,
+                Call::Terminate,
+            ],
+        };
+        for &c in path {
+            l.advance(c).unwrap();
+        }
+        assert_eq!(l.state(), state);
+        l
+    }
+
+    const STATES: [State; 4] = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepMode,
+        State::Terminated,
+    ];
+
+    #[test]
+    fn the_normal_life_cycle_is_accepted() {
+        let mut l = LifeCycle::new();
+        assert_eq!(l.state(), State::Instantiated);
+        for (call, state) in [
+            (Call::SetReal, State::Instantiated),
+            (Call::SetupExperiment, State::Instantiated),
+            (Call::EnterInitializationMode, State::InitializationMode),
+            (Call::SetReal, State::InitializationMode),
+            (Call::GetReal, State::InitializationMode),
+            (Call::ExitInitializationMode, State::StepMode),
+            (Call::SetReal, State::StepMode),
+            (Call::DoStep, State::StepMode),
+            (Call::GetReal, State::StepMode),
+            (Call::DoStep, State::StepMode),
+            (Call::Terminate, State::Terminated),
+            (Call::GetReal, State::Terminated),
+        ] {
+            l.advance(call).unwrap();
+            assert_eq!(l.state(), state, "after {call}");
+        }
+    }
+
+    #[test]
+    fn every_illegal_transition_is_refused_with_its_message() {
+        let legal = |call: Call, state: State| -> bool {
+            use State::*;
+            match call {
+                Call::SetupExperiment | Call::EnterInitializationMode => state == Instantiated,
+                Call::ExitInitializationMode => state == InitializationMode,
+                Call::SetReal => state != Terminated,
+                Call::GetReal => state != Instantiated,
+                Call::DoStep | Call::Terminate => state == StepMode,
+            }
+        };
+        let mut refused = 0;
+        for state in STATES {
+            for call in Call::ALL {
+                let mut l = in_state(state);
+                let result = l.advance(call);
+                if legal(call, state) {
+                    assert!(result.is_ok(), "{call} in {state}");
+                    continue;
+                }
+                refused += 1;
+                let e = result.unwrap_err();
+                assert_eq!(e, UnitError::OutOfOrder { call, state });
+                assert_eq!(
+                    e.to_string(),
+                    format!("{} is not allowed in state {}", call.fmi_name(), state)
+                );
+                // a refused call leaves the state as it was, and check agrees
+                assert_eq!(l.state(), state);
+                assert_eq!(l.check(call), Err(e));
+            }
+        }
+        // 28 (call, state) pairs, 11 of them legal
+        assert_eq!(refused, 17);
+        assert_eq!(
+            in_state(State::StepMode)
+                .advance(Call::EnterInitializationMode)
+                .unwrap_err()
+                .to_string(),
+            "fmi2EnterInitializationMode is not allowed in state StepMode"
+        );
+    }
+
+    #[test]
+    fn check_does_not_change_the_state() {
+        let l = LifeCycle::new();
+        l.check(Call::EnterInitializationMode).unwrap();
+        assert_eq!(l.state(), State::Instantiated);
+    }
+
+    #[test]
+    fn only_inputs_and_early_parameters_are_settable() {
+        let var = |causality| Variable {
+            name: "v".into(),
+            value_reference: 7,
+            causality,
+            unit: String::new(),
+            description: String::new(),
+        };
+        for state in [
+            State::Instantiated,
+            State::InitializationMode,
+            State::StepMode,
+        ] {
+            let l = in_state(state);
+            l.check_settable(&var(Causality::Input)).unwrap();
+            let e = l.check_settable(&var(Causality::Output)).unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                "v (value reference 7) is output and cannot be set"
+            );
+            assert!(l.check_settable(&var(Causality::Local)).is_err());
+            let parameter = l.check_settable(&var(Causality::Parameter));
+            assert_eq!(parameter.is_ok(), state != State::StepMode);
+        }
+        assert_eq!(
+            in_state(State::StepMode)
+                .check_settable(&var(Causality::Parameter))
+                .unwrap_err()
+                .to_string(),
+            "v (value reference 7) is parameter and cannot be set after initialisation"
+        );
+    }
+
+    #[test]
+    fn lookup_finds_by_reference_and_names_unknown_ones() {
+        let mut vars = Variable::block("x", 0, 3, Causality::Output, "m");
+        assert_eq!(lookup(&vars, 2).unwrap().name, "x[3]");
+        // not laid out from 0: found by search
+        vars.extend(Variable::block("T", 10, 2, Causality::Input, "K"));
+        assert_eq!(lookup(&vars, 11).unwrap().name, "T[2]");
+        let e = lookup(&vars, 5).unwrap_err();
+        assert_eq!(e, UnitError::UnknownReference(5));
+        assert_eq!(e.to_string(), "unknown value reference 5");
+    }
+
+    #[test]
+    fn length_mismatch_is_named() {
+        check_lengths(Call::GetReal, 2, 2).unwrap();
+        let e = check_lengths(Call::SetReal, 3, 2).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "fmi2SetReal: 3 value references but 2 values"
+        );
+        assert_eq!(
+            UnitError::StepFailed("boom".into()).to_string(),
+            "step failed: boom"
+        );
+    }
+}
