@@ -140,3 +140,46 @@ pub struct MechanicalSetup {
     /// list is rebuilt once a particle has moved more than skin / 2.
     pub skin: f64,
 }
+
+/// n unit spheres 3 apart along a slightly oblique line, frictionless,
+/// damped, no gravity: a small scene for the crate's unit tests.
+#[cfg(test)]
+pub(crate) fn spaced_spheres(n: usize) -> MechanicalSetup {
+    let contact = ContactParams {
+        stiffness: 1.0e3,
+        damping: 0.1,
+        adhesion: 0.0,
+        friction: 0.0,
+        tangential_stiffness: 1.0,
+    };
+    let particle = |k: usize| ParticleSpec {
+        position: Vec3::new(3.0 * k as f64, 0.5 * k as f64, -(k as f64)),
+        velocity: Vec3::zeros(),
+        angular_velocity: Vec3::zeros(),
+        radius: 1.0,
+        material: 0,
+        group: 0,
+        solid: None,
+    };
+    MechanicalSetup {
+        dimension: Dimension::Three,
+        periodic: [false; 3],
+        box_lower: Vec3::zeros(),
+        box_upper: Vec3::zeros(),
+        gravity: Vec3::zeros(),
+        materials: vec![MaterialSpec {
+            name: "m".into(),
+            density: 1.0,
+            contact,
+        }],
+        interactions: vec![],
+        groups: vec![GroupSpec {
+            name: "free".into(),
+            motion: Motion::Free,
+        }],
+        solids: vec![],
+        particles: (0..n).map(particle).collect(),
+        time_step: TimeStep::Fraction(0.1),
+        skin: 0.1,
+    }
+}

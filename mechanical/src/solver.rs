@@ -568,51 +568,11 @@ impl MechanicalSolver {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::setup::*;
-
-    fn pair() -> MechanicalSetup {
-        let contact = ContactParams {
-            stiffness: 1.0e3,
-            damping: 0.1,
-            adhesion: 0.0,
-            friction: 0.0,
-            tangential_stiffness: 1.0,
-        };
-        let particle = |x: f64| ParticleSpec {
-            position: Vec3::new(x, 0.0, 0.0),
-            velocity: Vec3::zeros(),
-            angular_velocity: Vec3::zeros(),
-            radius: 1.0,
-            material: 0,
-            group: 0,
-            solid: None,
-        };
-        MechanicalSetup {
-            dimension: Dimension::Three,
-            periodic: [false; 3],
-            box_lower: Vec3::zeros(),
-            box_upper: Vec3::zeros(),
-            gravity: Vec3::zeros(),
-            materials: vec![MaterialSpec {
-                name: "m".into(),
-                density: 1.0,
-                contact,
-            }],
-            interactions: vec![],
-            groups: vec![GroupSpec {
-                name: "free".into(),
-                motion: Motion::Free,
-            }],
-            solids: vec![],
-            particles: vec![particle(0.0), particle(3.0)],
-            time_step: TimeStep::Fraction(0.1),
-            skin: 0.1,
-        }
-    }
+    use crate::setup::spaced_spheres;
 
     #[test]
     fn a_non_finite_velocity_is_caught_at_the_next_drift() {
-        let mut m = MechanicalSolver::new(&pair()).unwrap();
+        let mut m = MechanicalSolver::new(&spaced_spheres(2)).unwrap();
         m.step();
         assert!(!m.went_non_finite());
         m.particles_mut().velocity[1].x = f64::NAN;
