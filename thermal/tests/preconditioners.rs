@@ -44,12 +44,7 @@ fn preconditioned_cg_agrees_with_the_direct_solver() {
     for tol in [1e-6, 1e-10] {
         for multiple in [1.0, 100.0, 1e4] {
             let (t0, direct, _) = one_step(|s| s.solver.kind = LinearSolverKind::Direct, multiple);
-            let change: f64 = direct
-                .iter()
-                .zip(&t0)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let change: f64 = l2_distance(&direct, &t0);
             for pre in PRECONDITIONERS {
                 let (_, cg, iterations) = one_step(
                     |s| {
@@ -58,12 +53,7 @@ fn preconditioned_cg_agrees_with_the_direct_solver() {
                     },
                     multiple,
                 );
-                let diff: f64 = direct
-                    .iter()
-                    .zip(&cg)
-                    .map(|(a, b)| (a - b).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
+                let diff: f64 = l2_distance(&direct, &cg);
                 let rel = diff / change;
                 // The bound of `solvers::direct_and_iterative_agree…`: CG stops
                 // at ‖r‖ ≤ tol ‖b‖, the error in δ is at most κ times that,

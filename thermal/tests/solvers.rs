@@ -46,18 +46,8 @@ fn direct_and_iterative_agree_to_the_cg_tolerance() {
                 tol,
                 multiple,
             );
-            let change: f64 = direct
-                .iter()
-                .zip(&t0)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            let diff: f64 = direct
-                .iter()
-                .zip(&cg)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let change: f64 = l2_distance(&direct, &t0);
+            let diff: f64 = l2_distance(&direct, &cg);
             let rel = diff / change;
             // CG stops at ‖r‖ ≤ tol ‖b‖; the error in δ is at most κ times
             // that, κ ≤ 1 + 2 Δt/Δt_explicit (Jacobi-scaled).

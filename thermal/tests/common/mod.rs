@@ -151,3 +151,12 @@ pub fn with_scheme(
 pub fn heat_content(c: &[f64], t: &[f64]) -> f64 {
     c.iter().zip(t).map(|(c, t)| c * t).sum()
 }
+
+/// Euclidean distance ‖a − b‖ of two temperature fields.
+pub fn l2_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
