@@ -225,7 +225,6 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                         *slot = PairSlot {
                             force_j: -pair_force,
                             torque_j,
-                            dissipated: pair_lost,
                         };
                     }
                 }
@@ -252,12 +251,13 @@ pub fn gather(particles: &mut ParticleSet, list: &NeighbourList, bonds: Option<&
     let incoming_start = &list.incoming_start;
     let incoming = &list.incoming;
     let slots = &list.slots;
+    let pair_dissipated = &list.dissipated;
     let contacts = |i: usize, f: &mut Vec3, t: &mut Vec3, d: &mut f64| {
         for &p in &incoming[incoming_start[i] as usize..incoming_start[i + 1] as usize] {
             let s = &slots[p as usize];
             *f += s.force_j;
             *t += s.torque_j;
-            *d += 0.5 * s.dissipated;
+            *d += 0.5 * pair_dissipated[p as usize];
         }
     };
     match bonds {

@@ -38,8 +38,6 @@ pub struct PairEntry {
 pub struct PairSlot {
     pub force_j: Vec3,
     pub torque_j: Vec3,
-    /// Energy dissipated in the contact over the last step.
-    pub dissipated: f64,
 }
 
 /// Cell grid of one build.

@@ -470,21 +470,7 @@ impl MechanicalSolver {
 
     /// Number of touching pairs.
     pub fn contact_count(&self) -> usize {
-        let p = &self.particles;
-        let nl = &self.neighbours;
-        (0..p.len())
-            .map(|i| {
-                nl.pairs[nl.start[i] as usize..nl.start[i + 1] as usize]
-                    .iter()
-                    .filter(|e| {
-                        let d = p.position[e.j as usize] + self.shifts[e.shift as usize]
-                            - p.position[i];
-                        let r = p.radius[i] + p.radius[e.j as usize];
-                        d.norm_squared() < r * r
-                    })
-                    .count()
-            })
-            .sum()
+        self.contacts().count()
     }
 
     /// The scene's energies now, summed in a fixed order.

@@ -398,54 +398,43 @@ pub(crate) fn relax_packing(
         disp.iter_mut().for_each(|d| *d = [0.0; 3]);
         let mut worst = 0.0f64;
         let mut worst_len = 0.0f64;
-        for &(k, l) in &pairs {
-            let (k, l) = (k as usize, l as usize);
-            let d = delta(per, &p[k], &p[l]);
-            let sum = r[k] + r[l];
+        // Overlap of one pair: records the worst overlap and returns the push
+        // (to `grow` × contact) along the unit normal, or None if apart enough.
+        let mut resolve = |d: [f64; 3], sum: f64, r_min: f64, seed: usize| {
             let target = sum * grow;
             let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             if d2 >= target * target {
-                continue;
+                return None;
             }
             let dist = d2.sqrt();
             let over = sum - dist;
-            if over > 0.0 {
-                let rel = over / r[k].min(r[l]);
-                if rel > worst {
-                    worst = rel;
-                    worst_len = over;
-                }
+            if over > 0.0 && over / r_min > worst {
+                worst = over / r_min;
+                worst_len = over;
             }
-            let push = half * (target - dist);
-            let u = unit(d, dist, axes, k + l);
-            for a in 0..3 {
-                disp[k][a] -= push * u[a];
-                disp[l][a] += push * u[a];
+            Some((target - dist, unit(d, dist, axes, seed)))
+        };
+        for &(k, l) in &pairs {
+            let (k, l) = (k as usize, l as usize);
+            let d = delta(per, &p[k], &p[l]);
+            if let Some((gap, u)) = resolve(d, r[k] + r[l], r[k].min(r[l]), k + l) {
+                let push = half * gap;
+                for a in 0..3 {
+                    disp[k][a] -= push * u[a];
+                    disp[l][a] += push * u[a];
+                }
             }
         }
         for &(k, f) in &fixed_pairs {
             let k = k as usize;
             let (pf, rf) = fixed[f as usize];
             let d = delta(per, &p[k], &pf);
-            let sum = r[k] + rf;
-            let target = sum * grow;
-            let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            if d2 >= target * target {
-                continue;
-            }
-            let dist = d2.sqrt();
-            let over = sum - dist;
-            if over > 0.0 {
-                let rel = over / r[k].min(rf);
-                if rel > worst {
-                    worst = rel;
-                    worst_len = over;
+            if let Some((gap, u)) = resolve(d, r[k] + rf, r[k].min(rf), k) {
+                // the fixed particle does not move: this one takes the whole push
+                let push = 2.0 * half * gap;
+                for a in 0..3 {
+                    disp[k][a] -= push * u[a];
                 }
-            }
-            let push = 2.0 * half * (target - dist);
-            let u = unit(d, dist, axes, k);
-            for a in 0..3 {
-                disp[k][a] -= push * u[a];
             }
         }
         if worst <= tol {
