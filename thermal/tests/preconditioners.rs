@@ -44,7 +44,6 @@ fn preconditioned_cg_agrees_with_the_direct_solver() {
     for tol in [1e-6, 1e-10] {
         for multiple in [1.0, 100.0, 1e4] {
             let (t0, direct, _) = one_step(|s| s.solver.kind = LinearSolverKind::Direct, multiple);
-            let change: f64 = l2_distance(&direct, &t0);
             for pre in PRECONDITIONERS {
                 let (_, cg, iterations) = one_step(
                     |s| {
@@ -53,17 +52,15 @@ fn preconditioned_cg_agrees_with_the_direct_solver() {
                     },
                     multiple,
                 );
-                let diff: f64 = l2_distance(&direct, &cg);
-                let rel = diff / change;
-                // The bound of `solvers::direct_and_iterative_agree…`: CG stops
-                // at ‖r‖ ≤ tol ‖b‖, the error in δ is at most κ times that,
-                // κ ≤ 1 + 2 Δt/Δt_explicit.
-                let kappa = 1.0 + 2.0 * multiple;
-                println!(
-                    "12³ at {multiple:e} × limit, tol {tol:e}, {pre:?}: ‖T_cg − T_direct‖/‖ΔT‖ = {rel:.2e} ({iterations} iterations; bound {:.1e})",
-                    kappa * tol
+                assert_cg_within_bound(
+                    &format!("12³, {pre:?}"),
+                    &t0,
+                    &direct,
+                    &cg,
+                    tol,
+                    multiple,
+                    iterations,
                 );
-                assert!(rel <= kappa * tol, "{pre:?}: {rel:e} > {:e}", kappa * tol);
             }
         }
     }

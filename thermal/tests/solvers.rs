@@ -46,17 +46,15 @@ fn direct_and_iterative_agree_to_the_cg_tolerance() {
                 tol,
                 multiple,
             );
-            let change: f64 = l2_distance(&direct, &t0);
-            let diff: f64 = l2_distance(&direct, &cg);
-            let rel = diff / change;
-            // CG stops at ‖r‖ ≤ tol ‖b‖; the error in δ is at most κ times
-            // that, κ ≤ 1 + 2 Δt/Δt_explicit (Jacobi-scaled).
-            let kappa = 1.0 + 2.0 * multiple;
-            println!(
-                "12³ backward Euler at {multiple:e} × limit, CG tol {tol:e}: ‖T_cg − T_direct‖/‖ΔT‖ = {rel:.2e} ({iterations} iterations; bound κ·tol = {:.1e})",
-                kappa * tol
+            assert_cg_within_bound(
+                "12³ backward Euler",
+                &t0,
+                &direct,
+                &cg,
+                tol,
+                multiple,
+                iterations,
             );
-            assert!(rel <= kappa * tol, "{rel:e} > {:e}", kappa * tol);
         }
     }
 }

@@ -160,3 +160,23 @@ pub fn l2_distance(a: &[f64], b: &[f64]) -> f64 {
         .sum::<f64>()
         .sqrt()
 }
+
+/// Asserts that CG's temperatures are within the error bound of its stopping
+/// rule of the direct solver's: CG stops at ‖r‖ ≤ tol ‖b‖, so the error in the
+/// increment is at most κ times that, κ ≤ 1 + 2 Δt/Δt_explicit (Jacobi-scaled).
+pub fn assert_cg_within_bound(
+    label: &str,
+    t0: &[f64],
+    direct: &[f64],
+    cg: &[f64],
+    tol: f64,
+    multiple: f64,
+    iterations: usize,
+) {
+    let rel = l2_distance(direct, cg) / l2_distance(direct, t0);
+    let bound = (1.0 + 2.0 * multiple) * tol;
+    println!(
+        "{label} at {multiple:e} × limit, CG tol {tol:e}: ‖T_cg − T_direct‖/‖ΔT‖ = {rel:.2e} ({iterations} iterations; bound κ·tol = {bound:.1e})"
+    );
+    assert!(rel <= bound, "{label}: {rel:e} > {bound:e}");
+}
