@@ -148,6 +148,7 @@ pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
             .collect(),
         time_step: TimeStep::Absolute(1.0e-4),
         skin: 0.3,
+        thermal: None,
     }
 }
 

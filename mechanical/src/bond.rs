@@ -9,6 +9,10 @@
 //! g_i, so bonds carry torques. A bond breaks only in traction (δ < 0), by
 //! eq. 6 or by separate rupture forces; a broken bond is gone for good and
 //! its elastic energy is released as dissipation.
+//!
+//! With thermal coupling (`setup::ThermalCoupling`) a joint also carries a
+//! softening factor s ∈ [0, 1] that multiplies K, k and the rupture forces, and
+//! its rest state follows the particle radii (see [`JointThermal`]).
 
 use crate::Vec3;
 use crate::domain::Domain;
@@ -23,12 +27,21 @@ impl RuptureSpec {
     /// t ≥ F_n,r or |F₂| ≥ F_t,r.
     #[inline]
     pub fn breaks(&self, tension: f64, f2: f64) -> bool {
+        self.breaks_softened(tension, f2, 1.0)
+    }
+
+    /// [`Self::breaks`] with every rupture force multiplied by the softening
+    /// factor s: √(t² + 3F₂²) ≥ s F_y, or t ≥ s F_n,r or |F₂| ≥ s F_t,r.
+    #[inline]
+    pub fn breaks_softened(&self, tension: f64, f2: f64, s: f64) -> bool {
         match *self {
             RuptureSpec::Unbreakable => false,
             RuptureSpec::Equivalent { yield_force } => {
-                (tension * tension + 3.0 * f2 * f2).sqrt() >= yield_force
+                (tension * tension + 3.0 * f2 * f2).sqrt() >= s * yield_force
             }
-            RuptureSpec::Separate { normal, tangential } => tension >= normal || f2 >= tangential,
+            RuptureSpec::Separate { normal, tangential } => {
+                tension >= s * normal || f2 >= s * tangential
+            }
         }
     }
 }
@@ -76,6 +89,39 @@ pub struct BondSet {
     pub incidence_start: Vec<u32>,
     pub incidence: Vec<u32>,
     pub broken: u64,
+    /// Set-up rest state and softening, in a scene with thermal coupling only.
+    pub thermal: Option<JointThermal>,
+}
+
+/// What the joints of a scene with thermal coupling keep besides the law.
+///
+/// With f = R/R⁰ the radius factor of each particle, the grip offsets are
+/// f_i a_i⁰ and f_j a_j⁰ and the rest gap is L₀ = ½(f_i + f_j) L₀⁰, so the
+/// rest centre distance of a straight joint, f_i R_i⁰ + L₀ + f_j R_j⁰, is
+/// exactly f D⁰ when both ends share f: a bar heated uniformly lengthens by
+/// β ΔT × its length. The softening s multiplies K, k and the rupture forces;
+/// the damping coefficient 2α√(K M_ij) keeps its set-up value.
+#[derive(Debug, Clone, Default)]
+pub struct JointThermal {
+    /// Grip offsets (body frames) and L₀ at T_ref, the set-up values.
+    pub grip_i: Vec<Vec3>,
+    pub grip_j: Vec<Vec3>,
+    pub rest_gap: Vec<f64>,
+    /// s = clamp((T_soft − T̄)/(T_soft − T_ref), 0, 1) per joint, 1 without softening.
+    pub softening: Vec<f64>,
+    /// Elastic energy released by the last change of s, per joint (scratch).
+    released: Vec<f64>,
+}
+
+/// What [`BondSet::apply_temperatures`] did.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Softened {
+    /// Elastic energy lost (negative when joints stiffened back).
+    pub released: f64,
+    /// Joints broken because s reached 0.
+    pub broken: u64,
+    /// Joints whose s changed (the broken ones included).
+    pub changed: u64,
 }
 
 impl BondSet {
@@ -136,6 +182,143 @@ impl BondSet {
 
     pub fn is_empty(&self) -> bool {
         self.i.is_empty()
+    }
+
+    /// Keeps the set-up rest state for thermal coupling; every s starts at 1.
+    pub fn enable_thermal(&mut self) {
+        let n = self.len();
+        self.thermal = Some(JointThermal {
+            grip_i: self.grip_i.clone(),
+            grip_j: self.grip_j.clone(),
+            rest_gap: self.rest_gap.clone(),
+            softening: vec![1.0; n],
+            released: vec![0.0; n],
+        });
+    }
+
+    /// Rest state and softening for the radius factors `factor(i)` = R_i/R_i⁰
+    /// and temperatures `temperature(i)` of the particles (by index): grips
+    /// f a⁰, L₀ = ½(f_i + f_j) L₀⁰, s = clamp((T_soft − T̄)/(T_soft − T_ref), 0, 1)
+    /// with T̄ = ½(T_i + T_j) and `softening[solid]` = T_soft.
+    ///
+    /// A change of s from s₀ to s₁ scales the joint's stored elastic energy E
+    /// (at the positions of the last force computation) to E s₁/s₀; the
+    /// difference E (1 − s₁/s₀) is released, half into `pending[i]` and
+    /// `dissipated_total[i]` of each end. A joint whose s reaches 0 breaks.
+    /// Does nothing without [`Self::enable_thermal`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn apply_temperatures<F, T>(
+        &mut self,
+        factor: F,
+        temperature: T,
+        reference_temperature: f64,
+        softening: &[Option<f64>],
+        pending: &mut [f64],
+        dissipated_total: &mut [f64],
+        scratch: &mut Vec<f64>,
+    ) -> Softened
+    where
+        F: Fn(usize) -> f64 + Sync,
+        T: Fn(usize) -> f64 + Sync,
+    {
+        let BondSet {
+            i,
+            j,
+            law,
+            grip_i,
+            grip_j,
+            rest_gap,
+            intact,
+            slots,
+            count,
+            incidence_start,
+            incidence,
+            broken,
+            thermal,
+            ..
+        } = self;
+        let Some(th) = thermal else {
+            return Softened::default();
+        };
+        let (i, j, law) = (&*i, &*j, &*law);
+        let (newly_broken, changed) = grip_i
+            .par_iter_mut()
+            .zip(grip_j.par_iter_mut())
+            .zip(rest_gap.par_iter_mut())
+            .zip(intact.par_iter_mut())
+            .zip(slots.par_iter_mut())
+            .zip(th.softening.par_iter_mut())
+            .zip(th.released.par_iter_mut())
+            .enumerate()
+            .map(|(b, ((((((gi, gj), gap), intact), slot), s), released))| {
+                *released = 0.0;
+                if !*intact {
+                    return (0, 0);
+                }
+                let (pi, pj) = (i[b] as usize, j[b] as usize);
+                let (fi, fj) = (factor(pi), factor(pj));
+                *gi = th.grip_i[b] * fi;
+                *gj = th.grip_j[b] * fj;
+                *gap = 0.5 * (fi + fj) * th.rest_gap[b];
+                let s1 = match softening[law[b] as usize] {
+                    None => 1.0,
+                    Some(t_soft) => {
+                        let mean = 0.5 * (temperature(pi) + temperature(pj));
+                        ((t_soft - mean) / (t_soft - reference_temperature)).clamp(0.0, 1.0)
+                    }
+                };
+                if s1 == *s {
+                    return (0, 0);
+                }
+                let e = slot.elastic_energy;
+                let kept = e * (s1 / *s);
+                *released = e - kept;
+                *s = s1;
+                if s1 > 0.0 {
+                    slot.elastic_energy = kept;
+                    (0, 1)
+                } else {
+                    *intact = false;
+                    *slot = BondSlot {
+                        released: e,
+                        broke: true,
+                        ..Default::default()
+                    };
+                    (1, 1)
+                }
+            })
+            .reduce(|| (0u64, 0u64), |a, b| (a.0 + b.0, a.1 + b.1));
+        *broken += newly_broken;
+        let released = &th.released;
+        if changed == 0 {
+            return Softened::default();
+        }
+        let intact = &*intact;
+        let (incidence_start, incidence) = (&*incidence_start, &*incidence);
+        pending
+            .par_iter_mut()
+            .zip(dissipated_total.par_iter_mut())
+            .zip(count.par_iter_mut())
+            .enumerate()
+            .for_each(|(p, ((pending, total), c))| {
+                let mut d = 0.0;
+                let mut alive = 0;
+                for &code in
+                    &incidence[incidence_start[p] as usize..incidence_start[p + 1] as usize]
+                {
+                    let b = (code >> 1) as usize;
+                    d += 0.5 * released[b];
+                    alive += intact[b] as u16;
+                }
+                *pending += d;
+                *total += d;
+                *c = alive;
+            });
+        Softened {
+            released: crate::parallel::sum(released.len(), scratch, |b| released[b]),
+            broken: newly_broken,
+            changed,
+        }
     }
 
     fn index(&mut self) {
@@ -205,8 +388,10 @@ impl BondSet {
             intact,
             slots,
             laws,
+            thermal,
             ..
         } = self;
+        let softening = thermal.as_ref().map(|t| &t.softening[..]);
         let orientation: &Orientation = &particles.orientation;
         slots
             .par_iter_mut()
@@ -219,6 +404,9 @@ impl BondSet {
                 }
                 let (pi, pj) = (i[b] as usize, j[b] as usize);
                 let spec = &laws[law[b] as usize];
+                // s multiplies K, k and the rupture forces (1 without softening)
+                let s = softening.map_or(1.0, |v| v[b]);
+                let (k_n, k_t) = (s * spec.stiffness, s * spec.tangential_stiffness);
                 let centres =
                     particles.position[pj] + shifts[shift[b] as usize] - particles.position[pi];
                 let n = centres / centres.norm();
@@ -231,13 +419,12 @@ impl BondSet {
                 let vgj = particles.velocity[pj] + particles.angular_velocity[pj].cross(&aj);
                 let opening_rate = (vgj - vgi).dot(&n);
                 let delta = rest_gap[b] - gap;
-                let f1 = spec.stiffness * delta - damping[b] * opening_rate;
-                let f2 = l * spec.tangential_stiffness;
+                let f1 = k_n * delta - damping[b] * opening_rate;
+                let f2 = l * k_t;
                 let f2_len = f2.norm();
-                let elastic = 0.5 * spec.stiffness * delta * delta
-                    + 0.5 * spec.tangential_stiffness * l.norm_squared();
+                let elastic = 0.5 * k_n * delta * delta + 0.5 * k_t * l.norm_squared();
                 let damped = damping[b] * opening_rate * opening_rate * dt;
-                if delta < 0.0 && spec.rupture.breaks((-f1).max(0.0), f2_len) {
+                if delta < 0.0 && spec.rupture.breaks_softened((-f1).max(0.0), f2_len, s) {
                     *intact = false;
                     *slot = BondSlot {
                         normal_force: f1,
@@ -284,5 +471,9 @@ mod tests {
         assert!(sep.breaks(0.1, 0.1));
         assert!(!sep.breaks(0.9, 0.09));
         assert!(!RuptureSpec::Unbreakable.breaks(1e300, 1e300));
+        // softened: every rupture force × s
+        assert!(!eq.breaks_softened(0.99, 0.0, 0.5) && eq.breaks_softened(1.0, 0.0, 0.5));
+        assert!(!sep.breaks_softened(0.49, 0.049, 0.5));
+        assert!(sep.breaks_softened(0.5, 0.0, 0.5) && sep.breaks_softened(0.0, 0.05, 0.5));
     }
 }

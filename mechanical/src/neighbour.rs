@@ -103,7 +103,12 @@ impl NeighbourList {
     /// Refuses periodic axes too short for three cells (a pair would then be
     /// seen through two images).
     pub fn check_domain(&self, domain: &Domain, particles: &ParticleSet) -> Result<(), SetupError> {
-        let cutoff = self.cutoff(particles);
+        self.check_domain_for(domain, particles.radius.iter().cloned().fold(0.0, f64::max))
+    }
+
+    /// [`Self::check_domain`] for particles whose largest radius is `r_max`.
+    pub fn check_domain_for(&self, domain: &Domain, r_max: f64) -> Result<(), SetupError> {
+        let cutoff = 2.0 * r_max + self.skin;
         for a in 0..3 {
             if domain.periodic[a] && domain.length(a) < 3.0 * cutoff {
                 return Err(SetupError::invalid(
@@ -124,6 +129,18 @@ impl NeighbourList {
     /// beyond which the list must be rebuilt.
     pub fn rebuild_check(&self) -> (&[Vec3], f64) {
         (&self.reference, 0.25 * self.skin * self.skin)
+    }
+
+    /// [`Self::rebuild_check`] when radii have grown by up to `growth` since
+    /// the last build: a pair out of the list can touch only once
+    /// d_i + d_j + g_i + g_j > skin, so the limit is (skin/2 − growth)²; a
+    /// negative limit (growth ≥ skin/2) makes every particle beyond it.
+    pub fn rebuild_check_grown(&self, growth: f64) -> (&[Vec3], f64) {
+        let limit = 0.5 * self.skin - growth.max(0.0);
+        (
+            &self.reference,
+            if limit > 0.0 { limit * limit } else { -1.0 },
+        )
     }
 
     /// Cell grid for the current positions (wrapped on periodic axes), and

@@ -139,6 +139,21 @@ pub struct MechanicalSetup {
     /// Verlet skin (length): neighbours are kept within R_i + R_j + skin and the
     /// list is rebuilt once a particle has moved more than skin / 2.
     pub skin: f64,
+    /// What temperatures do to the mechanics (docs/coupling.md); None: nothing.
+    pub thermal: Option<ThermalCoupling>,
+}
+
+/// What temperatures do to the mechanics (docs/coupling.md "Mechanical unit"),
+/// applied by [`crate::MechanicalSolver::set_temperatures`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThermalCoupling {
+    /// T_ref (K): radii and joints are as given at this temperature.
+    pub reference_temperature: f64,
+    /// β per material (1/K), R = R⁰(1 + β(T − T_ref)); 0 = no expansion.
+    pub expansion: Vec<f64>,
+    /// Per solid: T_soft (K) where the joints' stiffness and rupture forces reach zero
+    /// (linear from T_ref), or None.
+    pub softening: Vec<Option<f64>>,
 }
 
 /// n unit spheres 3 apart along a slightly oblique line, frictionless,
@@ -181,5 +196,6 @@ pub(crate) fn spaced_spheres(n: usize) -> MechanicalSetup {
         particles: (0..n).map(particle).collect(),
         time_step: TimeStep::Fraction(0.1),
         skin: 0.1,
+        thermal: None,
     }
 }

@@ -1,5 +1,9 @@
 //! The mechanical pipeline: per step, half kick → drift → (rebuild the
 //! neighbour list if needed) → contact and bond forces → gather → half kick.
+//!
+//! Between steps, [`MechanicalSolver::set_temperatures`] lets temperatures act
+//! on a scene with thermal coupling, and [`MechanicalSolver::conduction_pairs`]
+//! hands out the conduction geometry (docs/coupling.md).
 
 use crate::Vec3;
 use crate::bond::BondSet;
@@ -16,9 +20,10 @@ use crate::neighbour::NeighbourList;
 use crate::orientation::Orientation;
 use crate::parallel;
 use crate::particles::ParticleSet;
-use crate::setup::{BondLawSpec, Dimension, MechanicalSetup, TimeStep};
+use crate::setup::{BondLawSpec, Dimension, MechanicalSetup, ThermalCoupling, TimeStep};
 use crate::validate::{positive, validate};
 use nalgebra::UnitQuaternion;
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// One touching pair, as [`MechanicalSolver::contacts`] reports it.
@@ -28,6 +33,75 @@ pub struct ContactRecord {
     pub j: usize,
     pub overlap: f64,
     pub dissipated: f64,
+}
+
+/// The conduction pair list of docs/coupling.md "The pair list": every
+/// neighbour-list pair and every intact joint, once each, sorted by
+/// (id_i, id_j) with id_i < id_j (ids from 0, the input order).
+///
+/// A joint: `radius` = r_b = min(R_i, R_j), `length` = L_b = |x_j − x_i|.
+/// A contact (touching or not): `radius` = a = √(R* δ), R* = R_i R_j/(R_i + R_j),
+/// δ = R_i + R_j − |x_j − x_i| (minimum image), a = 0 when δ ≤ 0; `length` = 0.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ConductionPairs {
+    pub i: Vec<u32>,
+    pub j: Vec<u32>,
+    pub radius: Vec<f64>,
+    pub length: Vec<f64>,
+}
+
+impl ConductionPairs {
+    pub fn len(&self) -> usize {
+        self.i.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.i.is_empty()
+    }
+
+    /// Whether pair k is a solid joint (its length is > 0).
+    pub fn is_bond(&self, k: usize) -> bool {
+        self.length[k] > 0.0
+    }
+}
+
+/// One pair of the conduction list: particle indices, image shift, kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct PairKey {
+    /// (id_i, id_j) with id_i < id_j, then 0 for a joint and 1 for a contact,
+    /// so that a joint sorts before the contact of the same pair.
+    ids: (u32, u32),
+    kind: u8,
+    i: u32,
+    j: u32,
+    shift: u8,
+}
+
+/// Sorted order of the conduction pairs, valid until the neighbour list is
+/// rebuilt or a joint breaks.
+#[derive(Debug, Default)]
+struct PairOrder {
+    /// (neighbour builds, broken joints) when `keys` was sorted.
+    built: Option<(u64, u64)>,
+    keys: Vec<PairKey>,
+}
+
+/// What a scene with thermal coupling keeps (per-particle arrays by id).
+#[derive(Debug)]
+struct ThermalState {
+    spec: ThermalCoupling,
+    /// R⁰ by id: radii at T_ref.
+    base_radius: Vec<f64>,
+    /// Radii at the last neighbour build, by id.
+    built_radius: Vec<f64>,
+    /// max over particles of (R − R at the last build)⁺.
+    growth: f64,
+    /// Temperatures last set, by id (T_ref at set-up).
+    temperature: Vec<f64>,
+    /// Energy released by softening, by particle index, added to `dissipated`
+    /// at the next step.
+    pending: Vec<f64>,
+    pending_any: bool,
 }
 
 /// Discrete element solver of one scene.
@@ -54,6 +128,8 @@ pub struct MechanicalSolver {
     shifts: [Vec3; 27],
     scratch: Vec<f64>,
     scratch_vec: Vec<Vec3>,
+    thermal: Option<Box<ThermalState>>,
+    pair_order: PairOrder,
 }
 
 impl MechanicalSolver {
@@ -184,6 +260,19 @@ impl MechanicalSolver {
             energies: Vec::new(),
             scratch: Vec::new(),
             scratch_vec: Vec::new(),
+            thermal: setup.thermal.as_ref().map(|spec| {
+                let radii: Vec<f64> = setup.particles.iter().map(|s| s.radius).collect();
+                Box::new(ThermalState {
+                    spec: spec.clone(),
+                    base_radius: radii.clone(),
+                    built_radius: radii,
+                    growth: 0.0,
+                    temperature: vec![spec.reference_temperature; n],
+                    pending: vec![0.0; n],
+                    pending_any: false,
+                })
+            }),
+            pair_order: PairOrder::default(),
         };
         solver
             .neighbours
@@ -203,7 +292,11 @@ impl MechanicalSolver {
                 .iter()
                 .map(|&id| setup.particles[id as usize].solid)
                 .collect();
-            solver.bonds = Some(solver.make_bonds(setup, &solid_of, bond_laws));
+            let mut bonds = solver.make_bonds(setup, &solid_of, bond_laws);
+            if solver.thermal.is_some() {
+                bonds.enable_thermal();
+            }
+            solver.bonds = Some(bonds);
         }
         solver.compute_forces();
         // the forces at t = 0 start the first step; they dissipate nothing yet
@@ -227,15 +320,19 @@ impl MechanicalSolver {
         let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
         let tol = setup.solids.iter().map(|s| s.tolerance).fold(0.0, f64::max);
         let mut search = NeighbourList::new((tol * r_max).max(1e-12 * r_max));
-        // the search list sees every pair, rigid ones included
+        // the search list sees every pair, rigid ones included; it is built on
+        // a copy sorted into its own cells (its grid is finer than the main
+        // list's, by which `p` is sorted), then mapped back
         let mut all_free = p.clone();
         all_free.free.iter_mut().for_each(|f| *f = true);
-        search.spatial_order(&self.domain, &all_free);
+        let order = search.spatial_order(&self.domain, &all_free);
+        all_free.permute(&order);
         search.build(&self.domain, &all_free, &self.table, &[], false);
         let mut pairs = Vec::new();
-        for i in 0..p.len() {
-            for e in &search.pairs[search.start[i] as usize..search.start[i + 1] as usize] {
-                let j = e.j as usize;
+        for k in 0..p.len() {
+            let i = order[k] as usize;
+            for e in &search.pairs[search.start[k] as usize..search.start[k + 1] as usize] {
+                let j = order[e.j as usize] as usize;
                 let (Some(si), Some(sj)) = (solid_of[i], solid_of[j]) else {
                     continue;
                 };
@@ -266,6 +363,11 @@ impl MechanicalSolver {
         let identity = order.iter().enumerate().all(|(k, &o)| k as u32 == o);
         if !identity {
             self.particles.permute(&order);
+            if let Some(t) = &mut self.thermal
+                && t.pending_any
+            {
+                t.pending = order.iter().map(|&o| t.pending[o as usize]).collect();
+            }
             let mut new_index = vec![0u32; order.len()];
             for (k, &o) in order.iter().enumerate() {
                 new_index[o as usize] = k as u32;
@@ -291,6 +393,12 @@ impl MechanicalSolver {
         );
         self.energies
             .resize(self.neighbours.chunk_particles.len() - 1, Vec3::zeros());
+        if let Some(t) = &mut self.thermal {
+            for (&id, &r) in self.particles.id.iter().zip(&self.particles.radius) {
+                t.built_radius[id as usize] = r;
+            }
+            t.growth = 0.0;
+        }
     }
 
     fn compute_forces(&mut self) {
@@ -355,7 +463,10 @@ impl MechanicalSolver {
     /// Advances one step of Δt.
     pub fn step(&mut self) {
         self.kick_groups();
-        let (reference, limit2) = self.neighbours.rebuild_check();
+        let (reference, limit2) = match &self.thermal {
+            None => self.neighbours.rebuild_check(),
+            Some(t) => self.neighbours.rebuild_check_grown(t.growth),
+        };
         let moved = kick_and_drift(
             &mut self.particles,
             &self.gravity,
@@ -378,8 +489,214 @@ impl MechanicalSolver {
             self.rebuild();
         }
         self.compute_forces();
+        if let Some(t) = &mut self.thermal
+            && t.pending_any
+        {
+            // softening released at the start of this step counts in its dissipation
+            for (d, p) in self.particles.dissipated.iter_mut().zip(&mut t.pending) {
+                *d += *p;
+                *p = 0.0;
+            }
+            t.pending_any = false;
+        }
         kick_free(&mut self.particles, &self.gravity, 0.5 * self.dt);
         self.kick_groups();
+    }
+
+    /// The thermal coupling of the scene, if any.
+    pub fn thermal(&self) -> Option<&ThermalCoupling> {
+        self.thermal.as_ref().map(|t| &t.spec)
+    }
+
+    /// Temperatures last set, by id (T_ref until set); `None` without thermal coupling.
+    pub fn temperatures(&self) -> Option<&[f64]> {
+        self.thermal.as_ref().map(|t| &t.temperature[..])
+    }
+
+    /// Radii at T_ref, R⁰, by id; `None` without thermal coupling.
+    pub fn reference_radii(&self) -> Option<&[f64]> {
+        self.thermal.as_ref().map(|t| &t.base_radius[..])
+    }
+
+    /// Lets the temperatures `t_by_id` (K, by id) act on a scene with thermal
+    /// coupling, until the next call:
+    ///
+    /// - radii R_i = R_i⁰ (1 + β_m (T_i − T_ref)), masses and inertias unchanged;
+    /// - joints: grips and rest gap scaled with the radii (see
+    ///   [`crate::bond::JointThermal`]), and K, k and the rupture forces × s,
+    ///   s = clamp((T_soft − T̄)/(T_soft − T_ref), 0, 1), T̄ = ½(T_i + T_j); the
+    ///   damping coefficient keeps its set-up value. A joint whose s reaches 0
+    ///   breaks (counted in [`Self::broken_bonds`]).
+    ///
+    /// The elastic energy E a joint holds scales with s; the loss E (1 − s₁/s₀)
+    /// (negative on cooling) is booked as rupture dissipation, half to each end,
+    /// in `dissipated_total` now and in `dissipated` of the next step. The work
+    /// of the radius change on the springs is not booked: it shows in the
+    /// elastic energy from the next force computation on.
+    ///
+    /// The forces of the last step are kept for the next half kick. The
+    /// neighbour list is rebuilt once displacement + radius growth since the
+    /// last build exceeds skin / 2. Nothing is changed when the call fails:
+    /// no thermal coupling, a length other than N, a non-finite temperature, a
+    /// radius that would not be positive, or radii too large for a periodic box.
+    /// Cost O(N + joints), no allocation.
+    pub fn set_temperatures(&mut self, t_by_id: &[f64]) -> Result<(), SetupError> {
+        let Some(th) = &mut self.thermal else {
+            return Err(SetupError::invalid(
+                "thermal",
+                "the scene has no thermal coupling: temperatures do not act on the mechanics",
+            ));
+        };
+        let n = self.particles.len();
+        if t_by_id.len() != n {
+            return Err(SetupError::invalid(
+                "temperature",
+                format!("{n} particles but {} temperatures", t_by_id.len()),
+            ));
+        }
+        let t_ref = th.spec.reference_temperature;
+        let beta = &th.spec.expansion;
+        let material = &self.particles.material;
+        let ids = &self.particles.id;
+        let base = &th.base_radius;
+        let factor =
+            |i: usize| 1.0 + beta[material[i] as usize] * (t_by_id[ids[i] as usize] - t_ref);
+        // refuse before changing anything: the smallest offending id
+        let bad = (0..n)
+            .into_par_iter()
+            .filter(|&i| {
+                let t = t_by_id[ids[i] as usize];
+                !(t.is_finite() && factor(i) > 0.0)
+            })
+            .map(|i| ids[i])
+            .min();
+        if let Some(id) = bad {
+            let t = t_by_id[id as usize];
+            return Err(SetupError::invalid(
+                format!("temperature[{id}]"),
+                if t.is_finite() {
+                    format!(
+                        "T = {t} K gives a radius ≤ 0 (1 + β (T − T_ref) ≤ 0, T_ref = {t_ref} K)"
+                    )
+                } else {
+                    format!("must be finite, got {t}")
+                },
+            ));
+        }
+        let r_max = (0..n)
+            .into_par_iter()
+            .map(|i| base[ids[i] as usize] * factor(i))
+            .reduce(|| 0.0, f64::max);
+        self.neighbours.check_domain_for(&self.domain, r_max)?;
+        let built = &th.built_radius;
+        th.growth = self
+            .particles
+            .radius
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, r)| {
+                let id = ids[i] as usize;
+                *r = base[id] * factor(i);
+                *r - built[id]
+            })
+            .reduce(|| 0.0, f64::max);
+        th.temperature.copy_from_slice(t_by_id);
+        if let Some(b) = &mut self.bonds {
+            let temperature = |i: usize| t_by_id[ids[i] as usize];
+            let softened = b.apply_temperatures(
+                factor,
+                temperature,
+                t_ref,
+                &th.spec.softening,
+                &mut th.pending,
+                &mut self.particles.dissipated_total,
+                &mut self.scratch,
+            );
+            th.pending_any |= softened.changed > 0;
+            self.dissipated.rupture += softened.released;
+        }
+        Ok(())
+    }
+
+    /// Fills `out` with the conduction pair list of the current state (see
+    /// [`ConductionPairs`]); periodic pairs use the image shift of the
+    /// neighbour list (joints: their own minimum-image shift). The sorted order
+    /// is kept until the neighbour list is rebuilt or a joint breaks, so a call
+    /// in between costs O(pairs) without sorting or allocating (`out` is reused).
+    /// The result does not depend on the thread count.
+    pub fn conduction_pairs(&mut self, out: &mut ConductionPairs) {
+        let key = (self.neighbours.builds, self.broken_bonds());
+        if self.pair_order.built != Some(key) {
+            self.sort_pairs();
+            self.pair_order.built = Some(key);
+        }
+        let keys = &self.pair_order.keys;
+        let m = keys.len();
+        out.i.clear();
+        out.i.extend(keys.iter().map(|k| k.ids.0));
+        out.j.clear();
+        out.j.extend(keys.iter().map(|k| k.ids.1));
+        out.radius.resize(m, 0.0);
+        out.length.resize(m, 0.0);
+        let (p, shifts) = (&self.particles, &self.shifts);
+        out.radius
+            .par_iter_mut()
+            .zip(out.length.par_iter_mut())
+            .zip(keys.par_iter())
+            .for_each(|((radius, length), k)| {
+                let (i, j) = (k.i as usize, k.j as usize);
+                let d = (p.position[j] + shifts[k.shift as usize] - p.position[i]).norm();
+                let (ri, rj) = (p.radius[i], p.radius[j]);
+                if k.kind == 0 {
+                    *radius = ri.min(rj);
+                    *length = d;
+                } else {
+                    let overlap = ri + rj - d;
+                    *radius = if overlap > 0.0 {
+                        (ri * rj / (ri + rj) * overlap).sqrt()
+                    } else {
+                        0.0
+                    };
+                    *length = 0.0;
+                }
+            });
+    }
+
+    /// Sorts the neighbour pairs and intact joints by (id_i, id_j), a joint
+    /// replacing the neighbour entry of the same pair.
+    fn sort_pairs(&mut self) {
+        let (p, nl) = (&self.particles, &self.neighbours);
+        let keys = &mut self.pair_order.keys;
+        keys.clear();
+        let ordered = |a: u32, b: u32| {
+            let (x, y) = (p.id[a as usize], p.id[b as usize]);
+            (x.min(y), x.max(y))
+        };
+        if let Some(b) = &self.bonds {
+            for k in (0..b.len()).filter(|&k| b.intact[k]) {
+                keys.push(PairKey {
+                    ids: ordered(b.i[k], b.j[k]),
+                    kind: 0,
+                    i: b.i[k],
+                    j: b.j[k],
+                    shift: b.shift[k],
+                });
+            }
+        }
+        for i in 0..p.len() {
+            for e in &nl.pairs[nl.start[i] as usize..nl.start[i + 1] as usize] {
+                keys.push(PairKey {
+                    ids: ordered(i as u32, e.j),
+                    kind: 1,
+                    i: i as u32,
+                    j: e.j,
+                    shift: e.shift,
+                });
+            }
+        }
+        // keys are unique (kind included): the order is the same for any thread count
+        keys.par_sort_unstable();
+        keys.dedup_by_key(|k| k.ids);
     }
 
     pub fn time(&self) -> f64 {
@@ -542,7 +859,17 @@ impl MechanicalSolver {
                     + 8)
                 + n * 10
         });
-        n * per_particle + nl.pairs.capacity() * per_pair + bonds
+        let thermal = self.thermal.as_ref().map_or(0, |_| {
+            4 * n * size_of::<f64>()
+                + self.bonds.as_ref().map_or(0, |b| {
+                    b.len() * (2 * size_of::<Vec3>() + 3 * size_of::<f64>())
+                })
+        });
+        n * per_particle
+            + nl.pairs.capacity() * per_pair
+            + bonds
+            + thermal
+            + self.pair_order.keys.capacity() * size_of::<PairKey>()
     }
 
     /// Particle ids in index order → index; use to write arrays in id order.
@@ -569,5 +896,37 @@ mod tests {
         m.step();
         assert!(m.went_non_finite());
         assert_eq!(m.neighbours().builds, builds);
+    }
+
+    #[test]
+    fn the_pair_order_is_kept_between_rebuilds_and_gives_the_same_list() {
+        // three unit spheres in a row, 1.99 apart: two touching pairs
+        let mut s = spaced_spheres(3);
+        for (k, p) in s.particles.iter_mut().enumerate() {
+            p.position = Vec3::new(1.99 * k as f64, 0.0, 0.0);
+        }
+        let mut m = MechanicalSolver::new(&s).unwrap();
+        let mut cached = ConductionPairs::default();
+        m.conduction_pairs(&mut cached);
+        assert_eq!(
+            (cached.i.clone(), cached.j.clone()),
+            (vec![0, 1], vec![1, 2])
+        );
+        let order = m.pair_order.built;
+        let builds = m.neighbours().builds;
+        for _ in 0..5 {
+            m.step();
+        }
+        assert_eq!(m.neighbours().builds, builds, "no rebuild");
+        m.conduction_pairs(&mut cached);
+        assert_eq!(m.pair_order.built, order, "not sorted again");
+        let mut fresh = ConductionPairs::default();
+        m.pair_order.built = None;
+        m.conduction_pairs(&mut fresh);
+        assert_eq!(cached, fresh);
+        // the particles pushed apart: a = √(R* δ) of the current overlap
+        let d = m.particles().position[1] - m.particles().position[0];
+        let a = (0.5 * (2.0 - d.norm())).sqrt();
+        assert!((cached.radius[0] - a).abs() < 1e-15);
     }
 }

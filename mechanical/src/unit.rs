@@ -1,29 +1,44 @@
-//! The mechanical solver as a co-simulation unit (DESIGN.md §4).
+//! The mechanical solver as a co-simulation unit (DESIGN.md §4,
+//! docs/coupling.md "Mechanical unit").
 //!
 //! Value references, contiguous per block, per-particle blocks in id order
-//! (N particles):
+//! (N particles, pair capacity P):
 //!
-//! | references        | name            | causality | unit                        |
-//! |-------------------|-----------------|-----------|-----------------------------|
-//! | 0                 | `time`          | output    | s                           |
-//! | 1 .. N            | `x[1]`..`x[N]`  | output    | length label                |
-//! | N+1 .. 2N         | `y[1]`..`y[N]`  | output    | length label                |
-//! | 2N+1 .. 3N        | `z[1]`..`z[N]`  | output    | length label                |
-//! | 3N+1 .. 4N        | `heat[1]`..     | output    | energy label                |
-//! | 4N+1 .. 5N        | `T[1]`..`T[N]`  | input     | K                           |
+//! | references         | name                | causality | unit         |
+//! |--------------------|---------------------|-----------|--------------|
+//! | 0                  | `time`              | output    | s            |
+//! | 1 + 0N .. 1N       | `x[1..N]`           | output    | length label |
+//! | 1 + 1N .. 2N       | `y[1..N]`           | output    | length label |
+//! | 1 + 2N .. 3N       | `z[1..N]`           | output    | length label |
+//! | 1 + 3N .. 4N       | `heat[1..N]`        | output    | energy label |
+//! | 1 + 4N .. 5N       | `T[1..N]`           | input     | K            |
+//! | 1 + 5N .. 6N       | `radius[1..N]`      | output    | length label |
+//! | 1 + 6N             | `pair_count`        | output    | 1            |
+//! | 2 + 6N + 0P ..     | `pair_i[1..P]`      | output    | 1            |
+//! | 2 + 6N + 1P ..     | `pair_j[1..P]`      | output    | 1            |
+//! | 2 + 6N + 2P ..     | `pair_radius[1..P]` | output    | length label |
+//! | 2 + 6N + 3P .. +4P | `pair_length[1..P]` | output    | length label |
 //!
 //! `heat[i]` is the mechanical energy dissipated into particle i over the last
 //! communication step (the sum of the per-step `ParticleSet::dissipated` over
-//! its sub-steps), as energy, not a rate. `T[i]` is stored by the unit for the
-//! thermal expansion and temperature-dependent bonds of issue 4; it does not act
-//! on the mechanics yet.
+//! its sub-steps, joint softening included), as energy, not a rate. `T[i]` acts
+//! on the mechanics ([`MechanicalSolver::set_temperatures`], applied at the
+//! start of every `do_step`) when the scene has thermal coupling; it is only
+//! stored otherwise. The pair blocks hold the conduction pair list
+//! ([`MechanicalSolver::conduction_pairs`]) of the end of the last step, ids
+//! 1-based, slots past `pair_count` 0; a list longer than P fails the step.
 
-use crate::solver::MechanicalSolver;
+use crate::setup::Dimension;
+use crate::solver::{ConductionPairs, MechanicalSolver};
 use grit_coupling::unit::{Call, LifeCycle, Unit, UnitError, check_lengths, lookup};
 use grit_coupling::{Causality, Variable};
 
-/// Temperature every `T[i]` holds until it is set (K).
+/// Temperature every `T[i]` holds until it is set (K), in a scene without
+/// thermal coupling; with it, `T[i]` starts at T_ref (radii as given).
 pub const DEFAULT_TEMPERATURE: f64 = 293.15;
+
+/// Scene key of the pair capacity P, named when the pair list overflows.
+pub const PAIR_CAPACITY_KEY: &str = "coupling.pair_capacity";
 
 /// Relative tolerance on a communication step being a whole number of Δt and on
 /// the master's time matching the unit's.
@@ -37,22 +52,57 @@ pub enum Block {
     Z,
     Heat,
     Temperature,
+    Radius,
 }
 
 impl Block {
+    const ALL: [Block; 6] = [
+        Block::X,
+        Block::Y,
+        Block::Z,
+        Block::Heat,
+        Block::Temperature,
+        Block::Radius,
+    ];
+
     fn index(self) -> u32 {
-        match self {
-            Block::X => 0,
-            Block::Y => 1,
-            Block::Z => 2,
-            Block::Heat => 3,
-            Block::Temperature => 4,
-        }
+        self as u32
+    }
+}
+
+/// A per-pair block of variables of [`MechanicalUnit`] (P slots each).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PairBlock {
+    I,
+    J,
+    Radius,
+    Length,
+}
+
+impl PairBlock {
+    const ALL: [PairBlock; 4] = [
+        PairBlock::I,
+        PairBlock::J,
+        PairBlock::Radius,
+        PairBlock::Length,
+    ];
+
+    fn index(self) -> u32 {
+        self as u32
     }
 }
 
 /// Value reference of the `time` output.
 pub const TIME_REFERENCE: u32 = 0;
+
+/// What a value reference designates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Slot {
+    Time,
+    Particle(Block, usize),
+    PairCount,
+    Pair(PairBlock, usize),
+}
 
 /// A [`MechanicalSolver`] behind the [`Unit`] interface.
 #[derive(Debug)]
@@ -65,16 +115,52 @@ pub struct MechanicalUnit {
     stop_time: Option<f64>,
     /// Energy dissipated into each particle over the last communication step, id order.
     heat: Vec<f64>,
-    /// Temperatures set by the master, id order (not used yet).
+    /// Temperatures set by the master, id order.
     temperature: Vec<f64>,
+    /// Pair capacity P.
+    capacity: usize,
+    /// The conduction pair list of the end of the last step (ids from 0);
+    /// empty after an overflow.
+    pairs: ConductionPairs,
+    /// Length of a pair list that did not fit in P.
+    overflow: Option<usize>,
 }
 
 impl MechanicalUnit {
-    /// Wraps `solver`; `length` and `energy` are the unit labels of the
-    /// positions and of the heat (e.g. "m" and "J").
+    /// Wraps `solver` with the default pair capacity (see
+    /// [`Self::default_pair_capacity`]); `length` and `energy` are the unit
+    /// labels of the lengths and of the heat (e.g. "m" and "J").
     pub fn new(solver: MechanicalSolver, length: &str, energy: &str) -> Self {
+        let capacity = Self::default_pair_capacity(&solver);
+        Self::with_pair_capacity(solver, length, energy, capacity)
+    }
+
+    /// P = joints + 8 N in 3D, joints + 4 N in 2D (N particles): room for a
+    /// neighbour list of 16 (3D) or 8 (2D) partners per particle.
+    pub fn default_pair_capacity(solver: &MechanicalSolver) -> usize {
         let n = solver.particles().len();
+        let per_particle = match solver.domain().dimension {
+            Dimension::Three => 8,
+            Dimension::Two => 4,
+        };
+        solver.bond_count() + per_particle * n
+    }
+
+    /// Wraps `solver` with pair capacity P = `capacity`.
+    pub fn with_pair_capacity(
+        mut solver: MechanicalSolver,
+        length: &str,
+        energy: &str,
+        capacity: usize,
+    ) -> Self {
+        let n = solver.particles().len();
+        let references = 2 + 6 * n as u64 + 4 * capacity as u64;
+        assert!(
+            references <= u32::MAX as u64,
+            "{n} particles and pair capacity {capacity} need {references} value references, more than 2³²"
+        );
         let first = |b: Block| 1 + b.index() * n as u32;
+        let pair_first = |b: PairBlock| 2 + 6 * n as u32 + b.index() * capacity as u32;
         let mut variables = vec![Variable {
             name: "time".into(),
             value_reference: TIME_REFERENCE,
@@ -82,6 +168,19 @@ impl MechanicalUnit {
             unit: "s".into(),
             description: "time of the mechanical unit".into(),
         }];
+        fn push_block(
+            variables: &mut Vec<Variable>,
+            (name, first, count): (&str, u32, usize),
+            causality: Causality,
+            unit: &str,
+            description: &str,
+        ) {
+            let mut vars = Variable::block(name, first, count, causality, unit);
+            for v in &mut vars {
+                v.description = description.into();
+            }
+            variables.extend(vars);
+        }
         for (name, block, causality, unit, description) in [
             ("x", Block::X, Causality::Output, length, "position x"),
             ("y", Block::Y, Causality::Output, length, "position y"),
@@ -98,28 +197,94 @@ impl MechanicalUnit {
                 Block::Temperature,
                 Causality::Input,
                 "K",
-                "particle temperature (stored, not used yet)",
+                "particle temperature; acts on radii and joints when the scene has thermal coupling",
+            ),
+            (
+                "radius",
+                Block::Radius,
+                Causality::Output,
+                length,
+                "particle radius R = R⁰ (1 + β (T − T_ref))",
             ),
         ] {
-            let mut vars = Variable::block(name, first(block), n, causality, unit);
-            for v in &mut vars {
-                v.description = description.into();
-            }
-            variables.extend(vars);
+            push_block(
+                &mut variables,
+                (name, first(block), n),
+                causality,
+                unit,
+                description,
+            );
         }
-        MechanicalUnit {
+        variables.push(Variable {
+            name: "pair_count".into(),
+            value_reference: 1 + 6 * n as u32,
+            causality: Causality::Output,
+            unit: "1".into(),
+            description: "number of conduction pairs (≤ P)".into(),
+        });
+        for (name, block, unit, description) in [
+            (
+                "pair_i",
+                PairBlock::I,
+                "1",
+                "first particle id of the pair (1-based)",
+            ),
+            (
+                "pair_j",
+                PairBlock::J,
+                "1",
+                "second particle id of the pair (1-based), > pair_i",
+            ),
+            (
+                "pair_radius",
+                PairBlock::Radius,
+                length,
+                "contact radius √(R* δ) (0 when apart), or joint radius min(R_i, R_j)",
+            ),
+            (
+                "pair_length",
+                PairBlock::Length,
+                length,
+                "0 for a contact, centre distance for a joint",
+            ),
+        ] {
+            push_block(
+                &mut variables,
+                (name, pair_first(block), capacity),
+                Causality::Output,
+                unit,
+                description,
+            );
+        }
+        let mut pairs = ConductionPairs::default();
+        solver.conduction_pairs(&mut pairs);
+        let temperature = solver
+            .temperatures()
+            .map_or_else(|| vec![DEFAULT_TEMPERATURE; n], <[f64]>::to_vec);
+        let mut unit = MechanicalUnit {
             solver,
             life: LifeCycle::new(),
             variables,
             offset: 0.0,
             stop_time: None,
             heat: vec![0.0; n],
-            temperature: vec![DEFAULT_TEMPERATURE; n],
-        }
+            temperature,
+            capacity,
+            pairs,
+            overflow: None,
+        };
+        unit.check_capacity();
+        unit
     }
 
     pub fn solver(&self) -> &MechanicalSolver {
         &self.solver
+    }
+
+    /// The solver, for reads that need `&mut` (`energies`); stepping it
+    /// directly bypasses the unit's time and heat bookkeeping.
+    pub fn solver_mut(&mut self) -> &mut MechanicalSolver {
+        &mut self.solver
     }
 
     pub fn life_cycle(&self) -> &LifeCycle {
@@ -136,10 +301,26 @@ impl MechanicalUnit {
         self.heat.len()
     }
 
+    /// Pair capacity P.
+    pub fn pair_capacity(&self) -> usize {
+        self.capacity
+    }
+
     /// Value reference of `block[id + 1]` (id from 0, the input order).
     pub fn reference(&self, block: Block, id: usize) -> u32 {
         assert!(id < self.particle_count(), "particle id {id} out of range");
         1 + block.index() * self.particle_count() as u32 + id as u32
+    }
+
+    /// Value reference of `pair_count`: 1 + 6N.
+    pub fn pair_count_reference(&self) -> u32 {
+        1 + 6 * self.particle_count() as u32
+    }
+
+    /// Value reference of `block[k + 1]` (slot k from 0): 2 + 6N + b P + k.
+    pub fn pair_reference(&self, block: PairBlock, k: usize) -> u32 {
+        assert!(k < self.capacity, "pair slot {k} out of range");
+        self.pair_count_reference() + 1 + block.index() * self.capacity as u32 + k as u32
     }
 
     /// The temperatures set by the master, in id order (K).
@@ -152,31 +333,75 @@ impl MechanicalUnit {
         &self.heat
     }
 
-    /// (block, id) of a per-particle value reference, `None` for `time`.
-    fn locate(&self, reference: u32) -> Option<(Block, usize)> {
-        let n = self.particle_count();
-        let k = (reference as usize).checked_sub(1)?;
-        let block = match k / n.max(1) {
-            0 => Block::X,
-            1 => Block::Y,
-            2 => Block::Z,
-            3 => Block::Heat,
-            _ => Block::Temperature,
-        };
-        Some((block, k % n.max(1)))
+    /// The conduction pair list behind the pair outputs (ids from 0).
+    pub fn pairs(&self) -> &ConductionPairs {
+        &self.pairs
     }
 
-    fn value(&self, reference: u32, index: &[u32]) -> f64 {
-        match self.locate(reference) {
-            None => self.time(),
-            Some((block, id)) => {
-                let p = || &self.solver.particles().position[index[id] as usize];
+    /// Records an overflow of P (and empties the list) or clears the record.
+    fn check_capacity(&mut self) {
+        let m = self.pairs.len();
+        self.overflow = (m > self.capacity).then_some(m);
+        if self.overflow.is_some() {
+            self.pairs.i.clear();
+            self.pairs.j.clear();
+            self.pairs.radius.clear();
+            self.pairs.length.clear();
+        }
+    }
+
+    fn overflow_error(&self, pairs: usize) -> UnitError {
+        UnitError::StepFailed(format!(
+            "the conduction pair list is {pairs} long at t = {:e}, more than the pair capacity P = {}; raise {PAIR_CAPACITY_KEY}",
+            self.time(),
+            self.capacity
+        ))
+    }
+
+    /// What `reference` designates (it is known to exist).
+    fn locate(&self, reference: u32) -> Slot {
+        let n = self.particle_count();
+        let r = reference as usize;
+        if r == 0 {
+            Slot::Time
+        } else if r <= 6 * n {
+            let k = r - 1;
+            Slot::Particle(Block::ALL[(k / n).min(5)], k % n)
+        } else if r == 1 + 6 * n {
+            Slot::PairCount
+        } else {
+            let k = r - 2 - 6 * n;
+            let p = self.capacity.max(1);
+            Slot::Pair(PairBlock::ALL[(k / p).min(3)], k % p)
+        }
+    }
+
+    fn value(&self, slot: Slot, index: &[u32]) -> f64 {
+        match slot {
+            Slot::Time => self.time(),
+            Slot::Particle(block, id) => {
+                let i = index[id] as usize;
+                let p = self.solver.particles();
                 match block {
-                    Block::X => p().x,
-                    Block::Y => p().y,
-                    Block::Z => p().z,
+                    Block::X => p.position[i].x,
+                    Block::Y => p.position[i].y,
+                    Block::Z => p.position[i].z,
                     Block::Heat => self.heat[id],
                     Block::Temperature => self.temperature[id],
+                    Block::Radius => p.radius[i],
+                }
+            }
+            Slot::PairCount => self.pairs.len() as f64,
+            Slot::Pair(block, k) => {
+                let q = &self.pairs;
+                if k >= q.len() {
+                    return 0.0;
+                }
+                match block {
+                    PairBlock::I => (q.i[k] + 1) as f64,
+                    PairBlock::J => (q.j[k] + 1) as f64,
+                    PairBlock::Radius => q.radius[k],
+                    PairBlock::Length => q.length[k],
                 }
             }
         }
@@ -209,6 +434,10 @@ impl Unit for MechanicalUnit {
     }
 
     fn exit_initialization_mode(&mut self) -> Result<(), UnitError> {
+        self.life.check(Call::ExitInitializationMode)?;
+        if let Some(m) = self.overflow {
+            return Err(self.overflow_error(m));
+        }
         self.life.advance(Call::ExitInitializationMode)
     }
 
@@ -220,7 +449,7 @@ impl Unit for MechanicalUnit {
         }
         let index = self.solver.index_of_id();
         for (o, &r) in out.iter_mut().zip(refs) {
-            *o = self.value(r, &index);
+            *o = self.value(self.locate(r), &index);
         }
         Ok(())
     }
@@ -234,7 +463,7 @@ impl Unit for MechanicalUnit {
         }
         for (&r, &v) in refs.iter().zip(values) {
             // only the T block is settable
-            if let Some((Block::Temperature, id)) = self.locate(r) {
+            if let Slot::Particle(Block::Temperature, id) = self.locate(r) {
                 self.temperature[id] = v;
             }
         }
@@ -266,6 +495,12 @@ impl Unit for MechanicalUnit {
                 current_time + step
             )));
         }
+        if self.solver.thermal().is_some() {
+            // temperatures set before the step act over the whole step
+            self.solver
+                .set_temperatures(&self.temperature)
+                .map_err(|e| UnitError::StepFailed(format!("temperatures refused: {e}")))?;
+        }
         self.heat.iter_mut().for_each(|h| *h = 0.0);
         for _ in 0..sub_steps as u64 {
             self.solver.step();
@@ -280,6 +515,11 @@ impl Unit for MechanicalUnit {
                 )));
             }
         }
+        self.solver.conduction_pairs(&mut self.pairs);
+        self.check_capacity();
+        if let Some(m) = self.overflow {
+            return Err(self.overflow_error(m));
+        }
         self.life.advance(Call::DoStep)
     }
 
@@ -293,6 +533,18 @@ mod tests {
     use super::*;
     use crate::setup::spaced_spheres;
     use grit_coupling::State;
+
+    impl MechanicalUnit {
+        /// Inverse of `locate`, for the layout test.
+        fn value_reference_of_slot(&self, slot: Slot) -> u32 {
+            match slot {
+                Slot::Time => TIME_REFERENCE,
+                Slot::Particle(b, id) => self.reference(b, id),
+                Slot::PairCount => self.pair_count_reference(),
+                Slot::Pair(b, k) => self.pair_reference(b, k),
+            }
+        }
+    }
 
     fn unit(n: usize) -> MechanicalUnit {
         MechanicalUnit::new(MechanicalSolver::new(&spaced_spheres(n)).unwrap(), "m", "J")
@@ -309,9 +561,10 @@ mod tests {
     #[test]
     fn variables_are_contiguous_blocks_in_id_order() {
         let n = 3;
-        let u = unit(n);
+        let solver = MechanicalSolver::new(&spaced_spheres(n)).unwrap();
+        let u = MechanicalUnit::with_pair_capacity(solver, "m", "J", 2);
         let vars = u.variables();
-        assert_eq!(vars.len(), 1 + 5 * n);
+        assert_eq!(vars.len(), 2 + 6 * n + 4 * 2);
         for (k, v) in vars.iter().enumerate() {
             assert_eq!(v.value_reference, k as u32, "{}", v.name);
         }
@@ -321,22 +574,147 @@ mod tests {
         assert_eq!(
             names,
             [
-                "time", "x[1]", "x[2]", "x[3]", "y[1]", "y[2]", "y[3]", "z[1]", "z[2]", "z[3]",
-                "heat[1]", "heat[2]", "heat[3]", "T[1]", "T[2]", "T[3]"
+                "time",
+                "x[1]",
+                "x[2]",
+                "x[3]",
+                "y[1]",
+                "y[2]",
+                "y[3]",
+                "z[1]",
+                "z[2]",
+                "z[3]",
+                "heat[1]",
+                "heat[2]",
+                "heat[3]",
+                "T[1]",
+                "T[2]",
+                "T[3]",
+                "radius[1]",
+                "radius[2]",
+                "radius[3]",
+                "pair_count",
+                "pair_i[1]",
+                "pair_i[2]",
+                "pair_j[1]",
+                "pair_j[2]",
+                "pair_radius[1]",
+                "pair_radius[2]",
+                "pair_length[1]",
+                "pair_length[2]"
             ]
         );
-        for v in &vars[..1 + 4 * n] {
-            assert_eq!(v.causality, Causality::Output, "{}", v.name);
+        for (k, v) in vars.iter().enumerate() {
+            let input = (1 + 4 * n..1 + 5 * n).contains(&k);
+            let expected = if input {
+                Causality::Input
+            } else {
+                Causality::Output
+            };
+            assert_eq!(v.causality, expected, "{}", v.name);
         }
-        for v in &vars[1 + 4 * n..] {
-            assert_eq!(v.causality, Causality::Input, "{}", v.name);
-            assert_eq!(v.unit, "K");
-        }
+        assert!(vars[1 + 4 * n..1 + 5 * n].iter().all(|v| v.unit == "K"));
         assert!(vars[1..1 + 3 * n].iter().all(|v| v.unit == "m"));
         assert!(vars[1 + 3 * n..1 + 4 * n].iter().all(|v| v.unit == "J"));
+        assert!(vars[1 + 5 * n..1 + 6 * n].iter().all(|v| v.unit == "m"));
+        assert!(vars[1 + 6 * n..2 + 6 * n + 4].iter().all(|v| v.unit == "1"));
+        assert!(vars[2 + 6 * n + 4..].iter().all(|v| v.unit == "m"));
         assert_eq!(u.reference(Block::Y, 1), 5);
         assert_eq!(u.reference(Block::Temperature, 2), 15);
+        assert_eq!(u.reference(Block::Radius, 0), 16);
+        assert_eq!(u.pair_count_reference(), 19);
+        assert_eq!(u.pair_reference(PairBlock::I, 1), 21);
+        assert_eq!(u.pair_reference(PairBlock::Length, 1), 27);
         assert_eq!(vars[u.reference(Block::Heat, 0) as usize].name, "heat[1]");
+        for (k, v) in vars.iter().enumerate() {
+            assert_eq!(
+                u.value_reference_of_slot(u.locate(k as u32)),
+                k as u32,
+                "{}",
+                v.name
+            );
+        }
+    }
+
+    #[test]
+    fn default_pair_capacity_is_joints_plus_8n_in_3d_and_4n_in_2d() {
+        let u = unit(5);
+        assert_eq!(u.pair_capacity(), 8 * 5);
+        let mut s = spaced_spheres(5);
+        s.dimension = Dimension::Two;
+        for p in &mut s.particles {
+            p.position.y = 0.0;
+        }
+        let u = MechanicalUnit::new(MechanicalSolver::new(&s).unwrap(), "m", "J");
+        assert_eq!(u.pair_capacity(), 4 * 5);
+        // two touching spheres of one solid: one joint
+        let mut s = spaced_spheres(2);
+        s.particles[1].position = s.particles[0].position + crate::Vec3::new(2.0, 0.0, 0.0);
+        s.solids.push(crate::setup::SolidSpec {
+            name: "s".into(),
+            bond: crate::setup::BondLawSpec {
+                stiffness: 1.0e3,
+                tangential_stiffness: 1.0e2,
+                damping: 0.1,
+                rupture: crate::setup::RuptureSpec::Unbreakable,
+            },
+            tolerance: 0.01,
+        });
+        for p in &mut s.particles {
+            p.solid = Some(0);
+        }
+        let u = MechanicalUnit::new(MechanicalSolver::new(&s).unwrap(), "m", "J");
+        assert_eq!(u.solver().bond_count(), 1);
+        assert_eq!(u.pair_capacity(), 1 + 8 * 2);
+    }
+
+    /// Three unit spheres: ids 0 and 2 overlap by 0.02, id 1 is far away.
+    fn overlapping() -> crate::setup::MechanicalSetup {
+        let mut s = spaced_spheres(3);
+        s.particles[2].position = crate::Vec3::zeros();
+        s.particles[0].position = crate::Vec3::new(1.98, 0.0, 0.0);
+        s.particles[1].position = crate::Vec3::new(10.0, 0.0, 0.0);
+        s
+    }
+
+    #[test]
+    fn pair_outputs_hold_the_pair_list_with_ids_from_1() {
+        let solver = MechanicalSolver::new(&overlapping()).unwrap();
+        let mut u = MechanicalUnit::with_pair_capacity(solver, "m", "J", 2);
+        u.enter_initialization_mode().unwrap();
+        let refs = [
+            u.pair_count_reference(),
+            u.pair_reference(PairBlock::I, 0),
+            u.pair_reference(PairBlock::J, 0),
+            u.pair_reference(PairBlock::Radius, 0),
+            u.pair_reference(PairBlock::Length, 0),
+            u.pair_reference(PairBlock::I, 1),
+            u.pair_reference(PairBlock::Radius, 1),
+            u.reference(Block::Radius, 1),
+        ];
+        let mut out = [f64::NAN; 8];
+        u.get_real(&refs, &mut out).unwrap();
+        // a = √(R* δ) with R* = ½, δ = 0.02: 0.1; tolerance: round-off
+        let a = (0.5f64 * (2.0 - 1.98)).sqrt();
+        assert_eq!(out[..3], [1.0, 1.0, 3.0]);
+        assert!((out[3] - a).abs() < 1e-15, "{}", out[3]);
+        assert_eq!(out[4..], [0.0, 0.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn a_pair_list_longer_than_the_capacity_is_refused_naming_the_key() {
+        let solver = MechanicalSolver::new(&overlapping()).unwrap();
+        let mut u = MechanicalUnit::with_pair_capacity(solver, "m", "J", 0);
+        u.enter_initialization_mode().unwrap();
+        let e = u.exit_initialization_mode().unwrap_err().to_string();
+        assert!(
+            e.contains("is 1 long") && e.contains("P = 0") && e.contains(PAIR_CAPACITY_KEY),
+            "{e}"
+        );
+        assert_eq!(
+            u.life_cycle().state(),
+            grit_coupling::State::InitializationMode
+        );
     }
 
     #[test]

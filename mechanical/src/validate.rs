@@ -1,7 +1,7 @@
 //! Checks of a [`MechanicalSetup`] before anything is built.
 
 use crate::error::SetupError;
-use crate::setup::{Dimension, MechanicalSetup, RuptureSpec};
+use crate::setup::{Dimension, MechanicalSetup, RuptureSpec, ThermalCoupling};
 
 pub fn positive(key: String, value: f64) -> Result<(), SetupError> {
     if value > 0.0 && value.is_finite() {
@@ -125,6 +125,9 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
         }
     }
     positive("neighbour.skin".into(), setup.skin)?;
+    if let Some(t) = &setup.thermal {
+        validate_thermal(t, setup.materials.len(), setup.solids.len())?;
+    }
     for a in 0..3 {
         if setup.periodic[a]
             && (setup.box_upper[a] - setup.box_lower[a]).partial_cmp(&0.0)
@@ -188,4 +191,133 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
         }
     }
     Ok(())
+}
+
+/// T_ref finite; one β ≥ 0 (finite) per material; one T_soft > T_ref (finite)
+/// or None per solid.
+fn validate_thermal(
+    t: &ThermalCoupling,
+    materials: usize,
+    solids: usize,
+) -> Result<(), SetupError> {
+    let t_ref = t.reference_temperature;
+    if !t_ref.is_finite() {
+        return Err(SetupError::invalid(
+            "thermal.reference_temperature",
+            format!("must be finite, got {t_ref}"),
+        ));
+    }
+    if t.expansion.len() != materials {
+        return Err(SetupError::invalid(
+            "thermal.expansion",
+            format!(
+                "one coefficient per material is needed: {materials} materials, {} coefficients",
+                t.expansion.len()
+            ),
+        ));
+    }
+    for (m, &beta) in t.expansion.iter().enumerate() {
+        non_negative(format!("thermal.expansion[{m}]"), beta)?;
+    }
+    if t.softening.len() != solids {
+        return Err(SetupError::invalid(
+            "thermal.softening",
+            format!(
+                "one entry per solid is needed: {solids} solids, {} entries",
+                t.softening.len()
+            ),
+        ));
+    }
+    for (s, soft) in t.softening.iter().enumerate() {
+        if let &Some(t_soft) = soft
+            && !(t_soft.is_finite() && t_soft > t_ref)
+        {
+            return Err(SetupError::invalid(
+                format!("thermal.softening[{s}]"),
+                format!(
+                    "the softening temperature must be finite and above T_ref = {t_ref}, got {t_soft}"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::setup::spaced_spheres;
+
+    fn with_thermal(t: ThermalCoupling) -> MechanicalSetup {
+        MechanicalSetup {
+            thermal: Some(t),
+            ..spaced_spheres(2)
+        }
+    }
+
+    fn good() -> ThermalCoupling {
+        ThermalCoupling {
+            reference_temperature: 300.0,
+            expansion: vec![1e-5],
+            softening: vec![],
+        }
+    }
+
+    #[test]
+    fn thermal_coupling_errors_name_the_key() {
+        assert_eq!(validate(&with_thermal(good())), Ok(()));
+        let key = |t: ThermalCoupling| validate(&with_thermal(t)).unwrap_err().key().to_string();
+        assert_eq!(
+            key(ThermalCoupling {
+                reference_temperature: f64::NAN,
+                ..good()
+            }),
+            "thermal.reference_temperature"
+        );
+        assert_eq!(
+            key(ThermalCoupling {
+                expansion: vec![],
+                ..good()
+            }),
+            "thermal.expansion"
+        );
+        for beta in [-1e-6, f64::INFINITY, f64::NAN] {
+            assert_eq!(
+                key(ThermalCoupling {
+                    expansion: vec![beta],
+                    ..good()
+                }),
+                "thermal.expansion[0]"
+            );
+        }
+        assert_eq!(
+            key(ThermalCoupling {
+                softening: vec![None],
+                ..good()
+            }),
+            "thermal.softening"
+        );
+        let mut s = with_thermal(ThermalCoupling {
+            softening: vec![None, Some(300.0)],
+            ..good()
+        });
+        let law = crate::setup::BondLawSpec {
+            stiffness: 1.0,
+            tangential_stiffness: 1.0,
+            damping: 0.0,
+            rupture: RuptureSpec::Unbreakable,
+        };
+        for name in ["a", "b"] {
+            s.solids.push(crate::setup::SolidSpec {
+                name: name.into(),
+                bond: law,
+                tolerance: 0.0,
+            });
+        }
+        let e = validate(&s).unwrap_err();
+        assert_eq!(e.key(), "thermal.softening[1]");
+        assert!(e.to_string().contains("above T_ref = 300"), "{e}");
+        s.thermal.as_mut().unwrap().softening[1] = Some(301.0);
+        assert_eq!(validate(&s), Ok(()));
+    }
 }

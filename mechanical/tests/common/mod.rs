@@ -56,6 +56,7 @@ pub fn setup(
         particles,
         time_step: TimeStep::Fraction(fraction),
         skin: 0.1 * particles_mean_radius(),
+        thermal: None,
     }
 }
 
