@@ -12,7 +12,8 @@
 //! [`ThermalSolver`]; the stages are an [`Integrator`] (explicit Euler,
 //! θ-scheme) and a [`LinearSolver`] (faer Cholesky, faer CG, automatic).
 //! The conductance laws are in [`conductance`]. The crate depends on
-//! `grit-coupling` for the unit interface only, never on `grit-mechanical`.
+//! `grit-coupling` for the unit interface only, never on `grit-mechanical`;
+//! [`ThermalUnit`] is the solver behind that interface (docs/coupling.md).
 
 pub mod conductance;
 pub mod error;
@@ -25,6 +26,7 @@ pub mod report;
 pub mod setup;
 pub mod solver;
 pub mod system;
+pub mod unit;
 
 pub use error::{SetupError, ThermalError};
 pub use graph::ConductanceGraph;
@@ -36,9 +38,10 @@ pub use linear::{
     LinearSolver, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
 };
 pub use material::{TemperatureDependence, ThermalMaterial};
-pub use report::StepReport;
+pub use report::{LastStep, StepReport};
 pub use setup::{
     Capacity, FillOrdering, ImposedFlux, ImposedTemperature, IntegratorKind, LinearSolverKind,
     LinearSolverSettings, MAX_CHEBYSHEV_DEGREE, Preconditioner, ThermalSetup, WarmStart,
 };
 pub use solver::ThermalSolver;
+pub use unit::ThermalUnit;

@@ -134,3 +134,46 @@ pub fn fill_balance(report: &mut StepReport, b: &BalanceInput<'_>) {
     report.max_principle_excess = excess;
     report.oscillating = excess > 1e-6 * range + 1e-12 * magnitude;
 }
+
+/// What the last successful step of a [`crate::ThermalSolver`] used, to compute
+/// its conducted heat after the fact: Δt, θ, T⁽ⁿ⁾, T⁽ⁿ⁺¹⁾ and the effective
+/// conductance of each pair of the graph it ran on (pattern `pattern_id`).
+#[derive(Debug, Clone, Copy)]
+pub struct LastStep<'a> {
+    pub dt: f64,
+    pub theta: f64,
+    pub pattern_id: u64,
+    /// H_ij per graph pair as the step used them (after temperature scaling).
+    pub conductance: &'a [f64],
+    pub old: &'a [f64],
+    pub new: &'a [f64],
+}
+
+impl LastStep<'_> {
+    /// T_i^θ = θ T_i⁽ⁿ⁺¹⁾ + (1−θ) T_i⁽ⁿ⁾.
+    pub fn weighted(&self, i: usize) -> f64 {
+        self.theta * self.new[i] + (1.0 - self.theta) * self.old[i]
+    }
+
+    /// Heat conducted into `i` from `j` over the step along graph pair `k`:
+    /// Δt H_k (T_j^θ − T_i^θ).
+    pub fn pair_flow(&self, k: usize, i: usize, j: usize) -> f64 {
+        self.dt * self.conductance[k] * (self.weighted(j) - self.weighted(i))
+    }
+
+    /// Heat conducted over the step into the particles where `inside` holds,
+    /// Σ over the pairs with exactly one end inside of Δt H (T_out^θ − T_in^θ).
+    /// `pairs` are the graph's (same pattern). Cost O(pairs).
+    pub fn flow_into(&self, pairs: &[[u32; 2]], inside: impl Fn(usize) -> bool) -> f64 {
+        let mut q = 0.0;
+        for (k, &[i, j]) in pairs.iter().enumerate() {
+            let (i, j) = (i as usize, j as usize);
+            match (inside(i), inside(j)) {
+                (true, false) => q += self.pair_flow(k, i, j),
+                (false, true) => q += self.pair_flow(k, j, i),
+                _ => {}
+            }
+        }
+        q
+    }
+}

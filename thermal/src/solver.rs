@@ -22,7 +22,7 @@ use crate::linear::direct::DirectSolver;
 use crate::linear::iterative::IterativeSolver;
 use crate::linear::{LinearSolver, LinearTimings, SolverCounters};
 use crate::material::ThermalMaterial;
-use crate::report::{BalanceInput, StepReport, fill_balance};
+use crate::report::{BalanceInput, LastStep, StepReport, fill_balance};
 use crate::setup::{
     Capacity, IntegratorKind, LinearSolverKind, LinearSolverSettings, ThermalSetup,
 };
@@ -31,6 +31,24 @@ use crate::system::{StepData, Unknowns};
 struct Group {
     particles: Vec<u32>,
     value: f64,
+}
+
+/// Δt, θ and pattern of the last successful step (its temperatures and
+/// conductances are kept in `last_old` and `last_conductance`).
+#[derive(Clone, Copy)]
+struct LastMeta {
+    dt: f64,
+    theta: f64,
+    pattern_id: u64,
+}
+
+/// A copy of the solver's state to return to (a unit's failed sub-step).
+#[derive(Default)]
+pub(crate) struct Checkpoint {
+    temperature: Vec<f64>,
+    capacity: Vec<f64>,
+    steps: usize,
+    time: f64,
 }
 
 /// The particle-level heat solver.
@@ -55,6 +73,10 @@ pub struct ThermalSolver {
     conductance: Vec<f64>,
     k_factor: Vec<f64>,
     limit_buffer: Vec<f64>,
+    // The last successful step: T⁽ⁿ⁾ and the conductances it used.
+    last_old: Vec<f64>,
+    last_conductance: Vec<f64>,
+    last: Option<LastMeta>,
     steps: usize,
     time: f64,
 }
@@ -171,6 +193,9 @@ impl ThermalSolver {
             conductance: Vec::new(),
             k_factor: vec![1.0; n],
             limit_buffer: Vec::new(),
+            last_old: vec![0.0; n],
+            last_conductance: Vec::new(),
+            last: None,
             steps: 0,
             time: 0.0,
         };
@@ -216,6 +241,42 @@ impl ThermalSolver {
             .zip(&self.temperature)
             .map(|(c, t)| c * t)
             .sum()
+    }
+
+    /// Imposed flux power P_i of each particle (W).
+    pub fn flux_powers(&self) -> &[f64] {
+        &self.flux_power
+    }
+
+    /// What the last successful step used (`None` before the first step).
+    pub fn last_step(&self) -> Option<LastStep<'_>> {
+        self.last.map(|m| LastStep {
+            dt: m.dt,
+            theta: m.theta,
+            pattern_id: m.pattern_id,
+            conductance: &self.last_conductance,
+            old: &self.last_old,
+            new: &self.temperature,
+        })
+    }
+
+    /// Copies the state (temperatures, capacities, progress) into `c`; no
+    /// allocation once `c` has the size.
+    pub(crate) fn checkpoint(&self, c: &mut Checkpoint) {
+        c.temperature.clone_from(&self.temperature);
+        c.capacity.clone_from(&self.capacity);
+        c.steps = self.steps;
+        c.time = self.time;
+    }
+
+    /// Returns to the state of `c` (valid for integrators that keep no state
+    /// across steps, e.g. explicit Euler); forgets the last step.
+    pub(crate) fn rollback(&mut self, c: &Checkpoint) {
+        self.temperature.copy_from_slice(&c.temperature);
+        self.capacity.copy_from_slice(&c.capacity);
+        self.steps = c.steps;
+        self.time = c.time;
+        self.last = None;
     }
 
     /// Whether particle `i` is held at an imposed temperature.
@@ -485,7 +546,16 @@ impl ThermalSolver {
                 unknowns: &self.unknowns,
             },
         );
+        self.last_conductance.clear();
+        self.last_conductance.extend_from_slice(conductance);
         std::mem::swap(&mut self.temperature, &mut self.next);
+        // T⁽ⁿ⁾ kept for `last_step` (the buffers swap, no allocation).
+        std::mem::swap(&mut self.next, &mut self.last_old);
+        self.last = Some(LastMeta {
+            dt,
+            theta,
+            pattern_id: graph.pattern_id(),
+        });
         if self.temperature_dependent {
             // Heat capacities at the new temperatures (a value ≤ 0 is refused
             // by the next step).
