@@ -5,8 +5,10 @@
 //! outputs, terminate) and describes its variables so that a
 //! modelDescription.xml can be generated from it.
 
+pub mod master;
 pub mod unit;
 pub mod variable;
 
+pub use master::{Connection, Master, MasterError, Scheme, SendUnit};
 pub use unit::{Call, LifeCycle, State, Unit, UnitError};
 pub use variable::{Causality, Variable};
