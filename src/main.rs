@@ -1,7 +1,9 @@
 //! grit: coupled thermo-mechanical discrete element solver (command line).
 
 mod bench;
+mod coupled;
 mod output;
+mod plot;
 mod run;
 mod scene;
 
@@ -55,6 +57,15 @@ enum Command {
         #[arg(long, default_value_t = 3)]
         repeats: usize,
     },
+    /// Draw PNG figures (temperature profile, heat partition, friction) from a
+    /// coupled run's trajectory.
+    Plot {
+        /// Trajectory (.nc) written by `grit run`.
+        file: PathBuf,
+        /// Folder for the figures (default: the folder of FILE).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -93,6 +104,7 @@ fn main() -> ExitCode {
             warmup,
             repeats,
         } => run_bench(&data, &threads, steps, warmup, repeats),
+        Command::Plot { file, out } => plot::run(&file, out.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -104,7 +116,8 @@ fn main() -> ExitCode {
 }
 
 fn check(path: &std::path::Path) -> Result<(), String> {
-    let (scene, m) = run::prepare(path)?;
+    let (scene, engine) = run::prepare(path)?;
+    let m = engine.solver();
     let p = m.particles();
     let free = p.free.iter().filter(|f| **f).count();
     println!("scene        {} ({})", path.display(), scene.title);

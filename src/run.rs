@@ -1,5 +1,6 @@
 //! `grit run`: a scene from its file to the trajectory and the summary.
 
+use crate::coupled::{Coupled, Profile};
 use crate::output::trajectory::{
     FieldSpec, Frame, SeriesSpec, TrajectoryHeader, TrajectoryWriter, Units as OutUnits,
 };
@@ -16,12 +17,70 @@ pub struct RunOptions {
     pub threads: Option<usize>,
 }
 
-/// Loads a scene and builds its solver, with every refusal located in the file.
-pub fn prepare(path: &Path) -> Result<(Scene, MechanicalSolver), String> {
+/// What advances a run: the mechanical solver alone (a scene without
+/// `[thermal]`: no thermal state, no master), or the coupled units.
+pub enum Engine {
+    Mechanics(Box<MechanicalSolver>),
+    Coupled(Box<Coupled>),
+}
+
+impl Engine {
+    pub fn solver(&self) -> &MechanicalSolver {
+        match self {
+            Engine::Mechanics(m) => m,
+            Engine::Coupled(c) => c.mechanics.solver(),
+        }
+    }
+
+    pub fn solver_mut(&mut self) -> &mut MechanicalSolver {
+        match self {
+            Engine::Mechanics(m) => m,
+            Engine::Coupled(c) => c.mechanics.solver_mut(),
+        }
+    }
+
+    pub fn coupled(&self) -> Option<&Coupled> {
+        match self {
+            Engine::Mechanics(_) => None,
+            Engine::Coupled(c) => Some(c),
+        }
+    }
+
+    pub fn coupled_mut(&mut self) -> Option<&mut Coupled> {
+        match self {
+            Engine::Mechanics(_) => None,
+            Engine::Coupled(c) => Some(c),
+        }
+    }
+
+    /// Mechanical steps per advance: 1, or the communication step n.
+    pub fn stride(&self) -> u64 {
+        self.coupled().map_or(1, Coupled::ratio)
+    }
+
+    /// One mechanical step, or one communication step of the coupled units.
+    pub fn advance(&mut self) -> Result<(), String> {
+        match self {
+            Engine::Mechanics(m) => {
+                m.step();
+                Ok(())
+            }
+            Engine::Coupled(c) => c.advance(),
+        }
+    }
+}
+
+/// Loads a scene and builds its solver(s), with every refusal located in the file.
+pub fn prepare(path: &Path) -> Result<(Scene, Engine), String> {
     let scene = scene::load(path).map_err(|e| e.to_string())?;
     let solver =
         MechanicalSolver::new(&scene.setup).map_err(|e| scene.source.locate(&e).to_string())?;
-    Ok((scene, solver))
+    let engine = if scene.thermal.is_some() {
+        Engine::Coupled(Box::new(Coupled::new(&scene, solver)?))
+    } else {
+        Engine::Mechanics(Box::new(solver))
+    };
+    Ok((scene, engine))
 }
 
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
@@ -37,11 +96,11 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> 
 }
 
 /// Why a run stopped.
-fn stop_reason(scene: &Scene, m: &MechanicalSolver) -> Option<String> {
+fn stop_reason(scene: &Scene, m: &MechanicalSolver, stride: u64) -> Option<String> {
     let s = &scene.stop;
-    // stop at the step closest to the end time
+    // stop at the step (or communication step) closest to the end time
     if let Some(t) = s.end_time
-        && m.time() + 0.5 * m.time_step() >= t
+        && m.time() + 0.5 * stride as f64 * m.time_step() >= t
     {
         return Some(format!("end_time {t} reached"));
     }
@@ -80,7 +139,7 @@ fn expected_steps(scene: &Scene, m: &MechanicalSolver) -> Option<u64> {
 }
 
 /// Per-frame series of the scene, in the order of [`series_specs`].
-fn series_values(m: &mut MechanicalSolver) -> Vec<Vec<f64>> {
+fn series_values(scene: &Scene, m: &mut MechanicalSolver) -> Vec<Vec<f64>> {
     let e = m.energies();
     let groups = m.groups().len();
     let mut forces = Vec::with_capacity(3 * groups);
@@ -101,6 +160,17 @@ fn series_values(m: &mut MechanicalSolver) -> Vec<Vec<f64>> {
         forces,
         moved,
     ]
+    .into_iter()
+    .chain(scene.output.friction.as_ref().map(|f| {
+        let force = m.group_force(f.group);
+        let normal = force[f.normal_axis].abs();
+        vec![if normal > 0.0 {
+            force[f.sliding_axis].abs() / normal
+        } else {
+            0.0
+        }]
+    }))
+    .collect()
 }
 
 fn series_specs(scene: &Scene, groups: usize) -> Vec<SeriesSpec> {
@@ -173,6 +243,21 @@ fn series_specs(scene: &Scene, groups: usize) -> Vec<SeriesSpec> {
             3 * groups,
         ),
     ]
+    .into_iter()
+    .chain(scene.output.friction.as_ref().map(|f| {
+        s(
+            "friction_coefficient",
+            "1",
+            &format!(
+                "|F_{}| / |F_{}| of the contact and joint force on group {}",
+                ["x", "y", "z"][f.sliding_axis],
+                ["x", "y", "z"][f.normal_axis],
+                scene.setup.groups[f.group].name
+            ),
+            1,
+        )
+    }))
+    .collect()
 }
 
 struct FrameData {
@@ -222,8 +307,20 @@ fn frame_data(m: &MechanicalSolver, order: &mut Vec<u32>) -> FrameData {
     }
 }
 
-/// First particle with a non-finite position or velocity, as a message.
-fn non_finite(m: &MechanicalSolver) -> Option<String> {
+/// First particle with a non-finite position, velocity or temperature, as a message.
+fn non_finite(engine: &Engine) -> Option<String> {
+    let m = engine.solver();
+    if let Some(c) = engine.coupled()
+        && let Some(i) = c.temperatures().iter().position(|t| !t.is_finite())
+    {
+        return Some(format!(
+            "the run went non-finite at step {} (t = {:e}): particle {} has temperature {}; the output holds the frames before",
+            m.steps(),
+            m.time(),
+            i + 1,
+            c.temperatures()[i]
+        ));
+    }
     let p = m.particles();
     for i in 0..p.len() {
         for (what, v) in [("position", &p.position[i]), ("velocity", &p.velocity[i])] {
@@ -248,7 +345,8 @@ pub fn run(scene_path: &Path, options: &RunOptions) -> Result<Value, String> {
 }
 
 fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Result<Value, String> {
-    let (scene, mut m) = prepare(scene_path)?;
+    let (scene, mut engine) = prepare(scene_path)?;
+    let m = engine.solver();
     let out = options
         .out
         .clone()
@@ -262,6 +360,10 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
             ))
         });
     let u = &scene.units;
+    let profile = engine
+        .coupled()
+        .and_then(|_| scene.thermal.as_ref()?.profile)
+        .map(|(axis, bins)| Profile::new(m, axis, bins));
     let field = |name: &str, units: &str, long: &str| FieldSpec {
         name: name.into(),
         units: units.into(),
@@ -300,9 +402,20 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
                 "mechanical energy dissipated into the particle since the start",
             ),
             field("spin", &format!("1/{}", u.time), "angular speed"),
-        ],
+        ]
+        .into_iter()
+        .chain(
+            engine
+                .coupled()
+                .map(|_| field("temperature", "K", "particle temperature")),
+        )
+        .collect(),
         int_fields,
-        series: series_specs(&scene, groups),
+        series: series_specs(&scene, groups)
+            .into_iter()
+            .chain(profile.iter().flat_map(|p| p.series_specs(u)))
+            .chain(engine.coupled().into_iter().flat_map(|c| c.series_specs(u)))
+            .collect(),
         series_labels: ["group_force", "group_displacement"]
             .iter()
             .map(|series| {
@@ -313,6 +426,12 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
                     .collect();
                 (series.to_string(), labels)
             })
+            .chain(
+                engine
+                    .coupled()
+                    .into_iter()
+                    .flat_map(Coupled::series_labels),
+            )
             .collect(),
     };
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -335,29 +454,38 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         e.to_string()
     })?;
     let mut order = Vec::new();
-    let mut write =
-        |m: &mut MechanicalSolver, writer: &mut TrajectoryWriter| -> Result<(), String> {
-            if let Some(message) = non_finite(m) {
-                return Err(message);
+    let mut write = |engine: &mut Engine, writer: &mut TrajectoryWriter| -> Result<(), String> {
+        if let Some(message) = non_finite(engine) {
+            return Err(message);
+        }
+        let mut series = series_values(&scene, engine.solver_mut());
+        if let Some(c) = engine.coupled_mut() {
+            if let Some(p) = &profile {
+                series.extend(p.series_values(c.mechanics.solver(), c.temperatures()));
             }
-            let series = series_values(m);
-            let d = frame_data(m, &mut order);
-            let scalars: Vec<&[f64]> = d.scalars.iter().map(|v| v.as_slice()).collect();
-            let ints: Vec<&[i32]> = d.ints.iter().map(|v| v.as_slice()).collect();
-            let series: Vec<&[f64]> = series.iter().map(|v| v.as_slice()).collect();
-            writer
-                .write_frame(&Frame {
-                    time: m.time(),
-                    coordinates: &d.coordinates,
-                    velocities: &d.velocities,
-                    forces: &d.forces,
-                    scalars: &scalars,
-                    ints: &ints,
-                    series: &series,
-                })
-                .map_err(|e| e.to_string())
-        };
-    let total = expected_steps(&scene, &m);
+            series.extend(c.series_values());
+        }
+        let m = engine.solver();
+        let mut d = frame_data(m, &mut order);
+        if let Some(c) = engine.coupled() {
+            d.scalars.push(c.temperatures().to_vec());
+        }
+        let scalars: Vec<&[f64]> = d.scalars.iter().map(|v| v.as_slice()).collect();
+        let ints: Vec<&[i32]> = d.ints.iter().map(|v| v.as_slice()).collect();
+        let series: Vec<&[f64]> = series.iter().map(|v| v.as_slice()).collect();
+        writer
+            .write_frame(&Frame {
+                time: m.time(),
+                coordinates: &d.coordinates,
+                velocities: &d.velocities,
+                forces: &d.forces,
+                scalars: &scalars,
+                ints: &ints,
+                series: &series,
+            })
+            .map_err(|e| e.to_string())
+    };
+    let total = expected_steps(&scene, engine.solver());
     let bar = match total {
         Some(n) => ProgressBar::new(n),
         None => ProgressBar::new_spinner(),
@@ -368,27 +496,34 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let n = m.particles().len() as f64;
+    let n = engine.solver().particles().len() as f64;
+    let stride = engine.stride();
     let started = Instant::now();
-    write(&mut m, &mut writer)?;
+    write(&mut engine, &mut writer)?;
     let every = scene.output.every.max(1);
     let mut last_written = 0;
     let reason = loop {
-        if let Some(r) = stop_reason(&scene, &m) {
+        if let Some(r) = stop_reason(&scene, engine.solver(), stride) {
             break r;
         }
-        m.step();
+        let before = engine.solver().steps();
+        if let Err(e) = engine.advance() {
+            return Err(non_finite(&engine).unwrap_or(e));
+        }
+        let m = engine.solver();
         if m.went_non_finite() {
-            return Err(non_finite(&m)
+            return Err(non_finite(&engine)
                 .unwrap_or_else(|| format!("the run went non-finite at step {}", m.steps())));
         }
-        if m.steps() % every == 0 {
-            write(&mut m, &mut writer)?;
-            last_written = m.steps();
+        let steps = m.steps();
+        if steps % every == 0 {
+            write(&mut engine, &mut writer)?;
+            last_written = steps;
         }
-        if m.steps() % 100 == 0 {
-            bar.set_position(m.steps());
-            let rate = n * m.steps() as f64 / started.elapsed().as_secs_f64();
+        if steps / 100 != before / 100 {
+            let m = engine.solver();
+            bar.set_position(steps);
+            let rate = n * steps as f64 / started.elapsed().as_secs_f64();
             bar.set_message(format!(
                 "t = {:.4e} {}, {:.3e} particle-steps/s",
                 m.time(),
@@ -397,16 +532,26 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
             ));
         }
     };
-    if last_written != m.steps() {
-        write(&mut m, &mut writer)?;
+    if last_written != engine.solver().steps() {
+        write(&mut engine, &mut writer)?;
     }
     let frames = writer.frames_written();
     writer.finish().map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    let summary = summary(
-        scene_path, &scene, &mut m, &out, frames, wall, threads, &reason,
+    let mut summary = summary(
+        scene_path,
+        &scene,
+        engine.solver_mut(),
+        &out,
+        frames,
+        wall,
+        threads,
+        &reason,
     );
+    if let Some(c) = engine.coupled_mut() {
+        summary["thermal"] = c.summary(&scene);
+    }
     if let Some((path, file)) = &mut summary_file {
         use std::io::Write;
         let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;

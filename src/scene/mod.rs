@@ -13,16 +13,23 @@ mod generate;
 mod locate;
 mod reader;
 mod schema;
+mod thermal;
 mod validate;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod thermal_tests;
 
 use std::path::{Path, PathBuf};
 
 pub use error::SceneError;
 #[allow(unused_imports)]
 pub use locate::{ParticleOrigin, SceneSource};
+#[allow(unused_imports)]
+pub use thermal::{
+    CommunicationStep, CouplingSettings, GroupValue, Monitor, ParticleSelection, ThermalScene,
+};
 
 /// Labels of the scene's consistent unit set. Nothing is converted: the
 /// numbers of the file are used as they are, and these labels go to the output.
@@ -80,6 +87,16 @@ pub struct OutputSettings {
     pub every: u64,
     /// Default output file, resolved against the scene file's folder.
     pub file: Option<PathBuf>,
+    /// The friction coefficient to record, if asked.
+    pub friction: Option<Friction>,
+}
+
+/// μ = |F_sliding| / |F_normal| of the contact and joint force on a group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Friction {
+    pub group: usize,
+    pub normal_axis: usize,
+    pub sliding_axis: usize,
 }
 
 /// A loaded, checked scene.
@@ -91,6 +108,10 @@ pub struct Scene {
     pub output: OutputSettings,
     pub title: String,
     pub source: SceneSource,
+    /// `[thermal]`: None runs the mechanics alone.
+    pub thermal: Option<ThermalScene>,
+    /// `[coupling]`, present (with defaults) whenever `thermal` is.
+    pub coupling: Option<CouplingSettings>,
 }
 
 /// Reads and checks the scene file at `path`; messages name the file as `path`

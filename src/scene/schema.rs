@@ -26,6 +26,8 @@ pub(crate) const TOP_KEYS: &[&str] = &[
     "particles",
     "lattice",
     "packing",
+    "thermal",
+    "coupling",
 ];
 pub(crate) const UNITS_KEYS: &[&str] = &["length", "mass", "time", "force", "energy", "velocity"];
 pub(crate) const DOMAIN_KEYS: &[&str] = &["dimension", "periodic", "lower", "upper", "gravity"];
@@ -33,7 +35,13 @@ pub(crate) const TIME_KEYS: &[&str] = &["step_fraction", "step"];
 pub(crate) const NEIGHBOUR_KEYS: &[&str] = &["skin"];
 pub(crate) const STOP_KEYS: &[&str] = &["end_time", "steps", "broken_bonds", "detached"];
 pub(crate) const DETACHED_KEYS: &[&str] = &["solid", "count"];
-pub(crate) const OUTPUT_KEYS: &[&str] = &["every", "file"];
+pub(crate) const OUTPUT_KEYS: &[&str] = &[
+    "every",
+    "file",
+    "friction_group",
+    "normal_axis",
+    "sliding_axis",
+];
 pub(crate) const MATERIAL_KEYS: &[&str] = &[
     "name",
     "density",

@@ -233,7 +233,8 @@ fn the_example_of_the_docs_parses() {
 fn every_key_is_documented() {
     use super::schema::*;
     let doc = include_str!("../../docs/scenes.md");
-    let tables: [(&str, &[&str]); 14] = [
+    use super::thermal::*;
+    let tables: [(&str, &[&str]); 20] = [
         ("top", TOP_KEYS),
         ("units", UNITS_KEYS),
         ("domain", DOMAIN_KEYS),
@@ -248,11 +249,18 @@ fn every_key_is_documented() {
         ("solid", SOLID_KEYS),
         ("lattice", LATTICE_KEYS),
         ("packing", PACKING_KEYS),
+        ("thermal", THERMAL_KEYS),
+        ("thermal.material", THERMAL_MATERIAL_KEYS),
+        ("thermal.imposed", IMPOSED_KEYS),
+        ("thermal.flux", FLUX_KEYS),
+        ("thermal.solid", THERMAL_SOLID_KEYS),
+        ("coupling", COUPLING_KEYS),
     ];
     for (table, keys) in tables.into_iter().chain([("particles", PARTICLES_KEYS)]) {
         for key in keys {
             assert!(
                 doc.contains(&format!("`{key}`"))
+                    || doc.contains(&format!("[[{table}.{key}]]"))
                     || doc.contains(&format!("[{key}]"))
                     || doc.contains(&format!("[[{key}]]")),
                 "{table}.{key} is not in docs/scenes.md"

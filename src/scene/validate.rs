@@ -15,7 +15,8 @@ use super::generate::{self, MAX_PARTICLES, PackingMethod, PackingSpec, Periodici
 use super::locate::{BlockInfo, BlockKind, SceneSource};
 use super::reader::{Cx, Lines, Loc, Section, closest};
 use super::schema::*;
-use super::{OutputSettings, Scene, StopConditions, Units};
+use super::thermal::{self, CommunicationStep, Names};
+use super::{Friction, OutputSettings, Scene, StopConditions, Units};
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
@@ -39,7 +40,7 @@ fn syntax_error(cx: &Cx, text: &str, e: toml_edit::TomlError) -> SceneError {
 }
 
 /// Resolves a name among `defined`, or refuses it with the list.
-fn resolve(
+pub(crate) fn resolve(
     sec: &Section,
     loc: &Loc<String>,
     what: &str,
@@ -294,6 +295,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     let mut output = OutputSettings {
         every: DEFAULT_EVERY,
         file: None,
+        friction: None,
     };
     if let Some(sec) = &out_sec {
         if let Some(e) = sec.int("every")? {
@@ -453,6 +455,82 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         Some((d, solid, count)) => Some((resolve(d, solid, "solid", &solid_names)?, *count)),
         None => None,
     };
+
+    // ---- thermal, coupling, friction output
+    let thermal_scene = thermal::thermal(
+        &cx,
+        root,
+        &Names {
+            materials: &material_names,
+            groups: &group_names,
+            solids: &solid_names,
+            two_d,
+        },
+    )?;
+    let coupling = thermal::coupling(&cx, root, thermal_scene.is_some())?;
+    if let (Some(c), Some(sec)) = (&coupling, &out_sec)
+        && let CommunicationStep::Ratio(n) = c.step
+        && !output.every.is_multiple_of(n)
+    {
+        return Err(sec.err(
+            "every",
+            format!(
+                "must be a multiple of the communication step, coupling.ratio = {n} mechanical steps (frames are written between communication steps), got {}",
+                output.every
+            ),
+        ));
+    }
+    if let Some(sec) = &out_sec {
+        let group = sec.string("friction_group")?;
+        let axis = |key: &str| -> Result<Option<Loc<String>>, SceneError> {
+            let a = sec.choice(key, &AXES)?;
+            if let Some(l) = &a
+                && two_d
+                && l.v == "y"
+            {
+                return Err(sec.err_at(
+                    &l.key,
+                    l.line,
+                    "a 2D scene lies in the x–z plane: axis must be \"x\" or \"z\"",
+                ));
+            }
+            Ok(a)
+        };
+        let (normal, sliding) = (axis("normal_axis")?, axis("sliding_axis")?);
+        match (group, normal, sliding) {
+            (Some(g), Some(n), Some(t)) => {
+                let index = resolve(sec, &g, "group", &group_names)?;
+                if n.v == t.v {
+                    return Err(sec.err_at(
+                        &t.key,
+                        t.line,
+                        format!("must differ from normal_axis = \"{}\"", n.v),
+                    ));
+                }
+                output.friction = Some(Friction {
+                    group: index,
+                    normal_axis: axis_index(&n.v),
+                    sliding_axis: axis_index(&t.v),
+                });
+            }
+            (None, None, None) => {}
+            (g, n, t) => {
+                for (key, given) in [
+                    ("friction_group", g.is_some()),
+                    ("normal_axis", n.is_some()),
+                    ("sliding_axis", t.is_some()),
+                ] {
+                    if !given {
+                        return Err(sec.err_at(
+                            key,
+                            sec.line(),
+                            "is missing: the friction coefficient needs friction_group, normal_axis and sliding_axis",
+                        ));
+                    }
+                }
+            }
+        }
+    }
 
     // ---- particle blocks, in file order
     let mut blocks = Vec::new();
@@ -933,6 +1011,13 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         particles,
         time_step,
         skin: skin_fraction * mean_radius,
+        thermal: thermal_scene.as_ref().filter(|t| t.two_way()).map(|t| {
+            grit_mechanical::setup::ThermalCoupling {
+                reference_temperature: t.initial_temperature,
+                expansion: t.expansion.clone(),
+                softening: t.softening.clone(),
+            }
+        }),
     };
     Ok(Scene {
         setup,
@@ -946,6 +1031,8 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         output,
         title,
         source,
+        thermal: thermal_scene,
+        coupling,
     })
 }
 
