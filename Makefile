@@ -13,7 +13,7 @@ SHELL := /bin/bash
 
 CARGO   ?= cargo
 PYTHON  ?= python3
-SCENE   ?= scenarios/column.toml
+SCENE   ?= scenarios/sliding_contact.toml
 OUT     ?= out
 NAME     = $(basename $(notdir $(SCENE)))
 VENV    := .venv
@@ -27,7 +27,7 @@ APT  := $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get
 .PHONY: help deps venv build run lint test bench
 
 help:
-	@echo "make run   - build and run $(SCENE) -> $(OUT)/$(NAME).nc, $(OUT)/$(NAME).json"
+	@echo "make run   - build and run $(SCENE) -> $(OUT)/$(NAME).nc, $(OUT)/$(NAME).json (and its figures, for a coupled scene)"
 	@echo "make test  - lint, cargo test --release, Python reader tests"
 	@echo "make bench - grit and LAMMPS on the reference bed of ../shared/bench"
 	@echo "make deps | venv | build | lint"
@@ -60,6 +60,7 @@ build: deps
 run: deps build
 	@mkdir -p $(OUT)
 	$(GRIT) run $(SCENE) --out $(OUT)/$(NAME).nc --summary $(OUT)/$(NAME).json
+	@if grep -q '^\[thermal\]' $(SCENE); then $(GRIT) plot $(OUT)/$(NAME).nc; fi
 
 lint: deps
 	$(CARGO) fmt --all --check

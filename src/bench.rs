@@ -4,7 +4,9 @@
 //! damping γn = 50, tangential spring kt = 2/7 kn with Coulomb μ = 0.5, gravity,
 //! Δt = 10⁻⁴, skin 0.3, type 2 frozen), timed for each thread count.
 
+use grit_coupling::{Master, Scheme};
 use grit_mechanical::setup::*;
+use grit_mechanical::unit::MechanicalUnit;
 use grit_mechanical::{MechanicalSolver, Vec3};
 use std::path::Path;
 use std::time::Instant;
@@ -167,32 +169,54 @@ impl Timing {
     }
 }
 
+/// Times the bed: the bare solver when `unit_ratio` is None, else the
+/// mechanical unit stepped by the coupling master in communication steps of
+/// `unit_ratio` mechanical steps (no other unit: the cost of the co-simulation
+/// layer itself: life-cycle checks, per-step heat gathering, the pair list
+/// at each communication step).
 pub fn time_bed(
     setup: &MechanicalSetup,
     threads: usize,
     warmup: u64,
     steps: u64,
     repeats: usize,
+    unit_ratio: Option<u64>,
 ) -> Result<Timing, String> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| e.to_string())?;
     pool.install(|| {
-        let mut solver = MechanicalSolver::new(setup).map_err(|e| e.to_string())?;
-        for _ in 0..warmup {
-            solver.step();
-        }
-        let builds = solver.neighbours().builds;
+        let solver = MechanicalSolver::new(setup).map_err(|e| e.to_string())?;
         let n = solver.particles().len() as f64;
+        let mut engine = match unit_ratio {
+            None => Stepper::Solver(Box::new(solver)),
+            Some(ratio) => {
+                if ratio == 0 || !steps.is_multiple_of(ratio) || !warmup.is_multiple_of(ratio) {
+                    return Err(format!(
+                        "--unit-ratio {ratio} must divide --steps {steps} and --warmup {warmup}"
+                    ));
+                }
+                let h = ratio as f64 * solver.time_step();
+                let mut unit = MechanicalUnit::new(solver, "m", "J");
+                let mut master =
+                    Master::new(vec!["mechanical".into()], Scheme::Sequential, h, vec![])
+                        .map_err(|e| e.to_string())?;
+                master
+                    .initialise(&mut [&mut unit], 0.0, None)
+                    .map_err(|e| e.to_string())?;
+                Stepper::Unit(Box::new((unit, master)), ratio)
+            }
+        };
+        engine.advance(warmup)?;
+        let builds = engine.solver().neighbours().builds;
         let mut rates = Vec::new();
         for _ in 0..repeats {
             let t0 = Instant::now();
-            for _ in 0..steps {
-                solver.step();
-            }
+            engine.advance(steps)?;
             rates.push(n * steps as f64 / t0.elapsed().as_secs_f64());
         }
+        let solver = engine.solver();
         let moving = solver.particles().free.iter().filter(|f| **f).count() as f64;
         Ok(Timing {
             particle_steps_per_second: rates,
@@ -200,4 +224,36 @@ pub fn time_bed(
             rebuilds: solver.neighbours().builds - builds,
         })
     })
+}
+
+/// What the benchmark steps.
+enum Stepper {
+    Solver(Box<MechanicalSolver>),
+    Unit(Box<(MechanicalUnit, Master)>, u64),
+}
+
+impl Stepper {
+    fn solver(&self) -> &MechanicalSolver {
+        match self {
+            Stepper::Solver(s) => s,
+            Stepper::Unit(u, _) => u.0.solver(),
+        }
+    }
+
+    fn advance(&mut self, steps: u64) -> Result<(), String> {
+        match self {
+            Stepper::Solver(s) => {
+                for _ in 0..steps {
+                    s.step();
+                }
+            }
+            Stepper::Unit(u, ratio) => {
+                let (unit, master) = &mut **u;
+                for _ in 0..steps / *ratio {
+                    master.do_step(&mut [unit]).map_err(|e| e.to_string())?;
+                }
+            }
+        }
+        Ok(())
+    }
 }

@@ -56,6 +56,10 @@ enum Command {
         /// Timed blocks; the median is reported.
         #[arg(long, default_value_t = 3)]
         repeats: usize,
+        /// Also time the bed through the mechanical co-simulation unit and
+        /// the coupling master, in communication steps of this many steps.
+        #[arg(long)]
+        unit_ratio: Option<u64>,
     },
     /// Draw PNG figures (temperature profile, heat partition, friction) from a
     /// coupled run's trajectory.
@@ -103,7 +107,8 @@ fn main() -> ExitCode {
             steps,
             warmup,
             repeats,
-        } => run_bench(&data, &threads, steps, warmup, repeats),
+            unit_ratio,
+        } => run_bench(&data, &threads, steps, warmup, repeats, unit_ratio),
         Command::Plot { file, out } => plot::run(&file, out.as_deref()),
     };
     match result {
@@ -163,6 +168,31 @@ fn check(path: &std::path::Path) -> Result<(), String> {
         "memory       {:.1} MiB (particle, pair and bond arrays)",
         m.memory_bytes() as f64 / (1 << 20) as f64
     );
+    match (engine.coupled(), &scene.thermal) {
+        (Some(c), Some(t)) => {
+            println!(
+                "coupling     {} scheme, n = {} steps, h = {:e} {}; pair capacity {}",
+                scene
+                    .coupling
+                    .as_ref()
+                    .map_or("sequential", |c| c.scheme.name()),
+                c.ratio(),
+                c.ratio() as f64 * m.time_step(),
+                scene.units.time,
+                c.thermal.pair_capacity()
+            );
+            println!(
+                "thermal      {:?}, linear solver {:?}, T0 = {} K, {} imposed group(s), {} flux group(s), two-way: {}",
+                t.integrator,
+                t.solver.kind,
+                t.initial_temperature,
+                t.imposed.len(),
+                t.flux.len(),
+                t.two_way()
+            );
+        }
+        _ => println!("thermal      none (mechanics only)"),
+    }
     Ok(())
 }
 
@@ -172,6 +202,7 @@ fn run_bench(
     steps: u64,
     warmup: u64,
     repeats: usize,
+    unit_ratio: Option<u64>,
 ) -> Result<(), String> {
     let bed = bench::read_lammps_data(data)?;
     let setup = bench::bed_setup(&bed);
@@ -183,18 +214,26 @@ fn run_bench(
         repeats,
         steps
     );
-    println!("threads  particle-steps/s (median)  per thread  contacts/sphere  rebuilds");
+    println!(
+        "path                 threads  particle-steps/s (median)  per thread  contacts/sphere  rebuilds"
+    );
+    let paths: Vec<(String, Option<u64>)> = std::iter::once(("solver".to_string(), None))
+        .chain(unit_ratio.map(|n| (format!("unit + master, n={n}"), Some(n))))
+        .collect();
     for &t in threads {
-        let timing = bench::time_bed(&setup, t, warmup, steps, repeats)?;
-        let m = timing.median();
-        println!(
-            "{:>7}  {:>26.3e}  {:>10.3e}  {:>15.2}  {:>8}",
-            t,
-            m,
-            m / t as f64,
-            timing.contacts_per_particle,
-            timing.rebuilds
-        );
+        for (label, ratio) in &paths {
+            let timing = bench::time_bed(&setup, t, warmup, steps, repeats, *ratio)?;
+            let m = timing.median();
+            println!(
+                "{:<20} {:>7}  {:>26.3e}  {:>10.3e}  {:>15.2}  {:>8}",
+                label,
+                t,
+                m,
+                m / t as f64,
+                timing.contacts_per_particle,
+                timing.rebuilds
+            );
+        }
     }
     Ok(())
 }

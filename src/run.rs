@@ -454,14 +454,23 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         e.to_string()
     })?;
     let mut order = Vec::new();
+    let mut friction_history: Vec<f64> = Vec::new();
+    let mut last_profile: Option<Vec<Vec<f64>>> = None;
     let mut write = |engine: &mut Engine, writer: &mut TrajectoryWriter| -> Result<(), String> {
         if let Some(message) = non_finite(engine) {
             return Err(message);
         }
         let mut series = series_values(&scene, engine.solver_mut());
+        if scene.output.friction.is_some()
+            && let Some(mu) = series.last()
+        {
+            friction_history.push(mu[0]);
+        }
         if let Some(c) = engine.coupled_mut() {
             if let Some(p) = &profile {
-                series.extend(p.series_values(c.mechanics.solver(), c.temperatures()));
+                let values = p.series_values(c.mechanics.solver(), c.temperatures());
+                last_profile = Some(values.clone());
+                series.extend(values);
             }
             series.extend(c.series_values());
         }
@@ -549,8 +558,28 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         threads,
         &reason,
     );
+    if !friction_history.is_empty() {
+        // the mean over the frames of the second half of the run: past the
+        // running-in transient of a sliding scene
+        let half = &friction_history[friction_history.len() / 2..];
+        summary["friction_coefficient"] = json!({
+            "last": friction_history.last(),
+            "mean_second_half": half.iter().sum::<f64>() / half.len() as f64,
+            "frames_averaged": half.len(),
+        });
+    }
     if let Some(c) = engine.coupled_mut() {
         summary["thermal"] = c.summary(&scene);
+        if let Some(p) = &last_profile {
+            let temperature: Vec<Value> = p[0]
+                .iter()
+                .map(|t| if t.is_finite() { json!(t) } else { Value::Null })
+                .collect();
+            summary["thermal"]["profile"] = json!({
+                "position": p[1],
+                "temperature": temperature,
+            });
+        }
     }
     if let Some((path, file)) = &mut summary_file {
         use std::io::Write;

@@ -245,3 +245,60 @@ fn output_frequency_does_not_change_the_result() {
             .all(|(a, b)| a.to_bits() == b.to_bits())
     );
 }
+
+/// Every touching pair of a solid's lattice gets a joint, however the
+/// particles are sorted: a 30 × 6 hexagonal lattice has 29·6 + 59·5 = 469
+/// joints, and 30·6 + 60·5 = 480 when periodic along x (a regression: the
+/// joint search once read the cells of another grid and found 304 and 298).
+#[test]
+fn every_touching_pair_of_a_large_lattice_is_joined() {
+    let dir = scratch("lattice-joints");
+    for (periodic, expected) in [("[]", 469), ("[\"x\"]", 480)] {
+        let scene = write_scene(
+            &dir,
+            &format!(
+                r#"
+[domain]
+dimension = 2
+periodic = {periodic}
+lower = [0.0, 0.0, 0.0]
+upper = [0.03, 0.0, 0.015]
+
+[time]
+step_fraction = 0.2
+
+[stop]
+steps = 10
+
+[[material]]
+name = "steel"
+density = 7800.0
+stiffness = 1.0e8
+
+[[solid]]
+name = "plate"
+stiffness = 1.0e8
+tangential_stiffness = 5.0e7
+unbreakable = true
+
+[[lattice]]
+material = "steel"
+solid = "plate"
+kind = "hexagonal"
+origin = [0.00025, 0.0, 0.0005]
+count = [30, 1, 6]
+radius = 0.0005
+"#
+            ),
+        );
+        let o = grit(&["check", scene.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let out = String::from_utf8_lossy(&o.stdout);
+        let bonds = out
+            .lines()
+            .find_map(|l| l.strip_prefix("bonds"))
+            .map(|v| v.trim().parse::<usize>().unwrap())
+            .unwrap();
+        assert_eq!(bonds, expected, "periodic = {periodic}");
+    }
+}

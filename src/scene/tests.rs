@@ -196,7 +196,7 @@ fn bar_scene() {
     );
     assert_eq!(s.setup.solids[0].tolerance, 0.05);
     assert_eq!(s.stop.broken_bonds, Some(8));
-    assert_eq!(s.stop.end_time, Some(0.15));
+    assert_eq!(s.stop.end_time, Some(0.25));
     // The blocks continue one another: every disc has a touching neighbour in the next column.
     let max_x = p.iter().map(|q| q.position.x).fold(f64::MIN, f64::max);
     assert!(
