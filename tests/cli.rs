@@ -1,27 +1,14 @@
 //! End-to-end tests of the `grit` program: scenes in, exit codes, messages and
 //! files out.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn grit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grit"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("grit runs")
-}
+use common::{grit, write_scene};
+
+use std::path::{Path, PathBuf};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("grit-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn write_scene(dir: &Path, text: &str) -> PathBuf {
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    common::scratch("cli", name)
 }
 
 const TWO_SPHERES: &str = r#"

@@ -3,21 +3,14 @@
 //! output independent of the frame interval and thread count, and thermal
 //! expansion through the master.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn grit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_grit"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("grit runs")
-}
+use common::grit;
+
+use std::path::{Path, PathBuf};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("grit-coupled-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("coupled", name)
 }
 
 /// Runs `text` as a scene; returns the trajectory path and the summary.

@@ -1,26 +1,14 @@
 //! End-to-end tests of `grit plot`: refusals through the program (exit code,
 //! message, nothing written). The figures themselves are tested in src/plot.rs.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn grit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grit"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("grit runs")
-}
+use common::{grit, stderr};
+
+use std::path::PathBuf;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("grit-plot-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
+    common::scratch("plot-cli", name)
 }
 
 const TWO_SPHERES: &str = r#"

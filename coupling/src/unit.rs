@@ -218,6 +218,51 @@ pub fn check_lengths(call: Call, references: usize, values: usize) -> Result<(),
     }
 }
 
+/// Relative tolerance on the master's times matching a unit's (and on a
+/// communication step being a whole number of a unit's own steps).
+pub const STEP_TOLERANCE: f64 = 1e-9;
+
+/// Refuses a start and stop time that are not an interval (fmi2SetupExperiment).
+pub fn check_interval(start_time: f64, stop_time: Option<f64>) -> Result<(), UnitError> {
+    if !start_time.is_finite() || stop_time.is_some_and(|s| s.is_nan() || s < start_time) {
+        return Err(UnitError::StepFailed(format!(
+            "setup experiment: start time {start_time} and stop time {stop_time:?} are not an interval"
+        )));
+    }
+    Ok(())
+}
+
+/// Refuses a communication step [current_time, current_time + step] that is
+/// not finite and positive, does not start at the unit's `time` (within
+/// [`STEP_TOLERANCE`]) or goes past `stop_time` (fmi2DoStep).
+pub fn check_step(
+    current_time: f64,
+    step: f64,
+    time: f64,
+    stop_time: Option<f64>,
+) -> Result<(), UnitError> {
+    if !(step.is_finite() && step > 0.0) {
+        return Err(UnitError::StepFailed(format!(
+            "the communication step h = {step:e} must be finite and > 0"
+        )));
+    }
+    let offset = (current_time - time).abs();
+    if offset.is_nan() || offset > STEP_TOLERANCE * time.abs().max(step) {
+        return Err(UnitError::StepFailed(format!(
+            "the step starts at t = {current_time:e} but the unit is at t = {time:e}"
+        )));
+    }
+    if let Some(stop) = stop_time
+        && current_time + step > stop + STEP_TOLERANCE * stop.abs().max(step)
+    {
+        return Err(UnitError::StepFailed(format!(
+            "the step to t = {:e} goes past the stop time {stop:e}",
+            current_time + step
+        )));
+    }
+    Ok(())
+}
+
 /// A co-simulation unit following the FMI 2.0 co-simulation life cycle
 /// (instantiation is the implementing type's constructor). Units check the
 /// order of calls with a [`LifeCycle`].

@@ -30,7 +30,10 @@
 
 use crate::setup::Dimension;
 use crate::solver::{ConductionPairs, MechanicalSolver};
-use grit_coupling::unit::{Call, LifeCycle, Unit, UnitError, check_lengths, lookup};
+use grit_coupling::unit::{
+    Call, LifeCycle, STEP_TOLERANCE, Unit, UnitError, check_interval, check_lengths, check_step,
+    lookup,
+};
 use grit_coupling::{Causality, Variable};
 
 /// Temperature every `T[i]` holds until it is set (K), in a scene without
@@ -39,10 +42,6 @@ pub const DEFAULT_TEMPERATURE: f64 = 293.15;
 
 /// Scene key of the pair capacity P, named when the pair list overflows.
 pub const PAIR_CAPACITY_KEY: &str = "coupling.pair_capacity";
-
-/// Relative tolerance on a communication step being a whole number of Δt and on
-/// the master's time matching the unit's.
-const STEP_TOLERANCE: f64 = 1e-9;
 
 /// A per-particle block of variables of [`MechanicalUnit`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -419,11 +418,7 @@ impl Unit for MechanicalUnit {
         stop_time: Option<f64>,
     ) -> Result<(), UnitError> {
         self.life.check(Call::SetupExperiment)?;
-        if !start_time.is_finite() || stop_time.is_some_and(|s| s.is_nan() || s < start_time) {
-            return Err(UnitError::StepFailed(format!(
-                "setup experiment: start time {start_time} and stop time {stop_time:?} are not an interval"
-            )));
-        }
+        check_interval(start_time, stop_time)?;
         self.offset = start_time - self.solver.time();
         self.stop_time = stop_time;
         self.life.advance(Call::SetupExperiment)
@@ -472,27 +467,13 @@ impl Unit for MechanicalUnit {
 
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), UnitError> {
         self.life.check(Call::DoStep)?;
-        let time = self.time();
         let dt = self.solver.time_step();
-        let offset = (current_time - time).abs();
-        if offset.is_nan() || offset > STEP_TOLERANCE * time.abs().max(step.abs()) {
-            return Err(UnitError::StepFailed(format!(
-                "the step starts at t = {current_time:e} but the unit is at t = {time:e}"
-            )));
-        }
+        check_step(current_time, step, self.time(), self.stop_time)?;
         let ratio = step / dt;
         let sub_steps = ratio.round();
         if !(sub_steps >= 1.0 && (ratio - sub_steps).abs() <= STEP_TOLERANCE * sub_steps) {
             return Err(UnitError::StepFailed(format!(
                 "the communication step h = {step:e} is not a whole multiple of the mechanical step Δt = {dt:e} (h / Δt = {ratio})"
-            )));
-        }
-        if let Some(stop) = self.stop_time
-            && current_time + step > stop + STEP_TOLERANCE * stop.abs().max(step)
-        {
-            return Err(UnitError::StepFailed(format!(
-                "the step to t = {:e} goes past the stop time {stop:e}",
-                current_time + step
             )));
         }
         if self.solver.thermal().is_some() {

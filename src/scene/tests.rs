@@ -49,7 +49,7 @@ radii = [
 "#;
 
 /// 1-based line of the first line of `src` containing `needle`.
-fn line_of(src: &str, needle: &str) -> usize {
+pub(super) fn line_of(src: &str, needle: &str) -> usize {
     src.lines()
         .position(|l| l.contains(needle))
         .map(|i| i + 1)
@@ -63,7 +63,7 @@ fn edit(from: &str, to: &str) -> String {
 
 /// Parses `src`, expects a refusal on `line` about `key` whose message contains `fragment`.
 #[track_caller]
-fn refused(src: &str, line: usize, key: &str, fragment: &str) -> SceneError {
+pub(super) fn refused(src: &str, line: usize, key: &str, fragment: &str) -> SceneError {
     let err = match parse(src, "t.toml") {
         Ok(_) => panic!("accepted a scene that should be refused ({key}: {fragment})"),
         Err(e) => e,

@@ -3,6 +3,7 @@
 use grit_coupling::Scheme;
 use grit_thermal::{IntegratorKind, LinearSolverKind, Preconditioner};
 
+use super::tests::{line_of, refused};
 use super::*;
 
 /// A valid coupled scene: two materials, a fixed wall held at a temperature.
@@ -93,10 +94,6 @@ fn edit(from: &str, to: &str) -> String {
     COUPLED.replacen(from, to, 1)
 }
 
-fn line_of(src: &str, needle: &str) -> usize {
-    nth_line_of(src, needle, 0)
-}
-
 /// 1-based line of the `n`-th (from 0) line containing `needle`.
 fn nth_line_of(src: &str, needle: &str, n: usize) -> usize {
     src.lines()
@@ -105,18 +102,6 @@ fn nth_line_of(src: &str, needle: &str, n: usize) -> usize {
         .nth(n)
         .map(|(i, _)| i + 1)
         .unwrap_or_else(|| panic!("`{needle}` not {n} times in the source"))
-}
-
-#[track_caller]
-fn refused(src: &str, line: usize, key: &str, fragment: &str) {
-    let err = parse(src, "t.toml").expect_err("accepted a scene that should be refused");
-    let shown = err.to_string();
-    assert_eq!(err.line, line, "wrong line in: {shown}");
-    assert_eq!(err.key, key, "wrong key in: {shown}");
-    assert!(
-        shown.contains(fragment),
-        "`{fragment}` missing from: {shown}"
-    );
 }
 
 #[test]

@@ -33,11 +33,10 @@ use crate::graph::ConductanceGraph;
 use crate::report::LastStep;
 use crate::setup::{IntegratorKind, ThermalSetup};
 use crate::solver::{Checkpoint, ThermalSolver};
-use grit_coupling::unit::{Call, LifeCycle, Unit, UnitError, check_lengths, lookup};
+use grit_coupling::unit::{
+    Call, LifeCycle, Unit, UnitError, check_interval, check_lengths, check_step, lookup,
+};
 use grit_coupling::{Causality, Variable};
-
-/// Relative tolerance on the master's time matching the unit's.
-const STEP_TOLERANCE: f64 = 1e-9;
 
 /// The most explicit sub-steps one communication step may take.
 pub const MAX_SUB_STEPS: u64 = 1_000_000;
@@ -733,11 +732,7 @@ impl Unit for ThermalUnit {
         stop_time: Option<f64>,
     ) -> Result<(), UnitError> {
         self.life.check(Call::SetupExperiment)?;
-        if !start_time.is_finite() || stop_time.is_some_and(|s| s.is_nan() || s < start_time) {
-            return Err(step_failed(format!(
-                "setup experiment: start time {start_time} and stop time {stop_time:?} are not an interval"
-            )));
-        }
+        check_interval(start_time, stop_time)?;
         self.time = start_time;
         self.stop_time = stop_time;
         self.life.advance(Call::SetupExperiment)
@@ -795,26 +790,7 @@ impl Unit for ThermalUnit {
 
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), UnitError> {
         self.life.check(Call::DoStep)?;
-        let time = self.time;
-        if !(step.is_finite() && step > 0.0) {
-            return Err(step_failed(format!(
-                "the communication step h = {step:e} must be finite and > 0"
-            )));
-        }
-        let offset = (current_time - time).abs();
-        if offset.is_nan() || offset > STEP_TOLERANCE * time.abs().max(step) {
-            return Err(step_failed(format!(
-                "the step starts at t = {current_time:e} but the unit is at t = {time:e}"
-            )));
-        }
-        if let Some(stop) = self.stop_time
-            && current_time + step > stop + STEP_TOLERANCE * stop.abs().max(step)
-        {
-            return Err(step_failed(format!(
-                "the step to t = {:e} goes past the stop time {stop:e}",
-                current_time + step
-            )));
-        }
+        check_step(current_time, step, self.time, self.stop_time)?;
         self.read_pairs()?;
         self.fill_graph()?;
         self.flows.fill(0.0);
