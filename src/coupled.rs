@@ -10,11 +10,15 @@
 use crate::output::trajectory::SeriesSpec;
 use crate::scene::{CommunicationStep, ParticleSelection, Scene, SceneError};
 use grit_coupling::{Connection, Master, SendUnit};
-use grit_mechanical::unit::{Block as MechBlock, MechanicalUnit};
+use grit_coupling::{Unit, Variable};
+use grit_mechanical::description::MechanicalDescription;
+use grit_mechanical::unit::MechanicalUnit;
 use grit_mechanical::{MechanicalSolver, setup::Dimension};
-use grit_thermal::unit::{Block as ThermalBlock, Scalar, ThermalUnit};
+use grit_thermal::description::ThermalDescription;
+use grit_thermal::unit::ThermalUnit;
 use grit_thermal::{Capacity, ImposedFlux, ImposedTemperature, ThermalSetup};
 use serde_json::json;
+use std::collections::HashMap;
 
 /// The two units, the master, and the running totals the output reports.
 pub struct Coupled {
@@ -86,6 +90,166 @@ pub fn ratio(scene: &Scene, time_step: f64) -> Result<u64, String> {
     Ok(n)
 }
 
+/// The two units of a coupled scene as plain data, built from the scene and
+/// its mechanical solver (masses and positions); the same descriptions make
+/// the in-process units and the exported ones (`grit fmu`). The GUIDs are
+/// left empty; `grit fmu` sets them.
+pub fn descriptions(
+    scene: &Scene,
+    solver: &MechanicalSolver,
+    threads: usize,
+) -> Result<(MechanicalDescription, ThermalDescription), String> {
+    let t = scene
+        .thermal
+        .as_ref()
+        .ok_or("the scene has no [thermal] section")?;
+    let c = scene
+        .coupling
+        .as_ref()
+        .ok_or("the scene has no [coupling] settings")?;
+    let particles = &scene.setup.particles;
+    let order = solver.index_of_id();
+    let p = solver.particles();
+    let mass: Vec<f64> = order.iter().map(|&i| p.mass[i as usize]).collect();
+    let positions: Vec<[f64; 3]> = order
+        .iter()
+        .map(|&i| p.position[i as usize].into())
+        .collect();
+    let group_ids = |g: usize| selection_ids(scene, &ParticleSelection::Group(g));
+    let setup = ThermalSetup {
+        dimension: match scene.setup.dimension {
+            Dimension::Two => 2,
+            Dimension::Three => 3,
+        },
+        capacity: Capacity::Mass(mass),
+        temperature: vec![t.initial_temperature; particles.len()],
+        material: particles.iter().map(|p| p.material).collect(),
+        materials: t.materials.clone(),
+        positions: Some(positions),
+        imposed_temperature: t
+            .imposed
+            .iter()
+            .map(|g| ImposedTemperature {
+                particles: group_ids(g.group),
+                temperature: g.value,
+            })
+            .collect(),
+        imposed_flux: t
+            .flux
+            .iter()
+            .map(|g| ImposedFlux {
+                particles: group_ids(g.group),
+                power: g.value,
+            })
+            .collect(),
+        integrator: t.integrator,
+        solver: t.solver.clone(),
+    };
+    for (g, group) in t.imposed.iter().zip(&setup.imposed_temperature) {
+        if group.particles.is_empty() {
+            return Err(format!(
+                "{}: [[thermal.imposed]] group \"{}\" has no particles",
+                scene.source.file_name, g.name
+            ));
+        }
+    }
+    let capacity = c
+        .pair_capacity
+        .unwrap_or_else(|| MechanicalUnit::default_pair_capacity(solver));
+    let u = &scene.units;
+    let monitored: Vec<(String, Vec<usize>)> = t
+        .monitor
+        .iter()
+        .map(|m| (m.name.clone(), selection_ids(scene, &m.selection)))
+        .collect();
+    Ok((
+        MechanicalDescription {
+            guid: String::new(),
+            setup: scene.setup.clone(),
+            pair_capacity: capacity,
+            length: u.length.clone(),
+            energy: u.energy.clone(),
+            threads,
+        },
+        ThermalDescription {
+            guid: String::new(),
+            setup,
+            pair_capacity: capacity,
+            monitored,
+            length: u.length.clone(),
+            energy: u.energy.clone(),
+            threads,
+        },
+    ))
+}
+
+/// The connections of a coupled run, found by variable name in the two units'
+/// variable lists (so they hold for in-process and loaded units alike):
+/// mechanics `heat`, `radius`, `pair_count` + the pair blocks → thermal;
+/// thermal `T` → mechanics when `two_way`.
+pub fn wiring(
+    mechanics: &[Variable],
+    thermal: &[Variable],
+    count: usize,
+    capacity: usize,
+    two_way: bool,
+) -> Result<Vec<Connection>, String> {
+    let index = |vars: &[Variable]| -> HashMap<String, u32> {
+        vars.iter()
+            .map(|v| (v.name.clone(), v.value_reference))
+            .collect()
+    };
+    let (mi, ti) = (index(mechanics), index(thermal));
+    // the reference of `first` and a check that `len` names follow it contiguously
+    let block = |map: &HashMap<String, u32>, names: &[String], unit: &str| -> Result<u32, String> {
+        let first = *map
+            .get(&names[0])
+            .ok_or_else(|| format!("the {unit} unit has no variable {}", names[0]))?;
+        for (k, name) in names.iter().enumerate() {
+            if map.get(name) != Some(&(first + k as u32)) {
+                return Err(format!(
+                    "the {unit} unit's {name} is not at value reference {} (the block of {} is not contiguous)",
+                    first + k as u32,
+                    names[0]
+                ));
+            }
+        }
+        Ok(first)
+    };
+    let per_particle =
+        |name: &str| -> Vec<String> { (1..=count).map(|k| format!("{name}[{k}]")).collect() };
+    let pairs: Vec<String> = std::iter::once("pair_count".to_string())
+        .chain(
+            ["pair_i", "pair_j", "pair_radius", "pair_length"]
+                .iter()
+                .flat_map(|b| (1..=capacity).map(move |k| format!("{b}[{k}]"))),
+        )
+        .collect();
+    let link = |from: usize, to: usize, names: &[String]| -> Result<Connection, String> {
+        let (fm, tm, fu, tu) = if from == 0 {
+            (&mi, &ti, "mechanical", "thermal")
+        } else {
+            (&ti, &mi, "thermal", "mechanical")
+        };
+        Ok(Connection::block(
+            from,
+            block(fm, names, fu)?,
+            to,
+            block(tm, names, tu)?,
+            names.len(),
+        ))
+    };
+    let mut connections = vec![
+        link(0, 1, &per_particle("heat"))?,
+        link(0, 1, &per_particle("radius"))?,
+        link(0, 1, &pairs)?,
+    ];
+    if two_way {
+        connections.push(link(1, 0, &per_particle("T"))?);
+    }
+    Ok(connections)
+}
+
 impl Coupled {
     /// Builds both units and the master, and runs the initialisation.
     pub fn new(scene: &Scene, solver: MechanicalSolver) -> Result<Self, String> {
@@ -98,98 +262,25 @@ impl Coupled {
             .as_ref()
             .ok_or("the scene has no [coupling] settings")?;
         let n = ratio(scene, solver.time_step())?;
-        let particles = &scene.setup.particles;
-        let order = solver.index_of_id();
-        let p = solver.particles();
-        let mass: Vec<f64> = order.iter().map(|&i| p.mass[i as usize]).collect();
-        let positions: Vec<[f64; 3]> = order
-            .iter()
-            .map(|&i| p.position[i as usize].into())
-            .collect();
-        let group_ids = |g: usize| selection_ids(scene, &ParticleSelection::Group(g));
-        let setup = ThermalSetup {
-            dimension: match scene.setup.dimension {
-                Dimension::Two => 2,
-                Dimension::Three => 3,
-            },
-            capacity: Capacity::Mass(mass),
-            temperature: vec![t.initial_temperature; particles.len()],
-            material: particles.iter().map(|p| p.material).collect(),
-            materials: t.materials.clone(),
-            positions: Some(positions),
-            imposed_temperature: t
-                .imposed
-                .iter()
-                .map(|g| ImposedTemperature {
-                    particles: group_ids(g.group),
-                    temperature: g.value,
-                })
-                .collect(),
-            imposed_flux: t
-                .flux
-                .iter()
-                .map(|g| ImposedFlux {
-                    particles: group_ids(g.group),
-                    power: g.value,
-                })
-                .collect(),
-            integrator: t.integrator,
-            solver: t.solver.clone(),
-        };
-        for (g, group) in t.imposed.iter().zip(&setup.imposed_temperature) {
-            if group.particles.is_empty() {
-                return Err(format!(
-                    "{}: [[thermal.imposed]] group \"{}\" has no particles",
-                    scene.source.file_name, g.name
-                ));
-            }
-        }
-        let capacity = c
-            .pair_capacity
-            .unwrap_or_else(|| MechanicalUnit::default_pair_capacity(&solver));
-        let u = &scene.units;
-        let mechanics = MechanicalUnit::with_pair_capacity(solver, &u.length, &u.energy, capacity);
-        let monitored: Vec<(String, Vec<usize>)> = t
-            .monitor
-            .iter()
-            .map(|m| (m.name.clone(), selection_ids(scene, &m.selection)))
-            .collect();
-        let thermal = ThermalUnit::new(setup, capacity, monitored, &u.length, &u.energy)
+        let (mech, therm) = descriptions(scene, &solver, 1)?;
+        // the in-process unit wraps the solver already built; the exported
+        // one builds the same solver from `mech.setup`
+        let mechanics = MechanicalUnit::with_pair_capacity(
+            solver,
+            &mech.length,
+            &mech.energy,
+            mech.pair_capacity,
+        );
+        let thermal = therm
+            .unit()
             .map_err(|e| format!("{}: [thermal]: {e}", scene.source.file_name))?;
-        let count = particles.len();
-        let mut connections = vec![
-            Connection::block(
-                0,
-                mechanics.reference(MechBlock::Heat, 0),
-                1,
-                thermal.reference(ThermalBlock::Heat, 0),
-                count,
-            ),
-            Connection::block(
-                0,
-                mechanics.reference(MechBlock::Radius, 0),
-                1,
-                thermal.reference(ThermalBlock::Radius, 0),
-                count,
-            ),
-            // pair_count and the four pair blocks are contiguous in both units
-            Connection::block(
-                0,
-                mechanics.pair_count_reference(),
-                1,
-                thermal.scalar_reference(Scalar::PairCount),
-                1 + 4 * capacity,
-            ),
-        ];
-        if t.two_way() {
-            connections.push(Connection::block(
-                1,
-                thermal.reference(ThermalBlock::Temperature, 0),
-                0,
-                mechanics.reference(MechBlock::Temperature, 0),
-                count,
-            ));
-        }
+        let connections = wiring(
+            mechanics.variables(),
+            thermal.variables(),
+            scene.setup.particles.len(),
+            mech.pair_capacity,
+            t.two_way(),
+        )?;
         let h = n as f64 * mechanics.solver().time_step();
         let master = Master::new(
             vec!["mechanical".into(), "thermal".into()],

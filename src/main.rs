@@ -2,10 +2,12 @@
 
 mod bench;
 mod coupled;
+mod fmu;
 mod output;
 mod plot;
 mod run;
 mod scene;
+mod shared;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -36,6 +38,25 @@ enum Command {
         /// Worker threads (default: one per core). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Where the units run: in this process, or as FMI 2.0 shared
+        /// libraries loaded through their C ABI (unpacked FMUs written next to
+        /// the output; the trajectory then holds what crosses the ABI).
+        #[arg(long, value_enum, default_value_t = run::UnitsMode::InProcess)]
+        units: run::UnitsMode,
+    },
+    /// Export the scene's units as FMI 2.0 co-simulation FMUs (mechanical.fmu,
+    /// and thermal.fmu for a coupled scene).
+    Fmu {
+        scene: PathBuf,
+        /// Folder for the .fmu files.
+        #[arg(long)]
+        out_dir: PathBuf,
+        /// Folder of the units' shared libraries (default: next to this program).
+        #[arg(long)]
+        library_dir: Option<PathBuf>,
+        /// Threads of each unit instance's own pool.
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
     },
     /// Check a scene and print its derived figures; runs nothing.
     Check { scene: PathBuf },
@@ -80,12 +101,14 @@ fn main() -> ExitCode {
             out,
             summary,
             threads,
+            units,
         } => run::run(
             &scene,
             &run::RunOptions {
                 out,
                 summary,
                 threads,
+                units,
             },
         )
         .map(|s| {
@@ -97,8 +120,20 @@ fn main() -> ExitCode {
                 s["frames"],
                 s["output"].as_str().unwrap_or(""),
                 s["particle_steps_per_second"].as_f64().unwrap_or(0.0),
-                s["stop_reason"].as_str().unwrap_or("")
+                s["stop_reason"]
+                    .as_str()
+                    .unwrap_or("units through the C ABI")
             );
+        }),
+        Command::Fmu {
+            scene,
+            out_dir,
+            library_dir,
+            threads,
+        } => fmu::run(&scene, &out_dir, library_dir.as_deref(), threads).map(|written| {
+            for path in written {
+                println!("{}", path.display());
+            }
         }),
         Command::Check { scene } => check(&scene),
         Command::Bench {

@@ -15,6 +15,17 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     pub summary: Option<PathBuf>,
     pub threads: Option<usize>,
+    pub units: UnitsMode,
+}
+
+/// Where the units of a run live.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum UnitsMode {
+    /// The solvers in this process (no master at all for mechanics only).
+    #[value(name = "inprocess")]
+    InProcess,
+    /// The units' FMI 2.0 shared libraries, loaded with libloading.
+    Shared,
 }
 
 /// What advances a run: the mechanical solver alone (a scene without
@@ -344,10 +355,10 @@ pub fn run(scene_path: &Path, options: &RunOptions) -> Result<Value, String> {
     pool.install(|| run_in_pool(scene_path, options, pool.current_num_threads()))
 }
 
-fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Result<Value, String> {
-    let (scene, mut engine) = prepare(scene_path)?;
-    let m = engine.solver();
-    let out = options
+/// The trajectory file: `--out`, else the scene's `output.file`, else
+/// `<scene stem>.nc` in the current folder.
+fn output_path(scene: &Scene, scene_path: &Path, options: &RunOptions) -> PathBuf {
+    options
         .out
         .clone()
         .or_else(|| scene.output.file.clone())
@@ -358,7 +369,18 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
                     .file_stem()
                     .map_or("grit".into(), |s| s.to_string_lossy())
             ))
-        });
+        })
+}
+
+fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Result<Value, String> {
+    if options.units == UnitsMode::Shared {
+        let scene = scene::load(scene_path).map_err(|e| e.to_string())?;
+        let out = output_path(&scene, scene_path, options);
+        return crate::shared::run(scene_path, options, &out, threads);
+    }
+    let (scene, mut engine) = prepare(scene_path)?;
+    let m = engine.solver();
+    let out = output_path(&scene, scene_path, options);
     let u = &scene.units;
     let profile = engine
         .coupled()

@@ -5,6 +5,7 @@
 //! outputs, terminate) and describes its variables so that a
 //! modelDescription.xml can be generated from it.
 
+pub mod fmi2;
 pub mod master;
 pub mod unit;
 pub mod variable;

@@ -14,6 +14,7 @@
 pub mod bond;
 pub mod contact;
 pub mod critical;
+pub mod description;
 pub mod domain;
 pub mod energy;
 pub mod error;

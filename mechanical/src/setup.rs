@@ -4,14 +4,14 @@
 use crate::Vec3;
 
 /// Spatial dimension: 3D spheres, or 2D discs in the x–z plane (y = 0).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Dimension {
     Two,
     Three,
 }
 
 /// Parameters of the contact law (paper eq. 1–4) and of optional Coulomb friction.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactParams {
     /// Repulsive stiffness K (force / length).
     pub stiffness: f64,
@@ -25,7 +25,7 @@ pub struct ContactParams {
     pub tangential_stiffness: f64,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MaterialSpec {
     pub name: String,
     /// Mass density: per volume in 3D, per area (unit thickness) in 2D.
@@ -34,14 +34,14 @@ pub struct MaterialSpec {
 }
 
 /// Contact parameters for one pair of materials, overriding the mixing rule.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InteractionSpec {
     pub materials: (usize, usize),
     pub contact: ContactParams,
 }
 
 /// How a group of particles moves.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Motion {
     /// Each particle integrated on its own.
     Free,
@@ -58,14 +58,14 @@ pub enum Motion {
     },
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GroupSpec {
     pub name: String,
     pub motion: Motion,
 }
 
 /// When a solid joint breaks (only ever in traction).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum RuptureSpec {
     Unbreakable,
     /// F_eq = √(F₁² + 3F₂²) ≥ F_y (paper eq. 6).
@@ -80,7 +80,7 @@ pub enum RuptureSpec {
 }
 
 /// Solid-joint law of one solid (paper eq. 5–6).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BondLawSpec {
     /// Normal stiffness of F₁ (force / length).
     pub stiffness: f64,
@@ -93,14 +93,14 @@ pub struct BondLawSpec {
 
 /// A solid: the particles tagged with it are bonded to each neighbour of the
 /// same solid whose surface gap is below `tolerance` × the smaller radius at set-up.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolidSpec {
     pub name: String,
     pub bond: BondLawSpec,
     pub tolerance: f64,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ParticleSpec {
     pub position: Vec3,
     pub velocity: Vec3,
@@ -111,7 +111,7 @@ pub struct ParticleSpec {
     pub solid: Option<usize>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum TimeStep {
     /// Fraction of the critical step Δt_c (see `critical::critical_time_step`).
     Fraction(f64),
@@ -120,7 +120,7 @@ pub enum TimeStep {
 }
 
 /// Everything the mechanical solver needs to start.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MechanicalSetup {
     pub dimension: Dimension,
     /// Periodic axes (x, y, z); a 2D scene may not be periodic along y.
@@ -145,7 +145,7 @@ pub struct MechanicalSetup {
 
 /// What temperatures do to the mechanics (docs/coupling.md "Mechanical unit"),
 /// applied by [`crate::MechanicalSolver::set_temperatures`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ThermalCoupling {
     /// T_ref (K): radii and joints are as given at this temperature.
     pub reference_temperature: f64,

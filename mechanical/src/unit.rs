@@ -18,6 +18,12 @@
 //! | 2 + 6N + 1P ..     | `pair_j[1..P]`      | output    | 1            |
 //! | 2 + 6N + 2P ..     | `pair_radius[1..P]` | output    | length label |
 //! | 2 + 6N + 3P .. +4P | `pair_length[1..P]` | output    | length label |
+//! | 2 + 6N + 4P + 0N ..| `vx[1..N]`          | output    | length label/s |
+//! | 2 + 6N + 4P + 1N ..| `vy[1..N]`          | output    | length label/s |
+//! | 2 + 6N + 4P + 2N ..| `vz[1..N]`          | output    | length label/s |
+//! | 2 + 6N + 4P + 3N ..| `fx[1..N]`          | output    | energy/length  |
+//! | 2 + 6N + 4P + 4N ..| `fy[1..N]`          | output    | energy/length  |
+//! | 2 + 6N + 4P + 5N ..| `fz[1..N]`          | output    | energy/length  |
 //!
 //! `heat[i]` is the mechanical energy dissipated into particle i over the last
 //! communication step (the sum of the per-step `ParticleSet::dissipated` over
@@ -91,6 +97,32 @@ impl PairBlock {
     }
 }
 
+/// A per-particle block of velocities and contact/joint forces, after the pairs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MotionBlock {
+    Vx,
+    Vy,
+    Vz,
+    Fx,
+    Fy,
+    Fz,
+}
+
+impl MotionBlock {
+    const ALL: [MotionBlock; 6] = [
+        MotionBlock::Vx,
+        MotionBlock::Vy,
+        MotionBlock::Vz,
+        MotionBlock::Fx,
+        MotionBlock::Fy,
+        MotionBlock::Fz,
+    ];
+
+    fn index(self) -> u32 {
+        self as u32
+    }
+}
+
 /// Value reference of the `time` output.
 pub const TIME_REFERENCE: u32 = 0;
 
@@ -101,6 +133,7 @@ enum Slot {
     Particle(Block, usize),
     PairCount,
     Pair(PairBlock, usize),
+    Motion(MotionBlock, usize),
 }
 
 /// A [`MechanicalSolver`] behind the [`Unit`] interface.
@@ -108,6 +141,8 @@ enum Slot {
 pub struct MechanicalUnit {
     solver: MechanicalSolver,
     life: LifeCycle,
+    /// Threads of the pool an exported instance runs in (1 unless set).
+    threads: usize,
     variables: Vec<Variable>,
     /// Unit time minus solver time, set by `setup_experiment`.
     offset: f64,
@@ -126,6 +161,18 @@ pub struct MechanicalUnit {
 }
 
 impl MechanicalUnit {
+    /// The same unit, to run in a pool of `threads` threads when exported
+    /// (results do not depend on it).
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        self.threads = threads.max(1);
+        self
+    }
+
+    /// Threads of the pool an exported instance runs in.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
     /// Wraps `solver` with the default pair capacity (see
     /// [`Self::default_pair_capacity`]); `length` and `energy` are the unit
     /// labels of the lengths and of the heat (e.g. "m" and "J").
@@ -153,7 +200,7 @@ impl MechanicalUnit {
         capacity: usize,
     ) -> Self {
         let n = solver.particles().len();
-        let references = 2 + 6 * n as u64 + 4 * capacity as u64;
+        let references = 2 + 12 * n as u64 + 4 * capacity as u64;
         assert!(
             references <= u32::MAX as u64,
             "{n} particles and pair capacity {capacity} need {references} value references, more than 2³²"
@@ -255,12 +302,33 @@ impl MechanicalUnit {
                 description,
             );
         }
+        let motion_first =
+            |b: MotionBlock| 2 + 6 * n as u32 + 4 * capacity as u32 + b.index() * n as u32;
+        let velocity = format!("{length}/s");
+        let force = format!("{energy}/{length}");
+        for (name, block, unit, description) in [
+            ("vx", MotionBlock::Vx, &velocity, "velocity x"),
+            ("vy", MotionBlock::Vy, &velocity, "velocity y"),
+            ("vz", MotionBlock::Vz, &velocity, "velocity z"),
+            ("fx", MotionBlock::Fx, &force, "contact and joint force x"),
+            ("fy", MotionBlock::Fy, &force, "contact and joint force y"),
+            ("fz", MotionBlock::Fz, &force, "contact and joint force z"),
+        ] {
+            push_block(
+                &mut variables,
+                (name, motion_first(block), n),
+                Causality::Output,
+                unit,
+                description,
+            );
+        }
         let mut pairs = ConductionPairs::default();
         solver.conduction_pairs(&mut pairs);
         let temperature = solver
             .temperatures()
             .map_or_else(|| vec![DEFAULT_TEMPERATURE; n], <[f64]>::to_vec);
         let mut unit = MechanicalUnit {
+            threads: 1,
             solver,
             life: LifeCycle::new(),
             variables,
@@ -322,6 +390,13 @@ impl MechanicalUnit {
         self.pair_count_reference() + 1 + block.index() * self.capacity as u32 + k as u32
     }
 
+    /// Value reference of `block[id + 1]` of the velocities and forces (id from 0).
+    pub fn motion_reference(&self, block: MotionBlock, id: usize) -> u32 {
+        let n = self.particle_count();
+        assert!(id < n, "particle id {id} out of range");
+        (2 + 6 * n + 4 * self.capacity) as u32 + block.index() * n as u32 + id as u32
+    }
+
     /// The temperatures set by the master, in id order (K).
     pub fn temperatures(&self) -> &[f64] {
         &self.temperature
@@ -368,10 +443,13 @@ impl MechanicalUnit {
             Slot::Particle(Block::ALL[(k / n).min(5)], k % n)
         } else if r == 1 + 6 * n {
             Slot::PairCount
-        } else {
+        } else if r < 2 + 6 * n + 4 * self.capacity {
             let k = r - 2 - 6 * n;
             let p = self.capacity.max(1);
             Slot::Pair(PairBlock::ALL[(k / p).min(3)], k % p)
+        } else {
+            let k = r - 2 - 6 * n - 4 * self.capacity;
+            Slot::Motion(MotionBlock::ALL[(k / n.max(1)).min(5)], k % n.max(1))
         }
     }
 
@@ -388,6 +466,18 @@ impl MechanicalUnit {
                     Block::Heat => self.heat[id],
                     Block::Temperature => self.temperature[id],
                     Block::Radius => p.radius[i],
+                }
+            }
+            Slot::Motion(block, id) => {
+                let i = index[id] as usize;
+                let p = self.solver.particles();
+                match block {
+                    MotionBlock::Vx => p.velocity[i].x,
+                    MotionBlock::Vy => p.velocity[i].y,
+                    MotionBlock::Vz => p.velocity[i].z,
+                    MotionBlock::Fx => p.force[i].x,
+                    MotionBlock::Fy => p.force[i].y,
+                    MotionBlock::Fz => p.force[i].z,
                 }
             }
             Slot::PairCount => self.pairs.len() as f64,
@@ -523,6 +613,7 @@ mod tests {
                 Slot::Particle(b, id) => self.reference(b, id),
                 Slot::PairCount => self.pair_count_reference(),
                 Slot::Pair(b, k) => self.pair_reference(b, k),
+                Slot::Motion(b, id) => self.motion_reference(b, id),
             }
         }
     }
@@ -545,7 +636,7 @@ mod tests {
         let solver = MechanicalSolver::new(&spaced_spheres(n)).unwrap();
         let u = MechanicalUnit::with_pair_capacity(solver, "m", "J", 2);
         let vars = u.variables();
-        assert_eq!(vars.len(), 2 + 6 * n + 4 * 2);
+        assert_eq!(vars.len(), 2 + 12 * n + 4 * 2);
         for (k, v) in vars.iter().enumerate() {
             assert_eq!(v.value_reference, k as u32, "{}", v.name);
         }
@@ -582,7 +673,25 @@ mod tests {
                 "pair_radius[1]",
                 "pair_radius[2]",
                 "pair_length[1]",
-                "pair_length[2]"
+                "pair_length[2]",
+                "vx[1]",
+                "vx[2]",
+                "vx[3]",
+                "vy[1]",
+                "vy[2]",
+                "vy[3]",
+                "vz[1]",
+                "vz[2]",
+                "vz[3]",
+                "fx[1]",
+                "fx[2]",
+                "fx[3]",
+                "fy[1]",
+                "fy[2]",
+                "fy[3]",
+                "fz[1]",
+                "fz[2]",
+                "fz[3]"
             ]
         );
         for (k, v) in vars.iter().enumerate() {
@@ -599,7 +708,19 @@ mod tests {
         assert!(vars[1 + 3 * n..1 + 4 * n].iter().all(|v| v.unit == "J"));
         assert!(vars[1 + 5 * n..1 + 6 * n].iter().all(|v| v.unit == "m"));
         assert!(vars[1 + 6 * n..2 + 6 * n + 4].iter().all(|v| v.unit == "1"));
-        assert!(vars[2 + 6 * n + 4..].iter().all(|v| v.unit == "m"));
+        assert!(
+            vars[2 + 6 * n + 4..2 + 6 * n + 8]
+                .iter()
+                .all(|v| v.unit == "m")
+        );
+        assert!(
+            vars[2 + 6 * n + 8..2 + 9 * n + 8]
+                .iter()
+                .all(|v| v.unit == "m/s")
+        );
+        assert!(vars[2 + 9 * n + 8..].iter().all(|v| v.unit == "J/m"));
+        assert_eq!(u.motion_reference(MotionBlock::Vx, 0), 2 + 6 * 3 + 8);
+        assert_eq!(u.motion_reference(MotionBlock::Fz, 2), 2 + 12 * 3 + 8 - 1);
         assert_eq!(u.reference(Block::Y, 1), 5);
         assert_eq!(u.reference(Block::Temperature, 2), 15);
         assert_eq!(u.reference(Block::Radius, 0), 16);

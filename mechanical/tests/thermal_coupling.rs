@@ -849,7 +849,7 @@ fn the_unit_layout_is_the_one_of_docs_coupling() {
     let (n, p) = (s.particles.len(), 7usize);
     let u = MechanicalUnit::with_pair_capacity(MechanicalSolver::new(&s).unwrap(), "m", "J", p);
     let rows = doc_rows();
-    assert_eq!(rows.len(), 12, "{rows:?}");
+    assert_eq!(rows.len(), 18, "{rows:?}");
     let vars = u.variables();
     let mut k = 0;
     for DocRow {
@@ -870,6 +870,8 @@ fn the_unit_layout_is_the_one_of_docs_coupling() {
         let unit = match unit.as_str() {
             "length" => "m",
             "energy" => "J",
+            "velocity" => "m/s",
+            "force" => "J/m",
             other => other,
         };
         let causality = match causality.as_str() {
@@ -891,7 +893,7 @@ fn the_unit_layout_is_the_one_of_docs_coupling() {
         }
     }
     assert_eq!(k, vars.len(), "no variable beyond the documented ones");
-    assert_eq!(k, 2 + 6 * n + 4 * p);
+    assert_eq!(k, 2 + 12 * n + 4 * p);
 }
 
 #[test]

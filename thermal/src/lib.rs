@@ -16,6 +16,7 @@
 //! [`ThermalUnit`] is the solver behind that interface (docs/coupling.md).
 
 pub mod conductance;
+pub mod description;
 pub mod error;
 pub mod graph;
 pub mod integrator;

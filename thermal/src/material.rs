@@ -9,7 +9,7 @@
 //! T⁽ⁿ⁾ (see [`crate::solver`]).
 
 /// A thermal material.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ThermalMaterial {
     /// Reference conductivity k₀ in W/(m·K). The conductances of the graph are
     /// taken to be computed with it (see [`crate::graph::ConductanceGraph`]).
@@ -49,7 +49,7 @@ impl ThermalMaterial {
 }
 
 /// Linear temperature dependence of a material's conductivity and specific heat.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TemperatureDependence {
     /// T_ref in K, where k = k₀ and c = c₀.
     pub reference_temperature: f64,

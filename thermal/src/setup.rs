@@ -7,7 +7,7 @@ use crate::error::SetupError;
 use crate::material::ThermalMaterial;
 
 /// Heat capacities of the particles.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Capacity {
     /// C_i in J/K, one per particle.
     HeatCapacity(Vec<f64>),
@@ -17,7 +17,7 @@ pub enum Capacity {
 }
 
 /// Particles held at a temperature (a wall, a reservoir, a tool).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImposedTemperature {
     pub particles: Vec<usize>,
     /// Temperature in K; changeable between steps with
@@ -27,14 +27,14 @@ pub struct ImposedTemperature {
 
 /// A heat flow imposed on a group of particles: `power` (W, negative to cool)
 /// split evenly over the group's particles.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImposedFlux {
     pub particles: Vec<usize>,
     pub power: f64,
 }
 
 /// The time integrator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum IntegratorKind {
     /// Forward Euler, first order, refused above min_i C_i / Σ_j H_ij.
     ExplicitEuler,
@@ -47,7 +47,7 @@ pub enum IntegratorKind {
 }
 
 /// Which linear solver the implicit integrators use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum LinearSolverKind {
     /// Chosen per step by size, dimension and diagonal dominance
     /// (see [`crate::linear::auto`]).
@@ -61,7 +61,7 @@ pub enum LinearSolverKind {
 }
 
 /// Fill-reducing ordering for the direct solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum FillOrdering {
     /// Geometric nested dissection when positions are given, else AMD.
     #[default]
@@ -73,7 +73,7 @@ pub enum FillOrdering {
 }
 
 /// Initial guess of the iterative solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum WarmStart {
     /// From the previous temperatures T⁽ⁿ⁾ (increment δ₀ = 0).
     PreviousTemperatures,
@@ -88,7 +88,7 @@ pub enum WarmStart {
 pub const MAX_CHEBYSHEV_DEGREE: usize = 16;
 
 /// Preconditioner of the iterative solver (faer's conjugate gradient).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Preconditioner {
     /// Jacobi: z = D⁻¹ r. One O(N) pass per CG iteration.
     Jacobi,
@@ -112,7 +112,7 @@ impl Default for Preconditioner {
 }
 
 /// Linear-solver settings.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LinearSolverSettings {
     pub kind: LinearSolverKind,
     /// CG stops when ‖b − A x‖₂ ≤ tolerance · ‖b‖₂, b the right-hand side of
@@ -144,7 +144,7 @@ impl Default for LinearSolverSettings {
 }
 
 /// A thermal problem, as plain data.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ThermalSetup {
     /// 2 (discs of unit thickness in the x–z plane) or 3 (spheres).
     pub dimension: usize,

@@ -170,6 +170,8 @@ impl Layout {
 pub struct ThermalUnit {
     solver: ThermalSolver,
     graph: ConductanceGraph,
+    /// Threads of the pool an exported instance runs in (1 unless set).
+    threads: usize,
     life: LifeCycle,
     variables: Vec<Variable>,
     layout: Layout,
@@ -213,6 +215,18 @@ fn step_failed(message: impl Into<String>) -> UnitError {
 }
 
 impl ThermalUnit {
+    /// The same unit, to run in a pool of `threads` threads when exported
+    /// (results do not depend on it).
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        self.threads = threads.max(1);
+        self
+    }
+
+    /// Threads of the pool an exported instance runs in.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
     /// Wraps the solver of `setup`. `pair_capacity` is P; `monitored` are named
     /// particle sets (0-based indices) whose boundary heat is reported;
     /// `length` and `energy` are the unit labels (e.g. "m" and "J").
@@ -309,6 +323,7 @@ impl ThermalUnit {
         let solver = ThermalSolver::new(setup)?;
         let variables = Self::describe(&layout, &names, length, energy);
         let mut unit = ThermalUnit {
+            threads: 1,
             graph: ConductanceGraph::new(n),
             life: LifeCycle::new(),
             variables,

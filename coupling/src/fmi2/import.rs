@@ -1,0 +1,474 @@
+//! Loading a unit exported as an FMI 2.0 co-simulation shared library (an
+//! unpacked FMU folder: `modelDescription.xml`, `binaries/linux64/<id>.so`,
+//! `resources/`) and driving it as a [`Unit`], so that the master runs the
+//! same scene in-process or through the C ABI.
+//!
+//! All 34 co-simulation functions are resolved at load (a library missing
+//! one is refused, as FMPy does); the calls the [`Unit`] trait needs are
+//! made through the copied function pointers. Messages the library logs are
+//! collected per instance and returned with the error of the failing call.
+
+use super::types::*;
+use crate::unit::{Unit, UnitError};
+use crate::variable::{Causality, Variable};
+use libloading::Library;
+use std::ffi::{CStr, CString};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+type InstantiateFn = unsafe extern "C" fn(
+    Fmi2String,
+    Fmi2Type,
+    Fmi2String,
+    Fmi2String,
+    *const Fmi2CallbackFunctions,
+    Fmi2Boolean,
+    Fmi2Boolean,
+) -> Fmi2Component;
+type FreeFn = unsafe extern "C" fn(Fmi2Component);
+type SetupFn = unsafe extern "C" fn(
+    Fmi2Component,
+    Fmi2Boolean,
+    Fmi2Real,
+    Fmi2Real,
+    Fmi2Boolean,
+    Fmi2Real,
+) -> Fmi2Status;
+type ComponentFn = unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+type GetRealFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *mut Fmi2Real,
+) -> Fmi2Status;
+type SetRealFn = unsafe extern "C" fn(
+    Fmi2Component,
+    *const Fmi2ValueReference,
+    usize,
+    *const Fmi2Real,
+) -> Fmi2Status;
+type DoStepFn = unsafe extern "C" fn(Fmi2Component, Fmi2Real, Fmi2Real, Fmi2Boolean) -> Fmi2Status;
+
+/// The function pointers the [`Unit`] calls need, copied out of the library.
+#[derive(Clone, Copy)]
+struct Functions {
+    instantiate: InstantiateFn,
+    free_instance: FreeFn,
+    setup_experiment: SetupFn,
+    enter_initialization_mode: ComponentFn,
+    exit_initialization_mode: ComponentFn,
+    terminate: ComponentFn,
+    get_real: GetRealFn,
+    set_real: SetRealFn,
+    do_step: DoStepFn,
+}
+
+/// What the model description says about the unit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelDescription {
+    pub model_name: String,
+    pub model_identifier: String,
+    pub guid: String,
+    pub variables: Vec<Variable>,
+}
+
+/// Reads the parts of a modelDescription.xml the loader needs.
+pub fn read_model_description(text: &str) -> Result<ModelDescription, String> {
+    let doc = roxmltree::Document::parse(text)
+        .map_err(|e| format!("modelDescription.xml does not parse: {e}"))?;
+    let root = doc.root_element();
+    if root.tag_name().name() != "fmiModelDescription" {
+        return Err("modelDescription.xml: the root element is not fmiModelDescription".into());
+    }
+    if root.attribute("fmiVersion") != Some("2.0") {
+        return Err(format!(
+            "modelDescription.xml: fmiVersion is {:?}, grit loads FMI 2.0 units",
+            root.attribute("fmiVersion")
+        ));
+    }
+    let attr = |node: roxmltree::Node, key: &str| -> Result<String, String> {
+        node.attribute(key).map(str::to_string).ok_or_else(|| {
+            format!(
+                "modelDescription.xml: <{}> has no {key} (line {})",
+                node.tag_name().name(),
+                doc.text_pos_at(node.range().start).row
+            )
+        })
+    };
+    let cs = root
+        .children()
+        .find(|n| n.has_tag_name("CoSimulation"))
+        .ok_or("modelDescription.xml: no <CoSimulation>: not a co-simulation unit")?;
+    let mut variables = Vec::new();
+    if let Some(list) = root.children().find(|n| n.has_tag_name("ModelVariables")) {
+        for v in list.children().filter(|n| n.has_tag_name("ScalarVariable")) {
+            let reference: u32 = attr(v, "valueReference")?.parse().map_err(|e| {
+                format!(
+                    "modelDescription.xml: bad valueReference of {:?}: {e}",
+                    v.attribute("name")
+                )
+            })?;
+            let causality = match v.attribute("causality").unwrap_or("local") {
+                "parameter" => Causality::Parameter,
+                "input" => Causality::Input,
+                "output" => Causality::Output,
+                _ => Causality::Local,
+            };
+            let real = v.children().find(|n| n.has_tag_name("Real"));
+            variables.push(Variable {
+                name: attr(v, "name")?,
+                value_reference: reference,
+                causality,
+                unit: real
+                    .and_then(|r| r.attribute("unit"))
+                    .unwrap_or("")
+                    .to_string(),
+                description: v.attribute("description").unwrap_or("").to_string(),
+            });
+        }
+    }
+    Ok(ModelDescription {
+        model_name: attr(root, "modelName")?,
+        model_identifier: attr(cs, "modelIdentifier")?,
+        guid: attr(root, "guid")?,
+        variables,
+    })
+}
+
+/// `path` as a file:// URI, every byte outside the unreserved set and `/`
+/// percent-encoded.
+pub fn file_uri(path: &Path) -> String {
+    let mut uri = String::from("file://");
+    for b in path.to_string_lossy().bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+            uri.push(b as char);
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri
+}
+
+/// The messages an instance logged.
+struct LogSink {
+    messages: Mutex<Vec<String>>,
+}
+
+/// The logger handed to the library. FMI declares it variadic; grit's units
+/// (and any unit following the standard's advice) pass the formatted message
+/// and no format arguments, so the fixed arguments are all there is to read.
+unsafe extern "C" fn collect_log(
+    env: Fmi2ComponentEnvironment,
+    _instance: Fmi2String,
+    status: Fmi2Status,
+    category: Fmi2String,
+    message: Fmi2String,
+) {
+    let text = |s: Fmi2String| {
+        if s.is_null() {
+            String::new()
+        } else {
+            // SAFETY: the library passes NUL-terminated strings valid for the call.
+            unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()
+        }
+    };
+    if env.is_null() {
+        return;
+    }
+    // SAFETY: env is the LogSink boxed by SharedUnit::load, alive until the
+    // instance is freed (the library calls the logger only before that).
+    let sink = unsafe { &*(env as *const LogSink) };
+    if let Ok(mut m) = sink.messages.lock() {
+        m.push(format!(
+            "[{status:?}] {}: {}",
+            text(category),
+            text(message)
+        ));
+    }
+}
+
+/// A unit in a shared library, behind the [`Unit`] trait.
+pub struct SharedUnit {
+    functions: Functions,
+    component: Fmi2Component,
+    description: ModelDescription,
+    /// Kept alive while the instance exists: the library holds pointers to them.
+    _callbacks: Box<Fmi2CallbackFunctions>,
+    log: Box<LogSink>,
+    _name: CString,
+    // dropped last: the function pointers point into it
+    _library: Library,
+}
+
+// SAFETY: grit's exported units may be called from any thread (one call at a
+// time per instance, which `&mut self` guarantees for the stepping calls and
+// the library's own checks guard for `get_real`).
+unsafe impl Send for SharedUnit {}
+
+impl SharedUnit {
+    /// Loads the unpacked FMU in `fmu_dir` and instantiates it as `name`.
+    pub fn load(fmu_dir: &Path, name: &str) -> Result<Self, String> {
+        let xml_path = fmu_dir.join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&xml_path)
+            .map_err(|e| format!("{}: {e}", xml_path.display()))?;
+        let description =
+            read_model_description(&xml).map_err(|e| format!("{}: {e}", xml_path.display()))?;
+        let library_path: PathBuf = fmu_dir
+            .join("binaries")
+            .join("linux64")
+            .join(format!("{}.so", description.model_identifier));
+        // SAFETY: loading runs the library's initialisers; grit's units have
+        // none beyond Rust's own runtime set-up.
+        let library = unsafe { Library::new(&library_path) }
+            .map_err(|e| format!("{}: cannot load: {e}", library_path.display()))?;
+        for f in FMI2_CO_SIMULATION_FUNCTIONS {
+            let symbol = format!("{f}\0");
+            // SAFETY: only the symbol's presence is checked; it is not called.
+            if unsafe { library.get::<*const ()>(symbol.as_bytes()) }.is_err() {
+                return Err(format!(
+                    "{}: the FMI 2.0 function {f} is missing",
+                    library_path.display()
+                ));
+            }
+        }
+        macro_rules! function {
+            ($name:literal) => {{
+                // SAFETY: the symbol exists (checked above) and has the FMI 2.0
+                // signature of its name, which the type alias spells out.
+                let s = unsafe { library.get(concat!($name, "\0").as_bytes()) }
+                    .map_err(|e| format!("{}: {}: {e}", library_path.display(), $name))?;
+                *s
+            }};
+        }
+        let functions = Functions {
+            instantiate: function!("fmi2Instantiate"),
+            free_instance: function!("fmi2FreeInstance"),
+            setup_experiment: function!("fmi2SetupExperiment"),
+            enter_initialization_mode: function!("fmi2EnterInitializationMode"),
+            exit_initialization_mode: function!("fmi2ExitInitializationMode"),
+            terminate: function!("fmi2Terminate"),
+            get_real: function!("fmi2GetReal"),
+            set_real: function!("fmi2SetReal"),
+            do_step: function!("fmi2DoStep"),
+        };
+        let log = Box::new(LogSink {
+            messages: Mutex::new(Vec::new()),
+        });
+        type Fixed = unsafe extern "C" fn(
+            Fmi2ComponentEnvironment,
+            Fmi2String,
+            Fmi2Status,
+            Fmi2String,
+            Fmi2String,
+        );
+        // SAFETY: a C-variadic pointer called with only its fixed arguments
+        // reaches a non-variadic function of the same fixed parameters
+        // compatibly on the System V x86-64 ABI (the caller's extra %al is
+        // ignored); stable Rust cannot define a variadic function itself.
+        let logger = unsafe {
+            std::mem::transmute::<
+                Fixed,
+                unsafe extern "C" fn(
+                    Fmi2ComponentEnvironment,
+                    Fmi2String,
+                    Fmi2Status,
+                    Fmi2String,
+                    Fmi2String,
+                    ...
+                ),
+            >(collect_log)
+        };
+        let callbacks = Box::new(Fmi2CallbackFunctions {
+            logger: Some(logger),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: &*log as *const LogSink as Fmi2ComponentEnvironment,
+        });
+        let name_c = CString::new(name).map_err(|_| "the instance name has a NUL byte")?;
+        let guid =
+            CString::new(description.guid.as_str()).map_err(|_| "the GUID has a NUL byte")?;
+        let resources = std::fs::canonicalize(fmu_dir.join("resources"))
+            .map_err(|e| format!("{}/resources: {e}", fmu_dir.display()))?;
+        let uri =
+            CString::new(file_uri(&resources)).map_err(|_| "the resource path has a NUL byte")?;
+        // SAFETY: every pointer is valid for the call; callbacks and log live
+        // in boxes owned by the returned SharedUnit, as long as the instance.
+        let component = unsafe {
+            (functions.instantiate)(
+                name_c.as_ptr(),
+                Fmi2Type::CoSimulation,
+                guid.as_ptr(),
+                uri.as_ptr(),
+                &*callbacks,
+                FMI2_FALSE,
+                FMI2_FALSE,
+            )
+        };
+        let unit = SharedUnit {
+            functions,
+            component,
+            description,
+            _callbacks: callbacks,
+            log,
+            _name: name_c,
+            _library: library,
+        };
+        if component.is_null() {
+            return Err(format!(
+                "{}: fmi2Instantiate failed: {}",
+                library_path.display(),
+                unit.messages().join("; ")
+            ));
+        }
+        Ok(unit)
+    }
+
+    /// What the model description says.
+    pub fn description(&self) -> &ModelDescription {
+        &self.description
+    }
+
+    /// The messages the instance logged so far.
+    pub fn messages(&self) -> Vec<String> {
+        self.log
+            .messages
+            .lock()
+            .map(|m| m.clone())
+            .unwrap_or_default()
+    }
+
+    fn check(&self, call: &str, status: Fmi2Status) -> Result<(), UnitError> {
+        match status {
+            Fmi2Status::Ok | Fmi2Status::Warning => Ok(()),
+            other => {
+                let last = self
+                    .log
+                    .messages
+                    .lock()
+                    .ok()
+                    .and_then(|m| m.last().cloned())
+                    .unwrap_or_default();
+                Err(UnitError::StepFailed(format!(
+                    "{call} returned {other:?}: {last}"
+                )))
+            }
+        }
+    }
+}
+
+impl Drop for SharedUnit {
+    fn drop(&mut self) {
+        if !self.component.is_null() {
+            // SAFETY: the component came from fmi2Instantiate of this library
+            // and is freed once.
+            unsafe { (self.functions.free_instance)(self.component) };
+        }
+    }
+}
+
+fn as_char(b: bool) -> Fmi2Boolean {
+    if b { FMI2_TRUE } else { FMI2_FALSE }
+}
+
+impl Unit for SharedUnit {
+    fn variables(&self) -> &[Variable] {
+        &self.description.variables
+    }
+
+    fn setup_experiment(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), UnitError> {
+        // SAFETY: a live component of this library.
+        let s = unsafe {
+            (self.functions.setup_experiment)(
+                self.component,
+                FMI2_FALSE,
+                0.0,
+                start_time,
+                as_char(stop_time.is_some()),
+                stop_time.unwrap_or(0.0),
+            )
+        };
+        self.check("fmi2SetupExperiment", s)
+    }
+
+    fn enter_initialization_mode(&mut self) -> Result<(), UnitError> {
+        // SAFETY: a live component of this library.
+        let s = unsafe { (self.functions.enter_initialization_mode)(self.component) };
+        self.check("fmi2EnterInitializationMode", s)
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), UnitError> {
+        // SAFETY: a live component of this library.
+        let s = unsafe { (self.functions.exit_initialization_mode)(self.component) };
+        self.check("fmi2ExitInitializationMode", s)
+    }
+
+    fn get_real(&self, refs: &[u32], out: &mut [f64]) -> Result<(), UnitError> {
+        crate::unit::check_lengths(crate::Call::GetReal, refs.len(), out.len())?;
+        // SAFETY: refs and out hold refs.len() elements each.
+        let s = unsafe {
+            (self.functions.get_real)(self.component, refs.as_ptr(), refs.len(), out.as_mut_ptr())
+        };
+        self.check("fmi2GetReal", s)
+    }
+
+    fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), UnitError> {
+        crate::unit::check_lengths(crate::Call::SetReal, refs.len(), values.len())?;
+        // SAFETY: refs and values hold refs.len() elements each.
+        let s = unsafe {
+            (self.functions.set_real)(self.component, refs.as_ptr(), refs.len(), values.as_ptr())
+        };
+        self.check("fmi2SetReal", s)
+    }
+
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), UnitError> {
+        // SAFETY: a live component of this library.
+        let s = unsafe { (self.functions.do_step)(self.component, current_time, step, FMI2_TRUE) };
+        self.check("fmi2DoStep", s)
+    }
+
+    fn terminate(&mut self) -> Result<(), UnitError> {
+        // SAFETY: a live component of this library.
+        let s = unsafe { (self.functions.terminate)(self.component) };
+        self.check("fmi2Terminate", s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uris_encode_what_is_not_plain() {
+        assert_eq!(file_uri(Path::new("/tmp/a b/res")), "file:///tmp/a%20b/res");
+        assert_eq!(file_uri(Path::new("/x/ü")), "file:///x/%C3%BC");
+    }
+
+    #[test]
+    fn a_model_description_is_read() {
+        let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="m" guid="{g}">
+  <CoSimulation modelIdentifier="grit_m"/>
+  <ModelVariables>
+    <ScalarVariable name="time" valueReference="0" causality="output"><Real unit="s"/></ScalarVariable>
+    <ScalarVariable name="T[1]" valueReference="1" causality="input" description="t"><Real unit="K" start="293.15"/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>"#;
+        let d = read_model_description(xml).unwrap();
+        assert_eq!(d.model_identifier, "grit_m");
+        assert_eq!(d.guid, "{g}");
+        assert_eq!(d.variables.len(), 2);
+        assert_eq!(d.variables[1].causality, Causality::Input);
+        assert_eq!(d.variables[1].unit, "K");
+        let e = read_model_description(&xml.replace("2.0", "3.0")).unwrap_err();
+        assert!(e.contains("grit loads FMI 2.0 units"), "{e}");
+        let e = read_model_description(&xml.replace(r#" valueReference="1""#, "")).unwrap_err();
+        assert!(e.contains("has no valueReference (line 6)"), "{e}");
+        let e = read_model_description("<a").unwrap_err();
+        assert!(e.contains("does not parse"), "{e}");
+    }
+}

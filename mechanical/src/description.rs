@@ -1,0 +1,73 @@
+//! The mechanical unit as plain, serialisable data: what `grit fmu` writes
+//! into an FMU's resources (`mechanical.json`) and what the exported unit
+//! reads back at instantiation. The scene's generation (lattices, packings,
+//! names) is done by grit before; the description holds every particle.
+
+use crate::setup::MechanicalSetup;
+use crate::solver::MechanicalSolver;
+use crate::unit::MechanicalUnit;
+use serde::{Deserialize, Serialize};
+
+/// Everything [`MechanicalUnit`] is built from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MechanicalDescription {
+    /// The FMU's GUID; an importer giving another one is refused.
+    pub guid: String,
+    pub setup: MechanicalSetup,
+    /// P of the pair list.
+    pub pair_capacity: usize,
+    /// Unit labels of lengths and energies.
+    pub length: String,
+    pub energy: String,
+    /// Threads of the instance's own pool.
+    pub threads: usize,
+}
+
+impl MechanicalDescription {
+    /// File name inside the FMU's resources folder.
+    pub const FILE: &'static str = "mechanical.json";
+
+    /// The unit, in its instantiated state.
+    pub fn unit(&self) -> Result<MechanicalUnit, String> {
+        let solver = MechanicalSolver::new(&self.setup).map_err(|e| e.to_string())?;
+        Ok(MechanicalUnit::with_pair_capacity(
+            solver,
+            &self.length,
+            &self.energy,
+            self.pair_capacity,
+        ))
+    }
+
+    /// Reads `FILE` from a resources folder; the message names the file.
+    pub fn read(resources: &std::path::Path) -> Result<Self, String> {
+        let path = resources.join(Self::FILE);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("{}: cannot read the unit description: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| {
+            format!(
+                "{}:{}: the unit description does not parse: {e}",
+                path.display(),
+                e.line()
+            )
+        })
+    }
+}
+
+/// The exported unit (`mechanical/fmu`) reads its description from the FMU's
+/// resources and refuses an importer's GUID that is not the description's.
+impl grit_coupling::fmi2::export::ExportedUnit for MechanicalUnit {
+    fn instantiate(resources: &std::path::Path, guid: &str) -> Result<Self, String> {
+        let d = MechanicalDescription::read(resources)?;
+        if d.guid != guid {
+            return Err(format!(
+                "fmuGUID {guid} is not this unit's ({}): the modelDescription.xml and the resources come from different FMUs",
+                d.guid
+            ));
+        }
+        Ok(d.unit()?.with_threads(d.threads))
+    }
+
+    fn threads(&self) -> usize {
+        self.threads()
+    }
+}

@@ -1,0 +1,317 @@
+//! `grit fmu`: a scene's units as FMI 2.0 co-simulation FMUs, and the
+//! unpacked FMU folders `grit run --units shared` loads.
+//!
+//! An FMU is a zip of `modelDescription.xml` (generated from the unit's own
+//! variable list, start values read from the unit), the shared library under
+//! `binaries/linux64/<modelIdentifier>.so`, and `resources/`: the unit's
+//! description (`mechanical.json` / `thermal.json`, every particle as the
+//! scene loader generated it) and the scene file itself, for reference. The
+//! exported unit reads its description from the resource location it is given
+//! at instantiation. `documentation/grit_fmi2.h` is the C header of the
+//! exported functions.
+
+use crate::coupled;
+use crate::scene::Scene;
+use grit_coupling::fmi2::description::{ModelInfo, model_description};
+use grit_coupling::{Unit, Variable};
+use grit_mechanical::MechanicalSolver;
+use grit_mechanical::description::MechanicalDescription;
+use grit_thermal::description::ThermalDescription;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The C header shipped in every FMU.
+const HEADER: &str = include_str!("../coupling/include/grit_fmi2.h");
+
+/// One unit to package.
+pub struct Package {
+    /// "mechanical" or "thermal": the FMU's file stem.
+    pub name: &'static str,
+    pub model_identifier: &'static str,
+    /// Cargo's name of the shared library.
+    pub library: &'static str,
+    pub description_file: &'static str,
+    pub description_json: String,
+    pub model_description: String,
+}
+
+/// A stable GUID from the description's text (two FNV-1a 64-bit hashes).
+pub fn guid(text: &str) -> String {
+    let fnv = |seed: u64| {
+        text.bytes().fold(seed, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    };
+    let (a, b) = (fnv(0xcbf2_9ce4_8422_2325), fnv(0x84222325_cbf29ce4));
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
+}
+
+/// Start values of a unit's inputs and parameters: what the unit itself holds
+/// once in initialisation mode (FMPy does not apply the XML's start values, so
+/// the two must agree).
+fn start_values(unit: &mut dyn Unit) -> Result<Vec<Option<f64>>, String> {
+    unit.setup_experiment(0.0, None)
+        .map_err(|e| e.to_string())?;
+    unit.enter_initialization_mode()
+        .map_err(|e| e.to_string())?;
+    let vars: Vec<Variable> = unit.variables().to_vec();
+    let refs: Vec<u32> = vars.iter().map(|v| v.value_reference).collect();
+    let mut values = vec![0.0; refs.len()];
+    unit.get_real(&refs, &mut values)
+        .map_err(|e| e.to_string())?;
+    let max = refs.iter().copied().max().unwrap_or(0) as usize;
+    let mut by_reference = vec![None; max + 1];
+    for (r, v) in refs.iter().zip(values) {
+        by_reference[*r as usize] = Some(v);
+    }
+    Ok(by_reference)
+}
+
+fn xml(
+    name: &str,
+    identifier: &str,
+    guid: &str,
+    unit: &mut dyn Unit,
+    step: f64,
+    scene: &Scene,
+) -> Result<String, String> {
+    let start = start_values(unit)?;
+    let info = ModelInfo {
+        model_name: format!("{} ({name} unit)", scene.title),
+        model_identifier: identifier.to_string(),
+        guid: guid.to_string(),
+        description: format!(
+            "grit's {name} solver on scene {}, as an FMI 2.0 co-simulation unit",
+            scene.source.file_name
+        ),
+        generation_tool: format!("grit {}", env!("CARGO_PKG_VERSION")),
+        default_step: Some(step),
+        default_stop: scene.stop.end_time,
+    };
+    model_description(&info, unit.variables(), &|r| {
+        start.get(r as usize).copied().flatten()
+    })
+}
+
+/// The packages of a scene: the mechanical unit, and the thermal one for a
+/// coupled scene. `threads` is the size of each instance's pool.
+pub fn packages(
+    scene: &Scene,
+    solver: &MechanicalSolver,
+    threads: usize,
+) -> Result<Vec<Package>, String> {
+    let n = coupled::ratio(scene, solver.time_step())?;
+    let h = n as f64 * solver.time_step();
+    let (mut mech, therm) = if scene.thermal.is_some() {
+        let (m, t) = coupled::descriptions(scene, solver, threads)?;
+        (m, Some(t))
+    } else {
+        (
+            MechanicalDescription {
+                guid: String::new(),
+                setup: scene.setup.clone(),
+                pair_capacity: grit_mechanical::unit::MechanicalUnit::default_pair_capacity(solver),
+                length: scene.units.length.clone(),
+                energy: scene.units.energy.clone(),
+                threads,
+            },
+            None,
+        )
+    };
+    let json = |v: &dyn erased::Json| v.to_json();
+    mech.guid = guid(&json(&mech)?);
+    let mut unit = mech.unit()?;
+    let mut out = vec![Package {
+        name: "mechanical",
+        model_identifier: "grit_mechanical",
+        library: "grit_mechanical_fmu",
+        description_file: MechanicalDescription::FILE,
+        model_description: xml(
+            "mechanical",
+            "grit_mechanical",
+            &mech.guid,
+            &mut unit,
+            h,
+            scene,
+        )?,
+        description_json: json(&mech)?,
+    }];
+    if let Some(mut t) = therm {
+        t.guid = guid(&json(&t)?);
+        let mut unit = t.unit()?;
+        out.push(Package {
+            name: "thermal",
+            model_identifier: "grit_thermal",
+            library: "grit_thermal_fmu",
+            description_file: ThermalDescription::FILE,
+            model_description: xml("thermal", "grit_thermal", &t.guid, &mut unit, h, scene)?,
+            description_json: json(&t)?,
+        });
+    }
+    Ok(out)
+}
+
+mod erased {
+    /// Serialisation to pretty JSON for both description types.
+    pub trait Json {
+        fn to_json(&self) -> Result<String, String>;
+    }
+    impl<T: serde::Serialize> Json for T {
+        fn to_json(&self) -> Result<String, String> {
+            serde_json::to_string_pretty(self).map_err(|e| e.to_string())
+        }
+    }
+}
+
+/// Where the shared libraries are: `dir`, else next to the running program
+/// (target/release/ after `cargo build --release --workspace`).
+pub fn library_dir(dir: Option<&Path>) -> Result<PathBuf, String> {
+    match dir {
+        Some(d) => Ok(d.to_path_buf()),
+        None => std::env::current_exe()
+            .map_err(|e| format!("cannot find the grit program: {e}"))?
+            .parent()
+            .map(Path::to_path_buf)
+            .ok_or_else(|| "cannot find the folder of the grit program".into()),
+    }
+}
+
+fn library_path(dir: &Path, package: &Package) -> Result<PathBuf, String> {
+    let path = dir.join(format!("lib{}.so", package.library));
+    if path.is_file() {
+        Ok(path)
+    } else {
+        Err(format!(
+            "{}: the {} unit's shared library is missing (build it with `cargo build --release --workspace`, or give --library-dir)",
+            path.display(),
+            package.name
+        ))
+    }
+}
+
+/// The files of one FMU: (path inside the FMU, contents).
+fn files(
+    package: &Package,
+    scene_text: &str,
+    library: &Path,
+) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let so = std::fs::read(library).map_err(|e| format!("{}: {e}", library.display()))?;
+    Ok(vec![
+        (
+            "modelDescription.xml".into(),
+            package.model_description.clone().into_bytes(),
+        ),
+        (
+            format!("binaries/linux64/{}.so", package.model_identifier),
+            so,
+        ),
+        (
+            format!("resources/{}", package.description_file),
+            package.description_json.clone().into_bytes(),
+        ),
+        (
+            "resources/scene.toml".into(),
+            scene_text.as_bytes().to_vec(),
+        ),
+        (
+            "documentation/grit_fmi2.h".into(),
+            HEADER.as_bytes().to_vec(),
+        ),
+    ])
+}
+
+/// Writes the unpacked FMU of `package` into `dir` (created or replaced).
+pub fn write_folder(
+    dir: &Path,
+    package: &Package,
+    scene_text: &str,
+    library_dir: &Path,
+) -> Result<(), String> {
+    let library = library_path(library_dir, package)?;
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    for (name, bytes) in files(package, scene_text, &library)? {
+        let path = dir.join(&name);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        }
+        std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// Writes `<out_dir>/<name>.fmu`, through a temporary file renamed at the
+/// end, so that a failure leaves no FMU that looks complete.
+pub fn write_fmu(
+    out_dir: &Path,
+    package: &Package,
+    scene_text: &str,
+    library_dir: &Path,
+) -> Result<PathBuf, String> {
+    let library = library_path(library_dir, package)?;
+    std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    let target = out_dir.join(format!("{}.fmu", package.name));
+    let partial = out_dir.join(format!(".{}.fmu.partial", package.name));
+    let result = (|| -> Result<(), String> {
+        let file =
+            std::fs::File::create(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
+        let mut zip = zip::ZipWriter::new(file);
+        let options = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .unix_permissions(0o644);
+        for (name, bytes) in files(package, scene_text, &library)? {
+            zip.start_file(name.as_str(), options)
+                .map_err(|e| format!("{}: {name}: {e}", partial.display()))?;
+            zip.write_all(&bytes)
+                .map_err(|e| format!("{}: {name}: {e}", partial.display()))?;
+        }
+        zip.finish()
+            .map_err(|e| format!("{}: {e}", partial.display()))?;
+        std::fs::rename(&partial, &target).map_err(|e| format!("{}: {e}", target.display()))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    result.map(|()| target)
+}
+
+/// `grit fmu SCENE --out-dir DIR`: one `.fmu` per unit; returns their paths.
+pub fn run(
+    scene_path: &Path,
+    out_dir: &Path,
+    library_dir_arg: Option<&Path>,
+    threads: usize,
+) -> Result<Vec<PathBuf>, String> {
+    let (scene, engine) = crate::run::prepare(scene_path)?;
+    let text = std::fs::read_to_string(scene_path)
+        .map_err(|e| format!("{}: {e}", scene_path.display()))?;
+    let libraries = library_dir(library_dir_arg)?;
+    let mut written = Vec::new();
+    for p in packages(&scene, engine.solver(), threads)? {
+        written.push(write_fmu(out_dir, &p, &text, &libraries)?);
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn guids_are_stable_and_differ() {
+        let a = guid("abc");
+        assert_eq!(a, guid("abc"));
+        assert_ne!(a, guid("abd"));
+        assert_eq!(a.len(), 38);
+        assert!(a.starts_with('{') && a.ends_with('}'));
+        assert_eq!(a.matches('-').count(), 4);
+    }
+}

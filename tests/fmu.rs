@@ -1,0 +1,174 @@
+//! The units as FMI 2.0 shared libraries: `grit fmu` packs them, and
+//! `grit run --units shared` loads them through the C ABI and gives the same
+//! result as the in-process run, bit for bit.
+
+mod common;
+
+use common::{grit, stderr};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+fn scratch(name: &str) -> PathBuf {
+    common::scratch("fmu", name)
+}
+
+/// The sliding-contact scene, cut to `steps` steps with frames every 100.
+fn sliding_contact(dir: &Path, steps: u64) -> PathBuf {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/sliding_contact.toml"),
+    )
+    .unwrap()
+    .replace("end_time = 0.06", &format!("steps = {steps}"))
+    .replace("every = 500", "every = 100")
+    .replace("file = \"sliding_contact.nc\"\n", "");
+    let path = dir.join("sliding.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn run(scene: &Path, out: &Path, units: &str) {
+    let o = grit(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--units",
+        units,
+        "--threads",
+        "2",
+    ]);
+    assert!(o.status.success(), "{units}: {}", stderr(&o));
+}
+
+fn values(path: &Path, name: &str) -> Vec<f64> {
+    let file = netcdf::open(path).unwrap();
+    file.variable(name)
+        .unwrap_or_else(|| panic!("no {name} in {}", path.display()))
+        .get_values::<f64, _>(..)
+        .unwrap()
+}
+
+#[test]
+fn shared_libraries_give_the_in_process_result_bit_for_bit() {
+    let dir = scratch("identical");
+    let scene = sliding_contact(&dir, 2000);
+    let (inprocess, shared) = (dir.join("inprocess.nc"), dir.join("shared.nc"));
+    run(&scene, &inprocess, "inprocess");
+    run(&scene, &shared, "shared");
+    for name in [
+        "time",
+        "coordinates",
+        "velocities",
+        "forces",
+        "radius",
+        "temperature",
+    ] {
+        let (a, b) = (values(&inprocess, name), values(&shared, name));
+        assert_eq!(a.len(), b.len(), "{name}: lengths");
+        assert!(!a.is_empty(), "{name}: empty");
+        let differing = a
+            .iter()
+            .zip(&b)
+            .filter(|(x, y)| x.to_bits() != y.to_bits())
+            .count();
+        assert_eq!(differing, 0, "{name}: {differing} values differ");
+    }
+    // the run did something: the third body heated up
+    let t = values(&shared, "temperature");
+    assert!(t.iter().cloned().fold(0.0, f64::max) > 293.2);
+    assert!(
+        !dir.join("shared.units").exists(),
+        "the unpacked units are removed"
+    );
+}
+
+fn unzip(path: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
+    (0..archive.len())
+        .map(|k| {
+            let mut f = archive.by_index(k).unwrap();
+            let mut bytes = Vec::new();
+            f.read_to_end(&mut bytes).unwrap();
+            (f.name().to_string(), bytes)
+        })
+        .collect()
+}
+
+#[test]
+fn grit_fmu_packs_one_unit_per_solver() {
+    let dir = scratch("pack");
+    let scene = sliding_contact(&dir, 100);
+    let out = dir.join("fmus");
+    let o = grit(&[
+        "fmu",
+        scene.to_str().unwrap(),
+        "--out-dir",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (name, id, json) in [
+        ("mechanical", "grit_mechanical", "mechanical.json"),
+        ("thermal", "grit_thermal", "thermal.json"),
+    ] {
+        let files = unzip(&out.join(format!("{name}.fmu")));
+        let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+        for expected in [
+            "modelDescription.xml".to_string(),
+            format!("binaries/linux64/{id}.so"),
+            format!("resources/{json}"),
+            "resources/scene.toml".to_string(),
+            "documentation/grit_fmi2.h".to_string(),
+        ] {
+            assert!(
+                names.contains(&expected.as_str()),
+                "{name}.fmu lacks {expected}: {names:?}"
+            );
+        }
+        let get = |n: &str| &files.iter().find(|(f, _)| f == n).unwrap().1;
+        let xml = String::from_utf8(get("modelDescription.xml").clone()).unwrap();
+        let description = grit_coupling::fmi2::import::read_model_description(&xml).unwrap();
+        assert_eq!(description.model_identifier, id);
+        // the GUID of the XML is the one in the resources
+        let resources: serde_json::Value =
+            serde_json::from_slice(get(&format!("resources/{json}"))).unwrap();
+        assert_eq!(resources["guid"].as_str().unwrap(), description.guid);
+        // the library is an ELF shared object exporting the FMI functions
+        let so = get(&format!("binaries/linux64/{id}.so"));
+        assert_eq!(&so[..4], b"\x7fELF");
+        assert!(so.windows(15).any(|w| w == b"fmi2Instantiate"));
+    }
+    assert!(!out.join(".mechanical.fmu.partial").exists());
+}
+
+#[test]
+fn a_unit_with_a_broken_description_refuses_to_instantiate() {
+    let dir = scratch("broken");
+    let scene = sliding_contact(&dir, 100);
+    let out = dir.join("fmus");
+    let o = grit(&[
+        "fmu",
+        scene.to_str().unwrap(),
+        "--out-dir",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // unpack the thermal FMU and break its description
+    let unpacked = dir.join("thermal");
+    for (name, bytes) in unzip(&out.join("thermal.fmu")) {
+        let path = unpacked.join(name);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, bytes).unwrap();
+    }
+    let unit = grit_coupling::fmi2::import::SharedUnit::load(&unpacked, "ok");
+    assert!(unit.is_ok(), "{:?}", unit.err());
+    drop(unit);
+    std::fs::write(unpacked.join("resources/thermal.json"), "{ \"guid\": 3,").unwrap();
+    let e = grit_coupling::fmi2::import::SharedUnit::load(&unpacked, "broken")
+        .err()
+        .expect("a broken description is refused");
+    assert!(e.contains("fmi2Instantiate failed"), "{e}");
+    assert!(
+        e.contains("thermal.json:1: the unit description does not parse"),
+        "{e}"
+    );
+}

@@ -1,0 +1,74 @@
+//! The thermal unit as plain, serialisable data: what `grit fmu` writes into
+//! an FMU's resources (`thermal.json`) and what the exported unit reads back
+//! at instantiation.
+
+use crate::setup::ThermalSetup;
+use crate::unit::ThermalUnit;
+use serde::{Deserialize, Serialize};
+
+/// Everything [`ThermalUnit`] is built from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ThermalDescription {
+    /// The FMU's GUID; an importer giving another one is refused.
+    pub guid: String,
+    pub setup: ThermalSetup,
+    /// P of the pair list.
+    pub pair_capacity: usize,
+    /// Named particle sets (0-based indices) whose heat intake is reported.
+    pub monitored: Vec<(String, Vec<usize>)>,
+    /// Unit labels of lengths and energies.
+    pub length: String,
+    pub energy: String,
+    /// Threads of the instance's own pool.
+    pub threads: usize,
+}
+
+impl ThermalDescription {
+    /// File name inside the FMU's resources folder.
+    pub const FILE: &'static str = "thermal.json";
+
+    /// The unit, in its instantiated state.
+    pub fn unit(&self) -> Result<ThermalUnit, String> {
+        ThermalUnit::new(
+            self.setup.clone(),
+            self.pair_capacity,
+            self.monitored.clone(),
+            &self.length,
+            &self.energy,
+        )
+        .map_err(|e| e.to_string())
+    }
+
+    /// Reads `FILE` from a resources folder; the message names the file.
+    pub fn read(resources: &std::path::Path) -> Result<Self, String> {
+        let path = resources.join(Self::FILE);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("{}: cannot read the unit description: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| {
+            format!(
+                "{}:{}: the unit description does not parse: {e}",
+                path.display(),
+                e.line()
+            )
+        })
+    }
+}
+
+/// The exported unit (`thermal/fmu`) reads its description from the FMU's
+/// resources and refuses an importer's GUID that is not the description's.
+impl grit_coupling::fmi2::export::ExportedUnit for ThermalUnit {
+    fn instantiate(resources: &std::path::Path, guid: &str) -> Result<Self, String> {
+        let d = ThermalDescription::read(resources)?;
+        if d.guid != guid {
+            return Err(format!(
+                "fmuGUID {guid} is not this unit's ({}): the modelDescription.xml and the resources come from different FMUs",
+                d.guid
+            ));
+        }
+        Ok(d.unit()?.with_threads(d.threads))
+    }
+
+    fn threads(&self) -> usize {
+        self.threads()
+    }
+}
