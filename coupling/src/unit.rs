@@ -205,6 +205,58 @@ pub fn lookup(variables: &[Variable], reference: u32) -> Result<&Variable, UnitE
     }
 }
 
+/// The causality of every value reference of a unit whose references are
+/// 0, 1, …, len − 1 in the order of its variables: checks a list of references
+/// reading one byte per reference instead of the [`Variable`] structs.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ReferenceTable {
+    causality: Vec<Causality>,
+}
+
+impl ReferenceTable {
+    /// The table of `variables`; `None` unless `variables[k]` has reference k.
+    pub fn new(variables: &[Variable]) -> Option<Self> {
+        variables
+            .iter()
+            .enumerate()
+            .all(|(k, v)| v.value_reference as usize == k)
+            .then(|| ReferenceTable {
+                causality: variables.iter().map(|v| v.causality).collect(),
+            })
+    }
+
+    /// Refuses the first reference that is not one of the unit's.
+    pub fn check_known(&self, refs: &[u32]) -> Result<(), UnitError> {
+        match refs.iter().find(|&&r| r as usize >= self.causality.len()) {
+            Some(&r) => Err(UnitError::UnknownReference(r)),
+            None => Ok(()),
+        }
+    }
+
+    /// Refuses the first reference that is unknown or may not be set now
+    /// (as [`LifeCycle::check_settable`], whose message it gives).
+    pub fn check_settable(
+        &self,
+        life: &LifeCycle,
+        variables: &[Variable],
+        refs: &[u32],
+    ) -> Result<(), UnitError> {
+        let step_mode = life.state() == State::StepMode;
+        for &r in refs {
+            let allowed = match self.causality.get(r as usize) {
+                None => return Err(UnitError::UnknownReference(r)),
+                Some(Causality::Input) => true,
+                Some(Causality::Parameter) => !step_mode,
+                Some(_) => false,
+            };
+            if !allowed {
+                life.check_settable(&variables[r as usize])?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Refuses `call` when `references` and `values` differ in length.
 pub fn check_lengths(call: Call, references: usize, values: usize) -> Result<(), UnitError> {
     if references == values {

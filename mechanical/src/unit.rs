@@ -37,8 +37,8 @@
 use crate::setup::Dimension;
 use crate::solver::{ConductionPairs, MechanicalSolver};
 use grit_coupling::unit::{
-    Call, LifeCycle, STEP_TOLERANCE, Unit, UnitError, check_interval, check_lengths, check_step,
-    lookup,
+    Call, LifeCycle, ReferenceTable, STEP_TOLERANCE, Unit, UnitError, check_interval,
+    check_lengths, check_step,
 };
 use grit_coupling::{Causality, Variable};
 
@@ -140,6 +140,10 @@ enum Slot {
 #[derive(Debug)]
 pub struct MechanicalUnit {
     solver: MechanicalSolver,
+    /// Causality per value reference, for the checks of get/set.
+    references: ReferenceTable,
+    /// Storage index of each particle id, refreshed after every step.
+    index: Vec<u32>,
     life: LifeCycle,
     /// Threads of the pool an exported instance runs in (1 unless set).
     threads: usize,
@@ -329,6 +333,8 @@ impl MechanicalUnit {
             .map_or_else(|| vec![DEFAULT_TEMPERATURE; n], <[f64]>::to_vec);
         let mut unit = MechanicalUnit {
             threads: 1,
+            references: ReferenceTable::new(&variables).expect("references 0..len in order"),
+            index: solver.index_of_id(),
             solver,
             life: LifeCycle::new(),
             variables,
@@ -410,6 +416,13 @@ impl MechanicalUnit {
     /// The conduction pair list behind the pair outputs (ids from 0).
     pub fn pairs(&self) -> &ConductionPairs {
         &self.pairs
+    }
+
+    /// The storage index of each id, after a step that may have reordered the particles.
+    fn refresh_index(&mut self) {
+        for (i, &id) in self.solver.particles().id.iter().enumerate() {
+            self.index[id as usize] = i as u32;
+        }
     }
 
     /// Records an overflow of P (and empties the list) or clears the record.
@@ -529,12 +542,9 @@ impl Unit for MechanicalUnit {
     fn get_real(&self, refs: &[u32], out: &mut [f64]) -> Result<(), UnitError> {
         self.life.check(Call::GetReal)?;
         check_lengths(Call::GetReal, refs.len(), out.len())?;
-        for &r in refs {
-            lookup(&self.variables, r)?;
-        }
-        let index = self.solver.index_of_id();
+        self.references.check_known(refs)?;
         for (o, &r) in out.iter_mut().zip(refs) {
-            *o = self.value(self.locate(r), &index);
+            *o = self.value(self.locate(r), &self.index);
         }
         Ok(())
     }
@@ -543,9 +553,8 @@ impl Unit for MechanicalUnit {
         self.life.check(Call::SetReal)?;
         check_lengths(Call::SetReal, refs.len(), values.len())?;
         // every reference is checked before any value is written
-        for &r in refs {
-            self.life.check_settable(lookup(&self.variables, r)?)?;
-        }
+        self.references
+            .check_settable(&self.life, &self.variables, refs)?;
         for (&r, &v) in refs.iter().zip(values) {
             // only the T block is settable
             if let Slot::Particle(Block::Temperature, id) = self.locate(r) {
@@ -580,12 +589,14 @@ impl Unit for MechanicalUnit {
                 self.heat[id as usize] += d;
             }
             if self.solver.went_non_finite() {
+                self.refresh_index();
                 return Err(UnitError::StepFailed(format!(
                     "a particle position went non-finite at t = {:e}",
                     self.time()
                 )));
             }
         }
+        self.refresh_index();
         self.solver.conduction_pairs(&mut self.pairs);
         self.check_capacity();
         if let Some(m) = self.overflow {

@@ -34,7 +34,7 @@ use crate::report::LastStep;
 use crate::setup::{IntegratorKind, ThermalSetup};
 use crate::solver::{Checkpoint, ThermalSolver};
 use grit_coupling::unit::{
-    Call, LifeCycle, Unit, UnitError, check_interval, check_lengths, check_step, lookup,
+    Call, LifeCycle, ReferenceTable, Unit, UnitError, check_interval, check_lengths, check_step,
 };
 use grit_coupling::{Causality, Variable};
 
@@ -169,6 +169,8 @@ impl Layout {
 /// docs/coupling.md. `Send`: the master may step it on another thread.
 pub struct ThermalUnit {
     solver: ThermalSolver,
+    /// Causality per value reference, for the checks of get/set.
+    references: ReferenceTable,
     graph: ConductanceGraph,
     /// Threads of the pool an exported instance runs in (1 unless set).
     threads: usize,
@@ -324,6 +326,7 @@ impl ThermalUnit {
         let variables = Self::describe(&layout, &names, length, energy);
         let mut unit = ThermalUnit {
             threads: 1,
+            references: ReferenceTable::new(&variables).expect("references 0..len in order"),
             graph: ConductanceGraph::new(n),
             life: LifeCycle::new(),
             variables,
@@ -764,9 +767,7 @@ impl Unit for ThermalUnit {
     fn get_real(&self, refs: &[u32], out: &mut [f64]) -> Result<(), UnitError> {
         self.life.check(Call::GetReal)?;
         check_lengths(Call::GetReal, refs.len(), out.len())?;
-        for &r in refs {
-            lookup(&self.variables, r)?;
-        }
+        self.references.check_known(refs)?;
         for (o, &r) in out.iter_mut().zip(refs) {
             let slot = self
                 .layout
@@ -781,9 +782,8 @@ impl Unit for ThermalUnit {
         self.life.check(Call::SetReal)?;
         check_lengths(Call::SetReal, refs.len(), values.len())?;
         // every reference is checked before any value is written
-        for &r in refs {
-            self.life.check_settable(lookup(&self.variables, r)?)?;
-        }
+        self.references
+            .check_settable(&self.life, &self.variables, refs)?;
         for (&r, &v) in refs.iter().zip(values) {
             match self.layout.locate(r) {
                 Some(Slot::Scalar(Scalar::PairCount)) => self.pair_count = v,
