@@ -2,6 +2,7 @@
 
 mod bench;
 mod coupled;
+mod damage;
 mod fmu;
 mod output;
 mod plot;

@@ -1,6 +1,7 @@
 //! `grit run`: a scene from its file to the trajectory and the summary.
 
 use crate::coupled::{Coupled, Profile};
+use crate::damage::DamageProfile;
 use crate::output::trajectory::{
     FieldSpec, Frame, SeriesSpec, TrajectoryHeader, TrajectoryWriter, Units as OutUnits,
 };
@@ -386,6 +387,7 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         .coupled()
         .and_then(|_| scene.thermal.as_ref()?.profile)
         .map(|(axis, bins)| Profile::new(m, axis, bins));
+    let damage = (scene.damage.as_ref()).map(|d| DamageProfile::new(d, &scene.setup, m));
     let field = |name: &str, units: &str, long: &str| FieldSpec {
         name: name.into(),
         units: units.into(),
@@ -437,6 +439,7 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
             .into_iter()
             .chain(profile.iter().flat_map(|p| p.series_specs(u)))
             .chain(engine.coupled().into_iter().flat_map(|c| c.series_specs(u)))
+            .chain(damage.iter().flat_map(DamageProfile::series_specs))
             .collect(),
         series_labels: ["group_force", "group_displacement"]
             .iter()
@@ -495,6 +498,9 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
                 series.extend(values);
             }
             series.extend(c.series_values());
+        }
+        if let Some(d) = &damage {
+            series.extend(d.series_values(engine.solver()));
         }
         let m = engine.solver();
         let mut d = frame_data(m, &mut order);
@@ -589,6 +595,9 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
             "mean_second_half": half.iter().sum::<f64>() / half.len() as f64,
             "frames_averaged": half.len(),
         });
+    }
+    if let Some(d) = &damage {
+        summary["damage"] = d.summary(engine.solver());
     }
     if let Some(c) = engine.coupled_mut() {
         summary["thermal"] = c.summary(&scene);

@@ -144,7 +144,7 @@ impl Periodicity {
 }
 
 /// Linked-cell grid over a box; periodic axes wrap over the periodic box.
-struct Grid {
+pub(crate) struct Grid {
     lower: [f64; 3],
     cell: [f64; 3],
     n: [usize; 3],
@@ -158,7 +158,7 @@ const EMPTY: u32 = u32::MAX;
 impl Grid {
     /// A grid over [lower, upper] with cells no smaller than `min_cell` and at
     /// most about `max_cells` cells.
-    fn new(
+    pub(crate) fn new(
         lower: [f64; 3],
         upper: [f64; 3],
         wrap: [bool; 3],
@@ -227,7 +227,7 @@ impl Grid {
         (c[2] * self.n[1] + c[1]) * self.n[0] + c[0]
     }
 
-    fn insert(&mut self, id: u32, p: &[f64; 3]) {
+    pub(crate) fn insert(&mut self, id: u32, p: &[f64; 3]) {
         let cell = self.index(self.coord(p));
         if self.next.len() <= id as usize {
             self.next.resize(id as usize + 1, EMPTY);
@@ -237,7 +237,7 @@ impl Grid {
     }
 
     /// The distinct cells around the cell of `p` (3 per axis, fewer where the grid is thin).
-    fn neighbour_cells(&self, p: &[f64; 3], out: &mut Vec<usize>) {
+    pub(crate) fn neighbour_cells(&self, p: &[f64; 3], out: &mut Vec<usize>) {
         out.clear();
         let c = self.coord(p);
         let range = |a: usize| -> Vec<usize> {
@@ -268,7 +268,7 @@ impl Grid {
         }
     }
 
-    fn for_each_in(&self, cell: usize, mut f: impl FnMut(u32)) {
+    pub(crate) fn for_each_in(&self, cell: usize, mut f: impl FnMut(u32)) {
         let mut id = self.head[cell];
         while id != EMPTY {
             f(id);

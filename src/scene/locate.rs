@@ -38,6 +38,7 @@ pub(crate) enum BlockKind {
     Particles,
     Lattice,
     Packing,
+    Clusters,
 }
 
 /// A block of particles of the scene file and the particles it made.
@@ -64,7 +65,7 @@ impl BlockInfo {
         let found = match (self.kind, field) {
             (BlockKind::Particles, "position") => listed("positions", "positions"),
             (BlockKind::Lattice, "position") => listed("origin", "origin"),
-            (BlockKind::Packing, "position") => listed("lower", "lower"),
+            (BlockKind::Packing | BlockKind::Clusters, "position") => listed("lower", "lower"),
             (_, "radius") => listed("radii", "radius").or_else(|| {
                 s.key_line("radius_min")
                     .map(|l| (l, "radius_min".to_string()))

@@ -7,6 +7,8 @@
 //! finds later (a [`grit_mechanical::SetupError`]) can be located in the file
 //! too ([`SceneSource::locate`]).
 
+mod clusters;
+mod damage;
 mod dense;
 mod error;
 mod generate;
@@ -17,12 +19,15 @@ mod thermal;
 mod validate;
 
 #[cfg(test)]
+mod abrasion_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod thermal_tests;
 
 use std::path::{Path, PathBuf};
 
+pub use damage::{DamageSettings, Surface};
 pub use error::SceneError;
 #[allow(unused_imports)]
 pub use locate::{ParticleOrigin, SceneSource};
@@ -112,6 +117,8 @@ pub struct Scene {
     pub thermal: Option<ThermalScene>,
     /// `[coupling]`, present (with defaults) whenever `thermal` is.
     pub coupling: Option<CouplingSettings>,
+    /// `[damage]`: the broken-joint profile to record, if asked.
+    pub damage: Option<DamageSettings>,
 }
 
 /// Reads and checks the scene file at `path`; messages name the file as `path`

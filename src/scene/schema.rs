@@ -26,6 +26,8 @@ pub(crate) const TOP_KEYS: &[&str] = &[
     "particles",
     "lattice",
     "packing",
+    "clusters",
+    "damage",
     "thermal",
     "coupling",
 ];
@@ -545,6 +547,8 @@ pub(crate) enum BlockBody {
         max_attempts: Option<u64>,
         max_iterations: Option<u64>,
     },
+    /// `[[clusters]]` (src/scene/clusters.rs).
+    Clusters(super::clusters::ClusterBody),
 }
 
 pub(crate) struct RawBlock<'a> {

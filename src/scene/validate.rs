@@ -9,6 +9,7 @@ use grit_mechanical::setup::{
 };
 use toml_edit::Document;
 
+use super::clusters;
 use super::dense::{self, Relaxation};
 use super::error::{SceneError, num};
 use super::generate::{self, MAX_PARTICLES, PackingMethod, PackingSpec, Periodicity, Target};
@@ -549,6 +550,11 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     })? {
         blocks.push(read_packing(offset, sec)?);
     }
+    for (offset, sec) in array_sections(&cx, root, "clusters", clusters::CLUSTERS_KEYS, |_, i| {
+        format!("[[clusters]] #{}", i + 1)
+    })? {
+        blocks.push(clusters::read_clusters(offset, sec)?);
+    }
     blocks.sort_by_key(|b| b.offset);
     if blocks.is_empty() {
         return Err(cx.err(
@@ -633,6 +639,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 y_zero(&lower.key, lower.line, &lower.v)?;
                 y_zero(&upper.key, upper.line, &upper.v)?;
             }
+            BlockBody::Clusters(c) => expected_total += c.particles() as f64,
         }
         // Velocities: 2D keeps y = 0; angular velocities are about y only.
         if two_d {
@@ -699,7 +706,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 let r = vec![radius.v; p.len()];
                 Some((p, r))
             }
-            BlockBody::Packing { .. } => None,
+            BlockBody::Packing { .. } | BlockBody::Clusters(_) => None,
         });
     }
     // ... on periodic axes inside the box ...
@@ -714,7 +721,9 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                                 (positions.elem_line(i), positions.elem_key(i))
                             }
                             BlockBody::Lattice { origin, .. } => (origin.line, origin.key.clone()),
-                            BlockBody::Packing { .. } => (b.sec.line(), String::new()),
+                            BlockBody::Packing { .. } | BlockBody::Clusters(_) => {
+                                (b.sec.line(), String::new())
+                            }
                         };
                         let what = if b.kind == BlockKind::Lattice {
                             format!("node {i} at ")
@@ -737,9 +746,23 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
             }
         }
     }
-    // ... then the packings, in file order, around everything placed so far.
+    // ... then the packings and clusters, in file order, around everything
+    // placed so far.
     for k in 0..blocks.len() {
         let b = &blocks[k];
+        if let BlockBody::Clusters(c) = &b.body {
+            let cluster_context = clusters::Context {
+                two_d,
+                periodic,
+                box_lower,
+                box_upper,
+                per: &per,
+                tolerance: ids[k].2.map_or(0.0, |s| solids[s].tolerance),
+                existing: &clusters::placed_so_far(&made),
+            };
+            made[k] = Some(clusters::place(&b.sec, c, &cluster_context)?);
+            continue;
+        }
         let BlockBody::Packing {
             lower,
             upper,
@@ -851,11 +874,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
                 ),
             ));
         }
-        let existing: Vec<([f64; 3], f64)> = made
-            .iter()
-            .flatten()
-            .flat_map(|(p, r)| p.iter().copied().zip(r.iter().copied()))
-            .collect();
+        let existing = clusters::placed_so_far(&made);
         let goal = match target {
             Target::Count(n) => format!("count = {n}"),
             Target::Fraction(f) => format!("volume_fraction = {}", num(*f)),
@@ -941,6 +960,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     if particles.is_empty() {
         return Err(cx.err(1, "", "particles", "the scene has no particles"));
     }
+    let damage = super::damage::damage(&cx, root, &solid_names, two_d, periodic, &particles)?;
 
     let mut source = SceneSource {
         file_name: file.to_string(),
@@ -1033,6 +1053,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         source,
         thermal: thermal_scene,
         coupling,
+        damage,
     })
 }
 
