@@ -3,6 +3,7 @@
 mod bench;
 mod coupled;
 mod damage;
+mod damage_plot;
 mod fmu;
 mod output;
 mod plot;
@@ -84,11 +85,18 @@ enum Command {
         unit_ratio: Option<u64>,
     },
     /// Draw PNG figures (temperature profile, heat partition, friction) from a
-    /// coupled run's trajectory.
+    /// coupled run's trajectory, or, with --compare, the broken-joint profiles
+    /// of several runs on one figure.
     Plot {
         /// Trajectory (.nc) written by `grit run`.
-        file: PathBuf,
-        /// Folder for the figures (default: the folder of FILE).
+        #[arg(required_unless_present = "compare")]
+        file: Option<PathBuf>,
+        /// Trajectories of scenes with [damage]: their broken-joint profiles on
+        /// one figure (paper Fig. 3).
+        #[arg(long, num_args = 1.., conflicts_with = "file")]
+        compare: Vec<PathBuf>,
+        /// Folder for the figures (default: the folder of FILE); with --compare,
+        /// the PNG file (default: damage_compare.png beside the first file).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -145,7 +153,10 @@ fn main() -> ExitCode {
             repeats,
             unit_ratio,
         } => run_bench(&data, &threads, steps, warmup, repeats, unit_ratio),
-        Command::Plot { file, out } => plot::run(&file, out.as_deref()),
+        Command::Plot { file, compare, out } => match file {
+            Some(file) => plot::run(&file, out.as_deref()),
+            None => damage_plot::run(&compare, out.as_deref()),
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -24,7 +24,7 @@ use plotters::style::text_anchor;
 /// The bundled font (DejaVu Sans 2.37, unmodified; license beside it).
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 /// The family name every text style here (and plotters' defaults) asks for.
-const FONT_FAMILY: &str = "sans-serif";
+pub(crate) const FONT_FAMILY: &str = "sans-serif";
 
 /// A file that has none of these series is not a coupled run: nothing to plot.
 const COUPLED_SERIES: &[&str] = &["temperature_profile", "heat_into"];
@@ -150,7 +150,7 @@ pub fn plot(file: &Path, out: Option<&Path>) -> Result<Report, String> {
 }
 
 /// Registers the bundled font with plotters once per process.
-fn register_font() -> Result<(), String> {
+pub(crate) fn register_font() -> Result<(), String> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, FONT).is_ok()
@@ -165,12 +165,21 @@ fn register_font() -> Result<(), String> {
 /// Draws `fig` in memory, encodes it and writes it to `path` through a temporary
 /// file in the same folder.
 fn render(fig: &dyn Figure, traj: &Trajectory, path: &Path) -> Result<(), String> {
-    let (w, h) = fig.size();
+    render_with(fig.size(), path, |area| fig.draw(traj, area))
+}
+
+/// Draws with `draw` on a white image of `(w, h)` pixels in memory, encodes
+/// it and writes it to `path` through a temporary file in the same folder.
+pub(crate) fn render_with(
+    (w, h): (u32, u32),
+    path: &Path,
+    draw: impl FnOnce(&Area<'_>) -> Result<(), String>,
+) -> Result<(), String> {
     let mut pixels = vec![255u8; w as usize * h as usize * 3];
     {
         let area = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
         area.fill(&WHITE).map_err(drawing)?;
-        fig.draw(traj, &area)?;
+        draw(&area)?;
         area.present().map_err(drawing)?;
     }
     let mut png = Vec::new();
@@ -195,7 +204,7 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
     })
 }
 
-fn drawing<E: std::fmt::Display>(e: E) -> String {
+pub(crate) fn drawing<E: std::fmt::Display>(e: E) -> String {
     format!("drawing failed: {e}")
 }
 
@@ -266,6 +275,14 @@ impl Trajectory {
 
     pub fn frames(&self) -> usize {
         self.frames
+    }
+
+    /// The global attribute `title`, if the file has one.
+    pub fn title(&self) -> Option<String> {
+        match self.file.attribute("title")?.value().ok()? {
+            netcdf::AttributeValue::Str(s) => Some(s.trim().to_string()),
+            _ => None,
+        }
     }
 
     /// Whether the file has a variable `name`.
