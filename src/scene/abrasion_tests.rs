@@ -1,5 +1,6 @@
 //! Loader tests of the abrasion scenes: `[[clusters]]` (the abrasive plates)
-//! and `[damage]` (the broken-joint profile).
+//! and `[damage]` (the broken-joint profile), and the four shipped scenes of
+//! Table 1.
 
 use grit_mechanical::MechanicalSolver;
 use grit_mechanical::setup::RuptureSpec;
@@ -414,4 +415,87 @@ fn the_new_keys_are_documented() {
             );
         }
     }
+}
+
+/// (file, plates, plate radius / silica mean radius) of Table 1.
+const TABLE_1: [(&str, &str, usize, f64); 4] = [
+    (
+        "DiscreteBig",
+        include_str!("../../scenarios/abrasion_discrete_big.toml"),
+        6,
+        2.0,
+    ),
+    (
+        "LayerOfLittle",
+        include_str!("../../scenarios/abrasion_layer_of_little.toml"),
+        39,
+        1.0,
+    ),
+    (
+        "DiscreteLittle",
+        include_str!("../../scenarios/abrasion_discrete_little.toml"),
+        19,
+        1.0,
+    ),
+    (
+        "LayerOfBig",
+        include_str!("../../scenarios/abrasion_layer_of_big.toml"),
+        24,
+        2.0,
+    ),
+];
+
+#[test]
+fn the_four_scenes_of_table_1() {
+    let mut loads = Vec::new();
+    for (name, text, plates, size) in TABLE_1 {
+        let s = parse(text, &format!("scenarios/{name}.toml")).unwrap();
+        assert!(s.title.contains(name), "{}", s.title);
+        let silica = s
+            .setup
+            .solids
+            .iter()
+            .position(|x| x.name == "silica")
+            .unwrap();
+        let abrasive = s
+            .setup
+            .solids
+            .iter()
+            .position(|x| x.name == "plates")
+            .unwrap();
+        assert_eq!(
+            s.setup.solids[abrasive].bond.rupture,
+            RuptureSpec::Unbreakable
+        );
+        assert!(matches!(
+            s.setup.solids[silica].bond.rupture,
+            RuptureSpec::Equivalent { .. }
+        ));
+        assert_eq!(s.stop.detached, Some((silica, 150)), "{name}");
+        assert!(s.stop.end_time.is_some(), "{name}: no safety stop");
+        assert_eq!(s.damage.as_ref().map(|d| d.solid), Some(silica));
+        let p = &s.setup.particles;
+        let members: Vec<_> = p.iter().filter(|q| q.solid == Some(silica)).collect();
+        let mean = members.iter().map(|q| q.radius).sum::<f64>() / members.len() as f64;
+        let plate: Vec<_> = p.iter().filter(|q| q.solid == Some(abrasive)).collect();
+        assert_eq!(plate.len(), 4 * plates, "{name}");
+        assert!(
+            (plate[0].radius / mean - size).abs() < 0.02 * size,
+            "{name}: {}",
+            plate[0].radius / mean
+        );
+        assert_eq!(s.setup.periodic, [true, false, false]);
+        // one wall driven along x, one loaded along z
+        let motions: Vec<_> = s.setup.groups.iter().map(|g| g.motion).collect();
+        assert!(motions.iter().any(
+            |m| matches!(m, grit_mechanical::setup::Motion::Velocity(v) if v.x > 0.0 && v.z == 0.0)
+        ));
+        let load = motions.iter().find_map(|m| match m {
+            grit_mechanical::setup::Motion::Force { axis: 2, force, .. } => Some(*force),
+            _ => None,
+        });
+        loads.push(load.expect("a wall under a normal load"));
+    }
+    // the four cases differ by their abrasive only
+    assert!(loads.iter().all(|&l| l == loads[0] && l < 0.0), "{loads:?}");
 }
