@@ -13,7 +13,8 @@ use plotters::prelude::*;
 
 use crate::damage::fit_exponential;
 use crate::plot::{
-    Area, FONT_FAMILY, Trajectory, color, drawing, number, register_font, render_with,
+    Area, FONT_FAMILY, Trajectory, color, draw_legend, draw_mesh, drawing, register_font,
+    render_with,
 };
 
 /// Pixel size of the figure.
@@ -168,19 +169,11 @@ pub fn draw(profiles: &[Profile], area: &Area<'_>) -> Result<(), String> {
         .y_label_area_size(80)
         .build_cartesian_2d(0.0..x_max, (y_lo..y_hi).log_scale())
         .map_err(drawing)?;
-    let tick = |v: &f64| number(*v);
-    chart
-        .configure_mesh()
-        .x_desc("depth below the surface / mean radius")
-        .y_desc("broken joints per bin")
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style((FONT_FAMILY, 15))
-        .axis_desc_style((FONT_FAMILY, 18))
-        .light_line_style(RGBColor(235, 235, 235))
-        .bold_line_style(RGBColor(210, 210, 210))
-        .draw()
-        .map_err(drawing)?;
+    draw_mesh(
+        &mut chart,
+        "depth below the surface / mean radius",
+        "broken joints per bin",
+    )?;
     for (k, p) in profiles.iter().enumerate() {
         let c = color(k);
         let points = nonzero(p);
@@ -206,15 +199,7 @@ pub fn draw(profiles: &[Profile], area: &Area<'_>) -> Result<(), String> {
                 .map_err(drawing)?;
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FONT_FAMILY, 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(drawing)?;
-    Ok(())
+    draw_legend(&mut chart)
 }
 
 #[cfg(test)]

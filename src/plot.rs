@@ -18,6 +18,7 @@ use std::sync::OnceLock;
 
 use image::ImageEncoder;
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor;
 
@@ -576,19 +577,7 @@ pub fn draw_lines(
         .y_label_area_size(90)
         .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
         .map_err(drawing)?;
-    let tick = |v: &f64| number(*v);
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style((FONT_FAMILY, 15))
-        .axis_desc_style((FONT_FAMILY, 18))
-        .light_line_style(RGBColor(235, 235, 235))
-        .bold_line_style(RGBColor(210, 210, 210))
-        .draw()
-        .map_err(drawing)?;
+    draw_mesh(&mut chart, x_label, y_label)?;
     for line in lines {
         let style = line.color.stroke_width(2);
         for (k, run) in finite_runs(&line.points).into_iter().enumerate() {
@@ -606,6 +595,42 @@ pub fn draw_lines(
     if entries == 0 {
         return Ok(());
     }
+    draw_legend(&mut chart)
+}
+
+/// The axes of every chart here: labels, tick format, fonts and grid.
+pub(crate) fn draw_mesh<X, Y>(
+    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<X, Y>>,
+    x_label: &str,
+    y_label: &str,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let tick = |v: &f64| number(*v);
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style((FONT_FAMILY, 15))
+        .axis_desc_style((FONT_FAMILY, 18))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(210, 210, 210))
+        .draw()
+        .map_err(drawing)
+}
+
+/// The legend of every chart here, upper right on a light box.
+pub(crate) fn draw_legend<'a, 'b: 'a, X, Y>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
@@ -613,8 +638,7 @@ pub fn draw_lines(
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()
-        .map_err(drawing)?;
-    Ok(())
+        .map_err(drawing)
 }
 
 // ---------------------------------------------------------------------------

@@ -22,18 +22,7 @@ fn scratch(name: &str) -> PathBuf {
 fn run_small(dir: &Path, threads: &str) -> (PathBuf, serde_json::Value) {
     let out = dir.join(format!("small-{threads}.nc"));
     let summary = dir.join(format!("small-{threads}.json"));
-    let o = grit(&[
-        "run",
-        SMALL,
-        "--out",
-        out.to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-        "--threads",
-        threads,
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let json = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let json = common::run_with_summary(Path::new(SMALL), &out, &summary, threads);
     (out, json)
 }
 

@@ -5,8 +5,6 @@
 
 mod common;
 
-use common::grit;
-
 use std::path::{Path, PathBuf};
 
 fn scratch(name: &str) -> PathBuf {
@@ -19,18 +17,7 @@ fn run(dir: &Path, name: &str, text: &str, threads: &str) -> (PathBuf, serde_jso
     std::fs::write(&scene, text).unwrap();
     let out = dir.join(format!("{name}.nc"));
     let summary = dir.join(format!("{name}.json"));
-    let o = grit(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-        "--threads",
-        threads,
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let json = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let json = common::run_with_summary(&scene, &out, &summary, threads);
     (out, json)
 }
 

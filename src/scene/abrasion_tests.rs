@@ -216,93 +216,111 @@ count = 30
     assert!(off_plane.count() > 0);
 }
 
+/// Each case: (edit of BASE: from, to), the text on the refused line, the key,
+/// a fragment of the message.
+type Refusal<'a> = ((&'a str, &'a str), &'a str, &'a str, &'a str);
+
+#[track_caller]
+fn refuses_all(cases: &[Refusal]) {
+    for &((from, to), line, key, fragment) in cases {
+        let t = edit(from, to);
+        refused(&t, line_of(&t, line), key, fragment);
+    }
+}
+
 #[test]
 fn refuses_cluster_blocks_with_file_line_and_key() {
-    let t = edit("solid = \"plates\"\nlower", "lower");
-    refused(
-        &t,
-        line_of(&t, "[[clusters]]"),
-        "solid",
-        "joints of their solid",
-    );
-    let t = edit("size = 4", "size = 0");
-    refused(
-        &t,
-        line_of(&t, "size = 0"),
-        "size",
-        "must be in 1..=1000, got 0",
-    );
-    let t = edit("count = 20", "count = 0");
-    refused(
-        &t,
-        line_of(&t, "count = 0"),
-        "count",
-        "must be in 1..=1000000, got 0",
-    );
-    let t = edit("radius = 0.0005\nsize", "radius = -0.0005\nsize");
-    refused(&t, line_of(&t, "radius = -0.0005"), "radius", "must be > 0");
-    let t = edit("seed = 3", "seed = 3\norientation = \"y\"");
-    refused(&t, line_of(&t, "orientation"), "orientation", "x–z plane");
-    let t = edit("seed = 3", "seed = 3\norientation = \"diagonal\"");
-    refused(
-        &t,
-        line_of(&t, "orientation"),
-        "orientation",
-        "must be one of",
-    );
-    let t = edit("upper = [0.04, 0.0, 0.01]", "upper = [0.04, 0.001, 0.01]");
-    refused(
-        &t,
-        line_of(&t, "upper = [0.04, 0.001"),
-        "upper[1]",
-        "y must be 0",
-    );
-    let t = edit("seed = 3", "seed = 3\nspacing = 2.0");
-    refused(&t, line_of(&t, "spacing"), "spacing", "unknown key");
-    let t = edit("solid = \"plates\"\nlower", "solid = \"plate\"\nlower");
-    refused(
-        &t,
-        line_of(&t, "\"plate\""),
-        "solid",
-        "did you mean \"plates\"",
-    );
-    // a box too low for a particle, too short for a cluster along its axis
-    let t = edit("upper = [0.04, 0.0, 0.01]", "upper = [0.04, 0.0, 0.0009]");
-    refused(
-        &t,
-        line_of(&t, "upper = [0.04, 0.0, 0.0009]"),
-        "upper",
-        "narrower than a cluster",
-    );
-    let t = edit("seed = 3", "seed = 3\norientation = \"z\"")
-        .replace("upper = [0.04, 0.0, 0.01]", "upper = [0.04, 0.0, 0.003]");
-    refused(
-        &t,
-        line_of(&t, "upper = [0.04, 0.0, 0.003]"),
-        "upper",
-        "its length 0.004",
-    );
-    // along the periodic axis: inside the domain's period or exactly it
-    let t = edit(
-        "lower = [0.0, 0.0, 0.0]\nupper = [0.04, 0.0, 0.01]",
-        "lower = [-0.01, 0.0, 0.0]\nupper = [0.04, 0.0, 0.01]",
-    );
-    refused(
-        &t,
-        line_of(&t, "upper = [0.04, 0.0, 0.01]"),
-        "upper",
-        "periodic axis x",
-    );
-    // more than the box can hold, at once; more than random addition reaches
-    let t = edit("count = 20", "count = 400");
-    refused(
-        &t,
-        line_of(&t, "count = 400"),
-        "count",
-        "above even the closest packing",
-    );
-    let t = edit("count = 20", "count = 100\nmax_attempts = 5000");
-    refused(&t, line_of(&t, "count = 100"), "count", "cannot be reached");
+    let z = "seed = 3";
+    let box_top = "upper = [0.04, 0.0, 0.01]";
+    refuses_all(&[
+        (
+            ("solid = \"plates\"\nlower", "lower"),
+            "[[clusters]]",
+            "solid",
+            "joints of their solid",
+        ),
+        (
+            ("size = 4", "size = 0"),
+            "size = 0",
+            "size",
+            "must be in 1..=1000, got 0",
+        ),
+        (
+            ("count = 20", "count = 0"),
+            "count = 0",
+            "count",
+            "must be in 1..=1000000, got 0",
+        ),
+        (
+            ("radius = 0.0005\nsize", "radius = -0.0005\nsize"),
+            "-0.0005",
+            "radius",
+            "must be > 0",
+        ),
+        (
+            (z, "seed = 3\norientation = \"y\""),
+            "orientation",
+            "orientation",
+            "x–z plane",
+        ),
+        (
+            (z, "seed = 3\norientation = \"diagonal\""),
+            "orientation",
+            "orientation",
+            "must be one of",
+        ),
+        (
+            (box_top, "upper = [0.04, 0.001, 0.01]"),
+            "0.001, 0.01",
+            "upper[1]",
+            "y must be 0",
+        ),
+        (
+            (z, "seed = 3\nspacing = 2.0"),
+            "spacing",
+            "spacing",
+            "unknown key",
+        ),
+        (
+            ("solid = \"plates\"\nlower", "solid = \"plate\"\nlower"),
+            "\"plate\"",
+            "solid",
+            "did you mean \"plates\"",
+        ),
+        // a box too low for a particle
+        (
+            (box_top, "upper = [0.04, 0.0, 0.0009]"),
+            "0.0009",
+            "upper",
+            "narrower than a cluster",
+        ),
+        // along the periodic axis: inside the domain's period or exactly it
+        (
+            (
+                "lower = [0.0, 0.0, 0.0]\nupper = [0.04, 0.0, 0.01]",
+                "lower = [-0.01, 0.0, 0.0]\nupper = [0.04, 0.0, 0.01]",
+            ),
+            box_top,
+            "upper",
+            "periodic axis x",
+        ),
+        // more than the box can hold, at once; more than random addition reaches
+        (
+            ("count = 20", "count = 400"),
+            "count = 400",
+            "count",
+            "above even the closest packing",
+        ),
+        (
+            ("count = 20", "count = 100\nmax_attempts = 5000"),
+            "count = 100",
+            "count",
+            "cannot be reached",
+        ),
+    ]);
+    // too short for a cluster along its axis
+    let t = edit(z, "seed = 3\norientation = \"z\"").replace(box_top, "upper = [0.04, 0.0, 0.003]");
+    refused(&t, line_of(&t, "0.0, 0.003]"), "upper", "its length 0.004");
 }
 
 #[test]
@@ -341,54 +359,50 @@ fn damage_table_defaults_and_choices() {
 
 #[test]
 fn refuses_damage_tables_with_file_line_and_key() {
-    let at = |key: &str| {
-        edit(
-            "solid = \"silica\"\n\n[[material]]",
-            &format!("solid = \"silica\"\n{key}\n\n[[material]]"),
-        )
-    };
-    let t = at("bins = 0");
-    refused(
-        &t,
-        line_of(&t, "bins = 0"),
-        "bins",
-        "must be in 1..=10000, got 0",
+    let table = "solid = \"silica\"\n\n[[material]]";
+    let with = |key: &str| format!("solid = \"silica\"\n{key}\n\n[[material]]");
+    let (bins, depth, x, y, surface, bin) = (
+        with("bins = 0"),
+        with("max_depth = -1.0"),
+        with("axis = \"x\""),
+        with("axis = \"y\""),
+        with("surface = \"top\""),
+        with("bin = 3"),
     );
-    let t = at("max_depth = -1.0");
-    refused(&t, line_of(&t, "max_depth"), "max_depth", "must be > 0");
-    let t = at("axis = \"x\"");
-    refused(&t, line_of(&t, "axis = \"x\""), "axis", "periodic along x");
-    let t = at("axis = \"y\"");
-    refused(&t, line_of(&t, "axis = \"y\""), "axis", "x–z plane");
-    let t = at("surface = \"top\"");
-    refused(
-        &t,
-        line_of(&t, "surface"),
-        "surface",
-        "must be one of \"min\", \"max\"",
-    );
-    let t = at("bin = 3");
-    refused(&t, line_of(&t, "bin = 3"), "bin", "did you mean 'bins'");
-    let t = edit(
-        "[damage]\nsolid = \"silica\"",
-        "[damage]\nsolid = \"silicon\"",
-    );
-    refused(
-        &t,
-        line_of(&t, "\"silicon\""),
-        "solid",
-        "did you mean \"silica\"",
-    );
-    let t = edit("[damage]\nsolid = \"silica\"", "[damage]\nbins = 3");
-    refused(
-        &t,
-        line_of(&t, "[damage]"),
-        "solid",
-        "required key is missing",
-    );
+    let head = "[damage]\nsolid = \"silica\"";
+    refuses_all(&[
+        (
+            (table, &bins),
+            "bins = 0",
+            "bins",
+            "must be in 1..=10000, got 0",
+        ),
+        ((table, &depth), "max_depth", "max_depth", "must be > 0"),
+        ((table, &x), "axis = \"x\"", "axis", "periodic along x"),
+        ((table, &y), "axis = \"y\"", "axis", "x–z plane"),
+        (
+            (table, &surface),
+            "surface",
+            "surface",
+            "must be one of \"min\", \"max\"",
+        ),
+        ((table, &bin), "bin = 3", "bin", "did you mean 'bins'"),
+        (
+            (head, "[damage]\nsolid = \"silicon\""),
+            "\"silicon\"",
+            "solid",
+            "did you mean \"silica\"",
+        ),
+        (
+            (head, "[damage]\nbins = 3"),
+            "[damage]",
+            "solid",
+            "required key is missing",
+        ),
+    ]);
     // a solid without particles has no joint to count
     let t = edit("[[solid]]\nname = \"silica\"", "[[solid]]\nname = \"empty\"\nstiffness = 1.0\ntangential_stiffness = 1.0\nunbreakable = true\n\n[[solid]]\nname = \"silica\"")
-        .replace("[damage]\nsolid = \"silica\"", "[damage]\nsolid = \"empty\"");
+        .replace(head, "[damage]\nsolid = \"empty\"");
     refused(
         &t,
         line_of(&t, "solid = \"empty\""),

@@ -32,3 +32,25 @@ pub fn write_scene(dir: &Path, text: &str) -> PathBuf {
 pub fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
+
+/// `grit run SCENE --out OUT --summary SUMMARY --threads THREADS`: checks that
+/// it succeeded and returns the summary.
+pub fn run_with_summary(
+    scene: &Path,
+    out: &Path,
+    summary: &Path,
+    threads: &str,
+) -> serde_json::Value {
+    let o = grit(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+        "--threads",
+        threads,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap()
+}
