@@ -18,13 +18,14 @@ use std::sync::OnceLock;
 
 use image::ImageEncoder;
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor;
 
 /// The bundled font (DejaVu Sans 2.37, unmodified; license beside it).
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 /// The family name every text style here (and plotters' defaults) asks for.
-const FONT_FAMILY: &str = "sans-serif";
+pub(crate) const FONT_FAMILY: &str = "sans-serif";
 
 /// A file that has none of these series is not a coupled run: nothing to plot.
 const COUPLED_SERIES: &[&str] = &["temperature_profile", "heat_into"];
@@ -150,7 +151,7 @@ pub fn plot(file: &Path, out: Option<&Path>) -> Result<Report, String> {
 }
 
 /// Registers the bundled font with plotters once per process.
-fn register_font() -> Result<(), String> {
+pub(crate) fn register_font() -> Result<(), String> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, FONT).is_ok()
@@ -165,12 +166,21 @@ fn register_font() -> Result<(), String> {
 /// Draws `fig` in memory, encodes it and writes it to `path` through a temporary
 /// file in the same folder.
 fn render(fig: &dyn Figure, traj: &Trajectory, path: &Path) -> Result<(), String> {
-    let (w, h) = fig.size();
+    render_with(fig.size(), path, |area| fig.draw(traj, area))
+}
+
+/// Draws with `draw` on a white image of `(w, h)` pixels in memory, encodes
+/// it and writes it to `path` through a temporary file in the same folder.
+pub(crate) fn render_with(
+    (w, h): (u32, u32),
+    path: &Path,
+    draw: impl FnOnce(&Area<'_>) -> Result<(), String>,
+) -> Result<(), String> {
     let mut pixels = vec![255u8; w as usize * h as usize * 3];
     {
         let area = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
         area.fill(&WHITE).map_err(drawing)?;
-        fig.draw(traj, &area)?;
+        draw(&area)?;
         area.present().map_err(drawing)?;
     }
     let mut png = Vec::new();
@@ -195,7 +205,7 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
     })
 }
 
-fn drawing<E: std::fmt::Display>(e: E) -> String {
+pub(crate) fn drawing<E: std::fmt::Display>(e: E) -> String {
     format!("drawing failed: {e}")
 }
 
@@ -266,6 +276,14 @@ impl Trajectory {
 
     pub fn frames(&self) -> usize {
         self.frames
+    }
+
+    /// The global attribute `title`, if the file has one.
+    pub fn title(&self) -> Option<String> {
+        match self.file.attribute("title")?.value().ok()? {
+            netcdf::AttributeValue::Str(s) => Some(s.trim().to_string()),
+            _ => None,
+        }
     }
 
     /// Whether the file has a variable `name`.
@@ -559,19 +577,7 @@ pub fn draw_lines(
         .y_label_area_size(90)
         .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
         .map_err(drawing)?;
-    let tick = |v: &f64| number(*v);
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style((FONT_FAMILY, 15))
-        .axis_desc_style((FONT_FAMILY, 18))
-        .light_line_style(RGBColor(235, 235, 235))
-        .bold_line_style(RGBColor(210, 210, 210))
-        .draw()
-        .map_err(drawing)?;
+    draw_mesh(&mut chart, x_label, y_label)?;
     for line in lines {
         let style = line.color.stroke_width(2);
         for (k, run) in finite_runs(&line.points).into_iter().enumerate() {
@@ -589,6 +595,42 @@ pub fn draw_lines(
     if entries == 0 {
         return Ok(());
     }
+    draw_legend(&mut chart)
+}
+
+/// The axes of every chart here: labels, tick format, fonts and grid.
+pub(crate) fn draw_mesh<X, Y>(
+    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<X, Y>>,
+    x_label: &str,
+    y_label: &str,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let tick = |v: &f64| number(*v);
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style((FONT_FAMILY, 15))
+        .axis_desc_style((FONT_FAMILY, 18))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(210, 210, 210))
+        .draw()
+        .map_err(drawing)
+}
+
+/// The legend of every chart here, upper right on a light box.
+pub(crate) fn draw_legend<'a, 'b: 'a, X, Y>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
@@ -596,8 +638,7 @@ pub fn draw_lines(
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()
-        .map_err(drawing)?;
-    Ok(())
+        .map_err(drawing)
 }
 
 // ---------------------------------------------------------------------------
