@@ -81,6 +81,10 @@ pub struct BondSet {
     pub intact: Vec<bool>,
     pub slots: Vec<BondSlot>,
     pub laws: Vec<BondLawSpec>,
+    /// Per law: its solid and its name (`joint_laws::LawTable`); empty when
+    /// law index = solid index.
+    pub law_solid: Vec<u16>,
+    pub law_names: Vec<String>,
     /// Per particle (in particle order): intact bonds now and at set-up, solid index.
     pub count: Vec<u16>,
     pub initial_count: Vec<u16>,
@@ -225,6 +229,7 @@ impl BondSet {
             i,
             j,
             law,
+            law_solid,
             grip_i,
             grip_j,
             rest_gap,
@@ -240,7 +245,7 @@ impl BondSet {
         let Some(th) = thermal else {
             return Softened::default();
         };
-        let (i, j, law) = (&*i, &*j, &*law);
+        let (i, j, law, law_solid) = (&*i, &*j, &*law, &*law_solid);
         let (newly_broken, changed) = grip_i
             .par_iter_mut()
             .zip(grip_j.par_iter_mut())
@@ -260,7 +265,9 @@ impl BondSet {
                 *gi = th.grip_i[b] * fi;
                 *gj = th.grip_j[b] * fj;
                 *gap = 0.5 * (fi + fj) * th.rest_gap[b];
-                let s1 = match softening[law[b] as usize] {
+                let l = law[b] as usize;
+                let solid = law_solid.get(l).map_or(l, |&s| s as usize);
+                let s1 = match softening[solid] {
                     None => 1.0,
                     Some(t_soft) => {
                         let mean = 0.5 * (temperature(pi) + temperature(pj));

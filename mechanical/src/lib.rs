@@ -21,6 +21,7 @@ pub mod error;
 pub mod forces;
 pub mod group;
 pub mod integrator;
+pub mod joint_laws;
 pub mod material;
 pub mod neighbour;
 pub mod orientation;

@@ -98,6 +98,10 @@ pub struct SolidSpec {
     pub name: String,
     pub bond: BondLawSpec,
     pub tolerance: f64,
+    /// Laws of joints between given pairs of materials, instead of `bond`
+    /// (see [`crate::joint_laws`]).
+    #[serde(default)]
+    pub pair_laws: Vec<crate::joint_laws::PairLawSpec>,
 }
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -15,12 +15,13 @@ use crate::error::SetupError;
 use crate::forces::{ChunkEnergies, ContactContext, contact_forces, gather};
 use crate::group::Group;
 use crate::integrator::{impose_group_velocity, kick_and_drift, kick_free};
+use crate::joint_laws::LawTable;
 use crate::material::PairTable;
 use crate::neighbour::NeighbourList;
 use crate::orientation::Orientation;
 use crate::parallel;
 use crate::particles::ParticleSet;
-use crate::setup::{BondLawSpec, Dimension, MechanicalSetup, ThermalCoupling, TimeStep};
+use crate::setup::{Dimension, MechanicalSetup, ThermalCoupling, TimeStep};
 use crate::validate::{positive, validate};
 use nalgebra::UnitQuaternion;
 use rayon::prelude::*;
@@ -198,7 +199,8 @@ impl MechanicalSolver {
             }
         }
         let table = PairTable::new(&setup.materials, &setup.interactions);
-        let bond_laws: Vec<BondLawSpec> = setup.solids.iter().map(|s| s.bond).collect();
+        let law_table = LawTable::new(&setup.solids);
+        let bond_laws = &law_table.laws;
         let lightest = p
             .mass
             .iter()
@@ -213,7 +215,7 @@ impl MechanicalSolver {
         };
         let critical = critical_time_step(
             &table,
-            if has_solids { &bond_laws } else { &[] },
+            if has_solids { bond_laws } else { &[] },
             lightest,
             setup.dimension,
         );
@@ -292,7 +294,7 @@ impl MechanicalSolver {
                 .iter()
                 .map(|&id| setup.particles[id as usize].solid)
                 .collect();
-            let mut bonds = solver.make_bonds(setup, &solid_of, bond_laws);
+            let mut bonds = solver.make_bonds(setup, &solid_of, &law_table);
             if solver.thermal.is_some() {
                 bonds.enable_thermal();
             }
@@ -309,12 +311,13 @@ impl MechanicalSolver {
         Ok(solver)
     }
 
-    /// Joints between neighbours of one solid closer than its tolerance.
+    /// Joints between neighbours of one solid closer than its tolerance, each
+    /// with the law of its pair of materials (`LawTable::law_of`).
     fn make_bonds(
         &self,
         setup: &MechanicalSetup,
         solid_of: &[Option<usize>],
-        laws: Vec<BondLawSpec>,
+        laws: &LawTable,
     ) -> BondSet {
         let p = &self.particles;
         let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
@@ -342,7 +345,8 @@ impl MechanicalSolver {
                 let d = p.position[j] + self.shifts[e.shift as usize] - p.position[i];
                 let gap = d.norm() - p.radius[i] - p.radius[j];
                 if gap < setup.solids[si].tolerance * p.radius[i].min(p.radius[j]) {
-                    pairs.push((i as u32, j as u32, si as u16));
+                    let law = laws.law_of(si, p.material[i] as usize, p.material[j] as usize);
+                    pairs.push((i as u32, j as u32, law));
                 }
             }
         }
@@ -350,7 +354,10 @@ impl MechanicalSolver {
             .iter()
             .map(|s| s.map_or(u16::MAX, |s| s as u16))
             .collect();
-        BondSet::new(p, &self.domain, &pairs, laws, solid_index)
+        let mut bonds = BondSet::new(p, &self.domain, &pairs, laws.laws.clone(), solid_index);
+        bonds.law_solid = laws.solid.clone();
+        bonds.law_names = laws.names.clone();
+        bonds
     }
 
     /// Wraps positions, sorts particles into cell order and rebuilds the pair list.

@@ -761,6 +761,7 @@ mod tests {
                 rupture: crate::setup::RuptureSpec::Unbreakable,
             },
             tolerance: 0.01,
+            pair_laws: Vec::new(),
         });
         for p in &mut s.particles {
             p.solid = Some(0);

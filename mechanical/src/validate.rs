@@ -108,6 +108,7 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
             }
         }
     }
+    crate::joint_laws::validate_pair_laws(&setup.solids, setup.materials.len())?;
     for (g, group) in setup.groups.iter().enumerate() {
         if let crate::setup::Motion::Force { axis, force, .. } = group.motion {
             if axis > 2 {
@@ -312,6 +313,7 @@ mod tests {
                 name: name.into(),
                 bond: law,
                 tolerance: 0.0,
+                pair_laws: Vec::new(),
             });
         }
         let e = validate(&s).unwrap_err();

@@ -984,6 +984,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
             name: raw.name.v.clone(),
             bond: raw.bond,
             tolerance: raw.tolerance,
+            pair_laws: Vec::new(),
         })
         .collect();
 

@@ -87,6 +87,7 @@ pub fn solid(bond: BondLawSpec, tolerance: f64) -> SolidSpec {
         name: "solid".into(),
         bond,
         tolerance,
+        pair_laws: Vec::new(),
     }
 }
 
