@@ -38,6 +38,8 @@ pub(crate) enum BlockKind {
     Particles,
     Lattice,
     Packing,
+    /// `[[laminate]]`, `[[polygon]]` (scene/cutting.rs)
+    Generated,
 }
 
 /// A block of particles of the scene file and the particles it made.

@@ -7,9 +7,11 @@
 //! finds later (a [`grit_mechanical::SetupError`]) can be located in the file
 //! too ([`SceneSource::locate`]).
 
+mod cutting;
 mod dense;
 mod error;
 mod generate;
+mod laminate;
 mod locate;
 mod reader;
 mod schema;
@@ -17,12 +19,15 @@ mod thermal;
 mod validate;
 
 #[cfg(test)]
+mod cutting_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod thermal_tests;
 
 use std::path::{Path, PathBuf};
 
+pub use cutting::CuttingSettings;
 pub use error::SceneError;
 #[allow(unused_imports)]
 pub use locate::{ParticleOrigin, SceneSource};
@@ -112,6 +117,8 @@ pub struct Scene {
     pub thermal: Option<ThermalScene>,
     /// `[coupling]`, present (with defaults) whenever `thermal` is.
     pub coupling: Option<CouplingSettings>,
+    /// `[cutting]`: the cutting outputs (src/cutting.rs), if asked.
+    pub cutting: Option<CuttingSettings>,
 }
 
 /// Reads and checks the scene file at `path`; messages name the file as `path`

@@ -28,6 +28,9 @@ pub(crate) const TOP_KEYS: &[&str] = &[
     "packing",
     "thermal",
     "coupling",
+    "laminate",
+    "polygon",
+    "cutting",
 ];
 pub(crate) const UNITS_KEYS: &[&str] = &["length", "mass", "time", "force", "energy", "velocity"];
 pub(crate) const DOMAIN_KEYS: &[&str] = &["dimension", "periodic", "lower", "upper", "gravity"];
@@ -70,6 +73,7 @@ pub(crate) const SOLID_KEYS: &[&str] = &[
     "normal_rupture",
     "tangential_rupture",
     "unbreakable",
+    "law",
 ];
 pub(crate) const PARTICLES_KEYS: &[&str] = &[
     "material",
@@ -156,7 +160,7 @@ pub(crate) fn section<'a>(
 /// names entry `i` in messages.
 pub(crate) fn array_sections<'a>(
     cx: &'a Cx,
-    root: &'a Table,
+    root: &'a dyn toml_edit::TableLike,
     name: &str,
     allowed: &[&str],
     label: impl Fn(&dyn toml_edit::TableLike, usize) -> String,
@@ -215,7 +219,7 @@ pub(crate) fn peek_str(t: &dyn toml_edit::TableLike, key: &str) -> Option<String
     t.get(key)?.as_str().map(str::to_string)
 }
 
-fn positive(sec: &Section, key: &str) -> Result<Option<Loc<f64>>, SceneError> {
+pub(crate) fn positive(sec: &Section, key: &str) -> Result<Option<Loc<f64>>, SceneError> {
     let v = sec.f64(key)?;
     if let Some(l) = &v {
         sec.check(l, l.v > 0.0, "must be > 0")?;
@@ -421,17 +425,29 @@ pub(crate) fn read_solid<'a>(sec: Section<'a>) -> Result<RawSolid<'a>, SceneErro
         return Err(sec.err("name", "must not be empty"));
     }
     let tolerance = non_negative(&sec, "tolerance")?.map_or(DEFAULT_TOLERANCE, |l| l.v);
-    let stiffness = sec.req("stiffness", positive(&sec, "stiffness")?)?.v;
+    let bond = read_bond_law(&sec)?;
+    Ok(RawSolid {
+        sec,
+        name,
+        tolerance,
+        bond,
+    })
+}
+
+/// The joint-law keys of a `[[solid]]` (or a `[[solid.law]]`): stiffnesses,
+/// damping and exactly one rupture law.
+pub(crate) fn read_bond_law(sec: &Section) -> Result<BondLawSpec, SceneError> {
+    let stiffness = sec.req("stiffness", positive(sec, "stiffness")?)?.v;
     let tangential_stiffness = sec
         .req(
             "tangential_stiffness",
-            positive(&sec, "tangential_stiffness")?,
+            positive(sec, "tangential_stiffness")?,
         )?
         .v;
-    let damping = damping(&sec, "damping")?;
-    let yield_force = positive(&sec, "yield_force")?;
-    let normal = positive(&sec, "normal_rupture")?;
-    let tangential = positive(&sec, "tangential_rupture")?;
+    let damping = damping(sec, "damping")?;
+    let yield_force = positive(sec, "yield_force")?;
+    let normal = positive(sec, "normal_rupture")?;
+    let tangential = positive(sec, "tangential_rupture")?;
     let unbreakable = sec.boolean("unbreakable")?;
     // Which of the three rupture choices are given, with their lines.
     let mut given: Vec<(&str, usize)> = Vec::new();
@@ -482,16 +498,11 @@ pub(crate) fn read_solid<'a>(sec: Section<'a>) -> Result<RawSolid<'a>, SceneErro
             ));
         }
     };
-    Ok(RawSolid {
-        sec,
-        name,
-        tolerance,
-        bond: BondLawSpec {
-            stiffness,
-            tangential_stiffness,
-            damping,
-            rupture,
-        },
+    Ok(BondLawSpec {
+        stiffness,
+        tangential_stiffness,
+        damping,
+        rupture,
     })
 }
 

@@ -450,6 +450,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         &solids.iter().map(|s| (&s.sec, &s.name)).collect::<Vec<_>>(),
     )?;
     let solid_names: Vec<&str> = solids.iter().map(|s| s.name.v.as_str()).collect();
+    let pair_laws = super::cutting::solid_laws(&cx, root, &solids, &material_names)?;
 
     let detached = match &detached {
         Some((d, solid, count)) => Some((resolve(d, solid, "solid", &solid_names)?, *count)),
@@ -549,6 +550,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     })? {
         blocks.push(read_packing(offset, sec)?);
     }
+    blocks.extend(super::cutting::generated_blocks(&cx, root, two_d)?);
     blocks.sort_by_key(|b| b.offset);
     if blocks.is_empty() {
         return Err(cx.err(
@@ -980,11 +982,12 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     let mean_radius = radii.iter().sum::<f64>() / radii.len() as f64;
     let solid_specs = solids
         .iter()
-        .map(|raw| SolidSpec {
+        .zip(pair_laws)
+        .map(|(raw, pair_laws)| SolidSpec {
             name: raw.name.v.clone(),
             bond: raw.bond,
             tolerance: raw.tolerance,
-            pair_laws: Vec::new(),
+            pair_laws,
         })
         .collect();
 
@@ -1020,7 +1023,9 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
             }
         }),
     };
+    let cutting = super::cutting::cutting(&cx, root, &setup)?;
     Ok(Scene {
+        cutting,
         setup,
         units,
         stop: StopConditions {
