@@ -2,6 +2,7 @@
 
 mod bench;
 mod coupled;
+mod cutting;
 mod fmu;
 mod output;
 mod plot;
@@ -82,14 +83,19 @@ enum Command {
         #[arg(long)]
         unit_ratio: Option<u64>,
     },
-    /// Draw PNG figures (temperature profile, heat partition, friction) from a
-    /// coupled run's trajectory.
+    /// Draw PNG figures (temperature profile, heat partition, friction; the
+    /// particles, forces and damage of a cutting run) from trajectories.
     Plot {
-        /// Trajectory (.nc) written by `grit run`.
-        file: PathBuf,
-        /// Folder for the figures (default: the folder of FILE).
+        /// Trajectories (.nc) written by `grit run`.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Folder for the figures (default: the folder of each FILE).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Instead: the last frames of all FILES (cutting runs) side by side
+        /// in this one PNG file.
+        #[arg(long, value_name = "PNG")]
+        side_by_side: Option<PathBuf>,
     },
 }
 
@@ -144,7 +150,11 @@ fn main() -> ExitCode {
             repeats,
             unit_ratio,
         } => run_bench(&data, &threads, steps, warmup, repeats, unit_ratio),
-        Command::Plot { file, out } => plot::run(&file, out.as_deref()),
+        Command::Plot {
+            files,
+            out,
+            side_by_side,
+        } => plot::run_files(&files, out.as_deref(), side_by_side.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

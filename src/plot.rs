@@ -26,8 +26,13 @@ const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 /// The family name every text style here (and plotters' defaults) asks for.
 const FONT_FAMILY: &str = "sans-serif";
 
-/// A file that has none of these series is not a coupled run: nothing to plot.
+/// A file that has none of these variables is neither a coupled run nor a
+/// cutting run: nothing to plot.
+const PLOTTABLE: &[&str] = &["temperature_profile", "heat_into", "state"];
+/// The series of a coupled run.
 const COUPLED_SERIES: &[&str] = &["temperature_profile", "heat_into"];
+
+mod cutting;
 
 /// Line colours, in order (Tableau 10 without its grey).
 const PALETTE: [RGBColor; 9] = [
@@ -60,10 +65,21 @@ pub trait Figure: Sync {
     }
     /// Draws the figure on `area` (already filled white).
     fn draw(&self, traj: &Trajectory, area: &Area<'_>) -> Result<(), String>;
+    /// Whether the figure is of the file's kind at all (else it is left out
+    /// without a note): by default, a coupled run's.
+    fn applies(&self, traj: &Trajectory) -> bool {
+        COUPLED_SERIES.iter().any(|name| traj.has(name))
+    }
 }
 
 /// Every figure `grit plot` knows, in the order they are written.
-pub const FIGURES: &[&dyn Figure] = &[&TemperatureProfile, &HeatPartition, &Friction];
+pub const FIGURES: &[&dyn Figure] = &[
+    &TemperatureProfile,
+    &HeatPartition,
+    &Friction,
+    &cutting::CuttingFrames,
+    &cutting::CuttingForces,
+];
 
 /// What [`plot`] did.
 #[derive(Debug, Default)]
@@ -74,6 +90,23 @@ pub struct Report {
     pub skipped: Vec<String>,
     /// Figures that failed to draw or to be written (nothing left on disk).
     pub errors: Vec<String>,
+}
+
+/// `grit plot FILE… [--out DIR]`: the figures of each file; with
+/// `--side-by-side OUT.png`, the last frames of all the files on one figure.
+pub fn run_files(files: &[PathBuf], out: Option<&Path>, side: Option<&Path>) -> Result<(), String> {
+    match side {
+        Some(png) => {
+            if out.is_some() {
+                return Err(
+                    "give --out (a folder) or --side-by-side (a PNG file), not both".into(),
+                );
+            }
+            let files: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+            cutting::side_by_side(&files, png)
+        }
+        None => files.iter().try_for_each(|f| run(f, out)),
+    }
 }
 
 /// `grit plot FILE [--out DIR]`: writes the figures and prints their paths.
@@ -98,11 +131,12 @@ pub fn run(file: &Path, out: Option<&Path>) -> Result<(), String> {
 /// [`Report::errors`].
 pub fn plot(file: &Path, out: Option<&Path>) -> Result<Report, String> {
     let traj = Trajectory::open(file)?;
-    if !COUPLED_SERIES.iter().any(|name| traj.has(name)) {
+    if !PLOTTABLE.iter().any(|name| traj.has(name)) {
         return Err(format!(
-            "{}: nothing to plot: the file has neither `temperature_profile` nor `heat_into`. \
-             The figures of `grit plot` come from coupled (thermo-mechanical) runs; \
-             a mechanics-only run writes none of these series",
+            "{}: nothing to plot: the file has neither `temperature_profile` nor `heat_into` \
+             (coupled runs) nor `state` (cutting runs). The figures of `grit plot` come from \
+             coupled (thermo-mechanical) runs and from scenes with [cutting]; \
+             a mechanics-only run without [cutting] writes none of these",
             file.display()
         ));
     }
@@ -124,7 +158,7 @@ pub fn plot(file: &Path, out: Option<&Path>) -> Result<Report, String> {
         .unwrap_or_else(|| "trajectory".into());
 
     let mut report = Report::default();
-    for fig in FIGURES {
+    for fig in FIGURES.iter().filter(|f| f.applies(&traj)) {
         let name = format!("{stem}_{}.png", fig.name());
         let missing: Vec<String> = fig
             .requires()
@@ -165,12 +199,21 @@ fn register_font() -> Result<(), String> {
 /// Draws `fig` in memory, encodes it and writes it to `path` through a temporary
 /// file in the same folder.
 fn render(fig: &dyn Figure, traj: &Trajectory, path: &Path) -> Result<(), String> {
-    let (w, h) = fig.size();
+    render_with(fig.size(), path, |area| fig.draw(traj, area))
+}
+
+/// Draws with `draw` on a white image of `(w, h)` pixels in memory, encodes
+/// it and writes it to `path` through a temporary file in the same folder.
+fn render_with(
+    (w, h): (u32, u32),
+    path: &Path,
+    draw: impl FnOnce(&Area<'_>) -> Result<(), String>,
+) -> Result<(), String> {
     let mut pixels = vec![255u8; w as usize * h as usize * 3];
     {
         let area = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
         area.fill(&WHITE).map_err(drawing)?;
-        fig.draw(traj, &area)?;
+        draw(&area)?;
         area.present().map_err(drawing)?;
     }
     let mut png = Vec::new();

@@ -1,6 +1,7 @@
 //! `grit run`: a scene from its file to the trajectory and the summary.
 
 use crate::coupled::{Coupled, Profile};
+use crate::cutting::CuttingProbe;
 use crate::output::trajectory::{
     FieldSpec, Frame, SeriesSpec, TrajectoryHeader, TrajectoryWriter, Units as OutUnits,
 };
@@ -386,6 +387,8 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         .coupled()
         .and_then(|_| scene.thermal.as_ref()?.profile)
         .map(|(axis, bins)| Profile::new(m, axis, bins));
+    // shared by the frame writer and the step loop (forces averaged over the steps)
+    let cutting = std::cell::RefCell::new(scene.cutting.as_ref().map(|c| CuttingProbe::new(c, m)));
     let field = |name: &str, units: &str, long: &str| FieldSpec {
         name: name.into(),
         units: units.into(),
@@ -398,6 +401,9 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
     ];
     if m.bonds().is_some() {
         int_fields.push(field("bonds", "1", "intact solid joints of the particle"));
+    }
+    if cutting.borrow().is_some() {
+        int_fields.push(CuttingProbe::state_field());
     }
     let groups = m.groups().len();
     let header = TrajectoryHeader {
@@ -437,6 +443,7 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
             .into_iter()
             .chain(profile.iter().flat_map(|p| p.series_specs(u)))
             .chain(engine.coupled().into_iter().flat_map(|c| c.series_specs(u)))
+            .chain(cutting.borrow().iter().flat_map(|c| c.series_specs(u)))
             .collect(),
         series_labels: ["group_force", "group_displacement"]
             .iter()
@@ -453,6 +460,12 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
                     .coupled()
                     .into_iter()
                     .flat_map(Coupled::series_labels),
+            )
+            .chain(
+                cutting
+                    .borrow()
+                    .iter()
+                    .flat_map(CuttingProbe::series_labels),
             )
             .collect(),
     };
@@ -496,8 +509,18 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
             }
             series.extend(c.series_values());
         }
+        let observed = cutting
+            .borrow_mut()
+            .as_mut()
+            .map(|c| c.observe(engine.solver()));
+        if let Some(o) = &observed {
+            series.extend(o.series.iter().cloned());
+        }
         let m = engine.solver();
         let mut d = frame_data(m, &mut order);
+        if let Some(o) = observed {
+            d.ints.push(o.state);
+        }
         if let Some(c) = engine.coupled() {
             d.scalars.push(c.temperatures().to_vec());
         }
@@ -547,6 +570,9 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
                 .unwrap_or_else(|| format!("the run went non-finite at step {}", m.steps())));
         }
         let steps = m.steps();
+        if let Some(c) = cutting.borrow_mut().as_mut() {
+            c.sample(m);
+        }
         if steps % every == 0 {
             write(&mut engine, &mut writer)?;
             last_written = steps;
@@ -589,6 +615,9 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
             "mean_second_half": half.iter().sum::<f64>() / half.len() as f64,
             "frames_averaged": half.len(),
         });
+    }
+    if let Some(c) = cutting.borrow().as_ref() {
+        summary["cutting"] = c.summary(engine.solver());
     }
     if let Some(c) = engine.coupled_mut() {
         summary["thermal"] = c.summary(&scene);
