@@ -217,7 +217,11 @@ fn render_with(
         area.present().map_err(drawing)?;
     }
     let mut png = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut png)
+    image::codecs::png::PngEncoder::new_with_quality(
+        &mut png,
+        image::codecs::png::CompressionType::Best,
+        image::codecs::png::FilterType::Adaptive,
+    )
         .write_image(&pixels, w, h, image::ColorType::Rgb8)
         .map_err(|e| format!("cannot encode the PNG: {e}"))?;
     write_atomically(path, &png)
