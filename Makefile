@@ -24,12 +24,13 @@ GRIT    := $(CURDIR)/target/release/grit
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT  := $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get
 
-.PHONY: help deps venv build run lint test bench
+.PHONY: help deps venv build run lint test bench cutting
 
 help:
 	@echo "make run   - build and run $(SCENE) -> $(OUT)/$(NAME).nc, $(OUT)/$(NAME).json (and its figures, for a coupled scene)"
 	@echo "make test  - lint, cargo test --release, Python reader tests"
 	@echo "make bench - grit and LAMMPS on the reference bed of ../shared/bench"
+	@echo "make cutting - the four composite-cutting scenes -> $(OUT)/, figures side by side"
 	@echo "make deps | venv | build | lint"
 
 # System libraries: libnetcdf-dev (brings HDF5) for the netcdf crate, and the
@@ -60,7 +61,7 @@ build: deps
 run: deps build
 	@mkdir -p $(OUT)
 	$(GRIT) run $(SCENE) --out $(OUT)/$(NAME).nc --summary $(OUT)/$(NAME).json
-	@if grep -q '^\[thermal\]' $(SCENE); then $(GRIT) plot $(OUT)/$(NAME).nc; fi
+	@if grep -q '^\[thermal\]\|^\[cutting\]' $(SCENE); then $(GRIT) plot $(OUT)/$(NAME).nc; fi
 
 lint: deps
 	$(CARGO) fmt --all --check
@@ -73,3 +74,14 @@ test: deps venv lint build
 # grit against LAMMPS on the reference bed (installs LAMMPS through apt if missing).
 bench: deps build
 	bench/run.sh ../shared/bench/bed32k.data 2000
+
+# The four orthogonal-cutting scenes (docs/results.md): trajectories, summaries
+# and figures in $(OUT)/, the last frames side by side in $(OUT)/cutting_side_by_side.png.
+CUTTING := 0 45 90 m45
+cutting: deps build
+	@mkdir -p $(OUT)
+	@for a in $(CUTTING); do \
+	  $(GRIT) run scenarios/cutting_$$a.toml --out $(OUT)/cutting_$$a.nc --summary $(OUT)/cutting_$$a.json; \
+	  $(GRIT) plot $(OUT)/cutting_$$a.nc; \
+	done
+	$(GRIT) plot $(foreach a,$(CUTTING),$(OUT)/cutting_$(a).nc) --side-by-side $(OUT)/cutting_side_by_side.png
