@@ -228,12 +228,7 @@ impl CuttingProbe {
     }
 
     pub fn series_specs(&self, u: &Units) -> Vec<SeriesSpec> {
-        let s = |name: &str, units: &str, long: &str, width: usize| SeriesSpec {
-            name: name.into(),
-            units: units.into(),
-            long_name: long.into(),
-            width,
-        };
+        let s = SeriesSpec::new;
         vec![
             s(
                 "cutting_force",

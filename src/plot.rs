@@ -222,8 +222,8 @@ fn render_with(
         image::codecs::png::CompressionType::Best,
         image::codecs::png::FilterType::Adaptive,
     )
-        .write_image(&pixels, w, h, image::ColorType::Rgb8)
-        .map_err(|e| format!("cannot encode the PNG: {e}"))?;
+    .write_image(&pixels, w, h, image::ColorType::Rgb8)
+    .map_err(|e| format!("cannot encode the PNG: {e}"))?;
     write_atomically(path, &png)
 }
 

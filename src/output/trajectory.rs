@@ -103,6 +103,17 @@ pub struct SeriesSpec {
     pub width: usize,
 }
 
+impl SeriesSpec {
+    pub fn new(name: &str, units: &str, long_name: &str, width: usize) -> Self {
+        SeriesSpec {
+            name: name.into(),
+            units: units.into(),
+            long_name: long_name.into(),
+            width,
+        }
+    }
+}
+
 /// Unit names written into the `units` attributes of the built-in variables.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Units {

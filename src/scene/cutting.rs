@@ -15,21 +15,20 @@ use super::laminate::{self, LaminateSpec};
 use super::locate::BlockKind;
 use super::reader::{Cx, Loc, LocList, Section};
 use super::schema::{
-    BlockBody, PerParticle, RawBlock, RawSolid, array_sections, peek_str, positive, read_bond_law,
+    BlockBody, PerParticle, RawBlock, RawSolid, SOLID_KEYS, array_sections, peek_str, positive,
+    read_bond_law, read_material_pair,
 };
-use super::validate::resolve;
+use super::validate::{resolve, resolve_pair};
 
-pub(crate) const SOLID_LAW_KEYS: &[&str] = &[
-    "name",
-    "materials",
-    "stiffness",
-    "tangential_stiffness",
-    "damping",
-    "yield_force",
-    "normal_rupture",
-    "tangential_rupture",
-    "unbreakable",
-];
+/// The keys of a `[[solid.law]]`: its name, its pair of materials, and the
+/// joint-law keys of a `[[solid]]`.
+pub(crate) fn solid_law_keys() -> Vec<&'static str> {
+    let own = ["name", "tolerance", "law"];
+    ["name", "materials"]
+        .into_iter()
+        .chain(SOLID_KEYS.iter().copied().filter(|k| !own.contains(k)))
+        .collect()
+}
 pub(crate) const LAMINATE_KEYS: &[&str] = &[
     "lower",
     "upper",
@@ -74,6 +73,7 @@ pub(crate) fn solid_laws(
     material_names: &[&str],
 ) -> Result<Vec<Vec<PairLawSpec>>, SceneError> {
     let mut out = Vec::with_capacity(solids.len());
+    let law_keys = solid_law_keys();
     // (name, line) of every law so far: the solids' own first
     let mut names: Vec<(String, usize)> = solids
         .iter()
@@ -86,7 +86,7 @@ pub(crate) fn solid_laws(
         };
         let solid_name = &solid.name.v;
         let mut laws: Vec<(PairLawSpec, usize)> = Vec::new();
-        for (_, sec) in array_sections(cx, table, "law", SOLID_LAW_KEYS, |t, i| {
+        for (_, sec) in array_sections(cx, table, "law", &law_keys, |t, i| {
             match peek_str(t, "name") {
                 Some(n) => format!("solid \"{solid_name}\" law \"{n}\""),
                 None => format!("solid \"{solid_name}\" [[solid.law]] #{}", i + 1),
@@ -107,24 +107,8 @@ pub(crate) fn solid_laws(
                 ));
             }
             names.push((name.v.clone(), name.line));
-            let materials = sec.req("materials", sec.string_list("materials")?)?;
-            if materials.v.len() != 2 {
-                return Err(sec.err_at(
-                    &materials.key,
-                    materials.line,
-                    format!("expected two material names, got {}", materials.v.len()),
-                ));
-            }
-            let mut ids = [0usize; 2];
-            for (e, id) in ids.iter_mut().enumerate() {
-                let loc = Loc {
-                    v: materials.v[e].clone(),
-                    line: materials.elem_line(e),
-                    key: materials.elem_key(e),
-                };
-                *id = resolve(&sec, &loc, "material", material_names)?;
-            }
-            let pair = (ids[0].min(ids[1]), ids[0].max(ids[1]));
+            let materials = read_material_pair(&sec)?;
+            let pair = resolve_pair(&sec, &materials, material_names)?;
             if let Some((_, line)) = laws.iter().find(|(l, _)| l.materials == pair) {
                 return Err(sec.err_at(
                     &materials.key,

@@ -247,7 +247,7 @@ fn every_cutting_key_is_documented() {
     use super::cutting::*;
     let doc = include_str!("../../docs/scenes.md");
     for (table, keys) in [
-        ("solid.law", SOLID_LAW_KEYS),
+        ("solid.law", &solid_law_keys()[..]),
         ("laminate", LAMINATE_KEYS),
         ("polygon", POLYGON_KEYS),
         ("cutting", CUTTING_KEYS),
@@ -262,134 +262,158 @@ fn every_cutting_key_is_documented() {
     }
 }
 
+/// One edit of [`BASE`] and its expected refusal: (from, to, the text on the
+/// line refused, the key, a fragment of the message).
+type Refusal<'a> = (&'a str, &'a str, &'a str, &'a str, &'a str);
+
+#[track_caller]
+fn refusals(cases: &[Refusal]) {
+    for &(from, to, at, key, fragment) in cases {
+        let src = edit(from, to);
+        refused(&src, line_of(&src, at), key, fragment);
+    }
+}
+
 #[test]
 fn refuses_bad_solid_laws() {
-    let src = edit(
-        "materials = [\"fibre\", \"fibre\"]",
-        "materials = [\"fibre\", \"fibber\"]",
-    );
+    let again = "[[solid.law]]\nname = \"again\"\nmaterials = [\"fibre\", \"fibre\"] # twice\n\
+                 stiffness = 1.0\ntangential_stiffness = 1.0\nunbreakable = true\n\n[[laminate]]";
+    let ruptures = "normal_rupture = 0.07926\ntangential_rupture = 0.00273\n";
+    let ff = "materials = [\"fibre\", \"fibre\"]";
+    refusals(&[
+        (
+            ff,
+            "materials = [\"fibre\", \"fibber\"]",
+            "fibber",
+            "materials[1]",
+            "did you mean \"fibre\"",
+        ),
+        (
+            "[[laminate]]",
+            again,
+            "# twice",
+            "materials",
+            "already has a law",
+        ),
+        (
+            ruptures,
+            "",
+            "[[solid.law]]",
+            "yield_force",
+            "no rupture law",
+        ),
+        (
+            "stiffness = 0.425\ntangential",
+            "stifness = 0.425\ntangential",
+            "stifness",
+            "stifness",
+            "did you mean 'stiffness'",
+        ),
+        (
+            "stiffness = 0.425\ntangential",
+            "stiffness = -0.425\ntangential",
+            "-0.425",
+            "stiffness",
+            "must be > 0",
+        ),
+        (
+            ff,
+            "materials = [\"fibre\"]",
+            "materials = [\"fibre\"]",
+            "materials",
+            "two material names",
+        ),
+    ]);
+    // the law's name is the context; a name taken by a solid's own law
     let e = refused(
-        &src,
-        line_of(&src, "fibber"),
+        &edit(ff, "materials = [\"fibre\", \"fibber\"]"),
+        line_of(BASE, ff),
         "materials[1]",
-        "did you mean \"fibre\"",
+        "is not defined",
     );
     assert_eq!(e.context, "solid \"workpiece\" law \"fibre\"");
-    let src = edit(
-        "[[laminate]]",
-        "[[solid.law]]\nname = \"again\"\nmaterials = [\"fibre\", \"fibre\"]\nstiffness = 1.0\ntangential_stiffness = 1.0\nunbreakable = true\n\n[[laminate]]",
-    );
-    refused(
-        &src,
-        line_of(&src, "name = \"again\"") + 1,
-        "materials",
-        "already has a law",
-    );
     let src = edit(
         "name = \"fibre\"\nmaterials",
         "name = \"workpiece\"\nmaterials",
     );
-    refused(
-        &src,
-        line_of(&src, "materials = [\"fibre\", \"fibre\"]") - 1,
-        "name",
-        "already defined",
-    );
-    let src = edit(
-        "normal_rupture = 0.07926\ntangential_rupture = 0.00273\n",
-        "",
-    );
-    refused(
-        &src,
-        line_of(&src, "[[solid.law]]"),
-        "yield_force",
-        "no rupture law",
-    );
-    let src = edit(
-        "stiffness = 0.425\ntangential",
-        "stifness = 0.425\ntangential",
-    );
-    let e = refused(&src, line_of(&src, "stifness"), "stifness", "unknown key");
-    assert!(e.message.contains("did you mean 'stiffness'"), "{e}");
-    let src = edit(
-        "stiffness = 0.425\ntangential",
-        "stiffness = -0.425\ntangential",
-    );
-    refused(&src, line_of(&src, "-0.425"), "stiffness", "must be > 0");
-    let src = edit(
-        "materials = [\"fibre\", \"fibre\"]",
-        "materials = [\"fibre\"]",
-    );
-    refused(
-        &src,
-        line_of(&src, "materials = [\"fibre\"]"),
-        "materials",
-        "two material names",
-    );
+    refused(&src, line_of(&src, ff) - 1, "name", "already defined");
 }
 
 #[test]
 fn refuses_bad_laminates() {
-    let src = edit("pattern = \"FFMFFMFFMM\"", "pattern = \"FFMXM\"");
-    refused(&src, line_of(&src, "FFMXM"), "pattern", "got 'X'");
-    let src = edit("pattern = \"FFMFFMFFMM\"", "pattern = \"MMM\"");
-    refused(&src, line_of(&src, "\"MMM\""), "pattern", "no fibre row");
-    let src = edit("fibre_material = \"fibre\"", "fibre_material = \"carbon\"");
-    refused(
-        &src,
-        line_of(&src, "carbon"),
-        "fibre_material",
-        "material \"carbon\" is not defined",
-    );
-    let src = edit("upper = [20.0, 0.0, 10.0]", "upper = [20.0, 0.0, 0.5]");
-    refused(
-        &src,
-        line_of(&src, "upper = [20.0"),
-        "upper[2]",
-        "at least a diameter",
-    );
-    let src = edit("upper = [20.0, 0.0, 10.0]", "upper = [20.0, 1.0, 10.0]");
-    refused(
-        &src,
-        line_of(&src, "upper = [20.0"),
-        "upper[1]",
-        "y must be 0",
-    );
-    let src = edit("angle = 45.0", "angle = 400.0");
-    refused(
-        &src,
-        line_of(&src, "angle = 400"),
-        "angle",
-        "within [-360, 360]",
-    );
-    let src = edit("base_group = \"base\"\n", "");
-    refused(
-        &src,
-        line_of(&src, "base_bottom"),
-        "base_bottom",
-        "only used with base_group",
-    );
-    let src = edit("base_bottom = 1.0\nbase_right = 1.0\n", "");
-    refused(
-        &src,
-        line_of(&src, "base_group"),
-        "base_bottom",
-        "needs a held layer",
-    );
-    let src = edit("base_right = 1.0", "base_right = -1.0");
-    refused(
-        &src,
-        line_of(&src, "base_right"),
-        "base_right",
-        "must be ≥ 0",
-    );
-    let src = edit("angle = 45.0\n", "");
-    refused(
-        &src,
-        line_of(&src, "[[laminate]]"),
-        "angle",
-        "required key is missing",
-    );
+    let base = "base_group = \"base\"\n";
+    refusals(&[
+        (
+            "pattern = \"FFMFFMFFMM\"",
+            "pattern = \"FFMXM\"",
+            "FFMXM",
+            "pattern",
+            "got 'X'",
+        ),
+        (
+            "pattern = \"FFMFFMFFMM\"",
+            "pattern = \"MMM\"",
+            "\"MMM\"",
+            "pattern",
+            "no fibre row",
+        ),
+        (
+            "fibre_material = \"fibre\"",
+            "fibre_material = \"carbon\"",
+            "carbon",
+            "fibre_material",
+            "material \"carbon\" is not defined",
+        ),
+        (
+            "upper = [20.0, 0.0, 10.0]",
+            "upper = [20.0, 0.0, 0.5]",
+            "upper = [20.0",
+            "upper[2]",
+            "at least a diameter",
+        ),
+        (
+            "upper = [20.0, 0.0, 10.0]",
+            "upper = [20.0, 1.0, 10.0]",
+            "upper = [20.0",
+            "upper[1]",
+            "y must be 0",
+        ),
+        (
+            "angle = 45.0",
+            "angle = 400.0",
+            "angle = 400",
+            "angle",
+            "within [-360, 360]",
+        ),
+        (
+            base,
+            "",
+            "base_bottom",
+            "base_bottom",
+            "only used with base_group",
+        ),
+        (
+            "base_bottom = 1.0\nbase_right = 1.0\n",
+            "",
+            "base_group",
+            "base_bottom",
+            "needs a held layer",
+        ),
+        (
+            "base_right = 1.0",
+            "base_right = -1.0",
+            "base_right",
+            "base_right",
+            "must be ≥ 0",
+        ),
+        (
+            "angle = 45.0\n",
+            "",
+            "[[laminate]]",
+            "angle",
+            "required key is missing",
+        ),
+    ]);
     let src = edit("dimension = 2", "dimension = 3");
     let e = parse(&src, "t.toml").unwrap_err();
     assert_eq!(e.line, line_of(&src, "[[laminate]]"), "{e}");
@@ -410,122 +434,118 @@ fn refuses_bad_laminates() {
 
 #[test]
 fn refuses_bad_polygons() {
+    let tool =
+        "vertices = [[-1.0, 0.0, 8.0], [-1.7, 0.0, 12.0], [-6.0, 0.0, 12.0], [-6.0, 0.0, 8.6]]";
     let crossing =
         "vertices = [[-1.0, 0.0, 8.0], [-6.0, 0.0, 12.0], [-1.7, 0.0, 12.0], [-6.0, 0.0, 8.6]]";
-    let src = edit(
-        "vertices = [[-1.0, 0.0, 8.0], [-1.7, 0.0, 12.0], [-6.0, 0.0, 12.0], [-6.0, 0.0, 8.6]]",
-        crossing,
-    );
-    refused(
-        &src,
-        line_of(&src, "vertices"),
-        "vertices",
-        "must be simple",
-    );
-    let src = edit("[-6.0, 0.0, 12.0]", "[-6.0, 0.5, 12.0]");
-    refused(
-        &src,
-        line_of(&src, "vertices"),
-        "vertices[2][1]",
-        "y must be 0",
-    );
-    let src = edit(
-        "vertices = [[-1.0, 0.0, 8.0], [-1.7, 0.0, 12.0], [-6.0, 0.0, 12.0], [-6.0, 0.0, 8.6]]",
-        "vertices = [[-1.0, 0.0, 8.0], [-6.0, 0.0, 8.0]]",
-    );
-    refused(
-        &src,
-        line_of(&src, "vertices"),
-        "vertices",
-        "at least 3 vertices",
-    );
-    let src = edit("radius = 0.5\nvertices", "radius = 3.0\nvertices");
-    refused(&src, line_of(&src, "vertices"), "vertices", "too thin");
-    let src = edit("radius = 0.5\nvertices", "vertices");
-    refused(
-        &src,
-        line_of(&src, "[[polygon]]"),
-        "radius",
-        "required key is missing",
-    );
+    refusals(&[
+        (tool, crossing, "vertices", "vertices", "must be simple"),
+        (
+            "[-6.0, 0.0, 12.0]",
+            "[-6.0, 0.5, 12.0]",
+            "vertices",
+            "vertices[2][1]",
+            "y must be 0",
+        ),
+        (
+            tool,
+            "vertices = [[-1.0, 0.0, 8.0], [-6.0, 0.0, 8.0]]",
+            "vertices",
+            "vertices",
+            "at least 3 vertices",
+        ),
+        (
+            "radius = 0.5\nvertices",
+            "radius = 3.0\nvertices",
+            "vertices",
+            "vertices",
+            "too thin",
+        ),
+        (
+            "radius = 0.5\nvertices",
+            "vertices",
+            "[[polygon]]",
+            "radius",
+            "required key is missing",
+        ),
+    ]);
 }
 
 #[test]
 fn refuses_bad_cutting_sections() {
-    let src = edit(
-        "motion = \"velocity\"\nvelocity = [0.01, 0.0, 0.0]",
-        "motion = \"fixed\"",
-    );
-    refused(
-        &src,
-        line_of(&src, "tool = \"tool\""),
-        "tool",
-        "must have motion = \"velocity\"",
-    );
-    let src = edit(
-        "velocity = [0.01, 0.0, 0.0]",
-        "velocity = [0.01, 0.0, -0.01]",
-    );
-    refused(
-        &src,
-        line_of(&src, "tool = \"tool\""),
-        "tool",
-        "along x only",
-    );
-    let src = edit("base = \"base\"", "base = \"tool\"");
-    refused(
-        &src,
-        line_of(&src, "base = \"tool\""),
-        "base",
-        "must have motion = \"fixed\"",
-    );
-    let src = edit("base = \"base\"", "base = \"bass\"");
-    refused(&src, line_of(&src, "bass"), "base", "did you mean \"base\"");
-    let src = edit("workpiece = \"workpiece\"", "workpiece = \"tool\"");
-    refused(
-        &src,
-        line_of(&src, "workpiece = \"tool\""),
-        "workpiece",
-        "solid \"tool\" is not defined",
-    );
-    let src = edit(
-        "fibre_laws = [\"fibre\"]",
-        "fibre_laws = [\"fibre\", \"fiber\"]",
-    );
-    refused(
-        &src,
-        line_of(&src, "fibre_laws"),
-        "fibre_laws[1]",
-        "did you mean \"fibre\"",
-    );
-    let src = edit(
-        "fibre_laws = [\"fibre\"]",
-        "fibre_laws = [\"fibre\", \"fibre\"]",
-    );
-    refused(
-        &src,
-        line_of(&src, "fibre_laws"),
-        "fibre_laws[1]",
-        "listed twice",
-    );
-    let src = edit("base = \"base\"\n", "base = \"base\"\nspeed = 1.0\n");
-    refused(&src, line_of(&src, "speed"), "speed", "unknown key");
-    let src = edit("tool = \"tool\"\n", "");
-    refused(
-        &src,
-        line_of(&src, "[cutting]"),
-        "tool",
-        "required key is missing",
-    );
-    // no particle of the workpiece in the base
-    let src = edit(
-        "base_group = \"base\"\nbase_bottom = 1.0\nbase_right = 1.0\n",
-        "",
-    );
-    refused(
-        &src,
-        line_of(&src, "base = \"base\""),
-        "base",
-        "no particle of solid",
-    );
+    let tool = "tool = \"tool\"";
+    let lines = "fibre_laws";
+    refusals(&[
+        (
+            "motion = \"velocity\"\nvelocity = [0.01, 0.0, 0.0]",
+            "motion = \"fixed\"",
+            tool,
+            "tool",
+            "must have motion = \"velocity\"",
+        ),
+        (
+            "velocity = [0.01, 0.0, 0.0]",
+            "velocity = [0.01, 0.0, -0.01]",
+            tool,
+            "tool",
+            "along x only",
+        ),
+        (
+            "base = \"base\"",
+            "base = \"tool\"",
+            "base = \"tool\"",
+            "base",
+            "must have motion = \"fixed\"",
+        ),
+        (
+            "base = \"base\"",
+            "base = \"bass\"",
+            "bass",
+            "base",
+            "did you mean \"base\"",
+        ),
+        (
+            "workpiece = \"workpiece\"",
+            "workpiece = \"tool\"",
+            "workpiece = \"tool\"",
+            "workpiece",
+            "solid \"tool\" is not defined",
+        ),
+        (
+            "fibre_laws = [\"fibre\"]",
+            "fibre_laws = [\"fibre\", \"fiber\"]",
+            lines,
+            "fibre_laws[1]",
+            "did you mean \"fibre\"",
+        ),
+        (
+            "fibre_laws = [\"fibre\"]",
+            "fibre_laws = [\"fibre\", \"fibre\"]",
+            lines,
+            "fibre_laws[1]",
+            "listed twice",
+        ),
+        (
+            "base = \"base\"\n",
+            "base = \"base\"\nspeed = 1.0\n",
+            "speed",
+            "speed",
+            "unknown key",
+        ),
+        (
+            "tool = \"tool\"\n",
+            "",
+            "[cutting]",
+            "tool",
+            "required key is missing",
+        ),
+        // no particle of the workpiece in the base
+        (
+            "base_group = \"base\"\nbase_bottom = 1.0\nbase_right = 1.0\n",
+            "",
+            "base = \"base\"",
+            "base",
+            "no particle of solid",
+        ),
+    ]);
 }

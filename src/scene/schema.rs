@@ -290,7 +290,8 @@ pub(crate) struct RawInteraction<'a> {
     pub contact: ContactParams,
 }
 
-pub(crate) fn read_interaction<'a>(sec: Section<'a>) -> Result<RawInteraction<'a>, SceneError> {
+/// The `materials` key of an `[[interaction]]` or a `[[solid.law]]`: two names.
+pub(crate) fn read_material_pair(sec: &Section) -> Result<LocList<String>, SceneError> {
     let materials = sec.req("materials", sec.string_list("materials")?)?;
     if materials.v.len() != 2 {
         return Err(sec.err_at(
@@ -299,6 +300,11 @@ pub(crate) fn read_interaction<'a>(sec: Section<'a>) -> Result<RawInteraction<'a
             format!("expected two material names, got {}", materials.v.len()),
         ));
     }
+    Ok(materials)
+}
+
+pub(crate) fn read_interaction<'a>(sec: Section<'a>) -> Result<RawInteraction<'a>, SceneError> {
+    let materials = read_material_pair(&sec)?;
     let contact = read_contact(&sec)?;
     Ok(RawInteraction {
         sec,

@@ -13,7 +13,7 @@ use super::dense::{self, Relaxation};
 use super::error::{SceneError, num};
 use super::generate::{self, MAX_PARTICLES, PackingMethod, PackingSpec, Periodicity, Target};
 use super::locate::{BlockInfo, BlockKind, SceneSource};
-use super::reader::{Cx, Lines, Loc, Section, closest};
+use super::reader::{Cx, Lines, Loc, LocList, Section, closest};
 use super::schema::*;
 use super::thermal::{self, CommunicationStep, Names};
 use super::{Friction, OutputSettings, Scene, StopConditions, Units};
@@ -64,6 +64,24 @@ pub(crate) fn resolve(
         loc.line,
         format!("{what} \"{}\" is not defined; {hint}", loc.v),
     ))
+}
+
+/// Resolves a pair of material names (a `materials` key), smaller index first.
+pub(crate) fn resolve_pair(
+    sec: &Section,
+    names: &LocList<String>,
+    materials: &[&str],
+) -> Result<(usize, usize), SceneError> {
+    let mut ids = [0usize; 2];
+    for (e, id) in ids.iter_mut().enumerate() {
+        let loc = Loc {
+            v: names.v[e].clone(),
+            line: names.elem_line(e),
+            key: names.elem_key(e),
+        };
+        *id = resolve(sec, &loc, "material", materials)?;
+    }
+    Ok((ids[0].min(ids[1]), ids[0].max(ids[1])))
 }
 
 fn unique(kind: &str, names: &[(&Section, &Loc<String>)]) -> Result<(), SceneError> {
@@ -356,16 +374,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     let mut interaction_specs: Vec<InteractionSpec> = Vec::new();
     for (k, it) in interactions.iter().enumerate() {
         let m = &it.materials;
-        let mut ids = [0usize; 2];
-        for (e, id) in ids.iter_mut().enumerate() {
-            let loc = Loc {
-                v: m.v[e].clone(),
-                line: m.elem_line(e),
-                key: m.elem_key(e),
-            };
-            *id = resolve(&it.sec, &loc, "material", &material_names)?;
-        }
-        let pair = (ids[0].min(ids[1]), ids[0].max(ids[1]));
+        let pair = resolve_pair(&it.sec, m, &material_names)?;
         if let Some(prev) = interaction_specs.iter().position(|s| s.materials == pair) {
             return Err(it.sec.err_at(
                 &m.key,
