@@ -168,3 +168,69 @@ fn fibre_and_matrix_joints_break_at_their_tangential_rupture_forces() {
         );
     }
 }
+
+/// A free fibre of the cutting scenes: two rows of 30 touching discs (a
+/// hexagonal strip), clamped by its first two columns, undamped, unbreakable,
+/// set bending by a transverse velocity growing along it.
+fn bending_fibre(tangential_stiffness: f64) -> MechanicalSetup {
+    let mut particles = Vec::new();
+    for row in 0..2 {
+        for i in 0..30 {
+            let x = i as f64 + 0.5 * row as f64;
+            let mut p = particle(
+                Vec3::new(x, 0.0, row as f64 * 3f64.sqrt() / 2.0),
+                Vec3::new(0.0, 0.0, 0.05 * x / 30.0),
+                R,
+            );
+            p.solid = Some(0);
+            if i < 2 {
+                p.group = 1;
+                p.velocity = Vec3::zeros();
+            }
+            particles.push(p);
+        }
+    }
+    let mut s = setup(
+        Dimension::Two,
+        vec![material(1.0, contact(K_FIBRE, 0.0))],
+        particles,
+        0.25,
+    );
+    s.groups.push(group("clamp", Motion::Fixed));
+    let mut law = law(K_FIBRE, 1.0, 1.0);
+    law.rupture = RuptureSpec::Unbreakable;
+    law.tangential_stiffness = tangential_stiffness;
+    s.solids.push(solid(law, 0.05));
+    s
+}
+
+/// The joint law applies its forces at grip points on the particle surfaces:
+/// a compressed joint (normal force F₁ > 0) turns its particles away from the
+/// line of centres with a torque F₁ R per unit of rotation, the tangential
+/// spring back with k R². Below k ≈ 0.4 K a strongly bent fibre can turn
+/// unstable (with k = K G/E = 0.039 K for T300 the free undamped fibre here
+/// gains 2 % of its energy by t = 6000 and then blows up); the cutting scenes
+/// use k = K/2 (docs/calibration.md), with which it keeps its energy.
+#[test]
+fn a_bending_fibre_of_the_cutting_scenes_keeps_its_energy() {
+    serial(|| {
+        let mut m = MechanicalSolver::new(&bending_fibre(0.5 * K_FIBRE)).unwrap();
+        let start = m.energies();
+        let total = |e: &grit_mechanical::energy::Energies| e.balance();
+        let e0 = total(&start);
+        assert!(e0 > 0.01, "{e0}");
+        let mut widest: f64 = 0.0;
+        let mut deflection: f64 = 0.0;
+        while m.time() < 10_000.0 {
+            m.step();
+            if m.steps() % 100 == 0 {
+                widest = widest.max((total(&m.energies()) - e0).abs() / e0);
+                let tip = index(&m, 29);
+                deflection = deflection.max(m.particles().position[tip].z.abs());
+            }
+        }
+        assert!(deflection > 3.0, "the fibre bends: tip moved {deflection}");
+        assert_eq!(m.broken_bonds(), 0);
+        assert!(widest < 5e-3, "energy drifted by {widest} of {e0}");
+    })
+}
