@@ -223,7 +223,7 @@ fn a_bending_fibre_of_the_cutting_scenes_keeps_its_energy() {
         let mut deflection: f64 = 0.0;
         while m.time() < 10_000.0 {
             m.step();
-            if m.steps() % 100 == 0 {
+            if m.steps().is_multiple_of(100) {
                 widest = widest.max((total(&m.energies()) - e0).abs() / e0);
                 let tip = index(&m, 29);
                 deflection = deflection.max(m.particles().position[tip].z.abs());
