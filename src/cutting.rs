@@ -29,7 +29,10 @@ pub const FIBRE_BROKEN: i32 = 1;
 pub const DETACHED: i32 = 2;
 
 /// Width of the surface-profile bins, in mean radii.
-const SURFACE_BIN: f64 = 2.0;
+const SURFACE_BIN: f64 = 4.0;
+/// Largest gap (in mean radii) within the stack of particles under the
+/// machined surface: a wider one separates the workpiece from a chip above.
+const SURFACE_GAP: f64 = 2.0;
 
 /// Connected components of a graph on `n` nodes: for every node, the
 /// smallest node of its component. Deterministic (union by index).
@@ -111,6 +114,22 @@ pub fn deepest_below(surface: f64, points: impl IntoIterator<Item = f64>, scale:
         .into_iter()
         .map(|z| (surface - z) / scale)
         .fold(0.0, f64::max)
+}
+
+/// The top of the stack of intervals (bottom, top) that begins with the
+/// lowest one, where each next interval starts at most `gap` above the top so
+/// far; None for no interval. Sorts `intervals`.
+pub fn stack_top(intervals: &mut [(f64, f64)], gap: f64) -> Option<f64> {
+    intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (first, rest) = intervals.split_first()?;
+    let mut top = first.1;
+    for &(bottom, t) in rest {
+        if bottom > top + gap {
+            break;
+        }
+        top = top.max(t);
+    }
+    Some(top)
 }
 
 /// Statistics of a surface profile h (one height per bin, NaN for an empty
@@ -431,10 +450,12 @@ impl CuttingProbe {
     /// The machined surface behind the tool, in bins of [`SURFACE_BIN`] mean
     /// radii along x from where the workpiece began to 2 mean radii behind
     /// the tool's leading point; per bin, relative to the tool's lowest point
-    /// and in mean radii: the top (z + R) of the highest attached particle
-    /// (NaN for a bin without one), and the depth of the deepest broken joint
-    /// with an attached end (0 without one).
-    fn profiles(&self, m: &MechanicalSolver, attached: &[bool]) -> Profiles {
+    /// and in mean radii: the top of the workpiece, i.e. of the stack of its
+    /// particles (attached or not) that rises from the lowest one without a
+    /// gap wider than [`SURFACE_GAP`] mean radii, so that a chip or a peeled
+    /// layer above is not counted (NaN for a bin without particles); and the
+    /// depth of the deepest broken joint with an attached end (0 without one).
+    fn profiles(&self, m: &MechanicalSolver, member: &[bool], attached: &[bool]) -> Profiles {
         let p = m.particles();
         let (tip_z, tip_x) = self.tool_tip(m);
         let r = self.mean_radius;
@@ -448,15 +469,17 @@ impl CuttingProbe {
                 .then(|| (s / width) as usize)
                 .filter(|&b| b < bins)
         };
-        let mut surface = vec![f64::NAN; bins];
-        for i in (0..p.len()).filter(|&i| attached[i]) {
+        let mut stacks: Vec<Vec<(f64, f64)>> = vec![Vec::new(); bins];
+        for i in (0..p.len()).filter(|&i| member[i]) {
             if let Some(b) = bin_of(p.position[i].x) {
-                let h = (p.position[i].z + p.radius[i] - tip_z) / r;
-                if surface[b].is_nan() || h > surface[b] {
-                    surface[b] = h;
-                }
+                let (z, ri) = (p.position[i].z, p.radius[i]);
+                stacks[b].push((z - ri, z + ri));
             }
         }
+        let surface = stacks
+            .iter_mut()
+            .map(|s| stack_top(s, SURFACE_GAP * r).map_or(f64::NAN, |top| (top - tip_z) / r))
+            .collect();
         let mut damage = vec![0.0f64; bins];
         for (x, z) in Self::broken_below(m, attached) {
             if let Some(b) = bin_of(x) {
@@ -474,7 +497,7 @@ impl CuttingProbe {
 
     /// The summary's `cutting` entry, from the last frame's state.
     pub fn summary(&self, m: &MechanicalSolver) -> Value {
-        let (_, c) = self.analyse(m);
+        let (member, c) = self.analyse(m);
         let half = &self.forces[self.forces.len() / 2..];
         let stats = |pick: fn(&(f64, f64, f64)) -> f64| {
             let all: Vec<f64> = self.forces.iter().map(pick).collect();
@@ -511,7 +534,7 @@ impl CuttingProbe {
         for d in &depths {
             histogram[(*d as usize).min(last)] += 1;
         }
-        let pr = self.profiles(m, &c.attached);
+        let pr = self.profiles(m, &member, &c.attached);
         // the half of the machined length nearest the tool: past the entry
         let steady = pr.position.len() / 2..pr.position.len();
         let nullable = |v: &[f64]| -> Vec<Value> {
@@ -627,6 +650,16 @@ mod tests {
         let c = connectivity(&member, &tool_only, edges, &z, 1.0);
         assert_eq!(c.fragments, [3, 3, 1]);
         assert_eq!(c.chips, [3]);
+    }
+
+    #[test]
+    fn the_surface_is_the_top_of_the_stack_from_below() {
+        // a column of touching discs up to 3, a chip from 6 to 7 above
+        let mut s = vec![(6.0, 7.0), (0.0, 1.0), (2.0, 3.0), (0.9, 2.1)];
+        assert_eq!(stack_top(&mut s, 1.0), Some(3.0));
+        // a gap of 3 is closed by a tolerance of 3
+        assert_eq!(stack_top(&mut s, 3.0), Some(7.0));
+        assert_eq!(stack_top(&mut [], 1.0), None);
     }
 
     #[test]
