@@ -12,8 +12,9 @@
 //! - chip fragments: the connected components (by intact joints) of the
 //!   detached particles; a lone particle is a fragment of size 1.
 //! - machined surface: the lowest point of the tool, z_tip = min (z − R) over
-//!   its particles. Damage depth: the deepest midpoint of a broken joint with
-//!   an attached end below z_tip, in mean workpiece radii (0 when none).
+//!   its particles. Damage depth: the deepest broken joint with an attached
+//!   end below z_tip (its midpoint if both ends are attached, else the
+//!   attached end), in mean workpiece radii (0 when none).
 //! - state per particle: −1 not of the workpiece (the tool), 0 attached and
 //!   intact, 1 attached with a broken fibre joint, 2 detached.
 
@@ -349,7 +350,8 @@ impl CuttingProbe {
         (member, c)
     }
 
-    /// Midpoint (x, z) of every broken joint with an attached end.
+    /// Where every broken joint with an attached end is (x, z): its midpoint
+    /// when both ends are attached, else its attached end.
     fn broken_below<'a>(
         m: &'a MechanicalSolver,
         attached: &'a [bool],
@@ -359,10 +361,17 @@ impl CuttingProbe {
             (0..b.len())
                 .filter(move |&k| !b.intact[k])
                 .map(move |k| (b.i[k] as usize, b.j[k] as usize))
-                .filter(move |&(i, j)| attached[i] || attached[j])
-                .map(move |(i, j)| {
-                    let mid = 0.5 * (p.position[i] + p.position[j]);
-                    (mid.x, mid.z)
+                .filter_map(move |(i, j)| {
+                    // where the crack is: between the two ends while both are
+                    // attached, else at the attached end (the other may have
+                    // flown far away with a chip)
+                    let at = match (attached[i], attached[j]) {
+                        (true, true) => 0.5 * (p.position[i] + p.position[j]),
+                        (true, false) => p.position[i],
+                        (false, true) => p.position[j],
+                        (false, false) => return None,
+                    };
+                    Some((at.x, at.z))
                 })
         })
     }
