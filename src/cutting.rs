@@ -171,6 +171,8 @@ pub struct CuttingProbe {
     /// Smallest x (for motion along +x; largest for −x) of the workpiece at
     /// the start: where the machined surface begins.
     entry: f64,
+    /// Top of the workpiece at the start, max (z + R).
+    top: f64,
     /// (time, cutting force, thrust force) per frame, the forces averaged
     /// over the steps since the frame before.
     forces: Vec<(f64, f64, f64)>,
@@ -213,7 +215,12 @@ impl CuttingProbe {
             .map(|i| sign * (p.position[i].x - p.radius[i]))
             .fold(f64::INFINITY, f64::min)
             * sign;
+        let top = (0..p.len())
+            .filter(|&i| member[i])
+            .map(|i| p.position[i].z + p.radius[i])
+            .fold(f64::NEG_INFINITY, f64::max);
         CuttingProbe {
+            top,
             settings: settings.clone(),
             law_names: bonds.map_or_else(Vec::new, |b| b.law_names.clone()),
             fibre,
@@ -544,6 +551,12 @@ impl CuttingProbe {
             histogram[(*d as usize).min(last)] += 1;
         }
         let pr = self.profiles(m, &member, &c.attached);
+        // a chip not broken off: attached material lifted clear of the
+        // workpiece's initial top
+        let p = m.particles();
+        let lifted = (0..p.len())
+            .filter(|&i| c.attached[i] && p.position[i].z - p.radius[i] > self.top)
+            .count();
         // the half of the machined length nearest the tool: past the entry
         let steady = pr.position.len() / 2..pr.position.len();
         let nullable = |v: &[f64]| -> Vec<Value> {
@@ -591,6 +604,7 @@ impl CuttingProbe {
             "broken_below_surface": depths.len(),
             "damage_histogram": histogram,
             "detached_particles": c.fragments.iter().sum::<usize>(),
+            "lifted_attached": lifted,
             "fragments": fragments(&c.fragments),
             "chips": fragments(&c.chips),
             "surface": surface,
