@@ -2,6 +2,7 @@
 
 mod bench;
 mod coupled;
+mod cutting;
 mod damage;
 mod damage_plot;
 mod fmu;
@@ -84,21 +85,26 @@ enum Command {
         #[arg(long)]
         unit_ratio: Option<u64>,
     },
-    /// Draw PNG figures (temperature profile, heat partition, friction) from a
-    /// coupled run's trajectory, or, with --compare, the broken-joint profiles
-    /// of several runs on one figure.
+    /// Draw PNG figures (temperature profile, heat partition, friction; the
+    /// particles, forces and damage of a cutting run) from trajectories, or,
+    /// with --compare, the broken-joint profiles of several runs on one figure.
     Plot {
-        /// Trajectory (.nc) written by `grit run`.
+        /// Trajectories (.nc) written by `grit run`.
         #[arg(required_unless_present = "compare")]
-        file: Option<PathBuf>,
+        files: Vec<PathBuf>,
         /// Trajectories of scenes with [damage]: their broken-joint profiles on
         /// one figure (paper Fig. 3).
-        #[arg(long, num_args = 1.., conflicts_with = "file")]
+        #[arg(long, num_args = 1.., conflicts_with_all = ["files", "side_by_side"])]
         compare: Vec<PathBuf>,
-        /// Folder for the figures (default: the folder of FILE); with --compare,
-        /// the PNG file (default: damage_compare.png beside the first file).
+        /// Folder for the figures (default: the folder of each FILE); with
+        /// --compare, the PNG file (default: damage_compare.png beside the
+        /// first file).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Instead: the last frames of all FILES (cutting runs) side by side
+        /// in this one PNG file.
+        #[arg(long, value_name = "PNG")]
+        side_by_side: Option<PathBuf>,
     },
 }
 
@@ -153,10 +159,18 @@ fn main() -> ExitCode {
             repeats,
             unit_ratio,
         } => run_bench(&data, &threads, steps, warmup, repeats, unit_ratio),
-        Command::Plot { file, compare, out } => match file {
-            Some(file) => plot::run(&file, out.as_deref()),
-            None => damage_plot::run(&compare, out.as_deref()),
-        },
+        Command::Plot {
+            files,
+            compare,
+            out,
+            side_by_side,
+        } => {
+            if compare.is_empty() {
+                plot::run_files(&files, out.as_deref(), side_by_side.as_deref())
+            } else {
+                damage_plot::run(&compare, out.as_deref())
+            }
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

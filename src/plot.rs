@@ -27,8 +27,13 @@ const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 /// The family name every text style here (and plotters' defaults) asks for.
 pub(crate) const FONT_FAMILY: &str = "sans-serif";
 
-/// A file that has none of these series is not a coupled run: nothing to plot.
+/// A file that has none of these variables is neither a coupled run nor a
+/// cutting run: nothing to plot.
+const PLOTTABLE: &[&str] = &["temperature_profile", "heat_into", "state"];
+/// The series of a coupled run.
 const COUPLED_SERIES: &[&str] = &["temperature_profile", "heat_into"];
+
+mod cutting;
 
 /// Line colours, in order (Tableau 10 without its grey).
 const PALETTE: [RGBColor; 9] = [
@@ -61,10 +66,21 @@ pub trait Figure: Sync {
     }
     /// Draws the figure on `area` (already filled white).
     fn draw(&self, traj: &Trajectory, area: &Area<'_>) -> Result<(), String>;
+    /// Whether the figure is of the file's kind at all (else it is left out
+    /// without a note): by default, a coupled run's.
+    fn applies(&self, traj: &Trajectory) -> bool {
+        COUPLED_SERIES.iter().any(|name| traj.has(name))
+    }
 }
 
 /// Every figure `grit plot` knows, in the order they are written.
-pub const FIGURES: &[&dyn Figure] = &[&TemperatureProfile, &HeatPartition, &Friction];
+pub const FIGURES: &[&dyn Figure] = &[
+    &TemperatureProfile,
+    &HeatPartition,
+    &Friction,
+    &cutting::CuttingFrames,
+    &cutting::CuttingForces,
+];
 
 /// What [`plot`] did.
 #[derive(Debug, Default)]
@@ -75,6 +91,23 @@ pub struct Report {
     pub skipped: Vec<String>,
     /// Figures that failed to draw or to be written (nothing left on disk).
     pub errors: Vec<String>,
+}
+
+/// `grit plot FILE… [--out DIR]`: the figures of each file; with
+/// `--side-by-side OUT.png`, the last frames of all the files on one figure.
+pub fn run_files(files: &[PathBuf], out: Option<&Path>, side: Option<&Path>) -> Result<(), String> {
+    match side {
+        Some(png) => {
+            if out.is_some() {
+                return Err(
+                    "give --out (a folder) or --side-by-side (a PNG file), not both".into(),
+                );
+            }
+            let files: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+            cutting::side_by_side(&files, png)
+        }
+        None => files.iter().try_for_each(|f| run(f, out)),
+    }
 }
 
 /// `grit plot FILE [--out DIR]`: writes the figures and prints their paths.
@@ -99,11 +132,12 @@ pub fn run(file: &Path, out: Option<&Path>) -> Result<(), String> {
 /// [`Report::errors`].
 pub fn plot(file: &Path, out: Option<&Path>) -> Result<Report, String> {
     let traj = Trajectory::open(file)?;
-    if !COUPLED_SERIES.iter().any(|name| traj.has(name)) {
+    if !PLOTTABLE.iter().any(|name| traj.has(name)) {
         return Err(format!(
-            "{}: nothing to plot: the file has neither `temperature_profile` nor `heat_into`. \
-             The figures of `grit plot` come from coupled (thermo-mechanical) runs; \
-             a mechanics-only run writes none of these series",
+            "{}: nothing to plot: the file has neither `temperature_profile` nor `heat_into` \
+             (coupled runs) nor `state` (cutting runs). The figures of `grit plot` come from \
+             coupled (thermo-mechanical) runs and from scenes with [cutting]; \
+             a mechanics-only run without [cutting] writes none of these",
             file.display()
         ));
     }
@@ -125,7 +159,7 @@ pub fn plot(file: &Path, out: Option<&Path>) -> Result<Report, String> {
         .unwrap_or_else(|| "trajectory".into());
 
     let mut report = Report::default();
-    for fig in FIGURES {
+    for fig in FIGURES.iter().filter(|f| f.applies(&traj)) {
         let name = format!("{stem}_{}.png", fig.name());
         let missing: Vec<String> = fig
             .requires()
@@ -184,9 +218,13 @@ pub(crate) fn render_with(
         area.present().map_err(drawing)?;
     }
     let mut png = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut png)
-        .write_image(&pixels, w, h, image::ColorType::Rgb8)
-        .map_err(|e| format!("cannot encode the PNG: {e}"))?;
+    image::codecs::png::PngEncoder::new_with_quality(
+        &mut png,
+        image::codecs::png::CompressionType::Best,
+        image::codecs::png::FilterType::Adaptive,
+    )
+    .write_image(&pixels, w, h, image::ColorType::Rgb8)
+    .map_err(|e| format!("cannot encode the PNG: {e}"))?;
     write_atomically(path, &png)
 }
 

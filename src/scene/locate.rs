@@ -39,6 +39,8 @@ pub(crate) enum BlockKind {
     Lattice,
     Packing,
     Clusters,
+    /// `[[laminate]]`, `[[polygon]]` (scene/cutting.rs)
+    Generated,
 }
 
 /// A block of particles of the scene file and the particles it made.

@@ -8,10 +8,12 @@
 //! too ([`SceneSource::locate`]).
 
 mod clusters;
+mod cutting;
 mod damage;
 mod dense;
 mod error;
 mod generate;
+mod laminate;
 mod locate;
 mod reader;
 mod schema;
@@ -21,12 +23,15 @@ mod validate;
 #[cfg(test)]
 mod abrasion_tests;
 #[cfg(test)]
+mod cutting_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod thermal_tests;
 
 use std::path::{Path, PathBuf};
 
+pub use cutting::CuttingSettings;
 pub use damage::{DamageSettings, Surface};
 pub use error::SceneError;
 #[allow(unused_imports)]
@@ -119,6 +124,8 @@ pub struct Scene {
     pub coupling: Option<CouplingSettings>,
     /// `[damage]`: the broken-joint profile to record, if asked.
     pub damage: Option<DamageSettings>,
+    /// `[cutting]`: the cutting outputs (src/cutting.rs), if asked.
+    pub cutting: Option<CuttingSettings>,
 }
 
 /// Reads and checks the scene file at `path`; messages name the file as `path`

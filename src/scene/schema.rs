@@ -30,6 +30,9 @@ pub(crate) const TOP_KEYS: &[&str] = &[
     "damage",
     "thermal",
     "coupling",
+    "laminate",
+    "polygon",
+    "cutting",
 ];
 pub(crate) const UNITS_KEYS: &[&str] = &["length", "mass", "time", "force", "energy", "velocity"];
 pub(crate) const DOMAIN_KEYS: &[&str] = &["dimension", "periodic", "lower", "upper", "gravity"];
@@ -72,6 +75,7 @@ pub(crate) const SOLID_KEYS: &[&str] = &[
     "normal_rupture",
     "tangential_rupture",
     "unbreakable",
+    "law",
 ];
 pub(crate) const PARTICLES_KEYS: &[&str] = &[
     "material",
@@ -158,7 +162,7 @@ pub(crate) fn section<'a>(
 /// names entry `i` in messages.
 pub(crate) fn array_sections<'a>(
     cx: &'a Cx,
-    root: &'a Table,
+    root: &'a dyn toml_edit::TableLike,
     name: &str,
     allowed: &[&str],
     label: impl Fn(&dyn toml_edit::TableLike, usize) -> String,
@@ -217,7 +221,7 @@ pub(crate) fn peek_str(t: &dyn toml_edit::TableLike, key: &str) -> Option<String
     t.get(key)?.as_str().map(str::to_string)
 }
 
-fn positive(sec: &Section, key: &str) -> Result<Option<Loc<f64>>, SceneError> {
+pub(crate) fn positive(sec: &Section, key: &str) -> Result<Option<Loc<f64>>, SceneError> {
     let v = sec.f64(key)?;
     if let Some(l) = &v {
         sec.check(l, l.v > 0.0, "must be > 0")?;
@@ -288,7 +292,8 @@ pub(crate) struct RawInteraction<'a> {
     pub contact: ContactParams,
 }
 
-pub(crate) fn read_interaction<'a>(sec: Section<'a>) -> Result<RawInteraction<'a>, SceneError> {
+/// The `materials` key of an `[[interaction]]` or a `[[solid.law]]`: two names.
+pub(crate) fn read_material_pair(sec: &Section) -> Result<LocList<String>, SceneError> {
     let materials = sec.req("materials", sec.string_list("materials")?)?;
     if materials.v.len() != 2 {
         return Err(sec.err_at(
@@ -297,6 +302,11 @@ pub(crate) fn read_interaction<'a>(sec: Section<'a>) -> Result<RawInteraction<'a
             format!("expected two material names, got {}", materials.v.len()),
         ));
     }
+    Ok(materials)
+}
+
+pub(crate) fn read_interaction<'a>(sec: Section<'a>) -> Result<RawInteraction<'a>, SceneError> {
+    let materials = read_material_pair(&sec)?;
     let contact = read_contact(&sec)?;
     Ok(RawInteraction {
         sec,
@@ -423,17 +433,29 @@ pub(crate) fn read_solid<'a>(sec: Section<'a>) -> Result<RawSolid<'a>, SceneErro
         return Err(sec.err("name", "must not be empty"));
     }
     let tolerance = non_negative(&sec, "tolerance")?.map_or(DEFAULT_TOLERANCE, |l| l.v);
-    let stiffness = sec.req("stiffness", positive(&sec, "stiffness")?)?.v;
+    let bond = read_bond_law(&sec)?;
+    Ok(RawSolid {
+        sec,
+        name,
+        tolerance,
+        bond,
+    })
+}
+
+/// The joint-law keys of a `[[solid]]` (or a `[[solid.law]]`): stiffnesses,
+/// damping and exactly one rupture law.
+pub(crate) fn read_bond_law(sec: &Section) -> Result<BondLawSpec, SceneError> {
+    let stiffness = sec.req("stiffness", positive(sec, "stiffness")?)?.v;
     let tangential_stiffness = sec
         .req(
             "tangential_stiffness",
-            positive(&sec, "tangential_stiffness")?,
+            positive(sec, "tangential_stiffness")?,
         )?
         .v;
-    let damping = damping(&sec, "damping")?;
-    let yield_force = positive(&sec, "yield_force")?;
-    let normal = positive(&sec, "normal_rupture")?;
-    let tangential = positive(&sec, "tangential_rupture")?;
+    let damping = damping(sec, "damping")?;
+    let yield_force = positive(sec, "yield_force")?;
+    let normal = positive(sec, "normal_rupture")?;
+    let tangential = positive(sec, "tangential_rupture")?;
     let unbreakable = sec.boolean("unbreakable")?;
     // Which of the three rupture choices are given, with their lines.
     let mut given: Vec<(&str, usize)> = Vec::new();
@@ -484,16 +506,11 @@ pub(crate) fn read_solid<'a>(sec: Section<'a>) -> Result<RawSolid<'a>, SceneErro
             ));
         }
     };
-    Ok(RawSolid {
-        sec,
-        name,
-        tolerance,
-        bond: BondLawSpec {
-            stiffness,
-            tangential_stiffness,
-            damping,
-            rupture,
-        },
+    Ok(BondLawSpec {
+        stiffness,
+        tangential_stiffness,
+        damping,
+        rupture,
     })
 }
 

@@ -14,7 +14,7 @@ use super::dense::{self, Relaxation};
 use super::error::{SceneError, num};
 use super::generate::{self, MAX_PARTICLES, PackingMethod, PackingSpec, Periodicity, Target};
 use super::locate::{BlockInfo, BlockKind, SceneSource};
-use super::reader::{Cx, Lines, Loc, Section, closest};
+use super::reader::{Cx, Lines, Loc, LocList, Section, closest};
 use super::schema::*;
 use super::thermal::{self, CommunicationStep, Names};
 use super::{Friction, OutputSettings, Scene, StopConditions, Units};
@@ -65,6 +65,24 @@ pub(crate) fn resolve(
         loc.line,
         format!("{what} \"{}\" is not defined; {hint}", loc.v),
     ))
+}
+
+/// Resolves a pair of material names (a `materials` key), smaller index first.
+pub(crate) fn resolve_pair(
+    sec: &Section,
+    names: &LocList<String>,
+    materials: &[&str],
+) -> Result<(usize, usize), SceneError> {
+    let mut ids = [0usize; 2];
+    for (e, id) in ids.iter_mut().enumerate() {
+        let loc = Loc {
+            v: names.v[e].clone(),
+            line: names.elem_line(e),
+            key: names.elem_key(e),
+        };
+        *id = resolve(sec, &loc, "material", materials)?;
+    }
+    Ok((ids[0].min(ids[1]), ids[0].max(ids[1])))
 }
 
 fn unique(kind: &str, names: &[(&Section, &Loc<String>)]) -> Result<(), SceneError> {
@@ -357,16 +375,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     let mut interaction_specs: Vec<InteractionSpec> = Vec::new();
     for (k, it) in interactions.iter().enumerate() {
         let m = &it.materials;
-        let mut ids = [0usize; 2];
-        for (e, id) in ids.iter_mut().enumerate() {
-            let loc = Loc {
-                v: m.v[e].clone(),
-                line: m.elem_line(e),
-                key: m.elem_key(e),
-            };
-            *id = resolve(&it.sec, &loc, "material", &material_names)?;
-        }
-        let pair = (ids[0].min(ids[1]), ids[0].max(ids[1]));
+        let pair = resolve_pair(&it.sec, m, &material_names)?;
         if let Some(prev) = interaction_specs.iter().position(|s| s.materials == pair) {
             return Err(it.sec.err_at(
                 &m.key,
@@ -451,6 +460,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         &solids.iter().map(|s| (&s.sec, &s.name)).collect::<Vec<_>>(),
     )?;
     let solid_names: Vec<&str> = solids.iter().map(|s| s.name.v.as_str()).collect();
+    let pair_laws = super::cutting::solid_laws(&cx, root, &solids, &material_names)?;
 
     let detached = match &detached {
         Some((d, solid, count)) => Some((resolve(d, solid, "solid", &solid_names)?, *count)),
@@ -555,6 +565,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     })? {
         blocks.push(clusters::read_clusters(offset, sec)?);
     }
+    blocks.extend(super::cutting::generated_blocks(&cx, root, two_d)?);
     blocks.sort_by_key(|b| b.offset);
     if blocks.is_empty() {
         return Err(cx.err(
@@ -1000,10 +1011,12 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
     let mean_radius = radii.iter().sum::<f64>() / radii.len() as f64;
     let solid_specs = solids
         .iter()
-        .map(|raw| SolidSpec {
+        .zip(pair_laws)
+        .map(|(raw, pair_laws)| SolidSpec {
             name: raw.name.v.clone(),
             bond: raw.bond,
             tolerance: raw.tolerance,
+            pair_laws,
         })
         .collect();
 
@@ -1039,7 +1052,9 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
             }
         }),
     };
+    let cutting = super::cutting::cutting(&cx, root, &setup)?;
     Ok(Scene {
+        cutting,
         setup,
         units,
         stop: StopConditions {
