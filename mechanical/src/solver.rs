@@ -279,6 +279,10 @@ impl MechanicalSolver {
         solver
             .neighbours
             .check_domain(&solver.domain, &solver.particles)?;
+        solver.rebuild();
+        // after the rebuild, which lists each group's members: a rigid group
+        // moves at its velocity from the start (its kinetic energy is there
+        // at t = 0, not added unbooked by the first kick)
         for g in &solver.groups {
             if g.is_rigid() {
                 for &m in &g.members {
@@ -286,7 +290,6 @@ impl MechanicalSolver {
                 }
             }
         }
-        solver.rebuild();
         if has_solids {
             let solid_of: Vec<Option<usize>> = solver
                 .particles
