@@ -178,6 +178,17 @@ fn check(path: &std::path::Path) -> Result<(), String> {
     );
     println!("particles    {} ({} free)", p.len(), free);
     println!("bonds        {}", m.bond_count());
+    if let Some(b) = m.bonds().filter(|b| b.law_names.len() > 1) {
+        let mut per_law = vec![0usize; b.law_names.len()];
+        b.law.iter().for_each(|&l| per_law[l as usize] += 1);
+        let list: Vec<String> = b
+            .law_names
+            .iter()
+            .zip(&per_law)
+            .map(|(n, k)| format!("{n} {k}"))
+            .collect();
+        println!("joint laws   {}", list.join(", "));
+    }
     for g in m.groups() {
         println!(
             "group        {:<12} {:>8} particles, mass {:e}, rigid {}",

@@ -222,3 +222,30 @@ fn the_figures_show_the_particles_and_the_forces() {
     assert!(msg.contains("plain.nc") && msg.contains("`state`"), "{msg}");
     assert!(!refused.exists());
 }
+
+#[test]
+fn check_prints_the_joints_per_law() {
+    let o = grit(&["check", "tests/data/cutting_small.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let field = |prefix: &str| {
+        out.lines()
+            .find_map(|l| l.strip_prefix(prefix))
+            .unwrap_or_else(|| panic!("no `{prefix}` in {out}"))
+            .trim()
+            .to_string()
+    };
+    let bonds: usize = field("bonds").parse().unwrap();
+    let laws = field("joint laws");
+    let counts: Vec<(&str, usize)> = laws
+        .split(", ")
+        .map(|e| {
+            let (name, n) = e.rsplit_once(' ').unwrap();
+            (name, n.parse().unwrap())
+        })
+        .collect();
+    let names: Vec<&str> = counts.iter().map(|c| c.0).collect();
+    assert_eq!(names, ["workpiece", "fibre", "interface"]);
+    assert!(counts.iter().all(|c| c.1 > 100), "{laws}");
+    assert_eq!(counts.iter().map(|c| c.1).sum::<usize>(), bonds);
+}
