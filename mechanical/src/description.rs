@@ -40,16 +40,7 @@ impl MechanicalDescription {
 
     /// Reads `FILE` from a resources folder; the message names the file.
     pub fn read(resources: &std::path::Path) -> Result<Self, String> {
-        let path = resources.join(Self::FILE);
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| format!("{}: cannot read the unit description: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| {
-            format!(
-                "{}:{}: the unit description does not parse: {e}",
-                path.display(),
-                e.line()
-            )
-        })
+        grit_coupling::fmi2::resources::read_description(resources, Self::FILE)
     }
 }
 
@@ -58,12 +49,7 @@ impl MechanicalDescription {
 impl grit_coupling::fmi2::export::ExportedUnit for MechanicalUnit {
     fn instantiate(resources: &std::path::Path, guid: &str) -> Result<Self, String> {
         let d = MechanicalDescription::read(resources)?;
-        if d.guid != guid {
-            return Err(format!(
-                "fmuGUID {guid} is not this unit's ({}): the modelDescription.xml and the resources come from different FMUs",
-                d.guid
-            ));
-        }
+        grit_coupling::fmi2::resources::check_guid(guid, &d.guid)?;
         Ok(d.unit()?.with_threads(d.threads))
     }
 

@@ -7,4 +7,5 @@
 pub mod description;
 pub mod export;
 pub mod import;
+pub mod resources;
 pub mod types;
