@@ -13,6 +13,7 @@ use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+#[derive(Debug, Clone, Default)]
 pub struct RunOptions {
     pub out: Option<PathBuf>,
     pub summary: Option<PathBuf>,
@@ -21,10 +22,11 @@ pub struct RunOptions {
 }
 
 /// Where the units of a run live.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum UnitsMode {
     /// The solvers in this process (no master at all for mechanics only).
     #[value(name = "inprocess")]
+    #[default]
     InProcess,
     /// The units' FMI 2.0 shared libraries, loaded with libloading.
     Shared,
