@@ -154,11 +154,60 @@ pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
     }
 }
 
+/// A variant of the bed's physics, to show that a model the scene does not
+/// use costs nothing: each turns one model on or off against [`Variant::Base`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Variant {
+    /// The LAMMPS workload as it is: Coulomb friction, no adhesion, no joints.
+    Base,
+    /// Friction off (μ = 0): the frictionless tangential law, no spring history.
+    Frictionless,
+    /// Constant adhesion γ = 0.1 m g on every contact (paper eq. 1; m of a sphere of diameter 1).
+    Adhesion,
+    /// Every pair of touching free spheres joined by an unbreakable solid joint
+    /// (eq. 5, K = kn, k = kn/2, the contact's α): joint arrays and orientations.
+    Bonded,
+}
+
+impl Variant {
+    /// `setup` with this variant's model switched.
+    pub fn apply(self, setup: &mut MechanicalSetup) {
+        let weight = setup.materials[0].density * std::f64::consts::PI / 6.0 * setup.gravity.norm();
+        let c = &mut setup.materials[0].contact;
+        match self {
+            Variant::Base => {}
+            Variant::Frictionless => c.friction = 0.0,
+            Variant::Adhesion => c.adhesion = 0.1 * weight,
+            Variant::Bonded => {
+                let bond = BondLawSpec {
+                    stiffness: c.stiffness,
+                    tangential_stiffness: 0.5 * c.stiffness,
+                    damping: c.damping,
+                    rupture: RuptureSpec::Unbreakable,
+                };
+                setup.solids = vec![SolidSpec {
+                    name: "bed".into(),
+                    bond,
+                    tolerance: 0.02,
+                    pair_laws: vec![],
+                }];
+                for p in setup.particles.iter_mut().filter(|p| p.group == 0) {
+                    p.solid = Some(0);
+                }
+            }
+        }
+    }
+}
+
 /// One timing: median particle-steps per second over `repeats` blocks.
 pub struct Timing {
     pub particle_steps_per_second: Vec<f64>,
     pub contacts_per_particle: f64,
     pub rebuilds: u64,
+    /// Intact solid joints at the end.
+    pub joints: usize,
+    /// The solver's own estimate of its arrays ([`MechanicalSolver::memory_bytes`]).
+    pub memory_bytes: usize,
 }
 
 impl Timing {
@@ -222,6 +271,8 @@ pub fn time_bed(
             particle_steps_per_second: rates,
             contacts_per_particle: 2.0 * solver.contact_count() as f64 / moving,
             rebuilds: solver.neighbours().builds - builds,
+            joints: solver.bond_count() - solver.broken_bonds() as usize,
+            memory_bytes: solver.memory_bytes(),
         })
     })
 }
@@ -256,4 +307,76 @@ impl Stepper {
         }
         Ok(())
     }
+}
+
+/// The timed blocks of a benchmark: `warmup` untimed steps, then `repeats`
+/// blocks of `steps` (the median block is reported).
+pub struct Blocks {
+    pub steps: u64,
+    pub warmup: u64,
+    pub repeats: usize,
+}
+
+/// `grit bench`: the bed for each variant, thread count and path (the bare
+/// solver; with `unit_ratio`, also the unit under the master), one line each.
+pub fn run(
+    data: &Path,
+    threads: &[usize],
+    blocks: &Blocks,
+    unit_ratio: Option<u64>,
+    variants: &[Variant],
+    time_step: Option<f64>,
+) -> Result<(), String> {
+    let &Blocks {
+        steps,
+        warmup,
+        repeats,
+    } = blocks;
+    if let Some(dt) = time_step
+        && !(dt.is_finite() && dt > 0.0)
+    {
+        return Err(format!("--time-step must be a positive number, not {dt}"));
+    }
+    let bed = read_lammps_data(data)?;
+    println!(
+        "bed: {} spheres from {}, {} warm-up + {} × {} timed steps",
+        bed.atoms.len(),
+        data.display(),
+        warmup,
+        repeats,
+        steps
+    );
+    println!(
+        "variant       path                 threads  particle-steps/s (median)  per thread  contacts/sphere  rebuilds  joints  memory (MB)"
+    );
+    let paths: Vec<(String, Option<u64>)> = std::iter::once(("solver".to_string(), None))
+        .chain(unit_ratio.map(|n| (format!("unit + master, n={n}"), Some(n))))
+        .collect();
+    for &variant in variants {
+        let mut setup = bed_setup(&bed);
+        variant.apply(&mut setup);
+        if let Some(dt) = time_step {
+            setup.time_step = TimeStep::Absolute(dt);
+        }
+        let name = format!("{variant:?}").to_lowercase();
+        for &t in threads {
+            for (label, ratio) in &paths {
+                let timing = time_bed(&setup, t, warmup, steps, repeats, *ratio)?;
+                let m = timing.median();
+                println!(
+                    "{:<13} {:<20} {:>7}  {:>26.3e}  {:>10.3e}  {:>15.2}  {:>8}  {:>6}  {:>11.1}",
+                    name,
+                    label,
+                    t,
+                    m,
+                    m / t as f64,
+                    timing.contacts_per_particle,
+                    timing.rebuilds,
+                    timing.joints,
+                    timing.memory_bytes as f64 / 1e6
+                );
+            }
+        }
+    }
+    Ok(())
 }

@@ -84,6 +84,15 @@ enum Command {
         /// the coupling master, in communication steps of this many steps.
         #[arg(long)]
         unit_ratio: Option<u64>,
+        /// Physics variants to time, comma-separated: base, frictionless,
+        /// adhesion, bonded (each switches one model against base).
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "base")]
+        variant: Vec<bench::Variant>,
+        /// Time step instead of the workload's 1e-4; a tiny step (1e-8) keeps
+        /// the bed's contacts as they are, so that variants are timed on the
+        /// same contacts.
+        #[arg(long)]
+        time_step: Option<f64>,
     },
     /// Draw PNG figures (temperature profile, heat partition, friction; the
     /// particles, forces and damage of a cutting run) from trajectories, or,
@@ -158,7 +167,20 @@ fn main() -> ExitCode {
             warmup,
             repeats,
             unit_ratio,
-        } => run_bench(&data, &threads, steps, warmup, repeats, unit_ratio),
+            variant,
+            time_step,
+        } => bench::run(
+            &data,
+            &threads,
+            &bench::Blocks {
+                steps,
+                warmup,
+                repeats,
+            },
+            unit_ratio,
+            &variant,
+            time_step,
+        ),
         Command::Plot {
             files,
             compare,
@@ -264,48 +286,6 @@ fn check(path: &std::path::Path) -> Result<(), String> {
             );
         }
         _ => println!("thermal      none (mechanics only)"),
-    }
-    Ok(())
-}
-
-fn run_bench(
-    data: &std::path::Path,
-    threads: &[usize],
-    steps: u64,
-    warmup: u64,
-    repeats: usize,
-    unit_ratio: Option<u64>,
-) -> Result<(), String> {
-    let bed = bench::read_lammps_data(data)?;
-    let setup = bench::bed_setup(&bed);
-    println!(
-        "bed: {} spheres from {}, {} warm-up + {} × {} timed steps",
-        bed.atoms.len(),
-        data.display(),
-        warmup,
-        repeats,
-        steps
-    );
-    println!(
-        "path                 threads  particle-steps/s (median)  per thread  contacts/sphere  rebuilds"
-    );
-    let paths: Vec<(String, Option<u64>)> = std::iter::once(("solver".to_string(), None))
-        .chain(unit_ratio.map(|n| (format!("unit + master, n={n}"), Some(n))))
-        .collect();
-    for &t in threads {
-        for (label, ratio) in &paths {
-            let timing = bench::time_bed(&setup, t, warmup, steps, repeats, *ratio)?;
-            let m = timing.median();
-            println!(
-                "{:<20} {:>7}  {:>26.3e}  {:>10.3e}  {:>15.2}  {:>8}",
-                label,
-                t,
-                m,
-                m / t as f64,
-                timing.contacts_per_particle,
-                timing.rebuilds
-            );
-        }
     }
     Ok(())
 }

@@ -189,6 +189,32 @@ fn output_does_not_depend_on_the_thread_count() {
     assert!(one == four, "trajectories differ between 1 and 4 threads");
 }
 
+/// A scene models only what it asks for: the mechanics-only column (no
+/// `[thermal]`, no solid) has no temperature field, no joint field and no
+/// thermal summary, and `grit check` says so.
+#[test]
+fn a_mechanics_only_scene_carries_no_thermal_or_joint_state() {
+    let dir = scratch("only-what-is-asked");
+    let (_, summary) = run_column("1", &dir);
+    let file = netcdf::open(dir.join("column-1.nc")).unwrap();
+    let names: Vec<String> = file.variables().map(|v| v.name()).collect();
+    for absent in ["temperature", "bonds"] {
+        assert!(!names.iter().any(|n| n == absent), "{absent} in {names:?}");
+    }
+    for present in ["coordinates", "radius", "dissipated"] {
+        assert!(
+            names.iter().any(|n| n == present),
+            "{present} not in {names:?}"
+        );
+    }
+    assert_eq!(summary["bonds"], 0);
+    assert!(summary.get("thermal").is_none(), "{summary}");
+    let check = grit(&["check", "tests/data/small_column.toml"]);
+    let out = String::from_utf8_lossy(&check.stdout);
+    assert!(out.contains("thermal      none (mechanics only)"), "{out}");
+    assert!(out.contains("bonds        0"), "{out}");
+}
+
 /// Last frame's coordinates of a trajectory, flattened.
 fn last_coordinates(path: &Path) -> Vec<f64> {
     let file = netcdf::open(path).unwrap();
