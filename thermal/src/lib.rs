@@ -39,7 +39,7 @@ pub use linear::{
     LinearSolver, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
 };
 pub use material::{TemperatureDependence, ThermalMaterial};
-pub use report::{LastStep, StepReport};
+pub use report::{LastStep, OscillationTally, StepReport};
 pub use setup::{
     Capacity, FillOrdering, ImposedFlux, ImposedTemperature, IntegratorKind, LinearSolverKind,
     LinearSolverSettings, MAX_CHEBYSHEV_DEGREE, Preconditioner, ThermalSetup, WarmStart,

@@ -17,6 +17,18 @@
 //! Euler (A an M-matrix, row sums ≥ C_i/Δt), explicit Euler below its limit
 //! and Crank–Nicolson below min_i 2C_i/Σ_j H_ij satisfy it; a violation
 //! beyond 10⁻⁶ of the range is reported as an oscillation.
+//!
+//! Reversal (the local check): with S_i = Σ_j H_ij and m_i = Σ_j H_ij T_j^θ / S_i
+//! the mean of i's neighbours at the scheme's weight, every θ-step satisfies
+//! exactly T_i⁽ⁿ⁺¹⁾ − m_i − q_i = r_i (T_i⁽ⁿ⁾ − m_i), with
+//! r_i = (C_i/Δt − (1−θ)S_i)/(C_i/Δt + θS_i) and q_i = (Q_i + P_iΔt)/(C_i + θS_iΔt).
+//! r_i ≥ 0 for backward Euler at any step, for explicit Euler below its limit
+//! and for Crank–Nicolson below 2C_i/S_i; above it Crank–Nicolson's r_i < 0
+//! flips particle i's deviation from its neighbourhood to the other side (the
+//! stiff modes' amplification → −1). Such a flip beyond the same threshold is
+//! counted as a reversal. It catches the oscillation the global bound cannot
+//! see: a 10⁴ K jump between two halves, which Crank–Nicolson at a large step
+//! turns into a profile with a new extremum that still lies within [min, max].
 
 use crate::linear::SolverUsed;
 use crate::system::{NONE, Unknowns};
@@ -53,8 +65,16 @@ pub struct StepReport {
     /// Largest amount (K) by which a free temperature left its
     /// maximum-principle bounds (0 if none).
     pub max_principle_excess: f64,
-    /// `max_principle_excess` is above 10⁻⁶ of the temperature range: the
-    /// scheme oscillates (Crank–Nicolson at a large step).
+    /// Number of free particles whose new temperature left those bounds by
+    /// more than the `oscillating` threshold.
+    pub max_principle_violations: usize,
+    /// Largest amount (K) by which a free temperature was flipped to the
+    /// other side of its neighbours' mean (module doc, "Reversal"; 0 if none).
+    pub reversal_excess: f64,
+    /// Number of free particles whose reversal exceeds the threshold.
+    pub reversals: usize,
+    /// `max_principle_excess` or `reversal_excess` is above 10⁻⁶ of the
+    /// temperature range: the scheme oscillates (Crank–Nicolson at a large step).
     pub oscillating: bool,
 }
 
@@ -62,6 +82,51 @@ impl StepReport {
     /// Σ of the heat that came in: sources + flux + boundaries.
     pub fn heat_in(&self) -> f64 {
         self.source_heat + self.flux_heat + self.boundary_heat
+    }
+}
+
+/// Maximum-principle violations over many steps (a run), so that an
+/// oscillating scheme is reported to the user and not only in one step's report.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct OscillationTally {
+    /// Solver steps taken, and those flagged `oscillating`.
+    pub steps: u64,
+    pub oscillating_steps: u64,
+    /// Index (from 0, in `steps`) of the first flagged step.
+    pub first_oscillating_step: Option<u64>,
+    /// Largest `max_principle_violations` and `max_principle_excess` (K) of a step.
+    pub worst_violations: usize,
+    pub worst_excess: f64,
+    /// Largest `reversals` and `reversal_excess` (K) of a step.
+    pub worst_reversals: usize,
+    pub worst_reversal: f64,
+}
+
+impl OscillationTally {
+    pub fn add(&mut self, report: &StepReport) {
+        if report.oscillating {
+            self.first_oscillating_step.get_or_insert(self.steps);
+            self.oscillating_steps += 1;
+            self.worst_violations = self.worst_violations.max(report.max_principle_violations);
+            self.worst_excess = self.worst_excess.max(report.max_principle_excess);
+            self.worst_reversals = self.worst_reversals.max(report.reversals);
+            self.worst_reversal = self.worst_reversal.max(report.reversal_excess);
+        }
+        self.steps += 1;
+    }
+
+    /// Adds the steps of `other`, taken after these.
+    pub fn merge(&mut self, other: &OscillationTally) {
+        if let Some(first) = other.first_oscillating_step {
+            self.first_oscillating_step
+                .get_or_insert(self.steps + first);
+        }
+        self.steps += other.steps;
+        self.oscillating_steps += other.oscillating_steps;
+        self.worst_violations = self.worst_violations.max(other.worst_violations);
+        self.worst_excess = self.worst_excess.max(other.worst_excess);
+        self.worst_reversals = self.worst_reversals.max(other.worst_reversals);
+        self.worst_reversal = self.worst_reversal.max(other.worst_reversal);
     }
 }
 
@@ -79,8 +144,9 @@ pub struct BalanceInput<'a> {
     pub unknowns: &'a Unknowns,
 }
 
-/// Fills the balance and maximum-principle fields of `report`. Cost O(pairs + N).
-pub fn fill_balance(report: &mut StepReport, b: &BalanceInput<'_>) {
+/// Fills the balance and maximum-principle fields of `report`. Cost O(pairs + N);
+/// `scratch` is resized to 2N (allocates only the first time).
+pub fn fill_balance(report: &mut StepReport, b: &BalanceInput<'_>, scratch: &mut Vec<f64>) {
     let free = &b.unknowns.free_index;
     let (mut stored, mut source, mut flux, mut absorbed) = (0.0, 0.0, 0.0, 0.0);
     let mut scale = 0.0;
@@ -116,14 +182,45 @@ pub fn fill_balance(report: &mut StepReport, b: &BalanceInput<'_>) {
             scale += b.dt * h * (tg.abs() + tf.abs());
         }
     }
-    let mut excess: f64 = 0.0;
-    for (i, &r) in free.iter().enumerate() {
-        if r != NONE {
-            excess = excess.max(b.new[i] - hi).max(lo - b.new[i]);
-        }
-    }
     let range = hi - lo;
     let magnitude = hi.abs().max(lo.abs()).max(1.0);
+    let threshold = 1e-6 * range + 1e-12 * magnitude;
+    let mut excess: f64 = 0.0;
+    let mut violations = 0;
+    for (i, &r) in free.iter().enumerate() {
+        if r != NONE {
+            let e = (b.new[i] - hi).max(lo - b.new[i]);
+            excess = excess.max(e);
+            violations += (e > threshold) as usize;
+        }
+    }
+    // Reversals: S_i and Σ_j H_ij T_j^θ per particle.
+    let n = free.len();
+    scratch.clear();
+    scratch.resize(2 * n, 0.0);
+    let (sum_h, sum_ht) = scratch.split_at_mut(n);
+    let weighted = |k: usize| theta * b.new[k] + (1.0 - theta) * b.old[k];
+    for (&[i, j], &h) in b.pairs.iter().zip(b.conductance) {
+        let (i, j) = (i as usize, j as usize);
+        sum_h[i] += h;
+        sum_h[j] += h;
+        sum_ht[i] += h * weighted(j);
+        sum_ht[j] += h * weighted(i);
+    }
+    let mut reversal: f64 = 0.0;
+    let mut reversals = 0;
+    for (i, &r) in free.iter().enumerate() {
+        if r != NONE && sum_h[i] > 0.0 {
+            let mean = sum_ht[i] / sum_h[i];
+            let q =
+                (b.heat[i] + b.flux_power[i] * b.dt) / (b.capacity[i] + theta * sum_h[i] * b.dt);
+            let (before, after) = (b.old[i] - mean, b.new[i] - mean - q);
+            if before * after < 0.0 {
+                reversal = reversal.max(after.abs());
+                reversals += (after.abs() > threshold) as usize;
+            }
+        }
+    }
     report.stored = stored;
     report.source_heat = source;
     report.flux_heat = flux;
@@ -132,7 +229,10 @@ pub fn fill_balance(report: &mut StepReport, b: &BalanceInput<'_>) {
     report.residual = stored - (source + flux + boundary);
     report.balance_scale = scale;
     report.max_principle_excess = excess;
-    report.oscillating = excess > 1e-6 * range + 1e-12 * magnitude;
+    report.max_principle_violations = violations;
+    report.reversal_excess = reversal;
+    report.reversals = reversals;
+    report.oscillating = excess > threshold || reversal > threshold;
 }
 
 /// What the last successful step of a [`crate::ThermalSolver`] used, to compute

@@ -73,6 +73,7 @@ pub struct ThermalSolver {
     conductance: Vec<f64>,
     k_factor: Vec<f64>,
     limit_buffer: Vec<f64>,
+    balance_buffer: Vec<f64>,
     // The last successful step: T⁽ⁿ⁾ and the conductances it used.
     last_old: Vec<f64>,
     last_conductance: Vec<f64>,
@@ -193,6 +194,7 @@ impl ThermalSolver {
             conductance: Vec::new(),
             k_factor: vec![1.0; n],
             limit_buffer: Vec::new(),
+            balance_buffer: Vec::new(),
             last_old: vec![0.0; n],
             last_conductance: Vec::new(),
             last: None,
@@ -545,6 +547,7 @@ impl ThermalSolver {
                 new: &self.next,
                 unknowns: &self.unknowns,
             },
+            &mut self.balance_buffer,
         );
         self.last_conductance.clear();
         self.last_conductance.extend_from_slice(conductance);

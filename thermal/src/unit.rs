@@ -30,7 +30,7 @@ use crate::conductance::{
 };
 use crate::error::SetupError;
 use crate::graph::ConductanceGraph;
-use crate::report::LastStep;
+use crate::report::{LastStep, OscillationTally, StepReport};
 use crate::setup::{IntegratorKind, ThermalSetup};
 use crate::solver::{Checkpoint, ThermalSolver};
 use grit_coupling::unit::{
@@ -210,6 +210,8 @@ pub struct ThermalUnit {
     checkpoint: Checkpoint,
     pattern_changes: usize,
     sub_steps: u64,
+    /// Maximum-principle violations of the solver steps since the start.
+    oscillation: OscillationTally,
 }
 
 fn step_failed(message: impl Into<String>) -> UnitError {
@@ -356,6 +358,7 @@ impl ThermalUnit {
             checkpoint: Checkpoint::default(),
             pattern_changes: 0,
             sub_steps: 0,
+            oscillation: OscillationTally::default(),
             groups,
             solver,
         };
@@ -549,6 +552,12 @@ impl ThermalUnit {
         self.balance_residual
     }
 
+    /// Maximum-principle violations (Crank–Nicolson oscillation) of every
+    /// solver step since the start (explicit sub-steps counted one by one).
+    pub fn oscillation(&self) -> &OscillationTally {
+        &self.oscillation
+    }
+
     /// Heat conducted into each monitored set over the last step (J).
     pub fn set_heat_in(&self) -> &[f64] {
         &self.set_heat_in
@@ -718,14 +727,13 @@ impl ThermalUnit {
         }
     }
 
-    /// One solver step of `dt` with `heat`; the residual and the set flows accumulate.
-    fn solver_step(&mut self, dt: f64, sub: bool, residual: &mut f64) -> Result<(), UnitError> {
+    /// One solver step of `dt` with `heat`; the set flows accumulate.
+    fn solver_step(&mut self, dt: f64, sub: bool) -> Result<StepReport, UnitError> {
         let heat = if sub { &self.sub_heat } else { &self.heat };
         let report = self
             .solver
             .step(dt, &self.graph, heat)
             .map_err(|e| step_failed(format!("thermal solver: {e}")))?;
-        *residual += report.residual;
         if let Some(last) = self.solver.last_step() {
             Self::add_flows(
                 &mut self.flows,
@@ -735,7 +743,7 @@ impl ThermalUnit {
                 &last,
             );
         }
-        Ok(())
+        Ok(report)
     }
 }
 
@@ -810,6 +818,7 @@ impl Unit for ThermalUnit {
         self.fill_graph()?;
         self.flows.fill(0.0);
         let mut residual = 0.0;
+        let mut tally = OscillationTally::default();
         let sub_steps = if self.explicit {
             let (limit, _) = self
                 .solver
@@ -830,16 +839,24 @@ impl Unit for ThermalUnit {
                 self.solver.checkpoint(&mut self.checkpoint);
             }
             for s in 0..k {
-                if let Err(e) = self.solver_step(dt, true, &mut residual) {
-                    if s > 0 {
-                        self.solver.rollback(&self.checkpoint);
+                match self.solver_step(dt, true) {
+                    Ok(r) => {
+                        residual += r.residual;
+                        tally.add(&r);
                     }
-                    return Err(e);
+                    Err(e) => {
+                        if s > 0 {
+                            self.solver.rollback(&self.checkpoint);
+                        }
+                        return Err(e);
+                    }
                 }
             }
             k
         } else {
-            self.solver_step(step, false, &mut residual)?;
+            let r = self.solver_step(step, false)?;
+            residual += r.residual;
+            tally.add(&r);
             1
         };
         let m = self.set_heat_in.len();
@@ -858,6 +875,7 @@ impl Unit for ThermalUnit {
         }
         self.heat_content = self.solver.heat_content();
         self.balance_residual = residual;
+        self.oscillation.merge(&tally);
         self.sub_steps = sub_steps;
         self.time = current_time + step;
         self.life.advance(Call::DoStep)

@@ -1,12 +1,17 @@
-//! DESIGN.md §6 case 7: backward Euler stays bounded and monotone at a step a
-//! million times the explicit limit; explicit Euler above its limit is
-//! refused with the limit in the message; Crank–Nicolson's oscillations at
-//! large steps are detected and reported.
+//! DESIGN.md §6 case 7 and issue 7: backward Euler stays bounded and monotone
+//! at a step a million times the explicit limit and on a 10⁴ K jump; implicit
+//! steps are the exact discrete solution over six decades of conductivity;
+//! explicit Euler above its limit is refused by the solver and sub-stepped by
+//! the unit; Crank–Nicolson's oscillations at large steps are detected and
+//! reported (per step and over a run).
 
 mod common;
 use common::*;
+use grit_coupling::Unit;
+use grit_thermal::conductance::contact_conductance;
 use grit_thermal::{
     ConductanceGraph, IntegratorKind, LinearSolverKind, ThermalError, ThermalSetup, ThermalSolver,
+    ThermalUnit,
 };
 
 /// A cold chain (300 K) heated from its left end (500 K), right end 300 K.
@@ -129,23 +134,347 @@ fn err_key(message: &str) -> &str {
     message.split(':').next().unwrap_or("")
 }
 
+const HOT: f64 = 10_300.0;
+const COLD: f64 = 300.0;
+
+/// A chain of `n` free particles (random C in [0.5, 2], random links in
+/// [0.5, 1.5]) between a 10 300 K and a 300 K reservoir, its left half at
+/// 10 300 K and its right half at 300 K: a jump of 10⁴ K between neighbours.
+fn jump_chain(n: usize) -> (ThermalSetup, ConductanceGraph) {
+    let mut rng = Rng::new(77);
+    let c: Vec<f64> = (0..n).map(|_| rng.range(0.5, 2.0)).collect();
+    let h: Vec<f64> = (0..=n).map(|_| rng.range(0.5, 1.5)).collect();
+    let initial: Vec<f64> = (0..n).map(|i| if i < n / 2 { HOT } else { COLD }).collect();
+    chain(&c, &h, HOT, COLD, &initial)
+}
+
+/// Largest excursion (K) of `t` outside [COLD, HOT], and largest rise along
+/// the chain t[i + 1] − t[i] (the profile starts non-increasing; a rise is a
+/// new extremum: an oscillation).
+fn excursion_and_rise(t: &[f64]) -> (f64, f64) {
+    let out = t
+        .iter()
+        .map(|&x| (x - HOT).max(COLD - x))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let rise = t
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::NEG_INFINITY, f64::max);
+    (out, rise)
+}
+
 #[test]
-fn crank_nicolson_oscillation_is_detected_and_reported() {
+fn backward_euler_on_a_ten_thousand_kelvin_jump_keeps_the_maximum_principle_at_any_step() {
+    // Δt from 10⁻³ to 10⁶ × the explicit limit, 10 steps each.
+    // Tolerance: 10⁻¹⁰ of the jump (10⁻⁶ K) on the bounds and on the rise.
+    let tol = 1e-10 * (HOT - COLD);
+    let n = 40;
     for linear in [LinearSolverKind::Direct, LinearSolverKind::Iterative] {
-        let (setup, graph) = cold_chain(40);
+        let (mut worst_out, mut worst_rise) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for e in -3..=6 {
+            let (setup, graph) = jump_chain(n);
+            let mut setup = with_scheme(setup, IntegratorKind::BackwardEuler, linear);
+            setup.solver.tolerance = 1e-12;
+            let mut solver = ThermalSolver::new(setup).unwrap();
+            let dt = 10f64.powi(e) * solver.explicit_limit(&graph).unwrap().0;
+            for _ in 0..10 {
+                let r = solver.step(dt, &graph, &[0.0; 42]).unwrap();
+                assert!(
+                    !r.oscillating && r.max_principle_violations == 0 && r.reversals == 0,
+                    "{linear:?} at 1e{e} × the limit: {r:?}"
+                );
+                let (out, rise) = excursion_and_rise(solver.temperatures());
+                worst_out = worst_out.max(out);
+                worst_rise = worst_rise.max(rise);
+            }
+        }
+        println!(
+            "backward Euler {linear:?} on the 10⁴ K jump, Δt = 1e-3 … 1e6 × the limit: \
+             largest excursion beyond [300, 10300] K {worst_out:.2e} K (≤ 0: inside), \
+             largest rise along the chain {worst_rise:.2e} K (tolerance {tol:.0e} K)"
+        );
+        assert!(
+            worst_out <= tol,
+            "{linear:?}: left the bounds by {worst_out:e} K"
+        );
+        assert!(
+            worst_rise <= tol,
+            "{linear:?}: oscillates by {worst_rise:e} K"
+        );
+    }
+}
+
+#[test]
+fn backward_euler_on_a_3d_jump_keeps_the_maximum_principle() {
+    // 8³ lattice, random C and H, the half x < 4 at 10 300 K, the rest at 300 K;
+    // one step each at 10⁻³, 1, 10³, 10⁶ × the limit. Tolerance 10⁻¹⁰ of the jump.
+    let mut rng = Rng::new(9);
+    let (pairs, pos) = lattice3d(8);
+    let n = pos.len();
+    for linear in [LinearSolverKind::Direct, LinearSolverKind::Iterative] {
+        let mut worst = f64::NEG_INFINITY;
+        for e in [-3, 0, 3, 6] {
+            let mut setup = with_scheme(
+                random_setup(&mut rng, &pos, 3),
+                IntegratorKind::BackwardEuler,
+                linear,
+            );
+            setup.temperature = pos
+                .iter()
+                .map(|x| if x[0] < 4.0 { HOT } else { COLD })
+                .collect();
+            setup.solver.tolerance = 1e-12;
+            let mut solver = ThermalSolver::new(setup).unwrap();
+            let graph = random_graph(&mut rng, n, &pairs);
+            let dt = 10f64.powi(e) * solver.explicit_limit(&graph).unwrap().0;
+            let r = solver.step(dt, &graph, &vec![0.0; n]).unwrap();
+            assert!(
+                !r.oscillating && r.max_principle_violations == 0 && r.reversals == 0,
+                "{r:?}"
+            );
+            worst = worst.max(excursion_and_rise(solver.temperatures()).0);
+        }
+        println!(
+            "3D 8³ jump, backward Euler {linear:?}: largest excursion beyond [300, 10300] K {worst:.2e} K"
+        );
+        assert!(worst <= 1e-10 * (HOT - COLD), "{linear:?}: {worst:e} K");
+    }
+}
+
+#[test]
+fn crank_nicolson_oscillation_on_the_jump_is_detected_and_counted() {
+    for linear in [LinearSolverKind::Direct, LinearSolverKind::Iterative] {
+        let (setup, graph) = jump_chain(40);
+        let mut solver = ThermalSolver::new(with_scheme(
+            setup.clone(),
+            IntegratorKind::CrankNicolson,
+            linear,
+        ))
+        .unwrap();
+        let limit = solver.explicit_limit(&graph).unwrap().0;
+        // Up to 2 × the explicit limit CN is monotone: nothing reported.
+        for multiple in [0.5, 1.0, 1.9] {
+            let r = solver.step(multiple * limit, &graph, &[0.0; 42]).unwrap();
+            assert!(
+                !r.oscillating
+                    && r.max_principle_violations == 0
+                    && r.max_principle_excess <= 1e-10 * (HOT - COLD)
+                    && r.reversals == 0,
+                "{multiple} × the limit: {r:?}"
+            );
+        }
+        // At 100 × the limit the stiff modes flip sign each step: the field
+        // stays within [300, 10300] K (the global bound sees nothing) but the
+        // particles near the jump are flipped across their neighbours' mean,
+        // which leaves a new extremum (a rise along the chain).
         let mut solver =
             ThermalSolver::new(with_scheme(setup, IntegratorKind::CrankNicolson, linear)).unwrap();
-        let limit = solver.explicit_limit(&graph).unwrap().0;
-        // Below 2 × the explicit limit CN is monotone: nothing reported.
-        let r = solver.step(1.5 * limit, &graph, &[0.0; 42]).unwrap();
-        assert!(!r.oscillating && r.max_principle_excess <= 0.0, "{r:?}");
-        // At 1000 × the limit the stiff modes flip sign each step.
-        let r = solver.step(1000.0 * limit, &graph, &[0.0; 42]).unwrap();
+        let r = solver.step(100.0 * limit, &graph, &[0.0; 42]).unwrap();
+        let (out, rise) = excursion_and_rise(solver.temperatures());
         println!(
-            "Crank–Nicolson {linear:?} at 1000 × the explicit limit: a temperature left the maximum-principle range by {:.2} K (oscillating = {})",
-            r.max_principle_excess, r.oscillating
+            "Crank–Nicolson {linear:?} at 100 × the limit on the 10⁴ K jump: {} of 40 particles \
+             reversed, by up to {:.1} K; outside [300, 10300] K: {} particles, by {:.2e} K \
+             (field: {out:.2e} K); largest rise along the chain {rise:.1} K; oscillating = {}",
+            r.reversals,
+            r.reversal_excess,
+            r.max_principle_violations,
+            r.max_principle_excess,
+            r.oscillating
         );
         assert!(r.oscillating);
-        assert!(r.max_principle_excess > 1.0);
+        assert!(r.reversals > 0 && r.reversals <= 40);
+        assert!(r.reversal_excess > 1.0);
+        assert!(rise > 1.0, "no new extremum: {rise} K");
+    }
+}
+
+/// The jump chain behind the unit (3D contacts, k = 1: pair radius a = H/2
+/// gives H = 2ka), initialised, its pairs set.
+fn jump_unit(integrator: IntegratorKind) -> (ThermalUnit, f64) {
+    let (setup, graph) = jump_chain(40);
+    let mut setup = with_scheme(setup, integrator, LinearSolverKind::Direct);
+    setup.dimension = 3;
+    let limit = ThermalSolver::new(setup.clone())
+        .unwrap()
+        .explicit_limit(&graph)
+        .unwrap()
+        .0;
+    let pairs: Vec<Pair> = graph
+        .pairs()
+        .iter()
+        .zip(graph.conductances())
+        .map(|(&[i, j], &h)| (i as usize + 1, j as usize + 1, 0.5 * h, 0.0))
+        .collect();
+    let mut u = initialised(ThermalUnit::new(setup, pairs.len(), vec![], "m", "J").unwrap());
+    set_pairs(&mut u, &pairs);
+    (u, limit)
+}
+
+#[test]
+fn explicit_euler_beyond_its_limit_is_refused_by_the_solver_and_sub_stepped_by_the_unit() {
+    let (setup, graph) = jump_chain(40);
+    let mut setup = setup;
+    setup.integrator = IntegratorKind::ExplicitEuler;
+    let mut solver = ThermalSolver::new(setup).unwrap();
+    let limit = solver.explicit_limit(&graph).unwrap().0;
+    let err = solver.step(100.5 * limit, &graph, &[0.0; 42]).unwrap_err();
+    assert!(
+        matches!(err, ThermalError::ExplicitStepAboveLimit { .. }),
+        "{err:?}"
+    );
+    // The unit takes h = 100.5 × the limit as ⌈100.5⌉ = 101 sub-steps, each
+    // within the limit: bounded and monotone, nothing reported.
+    let (mut u, unit_limit) = jump_unit(IntegratorKind::ExplicitEuler);
+    assert!((unit_limit - limit).abs() <= 1e-15 * limit);
+    let h = 100.5 * limit;
+    let mut worst = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for _ in 0..5 {
+        step(&mut u, h);
+        assert_eq!(u.last_sub_steps(), 101);
+        let (out, rise) = excursion_and_rise(&temperatures(&u));
+        worst = (worst.0.max(out), worst.1.max(rise));
+    }
+    let o = *u.oscillation();
+    println!(
+        "explicit Euler through the unit at h = 100.5 × the limit: {} sub-steps in 5 steps, \
+         excursion {:.2e} K, rise {:.2e} K, oscillating steps {}",
+        o.steps, worst.0, worst.1, o.oscillating_steps
+    );
+    assert_eq!(o.steps, 505);
+    assert_eq!(o.oscillating_steps, 0);
+    // tolerance: round-off, 10⁻¹² of the jump
+    assert!(worst.0 <= 1e-12 * (HOT - COLD) && worst.1 <= 1e-12 * (HOT - COLD));
+    // Beyond 10⁶ sub-steps the unit refuses, naming the count and the limit.
+    let before = temperatures(&u);
+    let t = u.time();
+    let message = u.do_step(t, 2e6 * limit).unwrap_err().to_string();
+    println!("refusal: {message}");
+    assert!(
+        message.contains("needs more than 1000000 explicit Euler sub-steps")
+            && message.contains(&format!("(limit {limit:e} s)")),
+        "{message}"
+    );
+    assert_eq!(temperatures(&u), before, "a refused step changed the state");
+}
+
+#[test]
+fn the_unit_reports_crank_nicolson_oscillation_over_the_run() {
+    // CN: three steps at 0.5 × the limit (monotone), then three at 100 ×.
+    let (mut u, limit) = jump_unit(IntegratorKind::CrankNicolson);
+    for _ in 0..3 {
+        step(&mut u, 0.5 * limit);
+    }
+    assert_eq!(u.oscillation().oscillating_steps, 0);
+    for _ in 0..3 {
+        step(&mut u, 100.0 * limit);
+    }
+    let o = *u.oscillation();
+    println!("unit, Crank–Nicolson 3 × 0.5 then 3 × 100 × the limit: {o:?}");
+    assert_eq!(o.steps, 6);
+    assert_eq!(o.first_oscillating_step, Some(3));
+    assert!(o.oscillating_steps >= 1 && o.worst_reversals > 0 && o.worst_reversal > 1.0);
+    // Backward Euler at the same steps: nothing.
+    let (mut u, _) = jump_unit(IntegratorKind::BackwardEuler);
+    for m in [0.5, 100.0, 1e6] {
+        step(&mut u, m * limit);
+    }
+    assert_eq!(
+        *u.oscillation(),
+        grit_thermal::OscillationTally {
+            steps: 3,
+            ..Default::default()
+        }
+    );
+}
+
+/// Mode m of a uniform adiabatic chain of n particles: cos(π m (i + ½)/n),
+/// eigenvector of its Laplacian with eigenvalue (2H)(1 − cos(π m/n)).
+fn mode(n: usize, m: usize, i: usize) -> f64 {
+    (std::f64::consts::PI * m as f64 * (i as f64 + 0.5) / n as f64).cos()
+}
+
+#[test]
+fn implicit_steps_are_the_exact_discrete_solution_over_six_decades_of_conductivity() {
+    // n equal particles (C = 1 J/K) in an adiabatic chain, contacts of radius
+    // a = 0.05 with H = 2ka, k = 1 … 10⁶ W/(m K), Δt = 1 s: Δt from 0.1 to 10⁵
+    // × the explicit limit C/(2H). Started on modes (amplitudes A_m) about
+    // 300 K, the discrete solution multiplies mode m by g(λ_m Δt) each step,
+    // λ_m = (2H/C)(1 − cos(π m/n)), g = 1/(1 + x) (backward Euler),
+    // (1 − x/2)/(1 + x/2) (Crank–Nicolson). Tolerance on max |T − exact| /
+    // Σ A_m over 10 steps: 10⁻¹² (direct), 10⁻⁹ (CG at tolerance 10⁻¹³).
+    let (c, a, dt, steps) = (1.0, 0.05, 1.0, 10);
+    for n in [2, 16] {
+        let modes: Vec<(usize, f64)> = if n == 2 {
+            vec![(1, 100.0)]
+        } else {
+            vec![(1, 100.0), (n / 2, 30.0), (n - 1, 50.0)]
+        };
+        let scale: f64 = modes.iter().map(|m| m.1).sum();
+        let field = |amplitude: &dyn Fn(usize, f64) -> f64| -> Vec<f64> {
+            (0..n)
+                .map(|i| {
+                    300.0
+                        + modes
+                            .iter()
+                            .map(|&(m, am)| amplitude(m, am) * mode(n, m, i))
+                            .sum::<f64>()
+                })
+                .collect()
+        };
+        for kind in [IntegratorKind::BackwardEuler, IntegratorKind::CrankNicolson] {
+            for linear in [LinearSolverKind::Direct, LinearSolverKind::Iterative] {
+                let mut line = Vec::new();
+                for e in 0..=6 {
+                    let k = 10f64.powi(e);
+                    let h = contact_conductance(k, a);
+                    let g = |m: usize| {
+                        let x = 2.0 * h / c
+                            * (1.0 - (std::f64::consts::PI * m as f64 / n as f64).cos())
+                            * dt;
+                        match kind {
+                            IntegratorKind::CrankNicolson => (1.0 - 0.5 * x) / (1.0 + 0.5 * x),
+                            _ => 1.0 / (1.0 + x),
+                        }
+                    };
+                    let mut setup = with_scheme(
+                        ThermalSetup::new(vec![c; n], field(&|_, am| am)),
+                        kind,
+                        linear,
+                    );
+                    setup.solver.tolerance = 1e-13;
+                    let mut solver = ThermalSolver::new(setup).unwrap();
+                    let mut graph =
+                        ConductanceGraph::with_pairs(n, (0..n - 1).map(|i| (i, i + 1))).unwrap();
+                    graph.conductances_mut().fill(h);
+                    let mut worst: f64 = 0.0;
+                    for s in 1..=steps {
+                        solver.step(dt, &graph, &vec![0.0; n]).unwrap();
+                        let exact = field(&|m, am| am * g(m).powi(s));
+                        worst = worst.max(
+                            solver
+                                .temperatures()
+                                .iter()
+                                .zip(&exact)
+                                .map(|(t, x)| (t - x).abs())
+                                .fold(0.0, f64::max)
+                                / scale,
+                        );
+                    }
+                    line.push(format!("k=1e{e}: {worst:.1e}"));
+                    let tol = match linear {
+                        LinearSolverKind::Direct => 1e-12,
+                        _ => 1e-9,
+                    };
+                    assert!(
+                        worst <= tol,
+                        "n = {n} {kind:?} {linear:?} k = {k:e}: {worst:e}"
+                    );
+                }
+                println!(
+                    "n = {n} {kind:?} {linear:?}: max |T − exact| / ΣA: {}",
+                    line.join(", ")
+                );
+            }
+        }
     }
 }

@@ -15,54 +15,6 @@ use grit_thermal::{
 };
 use std::f64::consts::PI;
 
-/// A pair of the list: 1-based ids, radius, length (0 for a contact).
-type Pair = (usize, usize, f64, f64);
-
-fn initialised(mut u: ThermalUnit) -> ThermalUnit {
-    u.setup_experiment(0.0, None).unwrap();
-    u.enter_initialization_mode().unwrap();
-    u.exit_initialization_mode().unwrap();
-    u
-}
-
-fn set_pairs(u: &mut ThermalUnit, pairs: &[Pair]) {
-    let mut refs = vec![u.scalar_reference(Scalar::PairCount)];
-    let mut values = vec![pairs.len() as f64];
-    for (k, &(i, j, r, l)) in pairs.iter().enumerate() {
-        refs.extend([
-            u.reference(Block::PairI, k),
-            u.reference(Block::PairJ, k),
-            u.reference(Block::PairRadius, k),
-            u.reference(Block::PairLength, k),
-        ]);
-        values.extend([i as f64, j as f64, r, l]);
-    }
-    u.set_real(&refs, &values).unwrap();
-}
-
-fn set_block(u: &mut ThermalUnit, block: Block, values: &[f64]) {
-    let refs: Vec<u32> = (0..values.len()).map(|k| u.reference(block, k)).collect();
-    u.set_real(&refs, values).unwrap();
-}
-
-fn get(u: &ThermalUnit, r: u32) -> f64 {
-    let mut out = [0.0];
-    u.get_real(&[r], &mut out).unwrap();
-    out[0]
-}
-
-fn temperatures(u: &ThermalUnit) -> Vec<f64> {
-    (0..u.particle_count())
-        .map(|i| get(u, u.reference(Block::Temperature, i)))
-        .collect()
-}
-
-/// Steps the unit from its own time.
-fn step(u: &mut ThermalUnit, h: f64) {
-    let t = u.time();
-    u.do_step(t, h).unwrap();
-}
-
 #[test]
 fn thermal_unit_is_send() {
     fn assert_send<T: Send>() {}

@@ -1,8 +1,11 @@
 //! Graphs and setups shared by the thermal tests.
 #![allow(dead_code)]
 
+use grit_coupling::Unit;
+use grit_thermal::unit::{Block, Scalar};
 use grit_thermal::{
     ConductanceGraph, ImposedTemperature, IntegratorKind, LinearSolverKind, ThermalSetup,
+    ThermalUnit,
 };
 
 /// A small deterministic generator (xorshift64*), uniform in [0, 1).
@@ -179,4 +182,54 @@ pub fn assert_cg_within_bound(
         "{label} at {multiple:e} × limit, CG tol {tol:e}: ‖T_cg − T_direct‖/‖ΔT‖ = {rel:.2e} ({iterations} iterations; bound κ·tol = {bound:.1e})"
     );
     assert!(rel <= bound, "{label}: {rel:e} > {bound:e}");
+}
+
+// The thermal unit driven through its value references.
+
+/// A pair of the list: 1-based ids, radius, length (0 for a contact).
+pub type Pair = (usize, usize, f64, f64);
+
+pub fn initialised(mut u: ThermalUnit) -> ThermalUnit {
+    u.setup_experiment(0.0, None).unwrap();
+    u.enter_initialization_mode().unwrap();
+    u.exit_initialization_mode().unwrap();
+    u
+}
+
+pub fn set_pairs(u: &mut ThermalUnit, pairs: &[Pair]) {
+    let mut refs = vec![u.scalar_reference(Scalar::PairCount)];
+    let mut values = vec![pairs.len() as f64];
+    for (k, &(i, j, r, l)) in pairs.iter().enumerate() {
+        refs.extend([
+            u.reference(Block::PairI, k),
+            u.reference(Block::PairJ, k),
+            u.reference(Block::PairRadius, k),
+            u.reference(Block::PairLength, k),
+        ]);
+        values.extend([i as f64, j as f64, r, l]);
+    }
+    u.set_real(&refs, &values).unwrap();
+}
+
+pub fn set_block(u: &mut ThermalUnit, block: Block, values: &[f64]) {
+    let refs: Vec<u32> = (0..values.len()).map(|k| u.reference(block, k)).collect();
+    u.set_real(&refs, values).unwrap();
+}
+
+pub fn get(u: &ThermalUnit, r: u32) -> f64 {
+    let mut out = [0.0];
+    u.get_real(&[r], &mut out).unwrap();
+    out[0]
+}
+
+pub fn temperatures(u: &ThermalUnit) -> Vec<f64> {
+    (0..u.particle_count())
+        .map(|i| get(u, u.reference(Block::Temperature, i)))
+        .collect()
+}
+
+/// Steps the unit from its own time.
+pub fn step(u: &mut ThermalUnit, h: f64) {
+    let t = u.time();
+    u.do_step(t, h).unwrap();
 }
