@@ -41,6 +41,8 @@ pub struct Coupled {
     pub imposed_names: Vec<String>,
     /// Largest |balance residual| of a thermal step (J).
     pub worst_residual: f64,
+    /// Whether the maximum-principle warning has been printed (once per run).
+    warned_oscillation: bool,
 }
 
 /// Particle ids (0-based, scene order) of a selection.
@@ -300,6 +302,7 @@ impl Coupled {
             monitor_names: t.monitor.iter().map(|m| m.name.clone()).collect(),
             imposed_names: t.imposed.iter().map(|g| g.name.clone()).collect(),
             worst_residual: 0.0,
+            warned_oscillation: false,
             mechanics,
             thermal,
             master,
@@ -346,6 +349,18 @@ impl Coupled {
         self.worst_residual = self
             .worst_residual
             .max(self.thermal.balance_residual().abs());
+        let o = self.thermal.oscillation();
+        if o.oscillating_steps > 0 && !self.warned_oscillation {
+            self.warned_oscillation = true;
+            eprintln!(
+                "warning: thermal step {} broke the discrete maximum principle \
+                 ({} particles, by up to {:.3e} K): the scheme oscillates (Crank–Nicolson \
+                 above twice the explicit limit); use backward Euler or a smaller step",
+                o.first_oscillating_step.unwrap_or(0) + 1,
+                o.worst_violations,
+                o.worst_excess
+            );
+        }
         Ok(())
     }
 
@@ -500,6 +515,7 @@ impl Coupled {
             "heat_into": partition,
             "reservoir_heat": reservoirs,
             "largest_step_residual": self.worst_residual,
+            "maximum_principle": json!(self.thermal.oscillation()),
             "energy_balance": balance,
             "units": { "temperature": "K", "energy": scene.units.energy },
         })
