@@ -152,24 +152,10 @@ fn run(threads: usize, setup: &MechanicalSetup) -> Bits {
                 ]
             })
             .collect();
-        let d = e.dissipated;
         Bits {
             order: p.id.clone(),
             state,
-            energies: [
-                e.kinetic,
-                e.rotational,
-                e.elastic,
-                e.gravitational,
-                d.contact_damping,
-                d.friction,
-                d.bond_damping,
-                d.rupture,
-                e.driver_work,
-            ]
-            .iter()
-            .map(|x| x.to_bits())
-            .collect(),
+            energies: energy_terms(&e).iter().map(|x| x.to_bits()).collect(),
             broken: m.broken_bonds(),
             broken_early,
             builds: m.neighbours().builds,

@@ -58,47 +58,18 @@ fn backward_euler_is_bounded_and_monotone_at_a_million_times_the_limit() {
     }
 }
 
-#[test]
-fn backward_euler_bounded_on_a_3d_packing_graph() {
-    let mut rng = Rng::new(4);
-    let (pairs, pos) = lattice3d(10);
-    let n = pos.len();
-    for linear in [LinearSolverKind::Direct, LinearSolverKind::Iterative] {
-        let setup = with_scheme(
-            random_setup(&mut rng, &pos, 3),
-            IntegratorKind::BackwardEuler,
-            linear,
-        );
-        let mut solver = ThermalSolver::new(setup).unwrap();
-        let graph = random_graph(&mut rng, n, &pairs);
-        let dt = 1e6 * solver.explicit_limit(&graph).unwrap().0;
-        let (lo, hi) = solver
-            .temperatures()
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
-                (a.min(t), b.max(t))
-            });
-        let r = solver.step(dt, &graph, &vec![0.0; n]).unwrap();
-        let excess = solver
-            .temperatures()
-            .iter()
-            .map(|&t| (t - hi).max(lo - t))
-            .fold(0.0, f64::max);
-        println!(
-            "3D 10³ backward Euler {linear:?} at 1e6 × the limit: excursion {excess:.1e} K, CG iterations {}",
-            r.cg_iterations
-        );
-        assert!(excess <= 1e-9 && !r.oscillating);
-    }
+/// An explicit Euler solver of `setup`, and its limit on `graph` with the particle that sets it.
+fn explicit(mut setup: ThermalSetup, graph: &ConductanceGraph) -> (ThermalSolver, f64, usize) {
+    setup.integrator = IntegratorKind::ExplicitEuler;
+    let mut solver = ThermalSolver::new(setup).unwrap();
+    let (limit, particle) = solver.explicit_limit(graph).unwrap();
+    (solver, limit, particle)
 }
 
 #[test]
 fn explicit_euler_above_its_limit_is_refused() {
     let (setup, graph) = cold_chain(10);
-    let mut setup = setup;
-    setup.integrator = IntegratorKind::ExplicitEuler;
-    let mut solver = ThermalSolver::new(setup).unwrap();
-    let (limit, particle) = solver.explicit_limit(&graph).unwrap();
+    let (mut solver, limit, particle) = explicit(setup, &graph);
     let before = solver.temperatures().to_vec();
     let err = solver.step(1.001 * limit, &graph, &[0.0; 12]).unwrap_err();
     let message = err.to_string();
@@ -205,39 +176,63 @@ fn backward_euler_on_a_ten_thousand_kelvin_jump_keeps_the_maximum_principle_at_a
 }
 
 #[test]
-fn backward_euler_on_a_3d_jump_keeps_the_maximum_principle() {
-    // 8³ lattice, random C and H, the half x < 4 at 10 300 K, the rest at 300 K;
-    // one step each at 10⁻³, 1, 10³, 10⁶ × the limit. Tolerance 10⁻¹⁰ of the jump.
-    let mut rng = Rng::new(9);
-    let (pairs, pos) = lattice3d(8);
-    let n = pos.len();
-    for linear in [LinearSolverKind::Direct, LinearSolverKind::Iterative] {
-        let mut worst = f64::NEG_INFINITY;
-        for e in [-3, 0, 3, 6] {
-            let mut setup = with_scheme(
-                random_setup(&mut rng, &pos, 3),
-                IntegratorKind::BackwardEuler,
-                linear,
+fn backward_euler_keeps_the_maximum_principle_on_3d_lattices() {
+    // Random C and H, one step each: a 10³ lattice with a random field
+    // (250–350 K) at 10⁶ × the limit, and an 8³ lattice with a 10⁴ K jump (the
+    // half x < 4 at 10 300 K, the rest at 300 K) at 10⁻³, 1, 10³, 10⁶ × the
+    // limit. Excursion beyond the initial [min, max]: tolerance 10⁻⁹ K and
+    // 10⁻¹⁰ of the jump (10⁻⁶ K); nothing reported.
+    let mut rng = Rng::new(4);
+    for (side, jump, exponents) in [(10, false, &[6][..]), (8, true, &[-3, 0, 3, 6][..])] {
+        let (pairs, pos) = lattice3d(side);
+        let n = pos.len();
+        for linear in [LinearSolverKind::Direct, LinearSolverKind::Iterative] {
+            let mut worst = f64::NEG_INFINITY;
+            for &e in exponents {
+                let mut setup = with_scheme(
+                    random_setup(&mut rng, &pos, 3),
+                    IntegratorKind::BackwardEuler,
+                    linear,
+                );
+                if jump {
+                    setup.temperature = pos
+                        .iter()
+                        .map(|x| if x[0] < 4.0 { HOT } else { COLD })
+                        .collect();
+                    setup.solver.tolerance = 1e-12;
+                }
+                let (lo, hi) = setup
+                    .temperature
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+                        (a.min(t), b.max(t))
+                    });
+                let mut solver = ThermalSolver::new(setup).unwrap();
+                let graph = random_graph(&mut rng, n, &pairs);
+                let dt = 10f64.powi(e) * solver.explicit_limit(&graph).unwrap().0;
+                let r = solver.step(dt, &graph, &vec![0.0; n]).unwrap();
+                assert!(
+                    !r.oscillating && r.max_principle_violations == 0 && r.reversals == 0,
+                    "{r:?}"
+                );
+                let excess = solver
+                    .temperatures()
+                    .iter()
+                    .map(|&t| (t - hi).max(lo - t))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                worst = worst.max(excess);
+            }
+            let tol = if jump { 1e-10 * (HOT - COLD) } else { 1e-9 };
+            println!(
+                "3D {side}³ backward Euler {linear:?}, {}: largest excursion beyond the initial range {worst:.2e} K (tolerance {tol:.0e})",
+                if jump {
+                    "10⁴ K jump at 1e-3 … 1e6 × the limit"
+                } else {
+                    "random field at 1e6 × the limit"
+                }
             );
-            setup.temperature = pos
-                .iter()
-                .map(|x| if x[0] < 4.0 { HOT } else { COLD })
-                .collect();
-            setup.solver.tolerance = 1e-12;
-            let mut solver = ThermalSolver::new(setup).unwrap();
-            let graph = random_graph(&mut rng, n, &pairs);
-            let dt = 10f64.powi(e) * solver.explicit_limit(&graph).unwrap().0;
-            let r = solver.step(dt, &graph, &vec![0.0; n]).unwrap();
-            assert!(
-                !r.oscillating && r.max_principle_violations == 0 && r.reversals == 0,
-                "{r:?}"
-            );
-            worst = worst.max(excursion_and_rise(solver.temperatures()).0);
+            assert!(worst <= tol, "{linear:?}: {worst:e} K");
         }
-        println!(
-            "3D 8³ jump, backward Euler {linear:?}: largest excursion beyond [300, 10300] K {worst:.2e} K"
-        );
-        assert!(worst <= 1e-10 * (HOT - COLD), "{linear:?}: {worst:e} K");
     }
 }
 
@@ -313,10 +308,7 @@ fn jump_unit(integrator: IntegratorKind) -> (ThermalUnit, f64) {
 #[test]
 fn explicit_euler_beyond_its_limit_is_refused_by_the_solver_and_sub_stepped_by_the_unit() {
     let (setup, graph) = jump_chain(40);
-    let mut setup = setup;
-    setup.integrator = IntegratorKind::ExplicitEuler;
-    let mut solver = ThermalSolver::new(setup).unwrap();
-    let limit = solver.explicit_limit(&graph).unwrap().0;
+    let (mut solver, limit, _) = explicit(setup, &graph);
     let err = solver.step(100.5 * limit, &graph, &[0.0; 42]).unwrap_err();
     assert!(
         matches!(err, ThermalError::ExplicitStepAboveLimit { .. }),

@@ -128,3 +128,93 @@ pub fn serial<R: Send>(f: impl FnOnce() -> R + Send) -> R {
         .unwrap()
         .install(f)
 }
+
+/// Two particles approaching head-on along x, centred on `centre`: `a` =
+/// (radius, material, velocity along x) on the left, `b` on the right, with
+/// surface gap `gap`.
+pub fn approaching(
+    centre: Vec3,
+    a: (f64, usize, f64),
+    b: (f64, usize, f64),
+    gap: f64,
+) -> [ParticleSpec; 2] {
+    let half = 0.5 * (a.0 + b.0 + gap);
+    let mut pa = particle(centre - Vec3::x() * half, Vec3::x() * a.2, a.0);
+    let mut pb = particle(centre + Vec3::x() * half, Vec3::x() * b.2, b.0);
+    pa.material = a.1;
+    pb.material = b.1;
+    [pa, pb]
+}
+
+/// Surface gap (negative: overlap) and separation rate (v_b − v_a)·n of the
+/// particles with ids `a` and `b`.
+pub fn gap_and_rate(m: &grit_mechanical::MechanicalSolver, a: usize, b: usize) -> (f64, f64) {
+    let p = m.particles();
+    let (i, j) = (index(m, a), index(m, b));
+    let d = p.position[j] - p.position[i];
+    let dist = d.norm();
+    (
+        dist - p.radius[i] - p.radius[j],
+        (p.velocity[j] - p.velocity[i]).dot(&(d / dist)),
+    )
+}
+
+/// One pair's course through a run: contact episodes, the deepest overlap,
+/// how many times the overlap turned from growing to shrinking while in
+/// contact, and the separation rate at the last step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairCourse {
+    pub episodes: usize,
+    pub max_overlap: f64,
+    pub overlap_maxima: usize,
+    pub rate: f64,
+    pub gap: f64,
+    growing: bool,
+    touching: bool,
+}
+
+impl PairCourse {
+    /// Records the pair's state after a step.
+    pub fn record(&mut self, m: &grit_mechanical::MechanicalSolver, a: usize, b: usize) {
+        let (gap, rate) = gap_and_rate(m, a, b);
+        let touching = gap < 0.0;
+        if touching && !self.touching {
+            self.episodes += 1;
+            self.growing = true;
+        }
+        if touching {
+            let overlap = -gap;
+            if self.growing && overlap < -self.gap {
+                self.overlap_maxima += 1;
+                self.growing = false;
+            } else if !self.growing && overlap > -self.gap {
+                self.growing = true;
+            }
+            self.max_overlap = self.max_overlap.max(overlap);
+        } else if self.touching && self.growing {
+            // left the contact while the overlap was still growing: its last
+            // overlap was the maximum
+            self.overlap_maxima += 1;
+        }
+        self.touching = touching;
+        self.gap = gap;
+        self.rate = rate;
+    }
+}
+
+/// Every term of the energies: kinetic, rotational, elastic, gravitational,
+/// the four dissipations, driver work.
+pub fn energy_terms(e: &grit_mechanical::energy::Energies) -> [f64; 9] {
+    let d = e.dissipated;
+    [
+        e.kinetic,
+        e.rotational,
+        e.elastic,
+        e.gravitational,
+        d.contact_damping,
+        d.friction,
+        d.bond_damping,
+        d.rupture,
+        e.driver_work,
+    ]
+}
