@@ -353,10 +353,14 @@ impl Coupled {
         if o.oscillating_steps > 0 && !self.warned_oscillation {
             self.warned_oscillation = true;
             eprintln!(
-                "warning: thermal step {} broke the discrete maximum principle \
-                 ({} particles, by up to {:.3e} K): the scheme oscillates (Crank–Nicolson \
-                 above twice the explicit limit); use backward Euler or a smaller step",
+                "warning: thermal step {} oscillates: {} particles flipped across their \
+                 neighbours' mean (by up to {:.3e} K), {} outside the range of the previous \
+                 temperatures (by up to {:.3e} K), the discrete maximum principle broken \
+                 (Crank–Nicolson above twice the explicit limit); use backward Euler or a \
+                 smaller step; totals in the summary's thermal.maximum_principle",
                 o.first_oscillating_step.unwrap_or(0) + 1,
+                o.worst_reversals,
+                o.worst_reversal,
                 o.worst_violations,
                 o.worst_excess
             );

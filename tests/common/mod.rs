@@ -41,6 +41,16 @@ pub fn run_with_summary(
     summary: &Path,
     threads: &str,
 ) -> serde_json::Value {
+    run_with_summary_and_stderr(scene, out, summary, threads).0
+}
+
+/// [`run_with_summary`], also returning what the run wrote on stderr.
+pub fn run_with_summary_and_stderr(
+    scene: &Path,
+    out: &Path,
+    summary: &Path,
+    threads: &str,
+) -> (serde_json::Value, String) {
     let o = grit(&[
         "run",
         scene.to_str().unwrap(),
@@ -52,5 +62,6 @@ pub fn run_with_summary(
         threads,
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap()
+    let json = serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
+    (json, stderr(&o))
 }
