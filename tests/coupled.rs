@@ -444,84 +444,26 @@ fn a_two_way_coupled_bar_converges_as_n_goes_to_1() {
     );
 }
 
-/// A row of ten bonded discs (R = 1 mm), the first fixed and held at
-/// 10 300 K, the others at 300 K; k = 10⁶ W/(m K) makes the communication
-/// step (10 mechanical steps, 2·10⁻⁴ s) ~70 × the thermal explicit limit.
-const HOT_ROD: &str = r#"
-[domain]
-dimension = 2
-
-[time]
-step_fraction = 0.2
-
-[stop]
-steps = 40
-
-[output]
-every = 10
-
-[[material]]
-name = "glass"
-density = 2500.0
-stiffness = 1.0e6
-damping = 0.1
-
-[[group]]
-name = "hot"
-motion = "fixed"
-
-[[solid]]
-name = "rod"
-tolerance = 0.05
-stiffness = 1.0e6
-tangential_stiffness = 5.0e5
-damping = 0.1
-unbreakable = true
-
-[[lattice]]
-material = "glass"
-group = "hot"
-solid = "rod"
-kind = "hexagonal"
-origin = [0.001, 0.0, 0.001]
-count = [1, 1, 1]
-radius = 0.001
-
-[[lattice]]
-material = "glass"
-solid = "rod"
-kind = "hexagonal"
-origin = [0.003, 0.0, 0.001]
-count = [9, 1, 1]
-radius = 0.001
-
-[thermal]
-initial_temperature = 300.0
-integrator = "INTEGRATOR"
-
-[[thermal.material]]
-material = "glass"
-conductivity = 1.0e6
-specific_heat = 800.0
-
-[[thermal.imposed]]
-group = "hot"
-temperature = 10300.0
-
-[coupling]
-ratio = 10
-"#;
-
 #[test]
 fn crank_nicolson_oscillation_reaches_the_summary_and_stderr_once() {
-    // Crank–Nicolson far above its monotone limit on a 10⁴ K jump: the
-    // summary's thermal.maximum_principle counts the oscillating steps and the
-    // reversed particles, and stderr carries one warning; backward Euler on
-    // the same scene reports nothing.
-    let dir = scratch("hot-rod");
+    // The hot bar without expansion, n = 1000: the communication step
+    // (1.6·10⁻² s) is ~64 × the thermal explicit limit, on a 100 K jump.
+    // Crank–Nicolson far above its monotone limit: the summary's
+    // thermal.maximum_principle counts the oscillating steps and the reversed
+    // particles, and stderr carries one warning; backward Euler on the same
+    // scene reports nothing.
+    let dir = scratch("hot-bar-oscillation");
     for integrator in ["crank_nicolson", "backward_euler"] {
         let scene = dir.join(format!("{integrator}.toml"));
-        std::fs::write(&scene, HOT_ROD.replace("INTEGRATOR", integrator)).unwrap();
+        let text = HOT_BAR
+            .replace("RATIO", "1000")
+            .replace("steps = 6000", "steps = 4000")
+            .replace("expansion = 1.0e-3", "expansion = 0.0")
+            .replace(
+                "initial_temperature = 300.0",
+                &format!("initial_temperature = 300.0\nintegrator = \"{integrator}\""),
+            );
+        std::fs::write(&scene, text).unwrap();
         let (summary, err) = common::run_with_summary_and_stderr(
             &scene,
             &dir.join(format!("{integrator}.nc")),

@@ -676,3 +676,60 @@ fn assert_no_drift(steps: u64, window: u64) {
 fn ten_million_steps_without_energy_drift() {
     assert_no_drift(10_000_000, 1_000_000);
 }
+
+/// Three unit spheres in a row held in contact by adhesion γ = 0.01 K R (each
+/// overlap at rest δ = γ/K), the fast mode excited: velocities (u/2, −u, u/2),
+/// u = 0.002 R ω₃ (ω₃ = √(3K/m)), so the contacts never open while stable.
+/// Returns the largest oscillation energy (E − E_rest) over `steps` steps / its
+/// initial value, ω₃ Δt, and the contacts left at the end.
+fn three_in_a_row(fraction: f64, steps: u64) -> (f64, f64, usize) {
+    let (k, mass, _, _) = unit_pair();
+    let gamma = 0.01 * k * R;
+    let omega3 = (3.0 * k / mass).sqrt();
+    let u = 0.002 * R * omega3;
+    let spacing = 2.0 * R - gamma / k;
+    let particles = [(-1.0, 0.5), (0.0, -1.0), (1.0, 0.5)]
+        .map(|(x, v)| particle(Vec3::x() * (x * spacing), Vec3::x() * (v * u), R));
+    let params = grit_mechanical::setup::ContactParams {
+        adhesion: gamma,
+        ..contact(k, 0.0)
+    };
+    let s = setup(
+        Dimension::Three,
+        vec![material(1.0, params)],
+        particles.to_vec(),
+        fraction,
+    );
+    let mut m = MechanicalSolver::new(&s).unwrap();
+    let rest = 2.0 * (-gamma * gamma / (2.0 * k));
+    let e0 = m.energies().balance() - rest;
+    let mut hi: f64 = 1.0;
+    for _ in 0..steps {
+        m.step();
+        hi = hi.max((m.energies().balance() - rest) / e0);
+    }
+    (hi, omega3 * m.time_step(), m.contact_count())
+}
+
+#[test]
+fn the_critical_step_is_a_two_body_bound() {
+    // A sphere between two others oscillates √(3/2) faster than a pair
+    // (ω₃² = 3K/m against 2K/m): at 0.9 √(2/3) Δt_c (ω₃ Δt = 1.8) the row is
+    // stable, its energy within 1/(1 − x) = 5.26 of the initial (tolerance
+    // 10⁻⁶) over 10⁴ steps, both contacts closed; at 0.9 Δt_c (ω₃ Δt = 2.20
+    // > 2) it is not: the energy grows (beyond 10 × E₀, twice the stable bound)
+    // until the contacts tear open, within 200 steps.
+    serial(|| {
+        let (stable, wdt, closed) = three_in_a_row(0.9 * (2.0f64 / 3.0).sqrt(), 10_000);
+        let x = verlet_x(wdt);
+        let (unstable, wdt_fast, left) = three_in_a_row(0.9, 200);
+        println!(
+            "three in a row: ω₃ Δt = {wdt:.3}: largest E/E₀ {stable:.4} (bound {:.4}), {closed} contacts; \
+             ω₃ Δt = {wdt_fast:.3}: E/E₀ reached {unstable:.1} in 200 steps, {left} contacts left",
+            1.0 / (1.0 - x)
+        );
+        assert!((wdt - 1.8).abs() < 1e-12 && stable < (1.0 + 1e-6) / (1.0 - x));
+        assert_eq!(closed, 2);
+        assert!(wdt_fast > 2.0 && unstable > 10.0 && left < 2);
+    })
+}
