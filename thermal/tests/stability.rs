@@ -237,6 +237,51 @@ fn backward_euler_keeps_the_maximum_principle_on_3d_lattices() {
 }
 
 #[test]
+fn sources_do_not_trigger_the_checks_of_a_monotone_scheme() {
+    // The jump chain with random sources Q_i (−200 … 2000 J per step, C_i =
+    // 0.5 … 2 J/K) and a temperature-dependent conductivity: backward Euler
+    // at 10⁻³ … 10⁶ × the limit and Crank–Nicolson at 0.5 × are monotone, so
+    // no particle may be reported outside its (source-widened) bound or
+    // reversed across its neighbours' mean; without the q_i term of the
+    // reversal check a source would be counted as a flip.
+    let mut rng = Rng::new(31);
+    for (kind, exponents) in [
+        (
+            IntegratorKind::BackwardEuler,
+            &[-3.0, -1.0, 0.0, 1.0, 3.0, 6.0][..],
+        ),
+        (
+            IntegratorKind::CrankNicolson,
+            &[-std::f64::consts::LOG10_2][..],
+        ),
+    ] {
+        for linear in [LinearSolverKind::Direct, LinearSolverKind::Iterative] {
+            let (setup, graph) = jump_chain(40);
+            let mut setup = with_scheme(setup, kind, linear);
+            setup.materials[0].temperature_dependence = Some(grit_thermal::TemperatureDependence {
+                reference_temperature: 300.0,
+                conductivity_slope: 1e-4,
+                heat_capacity_slope: 0.0,
+            });
+            setup.solver.tolerance = 1e-12;
+            let mut solver = ThermalSolver::new(setup).unwrap();
+            let limit = solver.explicit_limit(&graph).unwrap().0;
+            let mut flagged = 0;
+            for &e in exponents {
+                for _ in 0..3 {
+                    let heat: Vec<f64> = (0..42).map(|_| rng.range(-200.0, 2000.0)).collect();
+                    let r = solver.step(10f64.powf(e) * limit, &graph, &heat).unwrap();
+                    flagged += (r.oscillating || r.reversals > 0 || r.max_principle_violations > 0)
+                        as usize;
+                }
+            }
+            println!("{kind:?} {linear:?} with sources: {flagged} steps flagged");
+            assert_eq!(flagged, 0, "{kind:?} {linear:?}");
+        }
+    }
+}
+
+#[test]
 fn crank_nicolson_oscillation_on_the_jump_is_detected_and_counted() {
     for linear in [LinearSolverKind::Direct, LinearSolverKind::Iterative] {
         let (setup, graph) = jump_chain(40);
