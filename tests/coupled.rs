@@ -443,3 +443,47 @@ fn a_two_way_coupled_bar_converges_as_n_goes_to_1() {
         "n = 10 within 5 % of the lengthening: {errors:?}"
     );
 }
+
+#[test]
+fn crank_nicolson_oscillation_reaches_the_summary_and_stderr_once() {
+    // The hot bar without expansion, n = 1000: the communication step
+    // (1.6·10⁻² s) is ~64 × the thermal explicit limit, on a 100 K jump.
+    // Crank–Nicolson far above its monotone limit: the summary's
+    // thermal.maximum_principle counts the oscillating steps and the reversed
+    // particles, and stderr carries one warning; backward Euler on the same
+    // scene reports nothing.
+    let dir = scratch("hot-bar-oscillation");
+    for integrator in ["crank_nicolson", "backward_euler"] {
+        let scene = dir.join(format!("{integrator}.toml"));
+        let text = HOT_BAR
+            .replace("RATIO", "1000")
+            .replace("steps = 6000", "steps = 4000")
+            .replace("expansion = 1.0e-3", "expansion = 0.0")
+            .replace(
+                "initial_temperature = 300.0",
+                &format!("initial_temperature = 300.0\nintegrator = \"{integrator}\""),
+            );
+        std::fs::write(&scene, text).unwrap();
+        let (summary, err) = common::run_with_summary_and_stderr(
+            &scene,
+            &dir.join(format!("{integrator}.nc")),
+            &dir.join(format!("{integrator}.json")),
+            "1",
+        );
+        let o = &summary["thermal"]["maximum_principle"];
+        let warnings = err.matches("warning: thermal step").count();
+        println!("{integrator}: {o}; {warnings} warning(s): {err}");
+        assert_eq!(o["steps"].as_u64(), Some(4), "{o}");
+        if integrator == "crank_nicolson" {
+            assert!(o["oscillating_steps"].as_u64().unwrap() >= 1, "{o}");
+            assert_eq!(o["first_oscillating_step"].as_u64(), Some(0), "{o}");
+            assert!(o["worst_reversals"].as_u64().unwrap() >= 1, "{o}");
+            assert!(o["worst_reversal"].as_f64().unwrap() > 1.0, "{o}");
+            assert_eq!(warnings, 1, "{err}");
+            assert!(err.contains("thermal.maximum_principle"), "{err}");
+        } else {
+            assert_eq!(o["oscillating_steps"].as_u64(), Some(0), "{o}");
+            assert_eq!(warnings, 0, "{err}");
+        }
+    }
+}
