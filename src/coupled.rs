@@ -43,6 +43,23 @@ pub struct Coupled {
     pub worst_residual: f64,
 }
 
+/// What a coupled run carries between communication steps: both units'
+/// states ([`Unit::save_state`]), the master's progress and the running
+/// totals (the heat in transit of the parallel scheme is the mechanical
+/// unit's `heat` output, inside its state).
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct CoupledState {
+    mechanics: Vec<u8>,
+    thermal: Vec<u8>,
+    master: (f64, u64),
+    initial_heat_content: f64,
+    heat_into: Vec<f64>,
+    reservoir_heat: Vec<f64>,
+    heat_handed_over: f64,
+    flux_heat: f64,
+    worst_residual: f64,
+}
+
 /// Particle ids (0-based, scene order) of a selection.
 pub fn selection_ids(scene: &Scene, selection: &ParticleSelection) -> Vec<usize> {
     scene
@@ -311,6 +328,49 @@ impl Coupled {
             .initialise(&mut units, start, None)
             .map_err(|e| e.to_string())?;
         Ok(run)
+    }
+
+    /// A copy of the run's dynamic state (see [`CoupledState`]).
+    pub fn state(&self) -> Result<CoupledState, String> {
+        Ok(CoupledState {
+            mechanics: self.mechanics.save_state().map_err(|e| e.to_string())?,
+            thermal: self.thermal.save_state().map_err(|e| e.to_string())?,
+            master: self.master.progress(),
+            initial_heat_content: self.initial_heat_content,
+            heat_into: self.heat_into.clone(),
+            reservoir_heat: self.reservoir_heat.clone(),
+            heat_handed_over: self.heat_handed_over,
+            flux_heat: self.flux_heat,
+            worst_residual: self.worst_residual,
+        })
+    }
+
+    /// Returns to `state`, taken from a run of the same scene.
+    pub fn restore(&mut self, state: CoupledState) -> Result<(), String> {
+        if state.heat_into.len() != self.heat_into.len()
+            || state.reservoir_heat.len() != self.reservoir_heat.len()
+        {
+            return Err(
+                "the state is of another coupled scene (monitored sets or imposed groups)".into(),
+            );
+        }
+        let before = self.mechanics.save_state().map_err(|e| e.to_string())?;
+        self.mechanics
+            .restore_state(&state.mechanics)
+            .map_err(|e| format!("mechanical unit: {e}"))?;
+        if let Err(e) = self.thermal.restore_state(&state.thermal) {
+            // nothing changed on a refusal
+            let _ = self.mechanics.restore_state(&before);
+            return Err(format!("thermal unit: {e}"));
+        }
+        self.master.restore_progress(state.master);
+        self.initial_heat_content = state.initial_heat_content;
+        self.heat_into = state.heat_into;
+        self.reservoir_heat = state.reservoir_heat;
+        self.heat_handed_over = state.heat_handed_over;
+        self.flux_heat = state.flux_heat;
+        self.worst_residual = state.worst_residual;
+        Ok(())
     }
 
     /// Mechanical steps per communication step.

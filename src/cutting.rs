@@ -181,7 +181,31 @@ pub struct CuttingProbe {
     max_damage: f64,
 }
 
+/// What a [`CuttingProbe`] accumulates during a run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CuttingProgress {
+    forces: Vec<(f64, f64, f64)>,
+    sums: (f64, f64, u64),
+    max_damage: f64,
+}
+
 impl CuttingProbe {
+    /// What the probe has accumulated (the rest is fixed at set-up).
+    pub fn progress(&self) -> CuttingProgress {
+        CuttingProgress {
+            forces: self.forces.clone(),
+            sums: self.sums,
+            max_damage: self.max_damage,
+        }
+    }
+
+    /// Returns to a [`Self::progress`] of a probe of the same scene.
+    pub fn restore(&mut self, p: CuttingProgress) {
+        self.forces = p.forces;
+        self.sums = p.sums;
+        self.max_damage = p.max_damage;
+    }
+
     pub fn new(settings: &CuttingSettings, m: &MechanicalSolver) -> Self {
         let p = m.particles();
         let bonds = m.bonds();

@@ -1,6 +1,7 @@
 //! grit: coupled thermo-mechanical discrete element solver (command line).
 
 mod bench;
+mod checkpoint;
 mod coupled;
 mod cutting;
 mod damage;
@@ -30,8 +31,15 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene: NetCDF trajectory (AMBER convention) and a JSON summary.
+    ///
+    /// A run can be checkpointed (--checkpoint-every, and always on SIGINT or
+    /// SIGTERM, after which grit exits with 128 + the signal's number) and
+    /// continued from its checkpoint (--restart), bit for bit as if it had
+    /// not stopped; see docs/checkpoint.md.
     Run {
-        scene: PathBuf,
+        /// The scene file (with --restart: the checkpoint's scene when left out).
+        #[arg(required_unless_present = "restart")]
+        scene: Option<PathBuf>,
         /// Trajectory file (default: the scene's output.file, else SCENE.nc here).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -46,6 +54,17 @@ enum Command {
         /// the output; the trajectory then holds what crosses the ABI).
         #[arg(long, value_enum, default_value_t = run::UnitsMode::InProcess)]
         units: run::UnitsMode,
+        /// Write a checkpoint every N mechanical steps (a coupled run: at the
+        /// end of the first communication step that reaches each multiple of N).
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<u64>,
+        /// Checkpoint file (default: the output's path with extension .checkpoint).
+        #[arg(long, value_name = "PATH")]
+        checkpoint: Option<PathBuf>,
+        /// Continue the run of this checkpoint: same scene (refused if its
+        /// text changed), same output file, written on from the checkpoint's frame.
+        #[arg(long, value_name = "CHECKPOINT")]
+        restart: Option<PathBuf>,
     },
     /// Export the scene's units as FMI 2.0 co-simulation FMUs (mechanical.fmu,
     /// and thermal.fmu for a coupled scene).
@@ -117,29 +136,40 @@ fn main() -> ExitCode {
             summary,
             threads,
             units,
-        } => run::run(
-            &scene,
-            &run::RunOptions {
-                out,
-                summary,
-                threads,
-                units,
-            },
-        )
-        .map(|s| {
-            println!(
-                "{}: {} steps, t = {:e}, {} frames -> {} ({:.3e} particle-steps/s, {})",
-                scene.display(),
-                s["steps"],
-                s["time"].as_f64().unwrap_or(0.0),
-                s["frames"],
-                s["output"].as_str().unwrap_or(""),
-                s["particle_steps_per_second"].as_f64().unwrap_or(0.0),
-                s["stop_reason"]
-                    .as_str()
-                    .unwrap_or("units through the C ABI")
-            );
-        }),
+            checkpoint_every,
+            checkpoint,
+            restart,
+        } => run::scene_of(scene.as_deref(), restart.as_deref())
+            .and_then(|scene| {
+                run::run(
+                    &scene,
+                    &run::RunOptions {
+                        out,
+                        summary,
+                        threads,
+                        units,
+                        checkpoint_every,
+                        checkpoint,
+                        restart,
+                        catch_signals: true,
+                    },
+                )
+                .map(|s| (scene, s))
+            })
+            .map(|(scene, s)| {
+                println!(
+                    "{}: {} steps, t = {:e}, {} frames -> {} ({:.3e} particle-steps/s, {})",
+                    scene.display(),
+                    s["steps"],
+                    s["time"].as_f64().unwrap_or(0.0),
+                    s["frames"],
+                    s["output"].as_str().unwrap_or(""),
+                    s["particle_steps_per_second"].as_f64().unwrap_or(0.0),
+                    s["stop_reason"]
+                        .as_str()
+                        .unwrap_or("units through the C ABI")
+                );
+            }),
         Command::Fmu {
             scene,
             out_dir,
@@ -176,7 +206,10 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("grit: {message}");
-            ExitCode::FAILURE
+            match run::interrupted_by() {
+                Some(sig) => ExitCode::from((128 + sig) as u8),
+                None => ExitCode::FAILURE,
+            }
         }
     }
 }

@@ -1,5 +1,6 @@
 //! `grit run`: a scene from its file to the trajectory and the summary.
 
+use crate::checkpoint::{Checkpoint, EngineState, LoopState};
 use crate::coupled::{Coupled, Profile};
 use crate::cutting::CuttingProbe;
 use crate::damage::DamageProfile;
@@ -10,7 +11,10 @@ use crate::scene::{self, Scene};
 use grit_mechanical::MechanicalSolver;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Value, json};
+use signal_hook::consts::{SIGINT, SIGTERM};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 #[derive(Debug, Clone, Default)]
@@ -19,6 +23,15 @@ pub struct RunOptions {
     pub summary: Option<PathBuf>,
     pub threads: Option<usize>,
     pub units: UnitsMode,
+    /// Write a checkpoint every this many mechanical steps (at the first
+    /// communication step that reaches a multiple, in a coupled run).
+    pub checkpoint_every: Option<u64>,
+    /// The checkpoint file (default: the output's path with extension `.checkpoint`).
+    pub checkpoint: Option<PathBuf>,
+    /// Continue the run of this checkpoint.
+    pub restart: Option<PathBuf>,
+    /// Catch SIGINT and SIGTERM: write a checkpoint and stop (the command line does).
+    pub catch_signals: bool,
 }
 
 /// Where the units of a run live.
@@ -322,20 +335,26 @@ fn frame_data(m: &MechanicalSolver, order: &mut Vec<u32>) -> FrameData {
     }
 }
 
+/// First particle with a non-finite temperature (by id), as a message.
+fn non_finite_temperature(engine: &Engine) -> Option<String> {
+    let m = engine.solver();
+    let c = engine.coupled()?;
+    let i = c.temperatures().iter().position(|t| !t.is_finite())?;
+    Some(format!(
+        "the run went non-finite at step {} (t = {:e}): particle {} has temperature {}; the output holds the frames before",
+        m.steps(),
+        m.time(),
+        i + 1,
+        c.temperatures()[i]
+    ))
+}
+
 /// First particle with a non-finite position, velocity or temperature, as a message.
 fn non_finite(engine: &Engine) -> Option<String> {
-    let m = engine.solver();
-    if let Some(c) = engine.coupled()
-        && let Some(i) = c.temperatures().iter().position(|t| !t.is_finite())
-    {
-        return Some(format!(
-            "the run went non-finite at step {} (t = {:e}): particle {} has temperature {}; the output holds the frames before",
-            m.steps(),
-            m.time(),
-            i + 1,
-            c.temperatures()[i]
-        ));
+    if let Some(message) = non_finite_temperature(engine) {
+        return Some(message);
     }
+    let m = engine.solver();
     let p = m.particles();
     for i in 0..p.len() {
         for (what, v) in [("position", &p.position[i]), ("velocity", &p.velocity[i])] {
@@ -352,6 +371,18 @@ fn non_finite(engine: &Engine) -> Option<String> {
         }
     }
     None
+}
+
+/// The scene of `grit run`: as given, else the one a checkpoint records.
+pub fn scene_of(scene: Option<&Path>, restart: Option<&Path>) -> Result<PathBuf, String> {
+    match (scene, restart) {
+        (Some(s), _) => Ok(s.to_path_buf()),
+        (None, Some(c)) => {
+            let c = crate::checkpoint::read(c)?;
+            Ok(crate::checkpoint::resolve(&c.scene_path, &c.scene_absolute))
+        }
+        (None, None) => Err("grit run needs a scene file (or --restart CHECKPOINT)".into()),
+    }
 }
 
 pub fn run(scene_path: &Path, options: &RunOptions) -> Result<Value, String> {
@@ -376,16 +407,133 @@ fn output_path(scene: &Scene, scene_path: &Path, options: &RunOptions) -> PathBu
         })
 }
 
+/// The signal that stopped the run (SIGINT or SIGTERM), 0 while none came.
+static SIGNAL: std::sync::OnceLock<Arc<AtomicUsize>> = std::sync::OnceLock::new();
+
+/// The signal a run stopped on after writing its checkpoint, if any: grit
+/// then exits with 128 + its number.
+pub fn interrupted_by() -> Option<i32> {
+    let s = SIGNAL.get()?.load(Ordering::Relaxed);
+    (s != 0).then_some(s as i32)
+}
+
+/// From now on SIGINT and SIGTERM only raise the flag the run loop checks
+/// after every advance (it then writes a checkpoint and stops).
+fn catch_signals() -> Result<&'static AtomicUsize, String> {
+    let flag = SIGNAL.get_or_init(|| Arc::new(AtomicUsize::new(0)));
+    for sig in [SIGINT, SIGTERM] {
+        signal_hook::flag::register_usize(sig, Arc::clone(flag), sig as usize)
+            .map_err(|e| format!("cannot catch signal {sig}: {e}"))?;
+    }
+    Ok(flag)
+}
+
+fn signal_name(sig: usize) -> &'static str {
+    if sig == SIGINT as usize {
+        "SIGINT"
+    } else {
+        "SIGTERM"
+    }
+}
+
+impl Engine {
+    /// The dynamic state, for a checkpoint.
+    fn state(&self) -> Result<EngineState, String> {
+        Ok(match self {
+            Engine::Mechanics(m) => EngineState::Mechanics(Box::new(m.state())),
+            Engine::Coupled(c) => EngineState::Coupled(Box::new(c.state()?)),
+        })
+    }
+
+    /// Returns to a checkpoint's state (the engine is built from the same scene).
+    fn restore(&mut self, state: EngineState) -> Result<(), String> {
+        match (self, state) {
+            (Engine::Mechanics(m), EngineState::Mechanics(s)) => m.restore(*s),
+            (Engine::Coupled(c), EngineState::Coupled(s)) => c.restore(*s),
+            _ => Err(
+                "the checkpoint is of a run with another engine (mechanics only / coupled)".into(),
+            ),
+        }
+    }
+}
+
+/// Why the step loop ended early: an error (the output is marked failed), or
+/// a signal after the checkpoint was written (the output can be continued).
+enum Stop {
+    Failed(String),
+    Interrupted(String),
+}
+
+impl From<String> for Stop {
+    fn from(e: String) -> Self {
+        Stop::Failed(e)
+    }
+}
+
 fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Result<Value, String> {
+    let restart = options
+        .restart
+        .as_deref()
+        .map(crate::checkpoint::read)
+        .transpose()?;
     if options.units == UnitsMode::Shared {
+        if options.restart.is_some() || options.checkpoint_every.is_some() {
+            return Err(
+                "--restart and --checkpoint-every need --units inprocess (the default)".into(),
+            );
+        }
         let scene = scene::load(scene_path).map_err(|e| e.to_string())?;
         let out = output_path(&scene, scene_path, options);
         return crate::shared::run(scene_path, options, &out, threads);
     }
+    if options.checkpoint_every == Some(0) {
+        return Err("--checkpoint-every must be at least 1 step".into());
+    }
+    if let Some(c) = &restart {
+        let text = std::fs::read_to_string(scene_path)
+            .map_err(|e| format!("{}: {e}", scene_path.display()))?;
+        if text != c.scene_text {
+            return Err(format!(
+                "{}: the scene changed since the checkpoint {} was written; a run continues only on the scene it started from",
+                scene_path.display(),
+                options
+                    .restart
+                    .as_deref()
+                    .unwrap_or(Path::new(""))
+                    .display()
+            ));
+        }
+    }
     let (scene, mut engine) = prepare(scene_path)?;
     let m = engine.solver();
-    let out = output_path(&scene, scene_path, options);
+    let out =
+        match &restart {
+            Some(c) => {
+                if let Some(o) = options.out.as_ref().filter(|o| {
+                    crate::checkpoint::absolute(o) != c.output_absolute && **o != c.output
+                }) {
+                    return Err(format!(
+                        "--out {}: the checkpoint continues {}; leave --out out or give that file",
+                        o.display(),
+                        c.output.display()
+                    ));
+                }
+                crate::checkpoint::resolve(&c.output, &c.output_absolute)
+            }
+            None => output_path(&scene, scene_path, options),
+        };
+    let checkpoint_every = options
+        .checkpoint_every
+        .or(restart.as_ref().and_then(|c| c.every));
+    let checkpoint_option = options
+        .checkpoint
+        .clone()
+        .or(restart.as_ref().and_then(|c| c.path.clone()));
+    let checkpoint_path = checkpoint_option
+        .clone()
+        .unwrap_or_else(|| crate::checkpoint::default_path(&out));
     let u = &scene.units;
+    // profile, damage and cutting probes take the set-up state: built before a restore
     let profile = engine
         .coupled()
         .and_then(|_| scene.thermal.as_ref()?.profile)
@@ -487,16 +635,33 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         ),
         None => None,
     };
-    let mut writer = TrajectoryWriter::create(&out, header).map_err(|e| {
-        if let Some((path, _)) = &summary_file {
+    let remove_summary = |summary_file: &Option<(PathBuf, std::fs::File)>| {
+        if let Some((path, _)) = summary_file {
             let _ = std::fs::remove_file(path);
         }
-        e.to_string()
-    })?;
+    };
+    let mut acc = LoopState::default();
+    let opened = match restart {
+        Some(c) => engine.restore(c.engine).and_then(|()| {
+            acc = c.run;
+            if let (Some(probe), Some(p)) = (cutting.borrow_mut().as_mut(), acc.cutting.take()) {
+                probe.restore(p);
+            }
+            TrajectoryWriter::reopen(&out, header, c.frames).map_err(|e| e.to_string())
+        }),
+        None => TrajectoryWriter::create(&out, header).map_err(|e| e.to_string()),
+    };
+    let mut writer = opened.inspect_err(|_| remove_summary(&summary_file))?;
+    let signal = if options.catch_signals {
+        Some(catch_signals()?)
+    } else {
+        None
+    };
     let mut order = Vec::new();
-    let mut friction_history: Vec<f64> = Vec::new();
-    let mut last_profile: Option<Vec<Vec<f64>>> = None;
-    let mut write = |engine: &mut Engine, writer: &mut TrajectoryWriter| -> Result<(), String> {
+    let mut write = |engine: &mut Engine,
+                     writer: &mut TrajectoryWriter,
+                     acc: &mut LoopState|
+     -> Result<(), String> {
         if let Some(message) = non_finite(engine) {
             return Err(message);
         }
@@ -504,12 +669,12 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         if scene.output.friction.is_some()
             && let Some(mu) = series.last()
         {
-            friction_history.push(mu[0]);
+            acc.friction_history.push(mu[0]);
         }
         if let Some(c) = engine.coupled_mut() {
             if let Some(p) = &profile {
                 let values = p.series_values(c.mechanics.solver(), c.temperatures());
-                last_profile = Some(values.clone());
+                acc.last_profile = Some(values.clone());
                 series.extend(values);
             }
             series.extend(c.series_values());
@@ -547,6 +712,32 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
             })
             .map_err(|e| e.to_string())
     };
+    let (scene_absolute, out_absolute) = (
+        crate::checkpoint::absolute(scene_path),
+        crate::checkpoint::absolute(&out),
+    );
+    // the checkpoint file; `{step}` in its name is replaced by the step
+    let save = |engine: &Engine, writer: &TrajectoryWriter, acc: &LoopState| {
+        let mut run = acc.clone();
+        run.cutting = cutting.borrow().as_ref().map(CuttingProbe::progress);
+        let path = crate::checkpoint::numbered(&checkpoint_path, engine.solver().steps());
+        crate::checkpoint::write(
+            &path,
+            &Checkpoint {
+                scene_path: scene_path.to_path_buf(),
+                scene_absolute: scene_absolute.clone(),
+                scene_text: scene.source.text.clone(),
+                output: out.clone(),
+                output_absolute: out_absolute.clone(),
+                frames: writer.frames_written(),
+                every: checkpoint_every,
+                path: checkpoint_option.clone(),
+                engine: engine.state()?,
+                run,
+            },
+        )
+        .map(|_| path)
+    };
     let total = expected_steps(&scene, engine.solver());
     let bar = match total {
         Some(n) => ProgressBar::new(n),
@@ -561,49 +752,96 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
     let n = engine.solver().particles().len() as f64;
     let stride = engine.stride();
     let started = Instant::now();
-    write(&mut engine, &mut writer)?;
+    let first_step = engine.solver().steps();
+    bar.set_position(first_step);
     let every = scene.output.every.max(1);
-    let mut last_written = 0;
-    let reason = loop {
-        if let Some(r) = stop_reason(&scene, engine.solver(), stride) {
-            break r;
+    let ended: Result<String, Stop> = (|| {
+        if first_step == 0 && writer.frames_written() == 0 {
+            write(&mut engine, &mut writer, &mut acc)?;
         }
-        let before = engine.solver().steps();
-        if let Err(e) = engine.advance() {
-            return Err(non_finite(&engine).unwrap_or(e));
-        }
-        let m = engine.solver();
-        if m.went_non_finite() {
-            return Err(non_finite(&engine)
-                .unwrap_or_else(|| format!("the run went non-finite at step {}", m.steps())));
-        }
-        let steps = m.steps();
-        if let Some(c) = cutting.borrow_mut().as_mut() {
-            c.sample(m);
-        }
-        if steps % every == 0 {
-            write(&mut engine, &mut writer)?;
-            last_written = steps;
-        }
-        if steps / 100 != before / 100 {
+        let reason = loop {
+            if let Some(r) = stop_reason(&scene, engine.solver(), stride) {
+                break r;
+            }
+            let before = engine.solver().steps();
+            if let Err(e) = engine.advance() {
+                return Err(Stop::Failed(non_finite(&engine).unwrap_or(e)));
+            }
             let m = engine.solver();
-            bar.set_position(steps);
-            let rate = n * steps as f64 / started.elapsed().as_secs_f64();
-            bar.set_message(format!(
-                "t = {:.4e} {}, {:.3e} particle-steps/s",
-                m.time(),
-                scene.units.time,
-                rate
-            ));
+            if m.went_non_finite() {
+                return Err(Stop::Failed(non_finite(&engine).unwrap_or_else(|| {
+                    format!("the run went non-finite at step {}", m.steps())
+                })));
+            }
+            // temperatures are checked after every communication step (O(N))
+            if let Some(message) = non_finite_temperature(&engine) {
+                return Err(Stop::Failed(message));
+            }
+            let steps = m.steps();
+            if let Some(c) = cutting.borrow_mut().as_mut() {
+                c.sample(m);
+            }
+            if steps % every == 0 {
+                write(&mut engine, &mut writer, &mut acc)?;
+                acc.last_written = steps;
+            }
+            if steps / 100 != before / 100 {
+                let m = engine.solver();
+                bar.set_position(steps);
+                let rate = n * (steps - first_step) as f64 / started.elapsed().as_secs_f64();
+                bar.set_message(format!(
+                    "t = {:.4e} {}, {:.3e} particle-steps/s",
+                    m.time(),
+                    scene.units.time,
+                    rate
+                ));
+            }
+            if let Some(k) = checkpoint_every
+                && steps / k != before / k
+            {
+                save(&engine, &writer, &acc)?;
+            }
+            if let Some(sig) = signal
+                .map(|s| s.load(Ordering::Relaxed))
+                .filter(|&s| s != 0)
+            {
+                let path = save(&engine, &writer, &acc)?;
+                return Err(Stop::Interrupted(format!(
+                    "stopped by {} at step {steps} (t = {:e}): checkpoint written to {}; continue with `grit run --restart {}`",
+                    signal_name(sig),
+                    engine.solver().time(),
+                    path.display(),
+                    path.display()
+                )));
+            }
+        };
+        if acc.last_written != engine.solver().steps() {
+            write(&mut engine, &mut writer, &mut acc)?;
+        }
+        Ok(reason)
+    })();
+    let reason = match ended {
+        Ok(reason) => reason,
+        Err(Stop::Interrupted(message)) => {
+            bar.finish_and_clear();
+            remove_summary(&summary_file);
+            return Err(message);
+        }
+        Err(Stop::Failed(message)) => {
+            bar.finish_and_clear();
+            remove_summary(&summary_file);
+            return Err(match writer.fail() {
+                Ok(()) => message,
+                Err(e) => format!("{message} ({e})"),
+            });
         }
     };
-    if last_written != engine.solver().steps() {
-        write(&mut engine, &mut writer)?;
-    }
     let frames = writer.frames_written();
     writer.finish().map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
+    let friction_history = acc.friction_history;
+    let last_profile = acc.last_profile;
     let mut summary = summary(
         scene_path,
         &scene,

@@ -159,6 +159,19 @@ impl Master {
         self.steps
     }
 
+    /// What changes between communication steps: (start time, steps done).
+    /// The exchange buffers are refilled at every transfer and hold nothing
+    /// across steps.
+    pub fn progress(&self) -> (f64, u64) {
+        (self.start, self.steps)
+    }
+
+    /// Returns to a [`Self::progress`] of a master with the same settings.
+    pub fn restore_progress(&mut self, (start, steps): (f64, u64)) {
+        self.start = start;
+        self.steps = steps;
+    }
+
     /// Time at the end of the last communication step: start + steps · h.
     pub fn time(&self) -> f64 {
         self.start + self.steps as f64 * self.step

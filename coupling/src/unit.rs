@@ -12,7 +12,7 @@ use std::fmt;
 use thiserror::Error;
 
 /// One state of the co-simulation life cycle (FMI 2.0 §4.2.4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum State {
     Instantiated,
     InitializationMode,
@@ -100,6 +100,9 @@ pub enum UnitError {
     },
     #[error("step failed: {0}")]
     StepFailed(String),
+    /// A state could not be saved or restored ([`Unit::save_state`]).
+    #[error("unit state: {0}")]
+    State(String),
 }
 
 /// The life-cycle state of one unit; [`LifeCycle::advance`] refuses a call the
@@ -114,7 +117,7 @@ pub enum UnitError {
 /// | get_real                 | InitializationMode, StepMode, Terminated    | (unchanged)          |
 /// | do_step                  | StepMode                                    | (unchanged)          |
 /// | terminate                | StepMode                                    | Terminated           |
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct LifeCycle {
     state: State,
 }
@@ -348,6 +351,20 @@ pub trait Unit {
 
     /// fmi2Terminate.
     fn terminate(&mut self) -> Result<(), UnitError>;
+
+    /// The unit's whole dynamic state (life-cycle state, time, solver state,
+    /// inputs and outputs) as bytes ([`crate::state::encode`]): what
+    /// fmi2GetFMUstate keeps and fmi2SerializeFMUstate hands out. A unit that
+    /// cannot says so.
+    fn save_state(&self) -> Result<Vec<u8>, UnitError> {
+        Err(UnitError::State("this unit cannot save its state".into()))
+    }
+
+    /// Returns to a state of [`Unit::save_state`] of a unit built from the same
+    /// description; refuses (and changes nothing) when the bytes do not fit it.
+    fn restore_state(&mut self, _state: &[u8]) -> Result<(), UnitError> {
+        Err(UnitError::State("this unit cannot restore a state".into()))
+    }
 }
 
 #[cfg(test)]

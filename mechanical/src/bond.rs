@@ -47,7 +47,7 @@ impl RuptureSpec {
 }
 
 /// Result of one bond over one step.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BondSlot {
     /// Force on i (the force on j is its opposite).
     pub force_i: Vec3,
@@ -65,7 +65,7 @@ pub struct BondSlot {
 }
 
 /// Structure-of-arrays bond storage; absent from a scene without solids.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct BondSet {
     pub i: Vec<u32>,
     pub j: Vec<u32>,
@@ -105,7 +105,7 @@ pub struct BondSet {
 /// exactly f D⁰ when both ends share f: a bar heated uniformly lengthens by
 /// β ΔT × its length. The softening s multiplies K, k and the rupture forces;
 /// the damping coefficient 2α√(K M_ij) keeps its set-up value.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct JointThermal {
     /// Grip offsets (body frames) and L₀ at T_ref, the set-up values.
     pub grip_i: Vec<Vec3>,

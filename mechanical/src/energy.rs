@@ -17,7 +17,7 @@ pub struct Energies {
 }
 
 /// Energy dissipated since the start, by mechanism.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Dissipation {
     /// Normal damping of contacts.
     pub contact_damping: f64,

@@ -42,6 +42,11 @@ impl PairTable {
         PairTable { n, params }
     }
 
+    /// Number of materials.
+    pub fn materials(&self) -> usize {
+        self.n
+    }
+
     #[inline]
     pub fn index(&self, a: u16, b: u16) -> u16 {
         (a as usize * self.n + b as usize) as u16

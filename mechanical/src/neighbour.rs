@@ -19,7 +19,7 @@ use crate::setup::Dimension;
 use rayon::prelude::*;
 
 /// One neighbour pair (i, j) with j > i; i is implied by the CSR row.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairEntry {
     pub j: u32,
     /// Index into [`Domain::image_shifts`].
@@ -34,14 +34,14 @@ pub struct PairEntry {
 }
 
 /// What a pair crossing into a later chunk hands to its second particle j.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairSlot {
     pub force_j: Vec3,
     pub torque_j: Vec3,
 }
 
 /// Cell grid of one build.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 struct CellGrid {
     origin: Vec3,
     size: Vec3,
@@ -63,7 +63,7 @@ impl CellGrid {
     }
 }
 
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList {
     pub skin: f64,
     /// CSR row starts: pairs of particle i are `start[i]..start[i + 1]`.

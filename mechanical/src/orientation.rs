@@ -5,7 +5,7 @@
 use crate::Vec3;
 use nalgebra::{UnitQuaternion, Vector3};
 
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Orientation {
     /// Scene without solid joints: orientation is not needed.
     #[default]

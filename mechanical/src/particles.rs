@@ -5,7 +5,7 @@ use crate::orientation::Orientation;
 
 /// Per-particle state. Index order is a spatial (cell) order that changes at
 /// neighbour rebuilds; `id` is the persistent input order.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct ParticleSet {
     pub id: Vec<u32>,
     pub position: Vec<Vec3>,

@@ -43,7 +43,7 @@ pub struct ContactRecord {
 /// A joint: `radius` = r_b = min(R_i, R_j), `length` = L_b = |x_j − x_i|.
 /// A contact (touching or not): `radius` = a = √(R* δ), R* = R_i R_j/(R_i + R_j),
 /// δ = R_i + R_j − |x_j − x_i| (minimum image), a = 0 when δ ≤ 0; `length` = 0.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ConductionPairs {
     pub i: Vec<u32>,
     pub j: Vec<u32>,
@@ -103,6 +103,52 @@ struct ThermalState {
     /// at the next step.
     pending: Vec<f64>,
     pending_any: bool,
+}
+
+/// What a group carries between steps (its driver is configuration).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct GroupState {
+    members: Vec<u32>,
+    mass: f64,
+    velocity: Vec3,
+    force: Vec3,
+    driver_work: f64,
+    displacement: Vec3,
+}
+
+/// What the thermal coupling carries between steps (its spec is configuration).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct ThermalDynamic {
+    base_radius: Vec<f64>,
+    built_radius: Vec<f64>,
+    growth: f64,
+    temperature: Vec<f64>,
+    pending: Vec<f64>,
+    pending_any: bool,
+}
+
+/// The whole dynamic state of a [`MechanicalSolver`]: everything a step
+/// changes, in the current storage order (particles, orientations, the
+/// neighbour list with its tangential spring history, the reference positions
+/// and cell grid of the last rebuild, joints with their broken state, the
+/// groups' motion, time, steps, the dissipation ledger, the energies of the
+/// last force computation, the thermal coupling's radii and temperatures).
+/// The configuration (laws, drivers, tables) is rebuilt from the setup; a
+/// solver built from the same setup and given this state steps on bit for
+/// bit as the one it was taken from. Only the sorted conduction pair order
+/// is left out: it is a cache, sorted again (to the same order) on demand.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct MechanicalState {
+    particles: ParticleSet,
+    neighbours: NeighbourList,
+    bonds: Option<BondSet>,
+    groups: Vec<GroupState>,
+    time: f64,
+    steps: u64,
+    non_finite: bool,
+    dissipated: Dissipation,
+    energies: Vec<ChunkEnergies>,
+    thermal: Option<ThermalDynamic>,
 }
 
 /// Discrete element solver of one scene.
@@ -511,6 +557,189 @@ impl MechanicalSolver {
         }
         kick_free(&mut self.particles, &self.gravity, 0.5 * self.dt);
         self.kick_groups();
+    }
+
+    /// A copy of the dynamic state (see [`MechanicalState`]).
+    pub fn state(&self) -> MechanicalState {
+        MechanicalState {
+            particles: self.particles.clone(),
+            neighbours: self.neighbours.clone(),
+            bonds: self.bonds.clone(),
+            groups: self
+                .groups
+                .iter()
+                .map(|g| GroupState {
+                    members: g.members.clone(),
+                    mass: g.mass,
+                    velocity: g.velocity,
+                    force: g.force,
+                    driver_work: g.driver_work,
+                    displacement: g.displacement,
+                })
+                .collect(),
+            time: self.time,
+            steps: self.steps,
+            non_finite: self.non_finite,
+            dissipated: self.dissipated,
+            energies: self.energies.clone(),
+            thermal: self.thermal.as_ref().map(|t| ThermalDynamic {
+                base_radius: t.base_radius.clone(),
+                built_radius: t.built_radius.clone(),
+                growth: t.growth,
+                temperature: t.temperature.clone(),
+                pending: t.pending.clone(),
+                pending_any: t.pending_any,
+            }),
+        }
+    }
+
+    /// Returns to `state`, taken from a solver built from the same setup.
+    /// Refuses, changing nothing, a state whose sizes do not fit this solver
+    /// (particles, joints, groups, thermal coupling, neighbour arrays).
+    pub fn restore(&mut self, state: MechanicalState) -> Result<(), String> {
+        let n = self.particles.len();
+        let p = &state.particles;
+        let lengths = [
+            p.id.len(),
+            p.position.len(),
+            p.velocity.len(),
+            p.angular_velocity.len(),
+            p.force.len(),
+            p.torque.len(),
+            p.radius.len(),
+            p.mass.len(),
+            p.inv_mass.len(),
+            p.inv_inertia.len(),
+            p.material.len(),
+            p.group.len(),
+            p.free.len(),
+            p.dissipated.len(),
+            p.dissipated_total.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) {
+            return Err(format!(
+                "the state is of another scene: its particle arrays are not all {n} long"
+            ));
+        }
+        let mut seen = vec![false; n];
+        for &id in &p.id {
+            match seen.get_mut(id as usize) {
+                Some(s) if !*s => *s = true,
+                _ => return Err("the state's particle ids are not 0..N once each".into()),
+            }
+        }
+        let orientation_ok = match (&self.particles.orientation, &p.orientation) {
+            (Orientation::Untracked, Orientation::Untracked) => true,
+            (Orientation::Planar(_), Orientation::Planar(t)) => t.len() == n,
+            (Orientation::Spatial(_), Orientation::Spatial(q)) => q.len() == n,
+            _ => false,
+        };
+        if !orientation_ok
+            || p.group.iter().any(|&g| g as usize >= self.groups.len())
+            || p.material
+                .iter()
+                .any(|&m| m as usize >= self.table.materials())
+        {
+            return Err("the state is of another scene (orientations, groups or materials)".into());
+        }
+        let nl = &state.neighbours;
+        let pairs = nl.pairs.len();
+        if nl.start.len() != n + 1
+            || nl.start.first() != Some(&0)
+            || nl.start.last().map(|&s| s as usize) != Some(pairs)
+            || nl.start.windows(2).any(|w| w[0] > w[1])
+            || nl.pairs.iter().any(|e| {
+                e.j as usize >= n
+                    || e.shift >= 27
+                    || e.params as usize >= self.table.materials().pow(2)
+            })
+            || nl.slots.len() != pairs
+            || nl.dissipated.len() != pairs
+            || !(nl.history.is_empty() || nl.history.len() == pairs)
+            || nl.chunk_particles.len() < 2
+            || state.energies.len() != nl.chunk_particles.len() - 1
+            || nl.skin.to_bits() != self.neighbours.skin.to_bits()
+        {
+            return Err("the state's neighbour list does not fit this scene".into());
+        }
+        let bonds_ok = match (&self.bonds, &state.bonds) {
+            (None, None) => true,
+            (Some(a), Some(b)) => {
+                b.len() == a.len()
+                    && b.j.len() == a.len()
+                    && b.intact.len() == a.len()
+                    && b.slots.len() == a.len()
+                    && b.count.len() == n
+                    && b.i.iter().chain(&b.j).all(|&i| (i as usize) < n)
+                    && b.thermal.is_some() == a.thermal.is_some()
+                    && b.law.iter().all(|&l| (l as usize) < b.laws.len())
+            }
+            _ => false,
+        };
+        if !bonds_ok {
+            return Err("the state's solid joints do not fit this scene".into());
+        }
+        if state.groups.len() != self.groups.len()
+            || state
+                .groups
+                .iter()
+                .any(|g| g.members.iter().any(|&m| m as usize >= n))
+        {
+            return Err("the state's groups do not fit this scene".into());
+        }
+        let thermal_ok = match (&self.thermal, &state.thermal) {
+            (None, None) => true,
+            (Some(_), Some(t)) => [
+                t.base_radius.len(),
+                t.built_radius.len(),
+                t.temperature.len(),
+                t.pending.len(),
+            ]
+            .iter()
+            .all(|&l| l == n),
+            _ => false,
+        };
+        if !thermal_ok {
+            return Err("the state's thermal coupling does not fit this scene".into());
+        }
+        let MechanicalState {
+            particles,
+            neighbours,
+            bonds,
+            groups,
+            time,
+            steps,
+            non_finite,
+            dissipated,
+            energies,
+            thermal,
+        } = state;
+        self.particles = particles;
+        self.neighbours = neighbours;
+        self.bonds = bonds;
+        for (g, s) in self.groups.iter_mut().zip(groups) {
+            g.members = s.members;
+            g.mass = s.mass;
+            g.velocity = s.velocity;
+            g.force = s.force;
+            g.driver_work = s.driver_work;
+            g.displacement = s.displacement;
+        }
+        self.time = time;
+        self.steps = steps;
+        self.non_finite = non_finite;
+        self.dissipated = dissipated;
+        self.energies = energies;
+        if let (Some(t), Some(s)) = (&mut self.thermal, thermal) {
+            t.base_radius = s.base_radius;
+            t.built_radius = s.built_radius;
+            t.growth = s.growth;
+            t.temperature = s.temperature;
+            t.pending = s.pending;
+            t.pending_any = s.pending_any;
+        }
+        self.pair_order = PairOrder::default();
+        Ok(())
     }
 
     /// The thermal coupling of the scene, if any.

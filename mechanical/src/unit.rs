@@ -35,7 +35,7 @@
 //! 1-based, slots past `pair_count` 0; a list longer than P fails the step.
 
 use crate::setup::Dimension;
-use crate::solver::{ConductionPairs, MechanicalSolver};
+use crate::solver::{ConductionPairs, MechanicalSolver, MechanicalState};
 use grit_coupling::unit::{
     Call, LifeCycle, ReferenceTable, STEP_TOLERANCE, Unit, UnitError, check_interval,
     check_lengths, check_step,
@@ -134,6 +134,19 @@ enum Slot {
     PairCount,
     Pair(PairBlock, usize),
     Motion(MotionBlock, usize),
+}
+
+/// What [`Unit::save_state`] of a [`MechanicalUnit`] holds.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct UnitState {
+    life: LifeCycle,
+    offset: f64,
+    stop_time: Option<f64>,
+    solver: MechanicalState,
+    heat: Vec<f64>,
+    temperature: Vec<f64>,
+    pairs: ConductionPairs,
+    overflow: Option<usize>,
 }
 
 /// A [`MechanicalSolver`] behind the [`Unit`] interface.
@@ -607,6 +620,45 @@ impl Unit for MechanicalUnit {
 
     fn terminate(&mut self) -> Result<(), UnitError> {
         self.life.advance(Call::Terminate)
+    }
+
+    fn save_state(&self) -> Result<Vec<u8>, UnitError> {
+        grit_coupling::state::encode(&UnitState {
+            life: self.life,
+            offset: self.offset,
+            stop_time: self.stop_time,
+            solver: self.solver.state(),
+            heat: self.heat.clone(),
+            temperature: self.temperature.clone(),
+            pairs: self.pairs.clone(),
+            overflow: self.overflow,
+        })
+        .map_err(UnitError::State)
+    }
+
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), UnitError> {
+        let s: UnitState = grit_coupling::state::decode(state).map_err(UnitError::State)?;
+        let n = self.particle_count();
+        let q = &s.pairs;
+        if s.heat.len() != n
+            || s.temperature.len() != n
+            || [q.j.len(), q.radius.len(), q.length.len()] != [q.i.len(); 3]
+            || q.i.len() > self.capacity
+        {
+            return Err(UnitError::State(
+                "the state is of another mechanical unit (particle or pair counts)".into(),
+            ));
+        }
+        self.solver.restore(s.solver).map_err(UnitError::State)?;
+        self.life = s.life;
+        self.offset = s.offset;
+        self.stop_time = s.stop_time;
+        self.heat = s.heat;
+        self.temperature = s.temperature;
+        self.pairs = s.pairs;
+        self.overflow = s.overflow;
+        self.refresh_index();
+        Ok(())
     }
 }
 

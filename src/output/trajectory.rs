@@ -56,6 +56,9 @@ pub const STATUS_ATTRIBUTE: &str = "grit_status";
 pub const STATUS_RUNNING: &str = "running ";
 /// Value of [`STATUS_ATTRIBUTE`] once [`TrajectoryWriter::finish`] succeeded.
 pub const STATUS_COMPLETE: &str = "complete";
+/// Value of [`STATUS_ATTRIBUTE`] after a run stopped on an error
+/// ([`TrajectoryWriter::fail`]): the frames before it are whole.
+pub const STATUS_FAILED: &str = "failed  ";
 
 /// Length of the AMBER `label` dimension (`cell_angular` names are 5 characters).
 const LABEL_LEN: usize = 5;
@@ -192,6 +195,9 @@ pub enum OutputError {
         frame: usize,
         reason: String,
     },
+    /// A file to continue does not fit the run.
+    #[error("{}: cannot continue the run in this file: {action}", path.display())]
+    Reopen { path: PathBuf, action: String },
     /// The netCDF library failed while doing `action`.
     #[error("{}: {action}: {source}", path.display())]
     Netcdf {
@@ -272,6 +278,75 @@ impl TrajectoryWriter {
                 })
             }
         }
+    }
+
+    /// Reopens a trajectory that `header` created (a restarted run) to write
+    /// on from frame `frames`; frames the file holds past it are written
+    /// over. Marks it running again. Refuses a file that holds fewer frames,
+    /// or another number of atoms.
+    pub fn reopen(
+        path: &Path,
+        header: TrajectoryHeader,
+        frames: usize,
+    ) -> Result<Self, OutputError> {
+        let fail = |action: String| OutputError::Reopen {
+            path: path.to_path_buf(),
+            action,
+        };
+        let mut file = netcdf::append(path).map_err(|source| OutputError::Netcdf {
+            path: path.to_path_buf(),
+            action: "cannot reopen the file to continue the run".into(),
+            source,
+        })?;
+        let held = file.dimension("frame").map_or(0, |d| d.len());
+        if held < frames {
+            return Err(fail(format!(
+                "it holds {held} frames, the checkpoint was written after frame {frames}"
+            )));
+        }
+        let atoms = file.dimension("atom").map_or(0, |d| d.len());
+        if atoms != header.n_atoms {
+            return Err(fail(format!(
+                "it holds {atoms} atoms, the scene has {}",
+                header.n_atoms
+            )));
+        }
+        file.add_attribute(STATUS_ATTRIBUTE, STATUS_RUNNING)
+            .map_err(|source| OutputError::Netcdf {
+                path: path.to_path_buf(),
+                action: "marking the file running".into(),
+                source,
+            })?;
+        let cell_lengths = std::array::from_fn(|k| {
+            if header.periodic[k] {
+                header.cell_lengths[k]
+            } else {
+                0.0
+            }
+        });
+        Ok(Self {
+            file,
+            path: path.to_path_buf(),
+            header,
+            cell_lengths,
+            frames,
+        })
+    }
+
+    /// Marks the file failed (`grit_status` = "failed  "), syncs and closes
+    /// it: the frames written stay readable.
+    pub fn fail(mut self) -> Result<(), OutputError> {
+        let path = self.path.clone();
+        let nc = |action: &str, source: netcdf::Error| OutputError::Netcdf {
+            path: path.clone(),
+            action: action.into(),
+            source,
+        };
+        self.file
+            .add_attribute(STATUS_ATTRIBUTE, STATUS_FAILED)
+            .map_err(|e| nc("marking the file failed", e))?;
+        self.file.sync().map_err(|e| nc("sync", e))?;
+        self.file.close().map_err(|e| nc("closing the file", e))
     }
 
     /// Checks every array length, appends the frame, then syncs it to disk.

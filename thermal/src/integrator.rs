@@ -65,6 +65,31 @@ pub trait Integrator: Send {
     fn factor_len(&self) -> usize {
         0
     }
+
+    /// What the integrator carries from one step to the next
+    /// ([`IntegratorState`]); nothing for explicit Euler.
+    fn save_state(&self) -> IntegratorState {
+        IntegratorState::default()
+    }
+
+    /// Returns to a [`Self::save_state`] of the same kind of integrator;
+    /// `pattern_id` names the pattern of the last step (renamed on restore).
+    fn restore_state(&mut self, state: &IntegratorState, pattern_id: u64) -> Result<(), String> {
+        let _ = pattern_id;
+        if *state == IntegratorState::default() {
+            Ok(())
+        } else {
+            Err("this integrator cannot restore a state".into())
+        }
+    }
+}
+
+/// An integrator's state across steps: the θ-method's last increment (the
+/// warm start of the next solve) and its linear solver's state.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct IntegratorState {
+    pub previous: Vec<f64>,
+    pub linear: Option<crate::linear::LinearState>,
 }
 
 /// The explicit limit min_i C_i / Σ_j H_ij over the free particles, and the
@@ -163,6 +188,8 @@ pub struct ThetaMethod {
     product: Vec<f64>,
     warm_start: WarmStart,
     linear: Box<dyn LinearSolver>,
+    /// After a restore: the pattern whose last increment `previous` holds.
+    resumed: Option<u64>,
 }
 
 impl ThetaMethod {
@@ -177,6 +204,7 @@ impl ThetaMethod {
             product: Vec::new(),
             warm_start: WarmStart::PreviousIncrement,
             linear,
+            resumed: None,
         }
     }
 
@@ -216,7 +244,10 @@ impl Integrator for ThetaMethod {
             .is_none_or(|p| p.pattern_id != graph.pattern_id())
         {
             self.pattern = Some(ReducedPattern::build(graph, unknowns));
-            self.previous.clear();
+            // a restored state rebuilds the pattern it had: its increment stays
+            if self.resumed.take() != Some(graph.pattern_id()) {
+                self.previous.clear();
+            }
             self.positions.clear();
             if let Some(x) = problem.positions {
                 self.positions
@@ -315,5 +346,23 @@ impl Integrator for ThetaMethod {
 
     fn factor_len(&self) -> usize {
         self.linear.factor_len()
+    }
+
+    fn save_state(&self) -> IntegratorState {
+        IntegratorState {
+            previous: self.previous.clone(),
+            linear: Some(self.linear.save_state()),
+        }
+    }
+
+    fn restore_state(&mut self, state: &IntegratorState, pattern_id: u64) -> Result<(), String> {
+        let Some(linear) = &state.linear else {
+            return Err("the state is not a θ-method's".into());
+        };
+        self.linear.restore_state(linear, pattern_id)?;
+        self.pattern = None;
+        self.previous.clone_from(&state.previous);
+        self.resumed = Some(pattern_id);
+        Ok(())
     }
 }

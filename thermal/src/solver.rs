@@ -16,7 +16,9 @@
 
 use crate::error::{SetupError, ThermalError};
 use crate::graph::ConductanceGraph;
-use crate::integrator::{ExplicitEuler, Integrator, StepProblem, ThetaMethod, explicit_limit};
+use crate::integrator::{
+    ExplicitEuler, Integrator, IntegratorState, StepProblem, ThetaMethod, explicit_limit,
+};
 use crate::linear::auto::AutoSolver;
 use crate::linear::direct::DirectSolver;
 use crate::linear::iterative::IterativeSolver;
@@ -49,6 +51,26 @@ pub(crate) struct Checkpoint {
     capacity: Vec<f64>,
     steps: usize,
     time: f64,
+}
+
+/// The dynamic state of a [`ThermalSolver`]: temperatures, heat capacities,
+/// the imposed values, the last step (for the flows and the balance), the
+/// counters and the integrator's state. The conductance graph belongs to the
+/// caller (the unit saves it).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct ThermalState {
+    capacity: Vec<f64>,
+    temperature: Vec<f64>,
+    imposed: Vec<f64>,
+    fluxes: Vec<f64>,
+    k_factor: Vec<f64>,
+    last_old: Vec<f64>,
+    last_conductance: Vec<f64>,
+    /// (Δt, θ) of the last step.
+    last: Option<(f64, f64)>,
+    steps: usize,
+    time: f64,
+    integrator: IntegratorState,
 }
 
 /// The particle-level heat solver.
@@ -277,6 +299,65 @@ impl ThermalSolver {
         self.steps = c.steps;
         self.time = c.time;
         self.last = None;
+    }
+
+    /// A copy of the dynamic state (see [`ThermalState`]).
+    pub fn state(&self) -> ThermalState {
+        ThermalState {
+            capacity: self.capacity.clone(),
+            temperature: self.temperature.clone(),
+            imposed: self.imposed.iter().map(|g| g.value).collect(),
+            fluxes: self.fluxes.iter().map(|g| g.value).collect(),
+            k_factor: self.k_factor.clone(),
+            last_old: self.last_old.clone(),
+            last_conductance: self.last_conductance.clone(),
+            last: self.last.map(|m| (m.dt, m.theta)),
+            steps: self.steps,
+            time: self.time,
+            integrator: self.integrator.save_state(),
+        }
+    }
+
+    /// Returns to `state`, taken from a solver built from the same setup;
+    /// `pattern_id` is the id the caller's graph now gives the pattern of the
+    /// last step. Refuses a state whose sizes do not fit.
+    pub fn restore(&mut self, state: ThermalState, pattern_id: u64) -> Result<(), String> {
+        let n = self.particle_count();
+        if [
+            state.capacity.len(),
+            state.temperature.len(),
+            state.k_factor.len(),
+            state.last_old.len(),
+        ] != [n; 4]
+            || state.imposed.len() != self.imposed.len()
+            || state.fluxes.len() != self.fluxes.len()
+        {
+            return Err(format!(
+                "the state is of another thermal scene (not {n} particles, or other groups)"
+            ));
+        }
+        self.integrator
+            .restore_state(&state.integrator, pattern_id)?;
+        self.capacity = state.capacity;
+        self.temperature = state.temperature;
+        for (g, v) in self.imposed.iter_mut().zip(state.imposed) {
+            g.value = v;
+        }
+        for (g, v) in self.fluxes.iter_mut().zip(state.fluxes) {
+            g.value = v;
+        }
+        self.update_flux_power();
+        self.k_factor = state.k_factor;
+        self.last_old = state.last_old;
+        self.last_conductance = state.last_conductance;
+        self.last = state.last.map(|(dt, theta)| LastMeta {
+            dt,
+            theta,
+            pattern_id,
+        });
+        self.steps = state.steps;
+        self.time = state.time;
+        Ok(())
     }
 
     /// Whether particle `i` is held at an imposed temperature.

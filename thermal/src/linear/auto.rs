@@ -29,7 +29,7 @@ use crate::error::ThermalError;
 use crate::linear::direct::DirectSolver;
 use crate::linear::iterative::IterativeSolver;
 use crate::linear::{
-    LinearSolver, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
+    LinearSolver, LinearState, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
 };
 use crate::setup::{LinearSolverSettings, Preconditioner};
 
@@ -227,6 +227,34 @@ impl LinearSolver for AutoSolver {
             SolverUsed::Direct => self.direct.solve(system, b, x),
             _ => self.iterative.solve(system, b, x),
         }
+    }
+
+    fn save_state(&self) -> LinearState {
+        let d = self.direct.save_state();
+        LinearState {
+            counters: vec![d.counters[0], self.iterative.counters()],
+            factored: d.factored,
+        }
+    }
+
+    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), String> {
+        let [d, i] = &state.counters[..] else {
+            return Err("the state is not an automatic solver's".into());
+        };
+        self.direct.restore_state(
+            &LinearState {
+                counters: vec![*d],
+                factored: state.factored.clone(),
+            },
+            pattern_id,
+        )?;
+        self.iterative.restore_state(
+            &LinearState {
+                counters: vec![*i],
+                factored: None,
+            },
+            pattern_id,
+        )
     }
 
     fn counters(&self) -> SolverCounters {

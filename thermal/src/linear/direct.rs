@@ -15,7 +15,7 @@
 
 use crate::error::ThermalError;
 use crate::linear::{
-    LinearSolver, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
+    LinearSolver, LinearState, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
 };
 use crate::ordering::nested_dissection;
 use crate::setup::FillOrdering;
@@ -47,6 +47,9 @@ pub struct DirectSolver {
     ordering: FillOrdering,
     max_factor_bytes: u64,
     analysis: Option<Analysis>,
+    /// After a restore: the pattern and matrix values of the factor held
+    /// then, factorised again (uncounted) at the first use of that pattern.
+    restored: Option<(u64, Vec<f64>)>,
     counters: SolverCounters,
     timings: LinearTimings,
 }
@@ -57,6 +60,7 @@ impl DirectSolver {
             ordering,
             max_factor_bytes,
             analysis: None,
+            restored: None,
             counters: SolverCounters::default(),
             timings: LinearTimings::default(),
         }
@@ -66,6 +70,9 @@ impl DirectSolver {
     /// pattern and the same values as the last numeric factorisation.
     /// Cost O(nnz(A)).
     pub fn factor_reusable(&mut self, system: &SparseSystem<'_>) -> bool {
+        if self.resume(system).is_err() {
+            return false;
+        }
         match self.analysis.as_mut() {
             Some(a) if a.factor_valid && a.pattern_id == system.pattern_id => {
                 a.load(system);
@@ -73,6 +80,48 @@ impl DirectSolver {
             }
             _ => false,
         }
+    }
+
+    /// After a restore, at the first solve of the restored pattern: the
+    /// analysis and the numeric factorisation of the matrix factorised before
+    /// the checkpoint, uncounted (the run before the checkpoint counted them).
+    fn resume(&mut self, system: &SparseSystem<'_>) -> Result<(), ThermalError> {
+        let Some((id, values)) = self.restored.take() else {
+            return Ok(());
+        };
+        if id != system.pattern_id || self.analysis.is_some() {
+            return Ok(());
+        }
+        let counters = self.counters;
+        let timings = self.timings;
+        self.analyse(system)?;
+        self.counters = counters;
+        self.timings = timings;
+        let Some(a) = self.analysis.as_mut() else {
+            return Ok(());
+        };
+        if values.len() != a.matrix.val().len() {
+            return Err(ThermalError::Backend(
+                "the restored factor does not fit the pattern".into(),
+            ));
+        }
+        a.matrix.val_mut().copy_from_slice(&values);
+        let stack = MemStack::new(&mut a.stack);
+        if a.symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut a.factor,
+                a.matrix.as_ref(),
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                stack,
+                Default::default(),
+            )
+            .is_ok()
+        {
+            a.factor_valid = true;
+        }
+        Ok(())
     }
 
     /// Frees the factor and its structure if they belong to another pattern.
@@ -232,6 +281,7 @@ impl LinearSolver for DirectSolver {
         if n == 0 {
             return Ok(info);
         }
+        self.resume(system)?;
         if self
             .analysis
             .as_ref()
@@ -284,6 +334,27 @@ impl LinearSolver for DirectSolver {
         self.timings.solve = start.elapsed();
         self.counters.direct_solves += 1;
         Ok(info)
+    }
+
+    fn save_state(&self) -> LinearState {
+        LinearState {
+            counters: vec![self.counters],
+            factored: self
+                .analysis
+                .as_ref()
+                .filter(|a| a.factor_valid)
+                .map(|a| a.matrix.val().to_vec()),
+        }
+    }
+
+    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), String> {
+        let [c] = &state.counters[..] else {
+            return Err("the state is not a direct solver's".into());
+        };
+        self.counters = *c;
+        self.analysis = None;
+        self.restored = state.factored.clone().map(|v| (pattern_id, v));
+        Ok(())
     }
 
     fn counters(&self) -> SolverCounters {

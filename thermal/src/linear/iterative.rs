@@ -35,7 +35,7 @@
 
 use crate::error::ThermalError;
 use crate::linear::{
-    LinearSolver, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
+    LinearSolver, LinearState, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
 };
 use crate::setup::Preconditioner;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
@@ -737,6 +737,16 @@ impl LinearSolver for IterativeSolver {
         s.stack = stack;
         self.last_solve = start.elapsed();
         outcome
+    }
+
+    fn restore_state(&mut self, state: &LinearState, _: u64) -> Result<(), String> {
+        match (&state.counters[..], &state.factored) {
+            ([c], None) => {
+                self.counters = *c;
+                Ok(())
+            }
+            _ => Err("the state is not an iterative solver's".into()),
+        }
     }
 
     fn counters(&self) -> SolverCounters {

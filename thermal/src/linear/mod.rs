@@ -120,7 +120,7 @@ pub struct SolveInfo {
 }
 
 /// Counters over the life of a solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct SolverCounters {
     pub symbolic_factorisations: usize,
     pub numeric_factorisations: usize,
@@ -140,6 +140,18 @@ pub struct LinearTimings {
     pub numeric: std::time::Duration,
     /// Solve: triangular solves (direct) or value refill + CG (iterative).
     pub solve: std::time::Duration,
+}
+
+/// What a linear solver carries across steps that can change results or
+/// counters: its counters (one per inner solver) and, for the direct solver,
+/// the matrix values of the factor it holds (whether the next step can reuse
+/// the factor decides which solver the automatic rule picks). The factor
+/// itself is a cache: it is computed again, to the same bits, from these
+/// values.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LinearState {
+    pub counters: Vec<SolverCounters>,
+    pub factored: Option<Vec<f64>>,
 }
 
 /// A linear solver of the SPD systems of the implicit integrators.
@@ -164,5 +176,23 @@ pub trait LinearSolver: Send {
     /// Entries of the Cholesky factor held (0 for an iterative solver).
     fn factor_len(&self) -> usize {
         0
+    }
+
+    /// The state to carry over a checkpoint ([`LinearState`]).
+    fn save_state(&self) -> LinearState {
+        LinearState {
+            counters: vec![self.counters()],
+            factored: None,
+        }
+    }
+
+    /// Returns to a [`Self::save_state`] of the same kind of solver;
+    /// `pattern_id` is the pattern the saved factor belongs to, renamed.
+    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), String> {
+        let _ = pattern_id;
+        if state.counters.is_empty() && state.factored.is_none() {
+            return Ok(());
+        }
+        Err("this linear solver cannot restore a state".into())
     }
 }

@@ -1,0 +1,119 @@
+//! Checkpoints of `grit run` (docs/checkpoint.md): the scene (path and
+//! text), the output file and its frame count, the engine's dynamic state
+//! and the run loop's accumulators, in grit's state format
+//! (`grit_coupling::state`: postcard behind a format tag and the grit
+//! version). Written to a temporary file beside the checkpoint, synced, then
+//! renamed over it: a checkpoint file is always whole.
+
+use crate::coupled::CoupledState;
+use crate::cutting::CuttingProgress;
+use grit_mechanical::solver::MechanicalState;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The engine's state: the bare mechanics, or the coupled units.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub enum EngineState {
+    Mechanics(Box<MechanicalState>),
+    Coupled(Box<CoupledState>),
+}
+
+/// What the run loop of `run.rs` accumulates besides the engine.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LoopState {
+    /// Friction coefficient of every frame written.
+    pub friction_history: Vec<f64>,
+    /// Temperature profile of the last frame.
+    pub last_profile: Option<Vec<Vec<f64>>>,
+    /// Step of the last frame written.
+    pub last_written: u64,
+    pub cutting: Option<CuttingProgress>,
+}
+
+/// One checkpoint of a run.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct Checkpoint {
+    /// The scene file as the run was given it and as an absolute path (used
+    /// when the path as given does not lead to it from where the restart
+    /// runs), and its whole text.
+    pub scene_path: PathBuf,
+    pub scene_absolute: PathBuf,
+    pub scene_text: String,
+    /// The trajectory file (as given, absolute) and the frames it held when
+    /// the checkpoint was written.
+    pub output: PathBuf,
+    pub output_absolute: PathBuf,
+    pub frames: usize,
+    /// `--checkpoint-every` of the run (mechanical steps), kept for the restart.
+    pub every: Option<u64>,
+    /// `--checkpoint` of the run, kept for the restart.
+    pub path: Option<PathBuf>,
+    pub engine: EngineState,
+    pub run: LoopState,
+}
+
+/// `<output without extension>.checkpoint`, next to the output.
+pub fn default_path(output: &Path) -> PathBuf {
+    output.with_extension("checkpoint")
+}
+
+/// `given` when it names an existing file from the current folder, else `absolute`.
+pub fn resolve(given: &Path, absolute: &Path) -> PathBuf {
+    if given.exists() {
+        given.to_path_buf()
+    } else {
+        absolute.to_path_buf()
+    }
+}
+
+/// `path` made absolute against the current folder (unchanged if that fails).
+pub fn absolute(path: &Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
+}
+
+/// `path` with `{step}` in its file name replaced by `step` (a series of
+/// checkpoints), else `path`.
+pub fn numbered(path: &Path, step: u64) -> PathBuf {
+    let text = path.to_string_lossy();
+    if text.contains("{step}") {
+        PathBuf::from(text.replace("{step}", &step.to_string()))
+    } else {
+        path.to_path_buf()
+    }
+}
+
+/// Writes `c` to `path` atomically (temporary file, sync, rename); returns
+/// the bytes written.
+pub fn write(path: &Path, c: &Checkpoint) -> Result<usize, String> {
+    let bytes = grit_coupling::state::encode(c)?;
+    let mut name = path.as_os_str().to_owned();
+    name.push(".partial");
+    let partial = PathBuf::from(name);
+    let fail = |e: std::io::Error| {
+        let _ = std::fs::remove_file(&partial);
+        format!("{}: cannot write the checkpoint: {e}", path.display())
+    };
+    let mut f = std::fs::File::create(&partial).map_err(fail)?;
+    f.write_all(&bytes).map_err(fail)?;
+    f.sync_all().map_err(fail)?;
+    drop(f);
+    std::fs::rename(&partial, path).map_err(fail)?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
+        && let Ok(d) = std::fs::File::open(dir)
+    {
+        let _ = d.sync_all();
+    }
+    Ok(bytes.len())
+}
+
+/// Reads a checkpoint, with a message naming the file on any refusal.
+pub fn read(path: &Path) -> Result<Checkpoint, String> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
+    grit_coupling::state::decode(&bytes).map_err(|e| {
+        format!(
+            "{}: not a checkpoint grit can continue: {e}",
+            path.display()
+        )
+    })
+}
