@@ -21,6 +21,28 @@ pub fn encode<T: Serialize>(value: &T) -> Result<Vec<u8>, String> {
         .map_err(|e| format!("cannot encode the state: {e}"))
 }
 
+/// Refuses bytes that do not start with this version's header.
+pub fn check_header(bytes: &[u8]) -> Result<(), String> {
+    header(bytes).map(|_| ())
+}
+
+/// The payload after the header, checked.
+fn header(bytes: &[u8]) -> Result<&[u8], String> {
+    let (format, rest): (String, &[u8]) =
+        postcard::take_from_bytes(bytes).map_err(|_| "not a grit state (no header)".to_string())?;
+    if format != STATE_FORMAT {
+        return Err("not a grit state (wrong format tag)".into());
+    }
+    let (version, rest): (String, &[u8]) =
+        postcard::take_from_bytes(rest).map_err(|_| "not a grit state (no version)".to_string())?;
+    if version != STATE_VERSION {
+        return Err(format!(
+            "the state was written by grit {version}; this is grit {STATE_VERSION}, which reads only its own"
+        ));
+    }
+    Ok(rest)
+}
+
 /// The value behind the header of `bytes`: refuses another format, another
 /// version, a truncated or over-long payload, with a message saying which.
 pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, String> {

@@ -558,3 +558,73 @@ def test_c_program_drives_the_mechanical_library(request, run_unit, tmp_path, ca
     if case_name == "impact":
         # h = Δt: one mechanical step, 0 + Δt, exactly
         assert t == h
+
+
+# ---------------------------------------------------------------- 5. FMU states
+
+
+def _outputs(slave: Slave) -> np.ndarray:
+    """Every variable of the unit (outputs and inputs), as float64."""
+    return np.array(slave.fmu.getReal(list(slave.vr.values())), dtype=float)
+
+
+def _initialised(fmu: Path, name: str) -> Slave:
+    s = Slave(fmu, name)
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    s.fmu.exitInitializationMode()
+    return s
+
+
+def _steps(slave: Slave, t0: float, h: float, k: int) -> list[np.ndarray]:
+    out = []
+    for i in range(k):
+        slave.fmu.doStep(currentCommunicationPoint=t0 + i * h, communicationStepSize=h)
+        out.append(_outputs(slave))
+    return out
+
+
+@pytest.mark.parametrize("case, unit", [("sliding", "mechanical"), ("heated", "thermal")])
+def test_fmu_state_set_back_and_deserialized_redo_the_steps_bit_identically(
+    request, case, unit
+):
+    """fmi2GetFMUstate, do steps, fmi2SetFMUstate, redo them: the same values
+    bit for bit; fmi2SerializeFMUstate into a fresh instance
+    (fmi2DeSerializeFMUstate + fmi2SetFMUstate): the same again."""
+    fmu = request.getfixturevalue(case).fmus[unit]
+    a = _initialised(fmu, f"{unit}-a")
+    b = None
+    try:
+        h = step_size(a.md)
+        assert a.md.coSimulation.canGetAndSetFMUstate
+        assert a.md.coSimulation.canSerializeFMUstate
+        _steps(a, 0.0, h, 20)
+        state = a.fmu.getFMUstate()
+        first = _steps(a, 20 * h, h, 30)
+        assert not np.array_equal(first[0], first[-1]), "the unit's values change"
+        a.fmu.setFMUstate(state)
+        again = _steps(a, 20 * h, h, 30)
+        for k, (x, y) in enumerate(zip(first, again)):
+            assert np.array_equal(x, y), f"{unit}: step {k} after fmi2SetFMUstate differs"
+        # back once more, a new state of the same point, serialized
+        a.fmu.setFMUstate(state)
+        a.fmu.freeFMUstate(state)
+        state = a.fmu.getFMUstate()
+        blob = a.fmu.serializeFMUstate(state)
+        a.fmu.freeFMUstate(state)
+        assert len(blob) > 0
+        print(f"\n{unit} FMU state of {case}: {len(blob)} bytes")
+        b = _initialised(fmu, f"{unit}-b")
+        restored = b.fmu.deSerializeFMUstate(blob)
+        b.fmu.setFMUstate(restored)
+        b.fmu.freeFMUstate(restored)
+        third = _steps(b, 20 * h, h, 30)
+        for k, (x, y) in enumerate(zip(first, third)):
+            assert np.array_equal(x, y), f"{unit}: step {k} in the fresh instance differs"
+        # bytes that are no state: refused with fmi2Error
+        with pytest.raises(Exception, match="fmi2DeSerializeFMUstate"):
+            b.fmu.deSerializeFMUstate(b"not a state")
+    finally:
+        a.close(quiet=True)
+        if b is not None:
+            b.close(quiet=True)

@@ -136,8 +136,8 @@ pub fn model_description(
         "\"\n    canHandleVariableCommunicationStepSize=\"true\"\
          \n    canBeInstantiatedOnlyOncePerProcess=\"false\"\
          \n    canNotUseMemoryManagementFunctions=\"true\"\
-         \n    canGetAndSetFMUstate=\"false\"\
-         \n    canSerializeFMUstate=\"false\"\
+         \n    canGetAndSetFMUstate=\"true\"\
+         \n    canSerializeFMUstate=\"true\"\
          \n    providesDirectionalDerivative=\"false\"/>\n",
     );
 

@@ -41,8 +41,8 @@
 
 use super::description::LOG_CATEGORIES;
 use super::types::{
-    FMI2_FALSE, FMI2_TYPES_PLATFORM, FMI2_VERSION, Fmi2Boolean, Fmi2CallbackFunctions,
-    Fmi2Component, Fmi2Real, Fmi2Status, Fmi2String, Fmi2ValueReference,
+    FMI2_FALSE, FMI2_TYPES_PLATFORM, FMI2_VERSION, Fmi2Boolean, Fmi2Byte, Fmi2CallbackFunctions,
+    Fmi2Component, Fmi2FmuState, Fmi2Real, Fmi2Status, Fmi2String, Fmi2ValueReference,
 };
 use crate::unit::{Unit, UnitError};
 use std::any::Any;
@@ -808,8 +808,217 @@ pub unsafe fn unsupported<U: ExportedUnit>(c: Fmi2Component, function: &'static 
     }
 }
 
+/// Tag of an FMU state made by this module.
+const STATE_MAGIC: u64 = u64::from_be_bytes(*b"gritstat");
+
+/// An FMU state (fmi2FMUstate): the bytes of [`Unit::save_state`], behind a
+/// tag. The importer holds it as a raw pointer from fmi2GetFMUstate or
+/// fmi2DeSerializeFMUstate until fmi2FreeFMUstate.
+#[repr(C)]
+struct FmuState {
+    magic: u64,
+    bytes: Vec<u8>,
+}
+
+/// The FMU state behind `state`, or an error for a null or untagged pointer.
+///
+/// # Safety
+/// `state` is null or an FMU state of this module not yet freed.
+unsafe fn fmu_state<'a>(state: Fmi2FmuState, name: &str) -> Result<&'a mut FmuState, String> {
+    let p = state.cast::<FmuState>();
+    if p.is_null() || !p.is_aligned() {
+        return Err(format!("{name} is NULL (or not an FMU state of this unit)"));
+    }
+    // SAFETY: by the contract above a non-null `state` points to a live
+    // FmuState (repr(C): the tag is its first 8 bytes).
+    if unsafe { std::ptr::addr_of!((*p).magic).read() } != STATE_MAGIC {
+        return Err(format!("{name} is not an FMU state of this unit"));
+    }
+    // SAFETY: a tagged, live FmuState that only this call uses.
+    Ok(unsafe { &mut *p })
+}
+
+/// Stores `bytes` in `*slot`: into the state already there (FMI 2.0: a
+/// non-NULL `*FMUstate` is updated), else a new one.
+///
+/// # Safety
+/// `slot` is null (refused) or writable; `*slot` is null or an FMU state of
+/// this module not yet freed.
+unsafe fn store_state(slot: *mut Fmi2FmuState, bytes: Vec<u8>) -> Result<(), String> {
+    if slot.is_null() {
+        return Err("FMUstate is NULL".into());
+    }
+    // SAFETY: `slot` is non-null and writable by the contract above.
+    let current = unsafe { *slot };
+    if current.is_null() {
+        let boxed = Box::new(FmuState {
+            magic: STATE_MAGIC,
+            bytes,
+        });
+        // SAFETY: as above.
+        unsafe { *slot = Box::into_raw(boxed).cast() };
+    } else {
+        // SAFETY: a non-null `*slot` is an FMU state of this module (contract).
+        unsafe { fmu_state(current, "*FMUstate")? }.bytes = bytes;
+    }
+    Ok(())
+}
+
+/// fmi2GetFMUstate → [`Unit::save_state`] into `*state` (a new state when
+/// `*state` is NULL, else the one there is overwritten).
+///
+/// # Safety
+/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// `state` is null or writable, `*state` null or an FMU state of this unit.
+pub unsafe fn get_fmu_state<U: ExportedUnit>(
+    c: Fmi2Component,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
+    // SAFETY: module contract.
+    unsafe {
+        with_instance::<U>(c, "fmi2GetFMUstate", |instance| {
+            instance.logger.trace(|| "fmi2GetFMUstate".to_string());
+            let bytes = instance.run(|u| u.save_state())?;
+            // SAFETY: `state` per this function's contract.
+            store_state(state, bytes)
+        })
+    }
+}
+
+/// fmi2SetFMUstate → [`Unit::restore_state`] (refused, nothing changed, for
+/// a state of another unit or version).
+///
+/// # Safety
+/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// `state` is null or an FMU state of this unit not yet freed.
+pub unsafe fn set_fmu_state<U: ExportedUnit>(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+    // SAFETY: module contract.
+    unsafe {
+        with_instance::<U>(c, "fmi2SetFMUstate", |instance| {
+            instance.logger.trace(|| "fmi2SetFMUstate".to_string());
+            // SAFETY: `state` per this function's contract.
+            let bytes = &fmu_state(state, "FMUstate")?.bytes;
+            instance.run(|u| u.restore_state(bytes))
+        })
+    }
+}
+
+/// fmi2FreeFMUstate: frees `*state` and sets it to NULL (a NULL `*state` is
+/// a no-op).
+///
+/// # Safety
+/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// `state` is null or writable, `*state` null or an FMU state of this unit.
+pub unsafe fn free_fmu_state<U: ExportedUnit>(
+    c: Fmi2Component,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
+    // SAFETY: module contract.
+    unsafe {
+        with_instance::<U>(c, "fmi2FreeFMUstate", |instance| {
+            instance.logger.trace(|| "fmi2FreeFMUstate".to_string());
+            if state.is_null() {
+                return Err("FMUstate is NULL".into());
+            }
+            // SAFETY: non-null and writable per this function's contract.
+            let current = *state;
+            if current.is_null() {
+                return Ok(());
+            }
+            // SAFETY: `*state` is an FMU state of this unit (contract).
+            let s = fmu_state(current, "*FMUstate")?;
+            s.magic = 0;
+            // SAFETY: made by Box::into_raw in store_state or de_serialize,
+            // tagged (checked above) and freed only here, once: `*state` is
+            // set to NULL.
+            drop(Box::from_raw(current.cast::<FmuState>()));
+            // SAFETY: as above.
+            *state = std::ptr::null_mut();
+            Ok(())
+        })
+    }
+}
+
+/// fmi2SerializedFMUstateSize: the bytes of `state`.
+///
+/// # Safety
+/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// `state` is an FMU state of this unit, `size` null or writable.
+pub unsafe fn serialized_fmu_state_size<U: ExportedUnit>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    size: *mut usize,
+) -> Fmi2Status {
+    // SAFETY: module contract.
+    unsafe {
+        with_instance::<U>(c, "fmi2SerializedFMUstateSize", |_| {
+            // SAFETY: `state` and `size` per this function's contract.
+            let len = fmu_state(state, "FMUstate")?.bytes.len();
+            let out = slice_out(size, 1, "size")?;
+            out[0] = len;
+            Ok(())
+        })
+    }
+}
+
+/// fmi2SerializeFMUstate: copies the bytes of `state` into `out` (`size`
+/// must be [`serialized_fmu_state_size`]'s).
+///
+/// # Safety
+/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// `state` is an FMU state of this unit, `out` null or `size` writable bytes.
+pub unsafe fn serialize_fmu_state<U: ExportedUnit>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    out: *mut Fmi2Byte,
+    size: usize,
+) -> Fmi2Status {
+    // SAFETY: module contract.
+    unsafe {
+        with_instance::<U>(c, "fmi2SerializeFMUstate", |_| {
+            // SAFETY: `state` and `out` per this function's contract.
+            let bytes = &fmu_state(state, "FMUstate")?.bytes;
+            if size != bytes.len() {
+                return Err(format!(
+                    "size = {size}, but the state takes {} bytes (fmi2SerializedFMUstateSize)",
+                    bytes.len()
+                ));
+            }
+            let out = slice_out(out.cast::<u8>(), size, "serializedState")?;
+            out.copy_from_slice(bytes);
+            Ok(())
+        })
+    }
+}
+
+/// fmi2DeSerializeFMUstate: a state from the bytes of fmi2SerializeFMUstate
+/// (of this unit's kind and grit version: refused otherwise, with the
+/// reason) into `*state`, as fmi2GetFMUstate does.
+///
+/// # Safety
+/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// `bytes` null or `size` readable bytes, `state` null or writable, `*state`
+/// null or an FMU state of this unit.
+pub unsafe fn de_serialize_fmu_state<U: ExportedUnit>(
+    c: Fmi2Component,
+    bytes: *const Fmi2Byte,
+    size: usize,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
+    // SAFETY: module contract.
+    unsafe {
+        with_instance::<U>(c, "fmi2DeSerializeFMUstate", |_| {
+            // SAFETY: `bytes` per this function's contract.
+            let data = slice_in(bytes.cast::<u8>(), size, "serializedState")?;
+            crate::state::check_header(data)?;
+            // SAFETY: `state` per this function's contract.
+            store_state(state, data.to_vec())
+        })
+    }
+}
+
 /// fmi2DoStep → [`Unit::do_step`] (synchronous; noSetFMUStatePriorToCurrentPoint
-/// is not used, since FMU states are not supported).
+/// is not used: a state taken before the step stays valid).
 ///
 /// # Safety
 /// See the [module contract](self#safety-contract-of-the-entry-points).
@@ -1209,7 +1418,7 @@ macro_rules! export_fmi2 {
             unsafe { $crate::fmi2::export::no_variables::<$unit>(c, "fmi2SetString", vr, nvr) }
         }
 
-        /// fmi2GetFMUstate: not supported.
+        /// fmi2GetFMUstate (grit_coupling::fmi2::export).
         ///
         /// # Safety
         /// The FMI 2.0 caller contract (grit_coupling::fmi2::export).
@@ -1217,13 +1426,13 @@ macro_rules! export_fmi2 {
         #[allow(non_snake_case)]
         pub unsafe extern "C" fn fmi2GetFMUstate(
             c: $crate::fmi2::types::Fmi2Component,
-            _FMUstate: *mut $crate::fmi2::types::Fmi2FmuState,
+            FMUstate: *mut $crate::fmi2::types::Fmi2FmuState,
         ) -> $crate::fmi2::types::Fmi2Status {
             // SAFETY: the caller keeps the FMI 2.0 contract, which is export's contract.
-            unsafe { $crate::fmi2::export::unsupported::<$unit>(c, "fmi2GetFMUstate") }
+            unsafe { $crate::fmi2::export::get_fmu_state::<$unit>(c, FMUstate) }
         }
 
-        /// fmi2SetFMUstate: not supported.
+        /// fmi2SetFMUstate (grit_coupling::fmi2::export).
         ///
         /// # Safety
         /// The FMI 2.0 caller contract (grit_coupling::fmi2::export).
@@ -1231,13 +1440,13 @@ macro_rules! export_fmi2 {
         #[allow(non_snake_case)]
         pub unsafe extern "C" fn fmi2SetFMUstate(
             c: $crate::fmi2::types::Fmi2Component,
-            _FMUstate: $crate::fmi2::types::Fmi2FmuState,
+            FMUstate: $crate::fmi2::types::Fmi2FmuState,
         ) -> $crate::fmi2::types::Fmi2Status {
             // SAFETY: the caller keeps the FMI 2.0 contract, which is export's contract.
-            unsafe { $crate::fmi2::export::unsupported::<$unit>(c, "fmi2SetFMUstate") }
+            unsafe { $crate::fmi2::export::set_fmu_state::<$unit>(c, FMUstate) }
         }
 
-        /// fmi2FreeFMUstate: not supported.
+        /// fmi2FreeFMUstate (grit_coupling::fmi2::export).
         ///
         /// # Safety
         /// The FMI 2.0 caller contract (grit_coupling::fmi2::export).
@@ -1245,13 +1454,13 @@ macro_rules! export_fmi2 {
         #[allow(non_snake_case)]
         pub unsafe extern "C" fn fmi2FreeFMUstate(
             c: $crate::fmi2::types::Fmi2Component,
-            _FMUstate: *mut $crate::fmi2::types::Fmi2FmuState,
+            FMUstate: *mut $crate::fmi2::types::Fmi2FmuState,
         ) -> $crate::fmi2::types::Fmi2Status {
             // SAFETY: the caller keeps the FMI 2.0 contract, which is export's contract.
-            unsafe { $crate::fmi2::export::unsupported::<$unit>(c, "fmi2FreeFMUstate") }
+            unsafe { $crate::fmi2::export::free_fmu_state::<$unit>(c, FMUstate) }
         }
 
-        /// fmi2SerializedFMUstateSize: not supported.
+        /// fmi2SerializedFMUstateSize (grit_coupling::fmi2::export).
         ///
         /// # Safety
         /// The FMI 2.0 caller contract (grit_coupling::fmi2::export).
@@ -1259,14 +1468,14 @@ macro_rules! export_fmi2 {
         #[allow(non_snake_case)]
         pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
             c: $crate::fmi2::types::Fmi2Component,
-            _FMUstate: $crate::fmi2::types::Fmi2FmuState,
-            _size: *mut usize,
+            FMUstate: $crate::fmi2::types::Fmi2FmuState,
+            size: *mut usize,
         ) -> $crate::fmi2::types::Fmi2Status {
             // SAFETY: the caller keeps the FMI 2.0 contract, which is export's contract.
-            unsafe { $crate::fmi2::export::unsupported::<$unit>(c, "fmi2SerializedFMUstateSize") }
+            unsafe { $crate::fmi2::export::serialized_fmu_state_size::<$unit>(c, FMUstate, size) }
         }
 
-        /// fmi2SerializeFMUstate: not supported.
+        /// fmi2SerializeFMUstate (grit_coupling::fmi2::export).
         ///
         /// # Safety
         /// The FMI 2.0 caller contract (grit_coupling::fmi2::export).
@@ -1274,15 +1483,22 @@ macro_rules! export_fmi2 {
         #[allow(non_snake_case)]
         pub unsafe extern "C" fn fmi2SerializeFMUstate(
             c: $crate::fmi2::types::Fmi2Component,
-            _FMUstate: $crate::fmi2::types::Fmi2FmuState,
-            _serializedState: *mut $crate::fmi2::types::Fmi2Byte,
-            _size: usize,
+            FMUstate: $crate::fmi2::types::Fmi2FmuState,
+            serializedState: *mut $crate::fmi2::types::Fmi2Byte,
+            size: usize,
         ) -> $crate::fmi2::types::Fmi2Status {
             // SAFETY: the caller keeps the FMI 2.0 contract, which is export's contract.
-            unsafe { $crate::fmi2::export::unsupported::<$unit>(c, "fmi2SerializeFMUstate") }
+            unsafe {
+                $crate::fmi2::export::serialize_fmu_state::<$unit>(
+                    c,
+                    FMUstate,
+                    serializedState,
+                    size,
+                )
+            }
         }
 
-        /// fmi2DeSerializeFMUstate: not supported.
+        /// fmi2DeSerializeFMUstate (grit_coupling::fmi2::export).
         ///
         /// # Safety
         /// The FMI 2.0 caller contract (grit_coupling::fmi2::export).
@@ -1290,12 +1506,19 @@ macro_rules! export_fmi2 {
         #[allow(non_snake_case)]
         pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             c: $crate::fmi2::types::Fmi2Component,
-            _serializedState: *const $crate::fmi2::types::Fmi2Byte,
-            _size: usize,
-            _FMUstate: *mut $crate::fmi2::types::Fmi2FmuState,
+            serializedState: *const $crate::fmi2::types::Fmi2Byte,
+            size: usize,
+            FMUstate: *mut $crate::fmi2::types::Fmi2FmuState,
         ) -> $crate::fmi2::types::Fmi2Status {
             // SAFETY: the caller keeps the FMI 2.0 contract, which is export's contract.
-            unsafe { $crate::fmi2::export::unsupported::<$unit>(c, "fmi2DeSerializeFMUstate") }
+            unsafe {
+                $crate::fmi2::export::de_serialize_fmu_state::<$unit>(
+                    c,
+                    serializedState,
+                    size,
+                    FMUstate,
+                )
+            }
         }
 
         /// fmi2GetDirectionalDerivative: not supported.

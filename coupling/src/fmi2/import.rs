@@ -48,6 +48,13 @@ type SetRealFn = unsafe extern "C" fn(
     *const Fmi2Real,
 ) -> Fmi2Status;
 type DoStepFn = unsafe extern "C" fn(Fmi2Component, Fmi2Real, Fmi2Real, Fmi2Boolean) -> Fmi2Status;
+type StateOutFn = unsafe extern "C" fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2Status;
+type StateInFn = unsafe extern "C" fn(Fmi2Component, Fmi2FmuState) -> Fmi2Status;
+type StateSizeFn = unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut usize) -> Fmi2Status;
+type SerializeFn =
+    unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut Fmi2Byte, usize) -> Fmi2Status;
+type DeSerializeFn =
+    unsafe extern "C" fn(Fmi2Component, *const Fmi2Byte, usize, *mut Fmi2FmuState) -> Fmi2Status;
 
 /// The function pointers the [`Unit`] calls need, copied out of the library.
 #[derive(Clone, Copy)]
@@ -61,6 +68,12 @@ struct Functions {
     get_real: GetRealFn,
     set_real: SetRealFn,
     do_step: DoStepFn,
+    get_fmu_state: StateOutFn,
+    set_fmu_state: StateInFn,
+    free_fmu_state: StateOutFn,
+    serialized_fmu_state_size: StateSizeFn,
+    serialize_fmu_state: SerializeFn,
+    de_serialize_fmu_state: DeSerializeFn,
 }
 
 /// What the model description says about the unit.
@@ -250,6 +263,12 @@ impl SharedUnit {
             get_real: function!("fmi2GetReal"),
             set_real: function!("fmi2SetReal"),
             do_step: function!("fmi2DoStep"),
+            get_fmu_state: function!("fmi2GetFMUstate"),
+            set_fmu_state: function!("fmi2SetFMUstate"),
+            free_fmu_state: function!("fmi2FreeFMUstate"),
+            serialized_fmu_state_size: function!("fmi2SerializedFMUstateSize"),
+            serialize_fmu_state: function!("fmi2SerializeFMUstate"),
+            de_serialize_fmu_state: function!("fmi2DeSerializeFMUstate"),
         };
         let log = Box::new(LogSink {
             messages: Mutex::new(Vec::new()),
@@ -435,6 +454,65 @@ impl Unit for SharedUnit {
         // SAFETY: a live component of this library.
         let s = unsafe { (self.functions.terminate)(self.component) };
         self.check("fmi2Terminate", s)
+    }
+
+    /// fmi2GetFMUstate, fmi2SerializedFMUstateSize, fmi2SerializeFMUstate,
+    /// fmi2FreeFMUstate: the unit's serialized state.
+    fn save_state(&self) -> Result<Vec<u8>, UnitError> {
+        let f = &self.functions;
+        let mut state: Fmi2FmuState = std::ptr::null_mut();
+        // SAFETY: a live component of this library; `state` is a NULL slot.
+        let s = unsafe { (f.get_fmu_state)(self.component, &mut state) };
+        self.check("fmi2GetFMUstate", s).map_err(as_state)?;
+        let mut size = 0usize;
+        // SAFETY: `state` is the unit's own, not yet freed.
+        let s = unsafe { (f.serialized_fmu_state_size)(self.component, state, &mut size) };
+        let mut bytes = vec![0u8; size];
+        let result = self.check("fmi2SerializedFMUstateSize", s).and_then(|()| {
+            // SAFETY: `state` is the unit's own; `bytes` has `size` writable bytes.
+            let s = unsafe {
+                (f.serialize_fmu_state)(self.component, state, bytes.as_mut_ptr().cast(), size)
+            };
+            self.check("fmi2SerializeFMUstate", s)
+        });
+        // SAFETY: `state` is the unit's own, freed once here.
+        let s = unsafe { (f.free_fmu_state)(self.component, &mut state) };
+        result
+            .and_then(|()| self.check("fmi2FreeFMUstate", s))
+            .map_err(as_state)?;
+        Ok(bytes)
+    }
+
+    /// fmi2DeSerializeFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate.
+    fn restore_state(&mut self, bytes: &[u8]) -> Result<(), UnitError> {
+        let f = self.functions;
+        let mut state: Fmi2FmuState = std::ptr::null_mut();
+        // SAFETY: a live component; `bytes` has `len` readable bytes; `state` a NULL slot.
+        let s = unsafe {
+            (f.de_serialize_fmu_state)(
+                self.component,
+                bytes.as_ptr().cast(),
+                bytes.len(),
+                &mut state,
+            )
+        };
+        self.check("fmi2DeSerializeFMUstate", s).map_err(as_state)?;
+        // SAFETY: `state` is the unit's own, not yet freed.
+        let s = unsafe { (f.set_fmu_state)(self.component, state) };
+        let result = self.check("fmi2SetFMUstate", s);
+        // SAFETY: `state` is the unit's own, freed once here.
+        let s = unsafe { (f.free_fmu_state)(self.component, &mut state) };
+        result
+            .and_then(|()| self.check("fmi2FreeFMUstate", s))
+            .map_err(as_state)
+    }
+}
+
+/// A refusal of an FMU-state function, as a state error.
+fn as_state(e: UnitError) -> UnitError {
+    match e {
+        UnitError::StepFailed(m) => UnitError::State(m),
+        other => other,
     }
 }
 
