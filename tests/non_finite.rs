@@ -1,0 +1,110 @@
+//! The non-finite stop of a coupled run: temperatures are checked after
+//! every communication step, not only at frames; the run stops with the
+//! step, the particle and the quantity, and the output keeps the frames
+//! before, marked `grit_status = "failed  "` (docs/output.md).
+
+mod common;
+
+use common::{grit, scratch, stderr, write_scene};
+
+/// tests/data/small_sliding.toml with its upper wall heated by an absurd
+/// power instead of held at 293.15 K, explicit Euler, and the steel made a
+/// poor conductor of tiny heat capacity: the wall's temperature grows past
+/// the largest f64 within the run.
+fn overheated() -> String {
+    let text = std::fs::read_to_string("tests/data/small_sliding.toml").unwrap();
+    let replace_once = |text: String, old: &str, new: &str| {
+        assert!(text.contains(old), "the scene lost `{old}`");
+        text.replacen(old, new, 1)
+    };
+    let text = replace_once(
+        text,
+        "[[thermal.imposed]]\ngroup = \"upper_wall\"\ntemperature = 293.15\n",
+        "[[thermal.flux]]\ngroup = \"upper_wall\"\npower = 1.0e307\n",
+    );
+    let text = replace_once(
+        text,
+        "initial_temperature = 293.15\n",
+        "initial_temperature = 293.15\nintegrator = \"explicit_euler\"\n",
+    );
+    // the first material block is the steel's
+    let text = replace_once(text, "conductivity = 50.0\n", "conductivity = 1.0e-2\n");
+    replace_once(text, "specific_heat = 5.0\n", "specific_heat = 5.0e-4\n")
+}
+
+#[test]
+fn a_non_finite_temperature_stops_the_run_at_its_step_and_keeps_the_frames_before() {
+    let dir = scratch("non-finite", "overheated");
+    let scene = write_scene(&dir, &overheated());
+    let out = dir.join("out.nc");
+    let summary = dir.join("summary.json");
+    let o = grit(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    // "the run went non-finite at step S (t = …): particle P has temperature inf; …"
+    let step: u64 = err
+        .split("the run went non-finite at step ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no step in: {err}"));
+    assert!(
+        err.contains("has temperature inf") || err.contains("has temperature NaN"),
+        "{err}"
+    );
+    assert!(
+        err.contains("; the output holds the frames before"),
+        "{err}"
+    );
+    let particle: usize = err
+        .split("): particle ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no particle in: {err}"));
+    // caught at the communication step it happened (steps of 10), between frames
+    assert!(
+        step.is_multiple_of(10) && !step.is_multiple_of(1000),
+        "step {step}"
+    );
+    assert!(
+        (1001..6000).contains(&step),
+        "step {step}: after the first frames"
+    );
+    // the file opens, is marked failed, and holds every frame before the step
+    let file = netcdf::open(&out).unwrap();
+    let status = match file.attribute("grit_status").unwrap().value().unwrap() {
+        netcdf::AttributeValue::Str(s) => s,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(status, "failed  ");
+    let frames = file.dimension("frame").unwrap().len();
+    assert_eq!(
+        frames as u64,
+        step.div_ceil(1000),
+        "frames 0, 1000, … below step {step}"
+    );
+    let t: Vec<f64> = file
+        .variable("temperature")
+        .unwrap()
+        .get_values(..)
+        .unwrap();
+    assert!(
+        t.iter().all(|x| x.is_finite()),
+        "the frames kept are finite"
+    );
+    let ids: Vec<i32> = file.variable("id").unwrap().get_values(..).unwrap();
+    assert!(
+        ids.contains(&(particle as i32)),
+        "particle {particle} is in the file"
+    );
+    // the summary file is not left empty
+    assert!(!summary.exists(), "no summary of a failed run");
+}
