@@ -682,9 +682,6 @@ fn every_refusal_is_an_error_with_its_message() {
 fn unsupported_functions_are_errors_that_say_so() {
     let fmu = Fmu::new("unsupported", "");
     let c = fmu.c;
-    let mut state: Fmi2FmuState = null_mut();
-    let mut size = 0usize;
-    let mut bytes = [0 as Fmi2Byte; 8];
     let vr = [0u32];
     let order = [1 as Fmi2Integer];
     let mut real = [0.0];
@@ -693,23 +690,8 @@ fn unsupported_functions_are_errors_that_say_so() {
     let mut string: Fmi2String = null();
     let kind = Fmi2StatusKind::DoStepStatus as c_int;
     // SAFETY: a live component and valid (unused) out-pointers.
-    let calls: [(&str, Fmi2Status); 13] = unsafe {
+    let calls: [(&str, Fmi2Status); 7] = unsafe {
         [
-            ("fmi2GetFMUstate", fmi2GetFMUstate(c, &mut state)),
-            ("fmi2SetFMUstate", fmi2SetFMUstate(c, state)),
-            ("fmi2FreeFMUstate", fmi2FreeFMUstate(c, &mut state)),
-            (
-                "fmi2SerializedFMUstateSize",
-                fmi2SerializedFMUstateSize(c, state, &mut size),
-            ),
-            (
-                "fmi2SerializeFMUstate",
-                fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), 8),
-            ),
-            (
-                "fmi2DeSerializeFMUstate",
-                fmi2DeSerializeFMUstate(c, bytes.as_ptr(), 8, &mut state),
-            ),
             (
                 "fmi2GetDirectionalDerivative",
                 fmi2GetDirectionalDerivative(
@@ -755,8 +737,63 @@ fn unsupported_functions_are_errors_that_say_so() {
         );
     }
     // nothing was written
-    assert!(state.is_null() && size == 0 && string.is_null() && integer == 0);
+    assert!(string.is_null() && integer == 0);
     assert_eq!(status, Fmi2Status::Ok);
+}
+
+#[test]
+fn fmu_state_functions_refuse_what_the_unit_and_the_pointers_do_not_allow() {
+    // the toy unit keeps the default Unit::save_state / restore_state: it
+    // cannot save; the pointers are checked before anything is touched
+    let fmu = Fmu::new("states", "");
+    let c = fmu.c;
+    let mut state: Fmi2FmuState = null_mut();
+    let mut size = 0usize;
+    let mut bytes = [0 as Fmi2Byte; 8];
+    let junk = *b"junkjunk";
+    // SAFETY: a live component; `state` is NULL, `size` and `bytes` writable.
+    let calls: [(Fmi2Status, &str); 5] = unsafe {
+        [
+            (
+                fmi2GetFMUstate(c, &mut state),
+                "fmi2GetFMUstate: unit state: this unit cannot save its state",
+            ),
+            (
+                fmi2SetFMUstate(c, state),
+                "fmi2SetFMUstate: FMUstate is NULL (or not an FMU state of this unit)",
+            ),
+            (
+                fmi2SerializedFMUstateSize(c, state, &mut size),
+                "fmi2SerializedFMUstateSize: FMUstate is NULL (or not an FMU state of this unit)",
+            ),
+            (
+                fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), 8),
+                "fmi2SerializeFMUstate: FMUstate is NULL (or not an FMU state of this unit)",
+            ),
+            (
+                fmi2DeSerializeFMUstate(c, junk.as_ptr().cast(), 8, &mut state),
+                "fmi2DeSerializeFMUstate: not a grit state",
+            ),
+        ]
+    };
+    let records = fmu.log.records();
+    assert_eq!(records.len(), calls.len(), "{records:?}");
+    for ((status, message), record) in calls.iter().zip(&records) {
+        assert_eq!(*status, Fmi2Status::Error, "{message}");
+        assert!(record.message.starts_with(message), "{}", record.message);
+    }
+    // freeing a NULL state is a no-op; a NULL slot is refused
+    // SAFETY: as above; a NULL slot is what is being refused.
+    unsafe {
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), Fmi2Status::Ok);
+        assert_eq!(fmi2FreeFMUstate(c, null_mut()), Fmi2Status::Error);
+    }
+    fmu.log
+        .assert_last_error("fmi2FreeFMUstate: FMUstate is NULL");
+    // nothing was written, and the unit still works
+    assert!(state.is_null() && size == 0 && bytes == [0; 8]);
+    fmu.initialise();
+    assert_eq!(fmu.step(0.0, 1.0), Fmi2Status::Ok);
 }
 
 #[test]
@@ -1405,7 +1442,8 @@ fn the_model_description_lists_variables_structure_and_units() {
         cs.attribute("canHandleVariableCommunicationStepSize"),
         Some("true")
     );
-    assert_eq!(cs.attribute("canGetAndSetFMUstate"), Some("false"));
+    assert_eq!(cs.attribute("canGetAndSetFMUstate"), Some("true"));
+    assert_eq!(cs.attribute("canSerializeFMUstate"), Some("true"));
 
     let units: Vec<&str> = child(root, "UnitDefinitions")
         .children()

@@ -1138,6 +1138,36 @@ mod tests {
     }
 
     #[test]
+    fn a_restored_state_steps_on_bit_for_bit_and_another_scene_is_refused() {
+        let mut a = MechanicalSolver::new(&spaced_spheres(3)).unwrap();
+        a.particles_mut().velocity[0].x = 0.5;
+        for _ in 0..20 {
+            a.step();
+        }
+        let saved = a.state();
+        let mut b = MechanicalSolver::new(&spaced_spheres(3)).unwrap();
+        b.restore(saved.clone()).unwrap();
+        for _ in 0..50 {
+            a.step();
+            b.step();
+        }
+        let bits = |m: &MechanicalSolver| {
+            let p = m.particles();
+            (p.position.iter().chain(&p.velocity).chain(&p.force))
+                .flat_map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+                .chain([m.time().to_bits(), m.dissipated.total().to_bits()])
+                .collect::<Vec<u64>>()
+        };
+        assert_eq!(bits(&a), bits(&b));
+        assert_eq!(a.steps(), b.steps());
+        let mut other = MechanicalSolver::new(&spaced_spheres(2)).unwrap();
+        let before = other.state().particles.position.clone();
+        let e = other.restore(saved).unwrap_err();
+        assert!(e.contains("another scene"), "{e}");
+        assert_eq!(other.particles().position, before, "nothing changed");
+    }
+
+    #[test]
     fn the_pair_order_is_kept_between_rebuilds_and_gives_the_same_list() {
         // three unit spheres in a row, 1.99 apart: two touching pairs
         let mut s = spaced_spheres(3);

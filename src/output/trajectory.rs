@@ -301,7 +301,7 @@ impl TrajectoryWriter {
         let held = file.dimension("frame").map_or(0, |d| d.len());
         if held < frames {
             return Err(fail(format!(
-                "it holds {held} frames, the checkpoint was written after frame {frames}"
+                "it holds {held} frames, fewer than the {frames} written before the checkpoint"
             )));
         }
         let atoms = file.dimension("atom").map_or(0, |d| d.len());
