@@ -164,7 +164,13 @@ fn s(p: &Path) -> &str {
 /// Run uninterrupted (2 threads); run with checkpoints every `every` steps
 /// (1 thread) into b.nc; spoil b.nc past the frames of the checkpoint at
 /// `step`, restart from it, and compare the files and summaries.
-fn restart_matches(name: &str, scene_text: &str, every: u64, step: u64, frames_at_step: usize) {
+fn restart_matches(
+    name: &str,
+    scene_text: &str,
+    every: u64,
+    step: u64,
+    frames_at_step: usize,
+) -> serde_json::Value {
     let dir = scratch("checkpoint", name);
     let scene = write_scene(&dir, scene_text);
     let (a, b) = (dir.join("a.nc"), dir.join("b.nc"));
@@ -213,6 +219,7 @@ fn restart_matches(name: &str, scene_text: &str, every: u64, step: u64, frames_a
     ]);
     assert_same_file(&a, &b);
     assert_eq!(comparable(summary(&sa)), comparable(summary(&sr)));
+    summary(&sr)
 }
 
 fn sliding() -> String {
@@ -223,21 +230,55 @@ fn sliding() -> String {
 fn a_restarted_mechanics_run_is_bit_identical() {
     let text = std::fs::read_to_string("tests/data/small_column.toml").unwrap();
     // frames at 0, 500: the checkpoint at step 700 holds 2
-    restart_matches("column", &text, 700, 700, 2);
+    let _ = restart_matches("column", &text, 700, 700, 2);
 }
 
 #[test]
 fn a_restarted_coupled_run_is_bit_identical() {
     // communication steps of 10: the checkpoint at 2500 follows frames 0, 1000, 2000
-    restart_matches("sliding", &sliding(), 2500, 2500, 3);
+    let _ = restart_matches("sliding", &sliding(), 2500, 2500, 3);
 }
 
 #[test]
 fn a_restarted_parallel_coupled_run_is_bit_identical() {
-    // the Jacobi scheme carries the heat in transit across the checkpoint
-    let text = sliding().replace("[coupling]\n", "[coupling]\nscheme = \"parallel\"\n");
-    assert!(text.contains("scheme = \"parallel\""));
-    restart_matches("parallel", &text, 3300, 3300, 4);
+    // the Jacobi scheme carries the heat in transit across the checkpoint;
+    // with the friction coefficient and the temperature profile, whose
+    // history and last value the summary reports
+    let text = sliding()
+        .replace("[coupling]\n", "[coupling]\nscheme = \"parallel\"\n")
+        .replace(
+            "[output]\nevery = 1000\n",
+            "[output]\nevery = 1000\nfriction_group = \"upper_wall\"\nnormal_axis = \"z\"\nsliding_axis = \"x\"\n",
+        )
+        .replace(
+            "[thermal]\ninitial_temperature = 293.15\n",
+            "[thermal]\ninitial_temperature = 293.15\nprofile_axis = \"z\"\nprofile_bins = 6\n",
+        );
+    for key in ["scheme = \"parallel\"", "friction_group", "profile_bins"] {
+        assert!(text.contains(key), "{key}");
+    }
+    let s = restart_matches("parallel", &text, 3300, 3300, 4);
+    assert!(
+        s["friction_coefficient"]["frames_averaged"].as_u64() == Some(4),
+        "{s}"
+    );
+    assert!(s["thermal"]["profile"]["temperature"].is_array(), "{s}");
+    assert_eq!(s["thermal"]["scheme"], "parallel");
+}
+
+#[test]
+fn a_restarted_cutting_run_is_bit_identical() {
+    // the cutting probe's force means and history cross the checkpoint
+    // (frames at 0, 1000, 2000 before step 2500; the run ends at 7245)
+    let text = std::fs::read_to_string("tests/data/cutting_small.toml").unwrap();
+    let _ = restart_matches("cutting", &text, 2500, 2500, 3);
+}
+
+#[test]
+fn a_restarted_abrasion_run_is_bit_identical() {
+    // the damage profile; the run stops on detached particles (step 18426)
+    let text = std::fs::read_to_string("tests/data/abrasion_small.toml").unwrap();
+    let _ = restart_matches("abrasion", &text, 7000, 7000, 4);
 }
 
 #[test]
