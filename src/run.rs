@@ -852,6 +852,9 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         threads,
         &reason,
     );
+    // a restarted run's rate: the steps done in this process over its wall time
+    summary["particle_steps_per_second"] =
+        json!(n * (engine.solver().steps() - first_step) as f64 / wall);
     if !friction_history.is_empty() {
         // the mean over the frames of the second half of the run: past the
         // running-in transient of a sliding scene
