@@ -236,6 +236,7 @@ struct UnitState {
     reservoir_heat: Vec<f64>,
     pattern_changes: usize,
     sub_steps: u64,
+    oscillation: OscillationTally,
 }
 
 fn step_failed(message: impl Into<String>) -> UnitError {
@@ -930,6 +931,7 @@ impl Unit for ThermalUnit {
             reservoir_heat: self.reservoir_heat.clone(),
             pattern_changes: self.pattern_changes,
             sub_steps: self.sub_steps,
+            oscillation: self.oscillation,
         })
         .map_err(UnitError::State)
     }
@@ -979,6 +981,7 @@ impl Unit for ThermalUnit {
         self.reservoir_heat = s.reservoir_heat;
         self.pattern_changes = s.pattern_changes;
         self.sub_steps = s.sub_steps;
+        self.oscillation = s.oscillation;
         Ok(())
     }
 }
