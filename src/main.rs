@@ -11,6 +11,7 @@ mod plot;
 mod run;
 mod scene;
 mod shared;
+mod study;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -60,6 +61,28 @@ enum Command {
         /// Threads of each unit instance's own pool.
         #[arg(long, default_value_t = 1)]
         threads: usize,
+    },
+    /// Run a scene at several settings and compare each with a reference run:
+    /// wall time, particle-steps/s and the error in the scene's results
+    /// (table, study.csv, study.png; docs/speed-accuracy.md).
+    Study {
+        scene: PathBuf,
+        /// KNOB=V1,V2,...: step_fraction, ratio, integrator, skin, scheme or a
+        /// dotted TOML path (time.step, material[0].friction); repeat for more
+        /// knobs: the settings are the cartesian product of the lists.
+        #[arg(long, required = true)]
+        vary: Vec<String>,
+        /// finest (every knob at its finest value), a setting number (from
+        /// 1), or KNOB=V,... (the finest for the knobs not named; run apart
+        /// when not among the settings).
+        #[arg(long, default_value = "finest")]
+        reference: String,
+        /// Folder of the runs, study.csv and study.png (default: study_<scene stem>).
+        #[arg(long)]
+        out_dir: Option<PathBuf>,
+        /// Worker threads of every run (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Check a scene and print its derived figures; runs nothing.
     Check { scene: PathBuf },
@@ -150,6 +173,21 @@ fn main() -> ExitCode {
                 println!("{}", path.display());
             }
         }),
+        Command::Study {
+            scene,
+            vary,
+            reference,
+            out_dir,
+            threads,
+        } => study::run(
+            &scene,
+            &study::StudyOptions {
+                vary,
+                reference,
+                out_dir,
+                threads,
+            },
+        ),
         Command::Check { scene } => check(&scene),
         Command::Bench {
             data,

@@ -230,7 +230,7 @@ pub(crate) fn render_with(
 
 /// Writes `bytes` to a temporary file beside `path`, then renames it to `path`.
 /// On failure the temporary file is removed and `path` is left as it was.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -380,6 +380,36 @@ impl Trajectory {
             labels,
             rows: flat.chunks(width).map(<[f64]>::to_vec).collect(),
         })
+    }
+
+    /// The per-particle variable `name` of `frame` (`(frame, atom)` or
+    /// `(frame, atom, spatial)`), in file order, with the particle ids
+    /// (`id`) beside it: `(ids, values)`, `values` holding one or three per id.
+    pub fn atom_values(&self, name: &str, frame: usize) -> Result<(Vec<i32>, Vec<f64>), String> {
+        let p = self.path.display();
+        let get = |name: &str| {
+            self.file
+                .variable(name)
+                .ok_or_else(|| format!("{p}: no variable `{name}`"))
+        };
+        let var = get(name)?;
+        let values: Vec<f64> = match var.dimensions().len() {
+            2 => var.get_values((frame, ..)),
+            3 => var.get_values((frame, .., ..)),
+            _ => return Err(format!("{p}: `{name}` is not a per-particle variable")),
+        }
+        .map_err(|e| format!("{p}: cannot read `{name}`: {e}"))?;
+        let ids: Vec<i32> = get("id")?
+            .get_values((frame, ..))
+            .map_err(|e| format!("{p}: cannot read `id`: {e}"))?;
+        if ids.is_empty() || !values.len().is_multiple_of(ids.len()) {
+            return Err(format!(
+                "{p}: `{name}` has {} values for {} particles",
+                values.len(),
+                ids.len()
+            ));
+        }
+        Ok((ids, values))
     }
 
     /// Column names from `char <name>_labels(<name>_dim, series_label)`, if the

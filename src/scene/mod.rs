@@ -17,6 +17,7 @@ mod laminate;
 mod locate;
 mod reader;
 mod schema;
+mod study;
 mod thermal;
 mod validate;
 
@@ -36,6 +37,7 @@ pub use damage::{DamageSettings, Surface};
 pub use error::SceneError;
 #[allow(unused_imports)]
 pub use locate::{ParticleOrigin, SceneSource};
+pub use study::StudyResult;
 #[allow(unused_imports)]
 pub use thermal::{
     CommunicationStep, CouplingSettings, GroupValue, Monitor, ParticleSelection, ThermalScene,
@@ -126,6 +128,8 @@ pub struct Scene {
     pub damage: Option<DamageSettings>,
     /// `[cutting]`: the cutting outputs (src/cutting.rs), if asked.
     pub cutting: Option<CuttingSettings>,
+    /// `[study]`: the results `grit study` compares (the defaults without it).
+    pub study: Vec<StudyResult>,
 }
 
 /// Reads and checks the scene file at `path`; messages name the file as `path`

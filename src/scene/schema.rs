@@ -33,6 +33,7 @@ pub(crate) const TOP_KEYS: &[&str] = &[
     "laminate",
     "polygon",
     "cutting",
+    "study",
 ];
 pub(crate) const UNITS_KEYS: &[&str] = &["length", "mass", "time", "force", "energy", "velocity"];
 pub(crate) const DOMAIN_KEYS: &[&str] = &["dimension", "periodic", "lower", "upper", "gravity"];

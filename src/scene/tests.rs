@@ -234,7 +234,7 @@ fn every_key_is_documented() {
     use super::schema::*;
     let doc = include_str!("../../docs/scenes.md");
     use super::thermal::*;
-    let tables: [(&str, &[&str]); 20] = [
+    let tables: [(&str, &[&str]); 21] = [
         ("top", TOP_KEYS),
         ("units", UNITS_KEYS),
         ("domain", DOMAIN_KEYS),
@@ -255,6 +255,7 @@ fn every_key_is_documented() {
         ("thermal.flux", FLUX_KEYS),
         ("thermal.solid", THERMAL_SOLID_KEYS),
         ("coupling", COUPLING_KEYS),
+        ("study", super::study::STUDY_KEYS),
     ];
     for (table, keys) in tables.into_iter().chain([("particles", PARTICLES_KEYS)]) {
         for key in keys {

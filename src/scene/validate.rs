@@ -1053,7 +1053,9 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         }),
     };
     let cutting = super::cutting::cutting(&cx, root, &setup)?;
+    let study = super::study::study(&cx, root, &output, thermal_scene.as_ref(), damage.as_ref())?;
     Ok(Scene {
+        study,
         cutting,
         setup,
         units,

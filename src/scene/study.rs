@@ -1,0 +1,187 @@
+//! `[study]`: the results a speed–accuracy study (`grit study`, src/study.rs)
+//! compares between settings, checked against what the scene records.
+
+use toml_edit::Table;
+
+use super::OutputSettings;
+use super::damage::DamageSettings;
+use super::error::SceneError;
+use super::reader::{Cx, expected_one_of};
+use super::schema::section;
+use super::thermal::ThermalScene;
+
+pub(crate) const STUDY_KEYS: &[&str] = &["results"];
+
+/// One quantity a study compares between settings (docs/speed-accuracy.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StudyResult {
+    /// Friction coefficient: the summary's `friction_coefficient.mean_second_half`.
+    Friction,
+    /// Heat partition: the shares of `thermal.heat_into` (at least two monitored sets).
+    HeatPartition,
+    /// Particle temperatures of the last frame, by particle id.
+    Temperature,
+    /// The last frame's broken joints by depth (`damage.broken_bonds_by_depth`).
+    DamageProfile,
+    /// The fitted decay length λ of the broken-joint profile.
+    DamageDecay,
+    /// Joints broken in the whole scene (`broken_bonds`).
+    BrokenJoints,
+    /// The run's own energy balance residual (not compared with the reference).
+    EnergyBalance,
+    /// Particle positions of the last frame, by particle id.
+    Positions,
+}
+
+impl StudyResult {
+    /// Every result, in the order of the output columns.
+    pub const ALL: [StudyResult; 8] = [
+        StudyResult::Friction,
+        StudyResult::HeatPartition,
+        StudyResult::Temperature,
+        StudyResult::DamageProfile,
+        StudyResult::DamageDecay,
+        StudyResult::BrokenJoints,
+        StudyResult::EnergyBalance,
+        StudyResult::Positions,
+    ];
+
+    /// The name used in `[study] results` and in the output columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            StudyResult::Friction => "friction",
+            StudyResult::HeatPartition => "heat_partition",
+            StudyResult::Temperature => "temperature",
+            StudyResult::DamageProfile => "damage_profile",
+            StudyResult::DamageDecay => "damage_decay",
+            StudyResult::BrokenJoints => "broken_joints",
+            StudyResult::EnergyBalance => "energy_balance",
+            StudyResult::Positions => "positions",
+        }
+    }
+
+    /// What the scene lacks for this result, if anything.
+    fn missing(
+        self,
+        output: &OutputSettings,
+        thermal: Option<&ThermalScene>,
+        damage: Option<&DamageSettings>,
+    ) -> Option<&'static str> {
+        match self {
+            StudyResult::Friction if output.friction.is_none() => {
+                Some("needs output.friction_group (the friction coefficient is not recorded)")
+            }
+            StudyResult::HeatPartition if thermal.is_none_or(|t| t.monitor.len() < 2) => {
+                Some("needs [thermal] with at least two monitor sets")
+            }
+            StudyResult::Temperature if thermal.is_none() => Some("needs [thermal]"),
+            StudyResult::DamageProfile | StudyResult::DamageDecay if damage.is_none() => {
+                Some("needs [damage]")
+            }
+            _ => None,
+        }
+    }
+
+    /// The results a scene without `[study]` gets: every one it records,
+    /// broken joints and positions apart (asked for by name only).
+    pub fn defaults(
+        output: &OutputSettings,
+        thermal: Option<&ThermalScene>,
+        damage: Option<&DamageSettings>,
+    ) -> Vec<StudyResult> {
+        StudyResult::ALL
+            .into_iter()
+            .filter(|r| !matches!(r, StudyResult::BrokenJoints | StudyResult::Positions))
+            .filter(|r| r.missing(output, thermal, damage).is_none())
+            .collect()
+    }
+}
+
+/// Reads `[study]`: the results asked for, each once and each recorded by the
+/// scene; without the table, [`StudyResult::defaults`].
+pub(crate) fn study(
+    cx: &Cx,
+    root: &Table,
+    output: &OutputSettings,
+    thermal: Option<&ThermalScene>,
+    damage: Option<&DamageSettings>,
+) -> Result<Vec<StudyResult>, SceneError> {
+    let Some(sec) = section(cx, root, "study", STUDY_KEYS)? else {
+        return Ok(StudyResult::defaults(output, thermal, damage));
+    };
+    let Some(list) = sec.string_list("results")? else {
+        return Ok(StudyResult::defaults(output, thermal, damage));
+    };
+    if list.v.is_empty() {
+        return Err(sec.err_at(&list.key, list.line, "give at least one result"));
+    }
+    let names: Vec<&str> = StudyResult::ALL.iter().map(|r| r.name()).collect();
+    let mut results = Vec::new();
+    for (i, name) in list.v.iter().enumerate() {
+        let (key, line) = (list.elem_key(i), list.elem_line(i));
+        let Some(k) = names.iter().position(|n| n == name) else {
+            return Err(sec.err_at(
+                &key,
+                line,
+                format!(
+                    "unknown result \"{name}\"; {}",
+                    expected_one_of(name, &names)
+                ),
+            ));
+        };
+        let r = StudyResult::ALL[k];
+        if results.contains(&r) {
+            return Err(sec.err_at(&key, line, format!("\"{name}\" is listed twice")));
+        }
+        if let Some(why) = r.missing(output, thermal, damage) {
+            return Err(sec.err_at(&key, line, format!("\"{name}\" {why}")));
+        }
+        results.push(r);
+    }
+    Ok(results)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::StudyResult;
+
+    const SCENE: &str = "[domain]\ndimension = 3\n[time]\nstep_fraction = 0.1\n[stop]\nsteps = 10\n\
+        [[material]]\nname = \"a\"\ndensity = 1.0\nstiffness = 1.0\n\
+        [[particles]]\nmaterial = \"a\"\npositions = [[0.0, 0.0, 0.0]]\nradius = 0.5\n";
+
+    fn load(study: &str) -> Result<Vec<StudyResult>, String> {
+        crate::scene::parse(&format!("{SCENE}{study}"), "x.toml")
+            .map(|s| s.study)
+            .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn results_are_checked_against_the_scene() {
+        // no [study]: what a mechanics-only scene without friction records
+        assert_eq!(load("").unwrap(), vec![StudyResult::EnergyBalance]);
+        assert_eq!(
+            load("[study]\nresults = [\"positions\", \"broken_joints\"]\n").unwrap(),
+            vec![StudyResult::Positions, StudyResult::BrokenJoints]
+        );
+        for (study, says) in [
+            (
+                "results = [\"temprature\"]",
+                "key 'results[0]': unknown result \"temprature\"; did you mean 'temperature'?",
+            ),
+            (
+                "results = [\"temperature\"]",
+                "key 'results[0]': \"temperature\" needs [thermal]",
+            ),
+            ("results = [\"friction\"]", "needs output.friction_group"),
+            (
+                "results = [\"positions\", \"positions\"]",
+                "key 'results[1]': \"positions\" is listed twice",
+            ),
+            ("results = []", "give at least one result"),
+            ("result = [\"positions\"]", "key 'result': unknown key"),
+        ] {
+            let e = load(&format!("[study]\n{study}\n")).unwrap_err();
+            assert!(e.starts_with("x.toml:16:") && e.contains(says), "{e}");
+        }
+    }
+}
