@@ -613,17 +613,7 @@ pub fn draw_lines(
         padded_range(ys.chain(y_include.iter().copied())),
         has_points,
     ) else {
-        area.titled(title, (FONT_FAMILY, 24)).map_err(drawing)?;
-        let (w, h) = area.dim_in_pixel();
-        let style = TextStyle::from((FONT_FAMILY, 18).into_font())
-            .color(&BLACK)
-            .pos(text_anchor::Pos::new(
-                text_anchor::HPos::Center,
-                text_anchor::VPos::Center,
-            ));
-        area.draw_text("no data to show", &style, (w as i32 / 2, h as i32 / 2))
-            .map_err(drawing)?;
-        return Ok(());
+        return draw_empty(area, title, "no data to show");
     };
     // Room at the top for the legend (upper right), so that it hides no line:
     // about 20 px per entry in a plot about (panel height − 150 px) high.
@@ -664,6 +654,21 @@ pub fn draw_lines(
         return Ok(());
     }
     draw_legend(&mut chart)
+}
+
+/// A panel with nothing to plot: its title, and `message` in the middle.
+pub(crate) fn draw_empty(area: &Area<'_>, title: &str, message: &str) -> Result<(), String> {
+    area.titled(title, (FONT_FAMILY, 24)).map_err(drawing)?;
+    let (w, h) = area.dim_in_pixel();
+    let style = TextStyle::from((FONT_FAMILY, 18).into_font())
+        .color(&BLACK)
+        .pos(text_anchor::Pos::new(
+            text_anchor::HPos::Center,
+            text_anchor::VPos::Center,
+        ));
+    area.draw_text(message, &style, (w as i32 / 2, h as i32 / 2))
+        .map_err(drawing)?;
+    Ok(())
 }
 
 /// The axes of every chart here: labels, tick format, fonts and grid.

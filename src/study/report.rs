@@ -8,7 +8,8 @@ use plotters::prelude::*;
 use super::knob::Knob;
 use super::{Outcome, Row};
 use crate::plot::{
-    Area, FONT_FAMILY, color, draw_legend, draw_mesh, drawing, register_font, render_with,
+    Area, FONT_FAMILY, color, draw_empty, draw_legend, draw_mesh, drawing, register_font,
+    render_with,
 };
 use crate::scene::StudyResult;
 
@@ -197,15 +198,7 @@ fn draw(area: &Area<'_>, title: &str, results: &[StudyResult], rows: &[Row]) -> 
     };
     let title = format!("{title}: error against cost");
     let (Some(x), Some(y)) = (range(xs.collect()), range(ys.collect())) else {
-        area.titled(&title, (FONT_FAMILY, 24)).map_err(drawing)?;
-        let (w, h) = area.dim_in_pixel();
-        area.draw_text(
-            "no error above 0 to show",
-            &TextStyle::from((FONT_FAMILY, 18).into_font()).color(&BLACK),
-            (w as i32 / 2 - 100, h as i32 / 2),
-        )
-        .map_err(drawing)?;
-        return Ok(());
+        return draw_empty(area, &title, "no error above 0 to show");
     };
     // a decade above for the legend
     let y = (y.0, y.1 * 10f64.powf(0.4 * (y.1 / y.0).log10().max(1.0)));
@@ -216,7 +209,12 @@ fn draw(area: &Area<'_>, title: &str, results: &[StudyResult], rows: &[Row]) -> 
         .y_label_area_size(90)
         .build_cartesian_2d((x.0..x.1).log_scale(), (y.0..y.1).log_scale())
         .map_err(drawing)?;
-    draw_mesh(&mut chart, "wall time (s)", "error against the reference")?;
+    let y_label = if results.contains(&StudyResult::EnergyBalance) {
+        "error against the reference (energy_balance: own residual)"
+    } else {
+        "error against the reference"
+    };
+    draw_mesh(&mut chart, "wall time (s)", y_label)?;
     let text = TextStyle::from((FONT_FAMILY, 13).into_font()).color(&BLACK);
     for (k, (r, pts)) in results.iter().zip(&all).enumerate() {
         if pts.is_empty() {
@@ -248,6 +246,55 @@ mod tests {
     fn the_front_keeps_the_points_no_cheaper_one_beats() {
         let f = front(&[(3.0, 0.1), (1.0, 1.0), (2.0, 2.0), (4.0, 0.1), (5.0, 0.01)]);
         assert_eq!(f, vec![(1.0, 1.0), (3.0, 0.1), (5.0, 0.01)]);
+    }
+
+    fn row(label: &str, wall: f64, errors: Vec<f64>) -> Row {
+        Row {
+            label: label.into(),
+            setting: super::super::knob::Setting(vec![super::super::knob::KnobValue::parse("0.1")]),
+            is_reference: label == "1",
+            outcome: Outcome::Done(super::super::RunRecord {
+                steps: 10,
+                time: 1.0,
+                wall,
+                rate: 1.0,
+                values: errors.clone(),
+                errors,
+            }),
+        }
+    }
+
+    #[test]
+    fn table_csv_and_plot_of_a_study() {
+        let knobs = vec![Knob::parse("step_fraction=0.1,0.2").unwrap()];
+        let results = [StudyResult::Friction];
+        let mut rows = vec![row("1", 2.0, vec![0.0]), row("2", 1.0, vec![0.01])];
+        rows.push(Row {
+            outcome: Outcome::Failed("went non-finite, at step 3".into()),
+            ..row("3", 0.0, vec![])
+        });
+        let t = table(&knobs, &results, &rows);
+        assert!(t.lines().nth(1).unwrap().starts_with("1*  0.1"), "{t}");
+        assert!(t.contains("failed: went non-finite"), "{t}");
+        let c = csv(&knobs, &results, &rows);
+        let lines: Vec<&str> = c.lines().collect();
+        assert_eq!(
+            lines[0],
+            "setting,reference,step_fraction,status,steps,time,wall_seconds,particle_steps_per_second,friction_value,friction_error"
+        );
+        assert_eq!(
+            lines[3],
+            "3,0,0.1,\"failed: went non-finite, at step 3\",,,,,,"
+        );
+        let dir = std::env::temp_dir().join(format!("grit-study-report-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // with one error above 0, and with none (the panel says so)
+        for (name, rows) in [("some.png", &rows[..]), ("none.png", &rows[..1])] {
+            pareto(&dir.join(name), "t", &results, rows).unwrap();
+            let png = std::fs::read(dir.join(name)).unwrap();
+            assert!(png.starts_with(b"\x89PNG"), "{name}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
