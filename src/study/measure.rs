@@ -22,7 +22,7 @@ pub struct Observed {
 pub fn value_meaning(r: StudyResult) -> &'static str {
     match r {
         StudyResult::Friction => "friction coefficient, mean of the second half",
-        StudyResult::HeatPartition => "share of the heat into the first monitored set",
+        StudyResult::HeatPartition => "share of the heat into the first monitored set by name",
         StudyResult::Temperature => "highest particle temperature at the end (K)",
         StudyResult::DamageProfile => "broken joints in the depth bins",
         StudyResult::DamageDecay => "fitted decay length λ (mean radii)",
