@@ -46,18 +46,7 @@ fn header(bytes: &[u8]) -> Result<&[u8], String> {
 /// The value behind the header of `bytes`: refuses another format, another
 /// version, a truncated or over-long payload, with a message saying which.
 pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, String> {
-    let (format, rest): (String, &[u8]) =
-        postcard::take_from_bytes(bytes).map_err(|_| "not a grit state (no header)".to_string())?;
-    if format != STATE_FORMAT {
-        return Err("not a grit state (wrong format tag)".into());
-    }
-    let (version, rest): (String, &[u8]) =
-        postcard::take_from_bytes(rest).map_err(|_| "not a grit state (no version)".to_string())?;
-    if version != STATE_VERSION {
-        return Err(format!(
-            "the state was written by grit {version}; this is grit {STATE_VERSION}, which reads only its own"
-        ));
-    }
+    let rest = header(bytes)?;
     let (value, rest): (T, &[u8]) = postcard::take_from_bytes(rest)
         .map_err(|e| format!("the state is damaged or truncated: {e}"))?;
     if !rest.is_empty() {

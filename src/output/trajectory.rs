@@ -335,7 +335,13 @@ impl TrajectoryWriter {
 
     /// Marks the file failed (`grit_status` = "failed  "), syncs and closes
     /// it: the frames written stay readable.
-    pub fn fail(mut self) -> Result<(), OutputError> {
+    pub fn fail(self) -> Result<(), OutputError> {
+        self.close_with_status(STATUS_FAILED, "marking the file failed")
+    }
+
+    /// Rewrites `grit_status` to `status` (8 bytes, like [`STATUS_RUNNING`]:
+    /// netCDF-3 rewrites it in place in data mode), syncs and closes the file.
+    fn close_with_status(mut self, status: &str, action: &str) -> Result<(), OutputError> {
         let path = self.path.clone();
         let nc = |action: &str, source: netcdf::Error| OutputError::Netcdf {
             path: path.clone(),
@@ -343,8 +349,8 @@ impl TrajectoryWriter {
             source,
         };
         self.file
-            .add_attribute(STATUS_ATTRIBUTE, STATUS_FAILED)
-            .map_err(|e| nc("marking the file failed", e))?;
+            .add_attribute(STATUS_ATTRIBUTE, status)
+            .map_err(|e| nc(action, e))?;
         self.file.sync().map_err(|e| nc("sync", e))?;
         self.file.close().map_err(|e| nc("closing the file", e))
     }
@@ -399,19 +405,8 @@ impl TrajectoryWriter {
     }
 
     /// Marks the file complete (`grit_status` = "complete"), syncs and closes it.
-    pub fn finish(mut self) -> Result<(), OutputError> {
-        let path = self.path.clone();
-        let nc = |action: &str, source: netcdf::Error| OutputError::Netcdf {
-            path: path.clone(),
-            action: action.into(),
-            source,
-        };
-        // Same length as STATUS_RUNNING: netCDF-3 rewrites it in place in data mode.
-        self.file
-            .add_attribute(STATUS_ATTRIBUTE, STATUS_COMPLETE)
-            .map_err(|e| nc("marking the file complete", e))?;
-        self.file.sync().map_err(|e| nc("sync", e))?;
-        self.file.close().map_err(|e| nc("closing the file", e))
+    pub fn finish(self) -> Result<(), OutputError> {
+        self.close_with_status(STATUS_COMPLETE, "marking the file complete")
     }
 
     fn check_frame(&self, frame: &Frame) -> Result<(), OutputError> {
