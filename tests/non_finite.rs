@@ -1,7 +1,8 @@
-//! The non-finite stop of a coupled run: temperatures are checked after
-//! every communication step, not only at frames; the run stops with the
-//! step, the particle and the quantity, and the output keeps the frames
-//! before, marked `grit_status = "failed  "` (docs/output.md).
+//! The non-finite stop: temperatures (coupled runs) are checked after every
+//! communication step and positions at every drift, not only at frames; the
+//! run stops with the step, the particle and the quantity, and the output
+//! keeps the frames before, marked `grit_status = "failed  "`
+//! (docs/output.md).
 
 mod common;
 
@@ -13,10 +14,6 @@ use common::{grit, scratch, stderr, write_scene};
 /// the largest f64 within the run.
 fn overheated() -> String {
     let text = std::fs::read_to_string("tests/data/small_sliding.toml").unwrap();
-    let replace_once = |text: String, old: &str, new: &str| {
-        assert!(text.contains(old), "the scene lost `{old}`");
-        text.replacen(old, new, 1)
-    };
     let text = replace_once(
         text,
         "[[thermal.imposed]]\ngroup = \"upper_wall\"\ntemperature = 293.15\n",
@@ -30,6 +27,19 @@ fn overheated() -> String {
     // the first material block is the steel's
     let text = replace_once(text, "conductivity = 50.0\n", "conductivity = 1.0e-2\n");
     replace_once(text, "specific_heat = 5.0\n", "specific_heat = 5.0e-4\n")
+}
+
+fn replace_once(text: String, old: &str, new: &str) -> String {
+    assert!(text.contains(old), "the scene lost `{old}`");
+    text.replacen(old, new, 1)
+}
+
+/// `grit_status` of a trajectory.
+fn status(file: &netcdf::File) -> String {
+    match file.attribute("grit_status").unwrap().value().unwrap() {
+        netcdf::AttributeValue::Str(s) => s,
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
@@ -80,11 +90,7 @@ fn a_non_finite_temperature_stops_the_run_at_its_step_and_keeps_the_frames_befor
     );
     // the file opens, is marked failed, and holds every frame before the step
     let file = netcdf::open(&out).unwrap();
-    let status = match file.attribute("grit_status").unwrap().value().unwrap() {
-        netcdf::AttributeValue::Str(s) => s,
-        other => panic!("{other:?}"),
-    };
-    assert_eq!(status, "failed  ");
+    assert_eq!(status(&file), "failed  ");
     let frames = file.dimension("frame").unwrap().len();
     assert_eq!(
         frames as u64,
@@ -106,5 +112,49 @@ fn a_non_finite_temperature_stops_the_run_at_its_step_and_keeps_the_frames_befor
         "particle {particle} is in the file"
     );
     // the summary file is not left empty
+    assert!(!summary.exists(), "no summary of a failed run");
+}
+
+/// tests/data/small_column.toml (mechanics only) with its floor pushed down
+/// by the largest force an f64 holds: the floor's acceleration F/M overflows
+/// at the first step and its positions become −∞ at the first drift.
+#[test]
+fn a_non_finite_position_stops_a_mechanics_only_run_at_its_first_drift() {
+    let dir = scratch("non-finite", "pushed-floor");
+    let text = std::fs::read_to_string("tests/data/small_column.toml").unwrap();
+    let text = replace_once(
+        text,
+        "motion = \"fixed\"",
+        "motion = \"force\"\naxis = \"z\"\nforce = -1.0e308",
+    );
+    let scene = write_scene(&dir, &text);
+    let out = dir.join("out.nc");
+    let summary = dir.join("summary.json");
+    let o = grit(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    // the floor's first particle (id 1, scene order), at the first step
+    assert!(
+        err.contains("the run went non-finite at step 1 (t = ")
+            && err.contains("): particle 1 has position [")
+            && err.contains("-inf]; the output holds the frames before"),
+        "{err}"
+    );
+    let file = netcdf::open(&out).unwrap();
+    assert_eq!(status(&file), "failed  ");
+    assert_eq!(file.dimension("frame").unwrap().len(), 1, "frame 0 only");
+    let x: Vec<f64> = file
+        .variable("coordinates")
+        .unwrap()
+        .get_values(..)
+        .unwrap();
+    assert!(x.iter().all(|v| v.is_finite()), "the frame kept is finite");
     assert!(!summary.exists(), "no summary of a failed run");
 }
