@@ -41,8 +41,6 @@ pub struct Coupled {
     pub imposed_names: Vec<String>,
     /// Largest |balance residual| of a thermal step (J).
     pub worst_residual: f64,
-    /// Whether the maximum-principle warning has been printed (once per run).
-    warned_oscillation: bool,
 }
 
 /// What a coupled run carries between communication steps: both units'
@@ -202,6 +200,16 @@ pub fn descriptions(
     ))
 }
 
+/// Prints the warnings the units raised in the master's last steps on stderr,
+/// one line each, `warning: ` + the unit's text (the thermal unit's one
+/// warning at its first oscillating step, [`grit_thermal::OscillationTally::warning`]):
+/// the same lines for in-process and loaded units.
+pub fn print_warnings(master: &mut Master) {
+    for w in master.take_warnings() {
+        eprintln!("warning: {}", w.message);
+    }
+}
+
 /// The connections of a coupled run, found by variable name in the two units'
 /// variable lists (so they hold for in-process and loaded units alike):
 /// mechanics `heat`, `radius`, `pair_count` + the pair blocks → thermal;
@@ -319,7 +327,6 @@ impl Coupled {
             monitor_names: t.monitor.iter().map(|m| m.name.clone()).collect(),
             imposed_names: t.imposed.iter().map(|g| g.name.clone()).collect(),
             worst_residual: 0.0,
-            warned_oscillation: false,
             mechanics,
             thermal,
             master,
@@ -409,22 +416,7 @@ impl Coupled {
         self.worst_residual = self
             .worst_residual
             .max(self.thermal.balance_residual().abs());
-        let o = self.thermal.oscillation();
-        if o.oscillating_steps > 0 && !self.warned_oscillation {
-            self.warned_oscillation = true;
-            eprintln!(
-                "warning: thermal step {} oscillates: {} particles flipped across their \
-                 neighbours' mean (by up to {:.3e} K), {} outside the range of the previous \
-                 temperatures (by up to {:.3e} K), the discrete maximum principle broken \
-                 (Crank–Nicolson above twice the explicit limit); use backward Euler or a \
-                 smaller step; totals in the summary's thermal.maximum_principle",
-                o.first_oscillating_step.unwrap_or(0) + 1,
-                o.worst_reversals,
-                o.worst_reversal,
-                o.worst_violations,
-                o.worst_excess
-            );
-        }
+        print_warnings(&mut self.master);
         Ok(())
     }
 

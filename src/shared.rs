@@ -9,7 +9,7 @@
 //! units do not export); a test checks that they are bit-identical to an
 //! in-process run of the same scene.
 
-use crate::coupled::{self, wiring};
+use crate::coupled::{self, print_warnings, wiring};
 use crate::fmu;
 use crate::output::trajectory::{
     FieldSpec, Frame, SeriesSpec, TrajectoryHeader, TrajectoryWriter, Units as OutUnits,
@@ -17,6 +17,7 @@ use crate::output::trajectory::{
 use crate::run::RunOptions;
 use grit_coupling::fmi2::import::SharedUnit;
 use grit_coupling::{Master, Scheme, SendUnit, Unit};
+use grit_thermal::OscillationTally;
 use serde_json::{Value, json};
 use std::path::Path;
 use std::time::Instant;
@@ -243,6 +244,7 @@ pub fn run(
                 units.iter_mut().map(|u| u as &mut dyn SendUnit).collect();
             master.do_step(&mut lent).map_err(|e| e.to_string())?;
         }
+        print_warnings(&mut master);
         steps += ratio;
         if steps.is_multiple_of(every) {
             write(&units, clock(&units)?)?;
@@ -254,6 +256,18 @@ pub fn run(
     }
     let frames = writer.frames_written();
     writer.finish().map_err(|e| e.to_string())?;
+    let maximum_principle = if coupled_run {
+        let refs = OscillationTally::OUTPUTS
+            .iter()
+            .map(|(name, ..)| scalar(&units[1], &format!("maximum_principle.{name}")))
+            .collect::<Result<Vec<u32>, String>>()?;
+        let values: [f64; 7] = get(&units[1], &refs)?
+            .try_into()
+            .map_err(|_| "the maximum_principle outputs")?;
+        Some(OscillationTally::from_outputs(values))
+    } else {
+        None
+    };
     {
         let mut lent: Vec<&mut dyn SendUnit> =
             units.iter_mut().map(|u| u as &mut dyn SendUnit).collect();
@@ -262,7 +276,7 @@ pub fn run(
     drop(units);
     let _ = std::fs::remove_dir_all(&folder);
     let wall = started.elapsed().as_secs_f64();
-    let summary = json!({
+    let mut summary = json!({
         "scene": scene_path.display().to_string(),
         "title": scene.title,
         "output": out.display().to_string(),
@@ -277,6 +291,10 @@ pub fn run(
         "wall_seconds": wall,
         "particle_steps_per_second": n_particles as f64 * steps as f64 / wall,
     });
+    if let Some(tally) = maximum_principle {
+        // what crosses the ABI of the in-process summary's thermal section
+        summary["thermal"] = json!({ "maximum_principle": tally });
+    }
     if let Some(path) = &options.summary {
         let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
         std::fs::write(path, text + "\n")

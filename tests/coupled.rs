@@ -340,82 +340,25 @@ fn a_heated_free_disc_grows_by_beta_delta_t_r() {
     assert!(largest > 1e-3, "the disc must grow noticeably: {largest}");
 }
 
-/// A bonded bar whose first disc is held at 400 K: heat runs along the joints
-/// and the bar lengthens by thermal expansion, two-way coupled and smooth.
-const HOT_BAR: &str = r#"
-[domain]
-dimension = 2
-
-[time]
-step_fraction = 0.1
-
-[stop]
-steps = 6000
-
-[output]
-every = 1000
-
-[[material]]
-name = "steel"
-density = 7800.0
-stiffness = 1.0e6
-
-[[group]]
-name = "hot"
-motion = "fixed"
-
-[[solid]]
-name = "bar"
-stiffness = 1.0e6
-tangential_stiffness = 5.0e5
-damping = 0.5
-unbreakable = true
-
-[[lattice]]
-material = "steel"
-group = "hot"
-solid = "bar"
-kind = "square"
-origin = [0.001, 0.0, 0.001]
-count = [1, 1, 1]
-radius = 0.001
-
-[[lattice]]
-material = "steel"
-solid = "bar"
-kind = "square"
-origin = [0.003, 0.0, 0.001]
-count = [19, 1, 1]
-radius = 0.001
-
-[thermal]
-initial_temperature = 300.0
-
-[[thermal.material]]
-material = "steel"
-conductivity = 50.0
-specific_heat = 1.0
-expansion = 1.0e-3
-
-[[thermal.imposed]]
-group = "hot"
-temperature = 400.0
-
-[coupling]
-ratio = RATIO
-"#;
+/// The hot bar of tests/data/hot_bar.toml with backward Euler, n mechanical
+/// steps per communication step, 6000 steps, and thermal expansion on: the bar
+/// lengthens, two-way coupled and smooth.
+fn two_way_hot_bar(n: u64) -> String {
+    let text = common::hot_bar("backward_euler");
+    for key in ["ratio = 1000", "steps = 4000", "expansion = 0.0"] {
+        assert_eq!(text.matches(key).count(), 1, "{key} moved in the hot bar");
+    }
+    text.replace("ratio = 1000", &format!("ratio = {n}"))
+        .replace("steps = 4000", "steps = 6000")
+        .replace("expansion = 0.0", "expansion = 1.0e-3")
+}
 
 #[test]
 fn a_two_way_coupled_bar_converges_as_n_goes_to_1() {
     let dir = scratch("bar");
     let mut end = Vec::new();
     for n in [1, 10, 100, 1000] {
-        let (out, _) = run(
-            &dir,
-            &format!("bar{n}"),
-            &HOT_BAR.replace("RATIO", &n.to_string()),
-            "1",
-        );
+        let (out, _) = run(&dir, &format!("bar{n}"), &two_way_hot_bar(n), "1");
         let file = netcdf::open(&out).unwrap();
         let frames = file.dimension("frame").unwrap().len();
         let x = file
@@ -455,15 +398,7 @@ fn crank_nicolson_oscillation_reaches_the_summary_and_stderr_once() {
     let dir = scratch("hot-bar-oscillation");
     for integrator in ["crank_nicolson", "backward_euler"] {
         let scene = dir.join(format!("{integrator}.toml"));
-        let text = HOT_BAR
-            .replace("RATIO", "1000")
-            .replace("steps = 6000", "steps = 4000")
-            .replace("expansion = 1.0e-3", "expansion = 0.0")
-            .replace(
-                "initial_temperature = 300.0",
-                &format!("initial_temperature = 300.0\nintegrator = \"{integrator}\""),
-            );
-        std::fs::write(&scene, text).unwrap();
+        std::fs::write(&scene, common::hot_bar(integrator)).unwrap();
         let (summary, err) = common::run_with_summary_and_stderr(
             &scene,
             &dir.join(format!("{integrator}.nc")),

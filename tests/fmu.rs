@@ -172,3 +172,57 @@ fn a_unit_with_a_broken_description_refuses_to_instantiate() {
         "{e}"
     );
 }
+
+#[test]
+fn the_oscillation_warning_crosses_the_c_abi_once_with_the_in_process_text() {
+    // The hot bar of tests/data/hot_bar.toml: Crank–Nicolson far above its
+    // monotone limit. Through the shared libraries the thermal unit's
+    // fmi2DoStep returns fmi2Warning once and logs the warning, which
+    // `grit run --units shared` prints: the same single line as the
+    // in-process run, and the same thermal.maximum_principle in the summary
+    // (read from the unit's maximum_principle.* outputs). Backward Euler:
+    // no warning, nothing counted.
+    let dir = scratch("oscillation");
+    for integrator in ["crank_nicolson", "backward_euler"] {
+        let scene = dir.join(format!("{integrator}.toml"));
+        std::fs::write(&scene, common::hot_bar(integrator)).unwrap();
+        let [(inprocess, err_in), (shared, err_shared)] = ["inprocess", "shared"].map(|units| {
+            common::run_units_with_summary_and_stderr(
+                &scene,
+                &dir.join(format!("{integrator}-{units}.nc")),
+                &dir.join(format!("{integrator}-{units}.json")),
+                "1",
+                units,
+            )
+        });
+        let lines = |err: &str| -> Vec<String> {
+            err.lines()
+                .filter(|l| l.starts_with("warning: "))
+                .map(str::to_string)
+                .collect()
+        };
+        let (w_in, w_shared) = (lines(&err_in), lines(&err_shared));
+        println!("{integrator}: in-process {w_in:?}; shared {w_shared:?}");
+        let o = &shared["thermal"]["maximum_principle"];
+        assert_eq!(o, &inprocess["thermal"]["maximum_principle"], "{o}");
+        assert_eq!(o["steps"].as_u64(), Some(4), "{o}");
+        assert_eq!(w_shared, w_in);
+        let temperature =
+            |units: &str| values(&dir.join(format!("{integrator}-{units}.nc")), "temperature");
+        assert_eq!(temperature("shared"), temperature("inprocess"));
+        if integrator == "crank_nicolson" {
+            assert_eq!(w_shared.len(), 1, "{err_shared}");
+            assert!(
+                w_shared[0].starts_with("warning: thermal step 1 oscillates: "),
+                "{w_shared:?}"
+            );
+            assert!(o["oscillating_steps"].as_u64().unwrap() >= 1, "{o}");
+            assert_eq!(o["first_oscillating_step"].as_u64(), Some(0), "{o}");
+            assert!(o["worst_reversal"].as_f64().unwrap() > 1.0, "{o}");
+        } else {
+            assert!(w_shared.is_empty(), "{err_shared}");
+            assert_eq!(o["oscillating_steps"].as_u64(), Some(0), "{o}");
+            assert!(o["first_oscillating_step"].is_null(), "{o}");
+        }
+    }
+}

@@ -11,6 +11,6 @@ pub mod state;
 pub mod unit;
 pub mod variable;
 
-pub use master::{Connection, Master, MasterError, Scheme, SendUnit};
+pub use master::{Connection, Master, MasterError, Scheme, SendUnit, UnitWarning};
 pub use unit::{Call, LifeCycle, State, Unit, UnitError};
 pub use variable::{Causality, Variable};

@@ -72,6 +72,16 @@ impl Connection {
     }
 }
 
+/// A warning a unit raised in a communication step ([`Unit::take_warnings`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitWarning {
+    /// The unit's name, as given to [`Master::new`].
+    pub unit: String,
+    /// Communication steps done when it was raised (1 for the first step).
+    pub step: u64,
+    pub message: String,
+}
+
 /// Why the master stopped.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum MasterError {
@@ -91,6 +101,8 @@ pub struct Master {
     steps: u64,
     connections: Vec<Connection>,
     buffers: Vec<Vec<f64>>,
+    /// Warnings of the units not yet taken, in step and unit order.
+    warnings: Vec<UnitWarning>,
 }
 
 impl Master {
@@ -142,6 +154,7 @@ impl Master {
             steps: 0,
             connections,
             buffers,
+            warnings: Vec::new(),
         })
     }
 
@@ -260,6 +273,7 @@ impl Master {
                 for u in 0..units.len() {
                     self.transfer_into(units, u)?;
                     units[u].do_step(t, h).map_err(self.unit_error(u))?;
+                    self.collect_warnings(u, &mut *units[u]);
                 }
             }
             Scheme::Parallel => {
@@ -273,10 +287,31 @@ impl Master {
                 for (u, r) in results.into_iter().enumerate() {
                     r.map_err(self.unit_error(u))?;
                 }
+                for (u, unit) in units.iter_mut().enumerate() {
+                    self.collect_warnings(u, &mut **unit);
+                }
             }
         }
         self.steps += 1;
         Ok(())
+    }
+
+    /// The warnings the units raised since the last call, in step and unit
+    /// order; a warning does not stop the run (fmi2Warning: the step
+    /// succeeded).
+    pub fn take_warnings(&mut self) -> Vec<UnitWarning> {
+        std::mem::take(&mut self.warnings)
+    }
+
+    /// Moves the warnings of unit `u`'s last step into the master's list.
+    fn collect_warnings(&mut self, u: usize, unit: &mut dyn SendUnit) {
+        for message in unit.take_warnings() {
+            self.warnings.push(UnitWarning {
+                unit: self.names[u].clone(),
+                step: self.steps + 1,
+                message,
+            });
+        }
     }
 
     /// Terminates every unit.
@@ -304,6 +339,8 @@ mod tests {
         store: f64,
         rate: Option<f64>,
         steps: Vec<(f64, f64, f64)>,
+        /// Raised by a step whose input is above 3.5.
+        warnings: Vec<String>,
     }
 
     impl Toy {
@@ -325,6 +362,7 @@ mod tests {
                 store: 0.0,
                 rate,
                 steps: Vec::new(),
+                warnings: Vec::new(),
             }
         }
     }
@@ -363,6 +401,10 @@ mod tests {
         fn do_step(&mut self, t: f64, h: f64) -> Result<(), UnitError> {
             self.life.advance(Call::DoStep)?;
             self.steps.push((t, h, self.input));
+            if self.input > 3.5 {
+                self.warnings
+                    .push(format!("input {} at t = {t}", self.input));
+            }
             match self.rate {
                 Some(rate) => self.store = rate * (t + h),
                 None => self.store += self.input,
@@ -371,6 +413,9 @@ mod tests {
         }
         fn terminate(&mut self) -> Result<(), UnitError> {
             self.life.advance(Call::Terminate)
+        }
+        fn take_warnings(&mut self) -> Vec<String> {
+            std::mem::take(&mut self.warnings)
         }
     }
 
@@ -411,6 +456,30 @@ mod tests {
         let inputs: Vec<f64> = sink.steps.iter().map(|s| s.2).collect();
         assert_eq!(inputs, [0.0, 3.0, 4.0]);
         assert_eq!(sink.store, 7.0);
+    }
+
+    #[test]
+    fn warnings_are_collected_in_step_order_and_taken_once() {
+        // sequential: the sink's inputs 3, 4, 5 warn at steps 2 and 3
+        let (_, mut sink, mut m) = run(Scheme::Sequential, 3);
+        let warning = |step, message: &str| UnitWarning {
+            unit: "sink".into(),
+            step,
+            message: message.into(),
+        };
+        assert_eq!(
+            m.take_warnings(),
+            [
+                warning(2, "input 4 at t = 1.5"),
+                warning(3, "input 5 at t = 2")
+            ]
+        );
+        assert_eq!(m.take_warnings(), []);
+        // the units' own lists were emptied by the master
+        assert!(sink.take_warnings().is_empty());
+        // parallel: inputs 0, 3, 4: only the third step warns
+        let (_, _, mut m) = run(Scheme::Parallel, 3);
+        assert_eq!(m.take_warnings(), [warning(3, "input 4 at t = 2")]);
     }
 
     #[test]

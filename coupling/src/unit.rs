@@ -352,6 +352,16 @@ pub trait Unit {
     /// fmi2Terminate.
     fn terminate(&mut self) -> Result<(), UnitError>;
 
+    /// The warnings the last [`Unit::do_step`] raised, handed over once (a
+    /// second call gives none): the step succeeded, but something is not
+    /// quite right. An exported unit logs each one with status fmi2Warning
+    /// (category `logStatusWarning`) and returns fmi2Warning from that
+    /// fmi2DoStep; the master collects them ([`crate::Master::take_warnings`]).
+    /// Default: none.
+    fn take_warnings(&mut self) -> Vec<String> {
+        Vec::new()
+    }
+
     /// The unit's whole dynamic state (life-cycle state, time, solver state,
     /// inputs and outputs) as bytes ([`crate::state::encode`]): what
     /// fmi2GetFMUstate keeps and fmi2SerializeFMUstate hands out. A unit that

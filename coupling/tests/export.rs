@@ -24,6 +24,8 @@ const GUID: &str = "{6a1c0f2e-toy}";
 const PANIC_INPUT: f64 = 666.0;
 /// do_step refuses (with a `%` in its message) when u has this value.
 const REFUSED_INPUT: f64 = 100.0;
+/// do_step succeeds with two warnings (one with a `%`) when u has this value.
+const WARNING_INPUT: f64 = 7.0;
 
 const U: u32 = 0;
 const Y: u32 = 1;
@@ -44,6 +46,8 @@ struct Toy {
     time: f64,
     stop: Option<f64>,
     threads: usize,
+    /// Raised by the last step, until taken.
+    warnings: Vec<String>,
 }
 
 fn toy_variables() -> Vec<Variable> {
@@ -95,6 +99,7 @@ impl ExportedUnit for Toy {
             time: 0.0,
             stop: None,
             threads: 1,
+            warnings: Vec::new(),
         };
         for (n, line) in text.lines().enumerate() {
             let bad = || format!("{} line {}: cannot parse '{line}'", file.display(), n + 1);
@@ -179,6 +184,12 @@ impl Unit for Toy {
         }
         self.y += self.gain * self.u * h;
         self.time = t + h;
+        if self.u == WARNING_INPUT {
+            self.warnings = vec![
+                format!("u = {} is 70% of the limit", self.u),
+                "a second warning".into(),
+            ];
+        }
         self.pool_threads = match rayon::current_thread_index() {
             Some(_) => rayon::current_num_threads() as f64,
             None => -1.0,
@@ -188,6 +199,10 @@ impl Unit for Toy {
 
     fn terminate(&mut self) -> Result<(), UnitError> {
         self.life.advance(Call::Terminate)
+    }
+
+    fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
     }
 }
 
@@ -1122,6 +1137,82 @@ fn reset_goes_back_to_the_instantiated_state() {
 }
 
 #[test]
+fn a_step_with_warnings_returns_fmi2_warning_and_logs_each_one() {
+    let fmu = Fmu::new("warned", "");
+    fmu.initialise();
+    assert_eq!(fmu.set(U, WARNING_INPUT), Fmi2Status::Ok);
+    assert_eq!(fmu.step(0.0, 0.5), Fmi2Status::Warning);
+    // the step was taken: y = 7 · 0.5, and 0.5 is the last successful time
+    assert_eq!(fmu.get(Y), Ok(3.5));
+    let mut time = 0.0;
+    // SAFETY: a live component, a writable output.
+    let s = unsafe {
+        fmi2GetRealStatus(
+            fmu.c,
+            Fmi2StatusKind::LastSuccessfulTime as c_int,
+            &mut time,
+        )
+    };
+    assert_eq!((s, time), (Fmi2Status::Ok, 0.5));
+    let records = fmu.log.records();
+    let got: Vec<(&str, Fmi2Status, &str, &str)> = records
+        .iter()
+        .map(|r| {
+            (
+                r.instance.as_str(),
+                r.status,
+                r.category.as_str(),
+                r.message.as_str(),
+            )
+        })
+        .collect();
+    // logged as they are (no function prefix), the `%` doubled for printf
+    assert_eq!(
+        got,
+        [
+            (
+                "warned",
+                Fmi2Status::Warning,
+                "logStatusWarning",
+                "u = 7 is 70%% of the limit"
+            ),
+            (
+                "warned",
+                Fmi2Status::Warning,
+                "logStatusWarning",
+                "a second warning"
+            ),
+        ]
+    );
+    // handed over once: the next step (same input, new warnings) logs them
+    // again, one with no warning is fmi2OK and silent
+    fmu.log.clear();
+    assert_eq!(fmu.set(U, 1.0), Fmi2Status::Ok);
+    assert_eq!(fmu.step(0.5, 0.5), Fmi2Status::Ok);
+    assert!(fmu.log.records().is_empty(), "{:?}", fmu.log.records());
+    // warnings are logged whatever the debug-logging categories: here only
+    // logStatusError is enabled; logStatusWarning is a known category
+    let (errors, warnings) = (cs("logStatusError"), cs("logStatusWarning"));
+    // SAFETY: a live component, one-element arrays of NUL-terminated strings.
+    unsafe {
+        assert_eq!(
+            fmi2SetDebugLogging(fmu.c, FMI2_TRUE, 1, [warnings.as_ptr()].as_ptr()),
+            Fmi2Status::Ok
+        );
+        assert_eq!(
+            fmi2SetDebugLogging(fmu.c, FMI2_FALSE, 1, [errors.as_ptr()].as_ptr()),
+            Fmi2Status::Ok
+        );
+    }
+    assert_eq!(fmu.set(U, WARNING_INPUT), Fmi2Status::Ok);
+    assert_eq!(fmu.step(1.0, 0.5), Fmi2Status::Warning);
+    let records = fmu.log.records();
+    assert_eq!(records.len(), 2, "{records:?}");
+    assert!(records.iter().all(|r| r.status == Fmi2Status::Warning));
+    assert_eq!(fmu.get(Y), Ok(3.5 + 0.5 + 3.5));
+}
+
+#[test]
 fn debug_logging_traces_calls_and_errors_are_always_logged() {
     let fmu = Fmu::new("debug", "");
     let all = cs("logAll");
@@ -1521,7 +1612,15 @@ fn the_model_description_lists_variables_structure_and_units() {
         .filter(|n| n.is_element())
         .map(|n| n.attribute("name").unwrap())
         .collect();
-    assert_eq!(categories, ["logStatusError", "logStatusFatal", "logAll"]);
+    assert_eq!(
+        categories,
+        [
+            "logStatusWarning",
+            "logStatusError",
+            "logStatusFatal",
+            "logAll"
+        ]
+    );
 }
 
 #[test]

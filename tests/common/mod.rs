@@ -51,6 +51,17 @@ pub fn run_with_summary_and_stderr(
     summary: &Path,
     threads: &str,
 ) -> (serde_json::Value, String) {
+    run_units_with_summary_and_stderr(scene, out, summary, threads, "inprocess")
+}
+
+/// [`run_with_summary_and_stderr`] with `--units UNITS` (inprocess or shared).
+pub fn run_units_with_summary_and_stderr(
+    scene: &Path,
+    out: &Path,
+    summary: &Path,
+    threads: &str,
+    units: &str,
+) -> (serde_json::Value, String) {
     let o = grit(&[
         "run",
         scene.to_str().unwrap(),
@@ -60,8 +71,27 @@ pub fn run_with_summary_and_stderr(
         summary.to_str().unwrap(),
         "--threads",
         threads,
+        "--units",
+        units,
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let json = serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
     (json, stderr(&o))
+}
+
+/// The hot bar of tests/data/hot_bar.toml (a bonded bar held at 400 K at one
+/// end, n = 1000, 4000 steps) under `integrator`: "crank_nicolson" (the file
+/// as it is) oscillates, "backward_euler" does not.
+pub fn hot_bar(integrator: &str) -> String {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/hot_bar.toml"),
+    )
+    .unwrap();
+    let key = "integrator = \"crank_nicolson\"";
+    assert_eq!(
+        text.matches(key).count(),
+        1,
+        "the hot bar's integrator moved"
+    );
+    text.replace(key, &format!("integrator = \"{integrator}\""))
 }

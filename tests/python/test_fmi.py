@@ -10,7 +10,10 @@ tools grit did not write:
   `FMU2Slave` API, the sequential scheme of docs/coupling.md, against the
   in-process coupled `grit run` (one-way and two-way);
 - a C program, tests/c/run_unit.c, that dlopens the mechanical unit's library
-  with the types of coupling/include/grit_fmi2.h.
+  with the types of coupling/include/grit_fmi2.h;
+- the Crank–Nicolson hot bar (tests/data/hot_bar.toml) coupled here with a
+  logger callback: the thermal unit's fmi2DoStep returns fmi2Warning once,
+  which FMPy accepts, and the logger gets the in-process run's warning.
 
 Every comparison with `grit run` is asserted to 1e-12 relative; grit's units
 are deterministic and the same code runs in both, so the values are expected
@@ -19,6 +22,7 @@ to be bit-identical (the tests print whether they are, see `pytest -s`).
 
 from __future__ import annotations
 
+import ctypes
 import shutil
 import subprocess
 import tomllib
@@ -30,7 +34,16 @@ import fmpy
 import netCDF4
 import numpy as np
 import pytest
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2True,
+    fmi2Warning,
+)
+from fmpy.logging import addLoggerProxy
 from fmpy.validation import validate_fmu
 
 from gritrun import REPO, run_grit
@@ -142,6 +155,7 @@ class Case:
     nc: Path
     fmus: dict[str, Path]  # "mechanical" / "thermal" -> .fmu
     config: dict  # the scene, parsed
+    stderr: str  # what `grit run` (in-process) wrote on stderr
 
     def last_frame(self, variable: str) -> np.ndarray:
         with netCDF4.Dataset(self.nc) as ds:
@@ -162,7 +176,7 @@ def export_and_run(grit: Path, workdir: Path, text: str, name: str) -> Case:
     )
     assert proc.returncode == 0, f"grit fmu failed:\n{proc.stdout}\n{proc.stderr}"
     fmus = {p.stem: p for p in sorted(out_dir.glob("*.fmu"))}
-    return Case(run.scene, run.out, fmus, tomllib.loads(text))
+    return Case(run.scene, run.out, fmus, tomllib.loads(text), run.proc.stderr)
 
 
 def step_size(model_description) -> float:
@@ -172,9 +186,12 @@ def step_size(model_description) -> float:
 
 class Slave:
     """One FMU, unpacked and instantiated through FMPy's FMU2Slave, with its
-    value references by variable name (from modelDescription.xml)."""
+    value references by variable name (from modelDescription.xml). With a
+    `log` list, a logger callback (behind FMPy's printf proxy) appends every
+    message as (status, category, message); otherwise FMPy's default logger
+    prints them."""
 
-    def __init__(self, fmu: Path, name: str):
+    def __init__(self, fmu: Path, name: str, log: list | None = None):
         self.md = fmpy.read_model_description(str(fmu))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.dir = fmpy.extract(str(fmu))
@@ -185,7 +202,19 @@ class Slave:
             instanceName=name,
         )
         self.closed = False
-        self.fmu.instantiate()
+        callbacks = None
+        if log is not None:
+
+            def record(_env, _instance, status, category, message):
+                log.append((status, category.decode(), message.decode()))
+
+            callbacks = fmi2CallbackFunctions()
+            callbacks.logger = fmi2CallbackLoggerTYPE(record)
+            callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+            callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+            addLoggerProxy(ctypes.byref(callbacks))
+            self.callbacks = callbacks  # alive as long as the instance
+        self.fmu.instantiate(callbacks=callbacks)
 
     def refs(self, names: list[str]) -> list[int]:
         return [self.vr[n] for n in names]
@@ -251,6 +280,14 @@ def heated(grit, tmp_path_factory) -> Case:
 
 
 @pytest.fixture(scope="session")
+def hot_bar(grit, tmp_path_factory) -> Case:
+    """tests/data/hot_bar.toml as it is: Crank–Nicolson far above its
+    monotone limit, one-way."""
+    text = (REPO / "tests" / "data" / "hot_bar.toml").read_text()
+    return export_and_run(grit, tmp_path_factory.mktemp("fmi_hot_bar"), text, "hot_bar")
+
+
+@pytest.fixture(scope="session")
 def run_unit(tmp_path_factory) -> Path:
     """tests/c/run_unit.c, compiled with the system C compiler."""
     compiler = shutil.which("cc") or shutil.which("gcc")
@@ -287,7 +324,12 @@ def test_grit_fmu_writes_the_expected_fmus(sliding, impact, heated):
 
 @pytest.mark.parametrize(
     "case, unit",
-    [("sliding", "mechanical"), ("sliding", "thermal"), ("impact", "mechanical")],
+    [
+        ("sliding", "mechanical"),
+        ("sliding", "thermal"),
+        ("impact", "mechanical"),
+        ("hot_bar", "thermal"),
+    ],
 )
 def test_fmpy_validate_finds_no_problem(request, case, unit):
     fmu = request.getfixturevalue(case).fmus[unit]
@@ -414,15 +456,19 @@ def two_way(config: dict) -> bool:
     )
 
 
-def couple(case: Case, copy_temperatures: bool) -> dict[str, np.ndarray]:
+def couple(
+    case: Case, copy_temperatures: bool, thermal_log: list | None = None
+) -> dict[str, np.ndarray]:
     """The sequential master of docs/coupling.md through FMU2Slave: per
     communication step [k h, (k + 1) h], set the mechanics' T from the thermal
     T (if `copy_temperatures`), step the mechanics, copy heat, radius,
     pair_count and the pair blocks to the thermal inputs of the same names, step
     the thermal unit. Like grit's `Master::initialise`, every connection is also
-    exchanged once in initialisation mode."""
+    exchanged once in initialisation mode. `thermal_log`: a list for the
+    thermal unit's messages (see Slave). The result's "statuses" are those of
+    the thermal fmi2DoStep calls."""
     mech = Slave(case.fmus["mechanical"], "mechanical")
-    therm = Slave(case.fmus["thermal"], "thermal")
+    therm = Slave(case.fmus["thermal"], "thermal", log=thermal_log)
     try:
         h = step_size(mech.md)
         assert step_size(therm.md) == h
@@ -458,6 +504,7 @@ def couple(case: Case, copy_temperatures: bool) -> dict[str, np.ndarray]:
             u.fmu.exitInitializationMode()
 
         handed = 0.0
+        statuses = []
         for k in range(steps):
             t = k * h
             if copy_temperatures:
@@ -465,7 +512,10 @@ def couple(case: Case, copy_temperatures: bool) -> dict[str, np.ndarray]:
             mech.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             therm.fmu.setReal(t_in, mech.fmu.getReal(m_out))
             handed += sum(mech.fmu.getReal(heat))
-            therm.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            # FMU2Slave.doStep is this checked call (raising above fmi2Warning)
+            # with its status dropped; the status is kept here
+            statuses.append(therm.fmu.fmi2DoStep(therm.fmu.component, t, h, fmi2True))
+        tally = [name for name in therm.vr if name.startswith("maximum_principle.")]
         result = {
             "temperature": np.array(therm.fmu.getReal(t_out)),
             "x": np.array(mech.fmu.getReal(mech.refs(per_particle("x", n)))),
@@ -474,6 +524,8 @@ def couple(case: Case, copy_temperatures: bool) -> dict[str, np.ndarray]:
             "handed": np.array(handed),
             "steps": np.array(steps),
             "h": np.array(h),
+            "statuses": np.array(statuses),
+            "maximum_principle": dict(zip(tally, therm.fmu.getReal(therm.refs(tally)))),
         }
         mech.close()
         therm.close()
@@ -628,3 +680,36 @@ def test_fmu_state_set_back_and_deserialized_redo_the_steps_bit_identically(
         a.close(quiet=True)
         if b is not None:
             b.close(quiet=True)
+
+
+# ---------------------------------------------------------------- 6. a warning from fmi2DoStep
+
+
+def test_the_oscillation_warning_reaches_an_fmpy_logger_once(hot_bar):
+    """Crank–Nicolson far above its monotone limit: the first thermal step
+    oscillates. Its fmi2DoStep returns fmi2Warning (FMPy 0.3.32's checked call,
+    which FMU2Slave.doStep makes too, raises only above fmi2Warning), the logger gets one message of status
+    fmi2Warning, category logStatusWarning, whose text is the in-process run's
+    warning line; the later oscillating steps return fmi2OK and are counted in
+    the maximum_principle.* outputs. T is still grit run's, bit for bit."""
+    assert not two_way(hot_bar.config)
+    log: list = []
+    ours = couple(hot_bar, copy_temperatures=False, thermal_log=log)
+    print(f"\nhot bar: statuses {ours['statuses']}, log {log}")
+    assert list(ours["statuses"]) == [fmi2Warning, 0, 0, 0]
+    warnings = [m for m in log if m[0] == fmi2Warning]
+    assert log == warnings, "nothing but the warning is logged"
+    assert len(warnings) == 1
+    _, category, message = warnings[0]
+    assert category == "logStatusWarning"
+    assert message.startswith("thermal step 1 oscillates: ")
+    in_process = [line for line in hot_bar.stderr.splitlines() if line.startswith("warning: ")]
+    assert in_process == [f"warning: {message}"]
+    tally = ours["maximum_principle"]
+    assert tally["maximum_principle.steps"] == 4.0
+    assert tally["maximum_principle.oscillating_steps"] >= 1.0
+    assert tally["maximum_principle.first_oscillating_step"] == 0.0
+    assert tally["maximum_principle.worst_reversal"] > 1.0
+    t_nc = hot_bar.last_frame("temperature")
+    report("hot bar: T, FMPy master vs grit run", ours["temperature"], t_nc)
+    np.testing.assert_allclose(ours["temperature"], t_nc, rtol=RTOL, atol=0.0)

@@ -115,6 +115,90 @@ impl OscillationTally {
         self.steps += 1;
     }
 
+    /// The warning a run gives at its first oscillating step (`None` while no
+    /// step oscillated), from the tally so far: the in-process coupled run
+    /// prints it (`warning: ` + this) and the thermal unit hands it over
+    /// through [`grit_coupling::Unit::take_warnings`] (an exported unit logs it
+    /// with fmi2Warning).
+    pub fn warning(&self) -> Option<String> {
+        let first = self.first_oscillating_step?;
+        Some(format!(
+            "thermal step {} oscillates: {} particles flipped across their \
+             neighbours' mean (by up to {:.3e} K), {} outside the range of the previous \
+             temperatures (by up to {:.3e} K), the discrete maximum principle broken \
+             (Crank–Nicolson above twice the explicit limit); use backward Euler or a \
+             smaller step; totals in the summary's thermal.maximum_principle \
+             (the thermal unit's outputs maximum_principle.*)",
+            first + 1,
+            self.worst_reversals,
+            self.worst_reversal,
+            self.worst_violations,
+            self.worst_excess
+        ))
+    }
+
+    /// The tally as outputs of the thermal unit, `maximum_principle.<name>`:
+    /// (name, unit, description), in the order of [`Self::outputs`].
+    pub const OUTPUTS: [(&'static str, &'static str, &'static str); 7] = [
+        (
+            "steps",
+            "1",
+            "solver steps since the start (explicit sub-steps one by one)",
+        ),
+        (
+            "oscillating_steps",
+            "1",
+            "solver steps that broke the discrete maximum principle (Crank–Nicolson oscillation)",
+        ),
+        (
+            "first_oscillating_step",
+            "1",
+            "index from 0 of the first oscillating solver step, -1 if none",
+        ),
+        (
+            "worst_violations",
+            "1",
+            "most particles of one step outside the range of the previous temperatures",
+        ),
+        (
+            "worst_excess",
+            "K",
+            "largest excess of a temperature over that range",
+        ),
+        (
+            "worst_reversals",
+            "1",
+            "most particles of one step flipped across their neighbours' mean",
+        ),
+        ("worst_reversal", "K", "largest such flip"),
+    ];
+
+    /// The values of [`Self::OUTPUTS`] (counts as exact whole numbers below 2⁵³).
+    pub fn outputs(&self) -> [f64; 7] {
+        [
+            self.steps as f64,
+            self.oscillating_steps as f64,
+            self.first_oscillating_step.map_or(-1.0, |s| s as f64),
+            self.worst_violations as f64,
+            self.worst_excess,
+            self.worst_reversals as f64,
+            self.worst_reversal,
+        ]
+    }
+
+    /// The tally back from the values of [`Self::outputs`].
+    pub fn from_outputs(v: [f64; 7]) -> Self {
+        OscillationTally {
+            steps: v[0] as u64,
+            oscillating_steps: v[1] as u64,
+            first_oscillating_step: (v[2] >= 0.0).then_some(v[2] as u64),
+            worst_violations: v[3] as usize,
+            worst_excess: v[4],
+            worst_reversals: v[5] as usize,
+            worst_reversal: v[6],
+        }
+    }
+
     /// Adds the steps of `other`, taken after these.
     pub fn merge(&mut self, other: &OscillationTally) {
         if let Some(first) = other.first_oscillating_step {

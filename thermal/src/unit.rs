@@ -16,6 +16,12 @@
 //! | 3 + 3N + 4P           | `balance_residual`     | output    | energy |
 //! | 4 + 3N + 4P .. +M     | `set_heat_in[1..M]`    | output    | energy |
 //! | 4 + 3N + 4P + M .. +G | `reservoir_heat[1..G]` | output    | energy |
+//! | 4 + 3N + 4P + M + G .. +7 | `maximum_principle.steps`, `.oscillating_steps`, `.first_oscillating_step`, `.worst_violations`, `.worst_excess`, `.worst_reversals`, `.worst_reversal` | output | 1 or K |
+//!
+//! The last seven are [`OscillationTally`] since the start
+//! ([`OscillationTally::OUTPUTS`]). The step that first oscillates raises one
+//! warning ([`OscillationTally::warning`], through [`Unit::take_warnings`]);
+//! later oscillating steps are only counted.
 //!
 //! Each step turns the pair list into the conductance graph (contact,
 //! `pair_length` = 0: 3D H = 2 k̄ a, 2D the disc law; bond: H = k̄ A_b / L_b,
@@ -56,6 +62,9 @@ pub enum Block {
     PairLength,
     SetHeatIn,
     ReservoirHeat,
+    /// The seven `maximum_principle.*` outputs, in the order of
+    /// [`OscillationTally::OUTPUTS`].
+    MaximumPrinciple,
 }
 
 /// A single variable of [`ThermalUnit`].
@@ -95,6 +104,9 @@ pub fn explicit_sub_steps(step: f64, limit: f64) -> u64 {
     k
 }
 
+/// Number of the `maximum_principle.*` outputs.
+const MAXIMUM_PRINCIPLE_OUTPUTS: u32 = OscillationTally::OUTPUTS.len() as u32;
+
 /// Sizes of the layout.
 #[derive(Debug, Clone, Copy)]
 struct Layout {
@@ -119,6 +131,7 @@ impl Layout {
             Block::PairLength => (pairs + 3 * p, p),
             Block::SetHeatIn => (outputs, m),
             Block::ReservoirHeat => (outputs + m, g),
+            Block::MaximumPrinciple => (outputs + m + g, MAXIMUM_PRINCIPLE_OUTPUTS),
         }
     }
 
@@ -133,10 +146,10 @@ impl Layout {
     }
 
     fn len(&self) -> u32 {
-        4 + 3 * self.n + 4 * self.p + self.m + self.g
+        4 + 3 * self.n + 4 * self.p + self.m + self.g + MAXIMUM_PRINCIPLE_OUTPUTS
     }
 
-    const BLOCKS: [Block; 9] = [
+    const BLOCKS: [Block; 10] = [
         Block::Temperature,
         Block::Heat,
         Block::Radius,
@@ -146,6 +159,7 @@ impl Layout {
         Block::PairLength,
         Block::SetHeatIn,
         Block::ReservoirHeat,
+        Block::MaximumPrinciple,
     ];
     const SCALARS: [Scalar; 4] = [
         Scalar::Time,
@@ -212,6 +226,8 @@ pub struct ThermalUnit {
     sub_steps: u64,
     /// Maximum-principle violations of the solver steps since the start.
     oscillation: OscillationTally,
+    /// Warnings of the last step, until taken ([`Unit::take_warnings`]).
+    warnings: Vec<String>,
 }
 
 /// What [`Unit::save_state`] of a [`ThermalUnit`] holds.
@@ -268,7 +284,8 @@ impl ThermalUnit {
     ) -> Result<Self, SetupError> {
         setup.validate()?;
         let n = setup.particle_count();
-        let total = 4 + 3 * n as u128 + 4 * pair_capacity as u128;
+        let total =
+            4 + 3 * n as u128 + 4 * pair_capacity as u128 + MAXIMUM_PRINCIPLE_OUTPUTS as u128;
         let total = total + monitored.len() as u128 + setup.imposed_temperature.len() as u128;
         if total > u32::MAX as u128 {
             return Err(SetupError::invalid(
@@ -384,6 +401,7 @@ impl ThermalUnit {
             pattern_changes: 0,
             sub_steps: 0,
             oscillation: OscillationTally::default(),
+            warnings: Vec::new(),
             groups,
             solver,
         };
@@ -499,6 +517,13 @@ impl ThermalUnit {
             );
         }
         v.extend(groups);
+        let mut tally = block(Block::MaximumPrinciple, "maximum_principle", Output, "", "");
+        for (var, (name, unit, description)) in tally.iter_mut().zip(OscillationTally::OUTPUTS) {
+            var.name = format!("maximum_principle.{name}");
+            var.unit = unit.into();
+            var.description = description.into();
+        }
+        v.extend(tally);
         debug_assert!(
             v.iter()
                 .enumerate()
@@ -609,6 +634,7 @@ impl ThermalUnit {
                 Block::PairLength => self.pair_length[k],
                 Block::SetHeatIn => self.set_heat_in[k],
                 Block::ReservoirHeat => self.reservoir_heat[k],
+                Block::MaximumPrinciple => self.oscillation.outputs()[k],
             },
         }
     }
@@ -828,7 +854,10 @@ impl Unit for ThermalUnit {
                     Block::PairRadius => self.pair_radius[k] = v,
                     Block::PairLength => self.pair_length[k] = v,
                     // outputs: refused by check_settable
-                    Block::Temperature | Block::SetHeatIn | Block::ReservoirHeat => {}
+                    Block::Temperature
+                    | Block::SetHeatIn
+                    | Block::ReservoirHeat
+                    | Block::MaximumPrinciple => {}
                 },
                 Some(Slot::Scalar(_)) | None => {}
             }
@@ -837,6 +866,7 @@ impl Unit for ThermalUnit {
     }
 
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), UnitError> {
+        self.warnings.clear();
         self.life.check(Call::DoStep)?;
         check_step(current_time, step, self.time, self.stop_time)?;
         self.read_pairs()?;
@@ -900,7 +930,11 @@ impl Unit for ThermalUnit {
         }
         self.heat_content = self.solver.heat_content();
         self.balance_residual = residual;
+        let oscillated_before = self.oscillation.oscillating_steps > 0;
         self.oscillation.merge(&tally);
+        if !oscillated_before && let Some(w) = self.oscillation.warning() {
+            self.warnings.push(w);
+        }
         self.sub_steps = sub_steps;
         self.time = current_time + step;
         self.life.advance(Call::DoStep)
@@ -908,6 +942,12 @@ impl Unit for ThermalUnit {
 
     fn terminate(&mut self) -> Result<(), UnitError> {
         self.life.advance(Call::Terminate)
+    }
+
+    /// One warning, from the step that first oscillates (none from a unit
+    /// restored to a state after it).
+    fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
     }
 
     fn save_state(&self) -> Result<Vec<u8>, UnitError> {
@@ -982,6 +1022,7 @@ impl Unit for ThermalUnit {
         self.pattern_changes = s.pattern_changes;
         self.sub_steps = s.sub_steps;
         self.oscillation = s.oscillation;
+        self.warnings.clear();
         Ok(())
     }
 }

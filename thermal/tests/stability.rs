@@ -9,6 +9,7 @@ mod common;
 use common::*;
 use grit_coupling::Unit;
 use grit_thermal::conductance::contact_conductance;
+use grit_thermal::unit::Block;
 use grit_thermal::{
     ConductanceGraph, IntegratorKind, LinearSolverKind, ThermalError, ThermalSetup, ThermalSolver,
     ThermalUnit,
@@ -397,24 +398,69 @@ fn explicit_euler_beyond_its_limit_is_refused_by_the_solver_and_sub_stepped_by_t
 #[test]
 fn the_unit_reports_crank_nicolson_oscillation_over_the_run() {
     // CN: three steps at 0.5 × the limit (monotone), then three at 100 ×.
+    // The first oscillating step raises one warning (the tally's text), handed
+    // over once; the later ones are only counted.
     let (mut u, limit) = jump_unit(IntegratorKind::CrankNicolson);
     for _ in 0..3 {
         step(&mut u, 0.5 * limit);
+        assert_eq!(u.take_warnings(), Vec::<String>::new());
     }
     assert_eq!(u.oscillation().oscillating_steps, 0);
+    let before = u.save_state().unwrap();
+    let mut warnings = Vec::new();
     for _ in 0..3 {
         step(&mut u, 100.0 * limit);
+        warnings.push(u.take_warnings());
+        if warnings.len() == 1 {
+            let w = u.oscillation().warning().expect("the step oscillated");
+            assert!(w.starts_with("thermal step 4 oscillates: "), "{w}");
+            assert_eq!(warnings[0], [w]);
+            assert!(u.take_warnings().is_empty(), "handed over once");
+        }
     }
+    assert!(
+        warnings[1].is_empty() && warnings[2].is_empty(),
+        "{warnings:?}"
+    );
     let o = *u.oscillation();
     println!("unit, Crank–Nicolson 3 × 0.5 then 3 × 100 × the limit: {o:?}");
     assert_eq!(o.steps, 6);
     assert_eq!(o.first_oscillating_step, Some(3));
-    assert!(o.oscillating_steps >= 1 && o.worst_reversals > 0 && o.worst_reversal > 1.0);
+    assert!(o.oscillating_steps >= 2 && o.worst_reversals > 0 && o.worst_reversal > 1.0);
+    // The tally is the unit's maximum_principle.* outputs, and comes back from them.
+    let outputs: Vec<f64> = (0..7)
+        .map(|k| get(&u, u.reference(Block::MaximumPrinciple, k)))
+        .collect();
+    assert_eq!(outputs, o.outputs());
+    assert_eq!(outputs[..3], [6.0, o.oscillating_steps as f64, 3.0]);
+    assert_eq!(grit_thermal::OscillationTally::from_outputs(o.outputs()), o);
+    let names: Vec<&str> = (0..7)
+        .map(|k| {
+            u.variables()[u.reference(Block::MaximumPrinciple, k) as usize]
+                .name
+                .as_str()
+        })
+        .collect();
+    assert_eq!(names[1], "maximum_principle.oscillating_steps");
+    // A unit set back before the first oscillation warns again; one past it does not.
+    let after = u.save_state().unwrap();
+    u.restore_state(&before).unwrap();
+    step(&mut u, 100.0 * limit);
+    assert_eq!(u.take_warnings(), warnings[0]);
+    u.restore_state(&after).unwrap();
+    step(&mut u, 100.0 * limit);
+    assert!(u.take_warnings().is_empty());
     // Backward Euler at the same steps: nothing.
     let (mut u, _) = jump_unit(IntegratorKind::BackwardEuler);
     for m in [0.5, 100.0, 1e6] {
         step(&mut u, m * limit);
+        assert!(u.take_warnings().is_empty());
     }
+    assert_eq!(
+        get(&u, u.reference(Block::MaximumPrinciple, 2)),
+        -1.0,
+        "no first oscillating step"
+    );
     assert_eq!(
         *u.oscillation(),
         grit_thermal::OscillationTally {

@@ -35,8 +35,8 @@ fn layout_matches_docs_coupling() {
     ];
     let mut u = ThermalUnit::new(setup, p, monitored, "mm", "mJ").unwrap();
     let vars = u.variables();
-    // 4 + 3N + 4P + M + G
-    assert_eq!(vars.len(), 4 + 3 * n + 4 * p + 2 + 1);
+    // 4 + 3N + 4P + M + G + 7
+    assert_eq!(vars.len(), 4 + 3 * n + 4 * p + 2 + 1 + 7);
     for (k, v) in vars.iter().enumerate() {
         assert_eq!(v.value_reference, k as u32, "{}", v.name);
         assert!(!v.description.is_empty(), "{} has no description", v.name);
@@ -67,6 +67,13 @@ fn layout_matches_docs_coupling() {
         ("set_heat_in[1]", Output, "mJ"),
         ("set_heat_in[2]", Output, "mJ"),
         ("reservoir_heat[1]", Output, "mJ"),
+        ("maximum_principle.steps", Output, "1"),
+        ("maximum_principle.oscillating_steps", Output, "1"),
+        ("maximum_principle.first_oscillating_step", Output, "1"),
+        ("maximum_principle.worst_violations", Output, "1"),
+        ("maximum_principle.worst_excess", Output, "K"),
+        ("maximum_principle.worst_reversals", Output, "1"),
+        ("maximum_principle.worst_reversal", Output, "K"),
     ];
     let got: Vec<(&str, Causality, &str)> = vars
         .iter()
@@ -92,6 +99,10 @@ fn layout_matches_docs_coupling() {
     );
     assert_eq!(u.reference(Block::SetHeatIn, 1), 4 + 3 * n + 4 * p + 1);
     assert_eq!(u.reference(Block::ReservoirHeat, 0), 4 + 3 * n + 4 * p + m);
+    assert_eq!(
+        u.reference(Block::MaximumPrinciple, 0),
+        4 + 3 * n + 4 * p + m + 1
+    );
     // Defaults: T the initial temperatures (the imposed one at its value),
     // inputs 0, heat content Σ C T.
     u.enter_initialization_mode().unwrap();
@@ -102,7 +113,9 @@ fn layout_matches_docs_coupling() {
     assert_eq!(out[0], 0.0);
     assert!(out[4..19].iter().all(|&v| v == 0.0), "{:?}", &out[4..19]);
     assert_eq!(out[19], 960.0);
-    assert!(out[20..].iter().all(|&v| v == 0.0));
+    // no step yet: first_oscillating_step −1, everything else 0
+    assert!(out[20..24].iter().all(|&v| v == 0.0));
+    assert_eq!(out[24..], [0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0]);
 }
 
 fn vars_len(u: &ThermalUnit) -> u32 {
@@ -496,11 +509,11 @@ fn refusals_name_the_problem_and_leave_the_state_unchanged() {
 
     // Unknown references and outputs, nothing written.
     let len = u.variables().len() as u32;
-    assert_eq!(len, 4 + 9 + 8 + 1);
+    assert_eq!(len, 4 + 9 + 8 + 1 + 7);
     let heat1 = u.reference(Block::Heat, 0);
     assert_eq!(
         u.get_real(&[len], &mut [0.0]).unwrap_err().to_string(),
-        "unknown value reference 22"
+        "unknown value reference 29"
     );
     assert_eq!(
         u.set_real(&[heat1, len], &[5.0, 1.0]),
@@ -518,6 +531,12 @@ fn refusals_name_the_problem_and_leave_the_state_unchanged() {
         u.set_real(&[TIME_REFERENCE], &[1.0]),
         Err(UnitError::NotSettable { .. })
     ));
+    assert_eq!(
+        u.set_real(&[u.reference(Block::MaximumPrinciple, 1)], &[0.0])
+            .unwrap_err()
+            .to_string(),
+        "maximum_principle.oscillating_steps (value reference 23) is output and cannot be set"
+    );
     assert!(matches!(
         u.set_real(&[heat1], &[1.0, 2.0]),
         Err(UnitError::LengthMismatch { .. })

@@ -39,7 +39,11 @@ pub struct ModelInfo {
 
 /// The log categories the exported functions use (name, description), declared
 /// in `LogCategories`.
-pub const LOG_CATEGORIES: [(&str, &str); 3] = [
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    (
+        "logStatusWarning",
+        "fmi2DoStep returned fmi2Warning: the step succeeded but is not quite right (always logged)",
+    ),
     (
         "logStatusError",
         "Calls that returned fmi2Error (always logged)",

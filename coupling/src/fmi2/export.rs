@@ -24,6 +24,9 @@
 //!   `message` argument with every `%` doubled and no format arguments. Errors
 //!   are always logged; with debug logging on, each call is also logged with
 //!   its arguments (status fmi2OK, category `logAll`).
+//! * A step that succeeds with warnings ([`Unit::take_warnings`]) logs each
+//!   one (status fmi2Warning, category `logStatusWarning`, always logged) and
+//!   returns fmi2Warning.
 //!
 //! # Safety contract of the entry points
 //!
@@ -66,6 +69,7 @@ pub trait ExportedUnit: Unit + Send + Sized + 'static {
 /// The tag at the start of every live instance ("gritfmi2"), cleared when freed.
 const MAGIC: u64 = u64::from_be_bytes(*b"gritfmi2");
 
+const LOG_WARNING: &CStr = c"logStatusWarning";
 const LOG_ERROR: &CStr = c"logStatusError";
 const LOG_FATAL: &CStr = c"logStatusFatal";
 const LOG_ALL: &CStr = c"logAll";
@@ -120,6 +124,11 @@ impl Logger {
                 text.as_ptr(),
             )
         }
+    }
+
+    /// A warning of the unit ([`Unit::take_warnings`]): always logged, as it is.
+    fn warning(&self, message: &str) {
+        self.emit(Fmi2Status::Warning, LOG_WARNING, message);
     }
 
     /// An error: always logged.
@@ -246,6 +255,24 @@ unsafe fn with_instance<U: ExportedUnit>(
     function: &'static str,
     body: impl FnOnce(&mut Instance<U>) -> Result<(), String>,
 ) -> Fmi2Status {
+    // SAFETY: forwarded from this function's contract.
+    unsafe {
+        with_instance_status::<U>(c, function, |instance| {
+            body(instance).map(|()| Fmi2Status::Ok)
+        })
+    }
+}
+
+/// As [`with_instance`], with the status of a successful `body` chosen by it
+/// (fmi2OK or fmi2Warning).
+///
+/// # Safety
+/// As [`instance`].
+unsafe fn with_instance_status<U: ExportedUnit>(
+    c: Fmi2Component,
+    function: &'static str,
+    body: impl FnOnce(&mut Instance<U>) -> Result<Fmi2Status, String>,
+) -> Fmi2Status {
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: forwarded from this function's contract.
         let Some(instance) = (unsafe { instance::<U>(c) }) else {
@@ -259,7 +286,7 @@ unsafe fn with_instance<U: ExportedUnit>(
             return Fmi2Status::Error;
         }
         match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
-            Ok(Ok(())) => Fmi2Status::Ok,
+            Ok(Ok(status)) => status,
             Ok(Err(message)) => {
                 instance.logger.error(&prefixed(function, message));
                 Fmi2Status::Error
@@ -1018,7 +1045,9 @@ pub unsafe fn de_serialize_fmu_state<U: ExportedUnit>(
 }
 
 /// fmi2DoStep → [`Unit::do_step`] (synchronous; noSetFMUStatePriorToCurrentPoint
-/// is not used: a state taken before the step stays valid).
+/// is not used: a state taken before the step stays valid). The warnings of
+/// the step ([`Unit::take_warnings`]) are logged one by one (fmi2Warning,
+/// `logStatusWarning`), and the step then returns fmi2Warning.
 ///
 /// # Safety
 /// See the [module contract](self#safety-contract-of-the-entry-points).
@@ -1031,7 +1060,7 @@ pub unsafe fn do_step<U: ExportedUnit>(
     let (t, h) = (current_communication_point, communication_step_size);
     // SAFETY: module contract.
     unsafe {
-        with_instance::<U>(c, "fmi2DoStep", |instance| {
+        with_instance_status::<U>(c, "fmi2DoStep", |instance| {
             instance.logger.trace(|| {
                 format!(
                     "fmi2DoStep(currentCommunicationPoint = {t:e}, communicationStepSize = {h:e}, \
@@ -1040,7 +1069,15 @@ pub unsafe fn do_step<U: ExportedUnit>(
             });
             instance.run(|u| u.do_step(t, h))?;
             instance.time = Some(t + h);
-            Ok(())
+            let warnings = instance.unit.take_warnings();
+            for w in &warnings {
+                instance.logger.warning(w);
+            }
+            Ok(if warnings.is_empty() {
+                Fmi2Status::Ok
+            } else {
+                Fmi2Status::Warning
+            })
         })
     }
 }

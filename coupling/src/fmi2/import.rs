@@ -6,7 +6,10 @@
 //! All 34 co-simulation functions are resolved at load (a library missing
 //! one is refused, as FMPy does); the calls the [`Unit`] trait needs are
 //! made through the copied function pointers. Messages the library logs are
-//! collected per instance and returned with the error of the failing call.
+//! collected per instance and returned with the error of the failing call;
+//! those logged with status fmi2Warning are also kept apart, and
+//! [`Unit::take_warnings`] hands them over (fmi2Warning from a call is a
+//! success).
 
 use super::types::*;
 use crate::unit::{Unit, UnitError};
@@ -165,6 +168,14 @@ pub fn file_uri(path: &Path) -> String {
 /// The messages an instance logged.
 struct LogSink {
     messages: Mutex<Vec<String>>,
+    /// The text of the fmi2Warning messages not yet taken.
+    warnings: Mutex<Vec<String>>,
+}
+
+/// A printf format without arguments as the text it prints: `%%` → `%`
+/// (how grit's units, and any that follow FMI 2.0's advice, pass a message).
+fn unescape_percent(format: &str) -> String {
+    format.replace("%%", "%")
 }
 
 /// The logger handed to the library. FMI declares it variadic; grit's units
@@ -191,12 +202,14 @@ unsafe extern "C" fn collect_log(
     // SAFETY: env is the LogSink boxed by SharedUnit::load, alive until the
     // instance is freed (the library calls the logger only before that).
     let sink = unsafe { &*(env as *const LogSink) };
+    let message = unescape_percent(&text(message));
+    if status == Fmi2Status::Warning
+        && let Ok(mut w) = sink.warnings.lock()
+    {
+        w.push(message.clone());
+    }
     if let Ok(mut m) = sink.messages.lock() {
-        m.push(format!(
-            "[{status:?}] {}: {}",
-            text(category),
-            text(message)
-        ));
+        m.push(format!("[{status:?}] {}: {message}", text(category)));
     }
 }
 
@@ -272,6 +285,7 @@ impl SharedUnit {
         };
         let log = Box::new(LogSink {
             messages: Mutex::new(Vec::new()),
+            warnings: Mutex::new(Vec::new()),
         });
         type Fixed = unsafe extern "C" fn(
             Fmi2ComponentEnvironment,
@@ -456,6 +470,16 @@ impl Unit for SharedUnit {
         self.check("fmi2Terminate", s)
     }
 
+    /// The text of the messages the library logged with status fmi2Warning
+    /// since the last call (fmi2DoStep returns fmi2Warning with them).
+    fn take_warnings(&mut self) -> Vec<String> {
+        self.log
+            .warnings
+            .lock()
+            .map(|mut w| std::mem::take(&mut *w))
+            .unwrap_or_default()
+    }
+
     /// fmi2GetFMUstate, fmi2SerializedFMUstateSize, fmi2SerializeFMUstate,
     /// fmi2FreeFMUstate: the unit's serialized state.
     fn save_state(&self) -> Result<Vec<u8>, UnitError> {
@@ -519,6 +543,15 @@ fn as_state(e: UnitError) -> UnitError {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_message_without_arguments_prints_single_percent_signs() {
+        assert_eq!(unescape_percent("50%% of 100%%"), "50% of 100%");
+        assert_eq!(
+            unescape_percent(&super::super::export::escape_percent("a % b %% c")),
+            "a % b %% c"
+        );
+    }
 
     #[test]
     fn uris_encode_what_is_not_plain() {
