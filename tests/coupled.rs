@@ -397,14 +397,7 @@ fn crank_nicolson_oscillation_reaches_the_summary_and_stderr_once() {
     // scene reports nothing.
     let dir = scratch("hot-bar-oscillation");
     for integrator in ["crank_nicolson", "backward_euler"] {
-        let scene = dir.join(format!("{integrator}.toml"));
-        std::fs::write(&scene, common::hot_bar(integrator)).unwrap();
-        let (summary, err) = common::run_with_summary_and_stderr(
-            &scene,
-            &dir.join(format!("{integrator}.nc")),
-            &dir.join(format!("{integrator}.json")),
-            "1",
-        );
+        let (summary, err) = common::run_hot_bar(&dir, integrator, "inprocess");
         let o = &summary["thermal"]["maximum_principle"];
         let warnings = err.matches("warning: thermal step").count();
         println!("{integrator}: {o}; {warnings} warning(s): {err}");

@@ -184,17 +184,8 @@ fn the_oscillation_warning_crosses_the_c_abi_once_with_the_in_process_text() {
     // no warning, nothing counted.
     let dir = scratch("oscillation");
     for integrator in ["crank_nicolson", "backward_euler"] {
-        let scene = dir.join(format!("{integrator}.toml"));
-        std::fs::write(&scene, common::hot_bar(integrator)).unwrap();
-        let [(inprocess, err_in), (shared, err_shared)] = ["inprocess", "shared"].map(|units| {
-            common::run_units_with_summary_and_stderr(
-                &scene,
-                &dir.join(format!("{integrator}-{units}.nc")),
-                &dir.join(format!("{integrator}-{units}.json")),
-                "1",
-                units,
-            )
-        });
+        let [(inprocess, err_in), (shared, err_shared)] =
+            ["inprocess", "shared"].map(|units| common::run_hot_bar(&dir, integrator, units));
         let lines = |err: &str| -> Vec<String> {
             err.lines()
                 .filter(|l| l.starts_with("warning: "))

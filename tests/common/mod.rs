@@ -41,20 +41,11 @@ pub fn run_with_summary(
     summary: &Path,
     threads: &str,
 ) -> serde_json::Value {
-    run_with_summary_and_stderr(scene, out, summary, threads).0
+    run_units_with_summary_and_stderr(scene, out, summary, threads, "inprocess").0
 }
 
-/// [`run_with_summary`], also returning what the run wrote on stderr.
-pub fn run_with_summary_and_stderr(
-    scene: &Path,
-    out: &Path,
-    summary: &Path,
-    threads: &str,
-) -> (serde_json::Value, String) {
-    run_units_with_summary_and_stderr(scene, out, summary, threads, "inprocess")
-}
-
-/// [`run_with_summary_and_stderr`] with `--units UNITS` (inprocess or shared).
+/// [`run_with_summary`] with `--units UNITS` (inprocess or shared), also
+/// returning what the run wrote on stderr.
 pub fn run_units_with_summary_and_stderr(
     scene: &Path,
     out: &Path,
@@ -94,4 +85,14 @@ pub fn hot_bar(integrator: &str) -> String {
         "the hot bar's integrator moved"
     );
     text.replace(key, &format!("integrator = \"{integrator}\""))
+}
+
+/// `grit run` of [`hot_bar`] under `integrator` with `--units UNITS`
+/// (inprocess or shared), 1 thread, in `dir` (`INTEGRATOR.toml`,
+/// `INTEGRATOR-UNITS.nc`, `.json`): the summary and stderr.
+pub fn run_hot_bar(dir: &Path, integrator: &str, units: &str) -> (serde_json::Value, String) {
+    let scene = dir.join(format!("{integrator}.toml"));
+    std::fs::write(&scene, hot_bar(integrator)).unwrap();
+    let out = |ext: &str| dir.join(format!("{integrator}-{units}.{ext}"));
+    run_units_with_summary_and_stderr(&scene, &out("nc"), &out("json"), "1", units)
 }
