@@ -41,15 +41,17 @@ pub fn run_with_summary(
     summary: &Path,
     threads: &str,
 ) -> serde_json::Value {
-    run_with_summary_and_stderr(scene, out, summary, threads).0
+    run_units_with_summary_and_stderr(scene, out, summary, threads, "inprocess").0
 }
 
-/// [`run_with_summary`], also returning what the run wrote on stderr.
-pub fn run_with_summary_and_stderr(
+/// [`run_with_summary`] with `--units UNITS` (inprocess or shared), also
+/// returning what the run wrote on stderr.
+pub fn run_units_with_summary_and_stderr(
     scene: &Path,
     out: &Path,
     summary: &Path,
     threads: &str,
+    units: &str,
 ) -> (serde_json::Value, String) {
     let o = grit(&[
         "run",
@@ -60,8 +62,37 @@ pub fn run_with_summary_and_stderr(
         summary.to_str().unwrap(),
         "--threads",
         threads,
+        "--units",
+        units,
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let json = serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
     (json, stderr(&o))
+}
+
+/// The hot bar of tests/data/hot_bar.toml (a bonded bar held at 400 K at one
+/// end, n = 1000, 4000 steps) under `integrator`: "crank_nicolson" (the file
+/// as it is) oscillates, "backward_euler" does not.
+pub fn hot_bar(integrator: &str) -> String {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/hot_bar.toml"),
+    )
+    .unwrap();
+    let key = "integrator = \"crank_nicolson\"";
+    assert_eq!(
+        text.matches(key).count(),
+        1,
+        "the hot bar's integrator moved"
+    );
+    text.replace(key, &format!("integrator = \"{integrator}\""))
+}
+
+/// `grit run` of [`hot_bar`] under `integrator` with `--units UNITS`
+/// (inprocess or shared), 1 thread, in `dir` (`INTEGRATOR.toml`,
+/// `INTEGRATOR-UNITS.nc`, `.json`): the summary and stderr.
+pub fn run_hot_bar(dir: &Path, integrator: &str, units: &str) -> (serde_json::Value, String) {
+    let scene = dir.join(format!("{integrator}.toml"));
+    std::fs::write(&scene, hot_bar(integrator)).unwrap();
+    let out = |ext: &str| dir.join(format!("{integrator}-{units}.{ext}"));
+    run_units_with_summary_and_stderr(&scene, &out("nc"), &out("json"), "1", units)
 }
