@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{grit, write_scene};
+use common::{grit, grit_run, write_scene};
 
 use std::path::{Path, PathBuf};
 
@@ -116,14 +116,7 @@ fn an_unwritable_summary_is_refused_before_the_run() {
     let scene = write_scene(&dir, TWO_SPHERES);
     let out = dir.join("out.nc");
     let summary = dir.join("missing-folder").join("s.json");
-    let o = grit(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-    ]);
+    let o = grit_run(&scene, &out, &summary, &[]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(

@@ -98,14 +98,7 @@ fn unzip(path: &Path) -> Vec<(String, Vec<u8>)> {
 fn grit_fmu_packs_one_unit_per_solver() {
     let dir = scratch("pack");
     let scene = sliding_contact(&dir, 100);
-    let out = dir.join("fmus");
-    let o = grit(&[
-        "fmu",
-        scene.to_str().unwrap(),
-        "--out-dir",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let out = common::grit_fmu(&scene, &dir.join("fmus"));
     for (name, id, json) in [
         ("mechanical", "grit_mechanical", "mechanical.json"),
         ("thermal", "grit_thermal", "thermal.json"),
@@ -144,14 +137,7 @@ fn grit_fmu_packs_one_unit_per_solver() {
 fn a_unit_with_a_broken_description_refuses_to_instantiate() {
     let dir = scratch("broken");
     let scene = sliding_contact(&dir, 100);
-    let out = dir.join("fmus");
-    let o = grit(&[
-        "fmu",
-        scene.to_str().unwrap(),
-        "--out-dir",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let out = common::grit_fmu(&scene, &dir.join("fmus"));
     // unpack the thermal FMU and break its description
     let unpacked = dir.join("thermal");
     for (name, bytes) in unzip(&out.join("thermal.fmu")) {

@@ -6,7 +6,6 @@
 
 mod common;
 
-use common::{grit, stderr};
 use grit_coupling::fmi2::import::SharedUnit;
 use grit_coupling::{Connection, Master, Scheme, SendUnit, Unit};
 use grit_mechanical::description::MechanicalDescription;
@@ -16,14 +15,7 @@ use std::path::{Path, PathBuf};
 /// `grit fmu` of the small sliding scene, both FMUs unpacked: (mechanical, thermal).
 fn unpacked_units(dir: &Path) -> (PathBuf, PathBuf) {
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/small_sliding.toml");
-    let out = dir.join("fmus");
-    let o = grit(&[
-        "fmu",
-        scene.to_str().unwrap(),
-        "--out-dir",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let out = common::grit_fmu(&scene, &dir.join("fmus"));
     let unpack = |name: &str| {
         let target = dir.join(name);
         let file = std::fs::File::open(out.join(format!("{name}.fmu"))).unwrap();

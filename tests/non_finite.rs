@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{grit, scratch, stderr, write_scene};
+use common::{grit_run, scratch, stderr, write_scene};
 
 /// tests/data/small_sliding.toml with its upper wall heated by an absurd
 /// power instead of held at 293.15 K, explicit Euler, and the steel made a
@@ -48,14 +48,7 @@ fn a_non_finite_temperature_stops_the_run_at_its_step_and_keeps_the_frames_befor
     let scene = write_scene(&dir, &overheated());
     let out = dir.join("out.nc");
     let summary = dir.join("summary.json");
-    let o = grit(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-    ]);
+    let o = grit_run(&scene, &out, &summary, &[]);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
     // "the run went non-finite at step S (t = …): particle P has temperature inf; …"
@@ -130,14 +123,7 @@ fn a_non_finite_position_stops_a_mechanics_only_run_at_its_first_drift() {
     let scene = write_scene(&dir, &text);
     let out = dir.join("out.nc");
     let summary = dir.join("summary.json");
-    let o = grit(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-    ]);
+    let o = grit_run(&scene, &out, &summary, &[]);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
     // the floor's first particle (id 1, scene order), at the first step

@@ -228,6 +228,17 @@ fn chars(text: &str, width: usize, pad: u8) -> Vec<NcChar> {
     bytes.into_iter().map(|b| NcChar(b as i8)).collect()
 }
 
+/// Cell lengths as written: the box on periodic axes, 0 on the others.
+fn written_cell_lengths(header: &TrajectoryHeader) -> [f64; 3] {
+    std::array::from_fn(|k| {
+        if header.periodic[k] {
+            header.cell_lengths[k]
+        } else {
+            0.0
+        }
+    })
+}
+
 /// Writes an AMBER-convention trajectory frame by frame.
 #[derive(Debug)]
 pub struct TrajectoryWriter {
@@ -253,13 +264,7 @@ impl TrajectoryWriter {
                     source,
                 }
             })?;
-        let cell_lengths = std::array::from_fn(|k| {
-            if header.periodic[k] {
-                header.cell_lengths[k]
-            } else {
-                0.0
-            }
-        });
+        let cell_lengths = written_cell_lengths(&header);
         match define(&mut file, &header) {
             Ok(()) => Ok(Self {
                 file,
@@ -317,13 +322,7 @@ impl TrajectoryWriter {
                 action: "marking the file running".into(),
                 source,
             })?;
-        let cell_lengths = std::array::from_fn(|k| {
-            if header.periodic[k] {
-                header.cell_lengths[k]
-            } else {
-                0.0
-            }
-        });
+        let cell_lengths = written_cell_lengths(&header);
         Ok(Self {
             file,
             path: path.to_path_buf(),

@@ -33,6 +33,19 @@ pub fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
+/// `grit fmu SCENE --out-dir DIR`, checked: the folder of `mechanical.fmu`
+/// and `thermal.fmu`.
+pub fn grit_fmu(scene: &Path, dir: &Path) -> PathBuf {
+    let o = grit(&[
+        "fmu",
+        scene.to_str().unwrap(),
+        "--out-dir",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    dir.to_path_buf()
+}
+
 /// `grit run SCENE --out OUT --summary SUMMARY --threads THREADS`: checks that
 /// it succeeded and returns the summary.
 pub fn run_with_summary(
@@ -44,6 +57,21 @@ pub fn run_with_summary(
     run_units_with_summary_and_stderr(scene, out, summary, threads, "inprocess").0
 }
 
+/// `grit run SCENE --out OUT --summary SUMMARY` and any `extra` arguments,
+/// whatever its outcome.
+pub fn grit_run(scene: &Path, out: &Path, summary: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    grit(&args)
+}
+
 /// [`run_with_summary`] with `--units UNITS` (inprocess or shared), also
 /// returning what the run wrote on stderr.
 pub fn run_units_with_summary_and_stderr(
@@ -53,18 +81,12 @@ pub fn run_units_with_summary_and_stderr(
     threads: &str,
     units: &str,
 ) -> (serde_json::Value, String) {
-    let o = grit(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-        "--threads",
-        threads,
-        "--units",
-        units,
-    ]);
+    let o = grit_run(
+        scene,
+        out,
+        summary,
+        &["--threads", threads, "--units", units],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let json = serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
     (json, stderr(&o))
