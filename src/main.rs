@@ -102,6 +102,10 @@ enum Command {
         /// Worker threads of every run (default: one per core).
         #[arg(long)]
         threads: Option<usize>,
+        /// Runs of each setting; the wall time reported is their median, and
+        /// the repeats must give the same results.
+        #[arg(long, default_value_t = 1)]
+        repeat: usize,
     },
     /// Check a scene and print its derived figures; runs nothing.
     Check { scene: PathBuf },
@@ -218,6 +222,7 @@ fn main() -> ExitCode {
             reference,
             out_dir,
             threads,
+            repeat,
         } => study::run(
             &scene,
             &study::StudyOptions {
@@ -225,6 +230,7 @@ fn main() -> ExitCode {
                 reference,
                 out_dir,
                 threads,
+                repeat,
             },
         ),
         Command::Check { scene } => check(&scene),

@@ -36,6 +36,8 @@ pub struct StudyOptions {
     pub out_dir: Option<PathBuf>,
     /// Worker threads of every run.
     pub threads: Option<usize>,
+    /// Runs of each setting: the wall time is their median (≥ 1).
+    pub repeat: usize,
 }
 
 /// One line of the study's outputs.
@@ -87,6 +89,9 @@ pub fn run(scene_path: &Path, o: &StudyOptions) -> Result<(), String> {
     }
     if o.threads == Some(0) {
         return Err("--threads must be at least 1".into());
+    }
+    if o.repeat == 0 {
+        return Err("--repeat must be at least 1".into());
     }
     let base = scene::load(scene_path).map_err(|e| e.to_string())?;
     let text = std::fs::read_to_string(scene_path)
@@ -175,16 +180,7 @@ pub fn run(scene_path: &Path, o: &StudyOptions) -> Result<(), String> {
             p.label,
             p.setting.describe(&knobs)
         );
-        let outcome = run::run(
-            &p.scene_file,
-            &RunOptions {
-                out: Some(p.nc.clone()),
-                summary: Some(p.json.clone()),
-                threads: o.threads,
-                ..RunOptions::default()
-            },
-        )
-        .and_then(|summary| {
+        let outcome = run_setting(p, o.threads, o.repeat).and_then(|summary| {
             let observed = measure::observe(&results, &summary, &p.nc)?;
             Ok((summary, observed))
         });
@@ -251,6 +247,59 @@ pub fn run(scene_path: &Path, o: &StudyOptions) -> Result<(), String> {
     report::pareto(&png, &base.title, &results, &rows)?;
     println!("{}\n{}", csv.display(), png.display());
     Ok(())
+}
+
+/// Runs a planned setting `repeat` times and returns the first run's
+/// summary with the median wall time of the runs (and the rate at it). The
+/// repeats must give the same summary but for the wall time and the rate:
+/// grit is deterministic, and a difference stops the study.
+fn run_setting(p: &Planned, threads: Option<usize>, repeat: usize) -> Result<Value, String> {
+    let options = RunOptions {
+        out: Some(p.nc.clone()),
+        summary: Some(p.json.clone()),
+        threads,
+        ..RunOptions::default()
+    };
+    let without_cost = |s: &Value| {
+        let mut s = s.clone();
+        if let Some(m) = s.as_object_mut() {
+            m.remove("wall_seconds");
+            m.remove("particle_steps_per_second");
+        }
+        s
+    };
+    let mut first = run::run(&p.scene_file, &options)?;
+    let mut walls = vec![first["wall_seconds"].as_f64().unwrap_or(f64::NAN)];
+    for k in 2..=repeat {
+        let again = run::run(&p.scene_file, &options)?;
+        if without_cost(&again) != without_cost(&first) {
+            return Err(format!(
+                "run {k} of setting {} gave another summary than run 1; grit runs are deterministic, so this is a bug to report",
+                p.label
+            ));
+        }
+        walls.push(again["wall_seconds"].as_f64().unwrap_or(f64::NAN));
+    }
+    walls.sort_by(f64::total_cmp);
+    let mid = walls.len() / 2;
+    let wall = if walls.len() % 2 == 1 {
+        walls[mid]
+    } else {
+        0.5 * (walls[mid - 1] + walls[mid])
+    };
+    if repeat > 1 {
+        let each: Vec<String> = walls.iter().map(|w| format!("{w}")).collect();
+        eprintln!(
+            "study: setting {}: {repeat} runs, wall seconds {}; median {wall}",
+            p.label,
+            each.join(", ")
+        );
+    }
+    let work = first["particles"].as_f64().unwrap_or(f64::NAN)
+        * first["steps"].as_f64().unwrap_or(f64::NAN);
+    first["wall_seconds"] = serde_json::json!(wall);
+    first["particle_steps_per_second"] = serde_json::json!(work / wall);
+    Ok(first)
 }
 
 fn planned(dir: &Path, label: String, stem: &str, setting: Setting, is_reference: bool) -> Planned {

@@ -261,6 +261,11 @@ fn bad_knobs_and_values_are_refused_before_anything_runs() {
             vec!["--vary", "ratio=1,10", "--reference", "skin=0.3"],
             vec!["'skin' is not a varied knob"],
         ),
+        (
+            sliding,
+            vec!["--vary", "ratio=10", "--repeat", "0"],
+            vec!["--repeat must be at least 1"],
+        ),
     ] {
         let mut all = vec!["study", scene];
         all.extend(&args);
@@ -277,4 +282,50 @@ fn bad_knobs_and_values_are_refused_before_anything_runs() {
             "{args:?} ran"
         );
     }
+}
+
+/// `--repeat 3`: each setting runs three times, the repeats agree (grit is
+/// deterministic; a difference would stop the study), and the CSV's wall
+/// time is the median of the three printed on stderr.
+#[test]
+fn repeated_runs_give_the_median_wall_time() {
+    let dir = scratch("repeat");
+    let out = dir.join("out");
+    let o = common::grit(&[
+        "study",
+        "tests/data/small_column.toml",
+        "--vary",
+        "skin=0.2",
+        "--repeat",
+        "3",
+        "--threads",
+        "1",
+        "--out-dir",
+        out.to_str().unwrap(),
+    ]);
+    let err = common::stderr(&o);
+    assert!(o.status.success(), "{err}");
+    // "study: setting 1: 3 runs, wall seconds A, B, C; median M"
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("study: setting 1: 3 runs, wall seconds "))
+        .unwrap_or_else(|| panic!("no repeat line in {err}"));
+    let (each, median) = line
+        .trim_start_matches("study: setting 1: 3 runs, wall seconds ")
+        .split_once("; median ")
+        .unwrap();
+    let walls: Vec<f64> = each.split(", ").map(|w| w.parse().unwrap()).collect();
+    assert_eq!(walls.len(), 3, "{line}");
+    assert!(walls.windows(2).all(|w| w[0] <= w[1]), "sorted: {line}");
+    let median: f64 = median.parse().unwrap();
+    assert_eq!(median, walls[1], "{line}");
+    let (_, rows) = csv(&out);
+    assert_eq!(rows.len(), 1);
+    assert_eq!(num(&rows[0], "wall_seconds"), median);
+    let steps = num(&rows[0], "steps");
+    let rate = num(&rows[0], "particle_steps_per_second");
+    assert!(
+        (rate * median / (450.0 + 64.0) / steps - 1.0).abs() < 1e-12,
+        "rate {rate} at {median} s for {steps} steps"
+    );
 }
