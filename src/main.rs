@@ -329,6 +329,12 @@ fn check(path: &std::path::Path) -> Result<(), String> {
         scene.units.time,
         m.time_step() / c.step
     );
+    if c.damping_rate > 0.0 {
+        println!(
+            "damping      α ω Δt = {:.2e}: the ledger books about this fraction of the damped energy too much (first order in Δt; docs/mechanics.md)",
+            c.damping_rate * m.time_step()
+        );
+    }
     if let Some(t) = scene.stop.end_time {
         println!(
             "steps        {} to end_time {t}",

@@ -144,6 +144,14 @@ fn check_prints_the_derived_figures() {
         "{line} vs {critical}"
     );
     assert!(out.contains("= 0.0500 Δt_c"), "{out}");
+    // the damping ledger's first-order excess α ω Δt, ω = √(K/M):
+    // 0.1 · 0.05 · 2(√1.01 − 0.1) = 9.05e-3
+    let excess = 0.1 * (1.0e5 / (0.5 * m)).sqrt() * 0.05 * critical;
+    assert!((excess - 9.05e-3).abs() < 5e-6, "{excess}");
+    assert!(
+        out.contains("damping      α ω Δt = 9.05e-3: the ledger books"),
+        "{out}"
+    );
     assert!(!dir.join("scene.nc").exists());
 }
 

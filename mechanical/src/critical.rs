@@ -8,6 +8,10 @@ use crate::setup::{BondLawSpec, Dimension};
 pub struct CriticalStep {
     pub step: f64,
     pub reason: String,
+    /// Largest α ω over the same springs (1/time). Damping sees the
+    /// half-step velocity, so the ledger books about α ω Δt × the dissipated
+    /// energy too much (first order; `tests/stability.rs`, docs/mechanics.md).
+    pub damping_rate: f64,
 }
 
 /// Δt_c = min over contact pair types and bond laws of (2/ω)(√(1+α²) − α),
@@ -31,14 +35,14 @@ pub fn critical_time_step(
     let mut best = CriticalStep {
         step: f64::INFINITY,
         reason: String::new(),
+        damping_rate: 0.0,
     };
     let mut consider = |k: f64, alpha: f64, what: &str| {
+        best.damping_rate = best.damping_rate.max(alpha * (k / m).sqrt());
         let s = limit(k, alpha);
         if s < best.step {
-            best = CriticalStep {
-                step: s,
-                reason: format!("{what}: K_eff = {k:e}, α = {alpha}, M = {m:e}"),
-            };
+            best.step = s;
+            best.reason = format!("{what}: K_eff = {k:e}, α = {alpha}, M = {m:e}");
         }
     };
     for p in table.iter() {
