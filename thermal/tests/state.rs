@@ -6,7 +6,7 @@
 mod common;
 use common::*;
 use grit_coupling::Unit;
-use grit_thermal::unit::{Block, Scalar};
+use grit_thermal::unit::Block;
 use grit_thermal::{IntegratorKind, LinearSolverKind, ThermalSetup, ThermalUnit};
 
 fn unit(kind: IntegratorKind, linear: LinearSolverKind, n: usize) -> ThermalUnit {
@@ -31,21 +31,9 @@ fn inputs(u: &mut ThermalUnit, step: usize) {
         (3, 4, 0.05, 0.1),
         (4, 5, a, 0.0),
     ];
-    let mut refs = vec![u.scalar_reference(Scalar::PairCount)];
-    let mut values = vec![pairs.len() as f64];
-    for (k, &(i, j, r, l)) in pairs.iter().enumerate() {
-        refs.extend([
-            u.reference(Block::PairI, k),
-            u.reference(Block::PairJ, k),
-            u.reference(Block::PairRadius, k),
-            u.reference(Block::PairLength, k),
-        ]);
-        values.extend([i as f64, j as f64, r, l]);
-    }
-    for i in 0..n {
-        refs.push(u.reference(Block::Heat, i));
-        values.push(0.5 * i as f64);
-    }
+    set_pairs(u, &pairs);
+    let refs: Vec<_> = (0..n).map(|i| u.reference(Block::Heat, i)).collect();
+    let values: Vec<f64> = (0..n).map(|i| 0.5 * i as f64).collect();
     u.set_real(&refs, &values).unwrap();
 }
 

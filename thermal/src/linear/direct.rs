@@ -106,21 +106,7 @@ impl DirectSolver {
             ));
         }
         a.matrix.val_mut().copy_from_slice(&values);
-        let stack = MemStack::new(&mut a.stack);
-        if a.symbolic
-            .factorize_numeric_llt::<f64>(
-                &mut a.factor,
-                a.matrix.as_ref(),
-                Side::Lower,
-                LltRegularization::default(),
-                Par::Seq,
-                stack,
-                Default::default(),
-            )
-            .is_ok()
-        {
-            a.factor_valid = true;
-        }
+        a.factor_valid = a.factorize().is_ok();
         Ok(())
     }
 
@@ -209,6 +195,22 @@ impl DirectSolver {
 
 impl Analysis {
     /// Writes the system's values into `values`, in the CSC slots.
+    /// The numeric factorisation of `matrix` into `factor` (sequential, in
+    /// the kept scratch memory). Cost: that of the supernodal LLᵀ.
+    fn factorize(&mut self) -> Result<(), LltError> {
+        self.symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut self.factor,
+                self.matrix.as_ref(),
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut self.stack),
+                Default::default(),
+            )
+            .map(|_| ())
+    }
+
     fn load(&mut self, system: &SparseSystem<'_>) {
         self.values.fill(0.0);
         for (d, &s) in system.diag.iter().zip(&self.diag_slot) {
@@ -298,17 +300,7 @@ impl LinearSolver for DirectSolver {
             let start = Instant::now();
             a.matrix.val_mut().copy_from_slice(&a.values);
             a.factor_valid = false;
-            let stack = MemStack::new(&mut a.stack);
-            let result = a.symbolic.factorize_numeric_llt::<f64>(
-                &mut a.factor,
-                a.matrix.as_ref(),
-                Side::Lower,
-                LltRegularization::default(),
-                Par::Seq,
-                stack,
-                Default::default(),
-            );
-            match result {
+            match a.factorize() {
                 Ok(_) => {}
                 Err(LltError::NonPositivePivot { index }) => {
                     return Err(ThermalError::NotPositiveDefinite {
