@@ -764,8 +764,13 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
                 break r;
             }
             let before = engine.solver().steps();
+            let t_before = engine.solver().time();
             if let Err(e) = engine.advance() {
-                return Err(Stop::Failed(non_finite(&engine).unwrap_or(e)));
+                return Err(Stop::Failed(non_finite(&engine).unwrap_or_else(|| {
+                    format!(
+                        "the run failed in the step from step {before} (t = {t_before:e}): {e}; the output holds the frames before"
+                    )
+                })));
             }
             let m = engine.solver();
             if m.went_non_finite() {

@@ -144,3 +144,27 @@ fn a_non_finite_position_stops_a_mechanics_only_run_at_its_first_drift() {
     assert!(x.iter().all(|v| v.is_finite()), "the frame kept is finite");
     assert!(!summary.exists(), "no summary of a failed run");
 }
+
+/// The overheated scene under backward Euler (the default): the linear solve
+/// fails at the first communication step, before any temperature is stored.
+/// The refusal says in which step, and the file keeps frame 0, marked failed.
+#[test]
+fn a_failed_thermal_step_names_the_step_and_keeps_the_frames_before() {
+    let dir = scratch("non-finite", "failed-solve");
+    let text = replace_once(overheated(), "integrator = \"explicit_euler\"\n", "");
+    let scene = write_scene(&dir, &text);
+    let (out, summary) = (dir.join("out.nc"), dir.join("summary.json"));
+    let o = grit_run(&scene, &out, &summary, &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(
+            "the run failed in the step from step 0 (t = 0e0): unit 'thermal': step failed:"
+        ) && err.ends_with("; the output holds the frames before\n"),
+        "{err}"
+    );
+    let file = netcdf::open(&out).unwrap();
+    assert_eq!(status(&file), "failed  ");
+    assert_eq!(file.dimension("frame").unwrap().len(), 1, "frame 0 only");
+    assert!(!summary.exists(), "no summary of a failed run");
+}
