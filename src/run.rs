@@ -299,7 +299,8 @@ struct FrameData {
 /// Gathers the particle arrays in id order.
 fn frame_data(m: &MechanicalSolver, order: &mut Vec<u32>) -> FrameData {
     let p = m.particles();
-    *order = m.index_of_id();
+    order.resize(p.len(), 0);
+    p.fill_index_of_id(order);
     let v3 = |a: &[grit_mechanical::Vec3]| {
         order
             .iter()

@@ -26,14 +26,6 @@ fn run_small(dir: &Path, threads: &str) -> (PathBuf, serde_json::Value) {
     (out, json)
 }
 
-fn values(path: &Path, name: &str) -> Vec<f64> {
-    let file = netcdf::open(path).unwrap();
-    file.variable(name)
-        .unwrap_or_else(|| panic!("no {name} in {}", path.display()))
-        .get_values::<f64, _>(..)
-        .unwrap()
-}
-
 fn numbers(v: &serde_json::Value) -> Vec<f64> {
     v.as_array()
         .unwrap()
@@ -85,7 +77,7 @@ fn the_small_abrasion_scene_counts_its_damage_by_depth() {
 
     // per frame: the histogram only grows, and its last frame is the summary's
     let frames = s["frames"].as_u64().unwrap() as usize;
-    let series = values(&nc, "broken_bonds_by_depth");
+    let series = common::values(&nc, "broken_bonds_by_depth");
     assert_eq!(series.len(), 10 * frames);
     let rows: Vec<&[f64]> = series.chunks(10).collect();
     assert!(rows[0].iter().all(|&n| n == 0.0));
@@ -93,11 +85,11 @@ fn the_small_abrasion_scene_counts_its_damage_by_depth() {
         assert!(w[0].iter().zip(w[1]).all(|(a, b)| a <= b));
     }
     assert_eq!(rows[frames - 1], &hist[..]);
-    let depth = values(&nc, "damage_depth");
+    let depth = common::values(&nc, "damage_depth");
     assert_eq!(&depth[depth.len() - 10..], &numbers(&d["depth"])[..]);
 
     // the plates are unbreakable: every plate keeps its 3 joints (ends 1, middle 2)
-    let bonds = values(&nc, "bonds");
+    let bonds = common::values(&nc, "bonds");
     let n = s["particles"].as_u64().unwrap() as usize;
     let last = &bonds[bonds.len() - n..];
     let plates = &last[n - PLATES * SIZE..];

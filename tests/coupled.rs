@@ -21,14 +21,6 @@ fn run(dir: &Path, name: &str, text: &str, threads: &str) -> (PathBuf, serde_jso
     (out, json)
 }
 
-fn series(path: &Path, name: &str) -> Vec<f64> {
-    let file = netcdf::open(path).unwrap();
-    file.variable(name)
-        .unwrap_or_else(|| panic!("no {name} in {}", path.display()))
-        .get_values::<f64, _>(..)
-        .unwrap()
-}
-
 /// Per-atom values of frame `frame` (negative: from the end).
 fn frame_values(path: &Path, name: &str, frame: isize) -> Vec<f64> {
     let file = netcdf::open(path).unwrap();
@@ -109,8 +101,8 @@ fn the_first_law_holds_across_the_units_for_n_1_10_100() {
                 .replace("SCHEME", scheme)
                 .replace("RATIO", &n.to_string());
             let (out, s) = run(&dir, &format!("{scheme}-{n}"), &text, "2");
-            let balance = series(&out, "coupled_energy_balance");
-            let kinetic = series(&out, "kinetic_energy");
+            let balance = common::values(&out, "coupled_energy_balance");
+            let kinetic = common::values(&out, "kinetic_energy");
             let e0 = balance[0];
             assert!(
                 (e0 - kinetic[0]).abs() <= 1e-12 * e0,
@@ -128,7 +120,7 @@ fn the_first_law_holds_across_the_units_for_n_1_10_100() {
             // dissipated: the coupling adds nothing but round-off
             // (to the round-off of Σ C_i T_i, the number the heat is taken from)
             let content: f64 = frame_values(&out, "mass", 0).iter().sum::<f64>() * 800.0 * 300.0;
-            let mechanical = series(&out, "energy_balance");
+            let mechanical = common::values(&out, "energy_balance");
             for (f, (b, m)) in balance.iter().zip(&mechanical).enumerate() {
                 assert!(
                     (b - m).abs() <= 1e-14 * content,
@@ -311,7 +303,7 @@ ratio = 20
 fn a_heated_free_disc_grows_by_beta_delta_t_r() {
     let dir = scratch("heated");
     let (out, _) = run(&dir, "heated", HEATED, "1");
-    let time = series(&out, "time");
+    let time = common::values(&out, "time");
     let file = netcdf::open(&out).unwrap();
     let frames = file.dimension("frame").unwrap().len();
     assert_eq!(frames, 21);

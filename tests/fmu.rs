@@ -40,14 +40,6 @@ fn run(scene: &Path, out: &Path, units: &str) {
     assert!(o.status.success(), "{units}: {}", stderr(&o));
 }
 
-fn values(path: &Path, name: &str) -> Vec<f64> {
-    let file = netcdf::open(path).unwrap();
-    file.variable(name)
-        .unwrap_or_else(|| panic!("no {name} in {}", path.display()))
-        .get_values::<f64, _>(..)
-        .unwrap()
-}
-
 #[test]
 fn shared_libraries_give_the_in_process_result_bit_for_bit() {
     let dir = scratch("identical");
@@ -63,7 +55,10 @@ fn shared_libraries_give_the_in_process_result_bit_for_bit() {
         "radius",
         "temperature",
     ] {
-        let (a, b) = (values(&inprocess, name), values(&shared, name));
+        let (a, b) = (
+            common::values(&inprocess, name),
+            common::values(&shared, name),
+        );
         assert_eq!(a.len(), b.len(), "{name}: lengths");
         assert!(!a.is_empty(), "{name}: empty");
         let differing = a
@@ -74,7 +69,7 @@ fn shared_libraries_give_the_in_process_result_bit_for_bit() {
         assert_eq!(differing, 0, "{name}: {differing} values differ");
     }
     // the run did something: the third body heated up
-    let t = values(&shared, "temperature");
+    let t = common::values(&shared, "temperature");
     assert!(t.iter().cloned().fold(0.0, f64::max) > 293.2);
     assert!(
         !dir.join("shared.units").exists(),
@@ -184,8 +179,9 @@ fn the_oscillation_warning_crosses_the_c_abi_once_with_the_in_process_text() {
         assert_eq!(o, &inprocess["thermal"]["maximum_principle"], "{o}");
         assert_eq!(o["steps"].as_u64(), Some(4), "{o}");
         assert_eq!(w_shared, w_in);
-        let temperature =
-            |units: &str| values(&dir.join(format!("{integrator}-{units}.nc")), "temperature");
+        let temperature = |units: &str| {
+            common::values(&dir.join(format!("{integrator}-{units}.nc")), "temperature")
+        };
         assert_eq!(temperature("shared"), temperature("inprocess"));
         if integrator == "crank_nicolson" {
             assert_eq!(w_shared.len(), 1, "{err_shared}");

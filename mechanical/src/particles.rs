@@ -67,9 +67,14 @@ impl ParticleSet {
     /// `index[id]` = current index of the particle with that id.
     pub fn index_of_id(&self) -> Vec<u32> {
         let mut index = vec![0u32; self.len()];
+        self.fill_index_of_id(&mut index);
+        index
+    }
+
+    /// [`Self::index_of_id`] into a slice of the particle count, without allocating.
+    pub fn fill_index_of_id(&self, index: &mut [u32]) {
         for (i, &id) in self.id.iter().enumerate() {
             index[id as usize] = i as u32;
         }
-        index
     }
 }

@@ -433,9 +433,7 @@ impl MechanicalUnit {
 
     /// The storage index of each id, after a step that may have reordered the particles.
     fn refresh_index(&mut self) {
-        for (i, &id) in self.solver.particles().id.iter().enumerate() {
-            self.index[id as usize] = i as u32;
-        }
+        self.solver.particles().fill_index_of_id(&mut self.index);
     }
 
     /// Records an overflow of P (and empties the list) or clears the record.

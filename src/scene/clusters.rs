@@ -183,16 +183,7 @@ pub(crate) fn place(sec: &Section, c: &ClusterBody, cx: &Context) -> Result<Plac
     let axes: &[usize] = if cx.two_d { &[0, 2] } else { &[0, 1, 2] };
     if cx.two_d {
         for l in [lower, upper] {
-            if l.v[1] != 0.0 {
-                return Err(sec.err_at(
-                    &format!("{}[1]", l.key),
-                    l.line,
-                    format!(
-                        "a 2D scene lies in the x–z plane: y must be 0, got {}",
-                        num(l.v[1])
-                    ),
-                ));
-            }
+            super::cutting::y_zero(sec, l)?;
         }
         if c.orientation.v == "y" {
             return Err(sec.err_at(

@@ -165,7 +165,8 @@ fn two_d_only(sec: &Section, two_d: bool, what: &str) -> Result<(), SceneError> 
     }
 }
 
-fn y_zero(sec: &Section, l: &Loc<[f64; 3]>) -> Result<(), SceneError> {
+/// Refuses a point off the x–z plane of a 2D scene, at its key.
+pub(crate) fn y_zero(sec: &Section, l: &Loc<[f64; 3]>) -> Result<(), SceneError> {
     if l.v[1] != 0.0 {
         return Err(sec.err_at(
             &format!("{}[1]", l.key),

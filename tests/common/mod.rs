@@ -22,6 +22,15 @@ pub fn scratch(suite: &str, name: &str) -> PathBuf {
     dir
 }
 
+/// Every value of variable `name` of a trajectory, flattened.
+pub fn values(path: &Path, name: &str) -> Vec<f64> {
+    let file = netcdf::open(path).unwrap();
+    file.variable(name)
+        .unwrap_or_else(|| panic!("no {name} in {}", path.display()))
+        .get_values::<f64, _>(..)
+        .unwrap()
+}
+
 /// Writes `text` as `dir/scene.toml`.
 pub fn write_scene(dir: &Path, text: &str) -> PathBuf {
     let path = dir.join("scene.toml");

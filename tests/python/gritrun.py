@@ -45,16 +45,25 @@ velocities = {velocities}
 step_fraction = 0.05
 
 [stop]
-end_time = 2.0e-4
+{stop}
 
 [output]
-every = 100
+every = {every}
 """
 
 
-def scene_text(radius: float = RADIUS) -> str:
+def scene_text(
+    radius: float = RADIUS,
+    positions: list = POSITIONS,
+    stop: str = "end_time = 2.0e-4",
+    every: int = 100,
+) -> str:
     return SCENE_TEMPLATE.format(
-        positions=json.dumps(POSITIONS), velocities=json.dumps(VELOCITIES), radius=radius
+        positions=json.dumps(positions),
+        velocities=json.dumps(VELOCITIES),
+        radius=radius,
+        stop=stop,
+        every=every,
     )
 
 

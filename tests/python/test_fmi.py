@@ -46,7 +46,7 @@ from fmpy.fmi2 import (
 from fmpy.logging import addLoggerProxy
 from fmpy.validation import validate_fmu
 
-from gritrun import REPO, run_grit
+from gritrun import REPO, run_grit, scene_text
 
 RTOL = 1e-12
 
@@ -54,34 +54,11 @@ RTOL = 1e-12
 # and have rebounded by step 200. No [thermal]: `grit fmu` writes only
 # mechanical.fmu, whose step is the mechanical Δt; a frame every step.
 IMPACT_STEPS = 200
-IMPACT = f"""\
-title = "fmi impact"
-
-[domain]
-dimension = 3
-gravity = [0.0, 0.0, 0.0]
-
-[[material]]
-name = "steel"
-density = 7800.0
-stiffness = 1.0e5
-damping = 0.1
-
-[[particles]]
-material = "steel"
-positions = [[0.0, 0.0, 0.0], [0.0021, 0.0, 0.0]]
-radius = 0.001
-velocities = [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]
-
-[time]
-step_fraction = 0.05
-
-[stop]
-steps = {IMPACT_STEPS}
-
-[output]
-every = 1
-"""
+IMPACT = 'title = "fmi impact"\n\n' + scene_text(
+    positions=[[0.0, 0.0, 0.0], [0.0021, 0.0, 0.0]],
+    stop=f"steps = {IMPACT_STEPS}",
+    every=1,
+)
 
 # Three particles that never move nor touch (two in a fixed group, one free at
 # rest, no gravity, 1 cm apart): no pairs, no dissipation. The fixed group is
