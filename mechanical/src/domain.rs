@@ -50,12 +50,12 @@ impl Domain {
         }
     }
 
-    /// Minimum-image form of the separation `d`.
+    /// Minimum-image form of the separation `d` ([`minimum_image_along`] on
+    /// each periodic axis).
     pub fn minimum_image(&self, mut d: Vec3) -> Vec3 {
         for a in 0..3 {
             if self.periodic[a] {
-                let l = self.length(a);
-                d[a] -= l * (d[a] / l).round();
+                d[a] = minimum_image_along(d[a], self.length(a));
             }
         }
         d
@@ -95,6 +95,15 @@ impl Domain {
         }
         code as u8
     }
+}
+
+/// Minimum image of the separation component `d` along a periodic axis of
+/// length `l`: d − l round(d / l) (Allen & Tildesley §1.5.2). The one
+/// definition of the minimum image: [`Domain::minimum_image`] and the scene
+/// generators use it.
+#[inline]
+pub fn minimum_image_along(d: f64, l: f64) -> f64 {
+    d - l * (d / l).round()
 }
 
 /// Image code of no shift.

@@ -12,6 +12,7 @@
 //! ([`setup::RuptureSpec`]), a driver of a rigid group ([`group::Driver`]).
 
 pub mod bond;
+pub mod cells;
 pub mod contact;
 pub mod critical;
 pub mod description;

@@ -9,6 +9,7 @@
 //! image shift that gives the minimum-image separation.
 
 use crate::Vec3;
+use crate::cells::CellGrid;
 use crate::contact::PairConstants;
 use crate::domain::Domain;
 use crate::error::SetupError;
@@ -38,29 +39,6 @@ pub struct PairEntry {
 pub struct PairSlot {
     pub force_j: Vec3,
     pub torque_j: Vec3,
-}
-
-/// Cell grid of one build.
-#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
-struct CellGrid {
-    origin: Vec3,
-    size: Vec3,
-    count: [usize; 3],
-}
-
-impl CellGrid {
-    #[inline]
-    fn coord(&self, x: &Vec3) -> [usize; 3] {
-        std::array::from_fn(|a| {
-            let c = ((x[a] - self.origin[a]) / self.size[a]).floor();
-            (c.max(0.0) as usize).min(self.count[a] - 1)
-        })
-    }
-
-    #[inline]
-    fn linear(&self, c: [usize; 3]) -> usize {
-        c[0] + self.count[0] * (c[1] + self.count[1] * c[2])
-    }
 }
 
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
