@@ -1,6 +1,7 @@
 //! grit: coupled thermo-mechanical discrete element solver (command line).
 
 mod bench;
+mod build;
 mod checkpoint;
 mod coupled;
 mod cutting;

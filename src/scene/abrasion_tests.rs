@@ -415,8 +415,8 @@ fn refuses_damage_tables_with_file_line_and_key() {
 fn the_new_keys_are_documented() {
     let doc = include_str!("../../docs/scenes.md");
     for (table, keys) in [
-        ("clusters", clusters::CLUSTERS_KEYS),
-        ("damage", damage::DAMAGE_KEYS),
+        ("clusters", parse::keys::<parse::file::Clusters>()),
+        ("damage", parse::keys::<parse::file::Damage>()),
     ] {
         assert!(
             doc.contains(&format!("[{table}]")),

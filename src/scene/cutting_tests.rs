@@ -244,13 +244,14 @@ fn shipped_cutting_scenes_parse_with_their_fibre_angle() {
 
 #[test]
 fn every_cutting_key_is_documented() {
-    use super::cutting::*;
+    use super::parse::file::*;
+    use super::parse::keys;
     let doc = include_str!("../../docs/scenes.md");
     for (table, keys) in [
-        ("solid.law", &solid_law_keys()[..]),
-        ("laminate", LAMINATE_KEYS),
-        ("polygon", POLYGON_KEYS),
-        ("cutting", CUTTING_KEYS),
+        ("solid.law", keys::<SolidLaw>()),
+        ("laminate", keys::<Laminate>()),
+        ("polygon", keys::<Polygon>()),
+        ("cutting", keys::<Cutting>()),
     ] {
         assert!(doc.contains(&format!("[{table}]")), "{table}");
         for key in keys {

@@ -1,12 +1,13 @@
 //! The one error type of the scene loader.
 
-use std::fmt;
+pub(crate) use crate::build::num;
 
 /// A scene file the loader refuses, located in the file.
 ///
 /// Displays as `scenarios/x.toml:17: material "steel" key 'stiffness': must be > 0, got -3`:
 /// the file, the 1-based line, the section (`context`), the key and the limit broken.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", self.shown())]
 pub struct SceneError {
     /// File name as given to [`super::parse`] or [`super::load`].
     pub file: String,
@@ -38,36 +39,21 @@ impl SceneError {
             message: message.into(),
         }
     }
-}
 
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
+    /// `file:line: context key 'key': message`, leaving out what is empty.
+    fn shown(&self) -> String {
+        let mut s = self.file.clone();
         if self.line > 0 {
-            write!(f, ":{}", self.line)?;
+            s.push_str(&format!(":{}", self.line));
         }
-        write!(f, ": ")?;
+        s.push_str(": ");
         match (self.context.is_empty(), self.key.is_empty()) {
-            (false, false) => write!(f, "{} key '{}': ", self.context, self.key)?,
-            (true, false) => write!(f, "key '{}': ", self.key)?,
-            (false, true) => write!(f, "{}: ", self.context)?,
+            (false, false) => s.push_str(&format!("{} key '{}': ", self.context, self.key)),
+            (true, false) => s.push_str(&format!("key '{}': ", self.key)),
+            (false, true) => s.push_str(&format!("{}: ", self.context)),
             (true, true) => {}
         }
-        write!(f, "{}", self.message)
-    }
-}
-
-impl std::error::Error for SceneError {}
-
-/// Formats a number for a message: plain for ordinary magnitudes, scientific
-/// otherwise (`-3`, `0.25`, `1e-6`, `2.5e9`).
-pub(crate) fn num(x: f64) -> String {
-    // 9 significant digits: enough to show a value as written, not round-off.
-    let x: f64 = format!("{x:.8e}").parse().unwrap_or(x);
-    let a = x.abs();
-    if x == 0.0 || (1e-4..1e6).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
+        s.push_str(&self.message);
+        s
     }
 }

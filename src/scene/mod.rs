@@ -2,24 +2,36 @@
 //!
 //! [`load`] / [`parse`] read a scene (schema in `docs/scenes.md`), refuse
 //! anything wrong with a [`SceneError`] that names the file, the line, the key
-//! and the limit broken, generate the particles of `[[lattice]]` and
-//! `[[packing]]` blocks, and keep a [`SceneSource`] so that errors the solver
-//! finds later (a [`grit_mechanical::SetupError`]) can be located in the file
-//! too ([`SceneSource::locate`]).
+//! and the limit broken, generate the particles of the blocks, and keep a
+//! [`SceneSource`] so that errors the solver finds later (a
+//! [`grit_mechanical::SetupError`]) can be located in the file too
+//! ([`SceneSource::locate`]).
+//!
+//! Module map — four stages, each using only the ones before it and the
+//! shared types:
+//! 1. [`parse`]: serde types of the file's shape with spans, and an index of
+//!    where each table and key is (TOML syntax, unknown keys, wrong types);
+//! 2. [`resolve`]: required keys, one-key limits, defaults, names → indices;
+//!    particle blocks become plans holding their generator's spec;
+//! 3. [`build`]: the particles, made by the generators of `crate::build`, and
+//!    the solver's set-up;
+//! 4. [`check`]: 2D rules, the periodic box, overlaps, rules across tables.
+//!
+//! Shared: [`error`] (the one error type), [`source`] (where things came
+//! from), [`types`], [`thermal`], [`damage`], [`cutting`], [`study`] (the
+//! settings of a loaded scene).
 
-mod clusters;
+mod build;
+mod check;
 mod cutting;
 mod damage;
-mod dense;
 mod error;
-mod generate;
-mod laminate;
-mod locate;
-mod reader;
-mod schema;
+mod parse;
+mod resolve;
+mod source;
 mod study;
 mod thermal;
-mod validate;
+mod types;
 
 #[cfg(test)]
 mod abrasion_tests;
@@ -30,86 +42,20 @@ mod tests;
 #[cfg(test)]
 mod thermal_tests;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 pub use cutting::CuttingSettings;
 pub use damage::{DamageSettings, Surface};
 pub use error::SceneError;
 #[allow(unused_imports)]
-pub use locate::{ParticleOrigin, SceneSource};
+pub use source::{ParticleOrigin, SceneSource};
 pub use study::StudyResult;
 #[allow(unused_imports)]
 pub use thermal::{
     CommunicationStep, CouplingSettings, GroupValue, Monitor, ParticleSelection, ThermalScene,
 };
-
-/// Labels of the scene's consistent unit set. Nothing is converted: the
-/// numbers of the file are used as they are, and these labels go to the output.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Units {
-    pub length: String,
-    pub mass: String,
-    pub time: String,
-    /// Given, or derived: `{mass}*{length}/{time}^2`.
-    pub force: String,
-    /// Given, or derived: `{mass}*{length}^2/{time}^2`.
-    pub energy: String,
-    /// Given, or derived: `{length}/{time}`.
-    pub velocity: String,
-}
-
-impl Default for Units {
-    fn default() -> Self {
-        Units::derived("m", "kg", "s")
-    }
-}
-
-impl Units {
-    /// The labels derived from a length, a mass and a time label.
-    pub fn derived(length: &str, mass: &str, time: &str) -> Self {
-        Units {
-            length: length.to_string(),
-            mass: mass.to_string(),
-            time: time.to_string(),
-            force: format!("{mass}*{length}/{time}^2"),
-            energy: format!("{mass}*{length}^2/{time}^2"),
-            velocity: format!("{length}/{time}"),
-        }
-    }
-}
-
-/// When a run stops: at the first condition met. At least one is set.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct StopConditions {
-    /// Simulated time.
-    pub end_time: Option<f64>,
-    /// Number of steps.
-    pub steps: Option<u64>,
-    /// Number of broken bonds, all solids together.
-    pub broken_bonds: Option<u64>,
-    /// (solid index in `MechanicalSetup::solids`, count): stop once that many of
-    /// the solid's particles have lost all their bonds.
-    pub detached: Option<(usize, u64)>,
-}
-
-/// What the run writes.
-#[derive(Debug, Clone, PartialEq)]
-pub struct OutputSettings {
-    /// Steps between frames; frame 0 and the final state are always written.
-    pub every: u64,
-    /// Default output file, resolved against the scene file's folder.
-    pub file: Option<PathBuf>,
-    /// The friction coefficient to record, if asked.
-    pub friction: Option<Friction>,
-}
-
-/// μ = |F_sliding| / |F_normal| of the contact and joint force on a group.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Friction {
-    pub group: usize,
-    pub normal_axis: usize,
-    pub sliding_axis: usize,
-}
+#[allow(unused_imports)]
+pub use types::{Friction, OutputSettings, StopConditions, Units};
 
 /// A loaded, checked scene.
 #[derive(Debug, Clone, PartialEq)]
@@ -145,5 +91,27 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
 /// Parses and checks a scene given as text; `file_name` is used in messages,
 /// for the default title and to resolve `output.file`.
 pub fn parse(source: &str, file_name: &str) -> Result<Scene, SceneError> {
-    validate::build(source, file_name)
+    let parsed = parse::parse(source, file_name)?;
+    let resolved = resolve::resolve(&parsed, file_name)?;
+    let built = build::build(&parsed, source, &resolved)?;
+    let checked = check::check(&parsed, &resolved, &built)?;
+    let build::Built {
+        blocks,
+        setup,
+        source,
+    } = built;
+    drop(blocks);
+    Ok(Scene {
+        setup,
+        units: resolved.units,
+        stop: resolved.stop,
+        output: resolved.output,
+        title: resolved.title,
+        source,
+        thermal: resolved.thermal,
+        coupling: resolved.coupling,
+        damage: checked.damage,
+        cutting: checked.cutting,
+        study: checked.study,
+    })
 }

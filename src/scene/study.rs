@@ -1,16 +1,9 @@
 //! `[study]`: the results a speed–accuracy study (`grit study`, src/study.rs)
 //! compares between settings, checked against what the scene records.
 
-use toml_edit::Table;
-
-use super::OutputSettings;
 use super::damage::DamageSettings;
-use super::error::SceneError;
-use super::reader::{Cx, expected_one_of};
-use super::schema::section;
 use super::thermal::ThermalScene;
-
-pub(crate) const STUDY_KEYS: &[&str] = &["results"];
+use super::types::OutputSettings;
 
 /// One quantity a study compares between settings (docs/speed-accuracy.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,7 +54,7 @@ impl StudyResult {
     }
 
     /// What the scene lacks for this result, if anything.
-    fn missing(
+    pub(crate) fn missing(
         self,
         output: &OutputSettings,
         thermal: Option<&ThermalScene>,
@@ -95,50 +88,6 @@ impl StudyResult {
             .filter(|r| r.missing(output, thermal, damage).is_none())
             .collect()
     }
-}
-
-/// Reads `[study]`: the results asked for, each once and each recorded by the
-/// scene; without the table, [`StudyResult::defaults`].
-pub(crate) fn study(
-    cx: &Cx,
-    root: &Table,
-    output: &OutputSettings,
-    thermal: Option<&ThermalScene>,
-    damage: Option<&DamageSettings>,
-) -> Result<Vec<StudyResult>, SceneError> {
-    let Some(sec) = section(cx, root, "study", STUDY_KEYS)? else {
-        return Ok(StudyResult::defaults(output, thermal, damage));
-    };
-    let Some(list) = sec.string_list("results")? else {
-        return Ok(StudyResult::defaults(output, thermal, damage));
-    };
-    if list.v.is_empty() {
-        return Err(sec.err_at(&list.key, list.line, "give at least one result"));
-    }
-    let names: Vec<&str> = StudyResult::ALL.iter().map(|r| r.name()).collect();
-    let mut results = Vec::new();
-    for (i, name) in list.v.iter().enumerate() {
-        let (key, line) = (list.elem_key(i), list.elem_line(i));
-        let Some(k) = names.iter().position(|n| n == name) else {
-            return Err(sec.err_at(
-                &key,
-                line,
-                format!(
-                    "unknown result \"{name}\"; {}",
-                    expected_one_of(name, &names)
-                ),
-            ));
-        };
-        let r = StudyResult::ALL[k];
-        if results.contains(&r) {
-            return Err(sec.err_at(&key, line, format!("\"{name}\" is listed twice")));
-        }
-        if let Some(why) = r.missing(output, thermal, damage) {
-            return Err(sec.err_at(&key, line, format!("\"{name}\" {why}")));
-        }
-        results.push(r);
-    }
-    Ok(results)
 }
 
 #[cfg(test)]

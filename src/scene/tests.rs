@@ -1,8 +1,8 @@
 use grit_mechanical::SetupError;
 use grit_mechanical::setup::{Dimension, Motion, RuptureSpec, TimeStep};
 
-use super::generate::{self, LatticeKind, PackingSpec, Periodicity, RadiusLaw, Target};
 use super::*;
+use crate::build::{self as generate, LatticeKind, PackingSpec, Periodicity, RadiusLaw, Target};
 
 const IMPACT: &str = include_str!("../../scenarios/impact.toml");
 const COLUMN: &str = include_str!("../../scenarios/column.toml");
@@ -231,33 +231,37 @@ fn the_example_of_the_docs_parses() {
 
 #[test]
 fn every_key_is_documented() {
-    use super::schema::*;
+    use super::parse::file::*;
+    use super::parse::file_thermal::*;
+    use super::parse::keys;
     let doc = include_str!("../../docs/scenes.md");
-    use super::thermal::*;
     let tables: [(&str, &[&str]); 21] = [
-        ("top", TOP_KEYS),
-        ("units", UNITS_KEYS),
-        ("domain", DOMAIN_KEYS),
-        ("time", TIME_KEYS),
-        ("neighbour", NEIGHBOUR_KEYS),
-        ("stop", STOP_KEYS),
-        ("detached", DETACHED_KEYS),
-        ("output", OUTPUT_KEYS),
-        ("material", MATERIAL_KEYS),
-        ("interaction", INTERACTION_KEYS),
-        ("group", GROUP_KEYS),
-        ("solid", SOLID_KEYS),
-        ("lattice", LATTICE_KEYS),
-        ("packing", PACKING_KEYS),
-        ("thermal", THERMAL_KEYS),
-        ("thermal.material", THERMAL_MATERIAL_KEYS),
-        ("thermal.imposed", IMPOSED_KEYS),
-        ("thermal.flux", FLUX_KEYS),
-        ("thermal.solid", THERMAL_SOLID_KEYS),
-        ("coupling", COUPLING_KEYS),
-        ("study", super::study::STUDY_KEYS),
+        ("top", keys::<SceneFile>()),
+        ("units", keys::<Units>()),
+        ("domain", keys::<Domain>()),
+        ("time", keys::<Time>()),
+        ("neighbour", keys::<Neighbour>()),
+        ("stop", keys::<Stop>()),
+        ("detached", keys::<Detached>()),
+        ("output", keys::<Output>()),
+        ("material", keys::<Material>()),
+        ("interaction", keys::<Interaction>()),
+        ("group", keys::<Group>()),
+        ("solid", keys::<Solid>()),
+        ("lattice", keys::<Lattice>()),
+        ("packing", keys::<Packing>()),
+        ("thermal", keys::<Thermal>()),
+        ("thermal.material", keys::<ThermalMaterial>()),
+        ("thermal.imposed", keys::<Imposed>()),
+        ("thermal.flux", keys::<Flux>()),
+        ("thermal.solid", keys::<ThermalSolid>()),
+        ("coupling", keys::<Coupling>()),
+        ("study", keys::<Study>()),
     ];
-    for (table, keys) in tables.into_iter().chain([("particles", PARTICLES_KEYS)]) {
+    for (table, keys) in tables
+        .into_iter()
+        .chain([("particles", keys::<Particles>())])
+    {
         for key in keys {
             assert!(
                 doc.contains(&format!("`{key}`"))
@@ -1324,7 +1328,7 @@ fn never_panics_on_mangled_scenes() {
 
 // ---------------------------------------------------------------- dense packings
 
-use super::dense::{self, Relaxation};
+use crate::build::dense::{self, Relaxation};
 
 /// The largest overlap of a set of particles, as a fraction of the smaller
 /// radius of its pair (all pairs, by minimum image on periodic axes).

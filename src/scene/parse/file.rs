@@ -1,0 +1,415 @@
+//! The shape of a scene file (docs/scenes.md): one struct per table, one
+//! field per key, in the order the "did you mean" hints list them. Every
+//! value is optional here; what is required, the limits and the names are
+//! the later stages' business.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::values::{Choice, Count3, Flag, Int, List, Num, Str, Table, Tables, Triple};
+
+type V<T> = Option<Spanned<T>>;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SceneFile {
+    pub title: V<Str>,
+    pub units: Option<Table<Units>>,
+    pub domain: Option<Table<Domain>>,
+    pub time: Option<Table<Time>>,
+    pub neighbour: Option<Table<Neighbour>>,
+    pub stop: Option<Table<Stop>>,
+    pub output: Option<Table<Output>>,
+    #[serde(default)]
+    pub material: Tables<Material>,
+    #[serde(default)]
+    pub interaction: Tables<Interaction>,
+    #[serde(default)]
+    pub group: Tables<Group>,
+    #[serde(default)]
+    pub solid: Tables<Solid>,
+    #[serde(default)]
+    pub particles: Tables<Particles>,
+    #[serde(default)]
+    pub lattice: Tables<Lattice>,
+    #[serde(default)]
+    pub packing: Tables<Packing>,
+    #[serde(default)]
+    pub clusters: Tables<Clusters>,
+    pub damage: Option<Table<Damage>>,
+    pub thermal: Option<Table<Thermal>>,
+    pub coupling: Option<Table<Coupling>>,
+    #[serde(default)]
+    pub laminate: Tables<Laminate>,
+    #[serde(default)]
+    pub polygon: Tables<Polygon>,
+    pub cutting: Option<Table<Cutting>>,
+    pub study: Option<Table<Study>>,
+}
+
+/// `"x"`, `"y"` or `"z"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Units {
+    pub length: V<Str>,
+    pub mass: V<Str>,
+    pub time: V<Str>,
+    pub force: V<Str>,
+    pub energy: V<Str>,
+    pub velocity: V<Str>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Domain {
+    pub dimension: V<Int>,
+    pub periodic: V<List<Choice<Axis>>>,
+    pub lower: V<Triple>,
+    pub upper: V<Triple>,
+    pub gravity: V<Triple>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Time {
+    pub step_fraction: V<Num>,
+    pub step: V<Num>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Neighbour {
+    pub skin: V<Num>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Stop {
+    pub end_time: V<Num>,
+    pub steps: V<Int>,
+    pub broken_bonds: V<Int>,
+    pub detached: Option<Table<Detached>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Detached {
+    pub solid: V<Str>,
+    pub count: V<Int>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Output {
+    pub every: V<Int>,
+    pub file: V<Str>,
+    pub friction_group: V<Str>,
+    pub normal_axis: V<Choice<Axis>>,
+    pub sliding_axis: V<Choice<Axis>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Material {
+    pub name: V<Str>,
+    pub density: V<Num>,
+    pub stiffness: V<Num>,
+    pub damping: V<Num>,
+    pub adhesion: V<Num>,
+    pub friction: V<Num>,
+    pub tangential_stiffness: V<Num>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Interaction {
+    pub materials: V<List<Str>>,
+    pub stiffness: V<Num>,
+    pub damping: V<Num>,
+    pub adhesion: V<Num>,
+    pub friction: V<Num>,
+    pub tangential_stiffness: V<Num>,
+}
+
+/// The contact keys of a `[[material]]` or an `[[interaction]]`.
+pub(crate) struct ContactKeys<'a> {
+    pub stiffness: &'a V<Num>,
+    pub damping: &'a V<Num>,
+    pub adhesion: &'a V<Num>,
+    pub friction: &'a V<Num>,
+    pub tangential_stiffness: &'a V<Num>,
+}
+
+/// The contact keys of a table that has them.
+macro_rules! contact_keys {
+    ($($t:ty),*) => {$(
+        impl $t {
+            pub fn contact(&self) -> ContactKeys<'_> {
+                ContactKeys {
+                    stiffness: &self.stiffness,
+                    damping: &self.damping,
+                    adhesion: &self.adhesion,
+                    friction: &self.friction,
+                    tangential_stiffness: &self.tangential_stiffness,
+                }
+            }
+        }
+    )*};
+}
+contact_keys!(Material, Interaction);
+
+/// `motion` of a `[[group]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum MotionKind {
+    Free,
+    Fixed,
+    Velocity,
+    Force,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Group {
+    pub name: V<Str>,
+    pub motion: V<Choice<MotionKind>>,
+    pub velocity: V<Triple>,
+    pub axis: V<Choice<Axis>>,
+    pub force: V<Num>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Solid {
+    pub name: V<Str>,
+    pub tolerance: V<Num>,
+    pub stiffness: V<Num>,
+    pub tangential_stiffness: V<Num>,
+    pub damping: V<Num>,
+    pub yield_force: V<Num>,
+    pub normal_rupture: V<Num>,
+    pub tangential_rupture: V<Num>,
+    pub unbreakable: V<Flag>,
+    #[serde(default)]
+    pub law: Tables<SolidLaw>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SolidLaw {
+    pub name: V<Str>,
+    pub materials: V<List<Str>>,
+    pub stiffness: V<Num>,
+    pub tangential_stiffness: V<Num>,
+    pub damping: V<Num>,
+    pub yield_force: V<Num>,
+    pub normal_rupture: V<Num>,
+    pub tangential_rupture: V<Num>,
+    pub unbreakable: V<Flag>,
+}
+
+/// The joint-law keys of a `[[solid]]` or a `[[solid.law]]`.
+pub(crate) struct BondKeys<'a> {
+    pub stiffness: &'a V<Num>,
+    pub tangential_stiffness: &'a V<Num>,
+    pub damping: &'a V<Num>,
+    pub yield_force: &'a V<Num>,
+    pub normal_rupture: &'a V<Num>,
+    pub tangential_rupture: &'a V<Num>,
+    pub unbreakable: &'a V<Flag>,
+}
+
+/// The joint-law keys of a table that has them.
+macro_rules! bond_keys {
+    ($($t:ty),*) => {$(
+        impl $t {
+            pub fn bond(&self) -> BondKeys<'_> {
+                BondKeys {
+                    stiffness: &self.stiffness,
+                    tangential_stiffness: &self.tangential_stiffness,
+                    damping: &self.damping,
+                    yield_force: &self.yield_force,
+                    normal_rupture: &self.normal_rupture,
+                    tangential_rupture: &self.tangential_rupture,
+                    unbreakable: &self.unbreakable,
+                }
+            }
+        }
+    )*};
+}
+bond_keys!(Solid, SolidLaw);
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Particles {
+    pub material: V<Str>,
+    pub group: V<Str>,
+    pub solid: V<Str>,
+    pub positions: V<List<Triple>>,
+    pub radius: V<Num>,
+    pub radii: V<List<Num>>,
+    pub velocity: V<Triple>,
+    pub velocities: V<List<Triple>>,
+    pub angular_velocity: V<Triple>,
+    pub angular_velocities: V<List<Triple>>,
+}
+
+/// `kind` of a `[[lattice]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum LatticeName {
+    Square,
+    Hexagonal,
+    Cubic,
+    Fcc,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Lattice {
+    pub material: V<Str>,
+    pub group: V<Str>,
+    pub solid: V<Str>,
+    pub kind: V<Choice<LatticeName>>,
+    pub origin: V<Triple>,
+    pub count: V<Count3>,
+    pub radius: V<Num>,
+    pub spacing: V<Num>,
+    pub velocity: V<Triple>,
+    pub angular_velocity: V<Triple>,
+}
+
+/// `method` of a `[[packing]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum MethodName {
+    Rsa,
+    Dense,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Packing {
+    pub material: V<Str>,
+    pub group: V<Str>,
+    pub solid: V<Str>,
+    pub lower: V<Triple>,
+    pub upper: V<Triple>,
+    pub radius: V<Num>,
+    pub radius_min: V<Num>,
+    pub radius_max: V<Num>,
+    pub count: V<Int>,
+    pub volume_fraction: V<Num>,
+    pub seed: V<Int>,
+    pub method: V<Choice<MethodName>>,
+    pub max_attempts: V<Int>,
+    pub max_iterations: V<Int>,
+    pub velocity: V<Triple>,
+    pub angular_velocity: V<Triple>,
+}
+
+/// `orientation` of a `[[clusters]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum OrientationName {
+    Random,
+    X,
+    Y,
+    Z,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Clusters {
+    pub material: V<Str>,
+    pub group: V<Str>,
+    pub solid: V<Str>,
+    pub lower: V<Triple>,
+    pub upper: V<Triple>,
+    pub radius: V<Num>,
+    pub size: V<Int>,
+    pub count: V<Int>,
+    pub seed: V<Int>,
+    pub orientation: V<Choice<OrientationName>>,
+    pub max_attempts: V<Int>,
+    pub velocity: V<Triple>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Damage {
+    pub solid: V<Str>,
+    pub axis: V<Choice<Axis>>,
+    pub surface: V<Choice<crate::scene::damage::Surface>>,
+    pub bins: V<Int>,
+    pub max_depth: V<Num>,
+}
+
+/// `kind` of a `[[laminate]]` or a `[[polygon]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum PlaneLattice {
+    Hexagonal,
+    Square,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Laminate {
+    pub lower: V<Triple>,
+    pub upper: V<Triple>,
+    pub radius: V<Num>,
+    pub kind: V<Choice<PlaneLattice>>,
+    pub angle: V<Num>,
+    pub pattern: V<Str>,
+    pub fibre_material: V<Str>,
+    pub matrix_material: V<Str>,
+    pub solid: V<Str>,
+    pub group: V<Str>,
+    pub base_group: V<Str>,
+    pub base_bottom: V<Num>,
+    pub base_left: V<Num>,
+    pub base_right: V<Num>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Polygon {
+    pub material: V<Str>,
+    pub group: V<Str>,
+    pub solid: V<Str>,
+    pub vertices: V<List<Triple>>,
+    pub radius: V<Num>,
+    pub kind: V<Choice<PlaneLattice>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Cutting {
+    pub tool: V<Str>,
+    pub workpiece: V<Str>,
+    pub base: V<Str>,
+    pub fibre_laws: V<List<Str>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Study {
+    pub results: V<List<Str>>,
+}
+
+pub(crate) use super::file_thermal::{Coupling, Thermal};

@@ -1,0 +1,218 @@
+//! Stage 2, resolve: every table read into the solver's terms — required
+//! keys, the limits of one key at a time, defaults, keys that exclude one
+//! another, and names turned into indices ("material \"x\" is not defined;
+//! did you mean …"). Nothing is generated yet: particle blocks become
+//! [`BlockPlan`]s holding their generator's spec.
+
+mod blocks;
+mod bodies;
+mod extras;
+mod generated;
+mod materials;
+mod names;
+mod settings;
+mod thermal;
+
+use grit_mechanical::setup::{GroupSpec, InteractionSpec, MaterialSpec, SolidSpec, TimeStep};
+
+pub(crate) use blocks::{BlockPlan, Body, Ids, PerParticle};
+pub(crate) use bodies::v3;
+pub(crate) use extras::{CuttingPlan, DamagePlan};
+use names::Names;
+pub(crate) use settings::DomainPlan;
+
+use super::error::SceneError;
+use super::parse::file::Axis;
+use super::parse::{Loc, Parsed, Section};
+use super::source::SectionInfo;
+use super::study::StudyResult;
+use super::thermal::{CouplingSettings, ThermalScene};
+use super::types::{Friction, OutputSettings, StopConditions, Units};
+use crate::build::MAX_PARTICLES;
+
+/// A scene read and resolved, its particles still to be made.
+pub(crate) struct Resolved<'p> {
+    pub title: String,
+    pub units: Units,
+    pub domain: DomainPlan,
+    pub time_step: TimeStep,
+    /// Verlet skin, × the mean radius.
+    pub skin_fraction: f64,
+    pub stop: StopConditions,
+    pub output: OutputSettings,
+    /// The friction coefficient's axes as given (checked with the domain).
+    pub friction_axes: Option<(Loc<Axis>, Loc<Axis>)>,
+    pub materials: Vec<MaterialSpec>,
+    pub interactions: Vec<InteractionSpec>,
+    pub groups: Vec<GroupSpec>,
+    pub solids: Vec<SolidSpec>,
+    /// In file order.
+    pub blocks: Vec<BlockPlan<'p>>,
+    pub thermal: Option<ThermalScene>,
+    pub coupling: Option<CouplingSettings>,
+    pub damage: Option<DamagePlan>,
+    pub cutting: Option<CuttingPlan>,
+    /// `[study] results`, if given.
+    pub study: Option<Vec<Loc<StudyResult>>>,
+    /// Where the scene's tables are, for [`super::source::SceneSource`].
+    pub infos: Infos,
+}
+
+/// The places of the tables errors found later are located in.
+pub(crate) struct Infos {
+    pub sections: Vec<(&'static str, SectionInfo)>,
+    pub materials: Vec<SectionInfo>,
+    pub interactions: Vec<SectionInfo>,
+    pub groups: Vec<SectionInfo>,
+    pub solids: Vec<SectionInfo>,
+}
+
+fn infos(secs: &[Section]) -> Vec<SectionInfo> {
+    secs.iter().map(|s| s.info.clone()).collect()
+}
+
+/// Reads and resolves the parsed scene `p` (named `file_name`).
+pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>, SceneError> {
+    let title = settings::title(p, file_name);
+    let units = settings::units(p)?;
+    let domain = settings::domain(p)?;
+    let time_step = settings::time_step(p)?;
+    let skin_fraction = settings::skin_fraction(p)?;
+    let (mut stop, detached) = settings::stop(p)?;
+    let mut output = settings::output(p, file_name)?;
+
+    let (materials, material_secs) = materials::materials(p)?;
+    let mut names = Names {
+        materials: materials.iter().map(|m| m.name.clone()).collect(),
+        ..Names::default()
+    };
+    let (interactions, interaction_secs) = materials::interactions(p, &names.materials())?;
+    let (groups, group_secs) = bodies::groups(p)?;
+    names.groups = groups.iter().map(|g| g.name.clone()).collect();
+    let (solid_plans, solid_secs) = bodies::solids(p)?;
+    names.solids = solid_plans.iter().map(|s| s.name.clone()).collect();
+    let laws = bodies::solid_laws(p, &solid_plans, &solid_secs, &names.materials())?;
+    if let Some((solid, count)) = &detached {
+        let sec = Section::sub(&p.cx, &p.index, "stop", "detached").expect("[stop] detached");
+        stop.detached = Some((
+            names::resolve(&sec, solid, "solid", &names.solids())?,
+            *count,
+        ));
+    }
+
+    let thermal = thermal::thermal(p, &names)?;
+    let coupling = thermal::coupling(p, thermal.is_some())?;
+    let mut friction_axes = None;
+    if let Some((group, normal, sliding)) = settings::friction_keys(p)? {
+        let sec = Section::at(&p.cx, &p.index, "output").expect("[output]");
+        output.friction = Some(Friction {
+            group: names::resolve(&sec, &group, "group", &names.groups())?,
+            normal_axis: normal.v.index(),
+            sliding_axis: sliding.v.index(),
+        });
+        friction_axes = Some((normal, sliding));
+    }
+
+    let tolerances: Vec<f64> = solid_plans.iter().map(|s| s.tolerance).collect();
+    let blocks = blocks_in_file_order(p, &names, domain.two_d, &tolerances)?;
+    let solids: Vec<SolidSpec> = solid_plans
+        .into_iter()
+        .zip(laws)
+        .map(|(s, pair_laws)| SolidSpec {
+            name: s.name,
+            bond: s.bond,
+            tolerance: s.tolerance,
+            pair_laws,
+        })
+        .collect();
+    let damage = extras::damage(p, &names)?;
+    let cutting = extras::cutting(p, &names, &solids)?;
+    let study = extras::study(p)?;
+
+    let mut sections = Vec::new();
+    for name in ["units", "domain", "time", "neighbour", "stop", "output"] {
+        if let Some(info) = p.index.get(name) {
+            sections.push((name, info.clone()));
+        }
+    }
+    Ok(Resolved {
+        title,
+        units,
+        domain,
+        time_step,
+        skin_fraction,
+        stop,
+        output,
+        friction_axes,
+        materials,
+        interactions,
+        groups,
+        solids,
+        blocks,
+        thermal,
+        coupling,
+        damage,
+        cutting,
+        study,
+        infos: Infos {
+            sections,
+            materials: infos(&material_secs),
+            interactions: infos(&interaction_secs),
+            groups: infos(&group_secs),
+            solids: infos(&solid_secs),
+        },
+    })
+}
+
+/// Every particle block, read and resolved, in file order; refused when
+/// there is none, or when they would make more than [`MAX_PARTICLES`].
+fn blocks_in_file_order<'p>(
+    p: &'p Parsed,
+    names: &Names,
+    two_d: bool,
+    tolerances: &[f64],
+) -> Result<Vec<BlockPlan<'p>>, SceneError> {
+    let f = &p.file;
+    let mut out = Vec::new();
+    for i in 0..f.particles.0.len() {
+        out.push(blocks::particles(p, i, names)?);
+    }
+    for i in 0..f.lattice.0.len() {
+        out.push(blocks::lattice(p, i, names)?);
+    }
+    for i in 0..f.packing.0.len() {
+        out.push(blocks::packing(p, i, names, two_d)?);
+    }
+    for i in 0..f.clusters.0.len() {
+        out.push(generated::clusters(p, i, names, two_d, tolerances)?);
+    }
+    for i in 0..f.laminate.0.len() {
+        out.push(generated::laminate(p, i, names)?);
+    }
+    for i in 0..f.polygon.0.len() {
+        out.push(generated::polygon(p, i, names)?);
+    }
+    out.sort_by_key(|b| b.offset);
+    if out.is_empty() {
+        return Err(p.cx.err(
+            1,
+            "",
+            "particles",
+            "the scene has no particles: add [[particles]], [[lattice]] or [[packing]] blocks",
+        ));
+    }
+    if out.iter().map(|b| b.expected()).sum::<f64>() > MAX_PARTICLES as f64 {
+        return Err(too_many(p));
+    }
+    Ok(out)
+}
+
+/// The refusal of a scene of more than [`MAX_PARTICLES`] particles.
+pub(crate) fn too_many(p: &Parsed) -> SceneError {
+    p.cx.err(
+        1,
+        "",
+        "particles",
+        format!("the scene would hold more than {MAX_PARTICLES} particles"),
+    )
+}

@@ -1,0 +1,72 @@
+//! The settings of a scene that are not the mechanical set-up: unit labels,
+//! stop conditions, output.
+
+use std::path::PathBuf;
+
+/// Labels of the scene's consistent unit set. Nothing is converted: the
+/// numbers of the file are used as they are, and these labels go to the output.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Units {
+    pub length: String,
+    pub mass: String,
+    pub time: String,
+    /// Given, or derived: `{mass}*{length}/{time}^2`.
+    pub force: String,
+    /// Given, or derived: `{mass}*{length}^2/{time}^2`.
+    pub energy: String,
+    /// Given, or derived: `{length}/{time}`.
+    pub velocity: String,
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        Units::derived("m", "kg", "s")
+    }
+}
+
+impl Units {
+    /// The labels derived from a length, a mass and a time label.
+    pub fn derived(length: &str, mass: &str, time: &str) -> Self {
+        Units {
+            length: length.to_string(),
+            mass: mass.to_string(),
+            time: time.to_string(),
+            force: format!("{mass}*{length}/{time}^2"),
+            energy: format!("{mass}*{length}^2/{time}^2"),
+            velocity: format!("{length}/{time}"),
+        }
+    }
+}
+
+/// When a run stops: at the first condition met. At least one is set.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StopConditions {
+    /// Simulated time.
+    pub end_time: Option<f64>,
+    /// Number of steps.
+    pub steps: Option<u64>,
+    /// Number of broken bonds, all solids together.
+    pub broken_bonds: Option<u64>,
+    /// (solid index in `MechanicalSetup::solids`, count): stop once that many of
+    /// the solid's particles have lost all their bonds.
+    pub detached: Option<(usize, u64)>,
+}
+
+/// What the run writes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputSettings {
+    /// Steps between frames; frame 0 and the final state are always written.
+    pub every: u64,
+    /// Default output file, resolved against the scene file's folder.
+    pub file: Option<PathBuf>,
+    /// The friction coefficient to record, if asked.
+    pub friction: Option<Friction>,
+}
+
+/// μ = |F_sliding| / |F_normal| of the contact and joint force on a group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Friction {
+    pub group: usize,
+    pub normal_axis: usize,
+    pub sliding_axis: usize,
+}
