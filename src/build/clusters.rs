@@ -21,9 +21,9 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::cells::LinkedCells;
-use super::packing::{BoxError, wraps};
+use super::common::{AXIS_NAMES, axes, closest_packing, num, particle_volume};
+use super::packing::spec::{BoxError, wraps};
 use super::periodic::Periodicity;
-use super::{AXIS_NAMES, axes, closest_packing, num, particle_volume};
 
 /// Default particles per cluster (the paper's plates).
 pub const DEFAULT_SIZE: u64 = 4;

@@ -2,8 +2,8 @@
 //! laminate of fibres and matrix on a rotated lattice ([`place_laminate`]).
 //! Pure geometry.
 
+use super::common::{MAX_PARTICLES, num};
 use super::lattice::LatticeKind;
-use super::{MAX_PARTICLES, num};
 
 /// A lattice in the x–z plane whose rows run along `angle` (radians from +x
 /// toward +z), row k made of material `pattern[k mod len]`, clipped to a

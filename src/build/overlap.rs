@@ -4,6 +4,10 @@
 use super::cells::LinkedCells;
 use super::periodic::Periodicity;
 
+/// Relative overlap (of the smaller radius) above which a scene's particles
+/// are refused.
+pub const OVERLAP_TOLERANCE: f64 = 1e-6;
+
 /// An overlap found by [`find_overlap`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Overlap {

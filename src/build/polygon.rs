@@ -2,7 +2,7 @@
 //! filled with discs ([`place_polygon`]), its faces straight rows of discs.
 //! Pure geometry.
 
-use super::MAX_PARTICLES;
+use super::common::MAX_PARTICLES;
 use super::laminate::LaminateSpec;
 use super::lattice::LatticeKind;
 

@@ -4,8 +4,7 @@
 use grit_mechanical::Vec3;
 use grit_mechanical::cells::CellGrid;
 
-use super::Relaxation;
-use crate::build::packing::PackingSpec;
+use crate::build::packing::spec::PackingSpec;
 use crate::build::periodic::Periodicity;
 
 /// Cells over the packing box, with each cell's distinct neighbour cells and
@@ -97,14 +96,14 @@ impl Cells {
     }
 
     /// Lists each of `fixed` (centre, radius) in every cell whose centres it
-    /// can reach: within (r + r_max)(1 + margin) + skin.
+    /// can reach: within (r + r_max)(1 + margin) + skin × r_max.
     pub fn list_fixed(
         &mut self,
         spec: &PackingSpec,
         per: &Periodicity,
         fixed: &[([f64; 3], f64)],
         r_max: f64,
-        relax: &Relaxation,
+        (margin, skin): (f64, f64),
     ) {
         if fixed.is_empty() {
             return;
@@ -114,7 +113,7 @@ impl Cells {
         let upper = cells_upper(spec, per);
         let mut per_cell: Vec<Vec<u32>> = vec![Vec::new(); total];
         for (f, (p, r)) in fixed.iter().enumerate() {
-            let reach = (r + r_max) * (1.0 + relax.margin) + relax.skin * r_max;
+            let reach = (r + r_max) * (1.0 + margin) + skin * r_max;
             let mut ranges: [Vec<usize>; 3] = [vec![0], vec![0], vec![0]];
             for &a in spec.axes() {
                 let m = ncell[a];

@@ -12,9 +12,9 @@ mod lists;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::packing::{PackingMethod, PackingSpec, Target};
+use super::common::{axes, num};
+use super::packing::spec::{PackingMethod, PackingSpec, Target};
 use super::periodic::Periodicity;
-use super::{axes, num};
 use lists::{Cells, Lists, cells_upper};
 
 /// Over-relaxation factor: each particle of an overlapping pair moves by this
@@ -329,7 +329,7 @@ pub fn relax_packing(
             })
         })
         .collect();
-    cells.list_fixed(spec, per, &fixed, r_max, relax);
+    cells.list_fixed(spec, per, &fixed, r_max, (relax.margin, relax.skin));
 
     // ---- relaxation, on copies sorted by cell (rebuilt with the pair list)
     let tol = relax.tolerance;

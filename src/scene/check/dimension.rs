@@ -4,7 +4,7 @@
 
 use crate::scene::build::Made;
 use crate::scene::error::{SceneError, num};
-use crate::scene::parse::file::Axis;
+use crate::scene::parse::choices::Axis;
 use crate::scene::parse::{Loc, Parsed, Section, field};
 use crate::scene::resolve::{BlockPlan, Body, PerParticle, Resolved};
 use crate::scene::source::BlockKind;
@@ -57,7 +57,7 @@ pub(crate) fn scene_rules(p: &Parsed, r: &Resolved) -> Result<(), SceneError> {
             y_zero(sec, "velocity[1]", v.line, &v.v)?;
         }
         if let Some(a) = sec.get(field!(g, axis)) {
-            not_y(sec, &axis(a))?;
+            not_y(sec, &a.choice())?;
         }
     }
     if let (Some(sec), Some((normal, sliding))) =
@@ -69,17 +69,9 @@ pub(crate) fn scene_rules(p: &Parsed, r: &Resolved) -> Result<(), SceneError> {
     if let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "thermal"), &p.file.thermal)
         && let Some(a) = sec.get(field!(t.0, profile_axis))
     {
-        not_y(&sec, &axis(a))?;
+        not_y(&sec, &a.choice())?;
     }
     Ok(())
-}
-
-fn axis(a: Loc<crate::scene::parse::values::Choice<Axis>>) -> Loc<Axis> {
-    Loc {
-        v: a.v.value,
-        line: a.line,
-        key: a.key,
-    }
 }
 
 /// The dimension rules of one block.

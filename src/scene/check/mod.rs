@@ -11,17 +11,14 @@ use super::build::Built;
 use super::cutting::CuttingSettings;
 use super::damage::DamageSettings;
 use super::error::{SceneError, num};
-use super::parse::file::Axis;
+use super::parse::choices::Axis;
 use super::parse::{Parsed, Section};
 use super::resolve::Resolved;
 use super::source::{BlockKind, SceneSource};
 use super::study::StudyResult;
 use super::thermal::CommunicationStep;
 use crate::build::find_overlap;
-use crate::build::overlap::Overlap;
-
-/// Relative overlap (of the smaller radius) above which two particles are refused.
-pub(crate) const OVERLAP_TOLERANCE: f64 = 1e-6;
+use crate::build::overlap::{OVERLAP_TOLERANCE, Overlap};
 
 /// What the checks resolve against the built scene.
 pub(crate) struct Checked {
@@ -38,13 +35,12 @@ pub(crate) fn check(p: &Parsed, r: &Resolved, b: &Built) -> Result<Checked, Scen
         dimension::block_rules(plan, r.domain.two_d, r.domain.dimension)?;
     }
     dimension::inside_periodic_box(r, &b.blocks)?;
-    let damage = damage(p, r, b)?;
+    let damage = damage(r, b)?;
     overlaps(r, b)?;
-    let cutting = cutting(p, r, b)?;
+    let cutting = cutting(r, b)?;
     let study = match &r.study {
         None => StudyResult::defaults(&r.output, r.thermal.as_ref(), damage.as_ref()),
-        Some(results) => {
-            let sec = Section::at(&p.cx, &p.index, "study").expect("[study]");
+        Some((sec, results)) => {
             let mut out = Vec::with_capacity(results.len());
             for l in results {
                 if let Some(why) = l.v.missing(&r.output, r.thermal.as_ref(), damage.as_ref()) {
@@ -96,11 +92,11 @@ fn cross_rules(p: &Parsed, r: &Resolved) -> Result<(), SceneError> {
 }
 
 /// `[damage]`: a solid of at least two particles, a depth axis that is not periodic.
-fn damage(p: &Parsed, r: &Resolved, b: &Built) -> Result<Option<DamageSettings>, SceneError> {
+fn damage(r: &Resolved, b: &Built) -> Result<Option<DamageSettings>, SceneError> {
     let Some(d) = &r.damage else {
         return Ok(None);
     };
-    let sec = Section::at(&p.cx, &p.index, "damage").expect("[damage]");
+    let sec = &d.sec;
     let solid = d.settings.solid;
     let joined = b
         .setup
@@ -220,11 +216,11 @@ fn overlap_error(source: &SceneSource, o: Overlap, radii: &[f64]) -> SceneError 
 /// `[cutting]`, checked against the built set-up: the tool a rigid group at
 /// an imposed velocity along x, the base a fixed group holding particles of
 /// the workpiece.
-fn cutting(p: &Parsed, r: &Resolved, b: &Built) -> Result<Option<CuttingSettings>, SceneError> {
+fn cutting(r: &Resolved, b: &Built) -> Result<Option<CuttingSettings>, SceneError> {
     let Some(c) = &r.cutting else {
         return Ok(None);
     };
-    let sec = Section::at(&p.cx, &p.index, "cutting").expect("[cutting]");
+    let sec = &c.sec;
     let setup = &b.setup;
     let (tool, tool_name) = &c.tool;
     match setup.groups[*tool].motion {

@@ -6,6 +6,8 @@
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::choices::{Axis, LatticeName, MethodName, MotionKind, OrientationName, PlaneLattice};
+use super::file_thermal::{Coupling, Thermal};
 use super::values::{Choice, Count3, Flag, Int, List, Num, Str, Table, Tables, Triple};
 
 type V<T> = Option<Spanned<T>>;
@@ -45,21 +47,6 @@ pub(crate) struct SceneFile {
     pub polygon: Tables<Polygon>,
     pub cutting: Option<Table<Cutting>>,
     pub study: Option<Table<Study>>,
-}
-
-/// `"x"`, `"y"` or `"z"`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum Axis {
-    X,
-    Y,
-    Z,
-}
-
-impl Axis {
-    pub fn index(self) -> usize {
-        self as usize
-    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -172,16 +159,6 @@ macro_rules! contact_keys {
 }
 contact_keys!(Material, Interaction);
 
-/// `motion` of a `[[group]]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum MotionKind {
-    Free,
-    Fixed,
-    Velocity,
-    Force,
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Group {
@@ -268,16 +245,6 @@ pub(crate) struct Particles {
     pub angular_velocities: V<List<Triple>>,
 }
 
-/// `kind` of a `[[lattice]]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum LatticeName {
-    Square,
-    Hexagonal,
-    Cubic,
-    Fcc,
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Lattice {
@@ -291,14 +258,6 @@ pub(crate) struct Lattice {
     pub spacing: V<Num>,
     pub velocity: V<Triple>,
     pub angular_velocity: V<Triple>,
-}
-
-/// `method` of a `[[packing]]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum MethodName {
-    Rsa,
-    Dense,
 }
 
 #[derive(Debug, Deserialize)]
@@ -320,16 +279,6 @@ pub(crate) struct Packing {
     pub max_iterations: V<Int>,
     pub velocity: V<Triple>,
     pub angular_velocity: V<Triple>,
-}
-
-/// `orientation` of a `[[clusters]]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum OrientationName {
-    Random,
-    X,
-    Y,
-    Z,
 }
 
 #[derive(Debug, Deserialize)]
@@ -357,14 +306,6 @@ pub(crate) struct Damage {
     pub surface: V<Choice<crate::scene::damage::Surface>>,
     pub bins: V<Int>,
     pub max_depth: V<Num>,
-}
-
-/// `kind` of a `[[laminate]]` or a `[[polygon]]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum PlaneLattice {
-    Hexagonal,
-    Square,
 }
 
 #[derive(Debug, Deserialize)]
@@ -411,5 +352,3 @@ pub(crate) struct Cutting {
 pub(crate) struct Study {
     pub results: V<List<Str>>,
 }
-
-pub(crate) use super::file_thermal::{Coupling, Thermal};

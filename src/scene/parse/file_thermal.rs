@@ -4,28 +4,10 @@
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::file::Axis;
+use super::choices::{Axis, IntegratorName, SchemeName, SolverName};
 use super::values::{Choice, Int, List, Num, Str, Tables};
 
 type V<T> = Option<Spanned<T>>;
-
-/// `integrator` of `[thermal]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum IntegratorName {
-    ExplicitEuler,
-    BackwardEuler,
-    CrankNicolson,
-}
-
-/// `solver` of `[thermal]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum SolverName {
-    Auto,
-    Direct,
-    Iterative,
-}
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -79,14 +61,6 @@ pub(crate) struct Flux {
 pub(crate) struct ThermalSolid {
     pub solid: V<Str>,
     pub softening_temperature: V<Num>,
-}
-
-/// `scheme` of `[coupling]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum SchemeName {
-    Sequential,
-    Parallel,
 }
 
 #[derive(Debug, Deserialize)]

@@ -9,6 +9,7 @@ use std::ops::Range;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
+use crate::scene::error::SceneError;
 use crate::scene::source::SectionInfo;
 
 /// Byte offset → 1-based line.
@@ -29,6 +30,28 @@ impl Lines {
             Ok(i) => i + 1,
             Err(i) => i,
         }
+    }
+}
+
+/// File name and line index shared by all sections of one document.
+pub(crate) struct Cx {
+    pub file: String,
+    pub lines: Lines,
+}
+
+impl Cx {
+    pub fn err(
+        &self,
+        line: usize,
+        context: impl Into<String>,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> SceneError {
+        SceneError::new(&self.file, line, context, key, message)
+    }
+
+    pub fn line_of<T>(&self, v: &Spanned<T>) -> usize {
+        self.lines.line(v.span().start)
     }
 }
 

@@ -5,9 +5,8 @@
 
 use toml::de::DeTable;
 
-use super::Cx;
 use super::hints::expected_one_of;
-use super::index::{Index, Node, Seg, is_header_item, node_at, path_name, type_name};
+use super::index::{Cx, Index, Node, Seg, is_header_item, node_at, path_name, type_name};
 use super::values::Expected;
 use crate::scene::error::SceneError;
 

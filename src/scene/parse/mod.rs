@@ -7,6 +7,7 @@
 //! key lines) and its typed fields (`field!(table, key)`), getting each value
 //! as a [`Loc`]: the value, its line and its scene key.
 
+pub(crate) mod choices;
 pub(crate) mod fields;
 pub(crate) mod file;
 pub(crate) mod file_thermal;
@@ -19,7 +20,7 @@ use serde::Deserialize;
 use toml::Spanned;
 use toml::de::DeTable;
 
-pub(crate) use index::{Index, Lines};
+pub(crate) use index::{Cx, Index, Lines};
 
 use super::error::{SceneError, num};
 use super::source::SectionInfo;
@@ -47,34 +48,23 @@ pub(crate) fn parse(text: &str, file_name: &str) -> Result<Parsed, SceneError> {
     Ok(Parsed { file, index, cx })
 }
 
-/// File name and line index shared by all sections of one document.
-pub(crate) struct Cx {
-    pub file: String,
-    pub lines: Lines,
-}
-
-impl Cx {
-    pub fn err(
-        &self,
-        line: usize,
-        context: impl Into<String>,
-        key: impl Into<String>,
-        message: impl Into<String>,
-    ) -> SceneError {
-        SceneError::new(&self.file, line, context, key, message)
-    }
-
-    fn line_of<T>(&self, v: &Spanned<T>) -> usize {
-        self.lines.line(v.span().start)
-    }
-}
-
 /// A value with the line it was read from and the key it was read under.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Loc<T> {
     pub v: T,
     pub line: usize,
     pub key: String,
+}
+
+impl<E> Loc<Choice<E>> {
+    /// The choice made, without the name it was written as.
+    pub fn choice(self) -> Loc<E> {
+        Loc {
+            v: self.v.value,
+            line: self.line,
+            key: self.key,
+        }
+    }
 }
 
 /// A list value: the elements, the line of each, and the line of the key.

@@ -8,9 +8,10 @@ use crate::build::lattice::LatticeKind;
 use crate::build::packing::{PackingMethod, PackingPlan, RadiusLaw, Target};
 use crate::build::{MAX_PARTICLES, laminate::LaminateSpec};
 use crate::scene::error::{SceneError, num};
-use crate::scene::parse::file::{self, LatticeName, MethodName};
+use crate::scene::parse::choices::{LatticeName, MethodName};
+use crate::scene::parse::file;
 use crate::scene::parse::values::Choice;
-use crate::scene::parse::{Loc, LocList, Parsed, Section, field};
+use crate::scene::parse::{Loc, LocList, Section, field};
 use crate::scene::source::BlockKind;
 
 use super::materials::positive;
@@ -18,7 +19,7 @@ use super::names::{Names, resolve};
 
 /// Half the limit of the overlap check, so that rounding can never make the
 /// dense packing and the check disagree.
-pub(crate) const DENSE_TOLERANCE: f64 = 0.5 * crate::scene::check::OVERLAP_TOLERANCE;
+pub(crate) const DENSE_TOLERANCE: f64 = 0.5 * crate::build::overlap::OVERLAP_TOLERANCE;
 
 /// One value for all particles of a block, or one per particle.
 #[derive(Debug, Clone)]
@@ -107,6 +108,10 @@ pub(crate) enum Body {
     },
 }
 
+/// One entry of an array of blocks: its section, its typed table, and its
+/// byte offset in the file.
+pub(crate) type Entry<'p, T> = (Section<'p>, &'p T, usize);
+
 /// A particle block, read and resolved.
 pub(crate) struct BlockPlan<'p> {
     pub kind: BlockKind,
@@ -177,13 +182,9 @@ fn one_or_each<T>(
 }
 
 pub(crate) fn particles<'p>(
-    p: &'p Parsed,
-    i: usize,
+    (mut sec, t, offset): Entry<'p, file::Particles>,
     names: &Names,
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let t: &file::Particles = &p.file.particles.0[i];
-    let path = format!("particles[{i}]");
-    let mut sec = Section::at(&p.cx, &p.index, &path).expect("an entry per table");
     let material = sec.get(field!(t, material));
     let ids = ids(
         &sec,
@@ -260,7 +261,7 @@ pub(crate) fn particles<'p>(
     }
     Ok(BlockPlan {
         kind: BlockKind::Particles,
-        offset: p.index.offset(&path),
+        offset,
         sec,
         ids,
         velocities,
@@ -270,13 +271,9 @@ pub(crate) fn particles<'p>(
 }
 
 pub(crate) fn lattice<'p>(
-    p: &'p Parsed,
-    i: usize,
+    (sec, t, offset): Entry<'p, file::Lattice>,
     names: &Names,
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let t: &file::Lattice = &p.file.lattice.0[i];
-    let path = format!("lattice[{i}]");
-    let sec = Section::at(&p.cx, &p.index, &path).expect("an entry per table");
     let material = sec.get(field!(t, material));
     let ids = ids(
         &sec,
@@ -330,7 +327,7 @@ pub(crate) fn lattice<'p>(
     };
     Ok(BlockPlan {
         kind: BlockKind::Lattice,
-        offset: p.index.offset(&path),
+        offset,
         ids,
         velocities: sec
             .get(field!(t, velocity))
@@ -411,14 +408,10 @@ fn target(sec: &Section, t: &file::Packing) -> Result<(Target, (String, usize)),
 }
 
 pub(crate) fn packing<'p>(
-    p: &'p Parsed,
-    i: usize,
+    (sec, t, offset): Entry<'p, file::Packing>,
     names: &Names,
     two_d: bool,
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let t: &file::Packing = &p.file.packing.0[i];
-    let path = format!("packing[{i}]");
-    let sec = Section::at(&p.cx, &p.index, &path).expect("an entry per table");
     let material = sec.get(field!(t, material));
     let ids = ids(
         &sec,
@@ -468,7 +461,7 @@ pub(crate) fn packing<'p>(
     };
     Ok(BlockPlan {
         kind: BlockKind::Packing,
-        offset: p.index.offset(&path),
+        offset,
         ids,
         velocities: sec
             .get(field!(t, velocity))

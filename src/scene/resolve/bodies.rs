@@ -8,7 +8,8 @@ use grit_mechanical::setup::{BondLawSpec, GroupSpec, Motion, RuptureSpec};
 use super::materials::{damping, non_negative, positive};
 use super::names::{material_pair, name, resolve_pair, unique};
 use crate::scene::error::{SceneError, num};
-use crate::scene::parse::file::{BondKeys, MotionKind};
+use crate::scene::parse::choices::MotionKind;
+use crate::scene::parse::file::BondKeys;
 use crate::scene::parse::{Parsed, Section, field};
 
 /// Default bond tolerance, as a fraction of the smaller radius.

@@ -7,19 +7,23 @@ use grit_mechanical::setup::SolidSpec;
 use super::names::{Names, resolve};
 use crate::scene::damage::{DEFAULT_BINS, DamageSettings, MAX_BINS, Surface};
 use crate::scene::error::SceneError;
-use crate::scene::parse::file::Axis;
+use crate::scene::parse::choices::Axis;
 use crate::scene::parse::hints::expected_one_of;
 use crate::scene::parse::{Loc, Parsed, Section, field};
 use crate::scene::study::StudyResult;
 
 /// `[damage]`, with the keys checked against the built scene.
-pub(crate) struct DamagePlan {
+pub(crate) struct DamagePlan<'p> {
+    pub sec: Section<'p>,
     pub settings: DamageSettings,
     pub solid: Loc<String>,
     pub axis: Option<Loc<(Axis, String)>>,
 }
 
-pub(crate) fn damage(p: &Parsed, names: &Names) -> Result<Option<DamagePlan>, SceneError> {
+pub(crate) fn damage<'p>(
+    p: &'p Parsed,
+    names: &Names,
+) -> Result<Option<DamagePlan<'p>>, SceneError> {
     let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "damage"), &p.file.damage) else {
         return Ok(None);
     };
@@ -53,6 +57,7 @@ pub(crate) fn damage(p: &Parsed, names: &Names) -> Result<Option<DamagePlan>, Sc
         None => None,
     };
     Ok(Some(DamagePlan {
+        sec,
         settings: DamageSettings {
             solid,
             axis: axis.as_ref().map_or(2, |a| a.v.0.index()),
@@ -67,18 +72,19 @@ pub(crate) fn damage(p: &Parsed, names: &Names) -> Result<Option<DamagePlan>, Sc
 
 /// `[cutting]`, names resolved: the tool and base groups, the workpiece
 /// solid and its fibre laws.
-pub(crate) struct CuttingPlan {
+pub(crate) struct CuttingPlan<'p> {
+    pub sec: Section<'p>,
     pub tool: (usize, Loc<String>),
     pub workpiece: (usize, Loc<String>),
     pub base: (usize, Loc<String>),
     pub fibre_laws: Vec<usize>,
 }
 
-pub(crate) fn cutting(
-    p: &Parsed,
+pub(crate) fn cutting<'p>(
+    p: &'p Parsed,
     names: &Names,
     solids: &[SolidSpec],
-) -> Result<Option<CuttingPlan>, SceneError> {
+) -> Result<Option<CuttingPlan<'p>>, SceneError> {
     let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "cutting"), &p.file.cutting) else {
         return Ok(None);
     };
@@ -115,6 +121,7 @@ pub(crate) fn cutting(
         }
     }
     Ok(Some(CuttingPlan {
+        sec,
         tool,
         workpiece,
         base,
@@ -122,8 +129,11 @@ pub(crate) fn cutting(
     }))
 }
 
+/// `[study] results` with its section.
+pub(crate) type StudyPlan<'p> = (Section<'p>, Vec<Loc<StudyResult>>);
+
 /// `[study] results`, each a known result named once (None: not given).
-pub(crate) fn study(p: &Parsed) -> Result<Option<Vec<Loc<StudyResult>>>, SceneError> {
+pub(crate) fn study(p: &Parsed) -> Result<Option<StudyPlan<'_>>, SceneError> {
     let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "study"), &p.file.study) else {
         return Ok(None);
     };
@@ -162,5 +172,5 @@ pub(crate) fn study(p: &Parsed) -> Result<Option<Vec<Loc<StudyResult>>>, SceneEr
             key: name.key,
         });
     }
-    Ok(Some(results))
+    Ok(Some((sec, results)))
 }

@@ -5,25 +5,22 @@ use crate::build::clusters::{ClusterSpec, DEFAULT_SIZE, MAX_COUNT, MAX_SIZE, Ori
 use crate::build::laminate::{LaminateSpec, parse_pattern};
 use crate::build::lattice::LatticeKind;
 use crate::scene::error::SceneError;
-use crate::scene::parse::file::{self, OrientationName, PlaneLattice};
+use crate::scene::parse::choices::{OrientationName, PlaneLattice};
+use crate::scene::parse::file;
 use crate::scene::parse::values::Choice;
-use crate::scene::parse::{Loc, Parsed, Section, field};
+use crate::scene::parse::{Loc, Section, field};
 use crate::scene::source::BlockKind;
 
-use super::blocks::{BlockPlan, Body, Ids, PerParticle, ids};
+use super::blocks::{BlockPlan, Body, Entry, Ids, PerParticle, ids};
 use super::materials::positive;
 use super::names::{Names, resolve};
 
 pub(crate) fn clusters<'p>(
-    p: &'p Parsed,
-    i: usize,
+    (sec, t, offset): Entry<'p, file::Clusters>,
     names: &Names,
     two_d: bool,
     tolerances: &[f64],
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let t: &file::Clusters = &p.file.clusters.0[i];
-    let path = format!("clusters[{i}]");
-    let sec = Section::at(&p.cx, &p.index, &path).expect("an entry per table");
     let material = sec.get(field!(t, material));
     let solid = sec.get(field!(t, solid));
     if solid.is_none() {
@@ -82,7 +79,7 @@ pub(crate) fn clusters<'p>(
     };
     Ok(BlockPlan {
         kind: BlockKind::Clusters,
-        offset: p.index.offset(&path),
+        offset,
         ids,
         velocities: sec
             .get(field!(t, velocity))
@@ -122,13 +119,9 @@ fn optional(
 }
 
 pub(crate) fn laminate<'p>(
-    p: &'p Parsed,
-    i: usize,
+    (sec, t, offset): Entry<'p, file::Laminate>,
     names: &Names,
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let t: &file::Laminate = &p.file.laminate.0[i];
-    let path = format!("laminate[{i}]");
-    let sec = Section::at(&p.cx, &p.index, &path).expect("an entry per table");
     let lower = sec.need(field!(t, lower))?;
     let upper = sec.need(field!(t, upper))?;
     let radius = sec.req("radius", positive(&sec, sec.get(field!(t, radius)))?)?;
@@ -197,7 +190,7 @@ pub(crate) fn laminate<'p>(
     ];
     Ok(BlockPlan {
         kind: BlockKind::Generated,
-        offset: p.index.offset(&path),
+        offset,
         ids: parts[0],
         velocities: PerParticle::None,
         angular_velocities: PerParticle::None,
@@ -214,13 +207,9 @@ pub(crate) fn laminate<'p>(
 }
 
 pub(crate) fn polygon<'p>(
-    p: &'p Parsed,
-    i: usize,
+    (mut sec, t, offset): Entry<'p, file::Polygon>,
     names: &Names,
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let t: &file::Polygon = &p.file.polygon.0[i];
-    let path = format!("polygon[{i}]");
-    let mut sec = Section::at(&p.cx, &p.index, &path).expect("an entry per table");
     let material = sec.get(field!(t, material));
     let ids = ids(
         &sec,
@@ -235,7 +224,7 @@ pub(crate) fn polygon<'p>(
     sec.record(&vertices);
     Ok(BlockPlan {
         kind: BlockKind::Generated,
-        offset: p.index.offset(&path),
+        offset,
         ids,
         velocities: PerParticle::None,
         angular_velocities: PerParticle::None,

@@ -22,10 +22,9 @@ use names::Names;
 pub(crate) use settings::DomainPlan;
 
 use super::error::SceneError;
-use super::parse::file::Axis;
+use super::parse::choices::Axis;
 use super::parse::{Loc, Parsed, Section};
 use super::source::SectionInfo;
-use super::study::StudyResult;
 use super::thermal::{CouplingSettings, ThermalScene};
 use super::types::{Friction, OutputSettings, StopConditions, Units};
 use crate::build::MAX_PARTICLES;
@@ -50,10 +49,10 @@ pub(crate) struct Resolved<'p> {
     pub blocks: Vec<BlockPlan<'p>>,
     pub thermal: Option<ThermalScene>,
     pub coupling: Option<CouplingSettings>,
-    pub damage: Option<DamagePlan>,
-    pub cutting: Option<CuttingPlan>,
-    /// `[study] results`, if given.
-    pub study: Option<Vec<Loc<StudyResult>>>,
+    pub damage: Option<DamagePlan<'p>>,
+    pub cutting: Option<CuttingPlan<'p>>,
+    /// `[study] results`, if given (with the section).
+    pub study: Option<extras::StudyPlan<'p>>,
     /// Where the scene's tables are, for [`super::source::SceneSource`].
     pub infos: Infos,
 }
@@ -92,10 +91,9 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let (solid_plans, solid_secs) = bodies::solids(p)?;
     names.solids = solid_plans.iter().map(|s| s.name.clone()).collect();
     let laws = bodies::solid_laws(p, &solid_plans, &solid_secs, &names.materials())?;
-    if let Some((solid, count)) = &detached {
-        let sec = Section::sub(&p.cx, &p.index, "stop", "detached").expect("[stop] detached");
+    if let Some((sec, solid, count)) = &detached {
         stop.detached = Some((
-            names::resolve(&sec, solid, "solid", &names.solids())?,
+            names::resolve(sec, solid, "solid", &names.solids())?,
             *count,
         ));
     }
@@ -103,8 +101,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let thermal = thermal::thermal(p, &names)?;
     let coupling = thermal::coupling(p, thermal.is_some())?;
     let mut friction_axes = None;
-    if let Some((group, normal, sliding)) = settings::friction_keys(p)? {
-        let sec = Section::at(&p.cx, &p.index, "output").expect("[output]");
+    if let Some((sec, (group, normal, sliding))) = settings::friction_keys(p)? {
         output.friction = Some(Friction {
             group: names::resolve(&sec, &group, "group", &names.groups())?,
             normal_axis: normal.v.index(),
@@ -174,23 +171,23 @@ fn blocks_in_file_order<'p>(
 ) -> Result<Vec<BlockPlan<'p>>, SceneError> {
     let f = &p.file;
     let mut out = Vec::new();
-    for i in 0..f.particles.0.len() {
-        out.push(blocks::particles(p, i, names)?);
+    for e in entries(p, "particles", &f.particles.0) {
+        out.push(blocks::particles(e, names)?);
     }
-    for i in 0..f.lattice.0.len() {
-        out.push(blocks::lattice(p, i, names)?);
+    for e in entries(p, "lattice", &f.lattice.0) {
+        out.push(blocks::lattice(e, names)?);
     }
-    for i in 0..f.packing.0.len() {
-        out.push(blocks::packing(p, i, names, two_d)?);
+    for e in entries(p, "packing", &f.packing.0) {
+        out.push(blocks::packing(e, names, two_d)?);
     }
-    for i in 0..f.clusters.0.len() {
-        out.push(generated::clusters(p, i, names, two_d, tolerances)?);
+    for e in entries(p, "clusters", &f.clusters.0) {
+        out.push(generated::clusters(e, names, two_d, tolerances)?);
     }
-    for i in 0..f.laminate.0.len() {
-        out.push(generated::laminate(p, i, names)?);
+    for e in entries(p, "laminate", &f.laminate.0) {
+        out.push(generated::laminate(e, names)?);
     }
-    for i in 0..f.polygon.0.len() {
-        out.push(generated::polygon(p, i, names)?);
+    for e in entries(p, "polygon", &f.polygon.0) {
+        out.push(generated::polygon(e, names)?);
     }
     out.sort_by_key(|b| b.offset);
     if out.is_empty() {
@@ -205,6 +202,17 @@ fn blocks_in_file_order<'p>(
         return Err(too_many(p));
     }
     Ok(out)
+}
+
+/// The entries of the array of tables `key` with their typed tables and
+/// byte offsets.
+fn entries<'p, T>(p: &'p Parsed, key: &str, tables: &'p [T]) -> Vec<blocks::Entry<'p, T>> {
+    Section::entries(&p.cx, &p.index, key)
+        .into_iter()
+        .zip(tables)
+        .enumerate()
+        .map(|(i, (sec, t))| (sec, t, p.index.offset(&format!("{key}[{i}]"))))
+        .collect()
 }
 
 /// The refusal of a scene of more than [`MAX_PARTICLES`] particles.

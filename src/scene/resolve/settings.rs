@@ -7,7 +7,8 @@ use grit_mechanical::setup::TimeStep;
 
 use crate::build::Periodicity;
 use crate::scene::error::{SceneError, num};
-use crate::scene::parse::{Loc, Parsed, Section, field, file};
+use crate::scene::parse::choices::Axis;
+use crate::scene::parse::{Loc, Parsed, Section, field};
 use crate::scene::types::{OutputSettings, StopConditions, Units};
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -192,11 +193,12 @@ pub(crate) fn skin_fraction(p: &Parsed) -> Result<f64, SceneError> {
     }
 }
 
-/// `detached = { solid, count }` of `[stop]`, the solid's name unresolved.
-pub(crate) type Detached = Option<(Loc<String>, u64)>;
+/// `detached = { solid, count }` of `[stop]` (its section, the solid's name
+/// unresolved, the count).
+pub(crate) type Detached<'p> = Option<(Section<'p>, Loc<String>, u64)>;
 
 /// `[stop]`; `detached` names a solid: resolved with the solids.
-pub(crate) fn stop(p: &Parsed) -> Result<(StopConditions, Detached), SceneError> {
+pub(crate) fn stop(p: &Parsed) -> Result<(StopConditions, Detached<'_>), SceneError> {
     let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "stop"), &p.file.stop) else {
         return Err(missing_section(
             p,
@@ -226,7 +228,7 @@ pub(crate) fn stop(p: &Parsed) -> Result<(StopConditions, Detached), SceneError>
             if count.v == 0 {
                 return Err(d.err_at(&count.key, count.line, "must be ≥ 1, got 0"));
             }
-            Some((solid, count.v))
+            Some((d, solid, count.v))
         }
         _ => None,
     };
@@ -274,27 +276,20 @@ pub(crate) fn output(p: &Parsed, file_name: &str) -> Result<OutputSettings, Scen
 }
 
 /// The group of the friction coefficient and its normal and sliding axes.
-pub(crate) type FrictionKeys = (Loc<String>, Loc<file::Axis>, Loc<file::Axis>);
+pub(crate) type FrictionKeys = (Loc<String>, Loc<Axis>, Loc<Axis>);
 
-/// `friction_group`, `normal_axis` and `sliding_axis` of `[output]`: all
-/// three, or none.
-pub(crate) fn friction_keys(p: &Parsed) -> Result<Option<FrictionKeys>, SceneError> {
+/// `friction_group`, `normal_axis` and `sliding_axis` of `[output]` (with
+/// its section): all three, or none.
+pub(crate) fn friction_keys(p: &Parsed) -> Result<Option<(Section<'_>, FrictionKeys)>, SceneError> {
     let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "output"), &p.file.output) else {
         return Ok(None);
     };
     let t = &t.0;
-    let axis = |l: Option<Loc<crate::scene::parse::values::Choice<file::Axis>>>| {
-        l.map(|l| Loc {
-            v: l.v.value,
-            line: l.line,
-            key: l.key,
-        })
-    };
     let group = sec.get(field!(t, friction_group));
-    let normal = axis(sec.get(field!(t, normal_axis)));
-    let sliding = axis(sec.get(field!(t, sliding_axis)));
+    let normal = sec.get(field!(t, normal_axis)).map(Loc::choice);
+    let sliding = sec.get(field!(t, sliding_axis)).map(Loc::choice);
     match (group, normal, sliding) {
-        (Some(g), Some(n), Some(s)) => Ok(Some((g, n, s))),
+        (Some(g), Some(n), Some(s)) => Ok(Some((sec, (g, n, s)))),
         (None, None, None) => Ok(None),
         (g, n, s) => {
             let (key, _) = [

@@ -9,7 +9,8 @@ use grit_thermal::{
 
 use super::names::{Names, resolve};
 use crate::scene::error::{SceneError, num};
-use crate::scene::parse::file_thermal::{IntegratorName, SchemeName, SolverName, Thermal};
+use crate::scene::parse::choices::{IntegratorName, SchemeName, SolverName};
+use crate::scene::parse::file_thermal::Thermal;
 use crate::scene::parse::{Loc, Parsed, Section, field};
 use crate::scene::thermal::{
     CommunicationStep, CouplingSettings, DEFAULT_RATIO, DEFAULT_TEMPERATURE, GroupValue,
