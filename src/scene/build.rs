@@ -1,9 +1,9 @@
 //! Stage 3, build: the particles of every block made by the generators of
-//! `crate::build` — first the blocks whose positions do not depend on the
-//! others (explicit lists, lattices, laminates, polygons), then the packings
-//! and clusters in file order, each around everything placed so far — and
-//! the refusals of the generators located at the block's keys. Then the
-//! solver's set-up.
+//! `crate::build`, the refusals of the generators located at the block's
+//! keys, then the solver's set-up. In two steps: [`fixed`], the blocks whose
+//! positions depend on no other (explicit lists, lattices, laminates,
+//! polygons); [`random`], the packings and clusters in file order, each
+//! around everything placed so far.
 
 use grit_mechanical::MechanicalSetup;
 use grit_mechanical::setup::{Dimension, ParticleSpec, ThermalCoupling};
@@ -39,18 +39,34 @@ pub(crate) struct Built<'r, 'p> {
     pub source: SceneSource,
 }
 
-/// Builds the particles of `r` and its set-up.
-pub(crate) fn build<'r, 'p>(
+/// The blocks of a scene, one slot per block made (a laminate makes up to
+/// four): the packings and clusters still empty.
+pub(crate) struct Slots<'r, 'p>(Vec<(&'r BlockPlan<'p>, Option<Made<'r, 'p>>)>);
+
+impl<'r, 'p> Slots<'r, 'p> {
+    /// The blocks made so far.
+    pub fn made(&self) -> impl Iterator<Item = &Made<'r, 'p>> {
+        self.0.iter().filter_map(|(_, m)| m.as_ref())
+    }
+}
+
+/// Makes the blocks of `r` whose positions depend on no other.
+pub(crate) fn fixed<'r, 'p>(r: &'r Resolved<'p>) -> Result<Slots<'r, 'p>, SceneError> {
+    let mut slots = Vec::with_capacity(r.blocks.len());
+    for b in &r.blocks {
+        slots.extend(fixed_block(b)?.into_iter().map(|m| (b, m)));
+    }
+    Ok(Slots(slots))
+}
+
+/// Makes the packings and clusters of `r`, in file order, each around
+/// everything placed so far; then the set-up of the whole scene.
+pub(crate) fn random<'r, 'p>(
     p: &Parsed,
     text: &str,
     r: &'r Resolved<'p>,
+    Slots(mut slots): Slots<'r, 'p>,
 ) -> Result<Built<'r, 'p>, SceneError> {
-    // one slot per block made (a laminate makes up to four): (plan, particles)
-    let mut slots: Vec<(&BlockPlan, Option<Made>)> = Vec::with_capacity(r.blocks.len());
-    for b in &r.blocks {
-        slots.extend(fixed(b)?.into_iter().map(|m| (b, m)));
-    }
-    // the packings and clusters, in file order, around everything placed so far
     for k in 0..slots.len() {
         if slots[k].1.is_some() {
             continue;
@@ -61,7 +77,7 @@ pub(crate) fn build<'r, 'p>(
             .filter_map(|(_, m)| m.as_ref())
             .flat_map(|m| m.positions.iter().copied().zip(m.radii.iter().copied()))
             .collect();
-        let (positions, radii) = random(b, r, &existing)?;
+        let (positions, radii) = random_block(b, r, &existing)?;
         slots[k].1 = Some(Made {
             plan: b,
             ids: b.ids,
@@ -118,7 +134,7 @@ pub(crate) fn build<'r, 'p>(
 
 /// The particles of a block that depends on no other, in slots (a laminate
 /// fills one per part it makes); None for a packing or clusters block.
-fn fixed<'r, 'p>(b: &'r BlockPlan<'p>) -> Result<Vec<Option<Made<'r, 'p>>>, SceneError> {
+fn fixed_block<'r, 'p>(b: &'r BlockPlan<'p>) -> Result<Vec<Option<Made<'r, 'p>>>, SceneError> {
     let one = |(positions, radii): Placed| {
         vec![Some(Made {
             plan: b,
@@ -199,7 +215,11 @@ fn box_key(e: &BoxError, upper: &Loc<[f64; 3]>) -> (String, usize) {
 }
 
 /// The particles of a packing or clusters block, around `existing`.
-fn random(b: &BlockPlan, r: &Resolved, existing: &[([f64; 3], f64)]) -> Result<Placed, SceneError> {
+fn random_block(
+    b: &BlockPlan,
+    r: &Resolved,
+    existing: &[([f64; 3], f64)],
+) -> Result<Placed, SceneError> {
     let per = &r.domain.per;
     match &b.body {
         Body::Packing {

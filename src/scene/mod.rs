@@ -17,6 +17,11 @@
 //!    the solver's set-up;
 //! 4. [`check`]: 2D rules, the periodic box, overlaps, rules across tables.
 //!
+//! Build and check run in two steps: the blocks whose positions depend on no
+//! other are made and checked (2D rules, the periodic box) before the
+//! packings and clusters are placed around them, then the whole scene is
+//! checked.
+//!
 //! Shared: [`error`] (the one error type), [`source`] (where things came
 //! from), [`types`], [`thermal`], [`damage`], [`cutting`], [`study`] (the
 //! settings of a loaded scene).
@@ -93,8 +98,10 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
 pub fn parse(source: &str, file_name: &str) -> Result<Scene, SceneError> {
     let parsed = parse::parse(source, file_name)?;
     let resolved = resolve::resolve(&parsed, file_name)?;
-    let built = build::build(&parsed, source, &resolved)?;
-    let checked = check::check(&parsed, &resolved, &built)?;
+    let fixed = build::fixed(&resolved)?;
+    check::placed(&parsed, &resolved, &fixed)?;
+    let built = build::random(&parsed, source, &resolved, fixed)?;
+    let checked = check::built(&resolved, &built)?;
     let build::Built {
         blocks,
         setup,

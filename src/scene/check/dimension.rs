@@ -193,7 +193,10 @@ fn motions(
 
 /// On periodic axes, every centre of an explicit list, a lattice, a
 /// laminate or a polygon lies within [lower, upper] of `[domain]`.
-pub(crate) fn inside_periodic_box(r: &Resolved, blocks: &[Made]) -> Result<(), SceneError> {
+pub(crate) fn inside_periodic_box<'m>(
+    r: &Resolved,
+    blocks: impl Iterator<Item = &'m Made<'m, 'm>>,
+) -> Result<(), SceneError> {
     let d = &r.domain;
     if !d.periodic.iter().any(|&p| p) {
         return Ok(());

@@ -1,13 +1,13 @@
 //! Stage 4, check: the rules that concern several tables or the particles
 //! built — the 2D rules, the periodic box, no two particles overlapping, the
 //! frames between communication steps, what `[damage]`, `[cutting]` and
-//! `[study]` need of the scene.
+//! `[study]` need of the scene. [`placed`] runs once the fixed blocks are
+//! made (the packings and clusters are placed around them), [`built`] on the
+//! whole scene.
 
 mod dimension;
 
-use grit_mechanical::setup::Motion;
-
-use super::build::Built;
+use super::build::{Built, Slots};
 use super::cutting::CuttingSettings;
 use super::damage::DamageSettings;
 use super::error::{SceneError, num};
@@ -27,14 +27,22 @@ pub(crate) struct Checked {
     pub study: Vec<StudyResult>,
 }
 
-/// Checks the built scene `b` of `r`.
-pub(crate) fn check(p: &Parsed, r: &Resolved, b: &Built) -> Result<Checked, SceneError> {
+/// The rules a block's placement relies on, checked once the blocks whose
+/// positions depend on no other are made (and before the packings and
+/// clusters are placed around them): 2D rules, frames between communication
+/// steps, the friction axes, the periodic box.
+pub(crate) fn placed(p: &Parsed, r: &Resolved, made: &Slots) -> Result<(), SceneError> {
     dimension::scene_rules(p, r)?;
     cross_rules(p, r)?;
     for plan in &r.blocks {
         dimension::block_rules(plan, r.domain.two_d, r.domain.dimension)?;
     }
-    dimension::inside_periodic_box(r, &b.blocks)?;
+    dimension::inside_periodic_box(r, made.made())
+}
+
+/// Checks the built scene `b` of `r`: a solid to count the damage of, no
+/// two particles overlapping, the cutting groups, the study's results.
+pub(crate) fn built(r: &Resolved, b: &Built) -> Result<Checked, SceneError> {
     let damage = damage(r, b)?;
     overlaps(r, b)?;
     let cutting = cutting(r, b)?;
@@ -213,41 +221,17 @@ fn overlap_error(source: &SceneSource, o: Overlap, radii: &[f64]) -> SceneError 
     )
 }
 
-/// `[cutting]`, checked against the built set-up: the tool a rigid group at
-/// an imposed velocity along x, the base a fixed group holding particles of
-/// the workpiece.
+/// `[cutting]`, checked against the built set-up: the base group holds
+/// particles of the workpiece.
 fn cutting(r: &Resolved, b: &Built) -> Result<Option<CuttingSettings>, SceneError> {
     let Some(c) = &r.cutting else {
         return Ok(None);
     };
     let sec = &c.sec;
     let setup = &b.setup;
-    let (tool, tool_name) = &c.tool;
-    match setup.groups[*tool].motion {
-        Motion::Velocity(v) if v.x != 0.0 && v.y == 0.0 && v.z == 0.0 => {}
-        _ => {
-            return Err(sec.err_at(
-                &tool_name.key,
-                tool_name.line,
-                format!(
-                    "the tool group \"{}\" must have motion = \"velocity\" with a velocity along x only (the cutting direction; the workpiece lies below the tool, along −z)",
-                    tool_name.v
-                ),
-            ));
-        }
-    }
+    let (tool, _) = &c.tool;
     let (workpiece, workpiece_name) = &c.workpiece;
     let (base, base_name) = &c.base;
-    if setup.groups[*base].motion != Motion::Fixed {
-        return Err(sec.err_at(
-            &base_name.key,
-            base_name.line,
-            format!(
-                "the base group \"{}\" must have motion = \"fixed\" (it holds the workpiece)",
-                base_name.v
-            ),
-        ));
-    }
     let anchored = setup
         .particles
         .iter()

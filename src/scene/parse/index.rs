@@ -265,18 +265,32 @@ fn label(path: &[Seg], t: &DeTable, parent: Option<&DeTable>) -> String {
     }
 }
 
-/// What lies at a byte offset of the file.
+/// What lies at a span of the file.
 pub(crate) enum Node<'a> {
-    /// A key (the last segment of the path).
-    Key,
-    /// A value, with its span.
+    /// A key (the last segment of the path), with its value.
+    Key(&'a Spanned<DeValue<'a>>),
+    /// A value.
     Value(&'a Spanned<DeValue<'a>>),
 }
 
-/// The key or value at byte `at`, the innermost one, and its path.
-pub(crate) fn node_at<'a>(root: &'a DeTable<'a>, at: usize) -> Option<(Vec<Seg>, Node<'a>)> {
+impl<'a> Node<'a> {
+    /// The value of the node (a key's value, for a key).
+    pub fn value(&self) -> &'a Spanned<DeValue<'a>> {
+        match self {
+            Node::Key(v) | Node::Value(v) => v,
+        }
+    }
+}
+
+/// The node at `span`, and its path: the outermost value of exactly that
+/// span (an array of tables and its first entry share the first header),
+/// else the innermost key or value that holds its start.
+pub(crate) fn node_at<'a>(
+    root: &'a DeTable<'a>,
+    span: &Range<usize>,
+) -> Option<(Vec<Seg>, Node<'a>)> {
     let mut path = Vec::new();
-    in_table(root, at, &mut path)
+    in_table(root, span, &mut path)
 }
 
 fn contains(span: &Range<usize>, at: usize) -> bool {
@@ -285,15 +299,15 @@ fn contains(span: &Range<usize>, at: usize) -> bool {
 
 fn in_table<'a>(
     t: &'a DeTable<'a>,
-    at: usize,
+    span: &Range<usize>,
     path: &mut Vec<Seg>,
 ) -> Option<(Vec<Seg>, Node<'a>)> {
     for (k, v) in t {
         path.push(Seg::Key(k.get_ref().to_string()));
-        if contains(&k.span(), at) {
-            return Some((path.clone(), Node::Key));
+        if contains(&k.span(), span.start) {
+            return Some((path.clone(), Node::Key(v)));
         }
-        if let Some(found) = in_value(v, at, path) {
+        if let Some(found) = in_value(v, span, path) {
             return Some(found);
         }
         path.pop();
@@ -303,20 +317,23 @@ fn in_table<'a>(
 
 fn in_value<'a>(
     v: &'a Spanned<DeValue<'a>>,
-    at: usize,
+    span: &Range<usize>,
     path: &mut Vec<Seg>,
 ) -> Option<(Vec<Seg>, Node<'a>)> {
+    if v.span() == *span {
+        return Some((path.clone(), Node::Value(v)));
+    }
     let inner = match v.get_ref() {
-        DeValue::Table(t) => in_table(t, at, path),
+        DeValue::Table(t) => in_table(t, span, path),
         DeValue::Array(a) => a.iter().enumerate().find_map(|(i, e)| {
             path.push(Seg::Index(i));
-            let found = in_value(e, at, path);
+            let found = in_value(e, span, path);
             path.pop();
             found
         }),
         _ => None,
     };
-    inner.or_else(|| contains(&v.span(), at).then(|| (path.clone(), Node::Value(v))))
+    inner.or_else(|| contains(&v.span(), span.start).then(|| (path.clone(), Node::Value(v))))
 }
 
 /// The type of a value as messages name it: "a string", "an inline table", …

@@ -24,6 +24,13 @@ pub(crate) fn syntax_error(cx: &Cx, text: &str, e: &toml::de::Error) -> SceneErr
     cx.err(line, "", "", message)
 }
 
+/// What toml itself refuses in a value that its parser took (numbers out of
+/// range): refused as the syntax errors they are.
+const OVERFLOWS: [&str; 2] = [
+    "integer number overflowed",
+    "floating-point number overflowed",
+];
+
 /// A refusal of the deserializer (an unknown key, a value of the wrong type
 /// or out of its range), located by its span in the spanned tree `root`.
 pub(crate) fn refusal(
@@ -37,16 +44,22 @@ pub(crate) fn refusal(
     let Some(span) = e.span().filter(|s| s.end > 0) else {
         return cx.err(1, "", "", message);
     };
+    if OVERFLOWS.contains(&message) {
+        return syntax_error(cx, text, e);
+    }
     let line = cx.lines.line(span.start);
-    let Some((path, node)) = node_at(root, span.start) else {
+    let Some((path, node)) = node_at(root, &span) else {
         return cx.err(line, "", "", message);
     };
     let (context, key) = match index.section_of(&path) {
         Some((info, n)) => (info.label.clone(), path_name(&path[n..])),
         None => (String::new(), path_name(&path)),
     };
-    if let (Some(rest), Some(Seg::Key(k))) = (message.strip_prefix("unknown field `"), path.last())
-    {
+    let last = match path.last() {
+        Some(Seg::Key(k)) => k.clone(),
+        _ => String::new(),
+    };
+    if let (Some(rest), Node::Key(_)) = (message.strip_prefix("unknown field `"), &node) {
         let allowed: Vec<&str> = rest
             .split_once(", expected")
             .map(|(_, list)| list.split('`').skip(1).step_by(2).collect())
@@ -55,12 +68,13 @@ pub(crate) fn refusal(
             line,
             context,
             key,
-            format!("unknown key; {}", expected_one_of(k, &allowed)),
+            format!("unknown key; {}", expected_one_of(&last, &allowed)),
         );
     }
-    let (Some(expected), Node::Value(v)) = (Expected::of_message(message), node) else {
+    let Some(expected) = Expected::of_message(message) else {
         return cx.err(line, context, key, message);
     };
+    let v = node.value();
     let found = type_name(v, text);
     let scalar = |what: &str| {
         if is_header_item(v, text) {
@@ -68,10 +82,6 @@ pub(crate) fn refusal(
         } else {
             format!("expected {what}, got {found}")
         }
-    };
-    let last = match path.last() {
-        Some(Seg::Key(k)) => k.clone(),
-        _ => String::new(),
     };
     let message = match expected {
         Expected::Number => scalar("a number"),
@@ -81,14 +91,17 @@ pub(crate) fn refusal(
         Expected::Array => scalar("an array"),
         Expected::Triple => scalar("an array of 3 numbers [x, y, z]"),
         Expected::Table if path.len() == 1 => format!("expected a table [{last}], got {found}"),
-        Expected::Table => format!("expected a table, got {found}"),
+        Expected::Table => match path.as_slice() {
+            // an entry of an array of tables: named by the array's key alone
+            [.., Seg::Key(array), Seg::Index(i)] => {
+                let message = format!("expected a table, got {found}");
+                return cx.err(line, "", format!("{array}[{i}]"), message);
+            }
+            _ => format!("expected a table, got {found}"),
+        },
         Expected::Tables => {
-            return cx.err(
-                line,
-                "",
-                last.clone(),
-                format!("expected an array of tables [[{last}]], got {found}"),
-            );
+            let message = format!("expected an array of tables [[{last}]], got {found}");
+            return cx.err(line, "", last, message);
         }
     };
     cx.err(line, context, key, message)

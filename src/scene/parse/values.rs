@@ -58,6 +58,16 @@ impl Expected {
     }
 }
 
+/// An integer beyond the 64-bit signed range of TOML (toml takes it, as an
+/// extension; the scene format does not).
+struct Overflow;
+
+impl Overflow {
+    fn error<E: de::Error>(&self) -> E {
+        E::custom("integer number overflowed")
+    }
+}
+
 /// Refuses every kind of value the visitor does not accept with `$what`.
 macro_rules! refuse_others {
     ($what:expr; $($method:ident($t:ty)),*) => {
@@ -67,8 +77,17 @@ macro_rules! refuse_others {
     };
 }
 
+/// Refuses the integers beyond the signed 64-bit range.
+macro_rules! refuse_overflow {
+    () => {
+        refuse_others!(Overflow; visit_u64(u64), visit_i128(i128), visit_u128(u128));
+    };
+}
+
+/// Refuses arrays and tables with `$what`, and the integers out of range.
 macro_rules! refuse_compound {
     ($what:expr) => {
+        refuse_overflow!();
         fn visit_seq<A: SeqAccess<'de>>(self, _: A) -> Result<Self::Value, A::Error> {
             Err($what.error())
         }
@@ -91,9 +110,6 @@ impl<'de> Deserialize<'de> for Num {
                 f.write_str("a number")
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> Result<Num, E> {
-                Ok(Num(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Num, E> {
                 Ok(Num(v as f64))
             }
             fn visit_f64<E: de::Error>(self, x: f64) -> Result<Num, E> {
@@ -127,9 +143,6 @@ impl<'de> Deserialize<'de> for Int {
                     .map(Int)
                     .map_err(|_| E::custom(format!("must be an integer ≥ 0, got {i}")))
             }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Int, E> {
-                Ok(Int(v))
-            }
             fn visit_f64<E: de::Error>(self, x: f64) -> Result<Int, E> {
                 if x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x < 9.0e15 {
                     Ok(Int(x as u64))
@@ -162,7 +175,7 @@ impl<'de> Deserialize<'de> for Str {
             fn visit_string<E: de::Error>(self, s: String) -> Result<Str, E> {
                 Ok(Str(s))
             }
-            refuse_others!(Expected::String; visit_bool(bool), visit_i64(i64), visit_u64(u64), visit_f64(f64));
+            refuse_others!(Expected::String; visit_bool(bool), visit_i64(i64), visit_f64(f64));
             refuse_compound!(Expected::String);
         }
         d.deserialize_any(V)
@@ -184,7 +197,7 @@ impl<'de> Deserialize<'de> for Flag {
             fn visit_bool<E: de::Error>(self, b: bool) -> Result<Flag, E> {
                 Ok(Flag(b))
             }
-            refuse_others!(Expected::Boolean; visit_str(&str), visit_i64(i64), visit_u64(u64), visit_f64(f64));
+            refuse_others!(Expected::Boolean; visit_str(&str), visit_i64(i64), visit_f64(f64));
             refuse_compound!(Expected::Boolean);
         }
         d.deserialize_any(V)
@@ -204,6 +217,12 @@ impl<'de> Deserialize<'de> for Triple {
                 f.write_str("an array of 3 numbers [x, y, z]")
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Triple, A::Error> {
+                // the length first, as the message says it
+                if let Some(n) = seq.size_hint().filter(|&n| n != 3) {
+                    return Err(de::Error::custom(format!(
+                        "expected 3 numbers [x, y, z], got {n}"
+                    )));
+                }
                 let mut out = [0.0; 3];
                 let mut n = 0;
                 while let Some(Num(x)) = seq.next_element()? {
@@ -222,7 +241,8 @@ impl<'de> Deserialize<'de> for Triple {
             fn visit_map<A: MapAccess<'de>>(self, _: A) -> Result<Triple, A::Error> {
                 Err(Expected::Triple.error())
             }
-            refuse_others!(Expected::Triple; visit_bool(bool), visit_str(&str), visit_i64(i64), visit_u64(u64), visit_f64(f64));
+            refuse_others!(Expected::Triple; visit_bool(bool), visit_str(&str), visit_i64(i64), visit_f64(f64));
+            refuse_overflow!();
         }
         d.deserialize_any(V)
     }
@@ -241,6 +261,11 @@ impl<'de> Deserialize<'de> for Count3 {
                 f.write_str("an array of 3 integers [nx, ny, nz]")
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Count3, A::Error> {
+                if let Some(n) = seq.size_hint().filter(|&n| n != 3) {
+                    return Err(de::Error::custom(format!(
+                        "expected 3 integers [nx, ny, nz], got {n} entries"
+                    )));
+                }
                 let mut out = [0u64; 3];
                 let mut n = 0;
                 while let Some(Int(k)) = seq.next_element()? {
@@ -259,7 +284,8 @@ impl<'de> Deserialize<'de> for Count3 {
             fn visit_map<A: MapAccess<'de>>(self, _: A) -> Result<Count3, A::Error> {
                 Err(Expected::Array.error())
             }
-            refuse_others!(Expected::Array; visit_bool(bool), visit_str(&str), visit_i64(i64), visit_u64(u64), visit_f64(f64));
+            refuse_others!(Expected::Array; visit_bool(bool), visit_str(&str), visit_i64(i64), visit_f64(f64));
+            refuse_overflow!();
         }
         d.deserialize_any(V)
     }
@@ -287,7 +313,8 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for List<T> {
             fn visit_map<A: MapAccess<'de>>(self, _: A) -> Result<List<T>, A::Error> {
                 Err(Expected::Array.error())
             }
-            refuse_others!(Expected::Array; visit_bool(bool), visit_str(&str), visit_i64(i64), visit_u64(u64), visit_f64(f64));
+            refuse_others!(Expected::Array; visit_bool(bool), visit_str(&str), visit_i64(i64), visit_f64(f64));
+            refuse_overflow!();
         }
         d.deserialize_any(V(PhantomData))
     }
@@ -311,7 +338,8 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Table<T> {
             fn visit_seq<A: SeqAccess<'de>>(self, _: A) -> Result<Table<T>, A::Error> {
                 Err(Expected::Table.error())
             }
-            refuse_others!(Expected::Table; visit_bool(bool), visit_str(&str), visit_i64(i64), visit_u64(u64), visit_f64(f64));
+            refuse_others!(Expected::Table; visit_bool(bool), visit_str(&str), visit_i64(i64), visit_f64(f64));
+            refuse_overflow!();
         }
         d.deserialize_any(V(PhantomData))
     }
@@ -342,7 +370,8 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Tables<T> {
                 }
                 Ok(Tables(out))
             }
-            refuse_others!(Expected::Tables; visit_bool(bool), visit_str(&str), visit_i64(i64), visit_u64(u64), visit_f64(f64));
+            refuse_others!(Expected::Tables; visit_bool(bool), visit_str(&str), visit_i64(i64), visit_f64(f64));
+            refuse_overflow!();
             fn visit_map<A: MapAccess<'de>>(self, _: A) -> Result<Tables<T>, A::Error> {
                 Err(Expected::Tables.error())
             }
@@ -351,7 +380,7 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Tables<T> {
     }
 }
 
-/// A string naming one of the variants of `E` (a `snake_case` enum), with
+/// A string naming one of the variants of the enum `C` (`snake_case`), with
 /// the name as written.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Choice<E> {
@@ -359,22 +388,32 @@ pub(crate) struct Choice<E> {
     pub name: String,
 }
 
-impl<'de, E: DeserializeOwned> Deserialize<'de> for Choice<E> {
+impl<'de, C: DeserializeOwned> Deserialize<'de> for Choice<C> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let Str(name) = Str::deserialize(d)?;
-        let value: Result<E, de::value::Error> = E::deserialize(name.as_str().into_deserializer());
-        match value {
-            Ok(value) => Ok(Choice { value, name }),
-            Err(_) => {
-                let list = super::fields::variants::<E>()
-                    .iter()
-                    .map(|c| format!("\"{c}\""))
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                Err(de::Error::custom(format!(
-                    "must be one of {list}, got \"{name}\""
-                )))
+        struct V<C>(PhantomData<C>);
+        impl<'de, C: DeserializeOwned> Visitor<'de> for V<C> {
+            type Value = Choice<C>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a string")
             }
+            fn visit_str<E: de::Error>(self, name: &str) -> Result<Choice<C>, E> {
+                let value: Result<C, de::value::Error> = C::deserialize(name.into_deserializer());
+                let Ok(value) = value else {
+                    let list = super::fields::variants::<C>()
+                        .iter()
+                        .map(|c| format!("\"{c}\""))
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                    return Err(E::custom(format!("must be one of {list}, got \"{name}\"")));
+                };
+                Ok(Choice {
+                    value,
+                    name: name.to_string(),
+                })
+            }
+            refuse_others!(Expected::String; visit_bool(bool), visit_i64(i64), visit_f64(f64));
+            refuse_compound!(Expected::String);
         }
+        d.deserialize_any(V(PhantomData))
     }
 }

@@ -2,7 +2,7 @@
 //! resolved (what they need of the built scene is checked later).
 
 use grit_mechanical::joint_laws::LawTable;
-use grit_mechanical::setup::SolidSpec;
+use grit_mechanical::setup::{GroupSpec, Motion, SolidSpec};
 
 use super::names::{Names, resolve};
 use crate::scene::damage::{DEFAULT_BINS, DamageSettings, MAX_BINS, Surface};
@@ -70,8 +70,9 @@ pub(crate) fn damage<'p>(
     }))
 }
 
-/// `[cutting]`, names resolved: the tool and base groups, the workpiece
-/// solid and its fibre laws.
+/// `[cutting]`, names resolved: the tool group (moving at an imposed
+/// velocity along x), the base group (fixed), the workpiece solid and its
+/// fibre laws.
 pub(crate) struct CuttingPlan<'p> {
     pub sec: Section<'p>,
     pub tool: (usize, Loc<String>),
@@ -83,6 +84,7 @@ pub(crate) struct CuttingPlan<'p> {
 pub(crate) fn cutting<'p>(
     p: &'p Parsed,
     names: &Names,
+    group_specs: &[GroupSpec],
     solids: &[SolidSpec],
 ) -> Result<Option<CuttingPlan<'p>>, SceneError> {
     let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "cutting"), &p.file.cutting) else {
@@ -92,10 +94,33 @@ pub(crate) fn cutting<'p>(
     let (groups, solid_names) = (names.groups(), names.solids());
     let tool = sec.need(field!(t, tool))?;
     let tool = (resolve(&sec, &tool, "group", &groups)?, tool);
+    match group_specs[tool.0].motion {
+        Motion::Velocity(v) if v.x != 0.0 && v.y == 0.0 && v.z == 0.0 => {}
+        _ => {
+            return Err(sec.err_at(
+                &tool.1.key,
+                tool.1.line,
+                format!(
+                    "the tool group \"{}\" must have motion = \"velocity\" with a velocity along x only (the cutting direction; the workpiece lies below the tool, along −z)",
+                    tool.1.v
+                ),
+            ));
+        }
+    }
     let workpiece = sec.need(field!(t, workpiece))?;
     let workpiece = (resolve(&sec, &workpiece, "solid", &solid_names)?, workpiece);
     let base = sec.need(field!(t, base))?;
     let base = (resolve(&sec, &base, "group", &groups)?, base);
+    if group_specs[base.0].motion != Motion::Fixed {
+        return Err(sec.err_at(
+            &base.1.key,
+            base.1.line,
+            format!(
+                "the base group \"{}\" must have motion = \"fixed\" (it holds the workpiece)",
+                base.1.v
+            ),
+        ));
+    }
     let laws = LawTable::new(solids);
     let of_workpiece: Vec<usize> = (0..laws.len())
         .filter(|&l| laws.solid[l] as usize == workpiece.0)

@@ -21,7 +21,7 @@ pub(crate) fn clusters<'p>(
     two_d: bool,
     tolerances: &[f64],
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let material = sec.get(field!(t, material));
+    let material = sec.need(field!(t, material))?;
     let solid = sec.get(field!(t, solid));
     if solid.is_none() {
         return Err(sec.err_at(
@@ -30,7 +30,13 @@ pub(crate) fn clusters<'p>(
             "required key is missing: the particles of a cluster are joined by the joints of their solid (give an unbreakable [[solid]] for the paper's plates)",
         ));
     }
-    let ids = ids(&sec, material, sec.get(field!(t, group)), solid, names)?;
+    let ids = ids(
+        &sec,
+        Some(material),
+        sec.get(field!(t, group)),
+        solid,
+        names,
+    )?;
     let lower = sec.need(field!(t, lower))?;
     let upper = sec.need(field!(t, upper))?;
     let radius = sec.need(field!(t, radius))?;

@@ -123,7 +123,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         })
         .collect();
     let damage = extras::damage(p, &names)?;
-    let cutting = extras::cutting(p, &names, &solids)?;
+    let cutting = extras::cutting(p, &names, &groups, &solids)?;
     let study = extras::study(p)?;
 
     let mut sections = Vec::new();
