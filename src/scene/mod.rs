@@ -43,6 +43,8 @@ mod abrasion_tests;
 #[cfg(test)]
 mod cutting_tests;
 #[cfg(test)]
+mod parse_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod thermal_tests;
