@@ -85,7 +85,21 @@ pub(crate) fn random<'r, 'p>(
             radii,
         });
     }
-    let blocks: Vec<Made> = slots.into_iter().filter_map(|(_, m)| m).collect();
+    assemble(
+        p,
+        text,
+        r,
+        slots.into_iter().filter_map(|(_, m)| m).collect(),
+    )
+}
+
+/// The particles of the built `blocks` with where each came from, and the set-up.
+fn assemble<'r, 'p>(
+    p: &Parsed,
+    text: &str,
+    r: &'r Resolved<'p>,
+    blocks: Vec<Made<'r, 'p>>,
+) -> Result<Built<'r, 'p>, SceneError> {
     let mut particles = Vec::new();
     let mut infos = Vec::with_capacity(blocks.len());
     for m in &blocks {
