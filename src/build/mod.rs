@@ -2,7 +2,9 @@
 //! typed error out. They know nothing of scene files; `scene::build` calls
 //! them and locates their errors in the file.
 //!
-//! Module map (each uses only the ones above it):
+//! Module map (no import circles: each uses only the ones above it, but for
+//! `dense`, which uses `packing::spec`, and `packing`, which places a block
+//! by random sequential addition or by `dense`):
 //! - [`common`]: what every generator shares (the particle cap, volumes, how
 //!   numbers are shown in messages);
 //! - [`periodic`]: the periodic box of a scene, separations by the mechanics'
