@@ -85,7 +85,7 @@ pub fn numbered(path: &Path, step: u64) -> PathBuf {
 /// Writes `c` to `path` atomically (temporary file, sync, rename); returns
 /// the bytes written.
 pub fn write(path: &Path, c: &Checkpoint) -> Result<usize, String> {
-    let bytes = grit_coupling::state::encode(c)?;
+    let bytes = grit_coupling::state::encode(c).map_err(|e| e.to_string())?;
     let mut name = path.as_os_str().to_owned();
     name.push(".partial");
     let partial = PathBuf::from(name);

@@ -161,6 +161,7 @@ pub fn descriptions(
             .collect(),
         integrator: t.integrator,
         solver: t.solver.clone(),
+        conductance: t.conductance,
     };
     for (g, group) in t.imposed.iter().zip(&setup.imposed_temperature) {
         if group.particles.is_empty() {

@@ -98,6 +98,7 @@ fn xml(
     model_description(&info, unit.variables(), &|r| {
         start.get(r as usize).copied().flatten()
     })
+    .map_err(|e| e.to_string())
 }
 
 /// The packages of a scene: the mechanical unit, and the thermal one for a
@@ -127,7 +128,7 @@ pub fn packages(
     };
     let json = |v: &dyn erased::Json| v.to_json();
     mech.guid = guid(&json(&mech)?);
-    let mut unit = mech.unit()?;
+    let mut unit = mech.unit().map_err(|e| e.to_string())?;
     let mut out = vec![Package {
         name: "mechanical",
         model_identifier: "grit_mechanical",
@@ -145,7 +146,7 @@ pub fn packages(
     }];
     if let Some(mut t) = therm {
         t.guid = guid(&json(&t)?);
-        let mut unit = t.unit()?;
+        let mut unit = t.unit().map_err(|e| e.to_string())?;
         out.push(Package {
             name: "thermal",
             model_identifier: "grit_thermal",

@@ -82,7 +82,7 @@ pub fn run(
     for p in &packages {
         let dir = folder.join(p.name);
         fmu::write_folder(&dir, p, &text, &libraries)?;
-        units.push(SharedUnit::load(&dir, p.name)?);
+        units.push(SharedUnit::load(&dir, p.name).map_err(|e| e.to_string())?);
     }
     let coupled_run = units.len() == 2;
     let two_way = scene.thermal.as_ref().is_some_and(|t| t.two_way());

@@ -146,7 +146,8 @@ fn a_unit_with_a_broken_description_refuses_to_instantiate() {
     std::fs::write(unpacked.join("resources/thermal.json"), "{ \"guid\": 3,").unwrap();
     let e = grit_coupling::fmi2::import::SharedUnit::load(&unpacked, "broken")
         .err()
-        .expect("a broken description is refused");
+        .expect("a broken description is refused")
+        .to_string();
     assert!(e.contains("fmi2Instantiate failed"), "{e}");
     assert!(
         e.contains("thermal.json:1: the unit description does not parse"),

@@ -100,9 +100,13 @@ pub enum UnitError {
     },
     #[error("step failed: {0}")]
     StepFailed(String),
-    /// A state could not be saved or restored ([`Unit::save_state`]).
+    /// A state could not be saved or restored ([`Unit::save_state`]): the
+    /// unit refused it.
     #[error("unit state: {0}")]
     State(String),
+    /// A state could not be encoded or decoded (its format).
+    #[error("unit state: {0}")]
+    StateFormat(#[from] crate::state::StateError),
 }
 
 /// The life-cycle state of one unit; [`LifeCycle::advance`] refuses a call the

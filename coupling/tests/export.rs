@@ -82,6 +82,8 @@ fn toy_start(vr: u32) -> Option<f64> {
 }
 
 impl ExportedUnit for Toy {
+    type Error = String;
+
     fn instantiate(resources: &Path, guid: &str) -> Result<Self, String> {
         if guid != GUID {
             return Err(format!("GUID mismatch: this unit is {GUID}, not {guid}"));
@@ -1397,7 +1399,7 @@ fn all_34_functions_exist_with_the_standard_signatures() {
 
     // the names are the exported symbol names: the macro's source spells each
     // `pub unsafe extern "C" fn <name>(`
-    let source = include_str!("../src/fmi2/export.rs");
+    let source = include_str!("../src/fmi2/export/macros.rs");
     for name in FMI2_CO_SIMULATION_FUNCTIONS {
         assert_eq!(
             source
@@ -1626,11 +1628,17 @@ fn the_model_description_lists_variables_structure_and_units() {
 #[test]
 fn the_model_description_refuses_what_fmpy_validate_would() {
     let vars = toy_variables();
-    let e = model_description(&toy_info(), &vars, &|vr| (vr == GAIN).then_some(1.0)).unwrap_err();
+    let e = model_description(&toy_info(), &vars, &|vr| (vr == GAIN).then_some(1.0))
+        .unwrap_err()
+        .to_string();
     assert_eq!(e, "input u (value reference 0) has no start value");
-    let e = model_description(&toy_info(), &vars, &|vr| (vr == U).then_some(1.0)).unwrap_err();
+    let e = model_description(&toy_info(), &vars, &|vr| (vr == U).then_some(1.0))
+        .unwrap_err()
+        .to_string();
     assert_eq!(e, "parameter gain (value reference 2) has no start value");
-    let e = model_description(&toy_info(), &vars, &|_| Some(f64::NAN)).unwrap_err();
+    let e = model_description(&toy_info(), &vars, &|_| Some(f64::NAN))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not finite"), "{e}");
 
     let mut info = toy_info();
@@ -1638,19 +1646,24 @@ fn the_model_description_refuses_what_fmpy_validate_would() {
     assert!(
         model_description(&info, &vars, &toy_start)
             .unwrap_err()
+            .to_string()
             .contains("not a C identifier")
     );
     let mut info = toy_info();
     info.guid.clear();
     assert_eq!(
-        model_description(&info, &vars, &toy_start).unwrap_err(),
+        model_description(&info, &vars, &toy_start)
+            .unwrap_err()
+            .to_string(),
         "guid is empty"
     );
 
     let mut twice = vars.clone();
     twice[3].name = "y".into();
     assert_eq!(
-        model_description(&toy_info(), &twice, &toy_start).unwrap_err(),
+        model_description(&toy_info(), &twice, &toy_start)
+            .unwrap_err()
+            .to_string(),
         "variable name 'y' appears twice"
     );
     let mut illegal = vars.clone();
@@ -1658,6 +1671,7 @@ fn the_model_description_refuses_what_fmpy_validate_would() {
     assert!(
         model_description(&toy_info(), &illegal, &toy_start)
             .unwrap_err()
+            .to_string()
             .contains("'y position' (value reference 1) is not a legal structured name")
     );
     assert!(model_description(&toy_info(), &[], &toy_start).is_err());

@@ -3,9 +3,11 @@
 //! reads back at instantiation. The scene's generation (lattices, packings,
 //! names) is done by grit before; the description holds every particle.
 
+use crate::error::SetupError;
 use crate::setup::MechanicalSetup;
 use crate::solver::MechanicalSolver;
 use crate::unit::MechanicalUnit;
+use grit_coupling::fmi2::resources::{InstantiateError, ResourceError};
 use serde::{Deserialize, Serialize};
 
 /// Everything [`MechanicalUnit`] is built from.
@@ -28,8 +30,8 @@ impl MechanicalDescription {
     pub const FILE: &'static str = "mechanical.json";
 
     /// The unit, in its instantiated state.
-    pub fn unit(&self) -> Result<MechanicalUnit, String> {
-        let solver = MechanicalSolver::new(&self.setup).map_err(|e| e.to_string())?;
+    pub fn unit(&self) -> Result<MechanicalUnit, SetupError> {
+        let solver = MechanicalSolver::new(&self.setup)?;
         Ok(MechanicalUnit::with_pair_capacity(
             solver,
             &self.length,
@@ -39,7 +41,7 @@ impl MechanicalDescription {
     }
 
     /// Reads `FILE` from a resources folder; the message names the file.
-    pub fn read(resources: &std::path::Path) -> Result<Self, String> {
+    pub fn read(resources: &std::path::Path) -> Result<Self, ResourceError> {
         grit_coupling::fmi2::resources::read_description(resources, Self::FILE)
     }
 }
@@ -47,10 +49,13 @@ impl MechanicalDescription {
 /// The exported unit (`mechanical/fmu`) reads its description from the FMU's
 /// resources and refuses an importer's GUID that is not the description's.
 impl grit_coupling::fmi2::export::ExportedUnit for MechanicalUnit {
-    fn instantiate(resources: &std::path::Path, guid: &str) -> Result<Self, String> {
+    type Error = InstantiateError<SetupError>;
+
+    fn instantiate(resources: &std::path::Path, guid: &str) -> Result<Self, Self::Error> {
         let d = MechanicalDescription::read(resources)?;
         grit_coupling::fmi2::resources::check_guid(guid, &d.guid)?;
-        Ok(d.unit()?.with_threads(d.threads))
+        let unit = d.unit().map_err(InstantiateError::Unit)?;
+        Ok(unit.with_threads(d.threads))
     }
 
     fn threads(&self) -> usize {

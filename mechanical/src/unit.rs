@@ -631,11 +631,11 @@ impl Unit for MechanicalUnit {
             pairs: self.pairs.clone(),
             overflow: self.overflow,
         })
-        .map_err(UnitError::State)
+        .map_err(UnitError::from)
     }
 
     fn restore_state(&mut self, state: &[u8]) -> Result<(), UnitError> {
-        let s: UnitState = grit_coupling::state::decode(state).map_err(UnitError::State)?;
+        let s: UnitState = grit_coupling::state::decode(state)?;
         let n = self.particle_count();
         let q = &s.pairs;
         if s.heat.len() != n

@@ -3,8 +3,8 @@
 
 use grit_coupling::Scheme;
 use grit_thermal::{
-    IntegratorKind, LinearSolverKind, LinearSolverSettings, Preconditioner, TemperatureDependence,
-    ThermalMaterial,
+    ConductanceKind, IntegratorKind, LinearSolverKind, LinearSolverSettings, Preconditioner,
+    TemperatureDependence, ThermalMaterial,
 };
 use toml_edit::Table;
 
@@ -19,6 +19,7 @@ pub(crate) const THERMAL_KEYS: &[&str] = &[
     "solver",
     "tolerance",
     "preconditioner",
+    "conductance",
     "monitor",
     "profile_axis",
     "profile_bins",
@@ -86,6 +87,8 @@ pub struct ThermalScene {
     pub monitor: Vec<Monitor>,
     /// (axis, bins) of the temperature profile written per frame.
     pub profile: Option<(usize, usize)>,
+    /// The conductance model; None: the dimension's default.
+    pub conductance: Option<ConductanceKind>,
 }
 
 impl ThermalScene {
@@ -155,6 +158,19 @@ fn axis(sec: &Section, key: &str, two_d: bool) -> Result<Option<usize>, SceneErr
         ));
     }
     Ok(Some(super::schema::axis_index(&a.v)))
+}
+
+/// `conductance`: a keyword of the conductance table, refused (with the
+/// model's reason) in a dimension the model does not hold in.
+fn conductance(sec: &Section, two_d: bool) -> Result<Option<ConductanceKind>, SceneError> {
+    let Some(l) = sec.choice("conductance", ConductanceKind::KEYWORDS)? else {
+        return Ok(None);
+    };
+    let kind = ConductanceKind::from_keyword(&l.v)
+        .map_err(|e| sec.err_at(&l.key, l.line, e.to_string()))?;
+    kind.check_dimension(if two_d { 2 } else { 3 })
+        .map_err(|e| sec.err_at(&l.key, l.line, e.to_string()))?;
+    Ok(Some(kind))
 }
 
 /// Reads `[thermal]` and its arrays, resolving names against `names`.
@@ -482,6 +498,7 @@ pub(crate) fn thermal(
         solver,
         monitor,
         profile,
+        conductance: conductance(&sec, names.two_d)?,
     }))
 }
 

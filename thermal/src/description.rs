@@ -2,8 +2,10 @@
 //! an FMU's resources (`thermal.json`) and what the exported unit reads back
 //! at instantiation.
 
+use crate::error::SetupError;
 use crate::setup::ThermalSetup;
 use crate::unit::ThermalUnit;
+use grit_coupling::fmi2::resources::{InstantiateError, ResourceError};
 use serde::{Deserialize, Serialize};
 
 /// Everything [`ThermalUnit`] is built from.
@@ -28,7 +30,7 @@ impl ThermalDescription {
     pub const FILE: &'static str = "thermal.json";
 
     /// The unit, in its instantiated state.
-    pub fn unit(&self) -> Result<ThermalUnit, String> {
+    pub fn unit(&self) -> Result<ThermalUnit, SetupError> {
         ThermalUnit::new(
             self.setup.clone(),
             self.pair_capacity,
@@ -36,11 +38,10 @@ impl ThermalDescription {
             &self.length,
             &self.energy,
         )
-        .map_err(|e| e.to_string())
     }
 
     /// Reads `FILE` from a resources folder; the message names the file.
-    pub fn read(resources: &std::path::Path) -> Result<Self, String> {
+    pub fn read(resources: &std::path::Path) -> Result<Self, ResourceError> {
         grit_coupling::fmi2::resources::read_description(resources, Self::FILE)
     }
 }
@@ -48,10 +49,13 @@ impl ThermalDescription {
 /// The exported unit (`thermal/fmu`) reads its description from the FMU's
 /// resources and refuses an importer's GUID that is not the description's.
 impl grit_coupling::fmi2::export::ExportedUnit for ThermalUnit {
-    fn instantiate(resources: &std::path::Path, guid: &str) -> Result<Self, String> {
+    type Error = InstantiateError<SetupError>;
+
+    fn instantiate(resources: &std::path::Path, guid: &str) -> Result<Self, Self::Error> {
         let d = ThermalDescription::read(resources)?;
         grit_coupling::fmi2::resources::check_guid(guid, &d.guid)?;
-        Ok(d.unit()?.with_threads(d.threads))
+        let unit = d.unit().map_err(InstantiateError::Unit)?;
+        Ok(unit.with_threads(d.threads))
     }
 
     fn threads(&self) -> usize {

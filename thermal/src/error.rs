@@ -93,3 +93,20 @@ impl ThermalError {
         }
     }
 }
+
+/// A saved state the solver refuses to return to (it belongs to another
+/// scene, integrator or linear solver); the solver is left as it was.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+pub enum RestoreError {
+    #[error("the state is of another thermal scene (not {particles} particles, or other groups)")]
+    OtherScene { particles: usize },
+    #[error("this integrator cannot restore a state")]
+    IntegratorCannotRestore,
+    #[error("the state is not a θ-method's")]
+    NotThetaMethod,
+    #[error("this linear solver cannot restore a state")]
+    LinearSolverCannotRestore,
+    /// `solver` names the solver with its article: "a direct", "an iterative", "an automatic".
+    #[error("the state is not {solver} solver's")]
+    OtherLinearSolver { solver: &'static str },
+}

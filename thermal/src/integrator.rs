@@ -13,7 +13,7 @@
 //!   tolerance) is removed by one uniform shift of the free increments, and
 //!   reported; the shift is of the order of the solver error.
 
-use crate::error::ThermalError;
+use crate::error::{RestoreError, ThermalError};
 use crate::graph::ConductanceGraph;
 use crate::linear::{LinearSolver, LinearTimings, SolveInfo, SolverCounters, SparseSystem};
 use crate::setup::WarmStart;
@@ -74,12 +74,16 @@ pub trait Integrator: Send {
 
     /// Returns to a [`Self::save_state`] of the same kind of integrator;
     /// `pattern_id` names the pattern of the last step (renamed on restore).
-    fn restore_state(&mut self, state: &IntegratorState, pattern_id: u64) -> Result<(), String> {
+    fn restore_state(
+        &mut self,
+        state: &IntegratorState,
+        pattern_id: u64,
+    ) -> Result<(), RestoreError> {
         let _ = pattern_id;
         if *state == IntegratorState::default() {
             Ok(())
         } else {
-            Err("this integrator cannot restore a state".into())
+            Err(RestoreError::IntegratorCannotRestore)
         }
     }
 }
@@ -355,9 +359,13 @@ impl Integrator for ThetaMethod {
         }
     }
 
-    fn restore_state(&mut self, state: &IntegratorState, pattern_id: u64) -> Result<(), String> {
+    fn restore_state(
+        &mut self,
+        state: &IntegratorState,
+        pattern_id: u64,
+    ) -> Result<(), RestoreError> {
         let Some(linear) = &state.linear else {
-            return Err("the state is not a θ-method's".into());
+            return Err(RestoreError::NotThetaMethod);
         };
         self.linear.restore_state(linear, pattern_id)?;
         self.pattern = None;

@@ -11,17 +11,18 @@
 //! [`ConductanceGraph`] (pattern + conductances), the solver state inside
 //! [`ThermalSolver`]; the stages are an [`Integrator`] (explicit Euler,
 //! θ-scheme) and a [`LinearSolver`] (faer Cholesky, faer CG, automatic).
-//! The conductance laws are in [`conductance`]. The crate depends on
+//! The conductance models (one trait, one file each, picked by keyword)
+//! are in [`models::conductance`], their formulas in [`conductance`]. The crate depends on
 //! `grit-coupling` for the unit interface only, never on `grit-mechanical`;
 //! [`ThermalUnit`] is the solver behind that interface (docs/coupling.md).
 
-pub mod conductance;
 pub mod description;
 pub mod error;
 pub mod graph;
 pub mod integrator;
 pub mod linear;
 pub mod material;
+pub mod models;
 pub mod ordering;
 pub mod report;
 pub mod setup;
@@ -29,7 +30,10 @@ pub mod solver;
 pub mod system;
 pub mod unit;
 
-pub use error::{SetupError, ThermalError};
+/// The conductance formulas (contacts, bonds, contact radii).
+pub use models::conductance::laws as conductance;
+
+pub use error::{RestoreError, SetupError, ThermalError};
 pub use graph::ConductanceGraph;
 pub use integrator::{ExplicitEuler, Integrator, ThetaMethod};
 pub use linear::auto::{AutoRule, AutoSolver};
@@ -39,6 +43,7 @@ pub use linear::{
     LinearSolver, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
 };
 pub use material::{TemperatureDependence, ThermalMaterial};
+pub use models::conductance::{ConductanceKind, ConductanceModel, ModelError};
 pub use report::{LastStep, OscillationTally, StepReport};
 pub use setup::{
     Capacity, FillOrdering, ImposedFlux, ImposedTemperature, IntegratorKind, LinearSolverKind,

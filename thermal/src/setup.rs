@@ -5,6 +5,7 @@
 
 use crate::error::SetupError;
 use crate::material::ThermalMaterial;
+use crate::models::conductance::ConductanceKind;
 
 /// Heat capacities of the particles.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -160,6 +161,10 @@ pub struct ThermalSetup {
     pub imposed_flux: Vec<ImposedFlux>,
     pub integrator: IntegratorKind,
     pub solver: LinearSolverSettings,
+    /// The conductance model of contacts and bonds; `None`: the dimension's
+    /// default ([`ConductanceKind::default_for`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub conductance: Option<ConductanceKind>,
 }
 
 impl ThermalSetup {
@@ -178,7 +183,14 @@ impl ThermalSetup {
             imposed_flux: Vec::new(),
             integrator: IntegratorKind::BackwardEuler,
             solver: LinearSolverSettings::default(),
+            conductance: None,
         }
+    }
+
+    /// The conductance model in use: the one asked for, or the dimension's default.
+    pub fn conductance_model(&self) -> ConductanceKind {
+        self.conductance
+            .unwrap_or_else(|| ConductanceKind::default_for(self.dimension))
     }
 
     /// The number of particles.
@@ -194,6 +206,11 @@ impl ThermalSetup {
                 "dimension",
                 format!("must be 2 or 3, got {}", self.dimension),
             ));
+        }
+        if let Some(model) = self.conductance {
+            model
+                .check_dimension(self.dimension)
+                .map_err(|e| SetupError::invalid("conductance", e.to_string()))?;
         }
         if n == 0 {
             return Err(SetupError::invalid(

@@ -14,7 +14,7 @@
 //! property variation (Crank–Nicolson stays second order only for constant
 //! properties).
 
-use crate::error::{SetupError, ThermalError};
+use crate::error::{RestoreError, SetupError, ThermalError};
 use crate::graph::ConductanceGraph;
 use crate::integrator::{
     ExplicitEuler, Integrator, IntegratorState, StepProblem, ThetaMethod, explicit_limit,
@@ -323,7 +323,7 @@ impl ThermalSolver {
     /// Returns to `state`, taken from a solver built from the same setup;
     /// `pattern_id` is the id the caller's graph now gives the pattern of the
     /// last step. Refuses a state whose sizes do not fit.
-    pub fn restore(&mut self, state: ThermalState, pattern_id: u64) -> Result<(), String> {
+    pub fn restore(&mut self, state: ThermalState, pattern_id: u64) -> Result<(), RestoreError> {
         let n = self.particle_count();
         if [
             state.capacity.len(),
@@ -334,9 +334,7 @@ impl ThermalSolver {
             || state.imposed.len() != self.imposed.len()
             || state.fluxes.len() != self.fluxes.len()
         {
-            return Err(format!(
-                "the state is of another thermal scene (not {n} particles, or other groups)"
-            ));
+            return Err(RestoreError::OtherScene { particles: n });
         }
         self.integrator
             .restore_state(&state.integrator, pattern_id)?;

@@ -16,6 +16,42 @@
 use crate::variable::{Causality, Variable};
 use std::collections::{BTreeSet, HashSet};
 use std::fmt::Write;
+use thiserror::Error;
+
+/// A modelDescription.xml that `fmpy validate` would refuse, refused here.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ModelDescriptionError {
+    #[error("modelName is empty")]
+    NoModelName,
+    #[error("guid is empty")]
+    NoGuid,
+    #[error("modelIdentifier '{0}' is not a C identifier")]
+    Identifier(String),
+    #[error("the unit has no variables (ModelVariables needs one)")]
+    NoVariables,
+    #[error("DefaultExperiment {name} = {value} is not finite")]
+    DefaultExperiment { name: &'static str, value: f64 },
+    #[error("variable name '{name}' (value reference {reference}) is not a legal structured name")]
+    IllegalName { name: String, reference: u32 },
+    #[error("variable name '{0}' appears twice")]
+    Repeated(String),
+    /// `causality` is "input" or "parameter".
+    #[error("{causality} {name} (value reference {reference}) has no start value")]
+    NoStart {
+        causality: &'static str,
+        name: String,
+        reference: u32,
+    },
+    #[error(
+        "{causality} {name} (value reference {reference}) has the start value {value}, which is not finite"
+    )]
+    StartNotFinite {
+        causality: &'static str,
+        name: String,
+        reference: u32,
+        value: f64,
+    },
+}
 
 /// The model-level attributes of a modelDescription.xml.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -68,21 +104,20 @@ pub fn model_description(
     info: &ModelInfo,
     variables: &[Variable],
     start: &dyn Fn(u32) -> Option<f64>,
-) -> Result<String, String> {
+) -> Result<String, ModelDescriptionError> {
     if info.model_name.is_empty() {
-        return Err("modelName is empty".into());
+        return Err(ModelDescriptionError::NoModelName);
     }
     if info.guid.is_empty() {
-        return Err("guid is empty".into());
+        return Err(ModelDescriptionError::NoGuid);
     }
     if !is_c_identifier(&info.model_identifier) {
-        return Err(format!(
-            "modelIdentifier '{}' is not a C identifier",
-            info.model_identifier
+        return Err(ModelDescriptionError::Identifier(
+            info.model_identifier.clone(),
         ));
     }
     if variables.is_empty() {
-        return Err("the unit has no variables (ModelVariables needs one)".into());
+        return Err(ModelDescriptionError::NoVariables);
     }
     for (name, value) in [
         ("stepSize", info.default_step),
@@ -91,7 +126,7 @@ pub fn model_description(
         if let Some(v) = value
             && !v.is_finite()
         {
-            return Err(format!("DefaultExperiment {name} = {v} is not finite"));
+            return Err(ModelDescriptionError::DefaultExperiment { name, value: v });
         }
     }
 
@@ -100,13 +135,13 @@ pub fn model_description(
     let mut last_unit: Option<&str> = None;
     for v in variables {
         if !is_structured_name(&v.name) {
-            return Err(format!(
-                "variable name '{}' (value reference {}) is not a legal structured name",
-                v.name, v.value_reference
-            ));
+            return Err(ModelDescriptionError::IllegalName {
+                name: v.name.clone(),
+                reference: v.value_reference,
+            });
         }
         if !names.insert(v.name.as_str()) {
-            return Err(format!("variable name '{}' appears twice", v.name));
+            return Err(ModelDescriptionError::Repeated(v.name.clone()));
         }
         // blocks share their unit: skip the set look-up for a repeat
         if !v.unit.is_empty() && last_unit != Some(v.unit.as_str()) {
@@ -210,21 +245,19 @@ pub fn model_description(
         }
         match v.causality {
             Causality::Input | Causality::Parameter => {
-                let value = start(v.value_reference).ok_or_else(|| {
-                    format!(
-                        "{} {} (value reference {}) has no start value",
-                        v.causality.as_fmi(),
-                        v.name,
-                        v.value_reference
-                    )
-                })?;
+                let value =
+                    start(v.value_reference).ok_or_else(|| ModelDescriptionError::NoStart {
+                        causality: v.causality.as_fmi(),
+                        name: v.name.clone(),
+                        reference: v.value_reference,
+                    })?;
                 if !value.is_finite() {
-                    return Err(format!(
-                        "{} {} (value reference {}) has the start value {value}, which is not finite",
-                        v.causality.as_fmi(),
-                        v.name,
-                        v.value_reference
-                    ));
+                    return Err(ModelDescriptionError::StartNotFinite {
+                        causality: v.causality.as_fmi(),
+                        name: v.name.clone(),
+                        reference: v.value_reference,
+                        value,
+                    });
                 }
                 xml.push_str(" start=\"");
                 push_double(&mut xml, value);

@@ -18,6 +18,70 @@ use libloading::Library;
 use std::ffi::{CStr, CString};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use thiserror::Error;
+
+/// A modelDescription.xml the loader cannot use.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ReadError {
+    #[error("modelDescription.xml does not parse: {0}")]
+    Parse(roxmltree::Error),
+    #[error("modelDescription.xml: the root element is not fmiModelDescription")]
+    NotModelDescription,
+    #[error("modelDescription.xml: fmiVersion is {0:?}, grit loads FMI 2.0 units")]
+    Version(Option<String>),
+    #[error("modelDescription.xml: <{element}> has no {key} (line {line})")]
+    MissingAttribute {
+        element: String,
+        key: String,
+        line: u32,
+    },
+    #[error("modelDescription.xml: no <CoSimulation>: not a co-simulation unit")]
+    NotCoSimulation,
+    #[error("modelDescription.xml: bad valueReference of {name:?}: {error}")]
+    BadReference {
+        name: Option<String>,
+        error: std::num::ParseIntError,
+    },
+}
+
+/// An unpacked FMU that cannot be loaded or instantiated.
+#[derive(Debug, Error)]
+pub enum LoadError {
+    #[error("{}: {source}", path.display())]
+    ReadDescription {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: {source}", path.display())]
+    Description { path: PathBuf, source: ReadError },
+    #[error("{}: cannot load: {source}", path.display())]
+    Library {
+        path: PathBuf,
+        source: libloading::Error,
+    },
+    #[error("{}: the FMI 2.0 function {function} is missing", path.display())]
+    MissingFunction {
+        path: PathBuf,
+        function: &'static str,
+    },
+    #[error("{}: {function}: {source}", path.display())]
+    Symbol {
+        path: PathBuf,
+        function: &'static str,
+        source: libloading::Error,
+    },
+    /// `what` names the string: "the instance name", "the GUID", "the resource path".
+    #[error("{what} has a NUL byte")]
+    Nul { what: &'static str },
+    #[error("{}/resources: {source}", fmu_dir.display())]
+    Resources {
+        fmu_dir: PathBuf,
+        source: std::io::Error,
+    },
+    /// `messages`: what the library logged, joined by "; ".
+    #[error("{}: fmi2Instantiate failed: {messages}", path.display())]
+    Instantiate { path: PathBuf, messages: String },
+}
 
 type InstantiateFn = unsafe extern "C" fn(
     Fmi2String,
@@ -89,41 +153,40 @@ pub struct ModelDescription {
 }
 
 /// Reads the parts of a modelDescription.xml the loader needs.
-pub fn read_model_description(text: &str) -> Result<ModelDescription, String> {
-    let doc = roxmltree::Document::parse(text)
-        .map_err(|e| format!("modelDescription.xml does not parse: {e}"))?;
+pub fn read_model_description(text: &str) -> Result<ModelDescription, ReadError> {
+    let doc = roxmltree::Document::parse(text).map_err(ReadError::Parse)?;
     let root = doc.root_element();
     if root.tag_name().name() != "fmiModelDescription" {
-        return Err("modelDescription.xml: the root element is not fmiModelDescription".into());
+        return Err(ReadError::NotModelDescription);
     }
     if root.attribute("fmiVersion") != Some("2.0") {
-        return Err(format!(
-            "modelDescription.xml: fmiVersion is {:?}, grit loads FMI 2.0 units",
-            root.attribute("fmiVersion")
+        return Err(ReadError::Version(
+            root.attribute("fmiVersion").map(str::to_string),
         ));
     }
-    let attr = |node: roxmltree::Node, key: &str| -> Result<String, String> {
-        node.attribute(key).map(str::to_string).ok_or_else(|| {
-            format!(
-                "modelDescription.xml: <{}> has no {key} (line {})",
-                node.tag_name().name(),
-                doc.text_pos_at(node.range().start).row
-            )
-        })
+    let attr = |node: roxmltree::Node, key: &str| -> Result<String, ReadError> {
+        node.attribute(key)
+            .map(str::to_string)
+            .ok_or_else(|| ReadError::MissingAttribute {
+                element: node.tag_name().name().to_string(),
+                key: key.to_string(),
+                line: doc.text_pos_at(node.range().start).row,
+            })
     };
     let cs = root
         .children()
         .find(|n| n.has_tag_name("CoSimulation"))
-        .ok_or("modelDescription.xml: no <CoSimulation>: not a co-simulation unit")?;
+        .ok_or(ReadError::NotCoSimulation)?;
     let mut variables = Vec::new();
     if let Some(list) = root.children().find(|n| n.has_tag_name("ModelVariables")) {
         for v in list.children().filter(|n| n.has_tag_name("ScalarVariable")) {
-            let reference: u32 = attr(v, "valueReference")?.parse().map_err(|e| {
-                format!(
-                    "modelDescription.xml: bad valueReference of {:?}: {e}",
-                    v.attribute("name")
-                )
-            })?;
+            let reference: u32 =
+                attr(v, "valueReference")?
+                    .parse()
+                    .map_err(|error| ReadError::BadReference {
+                        name: v.attribute("name").map(str::to_string),
+                        error,
+                    })?;
             let causality = match v.attribute("causality").unwrap_or("local") {
                 "parameter" => Causality::Parameter,
                 "input" => Causality::Input,
@@ -233,36 +296,63 @@ unsafe impl Send for SharedUnit {}
 
 impl SharedUnit {
     /// Loads the unpacked FMU in `fmu_dir` and instantiates it as `name`.
-    pub fn load(fmu_dir: &Path, name: &str) -> Result<Self, String> {
+    pub fn load(fmu_dir: &Path, name: &str) -> Result<Self, LoadError> {
         let xml_path = fmu_dir.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&xml_path)
-            .map_err(|e| format!("{}: {e}", xml_path.display()))?;
-        let description =
-            read_model_description(&xml).map_err(|e| format!("{}: {e}", xml_path.display()))?;
+        let xml = match std::fs::read_to_string(&xml_path) {
+            Ok(xml) => xml,
+            Err(source) => {
+                return Err(LoadError::ReadDescription {
+                    path: xml_path,
+                    source,
+                });
+            }
+        };
+        let description = match read_model_description(&xml) {
+            Ok(d) => d,
+            Err(source) => {
+                return Err(LoadError::Description {
+                    path: xml_path,
+                    source,
+                });
+            }
+        };
         let library_path: PathBuf = fmu_dir
             .join("binaries")
             .join("linux64")
             .join(format!("{}.so", description.model_identifier));
         // SAFETY: loading runs the library's initialisers; grit's units have
         // none beyond Rust's own runtime set-up.
-        let library = unsafe { Library::new(&library_path) }
-            .map_err(|e| format!("{}: cannot load: {e}", library_path.display()))?;
+        let library = match unsafe { Library::new(&library_path) } {
+            Ok(library) => library,
+            Err(source) => {
+                return Err(LoadError::Library {
+                    path: library_path,
+                    source,
+                });
+            }
+        };
         for f in FMI2_CO_SIMULATION_FUNCTIONS {
             let symbol = format!("{f}\0");
             // SAFETY: only the symbol's presence is checked; it is not called.
             if unsafe { library.get::<*const ()>(symbol.as_bytes()) }.is_err() {
-                return Err(format!(
-                    "{}: the FMI 2.0 function {f} is missing",
-                    library_path.display()
-                ));
+                return Err(LoadError::MissingFunction {
+                    path: library_path,
+                    function: f,
+                });
             }
         }
         macro_rules! function {
             ($name:literal) => {{
                 // SAFETY: the symbol exists (checked above) and has the FMI 2.0
                 // signature of its name, which the type alias spells out.
-                let s = unsafe { library.get(concat!($name, "\0").as_bytes()) }
-                    .map_err(|e| format!("{}: {}: {e}", library_path.display(), $name))?;
+                let s =
+                    unsafe { library.get(concat!($name, "\0").as_bytes()) }.map_err(|source| {
+                        LoadError::Symbol {
+                            path: library_path.clone(),
+                            function: $name,
+                            source,
+                        }
+                    })?;
                 *s
             }};
         }
@@ -318,13 +408,16 @@ impl SharedUnit {
             step_finished: None,
             component_environment: &*log as *const LogSink as Fmi2ComponentEnvironment,
         });
-        let name_c = CString::new(name).map_err(|_| "the instance name has a NUL byte")?;
-        let guid =
-            CString::new(description.guid.as_str()).map_err(|_| "the GUID has a NUL byte")?;
-        let resources = std::fs::canonicalize(fmu_dir.join("resources"))
-            .map_err(|e| format!("{}/resources: {e}", fmu_dir.display()))?;
-        let uri =
-            CString::new(file_uri(&resources)).map_err(|_| "the resource path has a NUL byte")?;
+        let nul = |what| move |_| LoadError::Nul { what };
+        let name_c = CString::new(name).map_err(nul("the instance name"))?;
+        let guid = CString::new(description.guid.as_str()).map_err(nul("the GUID"))?;
+        let resources = std::fs::canonicalize(fmu_dir.join("resources")).map_err(|source| {
+            LoadError::Resources {
+                fmu_dir: fmu_dir.to_path_buf(),
+                source,
+            }
+        })?;
+        let uri = CString::new(file_uri(&resources)).map_err(nul("the resource path"))?;
         // SAFETY: every pointer is valid for the call; callbacks and log live
         // in boxes owned by the returned SharedUnit, as long as the instance.
         let component = unsafe {
@@ -348,11 +441,10 @@ impl SharedUnit {
             _library: library,
         };
         if component.is_null() {
-            return Err(format!(
-                "{}: fmi2Instantiate failed: {}",
-                library_path.display(),
-                unit.messages().join("; ")
-            ));
+            return Err(LoadError::Instantiate {
+                path: library_path,
+                messages: unit.messages().join("; "),
+            });
         }
         Ok(unit)
     }
@@ -575,11 +667,15 @@ mod tests {
         assert_eq!(d.variables.len(), 2);
         assert_eq!(d.variables[1].causality, Causality::Input);
         assert_eq!(d.variables[1].unit, "K");
-        let e = read_model_description(&xml.replace("2.0", "3.0")).unwrap_err();
+        let e = read_model_description(&xml.replace("2.0", "3.0"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("grit loads FMI 2.0 units"), "{e}");
-        let e = read_model_description(&xml.replace(r#" valueReference="1""#, "")).unwrap_err();
+        let e = read_model_description(&xml.replace(r#" valueReference="1""#, ""))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("has no valueReference (line 6)"), "{e}");
-        let e = read_model_description("<a").unwrap_err();
+        let e = read_model_description("<a").unwrap_err().to_string();
         assert!(e.contains("does not parse"), "{e}");
     }
 }

@@ -25,7 +25,7 @@
 //! for tiny 3D systems at large steps. (With Jacobi the CG region is
 //! smaller: a few tens of times the limit, 3D above ~2·10⁴ unknowns.)
 
-use crate::error::ThermalError;
+use crate::error::{RestoreError, ThermalError};
 use crate::linear::direct::DirectSolver;
 use crate::linear::iterative::IterativeSolver;
 use crate::linear::{
@@ -237,9 +237,11 @@ impl LinearSolver for AutoSolver {
         }
     }
 
-    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), String> {
+    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), RestoreError> {
         let [d, i] = &state.counters[..] else {
-            return Err("the state is not an automatic solver's".into());
+            return Err(RestoreError::OtherLinearSolver {
+                solver: "an automatic",
+            });
         };
         self.direct.restore_state(
             &LinearState {

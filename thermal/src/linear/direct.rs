@@ -13,7 +13,7 @@
 //!   of packings (George 1973; Lipton, Rose & Tarjan 1979).
 //! * The solve: two triangular solves, O(nnz(L)).
 
-use crate::error::ThermalError;
+use crate::error::{RestoreError, ThermalError};
 use crate::linear::{
     LinearSolver, LinearState, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
 };
@@ -339,9 +339,9 @@ impl LinearSolver for DirectSolver {
         }
     }
 
-    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), String> {
+    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), RestoreError> {
         let [c] = &state.counters[..] else {
-            return Err("the state is not a direct solver's".into());
+            return Err(RestoreError::OtherLinearSolver { solver: "a direct" });
         };
         self.counters = *c;
         self.analysis = None;

@@ -33,7 +33,7 @@
 //! faer's vector operations run sequentially: the result does not depend on
 //! the thread count.
 
-use crate::error::ThermalError;
+use crate::error::{RestoreError, ThermalError};
 use crate::linear::{
     LinearSolver, LinearState, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
 };
@@ -739,13 +739,15 @@ impl LinearSolver for IterativeSolver {
         outcome
     }
 
-    fn restore_state(&mut self, state: &LinearState, _: u64) -> Result<(), String> {
+    fn restore_state(&mut self, state: &LinearState, _: u64) -> Result<(), RestoreError> {
         match (&state.counters[..], &state.factored) {
             ([c], None) => {
                 self.counters = *c;
                 Ok(())
             }
-            _ => Err("the state is not an iterative solver's".into()),
+            _ => Err(RestoreError::OtherLinearSolver {
+                solver: "an iterative",
+            }),
         }
     }
 

@@ -13,7 +13,7 @@ pub mod auto;
 pub mod direct;
 pub mod iterative;
 
-use crate::error::ThermalError;
+use crate::error::{RestoreError, ThermalError};
 
 /// The system handed to a linear solver: A = diag(diag) + Σ_p off_p (e_a e_bᵀ +
 /// e_b e_aᵀ) over `pairs` (a pair may repeat; its values add).
@@ -188,11 +188,11 @@ pub trait LinearSolver: Send {
 
     /// Returns to a [`Self::save_state`] of the same kind of solver;
     /// `pattern_id` is the pattern the saved factor belongs to, renamed.
-    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), String> {
+    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), RestoreError> {
         let _ = pattern_id;
         if state.counters.is_empty() && state.factored.is_none() {
             return Ok(());
         }
-        Err("this linear solver cannot restore a state".into())
+        Err(RestoreError::LinearSolverCannotRestore)
     }
 }

@@ -1,0 +1,97 @@
+//! [`ThermalUnit`] behind the [`Unit`] trait: the life cycle and the
+//! get/set of values here, the step in `step.rs`, the state in `state.rs`.
+
+use super::ThermalUnit;
+use super::layout::{Block, Scalar, Slot};
+use grit_coupling::Variable;
+use grit_coupling::unit::{Call, Unit, UnitError, check_interval, check_lengths};
+
+impl Unit for ThermalUnit {
+    fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+
+    fn setup_experiment(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), UnitError> {
+        self.life.check(Call::SetupExperiment)?;
+        check_interval(start_time, stop_time)?;
+        self.time = start_time;
+        self.stop_time = stop_time;
+        self.life.advance(Call::SetupExperiment)
+    }
+
+    fn enter_initialization_mode(&mut self) -> Result<(), UnitError> {
+        self.life.advance(Call::EnterInitializationMode)
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), UnitError> {
+        self.life.advance(Call::ExitInitializationMode)
+    }
+
+    fn get_real(&self, refs: &[u32], out: &mut [f64]) -> Result<(), UnitError> {
+        self.life.check(Call::GetReal)?;
+        check_lengths(Call::GetReal, refs.len(), out.len())?;
+        self.references.check_known(refs)?;
+        for (o, &r) in out.iter_mut().zip(refs) {
+            let slot = self
+                .layout
+                .locate(r)
+                .ok_or(UnitError::UnknownReference(r))?;
+            *o = self.value(slot);
+        }
+        Ok(())
+    }
+
+    fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), UnitError> {
+        self.life.check(Call::SetReal)?;
+        check_lengths(Call::SetReal, refs.len(), values.len())?;
+        // every reference is checked before any value is written
+        self.references
+            .check_settable(&self.life, &self.variables, refs)?;
+        for (&r, &v) in refs.iter().zip(values) {
+            match self.layout.locate(r) {
+                Some(Slot::Scalar(Scalar::PairCount)) => self.pair_count = v,
+                Some(Slot::Block(b, k)) => match b {
+                    Block::Heat => self.heat[k] = v,
+                    Block::Radius => self.radius[k] = v,
+                    Block::PairI => self.pair_i[k] = v,
+                    Block::PairJ => self.pair_j[k] = v,
+                    Block::PairRadius => self.pair_radius[k] = v,
+                    Block::PairLength => self.pair_length[k] = v,
+                    // outputs: refused by check_settable
+                    Block::Temperature
+                    | Block::SetHeatIn
+                    | Block::ReservoirHeat
+                    | Block::MaximumPrinciple => {}
+                },
+                Some(Slot::Scalar(_)) | None => {}
+            }
+        }
+        Ok(())
+    }
+
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), UnitError> {
+        self.advance(current_time, step)
+    }
+
+    fn terminate(&mut self) -> Result<(), UnitError> {
+        self.life.advance(Call::Terminate)
+    }
+
+    /// One warning, from the step that first oscillates (none from a unit
+    /// restored to a state after it).
+    fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
+    }
+
+    fn save_state(&self) -> Result<Vec<u8>, UnitError> {
+        self.save()
+    }
+
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), UnitError> {
+        self.restore(state)
+    }
+}

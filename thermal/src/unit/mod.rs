@@ -1,0 +1,370 @@
+//! The thermal solver as a co-simulation unit (docs/coupling.md, "Thermal
+//! unit"). N particles, pair capacity P, M monitored sets, G imposed groups:
+//!
+//! | references            | name                   | causality | unit   |
+//! |-----------------------|------------------------|-----------|--------|
+//! | 0                     | `time`                 | output    | s      |
+//! | 1 + 0N .. 1N          | `T[1..N]`              | output    | K      |
+//! | 1 + 1N .. 2N          | `heat[1..N]`           | input     | energy |
+//! | 1 + 2N .. 3N          | `radius[1..N]`         | input     | length |
+//! | 1 + 3N                | `pair_count`           | input     | 1      |
+//! | 2 + 3N + 0P ..        | `pair_i[1..P]`         | input     | 1      |
+//! | 2 + 3N + 1P ..        | `pair_j[1..P]`         | input     | 1      |
+//! | 2 + 3N + 2P ..        | `pair_radius[1..P]`    | input     | length |
+//! | 2 + 3N + 3P .. +4P    | `pair_length[1..P]`    | input     | length |
+//! | 2 + 3N + 4P           | `heat_content`         | output    | energy |
+//! | 3 + 3N + 4P           | `balance_residual`     | output    | energy |
+//! | 4 + 3N + 4P .. +M     | `set_heat_in[1..M]`    | output    | energy |
+//! | 4 + 3N + 4P + M .. +G | `reservoir_heat[1..G]` | output    | energy |
+//! | 4 + 3N + 4P + M + G .. +7 | `maximum_principle.steps`, `.oscillating_steps`, `.first_oscillating_step`, `.worst_violations`, `.worst_excess`, `.worst_reversals`, `.worst_reversal` | output | 1 or K |
+//!
+//! The last seven are [`OscillationTally`] since the start
+//! ([`OscillationTally::OUTPUTS`]). The step that first oscillates raises one
+//! warning ([`OscillationTally::warning`], through [`grit_coupling::Unit::take_warnings`]);
+//! later oscillating steps are only counted.
+//!
+//! Each step turns the pair list into the conductance graph by the setup's
+//! conductance model ([`crate::models::conductance`]; contact, `pair_length`
+//! = 0: by default 3D H = 2 k̄ a, 2D the disc law; bond: H = k̄ A_b / L_b,
+//! A_b = π r_b² in 3D, 2 r_b in 2D) and advances the solver over the
+//! communication step h: one step of an implicit integrator, or
+//! k = ⌈h / Δt_max⌉ explicit Euler sub-steps of h/k with heat/k each
+//! ([`explicit_sub_steps`]). A refused step leaves the state as it was (a
+//! refused later explicit sub-step rolls the earlier ones back).
+//!
+//! Files: `layout.rs` (value references), `variables.rs` (their
+//! descriptions), `conductances.rs` (the graph's H), `step.rs` (a
+//! communication step), `state.rs` (save and restore), `interface.rs` (the
+//! [`grit_coupling::Unit`] trait).
+
+mod conductances;
+mod interface;
+mod layout;
+mod state;
+mod step;
+mod variables;
+
+pub use layout::{Block, Scalar, TIME_REFERENCE};
+pub use step::{MAX_SUB_STEPS, explicit_sub_steps};
+
+use crate::error::SetupError;
+use crate::graph::ConductanceGraph;
+use crate::models::conductance::ConductanceKind;
+use crate::report::OscillationTally;
+use crate::setup::{IntegratorKind, ThermalSetup};
+use crate::solver::{Checkpoint, ThermalSolver};
+use grit_coupling::Variable;
+use grit_coupling::unit::{LifeCycle, ReferenceTable};
+use layout::{Layout, MAXIMUM_PRINCIPLE_OUTPUTS, Slot};
+
+/// A [`ThermalSolver`] behind the [`grit_coupling::Unit`] interface, fed by
+/// the pair list of docs/coupling.md. `Send`: the master may step it on another thread.
+pub struct ThermalUnit {
+    solver: ThermalSolver,
+    /// Causality per value reference, for the checks of get/set.
+    references: ReferenceTable,
+    graph: ConductanceGraph,
+    /// Threads of the pool an exported instance runs in (1 unless set).
+    threads: usize,
+    life: LifeCycle,
+    variables: Vec<Variable>,
+    layout: Layout,
+    /// The conductance model of every pair (dispatched once per fill).
+    conductance: ConductanceKind,
+    /// The model's name when its contact law reads the particle radii.
+    radii_needed_by: Option<&'static str>,
+    /// Explicit Euler: sub-steps under the limit.
+    explicit: bool,
+    /// Reference conductivity k of each particle's material (W/(m·K)).
+    conductivity: Vec<f64>,
+    /// Sets each particle belongs to, CSR: monitored sets 0..M, then groups M..M+G.
+    member_start: Vec<u32>,
+    member_of: Vec<u32>,
+    /// Particles of each imposed group.
+    groups: Vec<Vec<u32>>,
+    names: Vec<String>,
+    time: f64,
+    stop_time: Option<f64>,
+    // Inputs.
+    heat: Vec<f64>,
+    radius: Vec<f64>,
+    pair_count: f64,
+    pair_i: Vec<f64>,
+    pair_j: Vec<f64>,
+    pair_radius: Vec<f64>,
+    pair_length: Vec<f64>,
+    // Outputs besides T.
+    heat_content: f64,
+    balance_residual: f64,
+    set_heat_in: Vec<f64>,
+    reservoir_heat: Vec<f64>,
+    // Reused buffers and counters.
+    pairs: Vec<[u32; 2]>,
+    sub_heat: Vec<f64>,
+    flows: Vec<f64>,
+    checkpoint: Checkpoint,
+    pattern_changes: usize,
+    sub_steps: u64,
+    /// Maximum-principle violations of the solver steps since the start.
+    oscillation: OscillationTally,
+    /// Warnings of the last step, until taken ([`grit_coupling::Unit::take_warnings`]).
+    warnings: Vec<String>,
+}
+
+impl ThermalUnit {
+    /// The same unit, to run in a pool of `threads` threads when exported
+    /// (results do not depend on it).
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        self.threads = threads.max(1);
+        self
+    }
+
+    /// Threads of the pool an exported instance runs in.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Wraps the solver of `setup`. `pair_capacity` is P; `monitored` are named
+    /// particle sets (0-based indices) whose boundary heat is reported;
+    /// `length` and `energy` are the unit labels (e.g. "m" and "J").
+    pub fn new(
+        setup: ThermalSetup,
+        pair_capacity: usize,
+        monitored: Vec<(String, Vec<usize>)>,
+        length: &str,
+        energy: &str,
+    ) -> Result<Self, SetupError> {
+        setup.validate()?;
+        let n = setup.particle_count();
+        let total =
+            4 + 3 * n as u128 + 4 * pair_capacity as u128 + MAXIMUM_PRINCIPLE_OUTPUTS as u128;
+        let total = total + monitored.len() as u128 + setup.imposed_temperature.len() as u128;
+        if total > u32::MAX as u128 {
+            return Err(SetupError::invalid(
+                "coupling.pair_capacity",
+                format!(
+                    "{pair_capacity} pairs give {total} value references, above the limit of {}",
+                    u32::MAX
+                ),
+            ));
+        }
+        let mut names: Vec<String> = Vec::with_capacity(monitored.len());
+        let mut sets: Vec<Vec<u32>> = Vec::with_capacity(monitored.len());
+        let mut seen = vec![usize::MAX; n];
+        for (m, (name, particles)) in monitored.into_iter().enumerate() {
+            if name.is_empty() {
+                return Err(SetupError::invalid(
+                    format!("monitored[{m}].name"),
+                    "is empty",
+                ));
+            }
+            if let Some(first) = names.iter().position(|x| *x == name) {
+                return Err(SetupError::invalid(
+                    format!("monitored[{m}].name"),
+                    format!("'{name}' is also the name of monitored[{first}]"),
+                ));
+            }
+            for (k, &i) in particles.iter().enumerate() {
+                let key = || format!("monitored[{m}].particles[{k}]");
+                if i >= n {
+                    return Err(SetupError::invalid(
+                        key(),
+                        format!(
+                            "set '{name}': index {i} is above the last particle {}",
+                            n - 1
+                        ),
+                    ));
+                }
+                if seen[i] == m {
+                    return Err(SetupError::invalid(
+                        key(),
+                        format!("set '{name}': particle {i} is listed twice"),
+                    ));
+                }
+                seen[i] = m;
+            }
+            sets.push(particles.iter().map(|&i| i as u32).collect());
+            names.push(name);
+        }
+        let groups: Vec<Vec<u32>> = setup
+            .imposed_temperature
+            .iter()
+            .map(|g| g.particles.iter().map(|&i| i as u32).collect())
+            .collect();
+        // Memberships of each particle, CSR, sets in increasing order.
+        let mut count = vec![0u32; n + 1];
+        for &i in sets.iter().chain(&groups).flatten() {
+            count[i as usize + 1] += 1;
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut member_of = vec![0u32; count[n] as usize];
+        let mut fill = count.clone();
+        for (s, set) in sets.iter().chain(&groups).enumerate() {
+            for &i in set {
+                member_of[fill[i as usize] as usize] = s as u32;
+                fill[i as usize] += 1;
+            }
+        }
+        let conductivity: Vec<f64> = (0..n)
+            .map(|i| setup.materials[setup.material.get(i).copied().unwrap_or(0)].conductivity)
+            .collect();
+        let conductance = setup.conductance_model();
+        let explicit = setup.integrator == IntegratorKind::ExplicitEuler;
+        let layout = Layout {
+            n: n as u32,
+            p: pair_capacity as u32,
+            m: sets.len() as u32,
+            g: groups.len() as u32,
+        };
+        let solver = ThermalSolver::new(setup)?;
+        let variables = variables::describe(&layout, &names, length, energy);
+        let mut unit = ThermalUnit {
+            threads: 1,
+            references: ReferenceTable::new(&variables).expect("references 0..len in order"),
+            graph: ConductanceGraph::new(n),
+            life: LifeCycle::new(),
+            variables,
+            layout,
+            conductance,
+            radii_needed_by: conductance.particle_radii(),
+            explicit,
+            conductivity,
+            member_start: count,
+            member_of,
+            names,
+            time: 0.0,
+            stop_time: None,
+            heat: vec![0.0; n],
+            radius: vec![0.0; n],
+            pair_count: 0.0,
+            pair_i: vec![0.0; pair_capacity],
+            pair_j: vec![0.0; pair_capacity],
+            pair_radius: vec![0.0; pair_capacity],
+            pair_length: vec![0.0; pair_capacity],
+            heat_content: solver.heat_content(),
+            balance_residual: 0.0,
+            set_heat_in: vec![0.0; sets.len()],
+            reservoir_heat: vec![0.0; groups.len()],
+            pairs: Vec::with_capacity(pair_capacity),
+            sub_heat: vec![0.0; n],
+            flows: vec![0.0; sets.len() + groups.len()],
+            checkpoint: Checkpoint::default(),
+            pattern_changes: 0,
+            sub_steps: 0,
+            oscillation: OscillationTally::default(),
+            warnings: Vec::new(),
+            groups,
+            solver,
+        };
+        unit.solver.checkpoint(&mut unit.checkpoint);
+        Ok(unit)
+    }
+
+    pub fn solver(&self) -> &ThermalSolver {
+        &self.solver
+    }
+
+    /// The conductance graph of the last step (one graph, reused).
+    pub fn graph(&self) -> &ConductanceGraph {
+        &self.graph
+    }
+
+    pub fn life_cycle(&self) -> &LifeCycle {
+        &self.life
+    }
+
+    /// The unit's time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Number of particles N.
+    pub fn particle_count(&self) -> usize {
+        self.layout.n as usize
+    }
+
+    /// Pair capacity P.
+    pub fn pair_capacity(&self) -> usize {
+        self.layout.p as usize
+    }
+
+    /// Names of the monitored sets, in the order of `set_heat_in`.
+    pub fn monitored_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Value reference of `block[index + 1]` (index from 0).
+    pub fn reference(&self, block: Block, index: usize) -> u32 {
+        let (first, count) = self.layout.first(block);
+        assert!(
+            index < count as usize,
+            "{block:?} index {index} out of range"
+        );
+        first + index as u32
+    }
+
+    /// Value reference of a single variable.
+    pub fn scalar_reference(&self, scalar: Scalar) -> u32 {
+        self.layout.scalar(scalar)
+    }
+
+    /// Times the graph's pattern changed (a new pair list); the solver keeps
+    /// its symbolic analysis while this stays.
+    pub fn pattern_changes(&self) -> usize {
+        self.pattern_changes
+    }
+
+    /// Solver steps the last communication step took (k for explicit Euler, 1 implicit).
+    pub fn last_sub_steps(&self) -> u64 {
+        self.sub_steps
+    }
+
+    /// Σ C_i T_i after the last step (J).
+    pub fn heat_content(&self) -> f64 {
+        self.heat_content
+    }
+
+    /// Σ of the last step's balance residuals (J).
+    pub fn balance_residual(&self) -> f64 {
+        self.balance_residual
+    }
+
+    /// Maximum-principle violations (Crank–Nicolson oscillation) of every
+    /// solver step since the start (explicit sub-steps counted one by one).
+    pub fn oscillation(&self) -> &OscillationTally {
+        &self.oscillation
+    }
+
+    /// Heat conducted into each monitored set over the last step (J).
+    pub fn set_heat_in(&self) -> &[f64] {
+        &self.set_heat_in
+    }
+
+    /// Heat absorbed by each imposed group over the last step (J).
+    pub fn reservoir_heat(&self) -> &[f64] {
+        &self.reservoir_heat
+    }
+
+    fn value(&self, slot: Slot) -> f64 {
+        match slot {
+            Slot::Scalar(Scalar::Time) => self.time,
+            Slot::Scalar(Scalar::PairCount) => self.pair_count,
+            Slot::Scalar(Scalar::HeatContent) => self.heat_content,
+            Slot::Scalar(Scalar::BalanceResidual) => self.balance_residual,
+            Slot::Block(b, k) => match b {
+                Block::Temperature => self.solver.temperatures()[k],
+                Block::Heat => self.heat[k],
+                Block::Radius => self.radius[k],
+                Block::PairI => self.pair_i[k],
+                Block::PairJ => self.pair_j[k],
+                Block::PairRadius => self.pair_radius[k],
+                Block::PairLength => self.pair_length[k],
+                Block::SetHeatIn => self.set_heat_in[k],
+                Block::ReservoirHeat => self.reservoir_heat[k],
+                Block::MaximumPrinciple => self.oscillation.outputs()[k],
+            },
+        }
+    }
+}

@@ -1,0 +1,259 @@
+//! One communication step of [`ThermalUnit`]: the inputs checked, the graph
+//! filled (`conductances.rs`), one implicit solver step or k explicit Euler
+//! sub-steps, and the outputs (set and reservoir heat, heat content, the
+//! maximum-principle tally).
+
+use super::ThermalUnit;
+use crate::report::{LastStep, OscillationTally, StepReport};
+use grit_coupling::unit::{Call, UnitError, check_step};
+
+/// The most explicit sub-steps one communication step may take.
+pub const MAX_SUB_STEPS: u64 = 1_000_000;
+
+/// Number of explicit sub-steps of a communication step `step` under the
+/// explicit limit `limit`: k = ⌈h / limit⌉, corrected for round-off to the
+/// least k with h/k ≤ limit in floating point (1 when h ≤ limit or the limit
+/// is infinite; `u64::MAX` when h / limit ≥ 2⁵²).
+pub fn explicit_sub_steps(step: f64, limit: f64) -> u64 {
+    let ratio = step / limit;
+    if ratio.is_nan() || ratio <= 1.0 {
+        return 1;
+    }
+    if ratio >= (1u64 << 52) as f64 {
+        return u64::MAX;
+    }
+    let mut k = ratio.ceil() as u64;
+    while k > 1 && step / (k - 1) as f64 <= limit {
+        k -= 1;
+    }
+    while step / k as f64 > limit {
+        k += 1;
+    }
+    k
+}
+
+pub(super) fn step_failed(message: impl Into<String>) -> UnitError {
+    UnitError::StepFailed(message.into())
+}
+
+impl ThermalUnit {
+    /// [`grit_coupling::Unit::do_step`]: advances from `current_time` by `step`.
+    pub(super) fn advance(&mut self, current_time: f64, step: f64) -> Result<(), UnitError> {
+        self.warnings.clear();
+        self.life.check(Call::DoStep)?;
+        check_step(current_time, step, self.time, self.stop_time)?;
+        self.read_pairs()?;
+        self.fill_graph()?;
+        self.flows.fill(0.0);
+        let mut residual = 0.0;
+        let mut tally = OscillationTally::default();
+        let sub_steps = if self.explicit {
+            self.explicit_steps(step, &mut residual, &mut tally)?
+        } else {
+            let r = self.solver_step(step, false)?;
+            residual += r.residual;
+            tally.add(&r);
+            1
+        };
+        self.record_outputs(step, residual, &tally);
+        self.sub_steps = sub_steps;
+        self.time = current_time + step;
+        self.life.advance(Call::DoStep)
+    }
+
+    /// k = ⌈h / Δt_max⌉ explicit Euler sub-steps of h/k with heat/k each; a
+    /// refused later sub-step rolls the earlier ones back. Returns k.
+    fn explicit_steps(
+        &mut self,
+        step: f64,
+        residual: &mut f64,
+        tally: &mut OscillationTally,
+    ) -> Result<u64, UnitError> {
+        let (limit, _) = self
+            .solver
+            .explicit_limit(&self.graph)
+            .map_err(|e| step_failed(format!("thermal solver: {e}")))?;
+        let k = explicit_sub_steps(step, limit);
+        if k > MAX_SUB_STEPS {
+            return Err(step_failed(format!(
+                "h = {step:e} s needs more than {MAX_SUB_STEPS} explicit Euler sub-steps \
+                 (limit {limit:e} s); use an implicit integrator"
+            )));
+        }
+        let dt = step / k as f64;
+        for (s, q) in self.sub_heat.iter_mut().zip(&self.heat) {
+            *s = q / k as f64;
+        }
+        if k > 1 {
+            self.solver.checkpoint(&mut self.checkpoint);
+        }
+        for s in 0..k {
+            match self.solver_step(dt, true) {
+                Ok(r) => {
+                    *residual += r.residual;
+                    tally.add(&r);
+                }
+                Err(e) => {
+                    if s > 0 {
+                        self.solver.rollback(&self.checkpoint);
+                    }
+                    return Err(e);
+                }
+            }
+        }
+        Ok(k)
+    }
+
+    /// The outputs of a successful step: set and reservoir heat, heat
+    /// content, balance residual, and the oscillation warning of the first
+    /// oscillating step.
+    fn record_outputs(&mut self, step: f64, residual: f64, tally: &OscillationTally) {
+        let m = self.set_heat_in.len();
+        self.set_heat_in.copy_from_slice(&self.flows[..m]);
+        let power = self.solver.flux_powers();
+        for ((r, &q), group) in self
+            .reservoir_heat
+            .iter_mut()
+            .zip(&self.flows[m..])
+            .zip(&self.groups)
+        {
+            *r = q + group
+                .iter()
+                .map(|&i| self.heat[i as usize] + power[i as usize] * step)
+                .sum::<f64>();
+        }
+        self.heat_content = self.solver.heat_content();
+        self.balance_residual = residual;
+        let oscillated_before = self.oscillation.oscillating_steps > 0;
+        self.oscillation.merge(tally);
+        if !oscillated_before && let Some(w) = self.oscillation.warning() {
+            self.warnings.push(w);
+        }
+    }
+
+    /// Checks the inputs and turns the pair list into `self.pairs` (0-based).
+    fn read_pairs(&mut self) -> Result<(), UnitError> {
+        let n = self.particle_count();
+        for (i, &q) in self.heat.iter().enumerate() {
+            if !q.is_finite() {
+                return Err(step_failed(format!("heat[{}] = {q} must be finite", i + 1)));
+            }
+        }
+        for (i, &r) in self.radius.iter().enumerate() {
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(step_failed(format!(
+                    "radius[{}] = {r} must be finite and ≥ 0",
+                    i + 1
+                )));
+            }
+        }
+        let p = self.pair_capacity();
+        let count = self.pair_count;
+        if !(count >= 0.0 && count.fract() == 0.0) {
+            return Err(step_failed(format!(
+                "pair_count = {count} is not a whole number ≥ 0"
+            )));
+        }
+        if count > p as f64 {
+            return Err(step_failed(format!(
+                "pair_count = {count} is above the pair capacity P = {p}; raise coupling.pair_capacity"
+            )));
+        }
+        self.pairs.clear();
+        for k in 0..count as usize {
+            let id = |v: f64, what: &str| -> Result<u32, UnitError> {
+                if v.fract() == 0.0 && v >= 1.0 && v <= n as f64 {
+                    Ok(v as u32 - 1)
+                } else {
+                    Err(step_failed(format!(
+                        "pair {}: {what}[{}] = {v} is not a particle id in 1..={n}",
+                        k + 1,
+                        k + 1
+                    )))
+                }
+            };
+            let i = id(self.pair_i[k], "pair_i")?;
+            let j = id(self.pair_j[k], "pair_j")?;
+            if i == j {
+                return Err(step_failed(format!(
+                    "pair {}: joins particle {} to itself",
+                    k + 1,
+                    i + 1
+                )));
+            }
+            for (what, v) in [
+                ("pair_radius", self.pair_radius[k]),
+                ("pair_length", self.pair_length[k]),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(step_failed(format!(
+                        "pair {}: {what}[{}] = {v} must be finite and ≥ 0",
+                        k + 1,
+                        k + 1
+                    )));
+                }
+            }
+            if let Some(law) = self.radii_needed_by
+                && self.pair_length[k] == 0.0
+                && self.pair_radius[k] > 0.0
+            {
+                for x in [i, j] {
+                    if self.radius[x as usize] <= 0.0 {
+                        return Err(step_failed(format!(
+                            "pair {}: the {law} needs radius[{}] > 0",
+                            k + 1,
+                            x + 1
+                        )));
+                    }
+                }
+            }
+            self.pairs.push([i, j]);
+        }
+        Ok(())
+    }
+
+    /// Adds the last solver step's conduction across each set's boundary to
+    /// `flows`. Cost O(pairs × memberships per particle).
+    fn add_flows(
+        flows: &mut [f64],
+        start: &[u32],
+        member_of: &[u32],
+        pairs: &[[u32; 2]],
+        last: &LastStep<'_>,
+    ) {
+        let sets = |i: usize| &member_of[start[i] as usize..start[i + 1] as usize];
+        for (k, &[i, j]) in pairs.iter().enumerate() {
+            let (i, j) = (i as usize, j as usize);
+            let (si, sj) = (sets(i), sets(j));
+            if si.is_empty() && sj.is_empty() {
+                continue;
+            }
+            let q = last.pair_flow(k, i, j);
+            for s in si.iter().filter(|s| !sj.contains(s)) {
+                flows[*s as usize] += q;
+            }
+            for s in sj.iter().filter(|s| !si.contains(s)) {
+                flows[*s as usize] -= q;
+            }
+        }
+    }
+
+    /// One solver step of `dt` with `heat`; the set flows accumulate.
+    fn solver_step(&mut self, dt: f64, sub: bool) -> Result<StepReport, UnitError> {
+        let heat = if sub { &self.sub_heat } else { &self.heat };
+        let report = self
+            .solver
+            .step(dt, &self.graph, heat)
+            .map_err(|e| step_failed(format!("thermal solver: {e}")))?;
+        if let Some(last) = self.solver.last_step() {
+            Self::add_flows(
+                &mut self.flows,
+                &self.member_start,
+                &self.member_of,
+                self.graph.pairs(),
+                &last,
+            );
+        }
+        Ok(report)
+    }
+}
