@@ -13,22 +13,29 @@
 //! unconditionally stable; the lag makes the time error first order in the
 //! property variation (Crank–Nicolson stays second order only for constant
 //! properties).
+//!
+//! Files: `state.rs` (the dynamic state, checkpoints and restore),
+//! `step.rs` (one step: the properties at T⁽ⁿ⁾, the integrator, the
+//! balance), this file (construction, boundaries, accessors).
 
-use crate::error::{RestoreError, SetupError, ThermalError};
-use crate::graph::ConductanceGraph;
-use crate::integrator::{
-    ExplicitEuler, Integrator, IntegratorState, StepProblem, ThetaMethod, explicit_limit,
-};
+mod state;
+mod step;
+
+pub(crate) use state::Checkpoint;
+pub use state::ThermalState;
+
+use crate::error::{SetupError, ThermalError};
+use crate::integrator::{ExplicitEuler, Integrator, ThetaMethod};
 use crate::linear::auto::AutoSolver;
 use crate::linear::direct::DirectSolver;
 use crate::linear::iterative::IterativeSolver;
 use crate::linear::{LinearSolver, LinearTimings, SolverCounters};
 use crate::material::ThermalMaterial;
-use crate::report::{BalanceInput, LastStep, StepReport, fill_balance};
+use crate::report::LastStep;
 use crate::setup::{
     Capacity, IntegratorKind, LinearSolverKind, LinearSolverSettings, ThermalSetup,
 };
-use crate::system::{StepData, Unknowns};
+use crate::system::Unknowns;
 
 struct Group {
     particles: Vec<u32>,
@@ -42,35 +49,6 @@ struct LastMeta {
     dt: f64,
     theta: f64,
     pattern_id: u64,
-}
-
-/// A copy of the solver's state to return to (a unit's failed sub-step).
-#[derive(Default)]
-pub(crate) struct Checkpoint {
-    temperature: Vec<f64>,
-    capacity: Vec<f64>,
-    steps: usize,
-    time: f64,
-}
-
-/// The dynamic state of a [`ThermalSolver`]: temperatures, heat capacities,
-/// the imposed values, the last step (for the flows and the balance), the
-/// counters and the integrator's state. The conductance graph belongs to the
-/// caller (the unit saves it).
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct ThermalState {
-    capacity: Vec<f64>,
-    temperature: Vec<f64>,
-    imposed: Vec<f64>,
-    fluxes: Vec<f64>,
-    k_factor: Vec<f64>,
-    last_old: Vec<f64>,
-    last_conductance: Vec<f64>,
-    /// (Δt, θ) of the last step.
-    last: Option<(f64, f64)>,
-    steps: usize,
-    time: f64,
-    integrator: IntegratorState,
 }
 
 /// The particle-level heat solver.
@@ -284,82 +262,6 @@ impl ThermalSolver {
         })
     }
 
-    /// Copies the state (temperatures, capacities, progress) into `c`; no
-    /// allocation once `c` has the size.
-    pub(crate) fn checkpoint(&self, c: &mut Checkpoint) {
-        c.temperature.clone_from(&self.temperature);
-        c.capacity.clone_from(&self.capacity);
-        c.steps = self.steps;
-        c.time = self.time;
-    }
-
-    /// Returns to the state of `c` (valid for integrators that keep no state
-    /// across steps, e.g. explicit Euler); forgets the last step.
-    pub(crate) fn rollback(&mut self, c: &Checkpoint) {
-        self.temperature.copy_from_slice(&c.temperature);
-        self.capacity.copy_from_slice(&c.capacity);
-        self.steps = c.steps;
-        self.time = c.time;
-        self.last = None;
-    }
-
-    /// A copy of the dynamic state (see [`ThermalState`]).
-    pub fn state(&self) -> ThermalState {
-        ThermalState {
-            capacity: self.capacity.clone(),
-            temperature: self.temperature.clone(),
-            imposed: self.imposed.iter().map(|g| g.value).collect(),
-            fluxes: self.fluxes.iter().map(|g| g.value).collect(),
-            k_factor: self.k_factor.clone(),
-            last_old: self.last_old.clone(),
-            last_conductance: self.last_conductance.clone(),
-            last: self.last.map(|m| (m.dt, m.theta)),
-            steps: self.steps,
-            time: self.time,
-            integrator: self.integrator.save_state(),
-        }
-    }
-
-    /// Returns to `state`, taken from a solver built from the same setup;
-    /// `pattern_id` is the id the caller's graph now gives the pattern of the
-    /// last step. Refuses a state whose sizes do not fit.
-    pub fn restore(&mut self, state: ThermalState, pattern_id: u64) -> Result<(), RestoreError> {
-        let n = self.particle_count();
-        if [
-            state.capacity.len(),
-            state.temperature.len(),
-            state.k_factor.len(),
-            state.last_old.len(),
-        ] != [n; 4]
-            || state.imposed.len() != self.imposed.len()
-            || state.fluxes.len() != self.fluxes.len()
-        {
-            return Err(RestoreError::OtherScene { particles: n });
-        }
-        self.integrator
-            .restore_state(&state.integrator, pattern_id)?;
-        self.capacity = state.capacity;
-        self.temperature = state.temperature;
-        for (g, v) in self.imposed.iter_mut().zip(state.imposed) {
-            g.value = v;
-        }
-        for (g, v) in self.fluxes.iter_mut().zip(state.fluxes) {
-            g.value = v;
-        }
-        self.update_flux_power();
-        self.k_factor = state.k_factor;
-        self.last_old = state.last_old;
-        self.last_conductance = state.last_conductance;
-        self.last = state.last.map(|(dt, theta)| LastMeta {
-            dt,
-            theta,
-            pattern_id,
-        });
-        self.steps = state.steps;
-        self.time = state.time;
-        Ok(())
-    }
-
     /// Whether particle `i` is held at an imposed temperature.
     pub fn is_imposed(&self, i: usize) -> bool {
         self.unknowns
@@ -456,202 +358,5 @@ impl ThermalSolver {
     /// Entries of the Cholesky factor held (8 bytes each), 0 if none.
     pub fn factor_len(&self) -> usize {
         self.integrator.factor_len()
-    }
-
-    /// The explicit limit min_i C_i / Σ_j H_ij for `graph` at the current
-    /// temperatures, and the particle that sets it.
-    pub fn explicit_limit(
-        &mut self,
-        graph: &ConductanceGraph,
-    ) -> Result<(f64, usize), ThermalError> {
-        self.check_graph(graph)?;
-        self.evaluate_properties(graph)?;
-        let h = if self.temperature_dependent {
-            &self.conductance[..]
-        } else {
-            graph.conductances()
-        };
-        Ok(explicit_limit(
-            graph.pairs(),
-            h,
-            &self.capacity,
-            &self.unknowns,
-            &mut self.limit_buffer,
-        ))
-    }
-
-    fn check_graph(&self, graph: &ConductanceGraph) -> Result<(), ThermalError> {
-        if graph.particle_count() != self.particle_count() {
-            return Err(ThermalError::invalid(
-                "graph",
-                format!(
-                    "is over {} particles, the solver has {}",
-                    graph.particle_count(),
-                    self.particle_count()
-                ),
-            ));
-        }
-        graph.check_conductances()
-    }
-
-    /// C_i and the effective conductances at T⁽ⁿ⁾ (only with T-dependence).
-    fn evaluate_properties(&mut self, graph: &ConductanceGraph) -> Result<(), ThermalError> {
-        if !self.temperature_dependent {
-            return Ok(());
-        }
-        for i in 0..self.particle_count() {
-            let m = self.material[i] as usize;
-            let mat = &self.materials[m];
-            let t = self.temperature[i];
-            let fc = mat.capacity_factor(t);
-            let fk = mat.conductivity_factor(t);
-            if fc.is_nan() || fc <= 0.0 {
-                return Err(ThermalError::invalid(
-                    format!("material[{m}].temperature_dependence.heat_capacity_slope"),
-                    format!("gives c ≤ 0 at particle {i}'s temperature {t} K"),
-                ));
-            }
-            if fk.is_nan() || fk <= 0.0 {
-                return Err(ThermalError::invalid(
-                    format!("material[{m}].temperature_dependence.conductivity_slope"),
-                    format!("gives k ≤ 0 at particle {i}'s temperature {t} K"),
-                ));
-            }
-            self.capacity[i] = self.base_capacity[i] * fc;
-            self.k_factor[i] = fk;
-        }
-        self.conductance.resize(graph.len(), 0.0);
-        for ((h, &[i, j]), &h0) in self
-            .conductance
-            .iter_mut()
-            .zip(graph.pairs())
-            .zip(graph.conductances())
-        {
-            let (i, j) = (i as usize, j as usize);
-            let ki = self.materials[self.material[i] as usize].conductivity;
-            let kj = self.materials[self.material[j] as usize].conductivity;
-            let (fi, fj) = (self.k_factor[i], self.k_factor[j]);
-            // k̄(T)/k̄₀ = f_i f_j (k_i + k_j)/(k_i f_i + k_j f_j).
-            *h = h0 * fi * fj * (ki + kj) / (ki * fi + kj * fj);
-        }
-        Ok(())
-    }
-
-    /// Advances the temperatures by `dt` (s) on `graph`, with `heat[i]` the
-    /// energy (J) released into particle i over the step. On error the state
-    /// is unchanged. Cost: O(pairs + N) plus the linear solve of an implicit
-    /// integrator; no allocation unless the graph's pattern changed.
-    pub fn step(
-        &mut self,
-        dt: f64,
-        graph: &ConductanceGraph,
-        heat: &[f64],
-    ) -> Result<StepReport, ThermalError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(ThermalError::invalid(
-                "step",
-                format!("Δt must be finite and > 0, got {dt}"),
-            ));
-        }
-        let n = self.particle_count();
-        if heat.len() != n {
-            return Err(ThermalError::invalid(
-                "heat",
-                format!("has {} entries for {n} particles", heat.len()),
-            ));
-        }
-        if let Some(i) = heat.iter().position(|q| !q.is_finite()) {
-            return Err(ThermalError::invalid(
-                format!("heat[{i}]"),
-                format!("must be finite, got {}", heat[i]),
-            ));
-        }
-        self.check_graph(graph)?;
-        // C_i and H_ij at T⁽ⁿ⁾ (C_i already is: it is refreshed after each step,
-        // so a refusal here leaves it as it was).
-        self.evaluate_properties(graph)?;
-        for ((e, q), p) in self.energy.iter_mut().zip(heat).zip(&self.flux_power) {
-            *e = q + p * dt;
-        }
-        self.next.copy_from_slice(&self.temperature);
-        for g in &self.imposed {
-            for &i in &g.particles {
-                self.target[i as usize] = g.value;
-                self.next[i as usize] = g.value;
-            }
-        }
-        let conductance = if self.temperature_dependent {
-            &self.conductance[..]
-        } else {
-            graph.conductances()
-        };
-        let theta = self.integrator.theta();
-        let problem = StepProblem {
-            data: StepData {
-                dt,
-                theta,
-                conductance,
-                capacity: &self.capacity,
-                energy: &self.energy,
-                temperature: &self.temperature,
-                next: &self.target,
-            },
-            graph,
-            unknowns: &self.unknowns,
-            dimension: self.dimension,
-            positions: self.positions.as_deref(),
-        };
-        let advance = self.integrator.advance(&problem, &mut self.next)?;
-        let mut report = StepReport {
-            dt,
-            solver: advance.solve.used,
-            cg_iterations: advance.solve.iterations,
-            cg_relative_residual: advance.solve.relative_residual,
-            symbolic_factorised: advance.solve.symbolic,
-            refactorised: advance.solve.numeric,
-            energy_correction: advance.energy_correction,
-            ..Default::default()
-        };
-        fill_balance(
-            &mut report,
-            &BalanceInput {
-                dt,
-                theta,
-                pairs: graph.pairs(),
-                conductance,
-                capacity: &self.capacity,
-                heat,
-                flux_power: &self.flux_power,
-                old: &self.temperature,
-                new: &self.next,
-                unknowns: &self.unknowns,
-            },
-            &mut self.balance_buffer,
-        );
-        self.last_conductance.clear();
-        self.last_conductance.extend_from_slice(conductance);
-        std::mem::swap(&mut self.temperature, &mut self.next);
-        // T⁽ⁿ⁾ kept for `last_step` (the buffers swap, no allocation).
-        std::mem::swap(&mut self.next, &mut self.last_old);
-        self.last = Some(LastMeta {
-            dt,
-            theta,
-            pattern_id: graph.pattern_id(),
-        });
-        if self.temperature_dependent {
-            // Heat capacities at the new temperatures (a value ≤ 0 is refused
-            // by the next step).
-            for ((c, (&c0, &m)), &t) in self
-                .capacity
-                .iter_mut()
-                .zip(self.base_capacity.iter().zip(&self.material))
-                .zip(&self.temperature)
-            {
-                *c = c0 * self.materials[m as usize].capacity_factor(t);
-            }
-        }
-        self.steps += 1;
-        self.time += dt;
-        Ok(report)
     }
 }

@@ -1,0 +1,255 @@
+//! The preconditioners of the conjugate gradient, as faer `Precond`s:
+//! Jacobi (z = D⁻¹ r) and the Chebyshev polynomial of the module docs of
+//! [`super`].
+
+use super::operator::for_rows;
+use faer::dyn_stack::{MemStack, StackReq};
+use faer::matrix_free::{LinOp, Precond};
+use faer::reborrow::ReborrowMut;
+use faer::{MatMut, MatRef, Par};
+use std::sync::Mutex;
+
+/// Below this Gershgorin radius the matrix is taken as diagonal: z = D⁻¹ r.
+const DIAGONAL_RADIUS: f64 = 1e-12;
+
+/// The Chebyshev interval is [max(1 − ρ, β/LOWER_RATIO), β]: the lower end
+/// is raised above the Gershgorin bound 1 − ρ, so that the polynomial
+/// equioscillates only over the bulk of the spectrum and leaves the few
+/// smallest eigenvalues to CG (which removes isolated ones in a few
+/// iterations); p stays positive on (0, β], so P stays positive definite.
+/// λ_max/30 is also the usual lower end of Chebyshev smoothers (Adams et al.,
+/// J. Comput. Phys. 188 (2003) 593); measured on the benchmark graph (3D
+/// 10⁵, degree 3, 100 × and 10⁴ × the explicit limit): 10–30 give the same
+/// counts within 10 %, 60–100 up to 60 % more at 100 ×, the Gershgorin end
+/// 1 − ρ 2.2–4.6 × more.
+const LOWER_RATIO: f64 = 30.0;
+
+/// The coefficients of the Chebyshev preconditioner, in the form used by
+/// [`CgPrecond::apply_slices`]: with Â = D^{-½} A D^{-½} (unit diagonal),
+/// r̂ = D^{-½} r and w = θ ẑ (the iterates scaled by θ, so that w₁ = r̂),
+///
+///   w_{j+1} = w_j + c1_j (w_j − w_{j−1}) + c2_j (θ r̂ − Â w_j),  w₀ = 0,
+///
+/// and z = D^{-½} w_{m+1} / θ (Saad's Algorithm 12.1: ρ₀ = δ/θ,
+/// ρ_j = 1/(2θ/δ − ρ_{j−1}), c1_j = ρ_j ρ_{j−1}, c2_j = 2ρ_j/δ).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(super) struct ChebyshevCoefficients {
+    /// θ = (α + β)/2.
+    theta: f64,
+    /// (c1_j, c2_j, θ c2_j), j = 1..m; empty for a diagonal matrix.
+    steps: Vec<(f64, f64, f64)>,
+}
+
+impl ChebyshevCoefficients {
+    pub(super) fn new(degree: usize, radius: f64) -> Self {
+        if radius.is_nan() || radius <= DIAGONAL_RADIUS {
+            // A diagonal (or numerically so): D⁻¹ is the inverse.
+            return ChebyshevCoefficients {
+                theta: 1.0,
+                steps: Vec::new(),
+            };
+        }
+        // β bounds the spectrum of the f32-rounded Â too: rounding moves its
+        // eigenvalues by at most 2⁻²⁴ ρ.
+        let upper = (1.0 + radius) * (1.0 + 1e-6);
+        let lower = (1.0 - radius).max(upper / LOWER_RATIO);
+        let theta = 0.5 * (upper + lower);
+        let delta = 0.5 * (upper - lower);
+        let sigma = theta / delta;
+        let mut rho_prev = 1.0 / sigma;
+        let mut steps = Vec::with_capacity(degree);
+        for _ in 0..degree {
+            let rho = 1.0 / (2.0 * sigma - rho_prev);
+            let c2 = 2.0 * rho / delta;
+            steps.push((rho * rho_prev, c2, c2 * theta));
+            rho_prev = rho;
+        }
+        ChebyshevCoefficients { theta, steps }
+    }
+}
+
+/// The Jacobi-scaled matrix Â = D^{-½} A D^{-½} of the Chebyshev
+/// preconditioner: unit diagonal (not stored), off-diagonal entries in f32
+/// on the operator's CSR pattern (half the bytes per product; the rounding is
+/// symmetric, so P stays exactly symmetric, and it moves Â's spectrum by at
+/// most 2⁻²⁴ ρ, inside the interval's margin).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ScaledMatrix<'a> {
+    pub(super) row_ptr: &'a [usize],
+    pub(super) col: &'a [u32],
+    pub(super) val: &'a [f32],
+    /// s_i = a_ii^{-½}.
+    pub(super) scale: &'a [f64],
+}
+
+impl ScaledMatrix<'_> {
+    /// Σ_j â_ij w_j over the off-diagonal entries of row i.
+    fn off_row(&self, i: usize, w: &[f64]) -> f64 {
+        let (lo, hi) = (self.row_ptr[i], self.row_ptr[i + 1]);
+        let mut s = 0.0;
+        for (&v, &j) in self.val[lo..hi].iter().zip(&self.col[lo..hi]) {
+            s += f64::from(v) * w[j as usize];
+        }
+        s
+    }
+}
+
+/// The preconditioners, as faer `Precond`s (z = P r, `apply` out of place).
+#[derive(Debug, Clone, Copy)]
+pub(super) enum CgPrecond<'a> {
+    Jacobi {
+        inv_diag: &'a [f64],
+    },
+    Chebyshev {
+        matrix: ScaledMatrix<'a>,
+        coefficients: &'a ChebyshevCoefficients,
+        /// Three vectors of the system's size: r̂ and two iterates.
+        work: &'a Mutex<Vec<f64>>,
+    },
+}
+
+impl CgPrecond<'_> {
+    pub(super) fn len(&self) -> usize {
+        match self {
+            CgPrecond::Jacobi { inv_diag } => inv_diag.len(),
+            CgPrecond::Chebyshev { matrix, .. } => matrix.scale.len(),
+        }
+    }
+
+    /// out = P r.
+    pub(super) fn apply_slices(&self, r: &[f64], out: &mut [f64]) {
+        match *self {
+            CgPrecond::Jacobi { inv_diag } => {
+                for_rows(out, |start, z| {
+                    for (k, z) in z.iter_mut().enumerate() {
+                        *z = inv_diag[start + k] * r[start + k];
+                    }
+                });
+            }
+            CgPrecond::Chebyshev {
+                matrix,
+                coefficients,
+                work,
+            } => {
+                let n = self.len();
+                let scale = matrix.scale;
+                let theta = coefficients.theta;
+                let m = coefficients.steps.len();
+                if m == 0 {
+                    for_rows(out, |start, z| {
+                        for (k, z) in z.iter_mut().enumerate() {
+                            let s = scale[start + k];
+                            *z = s * s * r[start + k];
+                        }
+                    });
+                    return;
+                }
+                let mut guard = work.lock().unwrap_or_else(|e| e.into_inner());
+                let buffers: &mut Vec<f64> = &mut guard;
+                buffers.resize(3 * n, 0.0);
+                let (rhat, rest) = buffers.split_at_mut(n);
+                let (a, b) = rest.split_at_mut(n);
+                // w₁ = r̂ = D^{-½} r.
+                for_rows(rhat, |start, w| {
+                    for (k, w) in w.iter_mut().enumerate() {
+                        *w = scale[start + k] * r[start + k];
+                    }
+                });
+                let rhat: &[f64] = rhat;
+                // w_{j+1} = f(w_j, w_{j−1}) per row: w₂ from r̂ into a, w₃
+                // from a (w₁ = r̂) into b, then in place over the older one
+                // (w₄ over w₂ in a, …); the last one goes to `out`.
+                for (j, &(c1, c2, c3)) in coefficients.steps.iter().enumerate() {
+                    let last = j + 1 == m;
+                    let (cur, other): (&[f64], &mut [f64]) = match j {
+                        0 => (rhat, &mut *a),
+                        _ if j % 2 == 1 => (&*a, &mut *b),
+                        _ => (&*b, &mut *a),
+                    };
+                    let next = |i: usize, older: f64| {
+                        let wi = cur[i];
+                        let aw = wi + matrix.off_row(i, cur);
+                        wi + c1 * (wi - older) + c3 * rhat[i] - c2 * aw
+                    };
+                    let older_of = |i: usize, other: &[f64]| match j {
+                        0 => 0.0,
+                        1 => rhat[i],
+                        _ => other[i],
+                    };
+                    if last {
+                        // z = D^{-½} w_{m+1} / θ, straight into `out`.
+                        let other: &[f64] = other;
+                        for_rows(out, |start, z| {
+                            for (k, z) in z.iter_mut().enumerate() {
+                                let i = start + k;
+                                *z = scale[i] / theta * next(i, older_of(i, other));
+                            }
+                        });
+                    } else {
+                        for_rows(other, |start, w| {
+                            for (k, w) in w.iter_mut().enumerate() {
+                                let i = start + k;
+                                let older = match j {
+                                    0 => 0.0,
+                                    1 => rhat[i],
+                                    _ => *w,
+                                };
+                                *w = next(i, older);
+                            }
+                        });
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl LinOp<f64> for CgPrecond<'_> {
+    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+
+    fn nrows(&self) -> usize {
+        self.len()
+    }
+
+    fn ncols(&self) -> usize {
+        self.len()
+    }
+
+    fn apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
+        let n = self.len();
+        let mut out = out;
+        for j in 0..rhs.ncols() {
+            let r = rhs.col(j);
+            let mut z = out.rb_mut().col_mut(j);
+            if let (Some(rs), Some(zs)) = (r.try_as_col_major(), z.rb_mut().try_as_col_major_mut())
+            {
+                self.apply_slices(rs.as_slice(), zs.as_slice_mut());
+            } else {
+                // Not reached from faer's CG (contiguous columns).
+                let rs: Vec<f64> = (0..n).map(|i| r[i]).collect();
+                let mut zs = vec![0.0; n];
+                self.apply_slices(&rs, &mut zs);
+                for (i, v) in zs.into_iter().enumerate() {
+                    z[i] = v;
+                }
+            }
+        }
+    }
+
+    fn conj_apply(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
+        // Real symmetric: the conjugate is the preconditioner itself.
+        self.apply(out, rhs, par, stack);
+    }
+}
+
+/// faer's CG calls `apply` (out of place); the in-place forms are faer's
+/// defaults (a temporary and a copy).
+impl Precond<f64> for CgPrecond<'_> {}

@@ -1,0 +1,116 @@
+//! The CSR structure of the operator and of the Chebyshev matrix Â, built
+//! once per pattern; each step refills only the values.
+
+use super::operator::{Operator, ROW_CHUNK, for_rows, row_chunks};
+use super::precondition::{CgPrecond, ChebyshevCoefficients, ScaledMatrix};
+use crate::linear::SparseSystem;
+use crate::setup::Preconditioner;
+use faer::dyn_stack::MemBuffer;
+use rayon::prelude::*;
+use std::sync::Mutex;
+
+pub(super) struct Structure {
+    pub(super) pattern_id: u64,
+    pub(super) row_ptr: Vec<usize>,
+    pub(super) col: Vec<u32>,
+    /// Pair of each off-diagonal entry.
+    pub(super) entry_pair: Vec<u32>,
+    pub(super) val: Vec<f64>,
+    pub(super) inv_diag: Vec<f64>,
+    /// Chebyshev only: Â's off-diagonal entries (f32), a_ii^{-½}, the
+    /// coefficients for the current values, the work vectors.
+    pub(super) scaled_val: Vec<f32>,
+    pub(super) scale: Vec<f64>,
+    pub(super) chebyshev: ChebyshevCoefficients,
+    pub(super) work: Mutex<Vec<f64>>,
+    pub(super) stack: MemBuffer,
+}
+
+impl Structure {
+    pub(super) fn operator<'a>(&'a self, diag: &'a [f64]) -> Operator<'a> {
+        Operator {
+            row_ptr: &self.row_ptr,
+            col: &self.col,
+            val: &self.val,
+            diag,
+        }
+    }
+
+    pub(super) fn precond(&self, kind: Preconditioner) -> CgPrecond<'_> {
+        match kind {
+            Preconditioner::Jacobi => CgPrecond::Jacobi {
+                inv_diag: &self.inv_diag,
+            },
+            Preconditioner::Chebyshev { .. } => CgPrecond::Chebyshev {
+                matrix: ScaledMatrix {
+                    row_ptr: &self.row_ptr,
+                    col: &self.col,
+                    val: &self.scaled_val,
+                    scale: &self.scale,
+                },
+                coefficients: &self.chebyshev,
+                work: &self.work,
+            },
+        }
+    }
+
+    /// Refills the values from `system` (same pattern), in parallel over
+    /// fixed row chunks; for Chebyshev also Â and its coefficients. Returns
+    /// the Gershgorin radius ρ = max_i Σ_j |a_ij| / a_ii (a max: the same
+    /// whatever the chunking).
+    pub(super) fn refill(&mut self, system: &SparseSystem<'_>, kind: Preconditioner) -> f64 {
+        let chebyshev = matches!(kind, Preconditioner::Chebyshev { .. });
+        let diag = system.diag;
+        let off = system.off;
+        for_rows(&mut self.inv_diag, |start, inv| {
+            for (k, v) in inv.iter_mut().enumerate() {
+                *v = 1.0 / diag[start + k];
+            }
+        });
+        if chebyshev {
+            let n = diag.len();
+            self.scale.resize(n, 0.0);
+            self.scaled_val.resize(self.col.len(), 0.0);
+            for_rows(&mut self.scale, |start, s| {
+                for (k, v) in s.iter_mut().enumerate() {
+                    *v = 1.0 / diag[start + k].sqrt();
+                }
+            });
+        }
+        let (row_ptr, col, pair) = (&self.row_ptr, &self.col, &self.entry_pair);
+        let (inv_diag, scale) = (&self.inv_diag, &self.scale);
+        let val_chunks = row_chunks(&mut self.val, row_ptr);
+        let mut scaled_chunks = if chebyshev {
+            row_chunks(&mut self.scaled_val, row_ptr)
+        } else {
+            Vec::new()
+        };
+        let mut scaled_iter: Vec<Option<&mut [f32]>> = scaled_chunks.drain(..).map(Some).collect();
+        scaled_iter.resize_with(val_chunks.len(), || None);
+        val_chunks
+            .into_par_iter()
+            .zip(scaled_iter)
+            .enumerate()
+            .map(|(c, (vals, mut scaled))| {
+                let first_row = c * ROW_CHUNK;
+                let last_row = (first_row + ROW_CHUNK).min(inv_diag.len());
+                let base = row_ptr[first_row];
+                let mut worst = 0.0f64;
+                for i in first_row..last_row {
+                    let (lo, hi) = (row_ptr[i], row_ptr[i + 1]);
+                    let mut sum = 0.0;
+                    for e in lo..hi {
+                        let v = off[pair[e] as usize];
+                        vals[e - base] = v;
+                        sum += v.abs();
+                        if let Some(sv) = scaled.as_deref_mut() {
+                            sv[e - base] = (v * scale[i] * scale[col[e] as usize]) as f32;
+                        }
+                    }
+                    worst = worst.max(sum * inv_diag[i]);
+                }
+                worst
+            })
+            .reduce(|| 0.0, f64::max)
+    }
+}
