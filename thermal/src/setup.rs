@@ -200,6 +200,16 @@ impl ThermalSetup {
 
     /// Checks every entry; the error names the key and the limit.
     pub fn validate(&self) -> Result<(), SetupError> {
+        self.check_particles()?;
+        self.check_materials()?;
+        self.check_capacities()?;
+        self.check_boundaries()?;
+        self.check_solver()
+    }
+
+    /// The dimension and its conductance model, the particle count, the
+    /// initial temperatures.
+    fn check_particles(&self) -> Result<(), SetupError> {
         let n = self.particle_count();
         if self.dimension != 2 && self.dimension != 3 {
             return Err(SetupError::invalid(
@@ -232,6 +242,11 @@ impl ThermalSetup {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// Each material's conductivity, specific heat and temperature dependence.
+    fn check_materials(&self) -> Result<(), SetupError> {
         if self.materials.is_empty() {
             return Err(SetupError::invalid(
                 "materials",
@@ -268,6 +283,13 @@ impl ThermalSetup {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The material of each particle, the heat capacities, and the
+    /// temperature-dependent properties at the initial temperatures.
+    fn check_capacities(&self) -> Result<(), SetupError> {
+        let n = self.particle_count();
         if !self.material.is_empty() && self.material.len() != n {
             return Err(SetupError::invalid(
                 "material",
@@ -338,6 +360,12 @@ impl ThermalSetup {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// The positions, the imposed temperatures and the imposed fluxes.
+    fn check_boundaries(&self) -> Result<(), SetupError> {
+        let n = self.particle_count();
         if let Some(p) = &self.positions {
             if p.len() != n {
                 return Err(SetupError::invalid(
@@ -409,6 +437,11 @@ impl ThermalSetup {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The linear solver's settings.
+    fn check_solver(&self) -> Result<(), SetupError> {
         let s = &self.solver;
         if !(s.tolerance.is_finite() && s.tolerance > 0.0 && s.tolerance < 1.0) {
             return Err(SetupError::invalid(

@@ -105,6 +105,17 @@ pub fn model_description(
     variables: &[Variable],
     start: &dyn Fn(u32) -> Option<f64>,
 ) -> Result<String, ModelDescriptionError> {
+    check_info(info, variables)?;
+    let units = declared_units(variables)?;
+    let mut xml = String::with_capacity(1024 + 200 * variables.len());
+    push_header(&mut xml, info, &units);
+    let outputs = push_variables(&mut xml, variables, start)?;
+    push_structure(&mut xml, &outputs);
+    Ok(xml)
+}
+
+/// The model-level refusals: names, identifier, no variables, the default experiment.
+fn check_info(info: &ModelInfo, variables: &[Variable]) -> Result<(), ModelDescriptionError> {
     if info.model_name.is_empty() {
         return Err(ModelDescriptionError::NoModelName);
     }
@@ -129,7 +140,12 @@ pub fn model_description(
             return Err(ModelDescriptionError::DefaultExperiment { name, value: v });
         }
     }
+    Ok(())
+}
 
+/// The units the variables use (each once), after refusing an illegal or
+/// repeated name.
+fn declared_units(variables: &[Variable]) -> Result<BTreeSet<&str>, ModelDescriptionError> {
     let mut names = HashSet::with_capacity(variables.len());
     let mut units = BTreeSet::new();
     let mut last_unit: Option<&str> = None;
@@ -149,28 +165,31 @@ pub fn model_description(
             last_unit = Some(v.unit.as_str());
         }
     }
+    Ok(units)
+}
 
-    let mut xml = String::with_capacity(1024 + 200 * variables.len());
+/// From the XML declaration to `DefaultExperiment`.
+fn push_header(xml: &mut String, info: &ModelInfo, units: &BTreeSet<&str>) {
     xml.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     xml.push_str("<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"");
-    escape_into(&mut xml, &info.model_name);
+    escape_into(xml, &info.model_name);
     xml.push_str("\"\n  guid=\"");
-    escape_into(&mut xml, &info.guid);
+    escape_into(xml, &info.guid);
     xml.push('"');
     if !info.description.is_empty() {
         xml.push_str("\n  description=\"");
-        escape_into(&mut xml, &info.description);
+        escape_into(xml, &info.description);
         xml.push('"');
     }
     if !info.generation_tool.is_empty() {
         xml.push_str("\n  generationTool=\"");
-        escape_into(&mut xml, &info.generation_tool);
+        escape_into(xml, &info.generation_tool);
         xml.push('"');
     }
     xml.push_str("\n  variableNamingConvention=\"structured\"\n  numberOfEventIndicators=\"0\">\n");
 
     xml.push_str("  <CoSimulation\n    modelIdentifier=\"");
-    escape_into(&mut xml, &info.model_identifier);
+    escape_into(xml, &info.model_identifier);
     xml.push_str(
         "\"\n    canHandleVariableCommunicationStepSize=\"true\"\
          \n    canBeInstantiatedOnlyOncePerProcess=\"false\"\
@@ -182,9 +201,9 @@ pub fn model_description(
 
     if !units.is_empty() {
         xml.push_str("  <UnitDefinitions>\n");
-        for unit in &units {
+        for unit in units {
             xml.push_str("    <Unit name=\"");
-            escape_into(&mut xml, unit);
+            escape_into(xml, unit);
             xml.push_str("\"/>\n");
         }
         xml.push_str("  </UnitDefinitions>\n");
@@ -203,17 +222,24 @@ pub fn model_description(
         xml.push_str("  <DefaultExperiment");
         if let Some(stop) = info.default_stop {
             xml.push_str(" stopTime=\"");
-            push_double(&mut xml, stop);
+            push_double(xml, stop);
             xml.push('"');
         }
         if let Some(step) = info.default_step {
             xml.push_str(" stepSize=\"");
-            push_double(&mut xml, step);
+            push_double(xml, step);
             xml.push('"');
         }
         xml.push_str("/>\n");
     }
+}
 
+/// `ModelVariables`; returns the 1-based indices of the outputs.
+fn push_variables(
+    xml: &mut String,
+    variables: &[Variable],
+    start: &dyn Fn(u32) -> Option<f64>,
+) -> Result<Vec<usize>, ModelDescriptionError> {
     xml.push_str("  <ModelVariables>\n");
     let mut outputs = Vec::new();
     for (k, v) in variables.iter().enumerate() {
@@ -222,7 +248,7 @@ pub fn model_description(
             Causality::Input | Causality::Output | Causality::Local => ("continuous", None),
         };
         xml.push_str("    <ScalarVariable name=\"");
-        escape_into(&mut xml, &v.name);
+        escape_into(xml, &v.name);
         let _ = write!(
             xml,
             "\" valueReference=\"{}\" causality=\"{}\" variability=\"{variability}\"",
@@ -234,13 +260,13 @@ pub fn model_description(
         }
         if !v.description.is_empty() {
             xml.push_str(" description=\"");
-            escape_into(&mut xml, &v.description);
+            escape_into(xml, &v.description);
             xml.push('"');
         }
         xml.push_str(">\n      <Real");
         if !v.unit.is_empty() {
             xml.push_str(" unit=\"");
-            escape_into(&mut xml, &v.unit);
+            escape_into(xml, &v.unit);
             xml.push('"');
         }
         match v.causality {
@@ -260,7 +286,7 @@ pub fn model_description(
                     });
                 }
                 xml.push_str(" start=\"");
-                push_double(&mut xml, value);
+                push_double(xml, value);
                 xml.push('"');
             }
             Causality::Output => outputs.push(k + 1),
@@ -269,14 +295,18 @@ pub fn model_description(
         xml.push_str("/>\n    </ScalarVariable>\n");
     }
     xml.push_str("  </ModelVariables>\n");
+    Ok(outputs)
+}
 
+/// `ModelStructure`: every output in `Outputs` and `InitialUnknowns`.
+fn push_structure(xml: &mut String, outputs: &[usize]) {
     if outputs.is_empty() {
         xml.push_str("  <ModelStructure/>\n");
     } else {
         xml.push_str("  <ModelStructure>\n");
         for list in ["Outputs", "InitialUnknowns"] {
             let _ = writeln!(xml, "    <{list}>");
-            for index in &outputs {
+            for index in outputs {
                 let _ = writeln!(xml, "      <Unknown index=\"{index}\"/>");
             }
             let _ = writeln!(xml, "    </{list}>");
@@ -284,7 +314,6 @@ pub fn model_description(
         xml.push_str("  </ModelStructure>\n");
     }
     xml.push_str("</fmiModelDescription>\n");
-    Ok(xml)
 }
 
 /// Appends `s` escaped for an XML attribute value: `& < > " '` as entities,

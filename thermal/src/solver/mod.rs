@@ -21,11 +21,8 @@
 mod state;
 mod step;
 
-pub(crate) use state::Checkpoint;
-pub use state::ThermalState;
-
 use crate::error::{SetupError, ThermalError};
-use crate::integrator::{ExplicitEuler, Integrator, ThetaMethod};
+use crate::integrator::{ExplicitEuler, Integrator, IntegratorState, ThetaMethod};
 use crate::linear::auto::AutoSolver;
 use crate::linear::direct::DirectSolver;
 use crate::linear::iterative::IterativeSolver;
@@ -49,6 +46,35 @@ struct LastMeta {
     dt: f64,
     theta: f64,
     pattern_id: u64,
+}
+
+/// A copy of the solver's state to return to (a unit's failed sub-step).
+#[derive(Default)]
+pub(crate) struct Checkpoint {
+    temperature: Vec<f64>,
+    capacity: Vec<f64>,
+    steps: usize,
+    time: f64,
+}
+
+/// The dynamic state of a [`ThermalSolver`]: temperatures, heat capacities,
+/// the imposed values, the last step (for the flows and the balance), the
+/// counters and the integrator's state. The conductance graph belongs to the
+/// caller (the unit saves it).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct ThermalState {
+    capacity: Vec<f64>,
+    temperature: Vec<f64>,
+    imposed: Vec<f64>,
+    fluxes: Vec<f64>,
+    k_factor: Vec<f64>,
+    last_old: Vec<f64>,
+    last_conductance: Vec<f64>,
+    /// (Δt, θ) of the last step.
+    last: Option<(f64, f64)>,
+    steps: usize,
+    time: f64,
+    integrator: IntegratorState,
 }
 
 /// The particle-level heat solver.

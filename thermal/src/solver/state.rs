@@ -1,38 +1,8 @@
-//! The dynamic state of a [`ThermalSolver`]: what a unit saves and restores,
+//! The dynamic state of a [`ThermalSolver`] ([`ThermalState`]): what a unit saves and restores,
 //! and the checkpoint a unit's failed explicit sub-step returns to.
 
-use super::{LastMeta, ThermalSolver};
+use super::{Checkpoint, LastMeta, ThermalSolver, ThermalState};
 use crate::error::RestoreError;
-use crate::integrator::IntegratorState;
-
-/// A copy of the solver's state to return to (a unit's failed sub-step).
-#[derive(Default)]
-pub(crate) struct Checkpoint {
-    temperature: Vec<f64>,
-    capacity: Vec<f64>,
-    steps: usize,
-    time: f64,
-}
-
-/// The dynamic state of a [`ThermalSolver`]: temperatures, heat capacities,
-/// the imposed values, the last step (for the flows and the balance), the
-/// counters and the integrator's state. The conductance graph belongs to the
-/// caller (the unit saves it).
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct ThermalState {
-    capacity: Vec<f64>,
-    temperature: Vec<f64>,
-    imposed: Vec<f64>,
-    fluxes: Vec<f64>,
-    k_factor: Vec<f64>,
-    last_old: Vec<f64>,
-    last_conductance: Vec<f64>,
-    /// (Δt, θ) of the last step.
-    last: Option<(f64, f64)>,
-    steps: usize,
-    time: f64,
-    integrator: IntegratorState,
-}
 
 impl ThermalSolver {
     /// Copies the state (temperatures, capacities, progress) into `c`; no

@@ -42,10 +42,11 @@ mod interface;
 mod layout;
 mod state;
 mod step;
+mod sub_steps;
 mod variables;
 
 pub use layout::{Block, Scalar, TIME_REFERENCE};
-pub use step::{MAX_SUB_STEPS, explicit_sub_steps};
+pub use sub_steps::{MAX_SUB_STEPS, explicit_sub_steps};
 
 use crate::error::SetupError;
 use crate::graph::ConductanceGraph;

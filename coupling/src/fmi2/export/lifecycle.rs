@@ -4,10 +4,12 @@
 //! fmi2Reset.
 
 use super::error::CallError;
+use super::instance::{
+    ExportedUnit, Instance, MAGIC, instance, panic_message, prefixed, with_instance,
+};
 use super::logger::Logger;
 use super::pointers::{c_string, slice_in};
 use super::uri::file_uri_to_path;
-use super::{ExportedUnit, Instance, MAGIC, instance, panic_message, prefixed, with_instance};
 use crate::fmi2::description::LOG_CATEGORIES;
 use crate::fmi2::types::{
     FMI2_FALSE, FMI2_TYPES_PLATFORM, FMI2_VERSION, Fmi2Boolean, Fmi2CallbackFunctions,

@@ -2,8 +2,8 @@
 //! serialisation functions, over the bytes of [`Unit::save_state`](crate::Unit::save_state) behind a tag.
 
 use super::error::CallError;
+use super::instance::{ExportedUnit, with_instance};
 use super::pointers::{slice_in, slice_out};
-use super::{ExportedUnit, with_instance};
 use crate::fmi2::types::{Fmi2Byte, Fmi2Component, Fmi2FmuState, Fmi2Status};
 
 /// Tag of an FMU state made by this module.

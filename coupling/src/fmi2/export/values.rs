@@ -3,8 +3,8 @@
 //! functions not supported.
 
 use super::error::CallError;
+use super::instance::{ExportedUnit, with_instance, with_instance_status};
 use super::pointers::{slice_in, slice_out};
-use super::{ExportedUnit, with_instance, with_instance_status};
 use crate::fmi2::types::{
     FMI2_FALSE, Fmi2Boolean, Fmi2Component, Fmi2Real, Fmi2Status, Fmi2ValueReference,
 };

@@ -4,8 +4,8 @@
 //! (derived in docs/thermal.md from the Fourier series of a disc with two
 //! opposite flux arcs); bonds k̄ 2 r_b / L_b.
 
-use super::ConductanceModel;
 use super::laws::disc_contact_conductance;
+use super::model::ConductanceModel;
 
 /// Keyword `"disc_constriction"`, the 2D default.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

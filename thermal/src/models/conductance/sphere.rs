@@ -3,8 +3,8 @@
 //! circular spot on a half-space in series, which is 2 k̄ a with k̄ the
 //! harmonic mean; bonds k̄ π r_b² / L_b.
 
-use super::ConductanceModel;
 use super::laws::{contact_conductance, mixed_conductivity};
+use super::model::ConductanceModel;
 
 /// Keyword `"batchelor_obrien"`, the 3D default.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

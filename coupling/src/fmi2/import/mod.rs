@@ -11,222 +11,26 @@
 //! [`Unit::take_warnings`] hands them over (fmi2Warning from a call is a
 //! success).
 
+//!
+//! Files: `model.rs` (modelDescription.xml, file URIs), `library.rs` (the
+//! shared library and its functions), `error.rs` ([`LoadError`]), this file
+//! (the instance as a [`Unit`]).
+
+mod error;
+mod library;
+mod model;
+
+pub use error::LoadError;
+pub use model::{ModelDescription, ReadError, file_uri, read_model_description};
+
 use super::types::*;
 use crate::unit::{Unit, UnitError};
-use crate::variable::{Causality, Variable};
+use crate::variable::Variable;
 use libloading::Library;
+use library::Functions;
 use std::ffi::{CStr, CString};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
-use thiserror::Error;
-
-/// A modelDescription.xml the loader cannot use.
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum ReadError {
-    #[error("modelDescription.xml does not parse: {0}")]
-    Parse(roxmltree::Error),
-    #[error("modelDescription.xml: the root element is not fmiModelDescription")]
-    NotModelDescription,
-    #[error("modelDescription.xml: fmiVersion is {0:?}, grit loads FMI 2.0 units")]
-    Version(Option<String>),
-    #[error("modelDescription.xml: <{element}> has no {key} (line {line})")]
-    MissingAttribute {
-        element: String,
-        key: String,
-        line: u32,
-    },
-    #[error("modelDescription.xml: no <CoSimulation>: not a co-simulation unit")]
-    NotCoSimulation,
-    #[error("modelDescription.xml: bad valueReference of {name:?}: {error}")]
-    BadReference {
-        name: Option<String>,
-        error: std::num::ParseIntError,
-    },
-}
-
-/// An unpacked FMU that cannot be loaded or instantiated.
-#[derive(Debug, Error)]
-pub enum LoadError {
-    #[error("{}: {source}", path.display())]
-    ReadDescription {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("{}: {source}", path.display())]
-    Description { path: PathBuf, source: ReadError },
-    #[error("{}: cannot load: {source}", path.display())]
-    Library {
-        path: PathBuf,
-        source: libloading::Error,
-    },
-    #[error("{}: the FMI 2.0 function {function} is missing", path.display())]
-    MissingFunction {
-        path: PathBuf,
-        function: &'static str,
-    },
-    #[error("{}: {function}: {source}", path.display())]
-    Symbol {
-        path: PathBuf,
-        function: &'static str,
-        source: libloading::Error,
-    },
-    /// `what` names the string: "the instance name", "the GUID", "the resource path".
-    #[error("{what} has a NUL byte")]
-    Nul { what: &'static str },
-    #[error("{}/resources: {source}", fmu_dir.display())]
-    Resources {
-        fmu_dir: PathBuf,
-        source: std::io::Error,
-    },
-    /// `messages`: what the library logged, joined by "; ".
-    #[error("{}: fmi2Instantiate failed: {messages}", path.display())]
-    Instantiate { path: PathBuf, messages: String },
-}
-
-type InstantiateFn = unsafe extern "C" fn(
-    Fmi2String,
-    Fmi2Type,
-    Fmi2String,
-    Fmi2String,
-    *const Fmi2CallbackFunctions,
-    Fmi2Boolean,
-    Fmi2Boolean,
-) -> Fmi2Component;
-type FreeFn = unsafe extern "C" fn(Fmi2Component);
-type SetupFn = unsafe extern "C" fn(
-    Fmi2Component,
-    Fmi2Boolean,
-    Fmi2Real,
-    Fmi2Real,
-    Fmi2Boolean,
-    Fmi2Real,
-) -> Fmi2Status;
-type ComponentFn = unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
-type GetRealFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
-    usize,
-    *mut Fmi2Real,
-) -> Fmi2Status;
-type SetRealFn = unsafe extern "C" fn(
-    Fmi2Component,
-    *const Fmi2ValueReference,
-    usize,
-    *const Fmi2Real,
-) -> Fmi2Status;
-type DoStepFn = unsafe extern "C" fn(Fmi2Component, Fmi2Real, Fmi2Real, Fmi2Boolean) -> Fmi2Status;
-type StateOutFn = unsafe extern "C" fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2Status;
-type StateInFn = unsafe extern "C" fn(Fmi2Component, Fmi2FmuState) -> Fmi2Status;
-type StateSizeFn = unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut usize) -> Fmi2Status;
-type SerializeFn =
-    unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut Fmi2Byte, usize) -> Fmi2Status;
-type DeSerializeFn =
-    unsafe extern "C" fn(Fmi2Component, *const Fmi2Byte, usize, *mut Fmi2FmuState) -> Fmi2Status;
-
-/// The function pointers the [`Unit`] calls need, copied out of the library.
-#[derive(Clone, Copy)]
-struct Functions {
-    instantiate: InstantiateFn,
-    free_instance: FreeFn,
-    setup_experiment: SetupFn,
-    enter_initialization_mode: ComponentFn,
-    exit_initialization_mode: ComponentFn,
-    terminate: ComponentFn,
-    get_real: GetRealFn,
-    set_real: SetRealFn,
-    do_step: DoStepFn,
-    get_fmu_state: StateOutFn,
-    set_fmu_state: StateInFn,
-    free_fmu_state: StateOutFn,
-    serialized_fmu_state_size: StateSizeFn,
-    serialize_fmu_state: SerializeFn,
-    de_serialize_fmu_state: DeSerializeFn,
-}
-
-/// What the model description says about the unit.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ModelDescription {
-    pub model_name: String,
-    pub model_identifier: String,
-    pub guid: String,
-    pub variables: Vec<Variable>,
-}
-
-/// Reads the parts of a modelDescription.xml the loader needs.
-pub fn read_model_description(text: &str) -> Result<ModelDescription, ReadError> {
-    let doc = roxmltree::Document::parse(text).map_err(ReadError::Parse)?;
-    let root = doc.root_element();
-    if root.tag_name().name() != "fmiModelDescription" {
-        return Err(ReadError::NotModelDescription);
-    }
-    if root.attribute("fmiVersion") != Some("2.0") {
-        return Err(ReadError::Version(
-            root.attribute("fmiVersion").map(str::to_string),
-        ));
-    }
-    let attr = |node: roxmltree::Node, key: &str| -> Result<String, ReadError> {
-        node.attribute(key)
-            .map(str::to_string)
-            .ok_or_else(|| ReadError::MissingAttribute {
-                element: node.tag_name().name().to_string(),
-                key: key.to_string(),
-                line: doc.text_pos_at(node.range().start).row,
-            })
-    };
-    let cs = root
-        .children()
-        .find(|n| n.has_tag_name("CoSimulation"))
-        .ok_or(ReadError::NotCoSimulation)?;
-    let mut variables = Vec::new();
-    if let Some(list) = root.children().find(|n| n.has_tag_name("ModelVariables")) {
-        for v in list.children().filter(|n| n.has_tag_name("ScalarVariable")) {
-            let reference: u32 =
-                attr(v, "valueReference")?
-                    .parse()
-                    .map_err(|error| ReadError::BadReference {
-                        name: v.attribute("name").map(str::to_string),
-                        error,
-                    })?;
-            let causality = match v.attribute("causality").unwrap_or("local") {
-                "parameter" => Causality::Parameter,
-                "input" => Causality::Input,
-                "output" => Causality::Output,
-                _ => Causality::Local,
-            };
-            let real = v.children().find(|n| n.has_tag_name("Real"));
-            variables.push(Variable {
-                name: attr(v, "name")?,
-                value_reference: reference,
-                causality,
-                unit: real
-                    .and_then(|r| r.attribute("unit"))
-                    .unwrap_or("")
-                    .to_string(),
-                description: v.attribute("description").unwrap_or("").to_string(),
-            });
-        }
-    }
-    Ok(ModelDescription {
-        model_name: attr(root, "modelName")?,
-        model_identifier: attr(cs, "modelIdentifier")?,
-        guid: attr(root, "guid")?,
-        variables,
-    })
-}
-
-/// `path` as a file:// URI, every byte outside the unreserved set and `/`
-/// percent-encoded.
-pub fn file_uri(path: &Path) -> String {
-    let mut uri = String::from("file://");
-    for b in path.to_string_lossy().bytes() {
-        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
-            uri.push(b as char);
-        } else {
-            uri.push_str(&format!("%{b:02X}"));
-        }
-    }
-    uri
-}
 
 /// The messages an instance logged.
 struct LogSink {
@@ -298,81 +102,18 @@ impl SharedUnit {
     /// Loads the unpacked FMU in `fmu_dir` and instantiates it as `name`.
     pub fn load(fmu_dir: &Path, name: &str) -> Result<Self, LoadError> {
         let xml_path = fmu_dir.join("modelDescription.xml");
-        let xml = match std::fs::read_to_string(&xml_path) {
-            Ok(xml) => xml,
-            Err(source) => {
-                return Err(LoadError::ReadDescription {
-                    path: xml_path,
-                    source,
-                });
-            }
-        };
-        let description = match read_model_description(&xml) {
-            Ok(d) => d,
-            Err(source) => {
-                return Err(LoadError::Description {
-                    path: xml_path,
-                    source,
-                });
-            }
-        };
-        let library_path: PathBuf = fmu_dir
-            .join("binaries")
-            .join("linux64")
-            .join(format!("{}.so", description.model_identifier));
-        // SAFETY: loading runs the library's initialisers; grit's units have
-        // none beyond Rust's own runtime set-up.
-        let library = match unsafe { Library::new(&library_path) } {
-            Ok(library) => library,
-            Err(source) => {
-                return Err(LoadError::Library {
-                    path: library_path,
-                    source,
-                });
-            }
-        };
-        for f in FMI2_CO_SIMULATION_FUNCTIONS {
-            let symbol = format!("{f}\0");
-            // SAFETY: only the symbol's presence is checked; it is not called.
-            if unsafe { library.get::<*const ()>(symbol.as_bytes()) }.is_err() {
-                return Err(LoadError::MissingFunction {
-                    path: library_path,
-                    function: f,
-                });
-            }
-        }
-        macro_rules! function {
-            ($name:literal) => {{
-                // SAFETY: the symbol exists (checked above) and has the FMI 2.0
-                // signature of its name, which the type alias spells out.
-                let s =
-                    unsafe { library.get(concat!($name, "\0").as_bytes()) }.map_err(|source| {
-                        LoadError::Symbol {
-                            path: library_path.clone(),
-                            function: $name,
-                            source,
-                        }
-                    })?;
-                *s
-            }};
-        }
-        let functions = Functions {
-            instantiate: function!("fmi2Instantiate"),
-            free_instance: function!("fmi2FreeInstance"),
-            setup_experiment: function!("fmi2SetupExperiment"),
-            enter_initialization_mode: function!("fmi2EnterInitializationMode"),
-            exit_initialization_mode: function!("fmi2ExitInitializationMode"),
-            terminate: function!("fmi2Terminate"),
-            get_real: function!("fmi2GetReal"),
-            set_real: function!("fmi2SetReal"),
-            do_step: function!("fmi2DoStep"),
-            get_fmu_state: function!("fmi2GetFMUstate"),
-            set_fmu_state: function!("fmi2SetFMUstate"),
-            free_fmu_state: function!("fmi2FreeFMUstate"),
-            serialized_fmu_state_size: function!("fmi2SerializedFMUstateSize"),
-            serialize_fmu_state: function!("fmi2SerializeFMUstate"),
-            de_serialize_fmu_state: function!("fmi2DeSerializeFMUstate"),
-        };
+        let xml =
+            std::fs::read_to_string(&xml_path).map_err(|source| LoadError::ReadDescription {
+                path: xml_path.clone(),
+                source,
+            })?;
+        let description =
+            read_model_description(&xml).map_err(|source| LoadError::Description {
+                path: xml_path.clone(),
+                source,
+            })?;
+        let (library, library_path, functions) =
+            library::open(fmu_dir, &description.model_identifier)?;
         let log = Box::new(LogSink {
             messages: Mutex::new(Vec::new()),
             warnings: Mutex::new(Vec::new()),
@@ -633,6 +374,7 @@ fn as_state(e: UnitError) -> UnitError {
 }
 
 #[cfg(test)]
+#[cfg(test)]
 mod tests {
     use super::*;
 
@@ -643,39 +385,5 @@ mod tests {
             unescape_percent(&super::super::export::escape_percent("a % b %% c")),
             "a % b %% c"
         );
-    }
-
-    #[test]
-    fn uris_encode_what_is_not_plain() {
-        assert_eq!(file_uri(Path::new("/tmp/a b/res")), "file:///tmp/a%20b/res");
-        assert_eq!(file_uri(Path::new("/x/ü")), "file:///x/%C3%BC");
-    }
-
-    #[test]
-    fn a_model_description_is_read() {
-        let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="m" guid="{g}">
-  <CoSimulation modelIdentifier="grit_m"/>
-  <ModelVariables>
-    <ScalarVariable name="time" valueReference="0" causality="output"><Real unit="s"/></ScalarVariable>
-    <ScalarVariable name="T[1]" valueReference="1" causality="input" description="t"><Real unit="K" start="293.15"/></ScalarVariable>
-  </ModelVariables>
-</fmiModelDescription>"#;
-        let d = read_model_description(xml).unwrap();
-        assert_eq!(d.model_identifier, "grit_m");
-        assert_eq!(d.guid, "{g}");
-        assert_eq!(d.variables.len(), 2);
-        assert_eq!(d.variables[1].causality, Causality::Input);
-        assert_eq!(d.variables[1].unit, "K");
-        let e = read_model_description(&xml.replace("2.0", "3.0"))
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("grit loads FMI 2.0 units"), "{e}");
-        let e = read_model_description(&xml.replace(r#" valueReference="1""#, ""))
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("has no valueReference (line 6)"), "{e}");
-        let e = read_model_description("<a").unwrap_err().to_string();
-        assert!(e.contains("does not parse"), "{e}");
     }
 }
