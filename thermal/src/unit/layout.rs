@@ -7,7 +7,7 @@ use crate::report::OscillationTally;
 /// Value reference of the `time` output.
 pub const TIME_REFERENCE: u32 = 0;
 
-/// A block of variables of [`ThermalUnit`] (per particle, per pair, per set or per group).
+/// A block of variables of [`ThermalUnit`](super::ThermalUnit) (per particle, per pair, per set or per group).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Block {
     Temperature,
@@ -24,7 +24,7 @@ pub enum Block {
     MaximumPrinciple,
 }
 
-/// A single variable of [`ThermalUnit`].
+/// A single variable of [`ThermalUnit`](super::ThermalUnit).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Scalar {
     Time,

@@ -34,8 +34,8 @@
 //!
 //! Files: `layout.rs` (value references), `variables.rs` (their
 //! descriptions), `conductances.rs` (the graph's H), `step.rs` (a
-//! communication step), `state.rs` (save and restore), `interface.rs` (the
-//! [`grit_coupling::Unit`] trait).
+//! communication step), `sub_steps.rs` (how many explicit ones), `state.rs`
+//! (save and restore), `interface.rs` (the [`grit_coupling::Unit`] trait).
 
 mod conductances;
 mod interface;

@@ -43,7 +43,7 @@ pub fn get_version() -> *const c_char {
 /// given: all); an unknown category is refused.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn set_debug_logging<U: ExportedUnit>(
     c: Fmi2Component,
     logging_on: Fmi2Boolean,
@@ -87,7 +87,7 @@ pub unsafe fn set_debug_logging<U: ExportedUnit>(
 /// `fmu_type` is the fmi2Type enum as its C `int`, so that any value is safe.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points);
 /// `functions` is null or points to an fmi2CallbackFunctions, copied here.
 pub unsafe fn instantiate<U: ExportedUnit>(
     instance_name: Fmi2String,
@@ -194,7 +194,7 @@ unsafe fn new_instance<U: ExportedUnit>(
 /// no-op. Allowed on a dead instance.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points); `c` is
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points); `c` is
 /// not used again.
 pub unsafe fn free_instance<U: ExportedUnit>(c: Fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
@@ -219,7 +219,7 @@ pub unsafe fn free_instance<U: ExportedUnit>(c: Fmi2Component) {
 /// fmi2SetupExperiment → [`Unit::setup_experiment`](crate::Unit::setup_experiment) (the tolerance is not used).
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn setup_experiment<U: ExportedUnit>(
     c: Fmi2Component,
     tolerance_defined: Fmi2Boolean,
@@ -248,7 +248,7 @@ pub unsafe fn setup_experiment<U: ExportedUnit>(
 /// One life-cycle call without arguments.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 unsafe fn simple_call<U: ExportedUnit>(
     c: Fmi2Component,
     function: &'static str,
@@ -266,7 +266,7 @@ unsafe fn simple_call<U: ExportedUnit>(
 /// fmi2EnterInitializationMode → [`Unit::enter_initialization_mode`](crate::Unit::enter_initialization_mode).
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn enter_initialization_mode<U: ExportedUnit>(c: Fmi2Component) -> Fmi2Status {
     // SAFETY: module contract.
     unsafe {
@@ -281,7 +281,7 @@ pub unsafe fn enter_initialization_mode<U: ExportedUnit>(c: Fmi2Component) -> Fm
 /// fmi2ExitInitializationMode → [`Unit::exit_initialization_mode`](crate::Unit::exit_initialization_mode).
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn exit_initialization_mode<U: ExportedUnit>(c: Fmi2Component) -> Fmi2Status {
     // SAFETY: module contract.
     unsafe { simple_call::<U>(c, "fmi2ExitInitializationMode", U::exit_initialization_mode) }
@@ -290,7 +290,7 @@ pub unsafe fn exit_initialization_mode<U: ExportedUnit>(c: Fmi2Component) -> Fmi
 /// fmi2Terminate → [`Unit::terminate`](crate::Unit::terminate).
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn terminate<U: ExportedUnit>(c: Fmi2Component) -> Fmi2Status {
     // SAFETY: module contract.
     unsafe { simple_call::<U>(c, "fmi2Terminate", U::terminate) }
@@ -301,7 +301,7 @@ pub unsafe fn terminate<U: ExportedUnit>(c: Fmi2Component) -> Fmi2Status {
 /// the rebuild fails, the old unit stays as it was.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn reset<U: ExportedUnit>(c: Fmi2Component) -> Fmi2Status {
     // SAFETY: module contract.
     unsafe {

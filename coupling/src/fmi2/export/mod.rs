@@ -1,4 +1,4 @@
-//! A [`Unit`] exported as an FMI 2.0 co-simulation shared library.
+//! A [`Unit`](crate::Unit) exported as an FMI 2.0 co-simulation shared library.
 //!
 //! [`crate::export_fmi2!`]`(MyUnit)` in a `cdylib` crate defines the 34 FMI 2.0
 //! co-simulation functions (`fmi2Instantiate`, `fmi2DoStep`, …, see
@@ -24,7 +24,7 @@
 //!   `message` argument with every `%` doubled and no format arguments. Errors
 //!   are always logged; with debug logging on, each call is also logged with
 //!   its arguments (status fmi2OK, category `logAll`).
-//! * A step that succeeds with warnings ([`Unit::take_warnings`]) logs each
+//! * A step that succeeds with warnings ([`Unit::take_warnings`](crate::Unit::take_warnings)) logs each
 //!   one (status fmi2Warning, category `logStatusWarning`, always logged) and
 //!   returns fmi2Warning.
 //!

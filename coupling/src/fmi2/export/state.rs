@@ -69,7 +69,7 @@ unsafe fn store_state(slot: *mut Fmi2FmuState, bytes: Vec<u8>) -> Result<(), Cal
 /// `*state` is NULL, else the one there is overwritten).
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points);
 /// `state` is null or writable, `*state` null or an FMU state of this unit.
 pub unsafe fn get_fmu_state<U: ExportedUnit>(
     c: Fmi2Component,
@@ -90,7 +90,7 @@ pub unsafe fn get_fmu_state<U: ExportedUnit>(
 /// a state of another unit or version).
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points);
 /// `state` is null or an FMU state of this unit not yet freed.
 pub unsafe fn set_fmu_state<U: ExportedUnit>(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
     // SAFETY: module contract.
@@ -108,7 +108,7 @@ pub unsafe fn set_fmu_state<U: ExportedUnit>(c: Fmi2Component, state: Fmi2FmuSta
 /// a no-op).
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points);
 /// `state` is null or writable, `*state` null or an FMU state of this unit.
 pub unsafe fn free_fmu_state<U: ExportedUnit>(
     c: Fmi2Component,
@@ -143,7 +143,7 @@ pub unsafe fn free_fmu_state<U: ExportedUnit>(
 /// fmi2SerializedFMUstateSize: the bytes of `state`.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points);
 /// `state` is an FMU state of this unit, `size` null or writable.
 pub unsafe fn serialized_fmu_state_size<U: ExportedUnit>(
     c: Fmi2Component,
@@ -166,7 +166,7 @@ pub unsafe fn serialized_fmu_state_size<U: ExportedUnit>(
 /// must be [`serialized_fmu_state_size`]'s).
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points);
 /// `state` is an FMU state of this unit, `out` null or `size` writable bytes.
 pub unsafe fn serialize_fmu_state<U: ExportedUnit>(
     c: Fmi2Component,
@@ -197,7 +197,7 @@ pub unsafe fn serialize_fmu_state<U: ExportedUnit>(
 /// reason) into `*state`, as fmi2GetFMUstate does.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points);
 /// `bytes` null or `size` readable bytes, `state` null or writable, `*state`
 /// null or an FMU state of this unit.
 pub unsafe fn de_serialize_fmu_state<U: ExportedUnit>(

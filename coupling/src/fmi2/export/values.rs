@@ -13,7 +13,7 @@ use std::ffi::c_int;
 /// fmi2GetReal → [`Unit::get_real`](crate::Unit::get_real).
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn get_real<U: ExportedUnit>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
@@ -37,7 +37,7 @@ pub unsafe fn get_real<U: ExportedUnit>(
 /// fmi2SetReal → [`Unit::set_real`](crate::Unit::set_real).
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn set_real<U: ExportedUnit>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
@@ -62,7 +62,7 @@ pub unsafe fn set_real<U: ExportedUnit>(
 /// (fmi2Error). The value array is not touched.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn no_variables<U: ExportedUnit>(
     c: Fmi2Component,
     function: &'static str,
@@ -94,7 +94,7 @@ pub unsafe fn no_variables<U: ExportedUnit>(
 /// "`function` is not supported by this unit".
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn unsupported<U: ExportedUnit>(c: Fmi2Component, function: &'static str) -> Fmi2Status {
     // SAFETY: module contract.
     unsafe {
@@ -110,7 +110,7 @@ pub unsafe fn unsupported<U: ExportedUnit>(c: Fmi2Component, function: &'static 
 /// `logStatusWarning`), and the step then returns fmi2Warning.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points).
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points).
 pub unsafe fn do_step<U: ExportedUnit>(
     c: Fmi2Component,
     current_communication_point: Fmi2Real,
@@ -149,7 +149,7 @@ pub unsafe fn do_step<U: ExportedUnit>(
 /// `kind` is the fmi2StatusKind enum as its C `int`, so that any value is safe.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points);
 /// `value` is null (refused) or writable.
 pub unsafe fn get_real_status<U: ExportedUnit>(
     c: Fmi2Component,
@@ -182,7 +182,7 @@ pub unsafe fn get_real_status<U: ExportedUnit>(
 /// `kind` is the fmi2StatusKind enum as its C `int`, so that any value is safe.
 ///
 /// # Safety
-/// See the [module contract](self#safety-contract-of-the-entry-points);
+/// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points);
 /// `value` is null (refused) or writable.
 pub unsafe fn get_boolean_status<U: ExportedUnit>(
     c: Fmi2Component,

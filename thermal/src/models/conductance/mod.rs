@@ -1,6 +1,6 @@
 //! Conductance models: the conductance H of a contact and of a solid joint
 //! (bond), one type per law behind [`ConductanceModel`], registered by keyword
-//! in one table ([`conductance_models!`] below) that generates
+//! in one table (`conductance_models!` below) that generates
 //! [`ConductanceKind`], its keyword table and the one dispatching `match`
 //! ([`ConductanceKind::visit`]).
 //!
