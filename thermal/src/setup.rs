@@ -5,6 +5,7 @@
 
 use crate::error::SetupError;
 use crate::material::ThermalMaterial;
+use crate::models::conductance::ConductanceKind;
 
 /// Heat capacities of the particles.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -160,6 +161,10 @@ pub struct ThermalSetup {
     pub imposed_flux: Vec<ImposedFlux>,
     pub integrator: IntegratorKind,
     pub solver: LinearSolverSettings,
+    /// The conductance model of contacts and bonds; `None`: the dimension's
+    /// default ([`ConductanceKind::default_for`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub conductance: Option<ConductanceKind>,
 }
 
 impl ThermalSetup {
@@ -178,7 +183,14 @@ impl ThermalSetup {
             imposed_flux: Vec::new(),
             integrator: IntegratorKind::BackwardEuler,
             solver: LinearSolverSettings::default(),
+            conductance: None,
         }
+    }
+
+    /// The conductance model in use: the one asked for, or the dimension's default.
+    pub fn conductance_model(&self) -> ConductanceKind {
+        self.conductance
+            .unwrap_or_else(|| ConductanceKind::default_for(self.dimension))
     }
 
     /// The number of particles.
@@ -188,12 +200,27 @@ impl ThermalSetup {
 
     /// Checks every entry; the error names the key and the limit.
     pub fn validate(&self) -> Result<(), SetupError> {
+        self.check_particles()?;
+        self.check_materials()?;
+        self.check_capacities()?;
+        self.check_boundaries()?;
+        self.check_solver()
+    }
+
+    /// The dimension and its conductance model, the particle count, the
+    /// initial temperatures.
+    fn check_particles(&self) -> Result<(), SetupError> {
         let n = self.particle_count();
         if self.dimension != 2 && self.dimension != 3 {
             return Err(SetupError::invalid(
                 "dimension",
                 format!("must be 2 or 3, got {}", self.dimension),
             ));
+        }
+        if let Some(model) = self.conductance {
+            model
+                .check_dimension(self.dimension)
+                .map_err(|e| SetupError::invalid("conductance", e.to_string()))?;
         }
         if n == 0 {
             return Err(SetupError::invalid(
@@ -215,6 +242,11 @@ impl ThermalSetup {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// Each material's conductivity, specific heat and temperature dependence.
+    fn check_materials(&self) -> Result<(), SetupError> {
         if self.materials.is_empty() {
             return Err(SetupError::invalid(
                 "materials",
@@ -251,6 +283,13 @@ impl ThermalSetup {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The material of each particle, the heat capacities, and the
+    /// temperature-dependent properties at the initial temperatures.
+    fn check_capacities(&self) -> Result<(), SetupError> {
+        let n = self.particle_count();
         if !self.material.is_empty() && self.material.len() != n {
             return Err(SetupError::invalid(
                 "material",
@@ -321,6 +360,12 @@ impl ThermalSetup {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// The positions, the imposed temperatures and the imposed fluxes.
+    fn check_boundaries(&self) -> Result<(), SetupError> {
+        let n = self.particle_count();
         if let Some(p) = &self.positions {
             if p.len() != n {
                 return Err(SetupError::invalid(
@@ -392,6 +437,11 @@ impl ThermalSetup {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The linear solver's settings.
+    fn check_solver(&self) -> Result<(), SetupError> {
         let s = &self.solver;
         if !(s.tolerance.is_finite() && s.tolerance > 0.0 && s.tolerance < 1.0) {
             return Err(SetupError::invalid(
