@@ -648,9 +648,9 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
             if let (Some(probe), Some(p)) = (cutting.borrow_mut().as_mut(), acc.cutting.take()) {
                 probe.restore(p);
             }
-            TrajectoryWriter::reopen(&out, header, c.frames).map_err(|e| e.to_string())
+            TrajectoryWriter::reopen(&out, header, c.frames).map_err(|e| crate::error_message(&e))
         }),
-        None => TrajectoryWriter::create(&out, header).map_err(|e| e.to_string()),
+        None => TrajectoryWriter::create(&out, header).map_err(|e| crate::error_message(&e)),
     };
     let mut writer = opened.inspect_err(|_| remove_summary(&summary_file))?;
     let signal = if options.catch_signals {
@@ -711,7 +711,7 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
                 ints: &ints,
                 series: &series,
             })
-            .map_err(|e| e.to_string())
+            .map_err(|e| crate::error_message(&e))
     };
     let (scene_absolute, out_absolute) = (
         crate::checkpoint::absolute(scene_path),
@@ -843,7 +843,7 @@ fn run_in_pool(scene_path: &Path, options: &RunOptions, threads: usize) -> Resul
         }
     };
     let frames = writer.frames_written();
-    writer.finish().map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| crate::error_message(&e))?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let friction_history = acc.friction_history;

@@ -180,7 +180,7 @@ pub fn run(
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    let mut writer = TrajectoryWriter::create(out, header).map_err(|e| e.to_string())?;
+    let mut writer = TrajectoryWriter::create(out, header).map_err(|e| crate::error_message(&e))?;
     let ids: Vec<i32> = (1..=n_particles as i32).collect();
     let get = |unit: &SharedUnit, refs: &[u32]| -> Result<Vec<f64>, String> {
         let mut v = vec![0.0; refs.len()];
@@ -223,7 +223,7 @@ pub fn run(
                 ints: &[&ids],
                 series: &series,
             })
-            .map_err(|e| e.to_string())
+            .map_err(|e| crate::error_message(&e))
     };
     let started = Instant::now();
     let every = scene.output.every.max(1);
@@ -255,7 +255,7 @@ pub fn run(
         write(&units, clock(&units)?)?;
     }
     let frames = writer.frames_written();
-    writer.finish().map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| crate::error_message(&e))?;
     let maximum_principle = if coupled_run {
         let refs = OscillationTally::OUTPUTS
             .iter()

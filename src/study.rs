@@ -242,9 +242,9 @@ pub fn run(scene_path: &Path, o: &StudyOptions) -> Result<(), String> {
     }
     let csv = dir.join("study.csv");
     crate::plot::write_atomically(&csv, report::csv(&knobs, &results, &rows).as_bytes())
-        .map_err(|e| format!("{}: {e}", csv.display()))?;
+        .map_err(|e| crate::error_message(&e.at(&csv)))?;
     let png = dir.join("study.png");
-    report::pareto(&png, &base.title, &results, &rows)?;
+    report::pareto(&png, &base.title, &results, &rows).map_err(|e| crate::error_message(&e))?;
     println!("{}\n{}", csv.display(), png.display());
     Ok(())
 }

@@ -7,11 +7,11 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::text_anchor;
 
-use super::{
-    Area, FONT_FAMILY, Figure, Line, Trajectory, axis_label, color, draw_lines, drawing, number,
-    pick_frames, register_font, render_with,
-};
+use super::chart::{Line, axis_label, color, draw_lines, number, pick_frames};
+use super::render::{FONT_FAMILY, drawing, register_font, render_with};
+use super::{Area, Figure, PlotError};
 use crate::cutting::{DETACHED, FIBRE_BROKEN, INTACT, NOT_WORKPIECE};
+use crate::output::trajectory::{Particles, Trajectory};
 
 /// Frames drawn in `<stem>_cutting_frames.png`.
 const FRAMES: usize = 4;
@@ -24,54 +24,6 @@ pub const MATRIX: RGBColor = RGBColor(238, 214, 120);
 pub const BROKEN: RGBColor = RGBColor(214, 39, 40);
 pub const LOOSE: RGBColor = RGBColor(148, 103, 189);
 pub const TOOL: RGBColor = RGBColor(110, 110, 110);
-
-/// One frame's particles: (x, z), radius, state, type.
-pub struct Particles {
-    pub xz: Vec<(f64, f64)>,
-    pub radius: Vec<f64>,
-    pub state: Vec<i32>,
-    pub kind: Vec<i32>,
-    pub time: f64,
-}
-
-impl Trajectory {
-    /// The particles of `frame` for the disc figures (`type` 0 when absent).
-    pub fn particles(&self, frame: usize) -> Result<Particles, String> {
-        let p = self.path.display();
-        let get = |name: &str| {
-            self.file
-                .variable(name)
-                .ok_or_else(|| format!("{p}: no variable `{name}`"))
-        };
-        let coords: Vec<f64> = get("coordinates")?
-            .get_values((frame, .., ..))
-            .map_err(|e| format!("{p}: cannot read `coordinates`: {e}"))?;
-        let radius: Vec<f64> = get("radius")?
-            .get_values((frame, ..))
-            .map_err(|e| format!("{p}: cannot read `radius`: {e}"))?;
-        let state: Vec<i32> = get("state")?
-            .get_values((frame, ..))
-            .map_err(|e| format!("{p}: cannot read `state`: {e}"))?;
-        let kind: Vec<i32> = match self.file.variable("type") {
-            Some(v) => v
-                .get_values((frame, ..))
-                .map_err(|e| format!("{p}: cannot read `type`: {e}"))?,
-            None => vec![0; radius.len()],
-        };
-        let n = radius.len();
-        if coords.len() != 3 * n || state.len() != n || kind.len() != n {
-            return Err(format!("{p}: the particle variables differ in length"));
-        }
-        let time = self.time()?.rows[frame][0];
-        Ok(Particles {
-            xz: coords.chunks(3).map(|c| (c[0], c[2])).collect(),
-            radius,
-            state,
-            kind,
-            time,
-        })
-    }
-}
 
 /// The colour of a disc: by state, intact ones by material (`fibre_type`:
 /// the `type` drawn as fibre).
@@ -118,7 +70,7 @@ pub fn draw_discs(
     title: &str,
     p: &Particles,
     view: ((f64, f64), (f64, f64)),
-) -> Result<(), String> {
+) -> Result<(), PlotError> {
     let (w, h) = area.dim_in_pixel();
     let (title_h, margin) = (34u32, 10u32);
     let (pw, ph) = (
@@ -129,7 +81,7 @@ pub fn draw_discs(
     // the scale that fits both extents; the view is centred in the panel
     let scale = (pw / (x1 - x0)).min(ph / (z1 - z0));
     if !(scale.is_finite() && scale > 0.0) {
-        return Err("the particles have no extent to draw".into());
+        return Err(PlotError::NoExtent);
     }
     let (ox, oz) = (
         margin as f64 + 0.5 * (pw - scale * (x1 - x0)),
@@ -168,7 +120,7 @@ pub fn draw_discs(
 }
 
 /// A legend of the disc colours along the bottom of `area`.
-fn draw_legend(area: &Area<'_>) -> Result<(), String> {
+fn draw_legend(area: &Area<'_>) -> Result<(), PlotError> {
     let (w, h) = area.dim_in_pixel();
     let entries = [
         (FIBRE, "fibre"),
@@ -207,7 +159,7 @@ impl Figure for CuttingFrames {
     fn applies(&self, traj: &Trajectory) -> bool {
         traj.has("state")
     }
-    fn draw(&self, traj: &Trajectory, area: &Area<'_>) -> Result<(), String> {
+    fn draw(&self, traj: &Trajectory, area: &Area<'_>) -> Result<(), PlotError> {
         let (_, h) = area.dim_in_pixel();
         let (body, legend) = area.split_vertically(h - 50);
         let v = view(&traj.particles(0)?);
@@ -243,7 +195,7 @@ impl Figure for CuttingForces {
     fn applies(&self, traj: &Trajectory) -> bool {
         traj.has("state")
     }
-    fn draw(&self, traj: &Trajectory, area: &Area<'_>) -> Result<(), String> {
+    fn draw(&self, traj: &Trajectory, area: &Area<'_>) -> Result<(), PlotError> {
         let time = traj.time()?;
         let t = time.column(0);
         let series = |name: &str| traj.series(name);
@@ -292,10 +244,12 @@ impl Figure for CuttingForces {
 
 /// `grit plot A.nc B.nc … --side-by-side OUT.png`: the last frame of each
 /// file, one panel each (the title is the run's `title` attribute), on one
-/// figure.
-pub fn side_by_side(files: &[&Path], out: &Path) -> Result<(), String> {
+/// figure written to `out`.
+pub fn side_by_side(files: &[&Path], out: &Path) -> Result<(), PlotError> {
     if files.is_empty() {
-        return Err("--side-by-side needs at least one trajectory".into());
+        return Err(PlotError::NoTrajectory {
+            option: "--side-by-side",
+        });
     }
     let trajs: Vec<Trajectory> = files
         .iter()
@@ -304,10 +258,10 @@ pub fn side_by_side(files: &[&Path], out: &Path) -> Result<(), String> {
     for (t, f) in trajs.iter().zip(files) {
         for v in CuttingFrames.requires() {
             if !t.has(v) {
-                return Err(format!(
-                    "{}: has no `{v}`: the side-by-side figure shows cutting runs (scenes with [cutting])",
-                    f.display()
-                ));
+                return Err(PlotError::NotCutting {
+                    path: f.to_path_buf(),
+                    variable: v,
+                });
             }
         }
     }
@@ -321,15 +275,11 @@ pub fn side_by_side(files: &[&Path], out: &Path) -> Result<(), String> {
         let panels = body.split_evenly((rows, cols));
         for ((t, f), panel) in trajs.iter().zip(files).zip(&panels) {
             let last = t.particles(t.frames() - 1)?;
-            let title = match t.file.attribute("title").map(|a| a.value()) {
-                Some(Ok(netcdf::AttributeValue::Str(s))) if !s.trim().is_empty() => {
-                    s.trim().to_string()
-                }
-                _ => f
-                    .file_stem()
+            let title = t.title().filter(|s| !s.is_empty()).unwrap_or_else(|| {
+                f.file_stem()
                     .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default(),
-            };
+                    .unwrap_or_default()
+            });
             draw_discs(
                 panel,
                 &format!("{title}, t = {}", number(last.time)),
@@ -338,7 +288,5 @@ pub fn side_by_side(files: &[&Path], out: &Path) -> Result<(), String> {
             )?;
         }
         draw_legend(&legend)
-    })?;
-    println!("{}", out.display());
-    Ok(())
+    })
 }

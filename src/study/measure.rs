@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use crate::plot::Trajectory;
+use crate::output::trajectory::Trajectory;
 use crate::scene::{Scene, StudyResult};
 
 /// One result of one run: the value shown, and the data the error compares.
@@ -94,7 +94,9 @@ fn numbers(summary: &Value, path: &[&str]) -> Result<Vec<f64>, String> {
 /// A per-particle variable of the last frame, `width` values per particle, in
 /// particle id order.
 fn by_id(traj: &Trajectory, name: &str, width: usize) -> Result<Vec<f64>, String> {
-    let (ids, values) = traj.atom_values(name, traj.frames() - 1)?;
+    let (ids, values) = traj
+        .atom_values(name, traj.frames() - 1)
+        .map_err(|e| crate::error_message(&e))?;
     if values.len() != ids.len() * width {
         return Err(format!(
             "`{name}` has {} values for {} particles",
@@ -114,7 +116,11 @@ fn by_id(traj: &Trajectory, name: &str, width: usize) -> Result<Vec<f64>, String
 /// relative to S, the largest over the frames of |K| + |R| + |E| + |G − G₀| +
 /// |D| + |W| (the energies that move in the run).
 fn energy_residual(traj: &Trajectory) -> Result<f64, String> {
-    let col = |name: &str| traj.series(name).map(|s| s.column(0));
+    let col = |name: &str| {
+        traj.series(name)
+            .map(|s| s.column(0))
+            .map_err(|e| crate::error_message(&e))
+    };
     let balance = col("energy_balance")?;
     let parts = [
         "kinetic_energy",
@@ -140,7 +146,7 @@ pub fn observe(
     summary: &Value,
     nc: &Path,
 ) -> Result<Vec<Observed>, String> {
-    let traj = Trajectory::open(nc)?;
+    let traj = Trajectory::open(nc).map_err(|e| crate::error_message(&e))?;
     let one = |v: f64| Observed {
         value: v,
         data: vec![v],

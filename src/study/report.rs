@@ -7,10 +7,9 @@ use plotters::prelude::*;
 
 use super::knob::Knob;
 use super::{Outcome, Row};
-use crate::plot::{
-    Area, FONT_FAMILY, color, draw_empty, draw_legend, draw_mesh, drawing, register_font,
-    render_with,
-};
+use crate::plot::chart::{color, draw_empty, draw_legend, draw_mesh};
+use crate::plot::render::{FONT_FAMILY, drawing, register_font, render_with};
+use crate::plot::{Area, PlotError};
 use crate::scene::StudyResult;
 
 /// Pixel size of the Pareto plot.
@@ -181,13 +180,17 @@ pub fn pareto(
     title: &str,
     results: &[StudyResult],
     rows: &[Row],
-) -> Result<(), String> {
+) -> Result<(), PlotError> {
     register_font()?;
-    render_with(SIZE, path, |area| draw(area, title, results, rows))
-        .map_err(|e| format!("{}: {e}", path.display()))
+    render_with(SIZE, path, |area| draw(area, title, results, rows)).map_err(|e| e.at(path))
 }
 
-fn draw(area: &Area<'_>, title: &str, results: &[StudyResult], rows: &[Row]) -> Result<(), String> {
+fn draw(
+    area: &Area<'_>,
+    title: &str,
+    results: &[StudyResult],
+    rows: &[Row],
+) -> Result<(), PlotError> {
     let all: Vec<Vec<(f64, f64, String)>> = (0..results.len()).map(|k| points(rows, k)).collect();
     let xs = all.iter().flatten().map(|p| p.0);
     let ys = all.iter().flatten().map(|p| p.1);

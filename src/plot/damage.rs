@@ -3,7 +3,7 @@
 //! exponential fit as a dashed line and λ in the legend.
 //!
 //! Each trajectory must hold the `[damage]` series `broken_bonds_by_depth` and
-//! `damage_depth` (src/damage.rs); the last frame of each is drawn. The y axis
+//! `damage_depth` (src/probes/damage.rs); the last frame of each is drawn. The y axis
 //! is logarithmic (an exponential decay is a straight line), so empty bins are
 //! not drawn.
 
@@ -11,11 +11,11 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
+use super::chart::{color, draw_legend, draw_mesh};
+use super::render::{FONT_FAMILY, drawing, register_font, render_with};
+use super::{Area, PlotError};
 use crate::damage::fit_exponential;
-use crate::plot::{
-    Area, FONT_FAMILY, Trajectory, color, draw_legend, draw_mesh, drawing, register_font,
-    render_with,
-};
+use crate::output::trajectory::Trajectory;
 
 /// Pixel size of the figure.
 pub const SIZE: (u32, u32) = (1000, 700);
@@ -31,25 +31,26 @@ pub struct Profile {
 
 /// Reads the last frame's profile of `path`; the label is the file's title
 /// (its stem when it has none).
-pub fn read_profile(path: &Path) -> Result<Profile, String> {
+pub fn read_profile(path: &Path) -> Result<Profile, PlotError> {
     let traj = Trajectory::open(path)?;
     for name in ["broken_bonds_by_depth", "damage_depth"] {
         if !traj.has(name) {
-            return Err(format!(
-                "{}: no `{name}`: the broken-joint profile is written by scenes with a [damage] table",
-                path.display()
-            ));
+            return Err(PlotError::NoDamage {
+                path: path.to_path_buf(),
+                variable: name,
+            });
         }
     }
     let count = traj.series("broken_bonds_by_depth")?;
     let depth = traj.series("damage_depth")?;
     if count.width() != depth.width() {
-        return Err(format!(
-            "{}: `broken_bonds_by_depth` has {} bins but `damage_depth` {}",
-            path.display(),
-            count.width(),
-            depth.width()
-        ));
+        return Err(PlotError::Bins {
+            first: "broken_bonds_by_depth",
+            first_bins: count.width(),
+            second: "damage_depth",
+            second_bins: depth.width(),
+        }
+        .at(path));
     }
     let last = traj.frames() - 1;
     let label = traj.title().filter(|t| !t.is_empty()).unwrap_or_else(|| {
@@ -64,8 +65,9 @@ pub fn read_profile(path: &Path) -> Result<Profile, String> {
     })
 }
 
-/// `grit plot --compare FILES --out PNG`: draws the figure, prints its path.
-pub fn run(files: &[PathBuf], out: Option<&Path>) -> Result<(), String> {
+/// `grit plot --compare FILES [--out PNG]`: draws the figure; returns its
+/// path (default: `damage_compare.png` beside the first file).
+pub fn run(files: &[PathBuf], out: Option<&Path>) -> Result<PathBuf, PlotError> {
     let out = match out {
         Some(p) => p.to_path_buf(),
         None => files
@@ -76,21 +78,21 @@ pub fn run(files: &[PathBuf], out: Option<&Path>) -> Result<(), String> {
             .join("damage_compare.png"),
     };
     write(files, &out)?;
-    println!("{}", out.display());
-    Ok(())
+    Ok(out)
 }
 
 /// Reads every file (refusing the first that lacks the profile), then writes
 /// the figure to `out` (a temporary file renamed: nothing is left on error).
-pub fn write(files: &[PathBuf], out: &Path) -> Result<(), String> {
+pub fn write(files: &[PathBuf], out: &Path) -> Result<(), PlotError> {
     if files.is_empty() {
-        return Err("--compare needs at least one trajectory".into());
+        return Err(PlotError::NoTrajectory {
+            option: "--compare",
+        });
     }
     if out.extension().and_then(|e| e.to_str()) != Some("png") {
-        return Err(format!(
-            "{}: the compare figure is a PNG: give --out FILE.png",
-            out.display()
-        ));
+        return Err(PlotError::NotPng {
+            path: out.to_path_buf(),
+        });
     }
     let profiles = files
         .iter()
@@ -100,12 +102,13 @@ pub fn write(files: &[PathBuf], out: &Path) -> Result<(), String> {
         .parent()
         .filter(|d| !d.as_os_str().is_empty() && !d.is_dir())
     {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("{}: cannot create the output folder: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|source| PlotError::Folder {
+            path: dir.to_path_buf(),
+            source,
+        })?;
     }
     register_font()?;
-    render_with(SIZE, out, |area| draw(&profiles, area))
-        .map_err(|e| format!("{}: {e}", out.display()))
+    render_with(SIZE, out, |area| draw(&profiles, area)).map_err(|e| e.at(out))
 }
 
 /// The legend text of one profile: its label and the fitted λ, or why there is none.
@@ -130,7 +133,7 @@ fn nonzero(p: &Profile) -> Vec<(f64, f64)> {
 }
 
 /// Draws the profiles (solid lines with dots) and their fits (dashed).
-pub fn draw(profiles: &[Profile], area: &Area<'_>) -> Result<(), String> {
+pub fn draw(profiles: &[Profile], area: &Area<'_>) -> Result<(), PlotError> {
     let x_max = profiles
         .iter()
         .flat_map(|p| p.depth.iter().copied())

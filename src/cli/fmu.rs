@@ -1,0 +1,26 @@
+//! `grit fmu`.
+
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    scene: PathBuf,
+    /// Folder for the .fmu files.
+    #[arg(long)]
+    out_dir: PathBuf,
+    /// Folder of the units' shared libraries (default: next to this program).
+    #[arg(long)]
+    library_dir: Option<PathBuf>,
+    /// Threads of each unit instance's own pool.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let written = crate::fmu::run(&a.scene, &a.out_dir, a.library_dir.as_deref(), a.threads)
+        .map_err(anyhow::Error::msg)?;
+    for path in written {
+        println!("{}", path.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,70 @@
+//! `grit plot`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::bail;
+
+use crate::plot::{self, cutting, damage};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Trajectories (.nc) written by `grit run`.
+    #[arg(required_unless_present = "compare")]
+    files: Vec<PathBuf>,
+    /// Trajectories of scenes with [damage]: their broken-joint profiles on
+    /// one figure (paper Fig. 3).
+    #[arg(long, num_args = 1.., conflicts_with_all = ["files", "side_by_side"])]
+    compare: Vec<PathBuf>,
+    /// Folder for the figures (default: the folder of each FILE); with
+    /// --compare, the PNG file (default: damage_compare.png beside the
+    /// first file).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Instead: the last frames of all FILES (cutting runs) side by side
+    /// in this one PNG file.
+    #[arg(long, value_name = "PNG")]
+    side_by_side: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    if !a.compare.is_empty() {
+        let png = damage::run(&a.compare, a.out.as_deref())?;
+        println!("{}", png.display());
+        return Ok(());
+    }
+    match &a.side_by_side {
+        Some(png) => {
+            if a.out.is_some() {
+                bail!("give --out (a folder) or --side-by-side (a PNG file), not both");
+            }
+            let files: Vec<&Path> = a.files.iter().map(PathBuf::as_path).collect();
+            cutting::side_by_side(&files, png)?;
+            println!("{}", png.display());
+            Ok(())
+        }
+        None => a
+            .files
+            .iter()
+            .try_for_each(|f| figures(f, a.out.as_deref())),
+    }
+}
+
+/// The figures of one file: the notes on stderr, the paths on stdout.
+fn figures(file: &Path, out: Option<&Path>) -> anyhow::Result<()> {
+    let report = plot::plot(file, out)?;
+    for note in &report.skipped {
+        eprintln!("grit plot: {note}");
+    }
+    for path in &report.written {
+        println!("{}", path.display());
+    }
+    if report.errors.is_empty() {
+        return Ok(());
+    }
+    let errors: Vec<String> = report
+        .errors
+        .iter()
+        .map(|e| crate::error_message(e))
+        .collect();
+    bail!("{}", errors.join("\n"))
+}

@@ -1,0 +1,397 @@
+//! Tests of the figures of `grit plot`.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use plotters::prelude::*;
+
+use super::chart::{axis_label, color, number, pick_frames};
+use super::friction::Friction;
+use super::heat_partition::{HeatPartition, heat_fluxes, heat_fractions};
+use super::render::FONT_FAMILY;
+use super::temperature_profile::{PROFILE_FRAMES, TemperatureProfile};
+use super::*;
+use crate::output::trajectory::reader::default_labels;
+use crate::output::trajectory::{
+    FieldSpec, Frame, SeriesSpec, Trajectory, TrajectoryHeader, TrajectoryWriter, Units,
+};
+
+/// A fresh folder in the temp dir, removed on drop.
+struct TempDir(PathBuf);
+impl TempDir {
+    fn new(tag: &str) -> Self {
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let name = format!("grit-plot-{}-{tag}-{n}", std::process::id());
+        let path = std::env::temp_dir().join(name);
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).unwrap();
+        Self(path)
+    }
+    fn files(&self) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(&self.0)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+}
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn spec(name: &str, units: &str, width: usize) -> SeriesSpec {
+    SeriesSpec {
+        name: name.into(),
+        units: units.into(),
+        long_name: name.replace('_', " "),
+        width,
+    }
+}
+
+fn field(name: &str, units: &str) -> FieldSpec {
+    FieldSpec {
+        name: name.into(),
+        units: units.into(),
+        long_name: name.into(),
+    }
+}
+
+const BINS: usize = 6;
+const FRAMES: usize = 9;
+const DT: f64 = 0.5;
+
+/// Heat into the two sets at frame `f`: nothing in the first two frames, then
+/// 1 J + 2 J per frame into the lower body and a third of it into the upper.
+fn heat(f: usize) -> [f64; 2] {
+    if f < 2 {
+        [0.0, 0.0]
+    } else {
+        let q = 1.0 + 2.0 * (f - 2) as f64;
+        [q, q / 3.0]
+    }
+}
+
+/// Writes a small trajectory with the series named in `with` (among
+/// temperature_profile+profile_position, heat_into, reservoir_heat,
+/// friction_coefficient); always kinetic_energy.
+fn write_file(path: &Path, with: &[&str]) {
+    let has = |n: &str| with.contains(&n);
+    let mut series = vec![spec("kinetic_energy", "J", 1)];
+    let mut labels = Vec::new();
+    if has("temperature_profile") {
+        series.push(spec("temperature_profile", "K", BINS));
+        series.push(spec("profile_position", "mm", BINS));
+    }
+    if has("heat_into") {
+        series.push(spec("heat_into", "J", 2));
+        labels.push((
+            "heat_into".to_string(),
+            vec!["lower_body".to_string(), "upper_body".to_string()],
+        ));
+    }
+    if has("reservoir_heat") {
+        series.push(spec("reservoir_heat", "J", 2));
+        labels.push((
+            "reservoir_heat".to_string(),
+            vec!["bottom_plate".to_string(), "top_plate".to_string()],
+        ));
+    }
+    if has("friction_coefficient") {
+        series.push(spec("friction_coefficient", "1", 1));
+    }
+    let mut scalar_fields = vec![field("radius", "mm")];
+    if has("temperature_profile") {
+        scalar_fields.push(field("temperature", "K"));
+    }
+    let header = TrajectoryHeader {
+        n_atoms: 2,
+        title: "plot test".into(),
+        program_version: "0.1.0".into(),
+        units: Units {
+            length: "mm".into(),
+            time: "ms".into(),
+            mass: "mg".into(),
+            velocity: "mm/ms".into(),
+            force: "N".into(),
+            energy: "J".into(),
+        },
+        periodic: [false; 3],
+        cell_origin: [0.0; 3],
+        cell_lengths: [0.0; 3],
+        scalar_fields,
+        int_fields: vec![],
+        series: series.clone(),
+        series_labels: labels,
+    };
+    let mut w = TrajectoryWriter::create(path, header).unwrap();
+    let x = [[0.0; 3]; 2];
+    for f in 0..FRAMES {
+        let s = f as f64;
+        let mut columns: Vec<Vec<f64>> = Vec::new();
+        for sp in &series {
+            columns.push(match sp.name.as_str() {
+                "kinetic_energy" => vec![0.1 * s],
+                "temperature_profile" => (0..BINS)
+                    .map(|b| {
+                        let z = b as f64 - 2.5;
+                        300.0 + 10.0 * s * (-z * z / 4.0).exp()
+                    })
+                    .collect(),
+                "profile_position" => (0..BINS).map(|b| -2.5 + b as f64).collect(),
+                "heat_into" => heat(f).to_vec(),
+                "reservoir_heat" => vec![-0.5 * s, -0.25 * s],
+                "friction_coefficient" => vec![0.3 + 0.01 * s],
+                other => panic!("{other}"),
+            });
+        }
+        let col_refs: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+        let radius = [0.5, 0.5];
+        let temperature = [300.0 + s, 300.0];
+        let scalars: Vec<&[f64]> = if has("temperature_profile") {
+            vec![&radius, &temperature]
+        } else {
+            vec![&radius]
+        };
+        w.write_frame(&Frame {
+            time: DT * s,
+            coordinates: &x,
+            velocities: &x,
+            forces: &x,
+            scalars: &scalars,
+            ints: &[],
+            series: &col_refs,
+        })
+        .unwrap();
+    }
+    w.finish().unwrap();
+}
+
+const ALL: &[&str] = &[
+    "temperature_profile",
+    "heat_into",
+    "reservoir_heat",
+    "friction_coefficient",
+];
+
+fn count_color(img: &image::RgbImage, c: RGBColor) -> usize {
+    img.pixels().filter(|p| p.0 == [c.0, c.1, c.2]).count()
+}
+
+#[test]
+fn writes_the_figures_with_their_size_and_lines() {
+    let dir = TempDir::new("all");
+    let file = dir.0.join("run.nc");
+    write_file(&file, ALL);
+    let report = plot(&file, None).unwrap();
+    let expected: Vec<PathBuf> = [
+        "run_temperature_profile.png",
+        "run_heat_partition.png",
+        "run_friction.png",
+    ]
+    .iter()
+    .map(|n| dir.0.join(n))
+    .collect();
+    assert_eq!(report.written, expected);
+    assert!(report.skipped.is_empty(), "{:?}", report.skipped);
+    assert!(report.errors.is_empty(), "{:?}", report.errors);
+    // Nothing else, and no temporary file, left in the folder.
+    assert_eq!(
+        dir.files(),
+        [
+            "run.nc",
+            "run_friction.png",
+            "run_heat_partition.png",
+            "run_temperature_profile.png"
+        ]
+    );
+
+    // (figure, size, colours of its lines)
+    let cases = [
+        (&expected[0], TemperatureProfile.size(), PROFILE_FRAMES),
+        (&expected[1], HeatPartition.size(), 2),
+        (&expected[2], Friction.size(), 1),
+    ];
+    for (path, (w, h), n_lines) in cases {
+        let img = image::open(path).unwrap().to_rgb8();
+        assert_eq!(img.dimensions(), (w, h), "{}", path.display());
+        for k in 0..n_lines {
+            let n = count_color(&img, color(k));
+            assert!(n > 300, "{}: {n} pixels of line colour {k}", path.display());
+        }
+        // Not one of the colours of a line that is not there.
+        assert_eq!(count_color(&img, color(n_lines)), 0, "{}", path.display());
+        // Axes and text: dark pixels.
+        let dark = img.pixels().filter(|p| p.0.iter().all(|&c| c < 80)).count();
+        assert!(dark > 2000, "{}: {dark} dark pixels", path.display());
+    }
+}
+
+#[test]
+fn text_is_rendered_with_the_bundled_font() {
+    register_font().unwrap();
+    let (w, h) = (200u32, 60u32);
+    let mut pixels = vec![255u8; (w * h * 3) as usize];
+    {
+        let area = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
+        area.draw_text(
+            "grit 1.5 K",
+            &TextStyle::from((FONT_FAMILY, 30).into_font()).color(&BLACK),
+            (10, 10),
+        )
+        .unwrap();
+        area.present().unwrap();
+    }
+    let inked = pixels.chunks(3).filter(|p| p[0] < 128).count();
+    assert!(inked > 100, "{inked} inked pixels");
+}
+
+#[test]
+fn out_folder_is_created_and_used() {
+    let dir = TempDir::new("out");
+    let file = dir.0.join("coupled.nc");
+    write_file(&file, &["heat_into"]);
+    let out = dir.0.join("figures/sub");
+    let report = plot(&file, Some(&out)).unwrap();
+    assert_eq!(report.written, [out.join("coupled_heat_partition.png")]);
+    assert!(report.written[0].is_file());
+    // The missing temperature profile and friction are reported as skipped.
+    assert_eq!(report.skipped.len(), 2, "{:?}", report.skipped);
+    assert!(report.skipped[0].contains("`temperature_profile`"));
+    assert!(report.skipped[1].contains("`friction_coefficient`"));
+}
+
+#[test]
+fn heat_fractions_of_a_synthetic_file() {
+    let dir = TempDir::new("fractions");
+    let file = dir.0.join("run.nc");
+    write_file(&file, ALL);
+    let traj = Trajectory::open(&file).unwrap();
+    let time = traj.time().unwrap();
+    let heat_into = traj.series("heat_into").unwrap();
+    assert_eq!(heat_into.labels, ["lower_body", "upper_body"]);
+    assert_eq!(heat_into.units, "J");
+    assert_eq!(time.units, "ms");
+
+    let fractions = heat_fractions(&time.column(0), &heat_into.rows);
+    // The first two frames have no heat yet and are left out.
+    assert_eq!(fractions.len(), FRAMES - 2);
+    for (k, (t, fr)) in fractions.iter().enumerate() {
+        assert_eq!(*t, DT * (k + 2) as f64);
+        assert_eq!(fr.len(), 2);
+        assert!((fr[0] - 0.75).abs() < 1e-12, "{fr:?}");
+        assert!((fr[1] - 0.25).abs() < 1e-12, "{fr:?}");
+    }
+
+    let fluxes = heat_fluxes(&time.column(0), &heat_into.rows);
+    assert_eq!(fluxes.len(), FRAMES - 1);
+    // Frame 1 -> 2: 1 J and 1/3 J in 0.5 ms.
+    assert!((fluxes[1].0 - 0.75).abs() < 1e-12);
+    assert!((fluxes[1].1[0] - 2.0).abs() < 1e-12);
+    assert!((fluxes[1].1[1] - 2.0 / 3.0).abs() < 1e-12);
+    // Then 2 J per frame into the lower body: 4 J/ms.
+    for (_, rate) in &fluxes[2..] {
+        assert!((rate[0] - 4.0).abs() < 1e-12, "{rate:?}");
+        assert!((rate[1] - 4.0 / 3.0).abs() < 1e-12, "{rate:?}");
+    }
+}
+
+#[test]
+fn heat_fractions_by_hand() {
+    let time = [0.0, 1.0, 2.0, 3.0];
+    let heat = vec![
+        vec![0.0, 0.0, 0.0],
+        vec![1.0, 3.0, -2.0],
+        vec![0.1, 0.2, 0.7],
+        vec![f64::NAN, 1.0, 1.0],
+    ];
+    let fr = heat_fractions(&time, &heat);
+    assert_eq!(fr.len(), 2);
+    assert_eq!(fr[0].0, 1.0);
+    for (got, want) in fr[0].1.iter().zip([0.5, 1.5, -1.0]) {
+        assert!((got - want).abs() < 1e-12);
+    }
+    for (got, want) in fr[1].1.iter().zip([0.1, 0.2, 0.7]) {
+        assert!((got - want).abs() < 1e-12);
+    }
+    // A repeated time gives no flux point.
+    let fl = heat_fluxes(&[0.0, 1.0, 1.0, 3.0], &heat);
+    assert_eq!(fl.len(), 2);
+    assert_eq!(fl[0].0, 0.5);
+    assert_eq!(fl[1].0, 2.0);
+}
+
+#[test]
+fn picks_about_five_frames_including_the_last() {
+    assert_eq!(pick_frames(10, 5), [0, 2, 5, 7, 9]);
+    assert_eq!(pick_frames(101, 5), [0, 25, 50, 75, 100]);
+    assert_eq!(pick_frames(3, 5), [0, 1, 2]);
+    assert_eq!(pick_frames(1, 5), [0]);
+    assert!(pick_frames(0, 5).is_empty());
+}
+
+#[test]
+fn refuses_a_mechanics_only_file() {
+    let dir = TempDir::new("mech");
+    let file = dir.0.join("mech.nc");
+    write_file(&file, &["friction_coefficient"]);
+    let msg = plot(&file, None).unwrap_err().to_string();
+    assert!(msg.contains(&file.display().to_string()), "{msg}");
+    assert!(msg.contains("`temperature_profile`"), "{msg}");
+    assert!(msg.contains("`heat_into`"), "{msg}");
+    assert!(msg.contains("coupled"), "{msg}");
+    assert!(msg.contains("mechanics-only"), "{msg}");
+    assert_eq!(dir.files(), ["mech.nc"], "nothing written");
+}
+
+#[test]
+fn refuses_missing_and_unreadable_files() {
+    let dir = TempDir::new("missing");
+    let file = dir.0.join("absent.nc");
+    let msg = plot(&file, None).unwrap_err().to_string();
+    assert!(
+        msg.contains("absent.nc") && msg.contains("no such file"),
+        "{msg}"
+    );
+
+    let junk = dir.0.join("junk.nc");
+    std::fs::write(&junk, b"not a netcdf file").unwrap();
+    let msg = plot(&junk, None).unwrap_err().to_string();
+    assert!(msg.contains("junk.nc") && msg.contains("NetCDF"), "{msg}");
+
+    let msg = plot(&dir.0, None).unwrap_err().to_string();
+    assert!(msg.contains("folder"), "{msg}");
+    assert_eq!(dir.files(), ["junk.nc"]);
+}
+
+#[test]
+fn atomic_write_leaves_nothing_on_error() {
+    let dir = TempDir::new("atomic");
+    // The target is a non-empty folder: the rename fails.
+    let target = dir.0.join("fig.png");
+    std::fs::create_dir_all(target.join("inner")).unwrap();
+    let msg = write_atomically(&target, b"png").unwrap_err().to_string();
+    assert!(msg.contains("cannot write"), "{msg}");
+    assert_eq!(dir.files(), ["fig.png"]);
+    assert!(target.is_dir());
+}
+
+#[test]
+fn formats_numbers_and_labels() {
+    assert_eq!(number(0.0), "0");
+    assert_eq!(number(300.0), "300");
+    assert_eq!(number(0.125), "0.125");
+    assert_eq!(number(1.5e-4), "1.5e-4");
+    assert_eq!(number(2.0e6), "2e6");
+    assert_eq!(number(-12.34567), "-12.35");
+    assert_eq!(axis_label("time", "ms"), "time (ms)");
+    assert_eq!(
+        axis_label("friction coefficient", "1"),
+        "friction coefficient"
+    );
+    assert_eq!(default_labels("mu", 1), ["mu"]);
+    assert_eq!(default_labels("q", 2), ["q[0]", "q[1]"]);
+}
