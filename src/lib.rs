@@ -1,17 +1,12 @@
 //! grit: a coupled thermo-mechanical discrete element solver.
 
 pub mod bench;
-pub mod checkpoint;
 pub mod cli;
-pub mod coupled;
-pub mod cutting;
-pub mod damage;
-pub mod fmu;
+pub mod engine;
 pub mod output;
 pub mod plot;
-pub mod run;
+pub mod probes;
 pub mod scene;
-pub mod shared;
 pub mod study;
 
 /// `error` followed by its sources, joined by ": " (what `grit: …` shows):

@@ -1,8 +1,33 @@
-//! `grit bench`.
+//! `grit bench`: the timings of the reference bed, one line each.
 
 use std::path::PathBuf;
 
 use crate::bench::{self, Blocks, Variant};
+
+/// The physics variants, as named on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum VariantArg {
+    /// The LAMMPS workload as it is: Coulomb friction, no adhesion, no joints.
+    Base,
+    /// Friction off (μ = 0): the frictionless tangential law, no spring history.
+    Frictionless,
+    /// Constant adhesion γ = 0.1 m g on every contact (paper eq. 1; m of a sphere of diameter 1).
+    Adhesion,
+    /// Every pair of touching free spheres joined by an unbreakable solid joint
+    /// (eq. 5, K = kn, k = kn/2, the contact's α): joint arrays and orientations.
+    Bonded,
+}
+
+impl From<VariantArg> for Variant {
+    fn from(v: VariantArg) -> Variant {
+        match v {
+            VariantArg::Base => Variant::Base,
+            VariantArg::Frictionless => Variant::Frictionless,
+            VariantArg::Adhesion => Variant::Adhesion,
+            VariantArg::Bonded => Variant::Bonded,
+        }
+    }
+}
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -28,7 +53,7 @@ pub struct Args {
     /// Physics variants to time, comma-separated: base, frictionless,
     /// adhesion, bonded (each switches one model against base).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "base")]
-    variant: Vec<Variant>,
+    variant: Vec<VariantArg>,
     /// Time step instead of the workload's 1e-4; a tiny step (1e-8) keeps
     /// the bed's contacts as they are, so that variants are timed on the
     /// same contacts.
@@ -37,17 +62,47 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    bench::check_time_step(a.time_step)?;
+    let bed = bench::read_lammps_data(&a.data)?;
+    println!(
+        "bed: {} spheres from {}, {} warm-up + {} × {} timed steps",
+        bed.atoms.len(),
+        a.data.display(),
+        a.warmup,
+        a.repeats,
+        a.steps
+    );
+    println!(
+        "variant       path                 threads  particle-steps/s (median)  per thread  contacts/sphere  rebuilds  joints  memory (MB)"
+    );
+    let variants: Vec<Variant> = a.variant.iter().map(|&v| v.into()).collect();
+    let blocks = Blocks {
+        steps: a.steps,
+        warmup: a.warmup,
+        repeats: a.repeats,
+    };
     bench::run(
-        &a.data,
+        &bed,
         &a.threads,
-        &Blocks {
-            steps: a.steps,
-            warmup: a.warmup,
-            repeats: a.repeats,
-        },
+        &blocks,
         a.unit_ratio,
-        &a.variant,
+        &variants,
         a.time_step,
-    )
-    .map_err(anyhow::Error::msg)
+        &mut |line| {
+            let m = line.timing.median();
+            println!(
+                "{:<13} {:<20} {:>7}  {:>26.3e}  {:>10.3e}  {:>15.2}  {:>8}  {:>6}  {:>11.1}",
+                format!("{:?}", line.variant).to_lowercase(),
+                line.path,
+                line.threads,
+                m,
+                m / line.threads as f64,
+                line.timing.contacts_per_particle,
+                line.timing.rebuilds,
+                line.timing.joints,
+                line.timing.memory_bytes as f64 / 1e6
+            );
+        },
+    )?;
+    Ok(())
 }

@@ -8,11 +8,11 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    check(&a.scene).map_err(anyhow::Error::msg)
+    check(&a.scene)
 }
 
-fn check(path: &std::path::Path) -> Result<(), String> {
-    let (scene, engine) = crate::run::prepare(path)?;
+fn check(path: &std::path::Path) -> anyhow::Result<()> {
+    let (scene, engine) = crate::engine::prepare(path)?;
     let m = engine.solver();
     let p = m.particles();
     let free = p.free.iter().filter(|f| **f).count();

@@ -1,4 +1,4 @@
-//! `grit fmu`.
+//! `grit fmu`: the paths of the FMUs written.
 
 use std::path::PathBuf;
 
@@ -17,8 +17,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let written = crate::fmu::run(&a.scene, &a.out_dir, a.library_dir.as_deref(), a.threads)
-        .map_err(anyhow::Error::msg)?;
+    let written =
+        crate::engine::fmu::export(&a.scene, &a.out_dir, a.library_dir.as_deref(), a.threads)?;
     for path in written {
         println!("{}", path.display());
     }

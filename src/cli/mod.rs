@@ -62,8 +62,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 
 /// The exit status of a failed command: 128 + the signal's number when a
 /// run stopped on SIGINT or SIGTERM (after writing its checkpoint), else 1.
-pub fn exit_code(_error: &anyhow::Error) -> ExitCode {
-    match crate::run::interrupted_by() {
+pub fn exit_code(error: &anyhow::Error) -> ExitCode {
+    match run::interrupted_by(error) {
         Some(sig) => ExitCode::from((128 + sig) as u8),
         None => ExitCode::FAILURE,
     }

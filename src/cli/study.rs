@@ -1,4 +1,5 @@
-//! `grit study`.
+//! `grit study`: the table, its notes and the files written on stdout, the
+//! progress on stderr.
 
 use std::path::PathBuf;
 
@@ -30,15 +31,18 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    study::run(
-        &a.scene,
-        &StudyOptions {
-            vary: a.vary,
-            reference: a.reference,
-            out_dir: a.out_dir,
-            threads: a.threads,
-            repeat: a.repeat,
-        },
-    )
-    .map_err(anyhow::Error::msg)
+    let options = StudyOptions {
+        vary: a.vary,
+        reference: a.reference,
+        out_dir: a.out_dir,
+        threads: a.threads,
+        repeat: a.repeat,
+    };
+    let report = study::run(&a.scene, &options, &mut super::run::Bar::default())?;
+    println!("{}", report.table);
+    for note in &report.notes {
+        println!("{note}");
+    }
+    println!("{}\n{}", report.csv.display(), report.png.display());
+    Ok(())
 }

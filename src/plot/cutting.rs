@@ -10,8 +10,8 @@ use plotters::style::text_anchor;
 use super::chart::{Line, axis_label, color, draw_lines, number, pick_frames};
 use super::render::{FONT_FAMILY, drawing, register_font, render_with};
 use super::{Area, Figure, PlotError};
-use crate::cutting::{DETACHED, FIBRE_BROKEN, INTACT, NOT_WORKPIECE};
 use crate::output::trajectory::{Particles, Trajectory};
+use crate::probes::cutting::{DETACHED, FIBRE_BROKEN, INTACT, NOT_WORKPIECE};
 
 /// Frames drawn in `<stem>_cutting_frames.png`.
 const FRAMES: usize = 4;

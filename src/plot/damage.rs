@@ -14,8 +14,8 @@ use plotters::prelude::*;
 use super::chart::{color, draw_legend, draw_mesh};
 use super::render::{FONT_FAMILY, drawing, register_font, render_with};
 use super::{Area, PlotError};
-use crate::damage::fit_exponential;
 use crate::output::trajectory::Trajectory;
+use crate::probes::damage::fit_exponential;
 
 /// Pixel size of the figure.
 pub const SIZE: (u32, u32) = (1000, 700);

@@ -4,6 +4,48 @@
 
 use toml_edit::{DocumentMut, Item, TableLike, Value};
 
+/// A `--vary` or `--reference` argument refused, naming it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum KnobError {
+    #[error("--vary {arg}: {reason}")]
+    Vary { arg: String, reason: VaryError },
+    #[error("--reference {text}: expected finest, a setting number, or KNOB=V,KNOB=V,...")]
+    Reference { text: String },
+    #[error("--reference {index}: there are settings 1 to {count}")]
+    Index { index: usize, count: usize },
+    #[error("--reference {name}={value}: '{name}' is not a varied knob (varied: {varied})")]
+    NotVaried {
+        name: String,
+        value: String,
+        varied: String,
+    },
+}
+
+/// What is wrong with a `--vary` argument.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VaryError {
+    #[error("expected KNOB=V1,V2,...")]
+    NoValues,
+    #[error(
+        "unknown knob '{name}'; expected one of {known}, or a dotted TOML path such as time.step_fraction or material[0].friction"
+    )]
+    Unknown { name: String, known: String },
+    #[error("'{segment}' in '{path}' is not a TOML key (key or key[index])")]
+    NotAKey { segment: String, path: String },
+    #[error("an empty value; give V1,V2,... without empty entries")]
+    EmptyValue,
+    #[error("the value {0} is listed twice")]
+    Twice(String),
+    #[error("the scene has no array of tables '{0}'")]
+    NoArray(String),
+    #[error("'{walked}' is {kind} in the scene, not a table")]
+    NotATable { walked: String, kind: String },
+    #[error("'{walked}' has no table at index {index}")]
+    NoIndex { walked: String, index: usize },
+    #[error("'{0}[..]' is a table: name a key inside it")]
+    Table(String),
+}
+
 /// Which value of a knob the `finest` reference takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Finest {
@@ -144,42 +186,49 @@ pub struct Knob {
 impl Knob {
     /// Reads `KNOB=V1,V2,...`; refuses an unknown short name, a malformed
     /// path, no value or a value listed twice, naming the argument.
-    pub fn parse(arg: &str) -> Result<Knob, String> {
-        let bad = |why: String| format!("--vary {arg}: {why}");
+    pub fn parse(arg: &str) -> Result<Knob, KnobError> {
+        let bad = |reason: VaryError| KnobError::Vary {
+            arg: arg.to_string(),
+            reason,
+        };
         let (name, list) = arg
             .split_once('=')
-            .ok_or_else(|| bad("expected KNOB=V1,V2,...".into()))?;
+            .ok_or_else(|| bad(VaryError::NoValues))?;
         let name = name.trim();
         let known = if name.contains('.') || name.contains('[') {
             KNOWN.iter().find(|k| k.path == name)
         } else {
-            Some(KNOWN.iter().find(|k| k.short == Some(name)).ok_or_else(|| {
-                bad(format!(
-                    "unknown knob '{name}'; expected one of {}, or a dotted TOML path such as time.step_fraction or material[0].friction",
-                    short_names().join(", ")
-                ))
-            })?)
+            Some(
+                KNOWN
+                    .iter()
+                    .find(|k| k.short == Some(name))
+                    .ok_or_else(|| {
+                        bad(VaryError::Unknown {
+                            name: name.to_string(),
+                            known: short_names().join(", "),
+                        })
+                    })?,
+            )
         };
         let path = known.map_or(name, |k| k.path);
         let segments = path
             .split('.')
             .map(|s| {
                 segment(s).ok_or_else(|| {
-                    bad(format!(
-                        "'{s}' in '{path}' is not a TOML key (key or key[index])"
-                    ))
+                    bad(VaryError::NotAKey {
+                        segment: s.to_string(),
+                        path: path.to_string(),
+                    })
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let values: Vec<KnobValue> = list.split(',').map(KnobValue::parse).collect();
         if values.iter().any(|v| v.text.is_empty()) {
-            return Err(bad(
-                "an empty value; give V1,V2,... without empty entries".into()
-            ));
+            return Err(bad(VaryError::EmptyValue));
         }
         for (i, v) in values.iter().enumerate() {
             if values[..i].iter().any(|w| w.same(v)) {
-                return Err(bad(format!("the value {} is listed twice", v.text)));
+                return Err(bad(VaryError::Twice(v.text.clone())));
             }
         }
         Ok(Knob {
@@ -225,8 +274,11 @@ impl Knob {
 
     /// Sets this knob to `v` in `doc`, making missing tables and removing the
     /// key it replaces (`time.step` for `time.step_fraction`, ...).
-    pub fn apply(&self, doc: &mut DocumentMut, v: &KnobValue) -> Result<(), String> {
-        let bad = |why: String| format!("--vary {}: {why}", self.arg);
+    pub fn apply(&self, doc: &mut DocumentMut, v: &KnobValue) -> Result<(), KnobError> {
+        let bad = |reason: VaryError| KnobError::Vary {
+            arg: self.arg.clone(),
+            reason,
+        };
         let mut table: &mut dyn TableLike = doc.as_table_mut();
         let mut walked = String::new();
         let last = self.segments.len() - 1;
@@ -249,7 +301,7 @@ impl Knob {
             }
             if table.get(key).is_none() {
                 if index.is_some() {
-                    return Err(bad(format!("the scene has no array of tables '{walked}'")));
+                    return Err(bad(VaryError::NoArray(walked)));
                 }
                 table.insert(key, Item::Table(toml_edit::Table::new()));
             }
@@ -267,13 +319,17 @@ impl Knob {
                 },
             }
             .ok_or_else(|| match index {
-                None => bad(format!("'{walked}' is {kind} in the scene, not a table")),
-                Some(n) => bad(format!("'{walked}' has no table at index {n}")),
+                None => bad(VaryError::NotATable {
+                    walked: walked.clone(),
+                    kind: kind.to_string(),
+                }),
+                Some(n) => bad(VaryError::NoIndex {
+                    walked: walked.clone(),
+                    index: *n,
+                }),
             })?;
             if i == last {
-                return Err(bad(format!(
-                    "'{walked}[..]' is a table: name a key inside it"
-                )));
+                return Err(bad(VaryError::Table(walked)));
             }
         }
         Ok(())
@@ -343,7 +399,7 @@ pub enum Reference {
 
 impl Reference {
     /// Reads `finest`, `INDEX` or `KNOB=V,KNOB=V,...`.
-    pub fn parse(text: &str) -> Result<Reference, String> {
+    pub fn parse(text: &str) -> Result<Reference, KnobError> {
         let text = text.trim();
         if text == "finest" {
             return Ok(Reference::Finest);
@@ -356,8 +412,8 @@ impl Reference {
                 pair.split_once('=')
                     .map(|(k, v)| (k.trim().to_string(), KnobValue::parse(v)))
                     .filter(|(k, v)| !k.is_empty() && !v.text.is_empty())
-                    .ok_or_else(|| {
-                        format!("--reference {text}: expected finest, a setting number, or KNOB=V,KNOB=V,...")
+                    .ok_or_else(|| KnobError::Reference {
+                        text: text.to_string(),
                     })
             })
             .collect::<Result<Vec<_>, _>>()
@@ -369,32 +425,32 @@ impl Reference {
         &self,
         knobs: &[Knob],
         settings: &[Setting],
-    ) -> Result<(Setting, Option<usize>), String> {
+    ) -> Result<(Setting, Option<usize>), KnobError> {
         let finest = Setting(knobs.iter().map(|k| k.finest().clone()).collect());
         let chosen = match self {
             Reference::Finest => finest,
             Reference::Index(i) => {
                 return match i.checked_sub(1).and_then(|k| settings.get(k)) {
                     Some(s) => Ok((s.clone(), Some(i - 1))),
-                    None => Err(format!(
-                        "--reference {i}: there are settings 1 to {}",
-                        settings.len()
-                    )),
+                    None => Err(KnobError::Index {
+                        index: *i,
+                        count: settings.len(),
+                    }),
                 };
             }
             Reference::Given(pairs) => {
                 let mut s = finest;
                 for (name, v) in pairs {
                     let k = knobs.iter().position(|k| k.is_named(name)).ok_or_else(|| {
-                        format!(
-                            "--reference {name}={}: '{name}' is not a varied knob (varied: {})",
-                            v.text,
-                            knobs
+                        KnobError::NotVaried {
+                            name: name.clone(),
+                            value: v.text.clone(),
+                            varied: knobs
                                 .iter()
                                 .map(|k| k.name.as_str())
                                 .collect::<Vec<_>>()
-                                .join(", ")
-                        )
+                                .join(", "),
+                        }
                     })?;
                     s.0[k] = v.clone();
                 }
@@ -437,7 +493,7 @@ mod tests {
         k.apply(&mut d, &k.values[0]).unwrap();
         assert!(d.to_string().contains("friction = 0.5 # mu"), "{d}");
         let k = Knob::parse("material[2].friction=0.5").unwrap();
-        let e = k.apply(&mut d, &k.values[0]).unwrap_err();
+        let e = k.apply(&mut d, &k.values[0]).unwrap_err().to_string();
         assert!(
             e.contains("--vary material[2].friction=0.5") && e.contains("index 2"),
             "{e}"
@@ -453,7 +509,7 @@ mod tests {
             ("ratio=1,1", "listed twice"),
             ("time..step=1", "not a TOML key"),
         ] {
-            let e = Knob::parse(arg).unwrap_err();
+            let e = Knob::parse(arg).unwrap_err().to_string();
             assert!(
                 e.contains(&format!("--vary {arg}")) && e.contains(says),
                 "{e}"
@@ -502,7 +558,8 @@ mod tests {
         let e = Reference::parse("skin=0.1")
             .unwrap()
             .choose(&knobs, &s)
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("'skin' is not a varied knob"), "{e}");
     }
 }

@@ -5,8 +5,32 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use crate::output::trajectory::Trajectory;
+use crate::output::trajectory::{ReadError, Trajectory};
 use crate::scene::{Scene, StudyResult};
+
+/// A result that cannot be read from a run's summary or trajectory.
+#[derive(Debug, thiserror::Error)]
+pub enum MeasureError {
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    #[error("the summary has no {0}")]
+    Missing(String),
+    #[error("the summary's {path} is not {what}")]
+    Kind { path: String, what: &'static str },
+    #[error("`{name}` has {found} values for {particles} particles")]
+    Count {
+        name: String,
+        found: usize,
+        particles: usize,
+    },
+    /// A result of the run in `path`.
+    #[error("{}", path.display())]
+    In {
+        path: std::path::PathBuf,
+        #[source]
+        source: Box<MeasureError>,
+    },
+}
 
 /// One result of one run: the value shown, and the data the error compares.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,37 +96,42 @@ impl Scale {
     }
 }
 
-fn field<'a>(summary: &'a Value, path: &[&str]) -> Result<&'a Value, String> {
+fn field<'a>(summary: &'a Value, path: &[&str]) -> Result<&'a Value, MeasureError> {
     path.iter()
         .try_fold(summary, |v, k| v.get(k))
-        .ok_or_else(|| format!("the summary has no {}", path.join(".")))
+        .ok_or_else(|| MeasureError::Missing(path.join(".")))
 }
 
-fn number(summary: &Value, path: &[&str]) -> Result<f64, String> {
+fn kind(path: &[&str], what: &'static str) -> MeasureError {
+    MeasureError::Kind {
+        path: path.join("."),
+        what,
+    }
+}
+
+fn number(summary: &Value, path: &[&str]) -> Result<f64, MeasureError> {
     field(summary, path)?
         .as_f64()
-        .ok_or_else(|| format!("the summary's {} is not a number", path.join(".")))
+        .ok_or_else(|| kind(path, "a number"))
 }
 
-fn numbers(summary: &Value, path: &[&str]) -> Result<Vec<f64>, String> {
+fn numbers(summary: &Value, path: &[&str]) -> Result<Vec<f64>, MeasureError> {
     field(summary, path)?
         .as_array()
         .map(|a| a.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
-        .ok_or_else(|| format!("the summary's {} is not a list", path.join(".")))
+        .ok_or_else(|| kind(path, "a list"))
 }
 
 /// A per-particle variable of the last frame, `width` values per particle, in
 /// particle id order.
-fn by_id(traj: &Trajectory, name: &str, width: usize) -> Result<Vec<f64>, String> {
-    let (ids, values) = traj
-        .atom_values(name, traj.frames() - 1)
-        .map_err(|e| crate::error_message(&e))?;
+fn by_id(traj: &Trajectory, name: &str, width: usize) -> Result<Vec<f64>, MeasureError> {
+    let (ids, values) = traj.atom_values(name, traj.frames() - 1)?;
     if values.len() != ids.len() * width {
-        return Err(format!(
-            "`{name}` has {} values for {} particles",
-            values.len(),
-            ids.len()
-        ));
+        return Err(MeasureError::Count {
+            name: name.to_string(),
+            found: values.len(),
+            particles: ids.len(),
+        });
     }
     let mut order: Vec<usize> = (0..ids.len()).collect();
     order.sort_by_key(|&i| ids[i]);
@@ -115,12 +144,8 @@ fn by_id(traj: &Trajectory, name: &str, width: usize) -> Result<Vec<f64>, String
 /// |B_end − B_0| / S: the drift of the energy balance series over the run,
 /// relative to S, the largest over the frames of |K| + |R| + |E| + |G − G₀| +
 /// |D| + |W| (the energies that move in the run).
-fn energy_residual(traj: &Trajectory) -> Result<f64, String> {
-    let col = |name: &str| {
-        traj.series(name)
-            .map(|s| s.column(0))
-            .map_err(|e| crate::error_message(&e))
-    };
+fn energy_residual(traj: &Trajectory) -> Result<f64, MeasureError> {
+    let col = |name: &str| traj.series(name).map(|s| s.column(0));
     let balance = col("energy_balance")?;
     let parts = [
         "kinetic_energy",
@@ -145,8 +170,8 @@ pub fn observe(
     results: &[StudyResult],
     summary: &Value,
     nc: &Path,
-) -> Result<Vec<Observed>, String> {
-    let traj = Trajectory::open(nc).map_err(|e| crate::error_message(&e))?;
+) -> Result<Vec<Observed>, MeasureError> {
+    let traj = Trajectory::open(nc)?;
     let one = |v: f64| Observed {
         value: v,
         data: vec![v],
@@ -162,7 +187,7 @@ pub fn observe(
                 StudyResult::HeatPartition => {
                     let sets = field(summary, &["thermal", "heat_into"])?
                         .as_object()
-                        .ok_or("the summary's thermal.heat_into is not a table")?;
+                        .ok_or_else(|| kind(&["thermal", "heat_into"], "a table"))?;
                     let data: Vec<f64> = sets
                         .values()
                         .map(|s| s["share"].as_f64().unwrap_or(f64::NAN))
@@ -198,8 +223,11 @@ pub fn observe(
                 }
             })
         })
-        .collect::<Result<Vec<_>, String>>()
-        .map_err(|e| format!("{}: {e}", nc.display()))
+        .collect::<Result<Vec<_>, MeasureError>>()
+        .map_err(|e| MeasureError::In {
+            path: nc.to_path_buf(),
+            source: Box::new(e),
+        })
 }
 
 /// |a − b| / |b|, or |a − b| when b = 0.

@@ -10,6 +10,8 @@
 //! prefixed with the `--vary` argument responsible. Every setting is checked
 //! before anything runs.
 
+mod edit;
+mod error;
 mod knob;
 mod measure;
 mod report;
@@ -19,9 +21,14 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use toml_edit::DocumentMut;
 
-use crate::run::{self, RunOptions};
+use crate::engine::run as engine_run;
+use crate::engine::{Monitor, RunOptions, prepare};
 use crate::scene::{self, Scene, StudyResult};
+use edit::Edit;
+pub use error::StudyError;
 use knob::{Knob, Reference, Setting};
+pub use knob::{KnobError, VaryError};
+pub use measure::MeasureError;
 use measure::{Observed, Scale};
 
 /// The command line of `grit study`.
@@ -69,8 +76,17 @@ pub struct RunRecord {
     pub errors: Vec<f64>,
 }
 
+/// What `grit study` shows on stdout: the table, the notes under it (the
+/// reference and what each error means), and the files written.
+pub struct Report {
+    pub table: String,
+    pub notes: Vec<String>,
+    pub csv: PathBuf,
+    pub png: PathBuf,
+}
+
 /// A run's summary and results, or why it failed.
-type Ran = Result<(Value, Vec<Observed>), String>;
+type Ran = Result<(Value, Vec<Observed>), StudyError>;
 
 /// A setting checked and ready to run.
 struct Planned {
@@ -82,23 +98,64 @@ struct Planned {
     json: PathBuf,
 }
 
-/// `grit study SCENE --vary ... [--reference ...] [--out-dir DIR] [--threads N]`.
-pub fn run(scene_path: &Path, o: &StudyOptions) -> Result<(), String> {
+/// Everything a study runs, checked before the first run.
+struct Plan {
+    base: Scene,
+    knobs: Vec<Knob>,
+    settings: Vec<Setting>,
+    reference: Setting,
+    /// The reference's index among the settings (None: run apart).
+    ref_index: Option<usize>,
+    dir: PathBuf,
+    end_time: Option<f64>,
+    planned: Vec<Planned>,
+}
+
+/// `grit study SCENE --vary ... [--reference ...] [--out-dir DIR] [--threads N]`:
+/// every setting checked, then run (the reference first), compared, and
+/// written to `study.csv` and `study.png`. `monitor` hears the progress
+/// (notes, each run's steps).
+pub fn run(
+    scene_path: &Path,
+    o: &StudyOptions,
+    monitor: &mut dyn Monitor,
+) -> Result<Report, StudyError> {
+    let plan = plan(scene_path, o)?;
+    let results = plan.base.study.clone();
+    monitor.note(&format!(
+        "study: {} runs of {} ({} setting(s), reference: {}){}",
+        plan.planned.len(),
+        scene_path.display(),
+        plan.settings.len(),
+        plan.reference.describe(&plan.knobs),
+        plan.end_time.map_or(String::new(), |t| format!(
+            "; every run stops at t = {t:e} (stop.steps of the scene at its own step)"
+        ))
+    ));
+    let done = execute(&plan, &results, o, monitor)?;
+    report(&plan, &results, done)
+}
+
+/// Reads the knobs and the reference, and writes and checks every setting's scene.
+fn plan(scene_path: &Path, o: &StudyOptions) -> Result<Plan, StudyError> {
     if o.vary.is_empty() {
-        return Err("give at least one --vary KNOB=V1,V2,...".into());
+        return Err(StudyError::NoKnob);
     }
     if o.threads == Some(0) {
-        return Err("--threads must be at least 1".into());
+        return Err(StudyError::ZeroThreads);
     }
     if o.repeat == 0 {
-        return Err("--repeat must be at least 1".into());
+        return Err(StudyError::ZeroRepeat);
     }
-    let base = scene::load(scene_path).map_err(|e| e.to_string())?;
-    let text = std::fs::read_to_string(scene_path)
-        .map_err(|e| format!("{}: cannot read the scene file: {e}", scene_path.display()))?;
-    let doc: DocumentMut = text
-        .parse()
-        .map_err(|e| format!("{}: {e}", scene_path.display()))?;
+    let base = scene::load(scene_path)?;
+    let text = std::fs::read_to_string(scene_path).map_err(|source| StudyError::ReadScene {
+        path: scene_path.to_path_buf(),
+        source,
+    })?;
+    let doc: DocumentMut = text.parse().map_err(|source| StudyError::Toml {
+        path: scene_path.to_path_buf(),
+        source,
+    })?;
     let knobs = o
         .vary
         .iter()
@@ -106,10 +163,11 @@ pub fn run(scene_path: &Path, o: &StudyOptions) -> Result<(), String> {
         .collect::<Result<Vec<_>, _>>()?;
     for (i, k) in knobs.iter().enumerate() {
         if let Some(j) = knobs[..i].iter().find(|j| j.path == k.path) {
-            return Err(format!(
-                "--vary {}: {} is already varied by --vary {}",
-                k.arg, k.path, j.arg
-            ));
+            return Err(StudyError::VariedTwice {
+                arg: k.arg.clone(),
+                path: k.path.clone(),
+                other: j.arg.clone(),
+            });
         }
     }
     let settings = knob::product(&knobs);
@@ -120,17 +178,18 @@ pub fn run(scene_path: &Path, o: &StudyOptions) -> Result<(), String> {
             .map_or("scene".into(), |s| s.to_string_lossy());
         PathBuf::from(format!("study_{stem}"))
     });
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| format!("{}: cannot create the folder: {e}", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(|source| StudyError::Folder {
+        path: dir.clone(),
+        source,
+    })?;
     let end_time = common_end_time(&base, scene_path, &knobs)?;
-
     let digits = settings.len().to_string().len();
-    let mut plan: Vec<Planned> = settings
+    let mut planned: Vec<Planned> = settings
         .iter()
         .enumerate()
         .map(|(i, s)| {
             let stem = format!("s{:0digits$}", i + 1);
-            planned(
+            planned_at(
                 &dir,
                 (i + 1).to_string(),
                 &stem,
@@ -140,7 +199,13 @@ pub fn run(scene_path: &Path, o: &StudyOptions) -> Result<(), String> {
         })
         .collect();
     if ref_index.is_none() {
-        plan.push(planned(&dir, "ref".into(), "ref", reference.clone(), true));
+        planned.push(planned_at(
+            &dir,
+            "ref".into(),
+            "ref",
+            reference.clone(),
+            true,
+        ));
     }
     let edit = Edit {
         doc: &doc,
@@ -148,62 +213,90 @@ pub fn run(scene_path: &Path, o: &StudyOptions) -> Result<(), String> {
         title: &base.title,
         end_time,
     };
-    for p in &plan {
+    for p in &planned {
         edit.check(p)?;
     }
+    Ok(Plan {
+        base,
+        knobs,
+        settings,
+        reference,
+        ref_index,
+        dir,
+        end_time,
+        planned,
+    })
+}
 
-    let results = base.study.clone();
-    eprintln!(
-        "study: {} runs of {} ({} setting(s), reference: {}){}",
-        plan.len(),
-        scene_path.display(),
-        settings.len(),
-        reference.describe(&knobs),
-        end_time.map_or(String::new(), |t| format!(
-            "; every run stops at t = {t:e} (stop.steps of the scene at its own step)"
-        ))
-    );
-    // the reference first: nothing can be compared without it
-    let order: Vec<usize> = plan
+/// Runs every planned setting, the reference first (nothing can be compared
+/// without it: its failure stops the study).
+fn execute(
+    plan: &Plan,
+    results: &[StudyResult],
+    o: &StudyOptions,
+    monitor: &mut dyn Monitor,
+) -> Result<Vec<Option<Ran>>, StudyError> {
+    let planned = &plan.planned;
+    let order: Vec<usize> = planned
         .iter()
         .position(|p| p.is_reference)
         .into_iter()
-        .chain((0..plan.len()).filter(|&i| !plan[i].is_reference))
+        .chain((0..planned.len()).filter(|&i| !planned[i].is_reference))
         .collect();
-    let mut done: Vec<Option<Ran>> = (0..plan.len()).map(|_| None).collect();
+    let mut done: Vec<Option<Ran>> = (0..planned.len()).map(|_| None).collect();
     for (n, &i) in order.iter().enumerate() {
-        let p = &plan[i];
-        eprintln!(
+        let p = &planned[i];
+        monitor.note(&format!(
             "study: run {}/{}: setting {} ({})",
             n + 1,
-            plan.len(),
+            planned.len(),
             p.label,
-            p.setting.describe(&knobs)
-        );
-        let outcome = run_setting(p, o.threads, o.repeat).and_then(|summary| {
-            let observed = measure::observe(&results, &summary, &p.nc)?;
+            p.setting.describe(&plan.knobs)
+        ));
+        let outcome = run_setting(p, o.threads, o.repeat, monitor).and_then(|summary| {
+            let observed = measure::observe(results, &summary, &p.nc)?;
             Ok((summary, observed))
         });
-        if let Err(e) = &outcome {
+        if let Err(e) = outcome {
             if p.is_reference {
-                return Err(format!(
-                    "the reference run (setting {}: {}) failed: {e}",
-                    p.label,
-                    p.setting.describe(&knobs)
-                ));
+                return Err(StudyError::ReferenceFailed {
+                    label: p.label.clone(),
+                    setting: p.setting.describe(&plan.knobs),
+                    source: Box::new(e),
+                });
             }
-            eprintln!("study: setting {} failed: {e}", p.label);
+            monitor.note(&format!(
+                "study: setting {} failed: {}",
+                p.label,
+                crate::error_message(&e)
+            ));
+            done[i] = Some(Err(e));
+            continue;
         }
         done[i] = Some(outcome);
     }
+    Ok(done)
+}
 
-    let ref_run = plan.iter().position(|p| p.is_reference).expect("planned");
+/// The rows against the reference, the table and its notes, the CSV and the plot.
+fn report(
+    plan: &Plan,
+    results: &[StudyResult],
+    done: Vec<Option<Ran>>,
+) -> Result<Report, StudyError> {
+    let knobs = &plan.knobs;
+    let ref_run = plan
+        .planned
+        .iter()
+        .position(|p| p.is_reference)
+        .expect("planned");
     let Some(Ok((_, ref_obs))) = &done[ref_run] else {
         unreachable!("the reference ran first and succeeded")
     };
     let ref_obs = ref_obs.clone();
-    let scale = Scale::of(&scene::load(&plan[ref_run].scene_file).map_err(|e| e.to_string())?);
+    let scale = Scale::of(&scene::load(&plan.planned[ref_run].scene_file)?);
     let rows: Vec<Row> = plan
+        .planned
         .iter()
         .zip(done)
         .map(|(p, d)| Row {
@@ -212,48 +305,60 @@ pub fn run(scene_path: &Path, o: &StudyOptions) -> Result<(), String> {
             is_reference: p.is_reference,
             outcome: match d {
                 Some(Ok((summary, obs))) => {
-                    Outcome::Done(record(&results, &summary, &obs, &ref_obs, &scale))
+                    Outcome::Done(record(results, &summary, &obs, &ref_obs, &scale))
                 }
-                Some(Err(e)) => Outcome::Failed(e),
+                Some(Err(e)) => Outcome::Failed(crate::error_message(&e)),
                 None => Outcome::Failed("not run".into()),
             },
         })
         .collect();
-
-    println!("{}", report::table(&knobs, &results, &rows));
-    println!(
+    let mut notes = vec![format!(
         "* reference: {}{}",
-        reference.describe(&knobs),
-        if ref_index.is_none() {
+        plan.reference.describe(knobs),
+        if plan.ref_index.is_none() {
             " (run apart, row ref)"
         } else {
             ""
         }
-    );
+    )];
     for (r, obs) in results.iter().zip(&ref_obs) {
         let note =
             measure::reference_scale(*r, obs, &scale).map_or(String::new(), |s| format!("; {s}"));
-        println!(
+        notes.push(format!(
             "  {}: error {}{note} (value: {})",
             r.name(),
             measure::error_meaning(*r),
             measure::value_meaning(*r)
-        );
+        ));
     }
-    let csv = dir.join("study.csv");
-    crate::plot::write_atomically(&csv, report::csv(&knobs, &results, &rows).as_bytes())
-        .map_err(|e| crate::error_message(&e.at(&csv)))?;
-    let png = dir.join("study.png");
-    report::pareto(&png, &base.title, &results, &rows).map_err(|e| crate::error_message(&e))?;
-    println!("{}\n{}", csv.display(), png.display());
-    Ok(())
+    let table = report::table(knobs, results, &rows);
+    let csv = plan.dir.join("study.csv");
+    crate::plot::write_atomically(&csv, report::csv(knobs, results, &rows).as_bytes()).map_err(
+        |source| StudyError::Output {
+            path: csv.clone(),
+            source,
+        },
+    )?;
+    let png = plan.dir.join("study.png");
+    report::pareto(&png, &plan.base.title, results, &rows)?;
+    Ok(Report {
+        table,
+        notes,
+        csv,
+        png,
+    })
 }
 
 /// Runs a planned setting `repeat` times and returns the first run's
 /// summary with the median wall time of the runs (and the rate at it). The
 /// repeats must give the same summary but for the wall time and the rate:
 /// grit is deterministic, and a difference stops the study.
-fn run_setting(p: &Planned, threads: Option<usize>, repeat: usize) -> Result<Value, String> {
+fn run_setting(
+    p: &Planned,
+    threads: Option<usize>,
+    repeat: usize,
+    monitor: &mut dyn Monitor,
+) -> Result<Value, StudyError> {
     let options = RunOptions {
         out: Some(p.nc.clone()),
         summary: Some(p.json.clone()),
@@ -268,15 +373,15 @@ fn run_setting(p: &Planned, threads: Option<usize>, repeat: usize) -> Result<Val
         }
         s
     };
-    let mut first = run::run(&p.scene_file, &options)?;
+    let mut first = engine_run::run(&p.scene_file, &options, monitor)?;
     let mut walls = vec![first["wall_seconds"].as_f64().unwrap_or(f64::NAN)];
     for k in 2..=repeat {
-        let again = run::run(&p.scene_file, &options)?;
+        let again = engine_run::run(&p.scene_file, &options, monitor)?;
         if without_cost(&again) != without_cost(&first) {
-            return Err(format!(
-                "run {k} of setting {} gave another summary than run 1; grit runs are deterministic, so this is a bug to report",
-                p.label
-            ));
+            return Err(StudyError::NotDeterministic {
+                run: k,
+                label: p.label.clone(),
+            });
         }
         walls.push(again["wall_seconds"].as_f64().unwrap_or(f64::NAN));
     }
@@ -289,11 +394,11 @@ fn run_setting(p: &Planned, threads: Option<usize>, repeat: usize) -> Result<Val
     };
     if repeat > 1 {
         let each: Vec<String> = walls.iter().map(|w| format!("{w}")).collect();
-        eprintln!(
+        monitor.note(&format!(
             "study: setting {}: {repeat} runs, wall seconds {}; median {wall}",
             p.label,
             each.join(", ")
-        );
+        ));
     }
     let work = first["particles"].as_f64().unwrap_or(f64::NAN)
         * first["steps"].as_f64().unwrap_or(f64::NAN);
@@ -302,7 +407,13 @@ fn run_setting(p: &Planned, threads: Option<usize>, repeat: usize) -> Result<Val
     Ok(first)
 }
 
-fn planned(dir: &Path, label: String, stem: &str, setting: Setting, is_reference: bool) -> Planned {
+fn planned_at(
+    dir: &Path,
+    label: String,
+    stem: &str,
+    setting: Setting,
+    is_reference: bool,
+) -> Planned {
     Planned {
         label,
         setting,
@@ -340,89 +451,14 @@ fn record(
 /// the simulated time those steps cover at the scene's own step (with
 /// `stop.end_time` if it comes first): every setting then stops at that time
 /// instead, so that all cover the same time.
-fn common_end_time(base: &Scene, path: &Path, knobs: &[Knob]) -> Result<Option<f64>, String> {
+fn common_end_time(base: &Scene, path: &Path, knobs: &[Knob]) -> Result<Option<f64>, StudyError> {
     let Some(steps) = base.stop.steps else {
         return Ok(None);
     };
     if !knobs.iter().any(|k| k.changes_step) {
         return Ok(None);
     }
-    let (_, engine) = run::prepare(path)?;
+    let (_, engine) = prepare(path)?;
     let t = steps as f64 * engine.solver().time_step();
     Ok(Some(base.stop.end_time.map_or(t, |e| e.min(t))))
-}
-
-/// The base document and what every setting changes in it.
-struct Edit<'a> {
-    doc: &'a DocumentMut,
-    knobs: &'a [Knob],
-    /// The base scene's title, kept when the file has none (the default title
-    /// would be the setting file's name).
-    title: &'a str,
-    end_time: Option<f64>,
-}
-
-impl Edit<'_> {
-    /// The scene text of `setting`.
-    fn text(&self, setting: &Setting, only: Option<usize>) -> Result<String, String> {
-        let mut d = self.doc.clone();
-        if d.get("title").is_none() {
-            d["title"] = toml_edit::value(self.title);
-        }
-        for (i, (k, v)) in self.knobs.iter().zip(&setting.0).enumerate() {
-            if only.is_none_or(|o| o == i) {
-                k.apply(&mut d, v)?;
-            }
-        }
-        if let Some(t) = self.end_time
-            && let Some(stop) = d.get_mut("stop").and_then(|s| s.as_table_like_mut())
-        {
-            stop.remove("steps");
-            stop.insert("end_time", toml_edit::value(t));
-        }
-        Ok(d.to_string())
-    }
-
-    /// Writes the setting's scene file and builds it as `grit run` would;
-    /// a refusal names the `--vary` argument(s) responsible.
-    fn check(&self, p: &Planned) -> Result<(), String> {
-        let text = self.text(&p.setting, None)?;
-        std::fs::write(&p.scene_file, &text)
-            .map_err(|e| format!("{}: cannot write the scene: {e}", p.scene_file.display()))?;
-        let Err(e) = run::prepare(&p.scene_file) else {
-            return Ok(());
-        };
-        let name = p.scene_file.display().to_string();
-        // which knob is refused on its own
-        let alone: Vec<String> = (0..self.knobs.len())
-            .filter(|&i| {
-                self.text(&p.setting, Some(i)).is_ok_and(|t| {
-                    scene::parse(&t, &name).map_or(true, |s| {
-                        grit_mechanical::MechanicalSolver::new(&s.setup).is_err()
-                    })
-                })
-            })
-            .map(|i| {
-                format!(
-                    "--vary {} (value {})",
-                    self.knobs[i].arg, p.setting.0[i].text
-                )
-            })
-            .collect();
-        let who = if alone.is_empty() {
-            format!(
-                "the setting {} ({})",
-                p.label,
-                self.knobs
-                    .iter()
-                    .zip(&p.setting.0)
-                    .map(|(k, v)| format!("--vary {} value {}", k.arg, v.text))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        } else {
-            alone.join(", ")
-        };
-        Err(format!("{who}: {e}"))
-    }
 }

@@ -18,10 +18,25 @@
 //! - state per particle: −1 not of the workpiece (the tool), 0 attached and
 //!   intact, 1 attached with a broken fibre joint, 2 detached.
 
-use crate::output::trajectory::{FieldSpec, SeriesSpec};
-use crate::scene::{CuttingSettings, Units};
+mod analysis;
+
 use grit_mechanical::{MechanicalSolver, Vec3};
 use serde_json::{Value, json};
+
+pub use analysis::{
+    Connectivity, components, connectivity, deepest_below, profile_stats, stack_top,
+};
+
+use super::{Probe, ProbeError, Record, View, decode, encode};
+use crate::output::trajectory::{FieldSpec, SeriesSpec};
+use crate::scene::{CuttingSettings, Units};
+
+const NAME: &str = "cutting";
+
+pub fn make(view: &View) -> Option<Box<dyn Probe>> {
+    let c = view.scene.cutting.as_ref()?;
+    Some(Box::new(CuttingProbe::new(c, view.solver)))
+}
 
 /// Particle state written as the `state` field.
 pub const NOT_WORKPIECE: i32 = -1;
@@ -35,122 +50,10 @@ const SURFACE_BIN: f64 = 4.0;
 /// machined surface: a wider one separates the workpiece from a chip above.
 const SURFACE_GAP: f64 = 2.0;
 
-/// Connected components of a graph on `n` nodes: for every node, the
-/// smallest node of its component. Deterministic (union by index).
-pub fn components(n: usize, edges: impl IntoIterator<Item = (usize, usize)>) -> Vec<u32> {
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(parent: &mut [u32], mut a: u32) -> u32 {
-        while parent[a as usize] != a {
-            let up = parent[parent[a as usize] as usize];
-            parent[a as usize] = up;
-            a = up;
-        }
-        a
-    }
-    for (a, b) in edges {
-        let (ra, rb) = (find(&mut parent, a as u32), find(&mut parent, b as u32));
-        // the smaller root wins: every root is its component's smallest node
-        match ra.cmp(&rb) {
-            std::cmp::Ordering::Less => parent[rb as usize] = ra,
-            std::cmp::Ordering::Greater => parent[ra as usize] = rb,
-            std::cmp::Ordering::Equal => {}
-        }
-    }
-    (0..n as u32).map(|a| find(&mut parent, a)).collect()
-}
-
-/// Which workpiece particles are attached to an anchor, and the sizes of the
-/// components of the others (largest first): all of them, and the chips,
-/// those whose mean height is above the machined surface.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Connectivity {
-    pub attached: Vec<bool>,
-    pub fragments: Vec<usize>,
-    pub chips: Vec<usize>,
-}
-
-/// `member[i]`: particle i is of the workpiece; `anchor[i]`: it is held (the
-/// base); `edges`: the intact joints between members; `z[i]` its height and
-/// `surface` the height of the machined surface.
-pub fn connectivity(
-    member: &[bool],
-    anchor: &[bool],
-    edges: impl IntoIterator<Item = (usize, usize)>,
-    z: &[f64],
-    surface: f64,
-) -> Connectivity {
-    let n = member.len();
-    let label = components(n, edges);
-    let mut anchored = vec![false; n];
-    for i in (0..n).filter(|&i| member[i] && anchor[i]) {
-        anchored[label[i] as usize] = true;
-    }
-    let attached: Vec<bool> = (0..n)
-        .map(|i| member[i] && anchored[label[i] as usize])
-        .collect();
-    let mut size = vec![0usize; n];
-    let mut height = vec![0.0f64; n];
-    for i in (0..n).filter(|&i| member[i] && !attached[i]) {
-        size[label[i] as usize] += 1;
-        height[label[i] as usize] += z[i];
-    }
-    let mut fragments: Vec<usize> = size.iter().copied().filter(|&s| s > 0).collect();
-    fragments.sort_unstable_by(|a, b| b.cmp(a));
-    let mut chips: Vec<usize> = (0..n)
-        .filter(|&l| size[l] > 0 && height[l] / size[l] as f64 > surface)
-        .map(|l| size[l])
-        .collect();
-    chips.sort_unstable_by(|a, b| b.cmp(a));
-    Connectivity {
-        attached,
-        fragments,
-        chips,
-    }
-}
-
-/// Depth below `surface` of the deepest of `points` (z), in units of
-/// `scale`; 0 when none lies below.
-pub fn deepest_below(surface: f64, points: impl IntoIterator<Item = f64>, scale: f64) -> f64 {
-    points
-        .into_iter()
-        .map(|z| (surface - z) / scale)
-        .fold(0.0, f64::max)
-}
-
-/// The top of the stack of intervals (bottom, top) that begins with the
-/// lowest one, where each next interval starts at most `gap` above the top so
-/// far; None for no interval. Sorts `intervals`.
-pub fn stack_top(intervals: &mut [(f64, f64)], gap: f64) -> Option<f64> {
-    intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (first, rest) = intervals.split_first()?;
-    let mut top = first.1;
-    for &(bottom, t) in rest {
-        if bottom > top + gap {
-            break;
-        }
-        top = top.max(t);
-    }
-    Some(top)
-}
-
-/// Statistics of a surface profile h (one height per bin, NaN for an empty
-/// bin): mean, root-mean-square deviation from the mean, lowest, highest.
-pub fn profile_stats(h: &[f64]) -> Option<(f64, f64, f64, f64)> {
-    let v: Vec<f64> = h.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return None;
-    }
-    let mean = v.iter().sum::<f64>() / v.len() as f64;
-    let rms = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
-    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Some((mean, rms, lo, hi))
-}
-
 /// What one frame found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Observation {
-    /// The series, in the order of [`CuttingProbe::series_specs`].
+    /// The series, in the order of its [`Probe::series`].
     pub series: Vec<Vec<f64>>,
     /// The `state` field, in id order.
     pub state: Vec<i32>,
@@ -190,22 +93,6 @@ pub struct CuttingProgress {
 }
 
 impl CuttingProbe {
-    /// What the probe has accumulated (the rest is fixed at set-up).
-    pub fn progress(&self) -> CuttingProgress {
-        CuttingProgress {
-            forces: self.forces.clone(),
-            sums: self.sums,
-            max_damage: self.max_damage,
-        }
-    }
-
-    /// Returns to a [`Self::progress`] of a probe of the same scene.
-    pub fn restore(&mut self, p: CuttingProgress) {
-        self.forces = p.forces;
-        self.sums = p.sums;
-        self.max_damage = p.max_damage;
-    }
-
     pub fn new(settings: &CuttingSettings, m: &MechanicalSolver) -> Self {
         let p = m.particles();
         let bonds = m.bonds();
@@ -267,76 +154,6 @@ impl CuttingProbe {
                 .map(|&s| s as usize == settings.workpiece)
                 .collect(),
             None => vec![false; m.particles().len()],
-        }
-    }
-
-    pub fn state_field() -> FieldSpec {
-        FieldSpec {
-            name: "state".into(),
-            units: "1".into(),
-            long_name: "-1 not of the workpiece, 0 attached and intact, 1 attached with a broken fibre joint, 2 detached".into(),
-        }
-    }
-
-    pub fn series_specs(&self, u: &Units) -> Vec<SeriesSpec> {
-        let s = SeriesSpec::new;
-        vec![
-            s(
-                "cutting_force",
-                &u.force,
-                "force of the workpiece on the tool against its motion, mean over the steps since the last frame",
-                1,
-            ),
-            s(
-                "thrust_force",
-                &u.force,
-                "force of the workpiece on the tool along +z (away from the workpiece), mean over the steps since the last frame",
-                1,
-            ),
-            s(
-                "broken_bonds_by_law",
-                "1",
-                "joints broken since the start, per joint law",
-                self.law_names.len().max(1),
-            ),
-            s(
-                "broken_fibre_bonds",
-                "1",
-                "broken joints of the fibre laws",
-                1,
-            ),
-            s(
-                "broken_matrix_bonds",
-                "1",
-                "broken joints of the workpiece's other laws",
-                1,
-            ),
-            s(
-                "damage_depth",
-                "1",
-                "deepest broken joint below the tool's lowest point, in mean workpiece radii",
-                1,
-            ),
-            s(
-                "detached_particles",
-                "1",
-                "workpiece particles no longer joined to the base",
-                1,
-            ),
-            s(
-                "chip_fragments",
-                "1",
-                "connected components of the detached particles",
-                1,
-            ),
-        ]
-    }
-
-    pub fn series_labels(&self) -> Vec<(String, Vec<String>)> {
-        if self.law_names.len() > 1 {
-            vec![("broken_bonds_by_law".into(), self.law_names.clone())]
-        } else {
-            Vec::new()
         }
     }
 
@@ -411,13 +228,6 @@ impl CuttingProbe {
     fn tool_forces(&self, m: &MechanicalSolver) -> (f64, f64) {
         let f = m.group_force(self.settings.tool);
         (-f.dot(&self.direction), f.z)
-    }
-
-    /// Adds this step's tool forces to the means of the next frame (O(1):
-    /// the force on a rigid group is kept by the solver).
-    pub fn sample(&mut self, m: &MechanicalSolver) {
-        let (c, t) = self.tool_forces(m);
-        self.sums = (self.sums.0 + c, self.sums.1 + t, self.sums.2 + 1);
     }
 
     /// The frame's series and states; keeps what the summary needs. The
@@ -536,7 +346,7 @@ impl CuttingProbe {
     }
 
     /// The summary's `cutting` entry, from the last frame's state.
-    pub fn summary(&self, m: &MechanicalSolver) -> Value {
+    fn summary_json(&self, m: &MechanicalSolver) -> Value {
         let (member, c) = self.analyse(m);
         let half = &self.forces[self.forces.len() / 2..];
         let stats = |pick: fn(&(f64, f64, f64)) -> f64| {
@@ -643,79 +453,123 @@ impl CuttingProbe {
     }
 }
 
+impl Probe for CuttingProbe {
+    fn int_fields(&self) -> Vec<FieldSpec> {
+        vec![FieldSpec {
+            name: "state".into(),
+            units: "1".into(),
+            long_name: "-1 not of the workpiece, 0 attached and intact, 1 attached with a broken fibre joint, 2 detached".into(),
+        }]
+    }
+
+    fn series(&self, u: &Units) -> Vec<SeriesSpec> {
+        let s = SeriesSpec::new;
+        vec![
+            s(
+                "cutting_force",
+                &u.force,
+                "force of the workpiece on the tool against its motion, mean over the steps since the last frame",
+                1,
+            ),
+            s(
+                "thrust_force",
+                &u.force,
+                "force of the workpiece on the tool along +z (away from the workpiece), mean over the steps since the last frame",
+                1,
+            ),
+            s(
+                "broken_bonds_by_law",
+                "1",
+                "joints broken since the start, per joint law",
+                self.law_names.len().max(1),
+            ),
+            s(
+                "broken_fibre_bonds",
+                "1",
+                "broken joints of the fibre laws",
+                1,
+            ),
+            s(
+                "broken_matrix_bonds",
+                "1",
+                "broken joints of the workpiece's other laws",
+                1,
+            ),
+            s(
+                "damage_depth",
+                "1",
+                "deepest broken joint below the tool's lowest point, in mean workpiece radii",
+                1,
+            ),
+            s(
+                "detached_particles",
+                "1",
+                "workpiece particles no longer joined to the base",
+                1,
+            ),
+            s(
+                "chip_fragments",
+                "1",
+                "connected components of the detached particles",
+                1,
+            ),
+        ]
+    }
+
+    fn labels(&self) -> Vec<(String, Vec<String>)> {
+        if self.law_names.len() > 1 {
+            vec![("broken_bonds_by_law".into(), self.law_names.clone())]
+        } else {
+            Vec::new()
+        }
+    }
+
+    /// Every step: the tool forces are averaged over the steps between frames.
+    fn every_step(&self) -> bool {
+        true
+    }
+
+    /// Adds this step's tool forces to the means of the next frame (O(1):
+    /// the force on a rigid group is kept by the solver).
+    fn sample(&mut self, m: &MechanicalSolver) {
+        let (c, t) = self.tool_forces(m);
+        self.sums = (self.sums.0 + c, self.sums.1 + t, self.sums.2 + 1);
+    }
+
+    fn record(&mut self, view: &View, record: &mut Record) {
+        let o = self.observe(view.solver);
+        record.series.extend(o.series);
+        record.ints.push(o.state);
+    }
+
+    fn summary(&self, view: &View, summary: &mut Value) {
+        summary["cutting"] = self.summary_json(view.solver);
+    }
+
+    /// What the probe has accumulated (the rest is fixed at set-up).
+    fn save(&self) -> Result<Vec<u8>, ProbeError> {
+        encode(
+            NAME,
+            &CuttingProgress {
+                forces: self.forces.clone(),
+                sums: self.sums,
+                max_damage: self.max_damage,
+            },
+        )
+    }
+
+    fn restore(&mut self, state: &[u8]) -> Result<(), ProbeError> {
+        let p: CuttingProgress = decode(NAME, state)?;
+        self.forces = p.forces;
+        self.sums = p.sums;
+        self.max_damage = p.max_damage;
+        Ok(())
+    }
+}
+
 /// Per-bin profiles along the machined surface ([`CuttingProbe::profiles`]).
 struct Profiles {
     position: Vec<f64>,
     surface: Vec<f64>,
     damage: Vec<f64>,
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn components_take_the_smallest_node_as_label() {
-        // 0-1-2, 3, 4-5 (edges in any order and direction)
-        let l = components(6, [(2, 1), (5, 4), (0, 1)]);
-        assert_eq!(l, [0, 0, 0, 3, 4, 4]);
-        assert_eq!(components(3, []), [0, 1, 2]);
-        // a long chain joined from its far end
-        let n = 1000;
-        let l = components(n, (1..n).rev().map(|k| (k, k - 1)));
-        assert!(l.iter().all(|&x| x == 0));
-    }
-
-    #[test]
-    fn detached_components_are_the_fragments() {
-        // 0 (anchor) - 1 - 2 attached; 3 - 4 - 5 a chip; 6 alone; 7 not a
-        // member (the tool), joined to 6 by an edge that must not count
-        let member = [true, true, true, true, true, true, true, false];
-        let anchor = [true, false, false, false, false, false, false, false];
-        let edges = [(0, 1), (1, 2), (3, 4), (4, 5)];
-        // the chip 3-4-5 above the surface at z = 1, particle 6 below it
-        let z = [0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 0.5, 5.0];
-        let c = connectivity(&member, &anchor, edges, &z, 1.0);
-        assert_eq!(
-            c.attached,
-            [true, true, true, false, false, false, false, false]
-        );
-        assert_eq!(c.fragments, [3, 1]);
-        assert_eq!(c.chips, [3]);
-        // the sizes sum to the detached members
-        let detached = (0..8).filter(|&i| member[i] && !c.attached[i]).count();
-        assert_eq!(c.fragments.iter().sum::<usize>(), detached);
-        // a second anchor in the chip attaches it
-        let mut anchor2 = anchor;
-        anchor2[5] = true;
-        let c = connectivity(&member, &anchor2, edges, &z, 1.0);
-        assert_eq!(c.fragments, [1]);
-        assert!(c.chips.is_empty());
-        // an anchor that is not a member anchors nothing
-        let mut tool_only = [false; 8];
-        tool_only[7] = true;
-        let c = connectivity(&member, &tool_only, edges, &z, 1.0);
-        assert_eq!(c.fragments, [3, 3, 1]);
-        assert_eq!(c.chips, [3]);
-    }
-
-    #[test]
-    fn the_surface_is_the_top_of_the_stack_from_below() {
-        // a column of touching discs up to 3, a chip from 6 to 7 above
-        let mut s = vec![(6.0, 7.0), (0.0, 1.0), (2.0, 3.0), (0.9, 2.1)];
-        assert_eq!(stack_top(&mut s, 1.0), Some(3.0));
-        // a gap of 3 is closed by a tolerance of 3
-        assert_eq!(stack_top(&mut s, 3.0), Some(7.0));
-        assert_eq!(stack_top(&mut [], 1.0), None);
-    }
-
-    #[test]
-    fn depth_and_profile_statistics() {
-        assert_eq!(deepest_below(10.0, [11.0, 9.0, 7.0], 0.5), 6.0);
-        assert_eq!(deepest_below(10.0, [11.0, 12.0], 0.5), 0.0);
-        assert_eq!(deepest_below(10.0, std::iter::empty(), 0.5), 0.0);
-        let (mean, rms, lo, hi) = profile_stats(&[1.0, f64::NAN, -1.0, 1.0, -1.0]).unwrap();
-        assert_eq!((mean, rms, lo, hi), (0.0, 1.0, -1.0, 1.0));
-        assert!(profile_stats(&[f64::NAN]).is_none());
-    }
 }

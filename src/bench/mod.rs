@@ -4,12 +4,45 @@
 //! damping γn = 50, tangential spring kt = 2/7 kn with Coulomb μ = 0.5, gravity,
 //! Δt = 10⁻⁴, skin 0.3, type 2 frozen), timed for each thread count.
 
-use grit_coupling::{Master, Scheme};
+use grit_coupling::{Master, MasterError, Scheme};
 use grit_mechanical::setup::*;
 use grit_mechanical::unit::MechanicalUnit;
-use grit_mechanical::{MechanicalSolver, Vec3};
-use std::path::Path;
+use grit_mechanical::{MechanicalSolver, SetupError, Vec3};
+use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// Why the bed could not be read or timed.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error("{}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}:{line}: {what}", path.display())]
+    Line {
+        path: PathBuf,
+        line: usize,
+        what: String,
+    },
+    #[error("{}: header says {header:?} atoms, the Atoms section has {atoms}", path.display())]
+    AtomCount {
+        path: PathBuf,
+        header: Option<usize>,
+        atoms: usize,
+    },
+    #[error("cannot start the thread pool")]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
+    #[error(transparent)]
+    Setup(#[from] SetupError),
+    #[error(transparent)]
+    Master(#[from] MasterError),
+    #[error("--unit-ratio {ratio} must divide --steps {steps} and --warmup {warmup}")]
+    UnitRatio { ratio: u64, steps: u64, warmup: u64 },
+    #[error("--time-step must be a positive number, not {0}")]
+    TimeStep(f64),
+}
 
 /// Spheres read from a LAMMPS data file.
 pub struct LammpsBed {
@@ -19,13 +52,20 @@ pub struct LammpsBed {
     pub atoms: Vec<(u32, f64, f64, Vec3)>,
 }
 
-fn bad(path: &Path, line: usize, what: &str) -> String {
-    format!("{}:{}: {}", path.display(), line, what)
+fn bad(path: &Path, line: usize, what: &str) -> BenchError {
+    BenchError::Line {
+        path: path.to_path_buf(),
+        line,
+        what: what.to_string(),
+    }
 }
 
 /// Reads the header box and the `Atoms` section (`id type diameter density x y z [ix iy iz]`).
-pub fn read_lammps_data(path: &Path) -> Result<LammpsBed, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn read_lammps_data(path: &Path) -> Result<LammpsBed, BenchError> {
+    let text = std::fs::read_to_string(path).map_err(|source| BenchError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let mut lower = Vec3::zeros();
     let mut upper = Vec3::zeros();
     let mut count = None;
@@ -79,12 +119,11 @@ pub fn read_lammps_data(path: &Path) -> Result<LammpsBed, String> {
         }
     }
     if count != Some(atoms.len()) {
-        return Err(format!(
-            "{}: header says {:?} atoms, the Atoms section has {}",
-            path.display(),
-            count,
-            atoms.len()
-        ));
+        return Err(BenchError::AtomCount {
+            path: path.to_path_buf(),
+            header: count,
+            atoms: atoms.len(),
+        });
     }
     atoms.sort_by_key(|a| a.0);
     Ok(LammpsBed {
@@ -156,7 +195,7 @@ pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
 
 /// A variant of the bed's physics, to show that a model the scene does not
 /// use costs nothing: each turns one model on or off against [`Variant::Base`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variant {
     /// The LAMMPS workload as it is: Coulomb friction, no adhesion, no joints.
     Base,
@@ -230,30 +269,28 @@ pub fn time_bed(
     steps: u64,
     repeats: usize,
     unit_ratio: Option<u64>,
-) -> Result<Timing, String> {
+) -> Result<Timing, BenchError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
-        .build()
-        .map_err(|e| e.to_string())?;
+        .build()?;
     pool.install(|| {
-        let solver = MechanicalSolver::new(setup).map_err(|e| e.to_string())?;
+        let solver = MechanicalSolver::new(setup)?;
         let n = solver.particles().len() as f64;
         let mut engine = match unit_ratio {
             None => Stepper::Solver(Box::new(solver)),
             Some(ratio) => {
                 if ratio == 0 || !steps.is_multiple_of(ratio) || !warmup.is_multiple_of(ratio) {
-                    return Err(format!(
-                        "--unit-ratio {ratio} must divide --steps {steps} and --warmup {warmup}"
-                    ));
+                    return Err(BenchError::UnitRatio {
+                        ratio,
+                        steps,
+                        warmup,
+                    });
                 }
                 let h = ratio as f64 * solver.time_step();
                 let mut unit = MechanicalUnit::new(solver, "m", "J");
                 let mut master =
-                    Master::new(vec!["mechanical".into()], Scheme::Sequential, h, vec![])
-                        .map_err(|e| e.to_string())?;
-                master
-                    .initialise(&mut [&mut unit], 0.0, None)
-                    .map_err(|e| e.to_string())?;
+                    Master::new(vec!["mechanical".into()], Scheme::Sequential, h, vec![])?;
+                master.initialise(&mut [&mut unit], 0.0, None)?;
                 Stepper::Unit(Box::new((unit, master)), ratio)
             }
         };
@@ -291,7 +328,7 @@ impl Stepper {
         }
     }
 
-    fn advance(&mut self, steps: u64) -> Result<(), String> {
+    fn advance(&mut self, steps: u64) -> Result<(), BenchError> {
         match self {
             Stepper::Solver(s) => {
                 for _ in 0..steps {
@@ -301,7 +338,7 @@ impl Stepper {
             Stepper::Unit(u, ratio) => {
                 let (unit, master) = &mut **u;
                 for _ in 0..steps / *ratio {
-                    master.do_step(&mut [unit]).map_err(|e| e.to_string())?;
+                    master.do_step(&mut [unit])?;
                 }
             }
         }
@@ -317,64 +354,58 @@ pub struct Blocks {
     pub repeats: usize,
 }
 
+/// Refuses a `--time-step` that is not a positive number.
+pub fn check_time_step(time_step: Option<f64>) -> Result<(), BenchError> {
+    match time_step {
+        Some(dt) if !(dt.is_finite() && dt > 0.0) => Err(BenchError::TimeStep(dt)),
+        _ => Ok(()),
+    }
+}
+
+/// One line of `grit bench`: a variant on one path at one thread count.
+pub struct Line {
+    pub variant: Variant,
+    /// "solver", or "unit + master, n=N".
+    pub path: String,
+    pub threads: usize,
+    pub timing: Timing,
+}
+
 /// `grit bench`: the bed for each variant, thread count and path (the bare
-/// solver; with `unit_ratio`, also the unit under the master), one line each.
+/// solver; with `unit_ratio`, also the unit under the master); `line` is
+/// called with each timing as it is done.
 pub fn run(
-    data: &Path,
+    bed: &LammpsBed,
     threads: &[usize],
     blocks: &Blocks,
     unit_ratio: Option<u64>,
     variants: &[Variant],
     time_step: Option<f64>,
-) -> Result<(), String> {
+    line: &mut dyn FnMut(Line),
+) -> Result<(), BenchError> {
     let &Blocks {
         steps,
         warmup,
         repeats,
     } = blocks;
-    if let Some(dt) = time_step
-        && !(dt.is_finite() && dt > 0.0)
-    {
-        return Err(format!("--time-step must be a positive number, not {dt}"));
-    }
-    let bed = read_lammps_data(data)?;
-    println!(
-        "bed: {} spheres from {}, {} warm-up + {} × {} timed steps",
-        bed.atoms.len(),
-        data.display(),
-        warmup,
-        repeats,
-        steps
-    );
-    println!(
-        "variant       path                 threads  particle-steps/s (median)  per thread  contacts/sphere  rebuilds  joints  memory (MB)"
-    );
+    check_time_step(time_step)?;
     let paths: Vec<(String, Option<u64>)> = std::iter::once(("solver".to_string(), None))
         .chain(unit_ratio.map(|n| (format!("unit + master, n={n}"), Some(n))))
         .collect();
     for &variant in variants {
-        let mut setup = bed_setup(&bed);
+        let mut setup = bed_setup(bed);
         variant.apply(&mut setup);
         if let Some(dt) = time_step {
             setup.time_step = TimeStep::Absolute(dt);
         }
-        let name = format!("{variant:?}").to_lowercase();
         for &t in threads {
             for (label, ratio) in &paths {
-                let timing = time_bed(&setup, t, warmup, steps, repeats, *ratio)?;
-                let m = timing.median();
-                println!(
-                    "{:<13} {:<20} {:>7}  {:>26.3e}  {:>10.3e}  {:>15.2}  {:>8}  {:>6}  {:>11.1}",
-                    name,
-                    label,
-                    t,
-                    m,
-                    m / t as f64,
-                    timing.contacts_per_particle,
-                    timing.rebuilds,
-                    timing.joints,
-                    timing.memory_bytes as f64 / 1e6
-                );
+                line(Line {
+                    variant,
+                    path: label.clone(),
+                    threads: t,
+                    timing: time_bed(&setup, t, warmup, steps, repeats, *ratio)?,
+                });
             }
         }
     }

@@ -1,15 +1,40 @@
 //! Checkpoints of `grit run` (docs/checkpoint.md): the scene (path and
 //! text), the output file and its frame count, the engine's dynamic state
-//! and the run loop's accumulators, in grit's state format
-//! (`grit_coupling::state`: postcard behind a format tag and the grit
-//! version). Written to a temporary file beside the checkpoint, synced, then
-//! renamed over it: a checkpoint file is always whole.
+//! and the run loop's, in grit's state format (`grit_coupling::state`:
+//! postcard behind a format tag and the grit version). Written to a
+//! temporary file beside the checkpoint, synced, then renamed over it: a
+//! checkpoint file is always whole.
 
-use crate::coupled::CoupledState;
-use crate::cutting::CuttingProgress;
-use grit_mechanical::solver::MechanicalState;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+use grit_mechanical::solver::MechanicalState;
+
+use super::coupled::CoupledState;
+use super::{Engine, EngineError};
+
+/// A checkpoint that cannot be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// The state format refused to encode (its message).
+    #[error("{0}")]
+    Encode(String),
+    #[error("{}: cannot write the checkpoint", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: cannot read the checkpoint", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The state format refused the file (its message).
+    #[error("{}: not a checkpoint grit can continue: {reason}", path.display())]
+    NotACheckpoint { path: PathBuf, reason: String },
+}
 
 /// The engine's state: the bare mechanics, or the coupled units.
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -18,16 +43,13 @@ pub enum EngineState {
     Coupled(Box<CoupledState>),
 }
 
-/// What the run loop of `run.rs` accumulates besides the engine.
+/// What the run loop (`engine::run`) keeps besides the engine.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LoopState {
-    /// Friction coefficient of every frame written.
-    pub friction_history: Vec<f64>,
-    /// Temperature profile of the last frame.
-    pub last_profile: Option<Vec<Vec<f64>>>,
     /// Step of the last frame written.
     pub last_written: u64,
-    pub cutting: Option<CuttingProgress>,
+    /// Each probe's state, by name (`probes::Probes::save`).
+    pub probes: Vec<(String, Vec<u8>)>,
 }
 
 /// One checkpoint of a run.
@@ -50,6 +72,27 @@ pub struct Checkpoint {
     pub path: Option<PathBuf>,
     pub engine: EngineState,
     pub run: LoopState,
+}
+
+impl Engine {
+    /// The dynamic state, for a checkpoint.
+    pub fn state(&self) -> Result<EngineState, EngineError> {
+        Ok(match self {
+            Engine::Mechanics(m) => EngineState::Mechanics(Box::new(m.state())),
+            Engine::Coupled(c) => EngineState::Coupled(Box::new(c.state()?)),
+        })
+    }
+
+    /// Returns to a checkpoint's state (the engine is built from the same scene).
+    pub fn restore(&mut self, state: EngineState) -> Result<(), EngineError> {
+        match (self, state) {
+            (Engine::Mechanics(m), EngineState::Mechanics(s)) => {
+                m.restore(*s).map_err(EngineError::MechanicsRestore)
+            }
+            (Engine::Coupled(c), EngineState::Coupled(s)) => c.restore(*s),
+            _ => Err(EngineError::OtherEngine),
+        }
+    }
 }
 
 /// `<output without extension>.checkpoint`, next to the output.
@@ -84,14 +127,17 @@ pub fn numbered(path: &Path, step: u64) -> PathBuf {
 
 /// Writes `c` to `path` atomically (temporary file, sync, rename); returns
 /// the bytes written.
-pub fn write(path: &Path, c: &Checkpoint) -> Result<usize, String> {
-    let bytes = grit_coupling::state::encode(c)?;
+pub fn write(path: &Path, c: &Checkpoint) -> Result<usize, CheckpointError> {
+    let bytes = grit_coupling::state::encode(c).map_err(CheckpointError::Encode)?;
     let mut name = path.as_os_str().to_owned();
     name.push(".partial");
     let partial = PathBuf::from(name);
-    let fail = |e: std::io::Error| {
+    let fail = |source: std::io::Error| {
         let _ = std::fs::remove_file(&partial);
-        format!("{}: cannot write the checkpoint: {e}", path.display())
+        CheckpointError::Write {
+            path: path.to_path_buf(),
+            source,
+        }
     };
     let mut f = std::fs::File::create(&partial).map_err(fail)?;
     f.write_all(&bytes).map_err(fail)?;
@@ -107,13 +153,13 @@ pub fn write(path: &Path, c: &Checkpoint) -> Result<usize, String> {
 }
 
 /// Reads a checkpoint, with a message naming the file on any refusal.
-pub fn read(path: &Path) -> Result<Checkpoint, String> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| format!("{}: cannot read the checkpoint: {e}", path.display()))?;
-    grit_coupling::state::decode(&bytes).map_err(|e| {
-        format!(
-            "{}: not a checkpoint grit can continue: {e}",
-            path.display()
-        )
+pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
+    let bytes = std::fs::read(path).map_err(|source| CheckpointError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    grit_coupling::state::decode(&bytes).map_err(|reason| CheckpointError::NotACheckpoint {
+        path: path.to_path_buf(),
+        reason,
     })
 }

@@ -14,11 +14,36 @@ use grit_mechanical::MechanicalSolver;
 use grit_mechanical::setup::MechanicalSetup;
 use serde_json::{Value, json};
 
+use super::{Probe, Record, View};
 use crate::output::trajectory::SeriesSpec;
-use crate::scene::{DamageSettings, Surface};
+use crate::scene::{DamageSettings, Surface, Units};
+
+pub fn make(view: &View) -> Option<Box<dyn Probe>> {
+    let d = view.scene.damage.as_ref()?;
+    Some(Box::new(DamageProfile::new(
+        d,
+        &view.scene.setup,
+        view.solver,
+    )))
+}
 
 /// Marks a joint of another solid.
 const OTHER: u32 = u32::MAX;
+
+/// Why a profile has no fit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FitError {
+    #[error("no broken joint: every bin is empty")]
+    Empty,
+    #[error("one non-empty bin only (depth {depth}): a fit needs two")]
+    OneBin { depth: f64 },
+    #[error("the non-empty bins are all at one depth: a fit needs two")]
+    OneDepth,
+    #[error(
+        "the counts do not decrease with depth (slope of ln N: {slope:e} per mean radius ≥ 0): no positive decay length"
+    )]
+    NoDecay { slope: f64 },
+}
 
 /// The fit of N(d) = A exp(−d/λ) to a depth profile.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,7 +71,7 @@ pub const FIT_METHOD: &str = "weighted least squares of ln N against depth over 
 /// are fewer joints to break, so their counts rise with depth before the
 /// decay. Refuses, with the reason, fewer than two non-empty bins at distinct
 /// depths and a profile that does not decrease (slope ≥ 0: no finite positive λ).
-pub fn fit_exponential(d: &[f64], n: &[f64]) -> Result<ExponentialFit, String> {
+pub fn fit_exponential(d: &[f64], n: &[f64]) -> Result<ExponentialFit, FitError> {
     let valid = |(x, y): (&f64, &f64)| x.is_finite() && y.is_finite() && *y > 0.0;
     let first_bin = d
         .iter()
@@ -69,13 +94,10 @@ pub fn fit_exponential(d: &[f64], n: &[f64]) -> Result<ExponentialFit, String> {
         .map(|(&x, &y)| (x, y.ln(), y))
         .collect();
     if points.is_empty() {
-        return Err("no broken joint: every bin is empty".into());
+        return Err(FitError::Empty);
     }
     if points.len() < 2 {
-        return Err(format!(
-            "one non-empty bin only (depth {}): a fit needs two",
-            points[0].0
-        ));
+        return Err(FitError::OneBin { depth: points[0].0 });
     }
     let sw: f64 = points.iter().map(|p| p.2).sum();
     let mx = points.iter().map(|p| p.2 * p.0).sum::<f64>() / sw;
@@ -84,13 +106,11 @@ pub fn fit_exponential(d: &[f64], n: &[f64]) -> Result<ExponentialFit, String> {
     let sxy: f64 = points.iter().map(|p| p.2 * (p.0 - mx) * (p.1 - my)).sum();
     let syy: f64 = points.iter().map(|p| p.2 * (p.1 - my).powi(2)).sum();
     if sxx <= 0.0 {
-        return Err("the non-empty bins are all at one depth: a fit needs two".into());
+        return Err(FitError::OneDepth);
     }
     let slope = sxy / sxx;
     if slope >= 0.0 || !slope.is_finite() {
-        return Err(format!(
-            "the counts do not decrease with depth (slope of ln N: {slope:e} per mean radius ≥ 0): no positive decay length"
-        ));
+        return Err(FitError::NoDecay { slope });
     }
     let residual: f64 = points
         .iter()
@@ -120,7 +140,7 @@ pub fn fit_json(d: &[f64], n: &[f64]) -> (Value, Value) {
             }),
             Value::Null,
         ),
-        Err(reason) => (Value::Null, json!(reason)),
+        Err(reason) => (Value::Null, json!(reason.to_string())),
     }
 }
 
@@ -238,9 +258,11 @@ impl DamageProfile {
         let beyond = counts.pop().unwrap_or(0);
         (counts.into_iter().map(|c| c as f64).collect(), beyond)
     }
+}
 
+impl Probe for DamageProfile {
     /// The two per-frame series: the histogram and the bin centres.
-    pub fn series_specs(&self) -> Vec<SeriesSpec> {
+    fn series(&self, _units: &Units) -> Vec<SeriesSpec> {
         let axis = ["x", "y", "z"][self.axis];
         vec![
             SeriesSpec {
@@ -264,12 +286,15 @@ impl DamageProfile {
         ]
     }
 
-    pub fn series_values(&self, m: &MechanicalSolver) -> Vec<Vec<f64>> {
-        vec![self.histogram(m).0, self.depths()]
+    fn record(&mut self, view: &View, record: &mut Record) {
+        record
+            .series
+            .extend([self.histogram(view.solver).0, self.depths()]);
     }
 
     /// The `damage` entry of the run summary.
-    pub fn summary(&self, m: &MechanicalSolver) -> Value {
+    fn summary(&self, view: &View, summary: &mut Value) {
+        let m = view.solver;
         let (counts, beyond) = self.histogram(m);
         let depths = self.depths();
         let (fit, failure) = fit_json(&depths, &counts);
@@ -278,7 +303,7 @@ impl DamageProfile {
             Surface::Min => "min",
             Surface::Max => "max",
         };
-        json!({
+        summary["damage"] = json!({
             "solid": self.solid_name,
             "axis": axis,
             "surface": surface,
@@ -295,7 +320,7 @@ impl DamageProfile {
             "broken_bonds_by_depth": counts,
             "fit": fit,
             "fit_failure": failure,
-        })
+        });
     }
 }
 
@@ -353,16 +378,26 @@ mod tests {
     #[test]
     fn no_fit_without_two_bins_or_without_decay() {
         let d = [0.5, 1.5, 2.5];
-        let e = fit_exponential(&d, &[0.0, 0.0, 0.0]).unwrap_err();
+        let e = fit_exponential(&d, &[0.0, 0.0, 0.0])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("every bin is empty"), "{e}");
-        let e = fit_exponential(&d, &[0.0, 7.0, 0.0]).unwrap_err();
+        let e = fit_exponential(&d, &[0.0, 7.0, 0.0])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("one non-empty bin"), "{e}");
         // rising counts: the fullest bin is the last, nothing after it
-        let e = fit_exponential(&d, &[1.0, 2.0, 4.0]).unwrap_err();
+        let e = fit_exponential(&d, &[1.0, 2.0, 4.0])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("one non-empty bin"), "{e}");
-        let e = fit_exponential(&d, &[4.0, 1.0, 4.0]).unwrap_err();
+        let e = fit_exponential(&d, &[4.0, 1.0, 4.0])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("do not decrease"), "{e}");
-        let e = fit_exponential(&d, &[3.0, 3.0, 3.0]).unwrap_err();
+        let e = fit_exponential(&d, &[3.0, 3.0, 3.0])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("do not decrease"), "{e}");
         let (fit, failure) = fit_json(&d, &[0.0; 3]);
         assert!(fit.is_null());

@@ -10,18 +10,79 @@
 //! at instantiation. `documentation/grit_fmi2.h` is the C header of the
 //! exported functions.
 
-use crate::coupled;
-use crate::scene::Scene;
-use grit_coupling::fmi2::description::{ModelInfo, model_description};
-use grit_coupling::{Unit, Variable};
-use grit_mechanical::MechanicalSolver;
-use grit_mechanical::description::MechanicalDescription;
-use grit_thermal::description::ThermalDescription;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use grit_coupling::fmi2::description::{ModelInfo, model_description};
+use grit_coupling::{Unit, UnitError, Variable};
+use grit_mechanical::MechanicalSolver;
+use grit_mechanical::description::MechanicalDescription;
+use grit_thermal::description::ThermalDescription;
+
+use super::{EngineError, units};
+use crate::scene::{Scene, SceneError};
+
 /// The C header shipped in every FMU.
-const HEADER: &str = include_str!("../coupling/include/grit_fmi2.h");
+const HEADER: &str = include_str!("../../coupling/include/grit_fmi2.h");
+
+/// Why an FMU (or an unpacked FMU folder) could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum FmuError {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    #[error(transparent)]
+    Unit(#[from] UnitError),
+    /// A unit's description or model description was refused (its message).
+    #[error("{0}")]
+    Description(String),
+    #[error("cannot write the unit description")]
+    Json(#[from] serde_json::Error),
+    #[error("cannot find the grit program")]
+    Program(#[source] std::io::Error),
+    #[error("cannot find the folder of the grit program")]
+    ProgramFolder,
+    #[error(
+        "{}: the {unit} unit's shared library is missing (build it with `cargo build --release --workspace`, or give --library-dir)",
+        path.display()
+    )]
+    MissingLibrary { path: PathBuf, unit: &'static str },
+    #[error("{}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: {entry}", path.display())]
+    ZipEntry {
+        path: PathBuf,
+        entry: String,
+        #[source]
+        source: zip::result::ZipError,
+    },
+    #[error("{}: {entry}", path.display())]
+    EntryIo {
+        path: PathBuf,
+        entry: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}", path.display())]
+    Zip {
+        path: PathBuf,
+        #[source]
+        source: zip::result::ZipError,
+    },
+}
+
+/// An I/O error about the file at `path`.
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> FmuError + '_ {
+    move |source| FmuError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
 
 /// One unit to package.
 pub struct Package {
@@ -56,16 +117,13 @@ pub fn guid(text: &str) -> String {
 /// Start values of a unit's inputs and parameters: what the unit itself holds
 /// once in initialisation mode (FMPy does not apply the XML's start values, so
 /// the two must agree).
-fn start_values(unit: &mut dyn Unit) -> Result<Vec<Option<f64>>, String> {
-    unit.setup_experiment(0.0, None)
-        .map_err(|e| e.to_string())?;
-    unit.enter_initialization_mode()
-        .map_err(|e| e.to_string())?;
+fn start_values(unit: &mut dyn Unit) -> Result<Vec<Option<f64>>, UnitError> {
+    unit.setup_experiment(0.0, None)?;
+    unit.enter_initialization_mode()?;
     let vars: Vec<Variable> = unit.variables().to_vec();
     let refs: Vec<u32> = vars.iter().map(|v| v.value_reference).collect();
     let mut values = vec![0.0; refs.len()];
-    unit.get_real(&refs, &mut values)
-        .map_err(|e| e.to_string())?;
+    unit.get_real(&refs, &mut values)?;
     let max = refs.iter().copied().max().unwrap_or(0) as usize;
     let mut by_reference = vec![None; max + 1];
     for (r, v) in refs.iter().zip(values) {
@@ -81,7 +139,7 @@ fn xml(
     unit: &mut dyn Unit,
     step: f64,
     scene: &Scene,
-) -> Result<String, String> {
+) -> Result<String, FmuError> {
     let start = start_values(unit)?;
     let info = ModelInfo {
         model_name: format!("{} ({name} unit)", scene.title),
@@ -98,6 +156,7 @@ fn xml(
     model_description(&info, unit.variables(), &|r| {
         start.get(r as usize).copied().flatten()
     })
+    .map_err(FmuError::Description)
 }
 
 /// The packages of a scene: the mechanical unit, and the thermal one for a
@@ -106,11 +165,11 @@ pub fn packages(
     scene: &Scene,
     solver: &MechanicalSolver,
     threads: usize,
-) -> Result<Vec<Package>, String> {
-    let n = coupled::ratio(scene, solver.time_step())?;
+) -> Result<Vec<Package>, FmuError> {
+    let n = units::ratio(scene, solver.time_step())?;
     let h = n as f64 * solver.time_step();
     let (mut mech, therm) = if scene.thermal.is_some() {
-        let (m, t) = coupled::descriptions(scene, solver, threads)?;
+        let (m, t) = units::descriptions(scene, solver, threads)?;
         (m, Some(t))
     } else {
         (
@@ -127,7 +186,7 @@ pub fn packages(
     };
     let json = |v: &dyn erased::Json| v.to_json();
     mech.guid = guid(&json(&mech)?);
-    let mut unit = mech.unit()?;
+    let mut unit = mech.unit().map_err(FmuError::Description)?;
     let mut out = vec![Package {
         name: "mechanical",
         model_identifier: "grit_mechanical",
@@ -145,7 +204,7 @@ pub fn packages(
     }];
     if let Some(mut t) = therm {
         t.guid = guid(&json(&t)?);
-        let mut unit = t.unit()?;
+        let mut unit = t.unit().map_err(FmuError::Description)?;
         out.push(Package {
             name: "thermal",
             model_identifier: "grit_thermal",
@@ -161,38 +220,37 @@ pub fn packages(
 mod erased {
     /// Serialisation to pretty JSON for both description types.
     pub trait Json {
-        fn to_json(&self) -> Result<String, String>;
+        fn to_json(&self) -> Result<String, serde_json::Error>;
     }
     impl<T: serde::Serialize> Json for T {
-        fn to_json(&self) -> Result<String, String> {
-            serde_json::to_string_pretty(self).map_err(|e| e.to_string())
+        fn to_json(&self) -> Result<String, serde_json::Error> {
+            serde_json::to_string_pretty(self)
         }
     }
 }
 
 /// Where the shared libraries are: `dir`, else next to the running program
 /// (target/release/ after `cargo build --release --workspace`).
-pub fn library_dir(dir: Option<&Path>) -> Result<PathBuf, String> {
+pub fn library_dir(dir: Option<&Path>) -> Result<PathBuf, FmuError> {
     match dir {
         Some(d) => Ok(d.to_path_buf()),
         None => std::env::current_exe()
-            .map_err(|e| format!("cannot find the grit program: {e}"))?
+            .map_err(FmuError::Program)?
             .parent()
             .map(Path::to_path_buf)
-            .ok_or_else(|| "cannot find the folder of the grit program".into()),
+            .ok_or(FmuError::ProgramFolder),
     }
 }
 
-fn library_path(dir: &Path, package: &Package) -> Result<PathBuf, String> {
+fn library_path(dir: &Path, package: &Package) -> Result<PathBuf, FmuError> {
     let path = dir.join(format!("lib{}.so", package.library));
     if path.is_file() {
         Ok(path)
     } else {
-        Err(format!(
-            "{}: the {} unit's shared library is missing (build it with `cargo build --release --workspace`, or give --library-dir)",
-            path.display(),
-            package.name
-        ))
+        Err(FmuError::MissingLibrary {
+            path,
+            unit: package.name,
+        })
     }
 }
 
@@ -201,8 +259,8 @@ fn files(
     package: &Package,
     scene_text: &str,
     library: &Path,
-) -> Result<Vec<(String, Vec<u8>)>, String> {
-    let so = std::fs::read(library).map_err(|e| format!("{}: {e}", library.display()))?;
+) -> Result<Vec<(String, Vec<u8>)>, FmuError> {
+    let so = std::fs::read(library).map_err(io(library))?;
     Ok(vec![
         (
             "modelDescription.xml".into(),
@@ -233,17 +291,17 @@ pub fn write_folder(
     package: &Package,
     scene_text: &str,
     library_dir: &Path,
-) -> Result<(), String> {
+) -> Result<(), FmuError> {
     let library = library_path(library_dir, package)?;
     if dir.exists() {
-        std::fs::remove_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        std::fs::remove_dir_all(dir).map_err(io(dir))?;
     }
     for (name, bytes) in files(package, scene_text, &library)? {
         let path = dir.join(&name);
         if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+            std::fs::create_dir_all(parent).map_err(io(parent))?;
         }
-        std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        std::fs::write(&path, bytes).map_err(io(&path))?;
     }
     Ok(())
 }
@@ -255,27 +313,39 @@ pub fn write_fmu(
     package: &Package,
     scene_text: &str,
     library_dir: &Path,
-) -> Result<PathBuf, String> {
+) -> Result<PathBuf, FmuError> {
     let library = library_path(library_dir, package)?;
-    std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
     let target = out_dir.join(format!("{}.fmu", package.name));
     let partial = out_dir.join(format!(".{}.fmu.partial", package.name));
-    let result = (|| -> Result<(), String> {
-        let file =
-            std::fs::File::create(&partial).map_err(|e| format!("{}: {e}", partial.display()))?;
+    let entry = |name: &str| {
+        let (path, entry) = (partial.clone(), name.to_string());
+        move |source| FmuError::ZipEntry {
+            path,
+            entry,
+            source,
+        }
+    };
+    let result = (|| -> Result<(), FmuError> {
+        let file = std::fs::File::create(&partial).map_err(io(&partial))?;
         let mut zip = zip::ZipWriter::new(file);
         let options = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated)
             .unix_permissions(0o644);
         for (name, bytes) in files(package, scene_text, &library)? {
             zip.start_file(name.as_str(), options)
-                .map_err(|e| format!("{}: {name}: {e}", partial.display()))?;
-            zip.write_all(&bytes)
-                .map_err(|e| format!("{}: {name}: {e}", partial.display()))?;
+                .map_err(entry(&name))?;
+            zip.write_all(&bytes).map_err(|source| FmuError::EntryIo {
+                path: partial.clone(),
+                entry: name.clone(),
+                source,
+            })?;
         }
-        zip.finish()
-            .map_err(|e| format!("{}: {e}", partial.display()))?;
-        std::fs::rename(&partial, &target).map_err(|e| format!("{}: {e}", target.display()))
+        zip.finish().map_err(|source| FmuError::Zip {
+            path: partial.clone(),
+            source,
+        })?;
+        std::fs::rename(&partial, &target).map_err(io(&target))
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&partial);
@@ -284,15 +354,14 @@ pub fn write_fmu(
 }
 
 /// `grit fmu SCENE --out-dir DIR`: one `.fmu` per unit; returns their paths.
-pub fn run(
+pub fn export(
     scene_path: &Path,
     out_dir: &Path,
     library_dir_arg: Option<&Path>,
     threads: usize,
-) -> Result<Vec<PathBuf>, String> {
-    let (scene, engine) = crate::run::prepare(scene_path)?;
-    let text = std::fs::read_to_string(scene_path)
-        .map_err(|e| format!("{}: {e}", scene_path.display()))?;
+) -> Result<Vec<PathBuf>, FmuError> {
+    let (scene, engine) = super::prepare(scene_path)?;
+    let text = std::fs::read_to_string(scene_path).map_err(io(scene_path))?;
     let libraries = library_dir(library_dir_arg)?;
     let mut written = Vec::new();
     for p in packages(&scene, engine.solver(), threads)? {

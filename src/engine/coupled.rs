@@ -1,0 +1,312 @@
+//! A coupled run: the mechanical and the thermal unit under the coupling
+//! master (docs/coupling.md), built from a scene with a `[thermal]` section.
+//!
+//! Unit 0 is the mechanics, unit 1 the thermal solver. The wiring:
+//! mechanics `heat`, `radius` and the pair list → thermal; thermal `T` →
+//! mechanics (only when temperatures act on the mechanics: expansion or
+//! softening). Everything crosses by value reference, as it would through the
+//! C ABI.
+
+use grit_coupling::{Master, SendUnit, Unit};
+use grit_mechanical::MechanicalSolver;
+use grit_mechanical::energy::Energies;
+use grit_mechanical::unit::MechanicalUnit;
+use grit_thermal::unit::ThermalUnit;
+use serde_json::json;
+
+use super::EngineError;
+use super::units::{descriptions, ratio, take_warnings, wiring};
+use crate::probes::Thermal;
+use crate::scene::Scene;
+
+/// The two units, the master, and the running totals the output reports.
+pub struct Coupled {
+    pub mechanics: MechanicalUnit,
+    pub thermal: ThermalUnit,
+    master: Master,
+    ratio: u64,
+    /// Σ C_i T_i at the start (J).
+    initial_heat_content: f64,
+    /// Heat conducted into each monitored set since the start.
+    pub heat_into: Vec<f64>,
+    /// Heat absorbed by each imposed group since the start.
+    pub reservoir_heat: Vec<f64>,
+    /// Heat handed from the mechanics to the thermal unit since the start.
+    pub heat_handed_over: f64,
+    /// Imposed flux power (W, all groups) and its energy since the start.
+    flux_power: f64,
+    pub flux_heat: f64,
+    pub monitor_names: Vec<String>,
+    pub imposed_names: Vec<String>,
+    /// Largest |balance residual| of a thermal step (J).
+    pub worst_residual: f64,
+}
+
+/// What a coupled run carries between communication steps: both units'
+/// states ([`Unit::save_state`]), the master's progress and the running
+/// totals (the heat in transit of the parallel scheme is the mechanical
+/// unit's `heat` output, inside its state).
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct CoupledState {
+    mechanics: Vec<u8>,
+    thermal: Vec<u8>,
+    master: (f64, u64),
+    initial_heat_content: f64,
+    heat_into: Vec<f64>,
+    reservoir_heat: Vec<f64>,
+    heat_handed_over: f64,
+    flux_heat: f64,
+    worst_residual: f64,
+}
+
+impl Coupled {
+    /// Builds both units and the master, and runs the initialisation.
+    pub fn new(scene: &Scene, solver: MechanicalSolver) -> Result<Self, EngineError> {
+        let t = scene.thermal.as_ref().ok_or(EngineError::NotCoupled {
+            section: "[thermal] section",
+        })?;
+        let c = scene.coupling.as_ref().ok_or(EngineError::NotCoupled {
+            section: "[coupling] settings",
+        })?;
+        let n = ratio(scene, solver.time_step())?;
+        let (mech, therm) = descriptions(scene, &solver, 1)?;
+        // the in-process unit wraps the solver already built; the exported
+        // one builds the same solver from `mech.setup`
+        let mechanics = MechanicalUnit::with_pair_capacity(
+            solver,
+            &mech.length,
+            &mech.energy,
+            mech.pair_capacity,
+        );
+        let thermal = therm.unit().map_err(|message| EngineError::ThermalUnit {
+            file: scene.source.file_name.clone(),
+            message,
+        })?;
+        let connections = wiring(
+            mechanics.variables(),
+            thermal.variables(),
+            scene.setup.particles.len(),
+            mech.pair_capacity,
+            t.two_way(),
+        )?;
+        let h = n as f64 * mechanics.solver().time_step();
+        let master = Master::new(
+            vec!["mechanical".into(), "thermal".into()],
+            c.scheme,
+            h,
+            connections,
+        )?;
+        let flux_power = t.flux.iter().map(|f| f.value).sum();
+        let mut run = Coupled {
+            initial_heat_content: thermal.heat_content(),
+            heat_into: vec![0.0; t.monitor.len()],
+            reservoir_heat: vec![0.0; t.imposed.len()],
+            heat_handed_over: 0.0,
+            flux_power,
+            flux_heat: 0.0,
+            monitor_names: t.monitor.iter().map(|m| m.name.clone()).collect(),
+            imposed_names: t.imposed.iter().map(|g| g.name.clone()).collect(),
+            worst_residual: 0.0,
+            mechanics,
+            thermal,
+            master,
+            ratio: n,
+        };
+        let start = run.mechanics.time();
+        let mut units: [&mut dyn SendUnit; 2] = [&mut run.mechanics, &mut run.thermal];
+        run.master.initialise(&mut units, start, None)?;
+        Ok(run)
+    }
+
+    /// A copy of the run's dynamic state (see [`CoupledState`]).
+    pub fn state(&self) -> Result<CoupledState, EngineError> {
+        Ok(CoupledState {
+            mechanics: self.mechanics.save_state()?,
+            thermal: self.thermal.save_state()?,
+            master: self.master.progress(),
+            initial_heat_content: self.initial_heat_content,
+            heat_into: self.heat_into.clone(),
+            reservoir_heat: self.reservoir_heat.clone(),
+            heat_handed_over: self.heat_handed_over,
+            flux_heat: self.flux_heat,
+            worst_residual: self.worst_residual,
+        })
+    }
+
+    /// Returns to `state`, taken from a run of the same scene.
+    pub fn restore(&mut self, state: CoupledState) -> Result<(), EngineError> {
+        if state.heat_into.len() != self.heat_into.len()
+            || state.reservoir_heat.len() != self.reservoir_heat.len()
+        {
+            return Err(EngineError::OtherCoupledScene);
+        }
+        let before = self.mechanics.save_state()?;
+        self.mechanics
+            .restore_state(&state.mechanics)
+            .map_err(|source| EngineError::Restore {
+                unit: "mechanical",
+                source,
+            })?;
+        if let Err(source) = self.thermal.restore_state(&state.thermal) {
+            // nothing changed on a refusal
+            let _ = self.mechanics.restore_state(&before);
+            return Err(EngineError::Restore {
+                unit: "thermal",
+                source,
+            });
+        }
+        self.master.restore_progress(state.master);
+        self.initial_heat_content = state.initial_heat_content;
+        self.heat_into = state.heat_into;
+        self.reservoir_heat = state.reservoir_heat;
+        self.heat_handed_over = state.heat_handed_over;
+        self.flux_heat = state.flux_heat;
+        self.worst_residual = state.worst_residual;
+        Ok(())
+    }
+
+    /// Mechanical steps per communication step.
+    pub fn ratio(&self) -> u64 {
+        self.ratio
+    }
+
+    /// One communication step; the running totals are updated.
+    pub fn advance(&mut self) -> Result<(), EngineError> {
+        // In the parallel scheme the thermal unit takes the heat of the step
+        // before; what it takes now is the mechanics' last output.
+        let handed_now: f64 = match self.master.scheme() {
+            grit_coupling::Scheme::Parallel => self.mechanics.heat().iter().sum(),
+            grit_coupling::Scheme::Sequential => 0.0,
+        };
+        let mut units: [&mut dyn SendUnit; 2] = [&mut self.mechanics, &mut self.thermal];
+        self.master.do_step(&mut units)?;
+        self.heat_handed_over += match self.master.scheme() {
+            grit_coupling::Scheme::Parallel => handed_now,
+            grit_coupling::Scheme::Sequential => self.mechanics.heat().iter().sum(),
+        };
+        for (total, &q) in self.heat_into.iter_mut().zip(self.thermal.set_heat_in()) {
+            *total += q;
+        }
+        for (total, &q) in self
+            .reservoir_heat
+            .iter_mut()
+            .zip(self.thermal.reservoir_heat())
+        {
+            *total += q;
+        }
+        self.flux_heat += self.flux_power * self.master.step();
+        self.worst_residual = self
+            .worst_residual
+            .max(self.thermal.balance_residual().abs());
+        Ok(())
+    }
+
+    /// The texts of the warnings the units raised since the last call.
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        take_warnings(&mut self.master)
+    }
+
+    /// Σ C_i T_i − its initial value: the heat stored since the start (J).
+    pub fn thermal_energy(&self) -> f64 {
+        self.thermal.heat_content() - self.initial_heat_content
+    }
+
+    /// Heat dissipated by the mechanics and not yet taken by the thermal unit
+    /// (the last step's, in the parallel scheme; 0 in the sequential one).
+    pub fn heat_in_transit(&self) -> f64 {
+        match self.master.scheme() {
+            grit_coupling::Scheme::Parallel => self.mechanics.heat().iter().sum(),
+            grit_coupling::Scheme::Sequential => 0.0,
+        }
+    }
+
+    /// Temperatures in id order (K).
+    pub fn temperatures(&self) -> &[f64] {
+        self.thermal.solver().temperatures()
+    }
+}
+
+/// What a coupled run shows: the probes' view and the summary's `thermal` section.
+impl Coupled {
+    /// The thermal side of the run as the probes read it (`e`: the
+    /// mechanics' energies now).
+    pub fn thermal_view(&self, e: &Energies) -> Thermal<'_> {
+        Thermal {
+            temperatures: self.temperatures(),
+            thermal_energy: self.thermal_energy(),
+            heat_handed_over: self.heat_handed_over,
+            energy_balance: self.energy_balance(e),
+            heat_into: &self.heat_into,
+            monitor_names: &self.monitor_names,
+            reservoir_heat: &self.reservoir_heat,
+            imposed_names: &self.imposed_names,
+        }
+    }
+
+    /// Kinetic + rotational + elastic + gravitational − driver work + heat
+    /// stored + heat in transit + heat absorbed by imposed groups − flux heat:
+    /// constant up to the integration error of the mechanics.
+    pub fn energy_balance(&self, e: &grit_mechanical::energy::Energies) -> f64 {
+        e.kinetic + e.rotational + e.elastic + e.gravitational - e.driver_work
+            + self.thermal_energy()
+            + self.heat_in_transit()
+            + self.reservoir_heat.iter().sum::<f64>()
+            - self.flux_heat
+    }
+
+    /// The summary's `thermal` section (`e`: the mechanics' energies now).
+    pub fn summary(&self, scene: &Scene, e: &Energies) -> serde_json::Value {
+        let t = scene.thermal.as_ref();
+        let temps = self.temperatures();
+        let (lo, hi) = temps
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        let into_total: f64 = self.heat_into.iter().map(|q| q.max(0.0)).sum();
+        let partition: serde_json::Map<String, serde_json::Value> = self
+            .monitor_names
+            .iter()
+            .zip(&self.heat_into)
+            .map(|(name, &q)| {
+                let share = if into_total > 0.0 {
+                    q / into_total
+                } else {
+                    0.0
+                };
+                (name.clone(), json!({ "heat_in": q, "share": share }))
+            })
+            .collect();
+        let reservoirs: serde_json::Map<String, serde_json::Value> = self
+            .imposed_names
+            .iter()
+            .zip(&self.reservoir_heat)
+            .map(|(name, &q)| (name.clone(), json!(q)))
+            .collect();
+        let counters = self.thermal.solver().counters();
+        let balance = self.energy_balance(e);
+        json!({
+            "scheme": self.master.scheme().name(),
+            "ratio": self.ratio,
+            "communication_step": self.master.step(),
+            "communication_steps": self.master.steps(),
+            "integrator": t.map(|t| format!("{:?}", t.integrator)),
+            "linear_solver": t.map(|t| format!("{:?}", t.solver.kind)),
+            "pair_capacity": self.thermal.pair_capacity(),
+            "pattern_changes": self.thermal.pattern_changes(),
+            "solver_counters": format!("{counters:?}"),
+            "temperature": { "min": lo, "max": hi },
+            "heat_handed_over": self.heat_handed_over,
+            "heat_in_transit": self.heat_in_transit(),
+            "dissipated": e.dissipated.total(),
+            "thermal_energy": self.thermal_energy(),
+            "flux_heat": self.flux_heat,
+            "heat_into": partition,
+            "reservoir_heat": reservoirs,
+            "largest_step_residual": self.worst_residual,
+            "maximum_principle": json!(self.thermal.oscillation()),
+            "energy_balance": balance,
+            "units": { "temperature": "K", "energy": scene.units.energy },
+        })
+    }
+}

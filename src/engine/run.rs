@@ -1,0 +1,428 @@
+//! `grit run`: a scene from its file to the trajectory and the summary.
+//!
+//! The run is a sequence of plain stages on one [`Run`]: set up (scene,
+//! engine, probes, output files; a checkpoint restored over them), step
+//! (advance, check, sample the probes that sample every step, write a frame
+//! every `output.every` steps, checkpoint), finish (the trajectory marked
+//! complete or failed, the summary). The probes are reached only through
+//! [`Probes`].
+
+mod error;
+mod files;
+mod frame;
+mod stop;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicUsize;
+use std::time::Instant;
+
+use grit_mechanical::energy::Energies;
+use serde_json::{Value, json};
+
+pub use error::RunError;
+use files::{Files, SummaryFile};
+
+use super::checkpoint::{self, Checkpoint, LoopState};
+use super::shared;
+use super::signals;
+use super::{Engine, Monitor, RunOptions, UnitsMode, prepare};
+use crate::output::summary;
+use crate::output::trajectory::{Frame, TrajectoryWriter};
+use crate::probes::{Probes, View};
+use crate::scene::{self, Scene};
+
+pub(super) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The scene of `grit run`: as given, else the one a checkpoint records.
+pub fn scene_of(scene: Option<&Path>, restart: Option<&Path>) -> Result<PathBuf, RunError> {
+    match (scene, restart) {
+        (Some(s), _) => Ok(s.to_path_buf()),
+        (None, Some(c)) => {
+            let c = checkpoint::read(c)?;
+            Ok(checkpoint::resolve(&c.scene_path, &c.scene_absolute))
+        }
+        (None, None) => Err(RunError::NoScene),
+    }
+}
+
+/// A pool of `threads` workers (default: one per core).
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        if t == 0 {
+            return Err(RunError::ZeroThreads);
+        }
+        b = b.num_threads(t);
+    }
+    b.build().map_err(RunError::ThreadPool)
+}
+
+/// Runs the scene at `scene_path`; returns the summary (also written to
+/// `options.summary`).
+pub fn run(
+    scene_path: &Path,
+    options: &RunOptions,
+    monitor: &mut dyn Monitor,
+) -> Result<Value, RunError> {
+    let pool = thread_pool(options.threads)?;
+    pool.install(|| run_in_pool(scene_path, options, pool.current_num_threads(), monitor))
+}
+
+/// The trajectory file: `--out`, else the scene's `output.file`, else
+/// `<scene stem>.nc` in the current folder.
+pub(super) fn output_path(scene: &Scene, scene_path: &Path, options: &RunOptions) -> PathBuf {
+    options
+        .out
+        .clone()
+        .or_else(|| scene.output.file.clone())
+        .unwrap_or_else(|| {
+            PathBuf::from(format!(
+                "{}.nc",
+                scene_path
+                    .file_stem()
+                    .map_or("grit".into(), |s| s.to_string_lossy())
+            ))
+        })
+}
+
+fn run_in_pool(
+    scene_path: &Path,
+    options: &RunOptions,
+    threads: usize,
+    monitor: &mut dyn Monitor,
+) -> Result<Value, RunError> {
+    let restart = options
+        .restart
+        .as_deref()
+        .map(checkpoint::read)
+        .transpose()?;
+    if options.units == UnitsMode::Shared {
+        if options.restart.is_some() || options.checkpoint_every.is_some() {
+            return Err(RunError::SharedCheckpoint);
+        }
+        let scene = scene::load(scene_path)?;
+        let out = output_path(&scene, scene_path, options);
+        let summary = options.summary.as_deref();
+        return Ok(shared::run(scene_path, summary, &out, threads, monitor)?);
+    }
+    if options.checkpoint_every == Some(0) {
+        return Err(RunError::ZeroCheckpointEvery);
+    }
+    if let Some(c) = &restart {
+        let text = std::fs::read_to_string(scene_path).map_err(io(scene_path))?;
+        if text != c.scene_text {
+            return Err(RunError::SceneChanged {
+                scene: scene_path.to_path_buf(),
+                checkpoint: options.restart.clone().unwrap_or_default(),
+            });
+        }
+    }
+    let (scene, engine) = prepare(scene_path)?;
+    let files = Files::new(&scene, scene_path, options, restart.as_ref())?;
+    let (mut run, summary_file) = Run::start(scene_path, scene, engine, files, options, restart)?;
+    let signal = if options.catch_signals {
+        Some(signals::catch()?)
+    } else {
+        None
+    };
+    let started = Instant::now();
+    let first_step = run.engine.solver().steps();
+    let ended = run.steps(signal, monitor, started);
+    monitor.finish();
+    let reason = match ended {
+        Ok(reason) => reason,
+        Err(stop) => {
+            summary_file.remove();
+            return Err(run.stopped(stop));
+        }
+    };
+    let frames = run.writer.frames_written();
+    let Run {
+        scene,
+        mut engine,
+        probes,
+        writer,
+        files,
+        ..
+    } = run;
+    writer.finish()?;
+    let facts = summary::Facts {
+        scene_path,
+        out: &files.out,
+        frames,
+        wall: started.elapsed().as_secs_f64(),
+        threads,
+        reason: &reason,
+    };
+    let value = summarise(&scene, &mut engine, &probes, &facts, first_step);
+    summary_file.write(&value)?;
+    Ok(value)
+}
+
+/// The summary: the run's facts, the coupled engine's `thermal` section and
+/// every probe's part.
+fn summarise(
+    scene: &Scene,
+    engine: &mut Engine,
+    probes: &Probes,
+    facts: &summary::Facts,
+    first_step: u64,
+) -> Value {
+    let e = engine.solver_mut().energies();
+    let m = engine.solver();
+    let mut value = summary::run(scene, m, facts);
+    // a restarted run's rate: the steps done in this process over its wall time
+    value["particle_steps_per_second"] =
+        json!(m.particles().len() as f64 * (m.steps() - first_step) as f64 / facts.wall);
+    if let Some(c) = engine.coupled() {
+        value["thermal"] = c.summary(scene, &e);
+    }
+    probes.summary(&view(scene, engine, &e), &mut value);
+    value
+}
+
+/// What the probes see of `engine` now.
+fn view<'a>(scene: &'a Scene, engine: &'a Engine, e: &'a Energies) -> View<'a> {
+    View {
+        scene,
+        solver: engine.solver(),
+        energies: e,
+        thermal: engine.coupled().map(|c| c.thermal_view(e)),
+    }
+}
+
+/// Why the steps ended early: an error (the output is marked failed), or a
+/// signal after the checkpoint was written (the output can be continued).
+enum Stop {
+    Failed(RunError),
+    Interrupted(RunError),
+}
+
+impl From<RunError> for Stop {
+    fn from(e: RunError) -> Self {
+        Stop::Failed(e)
+    }
+}
+
+/// A run being stepped.
+struct Run<'a> {
+    scene_path: &'a Path,
+    scene: Scene,
+    engine: Engine,
+    probes: Probes,
+    writer: TrajectoryWriter,
+    files: Files,
+    /// Storage index of each particle id, reused between frames.
+    order: Vec<u32>,
+    /// Step of the last frame written.
+    last_written: u64,
+}
+
+impl<'a> Run<'a> {
+    /// Builds the probes from the set-up state, opens the output (after the
+    /// restore of a checkpoint, if any) and the summary file.
+    fn start(
+        scene_path: &'a Path,
+        scene: Scene,
+        mut engine: Engine,
+        files: Files,
+        options: &RunOptions,
+        restart: Option<Checkpoint>,
+    ) -> Result<(Run<'a>, SummaryFile), RunError> {
+        // the probes take the set-up state: built before a restore
+        let e = engine.solver_mut().energies();
+        let mut probes = Probes::new(&view(&scene, &engine, &e));
+        let header = frame::header(&scene, &engine, &probes);
+        if let Some(dir) = files.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io(dir))?;
+        }
+        let summary_file = SummaryFile::open(options.summary.as_deref())?;
+        let mut last_written = 0;
+        let opened = match restart {
+            Some(c) => engine
+                .restore(c.engine)
+                .map_err(RunError::from)
+                .and_then(|()| Ok(probes.restore(&c.run.probes)?))
+                .and_then(|()| {
+                    last_written = c.run.last_written;
+                    Ok(TrajectoryWriter::reopen(&files.out, header, c.frames)?)
+                }),
+            None => Ok(TrajectoryWriter::create(&files.out, header)?),
+        };
+        let writer = opened.inspect_err(|_| summary_file.remove())?;
+        let run = Run {
+            scene_path,
+            scene,
+            engine,
+            probes,
+            writer,
+            files,
+            order: Vec::new(),
+            last_written,
+        };
+        Ok((run, summary_file))
+    }
+
+    /// Steps until a stop condition holds; returns why it stopped.
+    fn steps(
+        &mut self,
+        signal: Option<&AtomicUsize>,
+        monitor: &mut dyn Monitor,
+        started: Instant,
+    ) -> Result<String, Stop> {
+        let first_step = self.engine.solver().steps();
+        monitor.start(
+            stop::expected_steps(&self.scene, self.engine.solver()),
+            first_step,
+        );
+        let n = self.engine.solver().particles().len() as f64;
+        let stride = self.engine.stride();
+        let every = self.scene.output.every.max(1);
+        if first_step == 0 && self.writer.frames_written() == 0 {
+            self.write_frame()?;
+        }
+        let reason = loop {
+            if let Some(r) = stop::reason(&self.scene, self.engine.solver(), stride) {
+                break r;
+            }
+            let before = self.engine.solver().steps();
+            self.advance(monitor)?;
+            let m = self.engine.solver();
+            let steps = m.steps();
+            self.probes.sample(m);
+            if steps.is_multiple_of(every) {
+                self.write_frame()?;
+                self.last_written = steps;
+            }
+            if steps / 100 != before / 100 {
+                let m = self.engine.solver();
+                let rate = n * (steps - first_step) as f64 / started.elapsed().as_secs_f64();
+                monitor.progress(steps, m.time(), &self.scene.units.time, rate);
+            }
+            if let Some(k) = self.files.checkpoint_every
+                && steps / k != before / k
+            {
+                self.save()?;
+            }
+            if let Some(sig) = signal.and_then(signals::received) {
+                let checkpoint = self.save()?;
+                return Err(Stop::Interrupted(RunError::Interrupted {
+                    signal: sig,
+                    step: steps,
+                    time: self.engine.solver().time(),
+                    checkpoint,
+                }));
+            }
+        };
+        if self.last_written != self.engine.solver().steps() {
+            self.write_frame()?;
+        }
+        Ok(reason)
+    }
+
+    /// One advance of the engine, its warnings passed on, and the checks of
+    /// the state it left.
+    fn advance(&mut self, monitor: &mut dyn Monitor) -> Result<(), RunError> {
+        let before = self.engine.solver().steps();
+        let t_before = self.engine.solver().time();
+        if let Err(e) = self.engine.advance() {
+            return Err(
+                stop::non_finite(&self.engine).unwrap_or_else(|| RunError::StepFailed {
+                    step: before,
+                    time: t_before,
+                    cause: crate::error_message(&e),
+                }),
+            );
+        }
+        for w in self.engine.take_warnings() {
+            monitor.warning(&w);
+        }
+        let m = self.engine.solver();
+        if m.went_non_finite() {
+            let step = m.steps();
+            return Err(
+                stop::non_finite(&self.engine).unwrap_or(RunError::NonFiniteSomewhere { step })
+            );
+        }
+        // temperatures are checked after every communication step (O(N))
+        match stop::non_finite_temperature(&self.engine) {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// Writes the frame of the state now: the particles and every probe's values.
+    fn write_frame(&mut self) -> Result<(), RunError> {
+        if let Some(e) = stop::non_finite(&self.engine) {
+            return Err(e);
+        }
+        let e = self.engine.solver_mut().energies();
+        let record = self.probes.record(&view(&self.scene, &self.engine, &e));
+        let m = self.engine.solver();
+        let mut d = frame::frame_data(m, &mut self.order);
+        d.ints.extend(record.ints);
+        if let Some(c) = self.engine.coupled() {
+            d.scalars.push(c.temperatures().to_vec());
+        }
+        let scalars: Vec<&[f64]> = d.scalars.iter().map(|v| v.as_slice()).collect();
+        let ints: Vec<&[i32]> = d.ints.iter().map(|v| v.as_slice()).collect();
+        let series: Vec<&[f64]> = record.series.iter().map(|v| v.as_slice()).collect();
+        self.writer.write_frame(&Frame {
+            time: m.time(),
+            coordinates: &d.coordinates,
+            velocities: &d.velocities,
+            forces: &d.forces,
+            scalars: &scalars,
+            ints: &ints,
+            series: &series,
+        })?;
+        Ok(())
+    }
+
+    /// Writes a checkpoint (`{step}` in its name replaced by the step);
+    /// returns its path.
+    fn save(&self) -> Result<PathBuf, RunError> {
+        let f = &self.files;
+        let path = checkpoint::numbered(&f.checkpoint_path, self.engine.solver().steps());
+        let run = LoopState {
+            last_written: self.last_written,
+            probes: self.probes.save()?,
+        };
+        checkpoint::write(
+            &path,
+            &Checkpoint {
+                scene_path: self.scene_path.to_path_buf(),
+                scene_absolute: f.scene_absolute.clone(),
+                scene_text: self.scene.source.text.clone(),
+                output: f.out.clone(),
+                output_absolute: f.out_absolute.clone(),
+                frames: self.writer.frames_written(),
+                every: f.checkpoint_every,
+                path: f.checkpoint_option.clone(),
+                engine: self.engine.state()?,
+                run,
+            },
+        )?;
+        Ok(path)
+    }
+
+    /// The error of steps that ended early; a failed run's output is marked
+    /// failed, an interrupted one's is left to be continued.
+    fn stopped(self, stop: Stop) -> RunError {
+        match stop {
+            Stop::Interrupted(e) => e,
+            Stop::Failed(e) => match self.writer.fail() {
+                Ok(()) => e,
+                Err(marking) => RunError::NotMarkedFailed {
+                    message: crate::error_message(&e),
+                    marking: crate::error_message(&marking),
+                },
+            },
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! The refusals and failures of `grit run`.
+
+use std::path::PathBuf;
+
+use super::super::EngineError;
+use super::super::checkpoint::CheckpointError;
+use super::super::shared::SharedError;
+use super::super::signals::{self, CatchError};
+use crate::output::trajectory::OutputError;
+use crate::probes::ProbeError;
+use crate::scene::SceneError;
+
+/// Why `grit run` stopped without a finished run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    #[error(transparent)]
+    Shared(#[from] SharedError),
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error(transparent)]
+    Probe(#[from] ProbeError),
+    #[error(transparent)]
+    Signals(#[from] CatchError),
+    #[error("--threads must be at least 1")]
+    ZeroThreads,
+    #[error("cannot start the thread pool")]
+    ThreadPool(#[source] rayon::ThreadPoolBuildError),
+    #[error("grit run needs a scene file (or --restart CHECKPOINT)")]
+    NoScene,
+    #[error("--restart and --checkpoint-every need --units inprocess (the default)")]
+    SharedCheckpoint,
+    #[error("--checkpoint-every must be at least 1 step")]
+    ZeroCheckpointEvery,
+    #[error("{}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(
+        "{}: the scene changed since the checkpoint {} was written; a run continues only on the scene it started from",
+        scene.display(),
+        checkpoint.display()
+    )]
+    SceneChanged { scene: PathBuf, checkpoint: PathBuf },
+    #[error(
+        "--out {}: the checkpoint continues {}; leave --out out or give that file",
+        given.display(),
+        continues.display()
+    )]
+    OtherOutput { given: PathBuf, continues: PathBuf },
+    #[error("{}: cannot write the summary", path.display())]
+    Summary {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot write the summary")]
+    SummaryJson(#[from] serde_json::Error),
+    #[error(
+        "the run went non-finite at step {step} (t = {time:e}): particle {particle} has {what}; the output holds the frames before"
+    )]
+    NonFinite {
+        step: u64,
+        time: f64,
+        /// 1-based id.
+        particle: usize,
+        /// The quantity and its value.
+        what: String,
+    },
+    #[error("the run went non-finite at step {step}")]
+    NonFiniteSomewhere { step: u64 },
+    /// An advance failed (`cause`: the engine's whole message).
+    #[error(
+        "the run failed in the step from step {step} (t = {time:e}): {cause}; the output holds the frames before"
+    )]
+    StepFailed { step: u64, time: f64, cause: String },
+    /// SIGINT or SIGTERM: the checkpoint was written, the output can be continued.
+    #[error(
+        "stopped by {} at step {step} (t = {time:e}): checkpoint written to {}; continue with `grit run --restart {}`",
+        signals::name(*signal),
+        checkpoint.display(),
+        checkpoint.display()
+    )]
+    Interrupted {
+        signal: i32,
+        step: u64,
+        time: f64,
+        checkpoint: PathBuf,
+    },
+    /// The steps failed and the output could not be marked failed either.
+    #[error("{message} ({marking})")]
+    NotMarkedFailed { message: String, marking: String },
+}
+
+impl RunError {
+    /// The signal of an interrupted run: grit then exits with 128 + its number.
+    pub fn signal(&self) -> Option<i32> {
+        match self {
+            RunError::Interrupted { signal, .. } => Some(*signal),
+            _ => None,
+        }
+    }
+}
