@@ -10,8 +10,9 @@ use std::path::{Path, PathBuf};
 
 use grit_mechanical::solver::MechanicalState;
 
+use super::core::Engine;
 use super::coupled::CoupledState;
-use super::{Engine, EngineError};
+use super::error::EngineError;
 
 /// A checkpoint that cannot be written or read.
 #[derive(Debug, thiserror::Error)]

@@ -14,7 +14,7 @@ use grit_mechanical::unit::MechanicalUnit;
 use grit_thermal::unit::ThermalUnit;
 use serde_json::json;
 
-use super::EngineError;
+use super::error::EngineError;
 use super::units::{descriptions, ratio, take_warnings, wiring};
 use crate::probes::Thermal;
 use crate::scene::Scene;

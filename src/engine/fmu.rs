@@ -19,7 +19,8 @@ use grit_mechanical::MechanicalSolver;
 use grit_mechanical::description::MechanicalDescription;
 use grit_thermal::description::ThermalDescription;
 
-use super::{EngineError, units};
+use super::error::EngineError;
+use super::units;
 use crate::scene::{Scene, SceneError};
 
 /// The C header shipped in every FMU.
@@ -360,7 +361,7 @@ pub fn export(
     library_dir_arg: Option<&Path>,
     threads: usize,
 ) -> Result<Vec<PathBuf>, FmuError> {
-    let (scene, engine) = super::prepare(scene_path)?;
+    let (scene, engine) = super::core::prepare(scene_path)?;
     let text = std::fs::read_to_string(scene_path).map_err(io(scene_path))?;
     let libraries = library_dir(library_dir_arg)?;
     let mut written = Vec::new();

@@ -20,23 +20,19 @@ use grit_mechanical::energy::Energies;
 use serde_json::{Value, json};
 
 pub use error::RunError;
-use files::{Files, SummaryFile};
+use error::io;
+use files::{Files, SummaryFile, output_path};
 
 use super::checkpoint::{self, Checkpoint, LoopState};
+use super::core::{Engine, prepare};
+use super::monitor::Monitor;
+use super::options::{RunOptions, UnitsMode};
 use super::shared;
 use super::signals;
-use super::{Engine, Monitor, RunOptions, UnitsMode, prepare};
 use crate::output::summary;
 use crate::output::trajectory::{Frame, TrajectoryWriter};
 use crate::probes::{Probes, View};
 use crate::scene::{self, Scene};
-
-pub(super) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
-    move |source| RunError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
-}
 
 /// The scene of `grit run`: as given, else the one a checkpoint records.
 pub fn scene_of(scene: Option<&Path>, restart: Option<&Path>) -> Result<PathBuf, RunError> {
@@ -71,23 +67,6 @@ pub fn run(
 ) -> Result<Value, RunError> {
     let pool = thread_pool(options.threads)?;
     pool.install(|| run_in_pool(scene_path, options, pool.current_num_threads(), monitor))
-}
-
-/// The trajectory file: `--out`, else the scene's `output.file`, else
-/// `<scene stem>.nc` in the current folder.
-pub(super) fn output_path(scene: &Scene, scene_path: &Path, options: &RunOptions) -> PathBuf {
-    options
-        .out
-        .clone()
-        .or_else(|| scene.output.file.clone())
-        .unwrap_or_else(|| {
-            PathBuf::from(format!(
-                "{}.nc",
-                scene_path
-                    .file_stem()
-                    .map_or("grit".into(), |s| s.to_string_lossy())
-            ))
-        })
 }
 
 fn run_in_pool(

@@ -17,9 +17,10 @@ use grit_coupling::{Master, MasterError, Scheme, SendUnit, Unit, UnitError};
 use grit_thermal::OscillationTally;
 use serde_json::{Value, json};
 
+use super::error::EngineError;
 use super::fmu::{self, FmuError};
+use super::monitor::Monitor;
 use super::units::{self, take_warnings, wiring};
-use super::{EngineError, Monitor};
 use crate::output::trajectory::{
     FieldSpec, Frame, OutputError, SeriesSpec, TrajectoryHeader, TrajectoryWriter,
     Units as OutUnits,
@@ -168,7 +169,7 @@ fn load(
     out: &Path,
     threads: usize,
 ) -> Result<(Scene, Plan, Loaded), SharedError> {
-    let (scene, engine) = super::prepare(scene_path)?;
+    let (scene, engine) = super::core::prepare(scene_path)?;
     if scene.stop.broken_bonds.is_some() || scene.stop.detached.is_some() {
         return Err(SharedError::StopCondition {
             path: scene_path.to_path_buf(),

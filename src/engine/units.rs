@@ -12,7 +12,7 @@ use grit_mechanical::{MechanicalSolver, setup::Dimension};
 use grit_thermal::description::ThermalDescription;
 use grit_thermal::{Capacity, ImposedFlux, ImposedTemperature, ThermalSetup};
 
-use super::EngineError;
+use super::error::EngineError;
 use crate::scene::{CommunicationStep, ParticleSelection, Scene, SceneError};
 
 /// Particle ids (0-based, scene order) of a selection.

@@ -5,8 +5,9 @@ use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor;
 
+use super::error::PlotError;
+use super::figure::Area;
 use super::render::{FONT_FAMILY, drawing};
-use super::{Area, PlotError};
 
 /// Line colours, in order (Tableau 10 without its grey).
 const PALETTE: [RGBColor; 9] = [

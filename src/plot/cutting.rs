@@ -8,8 +8,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor;
 
 use super::chart::{Line, axis_label, color, draw_lines, number, pick_frames};
+use super::error::PlotError;
+use super::figure::{Area, Figure};
 use super::render::{FONT_FAMILY, drawing, register_font, render_with};
-use super::{Area, Figure, PlotError};
 use crate::output::trajectory::{Particles, Trajectory};
 use crate::probes::cutting::{DETACHED, FIBRE_BROKEN, INTACT, NOT_WORKPIECE};
 

@@ -12,8 +12,9 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use super::chart::{color, draw_legend, draw_mesh};
+use super::error::PlotError;
+use super::figure::Area;
 use super::render::{FONT_FAMILY, drawing, register_font, render_with};
-use super::{Area, PlotError};
 use crate::output::trajectory::Trajectory;
 use crate::probes::damage::fit_exponential;
 

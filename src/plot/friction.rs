@@ -1,7 +1,8 @@
 //! `<stem>_friction.png`: the friction coefficient against time.
 
 use super::chart::{Line, axis_label, color, draw_lines};
-use super::{Area, Figure, PlotError};
+use super::error::PlotError;
+use super::figure::{Area, Figure};
 use crate::output::trajectory::Trajectory;
 
 /// `<stem>_friction.png`: the friction coefficient against time.

@@ -2,7 +2,8 @@
 //! into each monitored set, and the heat flux into each.
 
 use super::chart::{Line, axis_label, color, draw_lines};
-use super::{Area, Figure, PlotError};
+use super::error::PlotError;
+use super::figure::{Area, Figure};
 use crate::output::trajectory::Trajectory;
 
 /// Heat partition: for every frame whose total `Σ_m heat[f][m]` is finite and

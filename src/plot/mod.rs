@@ -1,9 +1,10 @@
 //! `grit plot`: PNG figures from a run's trajectory (docs/plot.md).
 //!
 //! The trajectory is read with [`Trajectory`] (`output::trajectory::reader`).
-//! Every figure is one [`Figure`] in its own file: the variables it needs,
-//! its pixel size and a draw function. A new figure is one more file with a
-//! type implementing [`Figure`] and one more entry in [`FIGURES`]; the chart
+//! Every figure is one [`Figure`] (`figure.rs`) in its own file: the
+//! variables it needs, its pixel size and a draw function. A new figure is
+//! one more file with a type implementing [`Figure`] and one more entry in
+//! [`FIGURES`]; the chart
 //! helpers of [`chart`] ([`chart::draw_lines`], [`chart::Line`]) keep each
 //! draw function short. [`damage`] is the figure of several runs
 //! (`grit plot --compare`), [`cutting::side_by_side`] the last frames of
@@ -17,6 +18,8 @@
 pub mod chart;
 pub mod cutting;
 pub mod damage;
+pub mod error;
+pub mod figure;
 pub mod friction;
 pub mod heat_partition;
 pub mod render;
@@ -27,118 +30,15 @@ mod tests;
 
 use std::path::{Path, PathBuf};
 
-use plotters::coord::Shift;
-use plotters::prelude::*;
+use crate::output::trajectory::Trajectory;
 
-use crate::output::trajectory::{ReadError, Trajectory};
-
+pub use error::PlotError;
+pub use figure::{Area, Figure};
 pub use render::{register_font, render_with, write_atomically};
 
 /// A file that has none of these variables is neither a coupled run nor a
 /// cutting run: nothing to plot.
 const PLOTTABLE: &[&str] = &["temperature_profile", "heat_into", "state"];
-/// The series of a coupled run.
-const COUPLED_SERIES: &[&str] = &["temperature_profile", "heat_into"];
-
-/// The drawing area a figure draws on (the whole image, white).
-pub type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
-
-/// Why a figure could not be made.
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    #[error(transparent)]
-    Read(#[from] ReadError),
-    #[error(
-        "{}: nothing to plot: the file has neither `temperature_profile` nor `heat_into` \
-         (coupled runs) nor `state` (cutting runs). The figures of `grit plot` come from \
-         coupled (thermo-mechanical) runs and from scenes with [cutting]; \
-         a mechanics-only run without [cutting] writes none of these",
-        path.display()
-    )]
-    NothingToPlot { path: PathBuf },
-    #[error("the bundled font (assets/fonts/DejaVuSans.ttf) cannot be read")]
-    Font,
-    #[error("{}: cannot create the output folder", path.display())]
-    Folder {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    /// plotters failed (its error rendered: its type is generic over the backend).
-    #[error("drawing failed: {0}")]
-    Drawing(String),
-    #[error("cannot encode the PNG")]
-    Encode(#[source] image::ImageError),
-    #[error("cannot write the file")]
-    Write(#[source] std::io::Error),
-    #[error("`{first}` has {first_bins} bins but `{second}` {second_bins}")]
-    Bins {
-        first: &'static str,
-        first_bins: usize,
-        second: &'static str,
-        second_bins: usize,
-    },
-    #[error("the particles have no extent to draw")]
-    NoExtent,
-    /// `--side-by-side` or `--compare` without a file.
-    #[error("{option} needs at least one trajectory")]
-    NoTrajectory { option: &'static str },
-    #[error(
-        "{}: has no `{variable}`: the side-by-side figure shows cutting runs (scenes with [cutting])",
-        path.display()
-    )]
-    NotCutting {
-        path: PathBuf,
-        variable: &'static str,
-    },
-    #[error(
-        "{}: no `{variable}`: the broken-joint profile is written by scenes with a [damage] table",
-        path.display()
-    )]
-    NoDamage {
-        path: PathBuf,
-        variable: &'static str,
-    },
-    #[error("{}: the compare figure is a PNG: give --out FILE.png", path.display())]
-    NotPng { path: PathBuf },
-    /// An error about the file at `path`.
-    #[error("{}", path.display())]
-    At {
-        path: PathBuf,
-        #[source]
-        source: Box<PlotError>,
-    },
-}
-
-impl PlotError {
-    /// This error, about the file at `path`.
-    pub fn at(self, path: &Path) -> PlotError {
-        PlotError::At {
-            path: path.to_path_buf(),
-            source: Box::new(self),
-        }
-    }
-}
-
-/// One PNG figure.
-pub trait Figure: Sync {
-    /// File name suffix: the figure is written to `<stem>_<name>.png`.
-    fn name(&self) -> &'static str;
-    /// Variables the figure needs; it is skipped when one is missing.
-    fn requires(&self) -> &'static [&'static str];
-    /// Width and height in pixels.
-    fn size(&self) -> (u32, u32) {
-        (1000, 700)
-    }
-    /// Draws the figure on `area` (already filled white).
-    fn draw(&self, traj: &Trajectory, area: &Area<'_>) -> Result<(), PlotError>;
-    /// Whether the figure is of the file's kind at all (else it is left out
-    /// without a note): by default, a coupled run's.
-    fn applies(&self, traj: &Trajectory) -> bool {
-        COUPLED_SERIES.iter().any(|name| traj.has(name))
-    }
-}
-
 /// Every figure `grit plot` knows, in the order they are written.
 pub const FIGURES: &[&dyn Figure] = &[
     &temperature_profile::TemperatureProfile,

@@ -7,7 +7,8 @@ use std::sync::OnceLock;
 use image::ImageEncoder;
 use plotters::prelude::*;
 
-use super::{Area, PlotError};
+use super::error::PlotError;
+use super::figure::Area;
 
 /// The bundled font (DejaVu Sans 2.37, unmodified; license beside it).
 const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");

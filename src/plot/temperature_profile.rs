@@ -2,7 +2,8 @@
 //! about five frames.
 
 use super::chart::{Line, axis_label, color, draw_lines, number, pick_frames};
-use super::{Area, Figure, PlotError};
+use super::error::PlotError;
+use super::figure::{Area, Figure};
 use crate::output::trajectory::Trajectory;
 
 /// Number of frames drawn in the temperature-profile figure.

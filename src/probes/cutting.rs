@@ -27,7 +27,7 @@ pub use analysis::{
     Connectivity, components, connectivity, deepest_below, profile_stats, stack_top,
 };
 
-use super::{Probe, ProbeError, Record, View, decode, encode};
+use super::probe::{Probe, ProbeError, Record, View, decode, encode};
 use crate::output::trajectory::{FieldSpec, SeriesSpec};
 use crate::scene::{CuttingSettings, Units};
 

@@ -14,7 +14,7 @@ use grit_mechanical::MechanicalSolver;
 use grit_mechanical::setup::MechanicalSetup;
 use serde_json::{Value, json};
 
-use super::{Probe, Record, View};
+use super::probe::{Probe, Record, View};
 use crate::output::trajectory::SeriesSpec;
 use crate::scene::{DamageSettings, Surface, Units};
 

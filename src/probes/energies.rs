@@ -6,7 +6,7 @@
 
 use serde_json::{Value, json};
 
-use super::{Probe, Record, View, spec};
+use super::probe::{Probe, Record, View, spec};
 use crate::output::trajectory::SeriesSpec;
 use crate::scene::Units;
 

@@ -6,7 +6,7 @@
 
 use serde_json::{Value, json};
 
-use super::{Probe, Record, View, decode, encode, spec};
+use super::probe::{Probe, ProbeError, Record, View, decode, encode, spec};
 use crate::output::trajectory::SeriesSpec;
 use crate::scene::{Friction, Units};
 
@@ -70,11 +70,11 @@ impl Probe for FrictionProbe {
         });
     }
 
-    fn save(&self) -> Result<Vec<u8>, super::ProbeError> {
+    fn save(&self) -> Result<Vec<u8>, ProbeError> {
         encode(NAME, &self.history)
     }
 
-    fn restore(&mut self, state: &[u8]) -> Result<(), super::ProbeError> {
+    fn restore(&mut self, state: &[u8]) -> Result<(), ProbeError> {
         self.history = decode(NAME, state)?;
         Ok(())
     }

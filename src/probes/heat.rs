@@ -6,7 +6,7 @@
 //! The totals are the coupled engine's (`engine::coupled`), which also writes
 //! the summary's `thermal` section.
 
-use super::{Probe, Record, Thermal, View, spec};
+use super::probe::{Probe, Record, Thermal, View, spec};
 use crate::output::trajectory::SeriesSpec;
 use crate::scene::Units;
 

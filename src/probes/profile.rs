@@ -7,7 +7,7 @@
 use grit_mechanical::MechanicalSolver;
 use serde_json::{Value, json};
 
-use super::{Probe, ProbeError, Record, View, decode, encode, spec};
+use super::probe::{Probe, ProbeError, Record, View, decode, encode, spec};
 use crate::output::trajectory::SeriesSpec;
 use crate::scene::Units;
 

@@ -3,10 +3,22 @@
 
 use toml_edit::DocumentMut;
 
+use std::path::PathBuf;
+
+use super::error::StudyError;
 use super::knob::{Knob, KnobError, Setting};
-use super::{Planned, StudyError};
 use crate::engine::prepare;
 use crate::scene;
+
+/// A setting checked and ready to run.
+pub struct Planned {
+    pub label: String,
+    pub setting: Setting,
+    pub is_reference: bool,
+    pub scene_file: PathBuf,
+    pub nc: PathBuf,
+    pub json: PathBuf,
+}
 
 /// The base document and what every setting changes in it.
 pub struct Edit<'a> {

@@ -24,12 +24,13 @@ use toml_edit::DocumentMut;
 use crate::engine::run as engine_run;
 use crate::engine::{Monitor, RunOptions, prepare};
 use crate::scene::{self, Scene, StudyResult};
-use edit::Edit;
+use edit::{Edit, Planned};
 pub use error::StudyError;
 use knob::{Knob, Reference, Setting};
 pub use knob::{KnobError, VaryError};
 pub use measure::MeasureError;
 use measure::{Observed, Scale};
+pub use report::{Outcome, Row, RunRecord};
 
 /// The command line of `grit study`.
 #[derive(Debug, Clone, Default)]
@@ -47,35 +48,6 @@ pub struct StudyOptions {
     pub repeat: usize,
 }
 
-/// One line of the study's outputs.
-pub struct Row {
-    /// The setting's number (from 1), or `ref` for a reference run apart.
-    pub label: String,
-    pub setting: Setting,
-    pub is_reference: bool,
-    pub outcome: Outcome,
-}
-
-/// How a run went.
-pub enum Outcome {
-    Done(RunRecord),
-    /// The run stopped with this message (a setting that blows up is a result too).
-    Failed(String),
-}
-
-/// What a study keeps of one run.
-pub struct RunRecord {
-    pub steps: u64,
-    /// Simulated time at the end.
-    pub time: f64,
-    pub wall: f64,
-    /// Particle-steps per second.
-    pub rate: f64,
-    /// The value of each result, and its error against the reference.
-    pub values: Vec<f64>,
-    pub errors: Vec<f64>,
-}
-
 /// What `grit study` shows on stdout: the table, the notes under it (the
 /// reference and what each error means), and the files written.
 pub struct Report {
@@ -87,16 +59,6 @@ pub struct Report {
 
 /// A run's summary and results, or why it failed.
 type Ran = Result<(Value, Vec<Observed>), StudyError>;
-
-/// A setting checked and ready to run.
-struct Planned {
-    label: String,
-    setting: Setting,
-    is_reference: bool,
-    scene_file: PathBuf,
-    nc: PathBuf,
-    json: PathBuf,
-}
 
 /// Everything a study runs, checked before the first run.
 struct Plan {

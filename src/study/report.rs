@@ -5,12 +5,40 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::knob::Knob;
-use super::{Outcome, Row};
+use super::knob::{Knob, Setting};
 use crate::plot::chart::{color, draw_empty, draw_legend, draw_mesh};
 use crate::plot::render::{FONT_FAMILY, drawing, register_font, render_with};
 use crate::plot::{Area, PlotError};
 use crate::scene::StudyResult;
+
+/// One line of the study's outputs.
+pub struct Row {
+    /// The setting's number (from 1), or `ref` for a reference run apart.
+    pub label: String,
+    pub setting: Setting,
+    pub is_reference: bool,
+    pub outcome: Outcome,
+}
+
+/// How a run went.
+pub enum Outcome {
+    Done(RunRecord),
+    /// The run stopped with this message (a setting that blows up is a result too).
+    Failed(String),
+}
+
+/// What a study keeps of one run.
+pub struct RunRecord {
+    pub steps: u64,
+    /// Simulated time at the end.
+    pub time: f64,
+    pub wall: f64,
+    /// Particle-steps per second.
+    pub rate: f64,
+    /// The value of each result, and its error against the reference.
+    pub values: Vec<f64>,
+    pub errors: Vec<f64>,
+}
 
 /// Pixel size of the Pareto plot.
 pub const SIZE: (u32, u32) = (1000, 700);

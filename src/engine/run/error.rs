@@ -1,11 +1,11 @@
 //! The refusals and failures of `grit run`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use super::super::EngineError;
-use super::super::checkpoint::CheckpointError;
-use super::super::shared::SharedError;
-use super::super::signals::{self, CatchError};
+use crate::engine::checkpoint::CheckpointError;
+use crate::engine::error::EngineError;
+use crate::engine::shared::SharedError;
+use crate::engine::signals::{self, CatchError};
 use crate::output::trajectory::OutputError;
 use crate::probes::ProbeError;
 use crate::scene::SceneError;
@@ -106,5 +106,13 @@ impl RunError {
             RunError::Interrupted { signal, .. } => Some(*signal),
             _ => None,
         }
+    }
+}
+
+/// An I/O error about the file at `path`.
+pub fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
     }
 }

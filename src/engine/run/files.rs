@@ -6,10 +6,27 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use super::super::RunOptions;
-use super::super::checkpoint::{self, Checkpoint};
-use super::{RunError, io, output_path};
+use super::error::{RunError, io};
+use crate::engine::checkpoint::{self, Checkpoint};
+use crate::engine::options::RunOptions;
 use crate::scene::Scene;
+
+/// The trajectory file: `--out`, else the scene's `output.file`, else
+/// `<scene stem>.nc` in the current folder.
+pub fn output_path(scene: &Scene, scene_path: &Path, options: &RunOptions) -> PathBuf {
+    options
+        .out
+        .clone()
+        .or_else(|| scene.output.file.clone())
+        .unwrap_or_else(|| {
+            PathBuf::from(format!(
+                "{}.nc",
+                scene_path
+                    .file_stem()
+                    .map_or("grit".into(), |s| s.to_string_lossy())
+            ))
+        })
+}
 
 /// Where the run writes: the trajectory and its checkpoints.
 pub struct Files {

@@ -4,7 +4,7 @@
 
 use grit_mechanical::MechanicalSolver;
 
-use super::super::Engine;
+use crate::engine::core::Engine;
 use crate::output::trajectory::{FieldSpec, TrajectoryHeader, Units as OutUnits};
 use crate::probes::Probes;
 use crate::scene::Scene;

@@ -3,8 +3,8 @@
 
 use grit_mechanical::MechanicalSolver;
 
-use super::super::Engine;
-use super::RunError;
+use super::error::RunError;
+use crate::engine::core::Engine;
 use crate::scene::Scene;
 
 /// Why a run stopped, if a stop condition holds now.

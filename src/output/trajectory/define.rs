@@ -4,9 +4,8 @@
 
 use netcdf::types::NcTypeDescriptor;
 
-use super::header::{LABEL_LEN, TrajectoryHeader};
-use super::writer::{NcChar, chars, put};
-use super::{STATUS_ATTRIBUTE, STATUS_RUNNING};
+use super::header::{LABEL_LEN, STATUS_ATTRIBUTE, STATUS_RUNNING, TrajectoryHeader};
+use super::nc::{NcChar, chars, put};
 
 /// What failed while defining the file, and the netCDF error.
 pub(super) type DefineError = (String, netcdf::Error);

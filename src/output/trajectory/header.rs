@@ -3,7 +3,18 @@
 
 use std::path::Path;
 
-use super::writer::OutputError;
+use super::error::OutputError;
+
+/// Name of the global attribute that marks whether the run finished.
+pub const STATUS_ATTRIBUTE: &str = "grit_status";
+/// Value of [`STATUS_ATTRIBUTE`] while frames are being appended (or after a crash).
+/// Same length as [`STATUS_COMPLETE`] so that it can be rewritten in place.
+pub const STATUS_RUNNING: &str = "running ";
+/// Value of [`STATUS_ATTRIBUTE`] once [`super::TrajectoryWriter::finish`] succeeded.
+pub const STATUS_COMPLETE: &str = "complete";
+/// Value of [`STATUS_ATTRIBUTE`] after a run stopped on an error
+/// ([`super::TrajectoryWriter::fail`]): the frames before it are whole.
+pub const STATUS_FAILED: &str = "failed  ";
 
 /// Length of the AMBER `label` dimension (`cell_angular` names are 5 characters).
 pub(super) const LABEL_LEN: usize = 5;

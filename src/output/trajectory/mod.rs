@@ -44,32 +44,27 @@
 //! of the last synced frame, so the half-written frame is not visible.
 //!
 //! libnetcdf serialises all calls behind one lock: write from one thread.
-
 //!
 //! Files: [`header`] (what a file holds, checked before anything is
-//! created), [`writer`] (frame by frame), `define` (dimensions, variables and
-//! attributes), [`reader`] (series and per-particle variables, for `grit plot`
+//! created), [`writer`] (frame by frame) and its [`error`], `define`
+//! (dimensions, variables and attributes), `nc` (netCDF char type and
+//! writes), [`reader`] (series and per-particle variables, for `grit plot`
 //! and `grit study`).
 
 mod define;
+pub mod error;
 pub mod header;
+mod nc;
 pub mod reader;
 pub mod writer;
 
 #[cfg(test)]
 mod tests;
 
-pub use header::{FieldSpec, Frame, SeriesSpec, TrajectoryHeader, Units};
+pub use error::OutputError;
+pub use header::{
+    FieldSpec, Frame, STATUS_ATTRIBUTE, STATUS_COMPLETE, STATUS_FAILED, STATUS_RUNNING, SeriesSpec,
+    TrajectoryHeader, Units,
+};
 pub use reader::{Particles, ReadError, Series, Trajectory};
-pub use writer::{OutputError, TrajectoryWriter};
-
-/// Name of the global attribute that marks whether the run finished.
-pub const STATUS_ATTRIBUTE: &str = "grit_status";
-/// Value of [`STATUS_ATTRIBUTE`] while frames are being appended (or after a crash).
-/// Same length as [`STATUS_COMPLETE`] so that it can be rewritten in place.
-pub const STATUS_RUNNING: &str = "running ";
-/// Value of [`STATUS_ATTRIBUTE`] once [`TrajectoryWriter::finish`] succeeded.
-pub const STATUS_COMPLETE: &str = "complete";
-/// Value of [`STATUS_ATTRIBUTE`] after a run stopped on an error
-/// ([`TrajectoryWriter::fail`]): the frames before it are whole.
-pub const STATUS_FAILED: &str = "failed  ";
+pub use writer::TrajectoryWriter;

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use netcdf::types::NcVariableType;
 
 use super::header::LABEL_LEN;
-use super::writer::NcChar;
+use super::nc::NcChar;
 use super::*;
 
 /// A unique path in the temp dir, removed on drop.

@@ -3,69 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
-use netcdf::types::{NcTypeDescriptor, NcVariableType};
-
 use super::define::define;
-use super::header::{Frame, TrajectoryHeader, validate_header};
-use super::{STATUS_ATTRIBUTE, STATUS_COMPLETE, STATUS_FAILED, STATUS_RUNNING};
-
-/// Errors of the trajectory writer; every message starts with the file path.
-#[derive(Debug, thiserror::Error)]
-pub enum OutputError {
-    /// The header cannot describe a valid file (nothing was created).
-    #[error("{}: invalid trajectory header: {reason}", path.display())]
-    InvalidHeader { path: PathBuf, reason: String },
-    /// A frame array has the wrong length (nothing of this frame was written).
-    #[error(
-        "{}: frame {frame}: `{field}` has {actual} values, expected {expected}",
-        path.display()
-    )]
-    FrameLength {
-        path: PathBuf,
-        frame: usize,
-        field: String,
-        expected: usize,
-        actual: usize,
-    },
-    /// A frame value that cannot be written (e.g. a non-finite time).
-    #[error("{}: frame {frame}: {reason}", path.display())]
-    InvalidFrame {
-        path: PathBuf,
-        frame: usize,
-        reason: String,
-    },
-    /// A file to continue does not fit the run.
-    #[error("{}: cannot continue the run in this file: {action}", path.display())]
-    Reopen { path: PathBuf, action: String },
-    /// The netCDF library failed while doing `action`.
-    #[error("{}: {action}", path.display())]
-    Netcdf {
-        path: PathBuf,
-        action: String,
-        #[source]
-        source: netcdf::Error,
-    },
-}
-
-/// NetCDF `NC_CHAR`: the crate has no built-in char type.
-#[repr(transparent)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) struct NcChar(pub(super) i8);
-
-// SAFETY: `NcChar` is a transparent one-byte type, the size of NC_CHAR, with no
-// padding and no `Drop`.
-unsafe impl NcTypeDescriptor for NcChar {
-    fn type_descriptor() -> NcVariableType {
-        NcVariableType::Char
-    }
-}
-
-/// Bytes of `text`, cut or padded with `pad` to `width`.
-pub(super) fn chars(text: &str, width: usize, pad: u8) -> Vec<NcChar> {
-    let mut bytes: Vec<u8> = text.bytes().take(width).collect();
-    bytes.resize(width, pad);
-    bytes.into_iter().map(|b| NcChar(b as i8)).collect()
-}
+use super::error::OutputError;
+use super::header::{
+    Frame, STATUS_ATTRIBUTE, STATUS_COMPLETE, STATUS_FAILED, STATUS_RUNNING, TrajectoryHeader,
+    validate_header,
+};
+use super::nc::put;
 
 /// Cell lengths as written: the box on periodic axes, 0 on the others.
 fn written_cell_lengths(header: &TrajectoryHeader) -> [f64; 3] {
@@ -307,21 +251,4 @@ impl TrajectoryWriter {
         }
         Ok(())
     }
-}
-/// `put_values` on the variable `name`.
-pub(super) fn put<T, E>(
-    file: &mut netcdf::FileMut,
-    name: &str,
-    data: &[T],
-    extents: E,
-) -> Result<(), netcdf::Error>
-where
-    T: NcTypeDescriptor,
-    E: TryInto<netcdf::Extents>,
-    E::Error: Into<netcdf::Error>,
-{
-    let mut var = file
-        .variable_mut(name)
-        .ok_or_else(|| netcdf::Error::NotFound(format!("variable {name}")))?;
-    var.put_values(data, extents)
 }
