@@ -1,4 +1,28 @@
-//! grit: a coupled thermo-mechanical discrete element solver.
+//! grit: a coupled thermo-mechanical discrete element solver, the library
+//! behind the `grit` program (`src/main.rs` parses the command line and
+//! calls [`cli`]).
+//!
+//! Modules, by role; imports run one way, cli → study → engine → probes →
+//! output → scene (plot → probes, output):
+//!
+//! - [`cli`]: the command line, one file per command (`run`, `check`, `fmu`,
+//!   `study`, `bench`, `plot`): the clap types, everything printed for the
+//!   user, `anyhow` with context.
+//! - [`scene`]: scene files, TOML in, a checked scene out.
+//! - [`engine`]: what advances a run — the mechanics alone or the coupled
+//!   units (`coupled`, `units`), the run loop (`run`), checkpoints
+//!   (`checkpoint`), the units through their shared libraries (`shared`)
+//!   and their FMUs (`fmu`).
+//! - [`probes`]: everything a run records besides the particle frames, one
+//!   [`probes::Probe`] per file, registered in [`probes::PROBES`].
+//! - [`output`]: the NetCDF trajectory (writer and reader) and the summary JSON.
+//! - [`plot`]: PNG figures, one [`plot::Figure`] per file, registered in
+//!   [`plot::FIGURES`].
+//! - [`study`]: `grit study`, one scene at several settings against a reference.
+//! - [`bench`]: `grit bench`, the reference granular bed timed.
+//!
+//! Library errors are `thiserror` enums whose sources chain
+//! ([`error_message`] joins them as the program prints them).
 
 pub mod bench;
 pub mod cli;
@@ -20,4 +44,20 @@ pub fn error_message(error: &dyn std::error::Error) -> String {
         source = s.source();
     }
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    #[test]
+    fn an_error_message_holds_the_whole_chain() {
+        let e = crate::plot::PlotError::Write(std::io::Error::other("disk full"))
+            .at(Path::new("out/fig.png"));
+        assert_eq!(e.to_string(), "out/fig.png");
+        assert_eq!(
+            super::error_message(&e),
+            "out/fig.png: cannot write the file: disk full"
+        );
+    }
 }

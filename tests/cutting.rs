@@ -1,4 +1,4 @@
-//! End-to-end test of the cutting outputs (src/cutting.rs, docs/output.md
+//! End-to-end test of the cutting outputs (src/probes/cutting.rs, docs/output.md
 //! "Cutting") on the reduced scene tests/data/cutting_small.toml, and of its
 //! figures (`grit plot`, `--side-by-side`).
 

@@ -1,5 +1,5 @@
 //! End-to-end tests of `grit plot`: refusals through the program (exit code,
-//! message, nothing written). The figures themselves are tested in src/plot.rs.
+//! message, nothing written). The figures themselves are tested in src/plot/tests.rs.
 
 mod common;
 

@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use anyhow::Context;
+
 use crate::bench::{self, Blocks, Variant};
 
 /// The physics variants, as named on the command line.
@@ -103,6 +105,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 line.timing.memory_bytes as f64 / 1e6
             );
         },
-    )?;
-    Ok(())
+    )
+    .with_context(|| format!("cannot time the bed of {}", a.data.display()))
 }

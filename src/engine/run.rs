@@ -12,6 +12,9 @@ mod files;
 mod frame;
 mod stop;
 
+#[cfg(test)]
+mod tests;
+
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicUsize;
 use std::time::Instant;
@@ -30,7 +33,7 @@ use super::options::{RunOptions, UnitsMode};
 use super::shared;
 use super::signals;
 use crate::output::summary;
-use crate::output::trajectory::{Frame, TrajectoryWriter};
+use crate::output::trajectory::{Frame, TrajectoryHeader, TrajectoryWriter};
 use crate::probes::{Probes, View};
 use crate::scene::{self, Scene};
 
@@ -175,6 +178,22 @@ fn view<'a>(scene: &'a Scene, engine: &'a Engine, e: &'a Energies) -> View<'a> {
     }
 }
 
+/// Returns the engine and the probes to the checkpoint `c` and reopens its
+/// trajectory at the checkpoint's frame; also gives the step of the last
+/// frame written.
+fn resume(
+    engine: &mut Engine,
+    probes: &mut Probes,
+    c: Checkpoint,
+    out: &Path,
+    header: TrajectoryHeader,
+) -> Result<(TrajectoryWriter, u64), RunError> {
+    engine.restore(c.engine)?;
+    probes.restore(&c.run.probes)?;
+    let writer = TrajectoryWriter::reopen(out, header, c.frames)?;
+    Ok((writer, c.run.last_written))
+}
+
 /// Why the steps ended early: an error (the output is marked failed), or a
 /// signal after the checkpoint was written (the output can be continued).
 enum Stop {
@@ -221,19 +240,13 @@ impl<'a> Run<'a> {
             std::fs::create_dir_all(dir).map_err(io(dir))?;
         }
         let summary_file = SummaryFile::open(options.summary.as_deref())?;
-        let mut last_written = 0;
         let opened = match restart {
-            Some(c) => engine
-                .restore(c.engine)
-                .map_err(RunError::from)
-                .and_then(|()| Ok(probes.restore(&c.run.probes)?))
-                .and_then(|()| {
-                    last_written = c.run.last_written;
-                    Ok(TrajectoryWriter::reopen(&files.out, header, c.frames)?)
-                }),
-            None => Ok(TrajectoryWriter::create(&files.out, header)?),
+            Some(c) => resume(&mut engine, &mut probes, c, &files.out, header),
+            None => TrajectoryWriter::create(&files.out, header)
+                .map(|w| (w, 0))
+                .map_err(RunError::from),
         };
-        let writer = opened.inspect_err(|_| summary_file.remove())?;
+        let (writer, last_written) = opened.inspect_err(|_| summary_file.remove())?;
         let run = Run {
             scene_path,
             scene,
