@@ -19,7 +19,7 @@
 //! - [`plot`]: PNG figures, one [`plot::Figure`] per file, registered in
 //!   [`plot::FIGURES`].
 //! - [`study`]: `grit study`, one scene at several settings against a reference.
-//! - [`bench`]: `grit bench`, the reference granular bed timed.
+//! - [`bench`](mod@bench): `grit bench`, the reference granular bed timed.
 //!
 //! Library errors are `thiserror` enums whose sources chain
 //! ([`error_message`] joins them as the program prints them).

@@ -1,6 +1,6 @@
 //! `grit run`: a scene from its file to the trajectory and the summary.
 //!
-//! The run is a sequence of plain stages on one [`Run`]: set up (scene,
+//! The run is a sequence of plain stages on one `Run`: set up (scene,
 //! engine, probes, output files; a checkpoint restored over them), step
 //! (advance, check, sample the probes that sample every step, write a frame
 //! every `output.every` steps, checkpoint), finish (the trajectory marked

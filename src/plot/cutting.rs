@@ -18,7 +18,7 @@ use crate::probes::cutting::{DETACHED, FIBRE_BROKEN, INTACT, NOT_WORKPIECE};
 const FRAMES: usize = 4;
 
 /// Disc colours: intact fibre, intact matrix (by `type`: the first material
-/// of the workpiece is drawn as fibre, see [`palette`]), fibre broken,
+/// of the workpiece is drawn as fibre, see [`disc_color`]), fibre broken,
 /// detached, not of the workpiece.
 pub const FIBRE: RGBColor = RGBColor(58, 96, 160);
 pub const MATRIX: RGBColor = RGBColor(238, 214, 120);

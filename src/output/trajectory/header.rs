@@ -83,7 +83,7 @@ pub struct Units {
     pub energy: String,
 }
 
-/// Everything fixed for the whole file, given to [`TrajectoryWriter::create`].
+/// Everything fixed for the whole file, given to [`super::TrajectoryWriter::create`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrajectoryHeader {
     /// Number of particles (at least 1: in a classic file a zero-length dimension
@@ -110,7 +110,7 @@ pub struct TrajectoryHeader {
 }
 
 /// One frame's data. Slices are borrowed; each must have the length the header
-/// implies (checked by [`TrajectoryWriter::write_frame`]).
+/// implies (checked by [`super::TrajectoryWriter::write_frame`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Frame<'a> {
     pub time: f64,
