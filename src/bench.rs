@@ -114,7 +114,8 @@ pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
             adhesion: 0.0,
             friction: 0.5,
             tangential_stiffness: kn * 2.0 / 7.0,
-        },
+        }
+        .into(),
     };
     MechanicalSetup {
         dimension: Dimension::Three,
@@ -151,6 +152,7 @@ pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
         time_step: TimeStep::Absolute(1.0e-4),
         skin: 0.3,
         thermal: None,
+        impact_speed: None,
     }
 }
 
@@ -173,7 +175,10 @@ impl Variant {
     /// `setup` with this variant's model switched.
     pub fn apply(self, setup: &mut MechanicalSetup) {
         let weight = setup.materials[0].density * std::f64::consts::PI / 6.0 * setup.gravity.norm();
-        let c = &mut setup.materials[0].contact;
+        let c = setup.materials[0]
+            .contact
+            .linear_mut()
+            .expect("the bed's contact law is linear");
         match self {
             Variant::Base => {}
             Variant::Frictionless => c.friction = 0.0,
@@ -187,7 +192,7 @@ impl Variant {
                 };
                 setup.solids = vec![SolidSpec {
                     name: "bed".into(),
-                    bond,
+                    bond: bond.into(),
                     tolerance: 0.02,
                     pair_laws: vec![],
                 }];

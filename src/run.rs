@@ -449,7 +449,9 @@ impl Engine {
     /// Returns to a checkpoint's state (the engine is built from the same scene).
     fn restore(&mut self, state: EngineState) -> Result<(), String> {
         match (self, state) {
-            (Engine::Mechanics(m), EngineState::Mechanics(s)) => m.restore(*s),
+            (Engine::Mechanics(m), EngineState::Mechanics(s)) => {
+                m.restore(*s).map_err(|e| e.to_string())
+            }
             (Engine::Coupled(c), EngineState::Coupled(s)) => c.restore(*s),
             _ => Err(
                 "the checkpoint is of a run with another engine (mechanics only / coupled)".into(),

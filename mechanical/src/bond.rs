@@ -4,11 +4,12 @@
 //!
 //! With n the current line of centres, d = g_j − g_i the grip-to-grip vector,
 //! L = d·n its normal part and l = d − L n its tangential part:
-//! F₁ = K (L₀ − L) + 2α√(K M_ij)(−L̇) (the contact law with δ = L₀ − L, which
-//! may be negative), F₂ = k l (eq. 5). The force on i, −F₁ n + k l, acts at
-//! g_i, so bonds carry torques. A bond breaks only in traction (δ < 0), by
-//! eq. 6 or by separate rupture forces; a broken bond is gone for good and
-//! its elastic energy is released as dissipation.
+//! the scene's bond law ([`crate::models::bond`]) gives F₁ and F₂ from
+//! δ = L₀ − L and l (the paper's law: F₁ = K δ − 2α√(K M_ij) L̇, F₂ = k l,
+//! eq. 5). The force on i, −F₁ n + F₂, acts at g_i, so bonds carry torques. A
+//! bond breaks only in traction, by the law's rupture criterion (eq. 6); a
+//! broken bond is gone for good and its elastic energy is released as
+//! dissipation.
 //!
 //! With thermal coupling (`setup::ThermalCoupling`) a joint also carries a
 //! softening factor s ∈ [0, 1] that multiplies K, k and the rupture forces, and
@@ -16,35 +17,10 @@
 
 use crate::Vec3;
 use crate::domain::Domain;
+use crate::models::bond::{BondLaw, BondLaws, BondVisitor, JointKinematics};
 use crate::orientation::Orientation;
 use crate::particles::ParticleSet;
-use crate::setup::{BondLawSpec, RuptureSpec};
 use rayon::prelude::*;
-
-impl RuptureSpec {
-    /// Whether a stretched joint breaks, given the tensile part of its normal
-    /// force, `tension` = max(−F₁, 0), and |F₂|: √(t² + 3F₂²) ≥ F_y (eq. 6), or
-    /// t ≥ F_n,r or |F₂| ≥ F_t,r.
-    #[inline]
-    pub fn breaks(&self, tension: f64, f2: f64) -> bool {
-        self.breaks_softened(tension, f2, 1.0)
-    }
-
-    /// [`Self::breaks`] with every rupture force multiplied by the softening
-    /// factor s: √(t² + 3F₂²) ≥ s F_y, or t ≥ s F_n,r or |F₂| ≥ s F_t,r.
-    #[inline]
-    pub fn breaks_softened(&self, tension: f64, f2: f64, s: f64) -> bool {
-        match *self {
-            RuptureSpec::Unbreakable => false,
-            RuptureSpec::Equivalent { yield_force } => {
-                (tension * tension + 3.0 * f2 * f2).sqrt() >= s * yield_force
-            }
-            RuptureSpec::Separate { normal, tangential } => {
-                tension >= s * normal || f2 >= s * tangential
-            }
-        }
-    }
-}
 
 /// Result of one bond over one step.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -75,12 +51,13 @@ pub struct BondSet {
     pub grip_j: Vec<Vec3>,
     /// L₀
     pub rest_gap: Vec<f64>,
-    /// 2 α √(K M_ij)
-    pub damping: Vec<f64>,
+    /// The law's constant per joint ([`BondLaw::joint_constant`]; the paper's
+    /// law: 2 α √(K M_ij)).
+    pub constant: Vec<f64>,
     pub shift: Vec<u8>,
     pub intact: Vec<bool>,
     pub slots: Vec<BondSlot>,
-    pub laws: Vec<BondLawSpec>,
+    pub laws: BondLaws,
     /// Per law: its solid and its name (`joint_laws::LawTable`); empty when
     /// law index = solid index.
     pub law_solid: Vec<u16>,
@@ -134,7 +111,7 @@ impl BondSet {
         particles: &ParticleSet,
         domain: &Domain,
         pairs: &[(u32, u32, u16)],
-        laws: Vec<BondLawSpec>,
+        laws: BondLaws,
         solid_of: Vec<u16>,
     ) -> BondSet {
         let mut b = BondSet {
@@ -148,7 +125,6 @@ impl BondSet {
             let dist = d.norm();
             let n = d / dist;
             let (ri, rj) = (particles.radius[iu], particles.radius[ju]);
-            let spec = &b.laws[law as usize];
             let (mi, mj) = (particles.mass[iu], particles.mass[ju]);
             let m_eq = match (particles.free[iu], particles.free[ju]) {
                 (true, false) => mi,
@@ -163,8 +139,7 @@ impl BondSet {
             b.grip_j
                 .push(particles.orientation.rotate_inverse(ju, &(-n * rj)));
             b.rest_gap.push(dist - ri - rj);
-            b.damping
-                .push(2.0 * spec.damping * (spec.stiffness * m_eq).sqrt());
+            b.constant.push(b.laws.joint_constant(law as usize, m_eq));
             b.shift
                 .push(domain.image_code(&(particles.position[ju] - particles.position[iu])));
             b.intact.push(true);
@@ -390,7 +365,7 @@ impl BondSet {
             grip_i,
             grip_j,
             rest_gap,
-            damping,
+            constant,
             shift,
             intact,
             slots,
@@ -398,7 +373,76 @@ impl BondSet {
             thermal,
             ..
         } = self;
-        let softening = thermal.as_ref().map(|t| &t.softening[..]);
+        laws.visit(JointLoop {
+            i,
+            j,
+            law,
+            grip_i,
+            grip_j,
+            rest_gap,
+            constant,
+            shift,
+            intact,
+            slots,
+            softening: thermal.as_ref().map(|t| &t.softening[..]),
+            particles,
+            shifts,
+            dt,
+        });
+    }
+
+    /// Broken joints per law (index as in `joint_laws::LawTable`). A joint is
+    /// never restored, so this is the count of joints broken since the start.
+    /// O(joints), in a fixed order.
+    pub fn broken_by_law(&self) -> Vec<u64> {
+        let mut out = vec![0u64; self.laws.len()];
+        for (&law, &intact) in self.law.iter().zip(&self.intact) {
+            if !intact {
+                out[law as usize] += 1;
+            }
+        }
+        out
+    }
+}
+
+/// The joint loop of [`BondSet::compute`], generic over the bond law.
+struct JointLoop<'a> {
+    i: &'a [u32],
+    j: &'a [u32],
+    law: &'a [u16],
+    grip_i: &'a [Vec3],
+    grip_j: &'a [Vec3],
+    rest_gap: &'a [f64],
+    constant: &'a [f64],
+    shift: &'a [u8],
+    intact: &'a mut [bool],
+    slots: &'a mut [BondSlot],
+    softening: Option<&'a [f64]>,
+    particles: &'a ParticleSet,
+    shifts: &'a [Vec3; 27],
+    dt: f64,
+}
+
+impl BondVisitor for JointLoop<'_> {
+    type Output = ();
+
+    fn visit<B: BondLaw>(self, laws: &[B::Params]) {
+        let JointLoop {
+            i,
+            j,
+            law,
+            grip_i,
+            grip_j,
+            rest_gap,
+            constant,
+            shift,
+            intact,
+            slots,
+            softening,
+            particles,
+            shifts,
+            dt,
+        } = self;
         let orientation: &Orientation = &particles.orientation;
         slots
             .par_iter_mut()
@@ -410,10 +454,6 @@ impl BondSet {
                     return;
                 }
                 let (pi, pj) = (i[b] as usize, j[b] as usize);
-                let spec = &laws[law[b] as usize];
-                // s multiplies K, k and the rupture forces (1 without softening)
-                let s = softening.map_or(1.0, |v| v[b]);
-                let (k_n, k_t) = (s * spec.stiffness, s * spec.tangential_stiffness);
                 let centres =
                     particles.position[pj] + shifts[shift[b] as usize] - particles.position[pi];
                 let n = centres / centres.norm();
@@ -421,66 +461,41 @@ impl BondSet {
                 let aj = orientation.rotate(pj, &grip_j[b]);
                 let d = centres + aj - ai;
                 let gap = d.dot(&n);
-                let l = d - n * gap;
                 let vgi = particles.velocity[pi] + particles.angular_velocity[pi].cross(&ai);
                 let vgj = particles.velocity[pj] + particles.angular_velocity[pj].cross(&aj);
-                let opening_rate = (vgj - vgi).dot(&n);
-                let delta = rest_gap[b] - gap;
-                let f1 = k_n * delta - damping[b] * opening_rate;
-                let f2 = l * k_t;
-                let f2_len = f2.norm();
-                let elastic = 0.5 * k_n * delta * delta + 0.5 * k_t * l.norm_squared();
-                let damped = damping[b] * opening_rate * opening_rate * dt;
-                if delta < 0.0 && spec.rupture.breaks_softened((-f1).max(0.0), f2_len, s) {
+                let joint = JointKinematics {
+                    overlap: rest_gap[b] - gap,
+                    tangential: d - n * gap,
+                    opening_rate: (vgj - vgi).dot(&n),
+                    // s multiplies the stiffnesses and the rupture forces (1 without softening)
+                    softening: softening.map_or(1.0, |v| v[b]),
+                    dt,
+                };
+                let f = B::force(&laws[law[b] as usize], constant[b], &joint);
+                if f.breaks {
                     *intact = false;
                     *slot = BondSlot {
-                        normal_force: f1,
-                        tangential_force: f2_len,
-                        dissipated: damped + elastic,
-                        released: elastic,
+                        normal_force: f.normal,
+                        tangential_force: f.tangential_magnitude,
+                        dissipated: f.damped + f.elastic_energy,
+                        released: f.elastic_energy,
                         broke: true,
                         ..Default::default()
                     };
                     return;
                 }
-                let force_i = -n * f1 + f2;
+                let force_i = -n * f.normal + f.tangential;
                 *slot = BondSlot {
                     force_i,
                     torque_i: ai.cross(&force_i),
                     torque_j: aj.cross(&(-force_i)),
-                    normal_force: f1,
-                    tangential_force: f2_len,
-                    elastic_energy: elastic,
-                    dissipated: damped,
+                    normal_force: f.normal,
+                    tangential_force: f.tangential_magnitude,
+                    elastic_energy: f.elastic_energy,
+                    dissipated: f.damped,
                     released: 0.0,
                     broke: false,
                 };
             });
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rupture_criteria() {
-        let eq = RuptureSpec::Equivalent { yield_force: 2.0 };
-        assert!(!eq.breaks(1.9, 0.0));
-        assert!(eq.breaks(2.0, 0.0));
-        assert!(eq.breaks(1.0, 1.0)); // √(1 + 3) = 2
-        assert!(!eq.breaks(1.0, 0.99));
-        let sep = RuptureSpec::Separate {
-            normal: 1.0,
-            tangential: 0.1,
-        };
-        assert!(sep.breaks(1.0, 0.0));
-        assert!(sep.breaks(0.1, 0.1));
-        assert!(!sep.breaks(0.9, 0.09));
-        assert!(!RuptureSpec::Unbreakable.breaks(1e300, 1e300));
-        // softened: every rupture force × s
-        assert!(!eq.breaks_softened(0.99, 0.0, 0.5) && eq.breaks_softened(1.0, 0.0, 0.5));
-        assert!(!sep.breaks_softened(0.49, 0.049, 0.5));
-        assert!(sep.breaks_softened(0.5, 0.0, 0.5) && sep.breaks_softened(0.0, 0.05, 0.5));
     }
 }

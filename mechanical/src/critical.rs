@@ -1,7 +1,7 @@
 //! The critical time step of velocity Verlet for the scene's springs.
 
-use crate::material::PairTable;
-use crate::setup::{BondLawSpec, Dimension};
+use crate::domain::Dimension;
+use crate::models::spring::{Spring, SpringKind};
 
 /// The critical step and what sets it.
 #[derive(Debug, Clone, PartialEq)]
@@ -14,15 +14,19 @@ pub struct CriticalStep {
     pub damping_rate: f64,
 }
 
-/// Δt_c = min over contact pair types and bond laws of (2/ω)(√(1+α²) − α),
-/// ω = √(K_eff / M_min): the stability limit of a two-body spring–dashpot
-/// integrated by velocity Verlet with the half-step velocity in the damping.
-/// M_min = m_min / 2 (the lightest pair of free particles); K_eff is the
-/// larger of the normal stiffness and (1 + m R²/I) k_t for a tangential spring,
-/// whose frequency rotation raises by that factor (3.5 for spheres, 3 for discs).
+/// Δt_c = min over the contact springs of every pair of materials and the
+/// springs of every bond law of (2/ω)(√(1+α²) − α), ω = √(K_eff / M_min): the
+/// stability limit of a two-body spring–dashpot integrated by velocity Verlet
+/// with the half-step velocity in the damping. M_min = m_min / 2 (the lightest
+/// pair of free particles); K_eff is the normal stiffness, or (1 + m R²/I) k_t
+/// for a tangential spring, whose frequency rotation raises by that factor
+/// (3.5 for spheres, 3 for discs). `contact` holds, per pair of materials, the
+/// model's springs ([`crate::models::contact::ContactModel::springs`]: the
+/// normal one, then the tangential one with friction); `bonds` the normal and
+/// tangential spring of each bond law.
 pub fn critical_time_step(
-    table: &PairTable,
-    bond_laws: &[BondLawSpec],
+    contact: &[Vec<Spring>],
+    bonds: &[[Spring; 2]],
     lightest_mass: f64,
     dimension: Dimension,
 ) -> CriticalStep {
@@ -37,22 +41,29 @@ pub fn critical_time_step(
         reason: String::new(),
         damping_rate: 0.0,
     };
-    let mut consider = |k: f64, alpha: f64, what: &str| {
+    let mut consider = |k: f64, alpha: f64, what: &str, note: &Option<String>| {
         best.damping_rate = best.damping_rate.max(alpha * (k / m).sqrt());
         let s = limit(k, alpha);
         if s < best.step {
             best.step = s;
             best.reason = format!("{what}: K_eff = {k:e}, α = {alpha}, M = {m:e}");
+            if let Some(note) = note {
+                best.reason.push_str("; ");
+                best.reason.push_str(note);
+            }
         }
     };
-    for p in table.iter() {
-        consider(p.stiffness, p.damping, "contact normal spring");
-        if p.friction > 0.0 {
-            consider(
-                rot * p.tangential_stiffness,
-                p.damping,
-                "contact tangential spring",
-            );
+    let scaled = |s: &Spring, k: f64| match s.kind {
+        SpringKind::Normal => k,
+        SpringKind::Tangential => rot * k,
+    };
+    for springs in contact {
+        for s in springs {
+            let what = match s.kind {
+                SpringKind::Normal => "contact normal spring",
+                SpringKind::Tangential => "contact tangential spring",
+            };
+            consider(scaled(s, s.stiffness), s.damping, what, &s.note);
         }
     }
     // A joint whose particles also touch acts in parallel with the contact:
@@ -63,28 +74,32 @@ pub fn critical_time_step(
             (aj * kj.sqrt() + ac * kc.sqrt()) / (kj + kc).sqrt(),
         )
     };
-    for b in bond_laws {
-        consider(b.stiffness, b.damping, "solid joint normal spring");
+    for [normal, tangential] in bonds {
         consider(
-            rot * b.tangential_stiffness,
-            b.damping,
-            "solid joint tangential spring",
+            normal.stiffness,
+            normal.damping,
+            "solid joint normal spring",
+            &None,
         );
-        for p in table.iter() {
-            let (k, a) = parallel(b.stiffness, b.damping, p.stiffness, p.damping);
-            consider(k, a, "solid joint and contact normal springs in parallel");
-            if p.friction > 0.0 {
-                let (k, a) = parallel(
-                    b.tangential_stiffness,
-                    b.damping,
-                    p.tangential_stiffness,
-                    p.damping,
-                );
-                consider(
-                    rot * k,
-                    a,
-                    "solid joint and contact tangential springs in parallel",
-                );
+        consider(
+            rot * tangential.stiffness,
+            tangential.damping,
+            "solid joint tangential spring",
+            &None,
+        );
+        for springs in contact {
+            for s in springs {
+                let (joint, what) = match s.kind {
+                    SpringKind::Normal => {
+                        (normal, "solid joint and contact normal springs in parallel")
+                    }
+                    SpringKind::Tangential => (
+                        tangential,
+                        "solid joint and contact tangential springs in parallel",
+                    ),
+                };
+                let (k, a) = parallel(joint.stiffness, joint.damping, s.stiffness, s.damping);
+                consider(scaled(s, k), a, what, &s.note);
             }
         }
     }

@@ -1,7 +1,13 @@
 //! The simulation box: dimension, periodic axes and their lengths.
 
 use crate::Vec3;
-use crate::setup::Dimension;
+
+/// Spatial dimension: 3D spheres, or 2D discs in the x–z plane (y = 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Dimension {
+    Two,
+    Three,
+}
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Domain {

@@ -33,3 +33,23 @@ impl SetupError {
         }
     }
 }
+
+/// A saved state that does not fit the solver it is restored into
+/// ([`crate::MechanicalSolver::restore`]); the solver is left unchanged.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+pub enum RestoreError {
+    #[error("the state is of another scene: its particle arrays are not all {0} long")]
+    ParticleCount(usize),
+    #[error("the state's particle ids are not 0..N once each")]
+    ParticleIds,
+    #[error("the state is of another scene (orientations, groups or materials)")]
+    Particles,
+    #[error("the state's neighbour list does not fit this scene")]
+    Neighbours,
+    #[error("the state's solid joints do not fit this scene")]
+    Joints,
+    #[error("the state's groups do not fit this scene")]
+    Groups,
+    #[error("the state's thermal coupling does not fit this scene")]
+    Thermal,
+}

@@ -8,8 +8,7 @@
 
 use crate::Vec3;
 use crate::bond::BondSet;
-use crate::contact::{ContactKinematics, NormalLaw, TangentialLaw};
-use crate::material::PairTable;
+use crate::models::contact::{ContactKinematics, ContactModel, Friction, PairTable};
 use crate::neighbour::{NeighbourList, PairEntry, PairSlot};
 use crate::parallel::{Split, for_each_chunk};
 use crate::particles::ParticleSet;
@@ -70,10 +69,9 @@ impl Split for ContactState<'_> {
 }
 
 /// What the contact loop reads besides the particles and pairs.
-pub struct ContactContext<'a, N, T> {
-    pub normal_law: &'a N,
-    pub tangential_law: &'a T,
-    pub table: &'a PairTable,
+pub struct ContactContext<'a, P> {
+    /// The pair table of the scene's contact model.
+    pub table: &'a PairTable<P>,
     /// Periodic image shifts (see `Domain::image_shifts`).
     pub shifts: &'a [Vec3; 27],
     pub dt: f64,
@@ -81,20 +79,15 @@ pub struct ContactContext<'a, N, T> {
 
 /// Contact forces of every neighbour pair: the first member's share goes
 /// straight into `particles.force`/`torque`/`dissipated`, the second
-/// member's into the pair's slot. Cost: O(pairs).
-pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
-    cx: &ContactContext<N, T>,
+/// member's into the pair's slot, with the contact model `M` and friction
+/// on or off (`F`), both fixed for the whole loop. Cost: O(pairs).
+pub fn contact_forces<M: ContactModel, F: Friction>(
+    cx: &ContactContext<M::Pair>,
     particles: &mut ParticleSet,
     list: &mut NeighbourList,
     energies: &mut [ChunkEnergies],
 ) {
-    let ContactContext {
-        normal_law,
-        tangential_law,
-        table,
-        shifts,
-        dt,
-    } = *cx;
+    let ContactContext { table, shifts, dt } = *cx;
     let ParticleSet {
         position,
         velocity,
@@ -168,7 +161,7 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                             if j >= i1 {
                                 *slot = PairSlot::default();
                             }
-                            if T::ACTIVE {
+                            if F::ACTIVE {
                                 s.history[q] = Vec3::zeros();
                             }
                         }
@@ -181,7 +174,7 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                     let vrel = velocity[j] - vi;
                     let vn = vrel.dot(&n);
                     let (arm_i, arm_j) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
-                    let tangential_velocity = if T::ACTIVE {
+                    let tangential_velocity = if F::ACTIVE {
                         vrel - n * vn - (wi * arm_i + angular_velocity[j] * arm_j).cross(&n)
                     } else {
                         Vec3::zeros()
@@ -191,22 +184,19 @@ pub fn contact_forces<N: NormalLaw, T: TangentialLaw>(
                         overlap,
                         approach_rate: -vn,
                         tangential_velocity,
+                        radius_i: ri,
+                        radius_j: rj,
                         dt,
                     };
-                    let pc = NeighbourList::constants(table, e);
-                    let fnorm = normal_law.normal_force(&kin, &pc);
+                    let pair = table.get(e.params);
+                    let fnorm = M::normal_force(pair, e.constant, &kin);
                     let mut pair_force = -n * fnorm.magnitude;
                     let mut pair_lost = fnorm.dissipated;
                     damped += fnorm.dissipated;
                     elastic += fnorm.elastic_energy;
                     let mut torque_j = Vec3::zeros();
-                    if T::ACTIVE {
-                        let ft = tangential_law.tangential_force(
-                            &kin,
-                            &pc,
-                            fnorm.magnitude,
-                            &mut s.history[q],
-                        );
+                    if F::ACTIVE {
+                        let ft = M::tangential_force(pair, &kin, &fnorm, &mut s.history[q]);
                         pair_force += ft.force;
                         pair_lost += ft.dissipated;
                         slipped += ft.dissipated;

@@ -8,26 +8,17 @@
 //! solid `s`'s own law (so a scene without pair laws keeps law index = solid
 //! index), then the pair laws of solid 0, of solid 1, … in order. Each joint
 //! keeps its law index (`BondSet::law`), so the broken joints per law are
-//! counted without touching the force loop ([`BondSet::broken_by_law`]).
+//! counted without touching the force loop (`BondSet::broken_by_law`).
 
-use crate::bond::BondSet;
 use crate::error::SetupError;
-use crate::setup::{BondLawSpec, RuptureSpec, SolidSpec};
-
-/// The joint law of one pair of materials within a solid.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct PairLawSpec {
-    /// A name for the output (broken joints per law).
-    pub name: String,
-    /// The two materials (indices into `MechanicalSetup::materials`, either order).
-    pub materials: (usize, usize),
-    pub bond: BondLawSpec,
-}
+use crate::models::bond::{BondLaws, BondSpec};
+pub use crate::setup::PairLawSpec;
+use crate::setup::SolidSpec;
 
 /// Every joint law of a scene, numbered as the module says.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LawTable {
-    pub laws: Vec<BondLawSpec>,
+    pub laws: Vec<BondSpec>,
     /// The solid's name for its own law, the pair law's name otherwise.
     pub names: Vec<String>,
     /// The solid each law belongs to.
@@ -79,20 +70,16 @@ impl LawTable {
     pub fn is_empty(&self) -> bool {
         self.laws.is_empty()
     }
-}
 
-impl BondSet {
-    /// Broken joints per law (index as in [`LawTable`]). A joint is never
-    /// restored, so this is the count of joints broken since the start.
-    /// O(joints), in a fixed order.
-    pub fn broken_by_law(&self) -> Vec<u64> {
-        let mut out = vec![0u64; self.laws.len()];
-        for (&law, &intact) in self.law.iter().zip(&self.intact) {
-            if !intact {
-                out[law as usize] += 1;
-            }
-        }
-        out
+    /// The laws as the joint loop takes them (one bond law for the scene).
+    pub fn bond_laws(&self) -> Result<BondLaws, SetupError> {
+        let named: Vec<(&str, BondSpec)> = self
+            .names
+            .iter()
+            .map(String::as_str)
+            .zip(self.laws.iter().copied())
+            .collect();
+        BondLaws::new(&named)
     }
 }
 
@@ -125,33 +112,7 @@ pub fn validate_pair_laws(solids: &[SolidSpec], materials: usize) -> Result<(), 
                     format!("the pair ({a}, {b}) already has law[{first}] in this solid"),
                 ));
             }
-            let bond = &p.bond;
-            let check = |what: &str, v: f64| -> Result<(), SetupError> {
-                if v > 0.0 && v.is_finite() {
-                    Ok(())
-                } else {
-                    Err(SetupError::invalid(
-                        key(what),
-                        format!("must be > 0 and finite, got {v}"),
-                    ))
-                }
-            };
-            check("bond.stiffness", bond.stiffness)?;
-            check("bond.tangential_stiffness", bond.tangential_stiffness)?;
-            if !(0.0..1.0).contains(&bond.damping) {
-                return Err(SetupError::invalid(
-                    key("bond.damping"),
-                    format!("damping ratio α must be in [0, 1), got {}", bond.damping),
-                ));
-            }
-            match bond.rupture {
-                RuptureSpec::Unbreakable => {}
-                RuptureSpec::Equivalent { yield_force } => check("bond.yield_force", yield_force)?,
-                RuptureSpec::Separate { normal, tangential } => {
-                    check("bond.normal_rupture", normal)?;
-                    check("bond.tangential_rupture", tangential)?;
-                }
-            }
+            p.bond.validate(&key("bond"))?;
         }
     }
     Ok(())
@@ -160,14 +121,16 @@ pub fn validate_pair_laws(solids: &[SolidSpec], materials: usize) -> Result<(), 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::setup::{BondLawSpec, RuptureSpec};
 
-    fn law(k: f64) -> BondLawSpec {
+    fn law(k: f64) -> BondSpec {
         BondLawSpec {
             stiffness: k,
             tangential_stiffness: 0.5 * k,
             damping: 0.1,
             rupture: RuptureSpec::Unbreakable,
         }
+        .into()
     }
 
     fn solid(name: &str, k: f64, pairs: &[(&str, (usize, usize), f64)]) -> SolidSpec {
@@ -195,7 +158,11 @@ mod tests {
         let t = LawTable::new(&solids);
         assert_eq!(t.names, ["a", "b", "a.ff", "b.fm", "b.mm"]);
         assert_eq!(t.solid, [0, 1, 0, 1, 1]);
-        let k: Vec<f64> = t.laws.iter().map(|l| l.stiffness).collect();
+        let k: Vec<f64> = t
+            .laws
+            .iter()
+            .map(|l| l.linear().unwrap().stiffness)
+            .collect();
         assert_eq!(k, [1.0, 3.0, 2.0, 4.0, 5.0]);
         // the pair in either order; a pair without its own law takes the solid's
         assert_eq!(t.law_of(0, 1, 1), 2);
@@ -219,14 +186,14 @@ mod tests {
         assert_eq!(e.key(), "solid[0].law[1].materials");
         assert!(e.to_string().contains("law[0]"), "{e}");
         let mut bad = ok.clone();
-        bad[0].pair_laws[0].bond.rupture = RuptureSpec::Separate {
+        bad[0].pair_laws[0].bond.linear_mut().unwrap().rupture = RuptureSpec::Separate {
             normal: 1.0,
             tangential: -1.0,
         };
         let e = validate_pair_laws(&bad, 2).unwrap_err();
         assert_eq!(e.key(), "solid[0].law[0].bond.tangential_rupture");
         let mut bad = ok.clone();
-        bad[0].pair_laws[1].bond.damping = 1.0;
+        bad[0].pair_laws[1].bond.linear_mut().unwrap().damping = 1.0;
         let e = validate_pair_laws(&bad, 2).unwrap_err();
         assert_eq!(e.key(), "solid[0].law[1].bond.damping");
     }

@@ -7,12 +7,17 @@
 //! phase, [`forces`]) and velocity Verlet integration ([`integrator`]), composed
 //! by [`solver::MechanicalSolver`].
 //!
-//! Every physical model is a type implementing one trait: a contact law
-//! ([`contact::NormalLaw`], [`contact::TangentialLaw`]), a bond rupture criterion
-//! ([`setup::RuptureSpec`]), a driver of a rigid group ([`group::Driver`]).
+//! Every physical model is a type implementing one trait, in [`models`]: a
+//! contact law ([`models::contact::ContactModel`]: `"linear"`, paper eq. 1–4;
+//! `"hertz_mindlin"`), a bond law with its rupture criterion
+//! ([`models::bond::BondLaw`]: `"linear"`, eq. 5–6), each registered by keyword
+//! in one table; a driver of a rigid group ([`group::Driver`]).
+//!
+//! Module direction (no circles): `error`, `domain` ← `models` ← `setup` ←
+//! `joint_laws`, `validate`, `critical`, the data (`particles`, `neighbour`,
+//! `bond`) ← `forces`, `integrator` ← `solver` ← `unit`, `description`.
 
 pub mod bond;
-pub mod contact;
 pub mod critical;
 pub mod description;
 pub mod domain;
@@ -22,7 +27,7 @@ pub mod forces;
 pub mod group;
 pub mod integrator;
 pub mod joint_laws;
-pub mod material;
+pub mod models;
 pub mod neighbour;
 pub mod orientation;
 pub mod parallel;
@@ -35,7 +40,7 @@ pub mod validate;
 /// Three-component vector of the particle state (2D scenes keep y = 0).
 pub type Vec3 = nalgebra::Vector3<f64>;
 
-pub use error::SetupError;
+pub use error::{RestoreError, SetupError};
 pub use setup::MechanicalSetup;
 pub use solver::MechanicalSolver;
 pub use unit::MechanicalUnit;

@@ -9,13 +9,11 @@
 //! image shift that gives the minimum-image separation.
 
 use crate::Vec3;
-use crate::contact::PairConstants;
-use crate::domain::Domain;
+use crate::domain::{Dimension, Domain};
 use crate::error::SetupError;
-use crate::material::PairTable;
+use crate::models::contact::{ContactModel, PairTable};
 use crate::parallel::CHUNK;
 use crate::particles::ParticleSet;
-use crate::setup::Dimension;
 use rayon::prelude::*;
 
 /// One neighbour pair (i, j) with j > i; i is implied by the CSR row.
@@ -26,11 +24,38 @@ pub struct PairEntry {
     pub shift: u8,
     /// Index into the [`PairTable`].
     pub params: u16,
-    /// 2 α √(K M_ij).
-    pub damping: f64,
+    /// The contact model's constant of the pair ([`ContactModel::pair_constant`];
+    /// the linear law: 2 α √(K M_ij)).
+    pub constant: f64,
     /// Whether the pair touched at the last force computation (its slot and
     /// history are zero otherwise).
     pub touching: bool,
+}
+
+/// What a neighbour build stores per pair besides its geometry: the index of
+/// its pair of materials in the pair table, and the model's constant.
+pub trait PairRule: Sync {
+    fn entry(&self, material_i: u16, material_j: u16, m_eq: f64) -> (u16, f64);
+}
+
+/// The pair table of a contact model as a [`PairRule`].
+pub struct ModelRule<'a, M: ContactModel>(pub &'a PairTable<M::Pair>);
+
+impl<M: ContactModel> PairRule for ModelRule<'_, M> {
+    #[inline]
+    fn entry(&self, material_i: u16, material_j: u16, m_eq: f64) -> (u16, f64) {
+        let params = self.0.index(material_i, material_j);
+        (params, M::pair_constant(self.0.get(params), m_eq))
+    }
+}
+
+/// No pair constants: a list for the geometry only.
+pub struct GeometryOnly;
+
+impl PairRule for GeometryOnly {
+    fn entry(&self, _: u16, _: u16, _: f64) -> (u16, f64) {
+        (0, 0.0)
+    }
 }
 
 /// What a pair crossing into a later chunk hands to its second particle j.
@@ -199,12 +224,13 @@ impl NeighbourList {
 
     /// Builds the pair list for particles already in spatial order (see
     /// [`Self::spatial_order`]); `carried` are tangential elongations of the
-    /// previous list keyed by (id_a < id_b).
-    pub fn build(
+    /// previous list keyed by (id_a < id_b); `rule` gives each pair's table
+    /// index and constant.
+    pub fn build<R: PairRule>(
         &mut self,
         domain: &Domain,
         particles: &ParticleSet,
-        table: &PairTable,
+        rule: &R,
         carried: &[((u32, u32), Vec3)],
         with_history: bool,
     ) {
@@ -285,19 +311,21 @@ impl NeighbourList {
                                     if d.norm_squared() >= reach * reach {
                                         continue;
                                     }
-                                    let params =
-                                        table.index(particles.material[i], particles.material[j]);
-                                    let p = table.get(params);
                                     let m_eq = match (fi, fj) {
                                         (true, true) | (false, false) => mi * mj / (mi + mj),
                                         (true, false) => mi,
                                         (false, true) => mj,
                                     };
+                                    let (params, constant) = rule.entry(
+                                        particles.material[i],
+                                        particles.material[j],
+                                        m_eq,
+                                    );
                                     list.push(PairEntry {
                                         j: j as u32,
                                         shift: shift_code,
                                         params,
-                                        damping: 2.0 * p.damping * (p.stiffness * m_eq).sqrt(),
+                                        constant,
                                         touching: true,
                                     });
                                 }
@@ -410,18 +438,5 @@ impl NeighbourList {
         }
         carried.sort_unstable_by_key(|x| x.0);
         carried
-    }
-
-    /// Pair constants of entry `e`.
-    #[inline]
-    pub fn constants(table: &PairTable, e: &PairEntry) -> PairConstants {
-        let p = table.get(e.params);
-        PairConstants {
-            stiffness: p.stiffness,
-            damping_coefficient: e.damping,
-            adhesion: p.adhesion,
-            friction: p.friction,
-            tangential_stiffness: p.tangential_stiffness,
-        }
     }
 }

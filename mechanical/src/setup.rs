@@ -1,43 +1,31 @@
 //! Plain description of a mechanical scene, as the scene loader hands it to
 //! [`crate::MechanicalSolver::new`]. Indices refer into the vectors of the setup.
+//! The parameters of the contact and bond models are the registries' enums
+//! ([`ContactSpec`], [`BondSpec`]); each model's own parameter type converts
+//! into them with `From` (e.g. `ContactParams::into()` for the linear law).
 
 use crate::Vec3;
-
-/// Spatial dimension: 3D spheres, or 2D discs in the x–z plane (y = 0).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum Dimension {
-    Two,
-    Three,
-}
-
-/// Parameters of the contact law (paper eq. 1–4) and of optional Coulomb friction.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ContactParams {
-    /// Repulsive stiffness K (force / length).
-    pub stiffness: f64,
-    /// Damping ratio α, 0 ≤ α < 1.
-    pub damping: f64,
-    /// Constant adhesion γ (force), acting while the overlap is ≥ 0.
-    pub adhesion: f64,
-    /// Coulomb coefficient μ; 0 turns friction off.
-    pub friction: f64,
-    /// Tangential spring stiffness k_t (force / length), used when μ > 0.
-    pub tangential_stiffness: f64,
-}
+pub use crate::domain::Dimension;
+pub use crate::models::bond::BondSpec;
+pub use crate::models::bond::linear::{BondLawSpec, RuptureSpec};
+pub use crate::models::contact::hertz_mindlin::{HertzMindlinOverride, HertzMindlinParams};
+pub use crate::models::contact::linear::ContactParams;
+pub use crate::models::contact::{ContactSpec, InteractionContact};
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MaterialSpec {
     pub name: String,
     /// Mass density: per volume in 3D, per area (unit thickness) in 2D.
     pub density: f64,
-    pub contact: ContactParams,
+    /// The material's contact model and its parameters (one model per scene).
+    pub contact: ContactSpec,
 }
 
 /// Contact parameters for one pair of materials, overriding the mixing rule.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InteractionSpec {
     pub materials: (usize, usize),
-    pub contact: ContactParams,
+    pub contact: InteractionContact,
 }
 
 /// How a group of particles moves.
@@ -64,44 +52,27 @@ pub struct GroupSpec {
     pub motion: Motion,
 }
 
-/// When a solid joint breaks (only ever in traction).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub enum RuptureSpec {
-    Unbreakable,
-    /// F_eq = √(F₁² + 3F₂²) ≥ F_y (paper eq. 6).
-    Equivalent {
-        yield_force: f64,
-    },
-    /// F₁ ≥ normal or |F₂| ≥ tangential.
-    Separate {
-        normal: f64,
-        tangential: f64,
-    },
-}
-
-/// Solid-joint law of one solid (paper eq. 5–6).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct BondLawSpec {
-    /// Normal stiffness of F₁ (force / length).
-    pub stiffness: f64,
-    /// Tangential stiffness k of F₂ = k l u (force / length).
-    pub tangential_stiffness: f64,
-    /// Damping ratio α of F₁.
-    pub damping: f64,
-    pub rupture: RuptureSpec,
-}
-
 /// A solid: the particles tagged with it are bonded to each neighbour of the
 /// same solid whose surface gap is below `tolerance` × the smaller radius at set-up.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolidSpec {
     pub name: String,
-    pub bond: BondLawSpec,
+    pub bond: BondSpec,
     pub tolerance: f64,
     /// Laws of joints between given pairs of materials, instead of `bond`
-    /// (see [`crate::joint_laws`]).
+    /// (numbered as `joint_laws::LawTable` says).
     #[serde(default)]
-    pub pair_laws: Vec<crate::joint_laws::PairLawSpec>,
+    pub pair_laws: Vec<PairLawSpec>,
+}
+
+/// The joint law of one pair of materials within a solid.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PairLawSpec {
+    /// A name for the output (broken joints per law).
+    pub name: String,
+    /// The two materials (indices into `MechanicalSetup::materials`, either order).
+    pub materials: (usize, usize),
+    pub bond: BondSpec,
 }
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -145,6 +116,11 @@ pub struct MechanicalSetup {
     pub skin: f64,
     /// What temperatures do to the mechanics (docs/coupling.md); None: nothing.
     pub thermal: Option<ThermalCoupling>,
+    /// The largest relative speed of two particles the scene expects (length /
+    /// time), for a contact model whose stiffness grows with the overlap
+    /// (Hertz); None: the set-up foresees it (see `docs/mechanics.md`).
+    #[serde(default)]
+    pub impact_speed: Option<f64>,
 }
 
 /// What temperatures do to the mechanics (docs/coupling.md "Mechanical unit"),
@@ -189,7 +165,7 @@ pub(crate) fn spaced_spheres(n: usize) -> MechanicalSetup {
         materials: vec![MaterialSpec {
             name: "m".into(),
             density: 1.0,
-            contact,
+            contact: contact.into(),
         }],
         interactions: vec![],
         groups: vec![GroupSpec {
@@ -201,5 +177,6 @@ pub(crate) fn spaced_spheres(n: usize) -> MechanicalSetup {
         time_step: TimeStep::Fraction(0.1),
         skin: 0.1,
         thermal: None,
+        impact_speed: None,
     }
 }

@@ -647,7 +647,9 @@ impl Unit for MechanicalUnit {
                 "the state is of another mechanical unit (particle or pair counts)".into(),
             ));
         }
-        self.solver.restore(s.solver).map_err(UnitError::State)?;
+        self.solver
+            .restore(s.solver)
+            .map_err(|e| UnitError::State(e.to_string()))?;
         self.life = s.life;
         self.offset = s.offset;
         self.stop_time = s.stop_time;
@@ -820,7 +822,8 @@ mod tests {
                 tangential_stiffness: 1.0e2,
                 damping: 0.1,
                 rupture: crate::setup::RuptureSpec::Unbreakable,
-            },
+            }
+            .into(),
             tolerance: 0.01,
             pair_laws: Vec::new(),
         });

@@ -1,7 +1,8 @@
 //! Checks of a [`MechanicalSetup`] before anything is built.
 
 use crate::error::SetupError;
-use crate::setup::{Dimension, MechanicalSetup, RuptureSpec, ThermalCoupling};
+use crate::models::contact::ContactTable;
+use crate::setup::{Dimension, MechanicalSetup, ThermalCoupling};
 
 pub fn positive(key: String, value: f64) -> Result<(), SetupError> {
     if value > 0.0 && value.is_finite() {
@@ -25,15 +26,20 @@ fn non_negative(key: String, value: f64) -> Result<(), SetupError> {
     }
 }
 
-fn damping_ratio(key: String, value: f64) -> Result<(), SetupError> {
-    if (0.0..1.0).contains(&value) {
-        Ok(())
-    } else {
-        Err(SetupError::invalid(
-            key,
-            format!("damping ratio α must be in [0, 1), got {value}"),
-        ))
-    }
+/// The pair table of the setup's contact model: refuses materials or
+/// interactions of two models, and a model that cannot run in the dimension.
+pub fn contact_table(setup: &MechanicalSetup) -> Result<ContactTable, SetupError> {
+    let materials: Vec<(&str, _)> = setup
+        .materials
+        .iter()
+        .map(|m| (m.name.as_str(), &m.contact))
+        .collect();
+    let interactions: Vec<_> = setup
+        .interactions
+        .iter()
+        .map(|it| (it.materials, &it.contact))
+        .collect();
+    ContactTable::new(&materials, &interactions, setup.dimension)
 }
 
 pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
@@ -60,15 +66,7 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
     }
     for (m, mat) in setup.materials.iter().enumerate() {
         positive(format!("material[{m}].density"), mat.density)?;
-        let c = &mat.contact;
-        positive(format!("material[{m}].stiffness"), c.stiffness)?;
-        damping_ratio(format!("material[{m}].damping"), c.damping)?;
-        non_negative(format!("material[{m}].adhesion"), c.adhesion)?;
-        non_negative(format!("material[{m}].friction"), c.friction)?;
-        positive(
-            format!("material[{m}].tangential_stiffness"),
-            c.tangential_stiffness,
-        )?;
+        mat.contact.validate(&format!("material[{m}]"))?;
     }
     for (k, it) in setup.interactions.iter().enumerate() {
         let (a, b) = it.materials;
@@ -78,35 +76,12 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
                 "unknown material",
             ));
         }
-        let c = &it.contact;
-        positive(format!("interaction[{k}].stiffness"), c.stiffness)?;
-        damping_ratio(format!("interaction[{k}].damping"), c.damping)?;
-        non_negative(format!("interaction[{k}].adhesion"), c.adhesion)?;
-        non_negative(format!("interaction[{k}].friction"), c.friction)?;
-        positive(
-            format!("interaction[{k}].tangential_stiffness"),
-            c.tangential_stiffness,
-        )?;
+        it.contact.validate(&format!("interaction[{k}]"))?;
     }
+    contact_table(setup)?;
     for (s, solid) in setup.solids.iter().enumerate() {
-        let b = &solid.bond;
-        positive(format!("solid[{s}].bond.stiffness"), b.stiffness)?;
-        positive(
-            format!("solid[{s}].bond.tangential_stiffness"),
-            b.tangential_stiffness,
-        )?;
-        damping_ratio(format!("solid[{s}].bond.damping"), b.damping)?;
+        solid.bond.validate(&format!("solid[{s}].bond"))?;
         non_negative(format!("solid[{s}].tolerance"), solid.tolerance)?;
-        match b.rupture {
-            RuptureSpec::Unbreakable => {}
-            RuptureSpec::Equivalent { yield_force } => {
-                positive(format!("solid[{s}].bond.yield_force"), yield_force)?
-            }
-            RuptureSpec::Separate { normal, tangential } => {
-                positive(format!("solid[{s}].bond.normal_rupture"), normal)?;
-                positive(format!("solid[{s}].bond.tangential_rupture"), tangential)?;
-            }
-        }
     }
     crate::joint_laws::validate_pair_laws(&setup.solids, setup.materials.len())?;
     for (g, group) in setup.groups.iter().enumerate() {
@@ -126,6 +101,9 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
         }
     }
     positive("neighbour.skin".into(), setup.skin)?;
+    if let Some(v) = setup.impact_speed {
+        positive("time.impact_speed".into(), v)?;
+    }
     if let Some(t) = &setup.thermal {
         validate_thermal(t, setup.materials.len(), setup.solids.len())?;
     }
@@ -306,12 +284,12 @@ mod tests {
             stiffness: 1.0,
             tangential_stiffness: 1.0,
             damping: 0.0,
-            rupture: RuptureSpec::Unbreakable,
+            rupture: crate::setup::RuptureSpec::Unbreakable,
         };
         for name in ["a", "b"] {
             s.solids.push(crate::setup::SolidSpec {
                 name: name.into(),
-                bond: law,
+                bond: law.into(),
                 tolerance: 0.0,
                 pair_laws: Vec::new(),
             });

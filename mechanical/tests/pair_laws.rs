@@ -59,7 +59,7 @@ fn two_pairs(velocity: Vec3) -> MechanicalSetup {
     solid.pair_laws.push(PairLawSpec {
         name: "fibre".into(),
         materials: (0, 0),
-        bond: law(K_FIBRE, FIBRE_NORMAL, FIBRE_TANGENTIAL),
+        bond: law(K_FIBRE, FIBRE_NORMAL, FIBRE_TANGENTIAL).into(),
     });
     s.solids.push(solid);
     s
@@ -83,8 +83,8 @@ fn each_pair_of_materials_gets_its_law() {
     assert_eq!(bonds.law_names, ["solid", "fibre"]);
     assert_eq!(law_between(&m, 0, 1), 1, "fibre–fibre: the fibre law");
     assert_eq!(law_between(&m, 2, 3), 0, "fibre–matrix: the solid's law");
-    assert_eq!(bonds.laws[1].stiffness, K_FIBRE);
-    assert_eq!(bonds.laws[0].stiffness, K_MATRIX);
+    assert_eq!(bonds.laws.get(1).linear().unwrap().stiffness, K_FIBRE);
+    assert_eq!(bonds.laws.get(0).linear().unwrap().stiffness, K_MATRIX);
     assert_eq!(bonds.broken_by_law(), [0, 0]);
     // the stiffer fibre law counts in the critical step: 2√(M/K), M = m/2,
     // K = joint + contact in parallel

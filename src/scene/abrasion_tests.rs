@@ -157,7 +157,7 @@ fn each_cluster_gets_its_own_joints_and_no_other() {
         .flat_map(|c| (0..3).map(move |k| (4 * c + k, 4 * c + k + 1)))
         .collect();
     assert_eq!(joints, expected);
-    assert_eq!(s.setup.solids[1].bond.rupture, RuptureSpec::Unbreakable);
+    assert_eq!(s.setup.solids[1].bond.rupture(), RuptureSpec::Unbreakable);
 }
 
 #[test]
@@ -478,11 +478,11 @@ fn the_four_scenes_of_table_1() {
             .position(|x| x.name == "plates")
             .unwrap();
         assert_eq!(
-            s.setup.solids[abrasive].bond.rupture,
+            s.setup.solids[abrasive].bond.rupture(),
             RuptureSpec::Unbreakable
         );
         assert!(matches!(
-            s.setup.solids[silica].bond.rupture,
+            s.setup.solids[silica].bond.rupture(),
             RuptureSpec::Equivalent { .. }
         ));
         assert_eq!(s.stop.detached, Some((silica, 150)), "{name}");

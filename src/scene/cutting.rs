@@ -124,7 +124,7 @@ pub(crate) fn solid_laws(
                 PairLawSpec {
                     name: name.v,
                     materials: pair,
-                    bond,
+                    bond: bond.into(),
                 },
                 sec.line(),
             ));

@@ -143,7 +143,7 @@ fn base_scene_parses_into_a_laminate_a_tool_and_the_cutting_outputs() {
     assert_eq!(solid.pair_laws[0].name, "fibre");
     assert_eq!(solid.pair_laws[0].materials, (0, 0));
     assert_eq!(
-        solid.pair_laws[0].bond.rupture,
+        solid.pair_laws[0].bond.rupture(),
         RuptureSpec::Separate {
             normal: 0.07926,
             tangential: 0.00273

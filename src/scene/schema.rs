@@ -3,7 +3,9 @@
 //! (names), dimension rules and particle generation are in `validate`.
 
 use grit_mechanical::Vec3;
-use grit_mechanical::setup::{BondLawSpec, ContactParams, Motion, RuptureSpec};
+use grit_mechanical::models::contact::{ContactModelEntry, DEFAULT_CONTACT_MODEL};
+use grit_mechanical::models::param::{Fallback, Param};
+use grit_mechanical::setup::{BondLawSpec, ContactSpec, InteractionContact, Motion, RuptureSpec};
 use toml_edit::{Item, Table, Value};
 
 use super::error::{SceneError, num};
@@ -37,7 +39,7 @@ pub(crate) const TOP_KEYS: &[&str] = &[
 ];
 pub(crate) const UNITS_KEYS: &[&str] = &["length", "mass", "time", "force", "energy", "velocity"];
 pub(crate) const DOMAIN_KEYS: &[&str] = &["dimension", "periodic", "lower", "upper", "gravity"];
-pub(crate) const TIME_KEYS: &[&str] = &["step_fraction", "step"];
+pub(crate) const TIME_KEYS: &[&str] = &["step_fraction", "step", "impact_speed"];
 pub(crate) const NEIGHBOUR_KEYS: &[&str] = &["skin"];
 pub(crate) const STOP_KEYS: &[&str] = &["end_time", "steps", "broken_bonds", "detached"];
 pub(crate) const DETACHED_KEYS: &[&str] = &["solid", "count"];
@@ -48,15 +50,23 @@ pub(crate) const OUTPUT_KEYS: &[&str] = &[
     "normal_axis",
     "sliding_axis",
 ];
+/// `name`, `density`, `contact_model` and the keys of every contact model
+/// (`grit_mechanical::models::contact::CONTACT_MODELS`; each material takes its
+/// own model's, see [`read_contact`]).
 pub(crate) const MATERIAL_KEYS: &[&str] = &[
     "name",
     "density",
+    "contact_model",
     "stiffness",
     "damping",
     "adhesion",
     "friction",
     "tangential_stiffness",
+    "young_modulus",
+    "poisson_ratio",
+    "restitution",
 ];
+/// `materials` and the interaction keys of every contact model.
 pub(crate) const INTERACTION_KEYS: &[&str] = &[
     "materials",
     "stiffness",
@@ -64,6 +74,7 @@ pub(crate) const INTERACTION_KEYS: &[&str] = &[
     "adhesion",
     "friction",
     "tangential_stiffness",
+    "restitution",
 ];
 pub(crate) const GROUP_KEYS: &[&str] = &["name", "motion", "velocity", "axis", "force"];
 pub(crate) const SOLID_KEYS: &[&str] = &[
@@ -248,28 +259,90 @@ fn damping(sec: &Section, key: &str) -> Result<f64, SceneError> {
     }
 }
 
-/// The contact keys of a material or an interaction.
-pub(crate) fn read_contact(sec: &Section) -> Result<ContactParams, SceneError> {
-    let stiffness = sec.req("stiffness", positive(sec, "stiffness")?)?.v;
-    let damping = damping(sec, "damping")?;
-    let adhesion = non_negative(sec, "adhesion")?.map_or(0.0, |l| l.v);
-    let friction = non_negative(sec, "friction")?.map_or(0.0, |l| l.v);
-    let tangential_stiffness =
-        positive(sec, "tangential_stiffness")?.map_or(2.0 / 7.0 * stiffness, |l| l.v);
-    Ok(ContactParams {
-        stiffness,
-        damping,
-        adhesion,
-        friction,
-        tangential_stiffness,
-    })
+/// The contact keys of a `[[material]]` (`interaction` false) or an
+/// `[[interaction]]` (true), by the table of the contact model: the
+/// material's `contact_model` (default `"linear"`), an interaction's `model`
+/// (the scene's, i.e. its first material's). Each key is checked against its
+/// limit ("must be > 0", "α must be in [0, 1)", ...), a required key must be
+/// there, and a key of another model is refused.
+fn read_model_params(
+    sec: &Section,
+    model: &ContactModelEntry,
+    interaction: bool,
+) -> Result<Vec<Option<f64>>, SceneError> {
+    let (params, every): (&[Param], &[&str]) = if interaction {
+        (model.interaction, INTERACTION_KEYS)
+    } else {
+        (model.material, MATERIAL_KEYS)
+    };
+    let own = ["name", "density", "contact_model", "materials"];
+    for key in every.iter().filter(|k| !own.contains(k)) {
+        if !params.iter().any(|p| p.key == *key) && sec.f64(key)?.is_some() {
+            let owners: Vec<String> = grit_mechanical::models::contact::CONTACT_MODELS
+                .iter()
+                .filter(|m| {
+                    let ps = if interaction {
+                        m.interaction
+                    } else {
+                        m.material
+                    };
+                    ps.iter().any(|p| p.key == *key)
+                })
+                .map(|m| format!("\"{}\"", m.keyword))
+                .collect();
+            return Err(sec.err(
+                key,
+                format!(
+                    "not a key of contact_model \"{}\" (it belongs to {})",
+                    model.keyword,
+                    owners.join(", ")
+                ),
+            ));
+        }
+    }
+    let mut values = Vec::with_capacity(params.len());
+    for p in params {
+        let v = sec.f64(p.key)?;
+        if let Some(l) = &v {
+            sec.check(l, p.limit.holds(l.v), p.limit.scene_message())?;
+        } else if p.fallback == Fallback::Required {
+            return Err(sec.missing(p.key));
+        }
+        values.push(v.map(|l| l.v));
+    }
+    Ok(values)
+}
+
+/// The contact model of a material: its `contact_model` key, or `"linear"`.
+fn contact_model(sec: &Section) -> Result<&'static ContactModelEntry, SceneError> {
+    match sec.string("contact_model")? {
+        None => Ok(ContactModelEntry::find(DEFAULT_CONTACT_MODEL).expect("registered")),
+        Some(m) => ContactModelEntry::find(&m.v).ok_or_else(|| {
+            sec.err_at(
+                &m.key,
+                m.line,
+                format!(
+                    "unknown contact model \"{}\" (known: {})",
+                    m.v,
+                    ContactModelEntry::known()
+                ),
+            )
+        }),
+    }
+}
+
+/// The contact keys of a material (see [`read_model_params`]).
+pub(crate) fn read_contact(sec: &Section) -> Result<ContactSpec, SceneError> {
+    let model = contact_model(sec)?;
+    let values = read_model_params(sec, model, false)?;
+    Ok(ContactSpec::from_values(model.keyword, &values).expect("registered"))
 }
 
 pub(crate) struct RawMaterial<'a> {
     pub sec: Section<'a>,
     pub name: Loc<String>,
     pub density: f64,
-    pub contact: ContactParams,
+    pub contact: ContactSpec,
 }
 
 pub(crate) fn read_material<'a>(sec: Section<'a>) -> Result<RawMaterial<'a>, SceneError> {
@@ -290,7 +363,7 @@ pub(crate) fn read_material<'a>(sec: Section<'a>) -> Result<RawMaterial<'a>, Sce
 pub(crate) struct RawInteraction<'a> {
     pub sec: Section<'a>,
     pub materials: LocList<String>,
-    pub contact: ContactParams,
+    pub contact: InteractionContact,
 }
 
 /// The `materials` key of an `[[interaction]]` or a `[[solid.law]]`: two names.
@@ -306,9 +379,15 @@ pub(crate) fn read_material_pair(sec: &Section) -> Result<LocList<String>, Scene
     Ok(materials)
 }
 
-pub(crate) fn read_interaction<'a>(sec: Section<'a>) -> Result<RawInteraction<'a>, SceneError> {
+/// An `[[interaction]]` of the scene's contact model `model` (a keyword).
+pub(crate) fn read_interaction<'a>(
+    sec: Section<'a>,
+    model: &str,
+) -> Result<RawInteraction<'a>, SceneError> {
     let materials = read_material_pair(&sec)?;
-    let contact = read_contact(&sec)?;
+    let entry = ContactModelEntry::find(model).expect("a material's model");
+    let values = read_model_params(&sec, entry, true)?;
+    let contact = InteractionContact::from_values(model, &values).expect("registered");
     Ok(RawInteraction {
         sec,
         materials,

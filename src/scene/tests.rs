@@ -95,7 +95,16 @@ fn base_scene_parses() {
     assert_eq!(s.units, Units::derived("m", "kg", "s"));
     assert_eq!(s.units.force, "kg*m/s^2");
     // Default tangential stiffness 2/7 K, default skin 0.2 × mean radius.
-    assert!((s.setup.materials[0].contact.tangential_stiffness - 1.0e5 * 2.0 / 7.0).abs() < 1e-9);
+    assert!(
+        (s.setup.materials[0]
+            .contact
+            .linear()
+            .unwrap()
+            .tangential_stiffness
+            - 1.0e5 * 2.0 / 7.0)
+            .abs()
+            < 1e-9
+    );
     assert!((s.setup.skin - 0.2e-3).abs() < 1e-15);
     // Bond tolerance: a fraction of the smaller radius, default 0.05.
     assert_eq!(s.setup.solids[0].tolerance, 0.05);
@@ -110,7 +119,7 @@ fn impact_scene() {
     assert_eq!(s.setup.gravity, grit_mechanical::Vec3::zeros());
     assert_eq!(s.setup.groups.len(), 1);
     assert_eq!(s.setup.groups[0].motion, Motion::Free);
-    let c = s.setup.materials[0].contact;
+    let c = *s.setup.materials[0].contact.linear().unwrap();
     assert_eq!((c.damping, c.adhesion, c.friction), (0.1, 0.0, 0.0));
     assert_eq!(p[0].velocity.x, 0.1);
     assert_eq!(p[1].velocity.x, -0.1);
@@ -158,14 +167,14 @@ fn column_scene() {
     }
     assert!((s.setup.skin - 0.2e-3).abs() < 1e-12);
     assert_eq!(s.setup.gravity.z, -9.81);
-    assert_eq!(s.setup.materials[0].contact.friction, 0.3);
+    assert_eq!(s.setup.materials[0].contact.linear().unwrap().friction, 0.3);
     // Cost estimate of the scene: particles × steps ≤ 3e8 at step_fraction 0.2, with
     // the stable step of a damped pair, (2/ω)(√(1+α²) − α), ω = √(K/M), M = m/2.
     let TimeStep::Fraction(f) = s.setup.time_step else {
         panic!()
     };
     let m = 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-9;
-    let c = s.setup.materials[0].contact;
+    let c = *s.setup.materials[0].contact.linear().unwrap();
     let omega = (c.stiffness / (m / 2.0)).sqrt();
     let dt = f * 2.0 / omega * ((1.0 + c.damping * c.damping).sqrt() - c.damping);
     let steps = s.stop.end_time.unwrap() / dt;
@@ -191,7 +200,7 @@ fn bar_scene() {
     assert_eq!(p.iter().filter(|q| q.group == 1).count(), 8);
     assert_eq!(p.iter().filter(|q| q.group == 2).count(), 8);
     assert_eq!(
-        s.setup.solids[0].bond.rupture,
+        s.setup.solids[0].bond.rupture(),
         RuptureSpec::Equivalent { yield_force: 5.0 }
     );
     assert_eq!(s.setup.solids[0].tolerance, 0.05);
@@ -572,14 +581,14 @@ fn refuses_rupture_choices_other_than_one() {
     )
     .unwrap();
     assert_eq!(
-        s.setup.solids[0].bond.rupture,
+        s.setup.solids[0].bond.rupture(),
         RuptureSpec::Separate {
             normal: 1.0,
             tangential: 2.0
         }
     );
     let s = parse(&edit("yield_force = 10.0", "unbreakable = true"), "t.toml").unwrap();
-    assert_eq!(s.setup.solids[0].bond.rupture, RuptureSpec::Unbreakable);
+    assert_eq!(s.setup.solids[0].bond.rupture(), RuptureSpec::Unbreakable);
 }
 
 #[test]
@@ -930,7 +939,10 @@ fn refuses_interaction_errors() {
     );
     let s = parse(&ok, "t.toml").unwrap();
     assert_eq!(s.setup.interactions[0].materials, (0, 0));
-    assert_eq!(s.setup.interactions[0].contact.friction, 0.5);
+    assert_eq!(
+        s.setup.interactions[0].contact.linear().unwrap().friction,
+        0.5
+    );
 }
 
 #[test]

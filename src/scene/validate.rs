@@ -242,6 +242,13 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         .ok_or_else(|| missing_section("time", "step_fraction or step"))?;
     let fraction = time.f64("step_fraction")?;
     let step = time.f64("step")?;
+    let impact_speed = match time.f64("impact_speed")? {
+        Some(v) => {
+            time.check(&v, v.v > 0.0, "must be > 0")?;
+            Some(v.v)
+        }
+        None => None,
+    };
     let time_step = match (fraction, step) {
         (Some(_), Some(s)) => {
             return Err(time.err_at(&s.key, s.line, "give step_fraction or step, not both"));
@@ -370,7 +377,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
             _ => format!("[[interaction]] #{}", i + 1),
         }
     })? {
-        interactions.push(read_interaction(sec)?);
+        interactions.push(read_interaction(sec, materials[0].contact.keyword())?);
     }
     let mut interaction_specs: Vec<InteractionSpec> = Vec::new();
     for (k, it) in interactions.iter().enumerate() {
@@ -1014,7 +1021,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         .zip(pair_laws)
         .map(|(raw, pair_laws)| SolidSpec {
             name: raw.name.v.clone(),
-            bond: raw.bond,
+            bond: raw.bond.into(),
             tolerance: raw.tolerance,
             pair_laws,
         })
@@ -1043,6 +1050,7 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
         solids: solid_specs,
         particles,
         time_step,
+        impact_speed,
         skin: skin_fraction * mean_radius,
         thermal: thermal_scene.as_ref().filter(|t| t.two_way()).map(|t| {
             grit_mechanical::setup::ThermalCoupling {

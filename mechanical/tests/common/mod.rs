@@ -14,11 +14,11 @@ pub fn contact(stiffness: f64, damping: f64) -> ContactParams {
     }
 }
 
-pub fn material(density: f64, c: ContactParams) -> MaterialSpec {
+pub fn material(density: f64, c: impl Into<ContactSpec>) -> MaterialSpec {
     MaterialSpec {
         name: "m".into(),
         density,
-        contact: c,
+        contact: c.into(),
     }
 }
 
@@ -57,6 +57,7 @@ pub fn setup(
         time_step: TimeStep::Fraction(fraction),
         skin: 0.1 * particles_mean_radius(),
         thermal: None,
+        impact_speed: None,
     }
 }
 
@@ -85,7 +86,7 @@ pub fn bond_law(stiffness: f64, damping: f64, rupture: RuptureSpec) -> BondLawSp
 pub fn solid(bond: BondLawSpec, tolerance: f64) -> SolidSpec {
     SolidSpec {
         name: "solid".into(),
-        bond,
+        bond: bond.into(),
         tolerance,
         pair_laws: Vec::new(),
     }

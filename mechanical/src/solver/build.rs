@@ -1,0 +1,360 @@
+//! Set-up: the solver of a [`MechanicalSetup`] — particles, groups, the
+//! contact table, the critical step (with the impact speed a Hertz contact
+//! needs), the neighbour list and the solid joints.
+
+use super::parts::{PairOrder, ThermalState};
+use super::pipeline::MechanicalSolver;
+use crate::Vec3;
+use crate::bond::BondSet;
+use crate::critical::{CriticalStep, critical_time_step};
+use crate::domain::{Dimension, Domain};
+use crate::energy::Dissipation;
+use crate::error::SetupError;
+use crate::group::Group;
+use crate::joint_laws::LawTable;
+use crate::models::bond::BondLaws;
+use crate::models::contact::ContactTable;
+use crate::models::spring::{ImpactSpeed, SceneScales};
+use crate::neighbour::{GeometryOnly, NeighbourList};
+use crate::orientation::Orientation;
+use crate::particles::ParticleSet;
+use crate::setup::{MechanicalSetup, Motion, TimeStep};
+use crate::validate::{contact_table, positive, validate};
+use nalgebra::UnitQuaternion;
+use std::f64::consts::PI;
+
+impl MechanicalSolver {
+    pub fn new(setup: &MechanicalSetup) -> Result<Self, SetupError> {
+        validate(setup)?;
+        let domain = Domain {
+            dimension: setup.dimension,
+            periodic: setup.periodic,
+            lower: setup.box_lower,
+            upper: setup.box_upper,
+        };
+        let n = setup.particles.len();
+        let mut groups = groups(setup);
+        let p = particle_set(setup, &mut groups);
+        let has_solids = setup.particles.iter().any(|s| s.solid.is_some());
+        let table = contact_table(setup)?;
+        let law_table = LawTable::new(&setup.solids);
+        let bond_laws = if has_solids {
+            law_table.bond_laws()?
+        } else {
+            BondLaws::default()
+        };
+        let critical = critical_step(setup, &p, &table, &bond_laws)?;
+        let dt = time_step(setup.time_step, &critical)?;
+        let friction = table.any_friction();
+        let mut solver = MechanicalSolver {
+            shifts: domain.image_shifts(),
+            domain,
+            particles: p,
+            table,
+            neighbours: NeighbourList::new(setup.skin),
+            bonds: None,
+            groups,
+            solid_names: setup.solids.iter().map(|s| s.name.clone()).collect(),
+            gravity: setup.gravity,
+            friction,
+            dt,
+            critical,
+            time: 0.0,
+            steps: 0,
+            non_finite: false,
+            dissipated: Dissipation::default(),
+            energies: Vec::new(),
+            scratch: Vec::new(),
+            scratch_vec: Vec::new(),
+            thermal: setup.thermal.as_ref().map(|spec| {
+                let radii: Vec<f64> = setup.particles.iter().map(|s| s.radius).collect();
+                Box::new(ThermalState {
+                    spec: spec.clone(),
+                    base_radius: radii.clone(),
+                    built_radius: radii,
+                    growth: 0.0,
+                    temperature: vec![spec.reference_temperature; n],
+                    pending: vec![0.0; n],
+                    pending_any: false,
+                })
+            }),
+            pair_order: PairOrder::default(),
+        };
+        solver
+            .neighbours
+            .check_domain(&solver.domain, &solver.particles)?;
+        solver.rebuild();
+        // after the rebuild, which lists each group's members: a rigid group
+        // moves at its velocity from the start (its kinetic energy is there
+        // at t = 0, not added unbooked by the first kick)
+        for g in &solver.groups {
+            if g.is_rigid() {
+                for &m in &g.members {
+                    solver.particles.velocity[m as usize] = g.velocity;
+                }
+            }
+        }
+        if has_solids {
+            let solid_of: Vec<Option<usize>> = solver
+                .particles
+                .id
+                .iter()
+                .map(|&id| setup.particles[id as usize].solid)
+                .collect();
+            let mut bonds = solver.make_bonds(setup, &solid_of, &law_table, bond_laws);
+            if solver.thermal.is_some() {
+                bonds.enable_thermal();
+            }
+            solver.bonds = Some(bonds);
+        }
+        solver.compute_forces();
+        // the forces at t = 0 start the first step; they dissipate nothing yet
+        solver.dissipated = Dissipation::default();
+        solver
+            .particles
+            .dissipated_total
+            .iter_mut()
+            .for_each(|d| *d = 0.0);
+        Ok(solver)
+    }
+
+    /// Joints between neighbours of one solid closer than its tolerance, each
+    /// with the law of its pair of materials (`LawTable::law_of`).
+    fn make_bonds(
+        &self,
+        setup: &MechanicalSetup,
+        solid_of: &[Option<usize>],
+        laws: &LawTable,
+        bond_laws: BondLaws,
+    ) -> BondSet {
+        let p = &self.particles;
+        let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
+        let tol = setup.solids.iter().map(|s| s.tolerance).fold(0.0, f64::max);
+        let mut search = NeighbourList::new((tol * r_max).max(1e-12 * r_max));
+        // the search list sees every pair, rigid ones included; it is built on
+        // a copy sorted into its own cells (its grid is finer than the main
+        // list's, by which `p` is sorted), then mapped back
+        let mut all_free = p.clone();
+        all_free.free.iter_mut().for_each(|f| *f = true);
+        let order = search.spatial_order(&self.domain, &all_free);
+        all_free.permute(&order);
+        search.build(&self.domain, &all_free, &GeometryOnly, &[], false);
+        let mut pairs = Vec::new();
+        for k in 0..p.len() {
+            let i = order[k] as usize;
+            for e in &search.pairs[search.start[k] as usize..search.start[k + 1] as usize] {
+                let j = order[e.j as usize] as usize;
+                let (Some(si), Some(sj)) = (solid_of[i], solid_of[j]) else {
+                    continue;
+                };
+                if si != sj || (!p.free[i] && !p.free[j] && p.group[i] == p.group[j]) {
+                    continue;
+                }
+                let d = p.position[j] + self.shifts[e.shift as usize] - p.position[i];
+                let gap = d.norm() - p.radius[i] - p.radius[j];
+                if gap < setup.solids[si].tolerance * p.radius[i].min(p.radius[j]) {
+                    let law = laws.law_of(si, p.material[i] as usize, p.material[j] as usize);
+                    pairs.push((i as u32, j as u32, law));
+                }
+            }
+        }
+        let solid_index = solid_of
+            .iter()
+            .map(|s| s.map_or(u16::MAX, |s| s as u16))
+            .collect();
+        let mut bonds = BondSet::new(p, &self.domain, &pairs, bond_laws, solid_index);
+        bonds.law_solid = laws.solid.clone();
+        bonds.law_names = laws.names.clone();
+        bonds
+    }
+}
+
+/// The groups, with the imposed velocity of the driven ones (a force-driven
+/// group is free along its axis).
+fn groups(setup: &MechanicalSetup) -> Vec<Group> {
+    let mut groups: Vec<Group> = setup
+        .groups
+        .iter()
+        .map(|g| Group::new(g.name.clone(), g.motion))
+        .collect();
+    for (g, spec) in groups.iter_mut().zip(&setup.groups) {
+        if let Motion::Velocity(v) = spec.motion {
+            g.velocity = v;
+        }
+        if let Motion::Force { velocity, axis, .. } = spec.motion {
+            g.velocity = velocity;
+            g.velocity[axis] = 0.0;
+        }
+    }
+    groups
+}
+
+/// The particles in input order, with masses and inertias from the materials'
+/// densities (sphere: m = ρ 4/3 π R³, I = 2/5 m R²; disc: m = ρ π R², I = ½ m R²);
+/// adds each particle's mass to its group's.
+fn particle_set(setup: &MechanicalSetup, groups: &mut [Group]) -> ParticleSet {
+    let n = setup.particles.len();
+    let mut p = ParticleSet::default();
+    for (k, s) in setup.particles.iter().enumerate() {
+        let rho = setup.materials[s.material].density;
+        let (mass, inertia) = match setup.dimension {
+            Dimension::Three => {
+                let m = rho * 4.0 / 3.0 * PI * s.radius.powi(3);
+                (m, 0.4 * m * s.radius * s.radius)
+            }
+            Dimension::Two => {
+                let m = rho * PI * s.radius * s.radius;
+                (m, 0.5 * m * s.radius * s.radius)
+            }
+        };
+        let free = !groups[s.group].is_rigid();
+        p.id.push(k as u32);
+        p.position.push(s.position);
+        p.velocity.push(s.velocity);
+        p.angular_velocity.push(if free {
+            s.angular_velocity
+        } else {
+            Vec3::zeros()
+        });
+        p.radius.push(s.radius);
+        p.mass.push(mass);
+        p.inv_mass.push(1.0 / mass);
+        p.inv_inertia.push(1.0 / inertia);
+        p.material.push(s.material as u16);
+        p.group.push(s.group as u16);
+        p.free.push(free);
+        groups[s.group].mass += mass;
+    }
+    p.force = vec![Vec3::zeros(); n];
+    p.torque = vec![Vec3::zeros(); n];
+    p.dissipated = vec![0.0; n];
+    p.dissipated_total = vec![0.0; n];
+    let has_solids = setup.particles.iter().any(|s| s.solid.is_some());
+    p.orientation = match (has_solids, setup.dimension) {
+        (false, _) => Orientation::Untracked,
+        (true, Dimension::Two) => Orientation::Planar(vec![0.0; n]),
+        (true, Dimension::Three) => Orientation::Spatial(vec![UnitQuaternion::identity(); n]),
+    };
+    p
+}
+
+/// The critical step of the contact model's springs on every pair of
+/// materials and of the bond laws' springs, for the lightest free particle
+/// (the lightest particle if none is free).
+fn critical_step(
+    setup: &MechanicalSetup,
+    p: &ParticleSet,
+    table: &ContactTable,
+    bond_laws: &BondLaws,
+) -> Result<CriticalStep, SetupError> {
+    let lightest = p
+        .mass
+        .iter()
+        .zip(&p.free)
+        .filter(|(_, f)| **f)
+        .map(|(m, _)| *m)
+        .fold(f64::INFINITY, f64::min);
+    let lightest = if lightest.is_finite() {
+        lightest
+    } else {
+        p.mass.iter().cloned().fold(f64::INFINITY, f64::min)
+    };
+    let scales = SceneScales {
+        pair_mass: 0.5 * lightest,
+        pair_radius: 0.5 * p.radius.iter().cloned().fold(0.0, f64::max),
+        speed: impact_speed(setup),
+    };
+    Ok(critical_time_step(
+        &table.springs(&scales)?,
+        &bond_laws.springs(),
+        lightest,
+        setup.dimension,
+    ))
+}
+
+/// Δt from the scene's step: a fraction of Δt_c in (0, 1], or an absolute
+/// step refused above Δt_c.
+fn time_step(step: TimeStep, critical: &CriticalStep) -> Result<f64, SetupError> {
+    match step {
+        TimeStep::Fraction(f) => {
+            if !(f > 0.0 && f <= 1.0) {
+                return Err(SetupError::invalid(
+                    "time.step_fraction",
+                    format!("must be in (0, 1], got {f}"),
+                ));
+            }
+            Ok(f * critical.step)
+        }
+        TimeStep::Absolute(dt) => {
+            positive("time.step".into(), dt)?;
+            if dt > critical.step {
+                return Err(SetupError::StepAboveCritical {
+                    step: dt,
+                    critical: critical.step,
+                    reason: critical.reason.clone(),
+                });
+            }
+            Ok(dt)
+        }
+    }
+}
+
+/// The largest relative speed of two particles the set-up foresees: the
+/// scene's `impact_speed` if it gives one; else the sum of the two largest
+/// speeds among the free particles' initial velocities and the driven groups'
+/// imposed velocities, plus, under gravity g, the speed √(2|g|H) of a fall
+/// through the particles' extent H along g. What drivers or contacts add later
+/// (an imposed force, a packing's own motion) is not foreseen.
+pub(super) fn impact_speed(setup: &MechanicalSetup) -> ImpactSpeed {
+    if let Some(v) = setup.impact_speed {
+        return ImpactSpeed {
+            value: v,
+            source: "time.impact_speed".into(),
+        };
+    }
+    let mut top = [0.0f64; 2];
+    let mut push = |s: f64| {
+        if s > top[0] {
+            top = [s, top[0]];
+        } else if s > top[1] {
+            top[1] = s;
+        }
+    };
+    for g in &setup.groups {
+        match g.motion {
+            Motion::Velocity(v) | Motion::Force { velocity: v, .. } => push(v.norm()),
+            Motion::Free | Motion::Fixed => {}
+        }
+    }
+    for s in &setup.particles {
+        if setup.groups[s.group].motion == Motion::Free {
+            push(s.velocity.norm());
+        }
+    }
+    let moving = top[0] + top[1];
+    let mut source = format!("initial and driver speeds {:e} + {:e}", top[0], top[1]);
+    let g = setup.gravity.norm();
+    if g == 0.0 {
+        return ImpactSpeed {
+            value: moving,
+            source,
+        };
+    }
+    let along = |x: &Vec3| x.dot(&setup.gravity) / g;
+    let (lo, hi) = setup
+        .particles
+        .iter()
+        .map(|s| along(&s.position))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+            (lo.min(h), hi.max(h))
+        });
+    let fall = (2.0 * g * (hi - lo)).sqrt();
+    source.push_str(&format!(
+        " and a fall √(2|g|H) = {fall:e} through H = {:e}",
+        hi - lo
+    ));
+    ImpactSpeed {
+        value: moving + fall,
+        source,
+    }
+}

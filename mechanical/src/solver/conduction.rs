@@ -1,0 +1,149 @@
+//! The conduction pair list handed to the thermal unit (docs/coupling.md).
+
+use super::parts::PairKey;
+use super::pipeline::MechanicalSolver;
+use crate::Vec3;
+use crate::models::contact::{ContactModel, ContactVisitor, PairTable};
+use crate::particles::ParticleSet;
+use rayon::prelude::*;
+
+/// The conduction pair list of docs/coupling.md "The pair list": every
+/// neighbour-list pair and every intact joint, once each, sorted by
+/// (id_i, id_j) with id_i < id_j (ids from 0, the input order).
+///
+/// A joint: `radius` = r_b = min(R_i, R_j), `length` = L_b = |x_j − x_i|.
+/// A contact (touching or not): `radius` = the contact model's contact radius
+/// (both models: a = √(R* δ), R* = R_i R_j/(R_i + R_j)), δ = R_i + R_j −
+/// |x_j − x_i| (minimum image), a = 0 when δ ≤ 0; `length` = 0.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ConductionPairs {
+    pub i: Vec<u32>,
+    pub j: Vec<u32>,
+    pub radius: Vec<f64>,
+    pub length: Vec<f64>,
+}
+
+impl ConductionPairs {
+    pub fn len(&self) -> usize {
+        self.i.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.i.is_empty()
+    }
+
+    /// Whether pair k is a solid joint (its length is > 0).
+    pub fn is_bond(&self, k: usize) -> bool {
+        self.length[k] > 0.0
+    }
+}
+
+impl MechanicalSolver {
+    /// Fills `out` with the conduction pair list of the current state (see
+    /// [`ConductionPairs`]); periodic pairs use the image shift of the
+    /// neighbour list (joints: their own minimum-image shift). The sorted order
+    /// is kept until the neighbour list is rebuilt or a joint breaks, so a call
+    /// in between costs O(pairs) without sorting or allocating (`out` is reused).
+    /// The result does not depend on the thread count.
+    pub fn conduction_pairs(&mut self, out: &mut ConductionPairs) {
+        let key = (self.neighbours.builds, self.broken_bonds());
+        if self.pair_order.built != Some(key) {
+            self.sort_pairs();
+            self.pair_order.built = Some(key);
+        }
+        let keys = &self.pair_order.keys;
+        let m = keys.len();
+        out.i.clear();
+        out.i.extend(keys.iter().map(|k| k.ids.0));
+        out.j.clear();
+        out.j.extend(keys.iter().map(|k| k.ids.1));
+        out.radius.resize(m, 0.0);
+        out.length.resize(m, 0.0);
+        self.table.visit(Radii {
+            particles: &self.particles,
+            shifts: &self.shifts,
+            keys,
+            out,
+        });
+    }
+
+    /// Sorts the neighbour pairs and intact joints by (id_i, id_j), a joint
+    /// replacing the neighbour entry of the same pair.
+    fn sort_pairs(&mut self) {
+        let (p, nl) = (&self.particles, &self.neighbours);
+        let keys = &mut self.pair_order.keys;
+        keys.clear();
+        let ordered = |a: u32, b: u32| {
+            let (x, y) = (p.id[a as usize], p.id[b as usize]);
+            (x.min(y), x.max(y))
+        };
+        if let Some(b) = &self.bonds {
+            for k in (0..b.len()).filter(|&k| b.intact[k]) {
+                keys.push(PairKey {
+                    ids: ordered(b.i[k], b.j[k]),
+                    kind: 0,
+                    i: b.i[k],
+                    j: b.j[k],
+                    shift: b.shift[k],
+                });
+            }
+        }
+        for i in 0..p.len() {
+            for e in &nl.pairs[nl.start[i] as usize..nl.start[i + 1] as usize] {
+                keys.push(PairKey {
+                    ids: ordered(i as u32, e.j),
+                    kind: 1,
+                    i: i as u32,
+                    j: e.j,
+                    shift: e.shift,
+                });
+            }
+        }
+        // keys are unique (kind included): the order is the same for any thread count
+        keys.par_sort_unstable();
+        keys.dedup_by_key(|k| k.ids);
+    }
+}
+
+/// Fills the radius and length of every conduction pair, with the contact
+/// model's contact radius.
+struct Radii<'a> {
+    particles: &'a ParticleSet,
+    shifts: &'a [Vec3; 27],
+    keys: &'a [PairKey],
+    out: &'a mut ConductionPairs,
+}
+
+impl ContactVisitor for Radii<'_> {
+    type Output = ();
+
+    fn visit<M: ContactModel>(self, _: &PairTable<M::Pair>) {
+        let Radii {
+            particles: p,
+            shifts,
+            keys,
+            out,
+        } = self;
+        out.radius
+            .par_iter_mut()
+            .zip(out.length.par_iter_mut())
+            .zip(keys.par_iter())
+            .for_each(|((radius, length), k)| {
+                let (i, j) = (k.i as usize, k.j as usize);
+                let d = (p.position[j] + shifts[k.shift as usize] - p.position[i]).norm();
+                let (ri, rj) = (p.radius[i], p.radius[j]);
+                if k.kind == 0 {
+                    *radius = ri.min(rj);
+                    *length = d;
+                } else {
+                    let overlap = ri + rj - d;
+                    *radius = if overlap > 0.0 {
+                        M::contact_radius(ri, rj, overlap)
+                    } else {
+                        0.0
+                    };
+                    *length = 0.0;
+                }
+            });
+    }
+}

@@ -1,0 +1,412 @@
+//! The solver and its step: kicks, drift, neighbour rebuilds, the force
+//! loops of the scene's contact and bond models, and what a run reads back.
+
+use super::parts::{ContactRecord, PairKey, PairOrder, ThermalState};
+use crate::Vec3;
+use crate::bond::BondSet;
+use crate::critical::CriticalStep;
+use crate::domain::Domain;
+use crate::energy::{Dissipation, Energies};
+use crate::forces::{ChunkEnergies, ContactContext, contact_forces, gather};
+use crate::group::Group;
+use crate::integrator::{impose_group_velocity, kick_and_drift, kick_free};
+use crate::models::contact::{
+    ContactModel, ContactTable, ContactVisitor, Frictionless, PairTable, WithFriction,
+};
+use crate::neighbour::{ModelRule, NeighbourList};
+use crate::parallel;
+use crate::particles::ParticleSet;
+
+/// Discrete element solver of one scene.
+#[derive(Debug)]
+pub struct MechanicalSolver {
+    pub(super) domain: Domain,
+    pub(super) particles: ParticleSet,
+    /// The pair table of the scene's contact model.
+    pub(super) table: ContactTable,
+    pub(super) neighbours: NeighbourList,
+    pub(super) bonds: Option<BondSet>,
+    pub(super) groups: Vec<Group>,
+    pub(super) solid_names: Vec<String>,
+    pub(super) gravity: Vec3,
+    /// Whether some pair has friction: the force loop with the tangential law.
+    pub(super) friction: bool,
+    pub(super) dt: f64,
+    pub(super) critical: CriticalStep,
+    pub(super) time: f64,
+    pub(super) steps: u64,
+    /// Set once a position went NaN or infinite.
+    pub(super) non_finite: bool,
+    pub(super) dissipated: Dissipation,
+    /// Energy terms of the last step per force-loop chunk.
+    pub(super) energies: Vec<ChunkEnergies>,
+    pub(super) shifts: [Vec3; 27],
+    pub(super) scratch: Vec<f64>,
+    pub(super) scratch_vec: Vec<Vec3>,
+    pub(super) thermal: Option<Box<ThermalState>>,
+    pub(super) pair_order: PairOrder,
+}
+
+impl MechanicalSolver {
+    /// Wraps positions, sorts particles into cell order and rebuilds the pair list.
+    pub(super) fn rebuild(&mut self) {
+        for x in &mut self.particles.position {
+            self.domain.wrap(x);
+        }
+        let carried = self.neighbours.carry_history(&self.particles);
+        let order = self.neighbours.spatial_order(&self.domain, &self.particles);
+        let identity = order.iter().enumerate().all(|(k, &o)| k as u32 == o);
+        if !identity {
+            self.particles.permute(&order);
+            if let Some(t) = &mut self.thermal
+                && t.pending_any
+            {
+                t.pending = order.iter().map(|&o| t.pending[o as usize]).collect();
+            }
+            let mut new_index = vec![0u32; order.len()];
+            for (k, &o) in order.iter().enumerate() {
+                new_index[o as usize] = k as u32;
+            }
+            if let Some(b) = &mut self.bonds {
+                b.permute_particles(&order, &new_index, &self.domain, &self.particles);
+            }
+        } else if let Some(b) = &mut self.bonds {
+            b.refresh_shifts(&self.domain, &self.particles);
+        }
+        for g in &mut self.groups {
+            g.members.clear();
+        }
+        for (i, &g) in self.particles.group.iter().enumerate() {
+            self.groups[g as usize].members.push(i as u32);
+        }
+        self.table.visit(Build {
+            list: &mut self.neighbours,
+            domain: &self.domain,
+            particles: &self.particles,
+            carried: &carried,
+            with_history: self.friction,
+        });
+        self.energies
+            .resize(self.neighbours.chunk_particles.len() - 1, Vec3::zeros());
+        if let Some(t) = &mut self.thermal {
+            for (&id, &r) in self.particles.id.iter().zip(&self.particles.radius) {
+                t.built_radius[id as usize] = r;
+            }
+            t.growth = 0.0;
+        }
+    }
+
+    pub(super) fn compute_forces(&mut self) {
+        self.table.visit(Contacts {
+            particles: &mut self.particles,
+            list: &mut self.neighbours,
+            energies: &mut self.energies,
+            shifts: &self.shifts,
+            dt: self.dt,
+            friction: self.friction,
+        });
+        if let Some(b) = &mut self.bonds {
+            b.compute(&self.particles, &self.shifts, self.dt);
+        }
+        gather(&mut self.particles, &self.neighbours, self.bonds.as_mut());
+        for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
+            g.force = g
+                .members
+                .iter()
+                .fold(Vec3::zeros(), |a, &m| a + self.particles.force[m as usize]);
+        }
+        let lost = self.energies.iter().fold(Vec3::zeros(), |a, b| a + b);
+        self.dissipated.contact_damping += lost.y;
+        self.dissipated.friction += lost.z;
+        if let Some(b) = &mut self.bonds {
+            let slots = &b.slots;
+            let bl = parallel::sum_vec(slots.len(), &mut self.scratch_vec, |k| {
+                let s = &slots[k];
+                Vec3::new(s.dissipated - s.released, s.released, s.broke as u8 as f64)
+            });
+            self.dissipated.bond_damping += bl.x;
+            self.dissipated.rupture += bl.y;
+            b.broken += bl.z as u64;
+        }
+    }
+
+    /// Half kick of the rigid groups through their drivers.
+    fn kick_groups(&mut self) {
+        for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
+            g.kick(&self.gravity, 0.5 * self.dt);
+            impose_group_velocity(&mut self.particles, g);
+        }
+    }
+
+    /// Advances one step of Δt.
+    pub fn step(&mut self) {
+        self.kick_groups();
+        let (reference, limit2) = match &self.thermal {
+            None => self.neighbours.rebuild_check(),
+            Some(t) => self.neighbours.rebuild_check_grown(t.growth),
+        };
+        let moved = kick_and_drift(
+            &mut self.particles,
+            &self.gravity,
+            self.dt,
+            reference,
+            limit2,
+        );
+        self.particles
+            .orientation
+            .advance(&self.particles.angular_velocity, self.dt);
+        for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
+            g.displacement += g.velocity * self.dt;
+        }
+        self.time += self.dt;
+        self.steps += 1;
+        // a non-finite state is left as it is for the caller to report
+        // (`went_non_finite`); rebuilding cells around it would be meaningless
+        self.non_finite |= moved.non_finite;
+        if moved.beyond && !self.non_finite {
+            self.rebuild();
+        }
+        self.compute_forces();
+        if let Some(t) = &mut self.thermal
+            && t.pending_any
+        {
+            // softening released at the start of this step counts in its dissipation
+            for (d, p) in self.particles.dissipated.iter_mut().zip(&mut t.pending) {
+                *d += *p;
+                *p = 0.0;
+            }
+            t.pending_any = false;
+        }
+        kick_free(&mut self.particles, &self.gravity, 0.5 * self.dt);
+        self.kick_groups();
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Whether a position has gone NaN or infinite (checked at every drift).
+    pub fn went_non_finite(&self) -> bool {
+        self.non_finite
+    }
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    pub fn time_step(&self) -> f64 {
+        self.dt
+    }
+    pub fn critical_step(&self) -> &CriticalStep {
+        &self.critical
+    }
+    pub fn particles(&self) -> &ParticleSet {
+        &self.particles
+    }
+    pub fn domain(&self) -> &Domain {
+        &self.domain
+    }
+    pub fn groups(&self) -> &[Group] {
+        &self.groups
+    }
+    pub fn bonds(&self) -> Option<&BondSet> {
+        self.bonds.as_ref()
+    }
+    pub fn neighbours(&self) -> &NeighbourList {
+        &self.neighbours
+    }
+    pub fn solid_names(&self) -> &[String] {
+        &self.solid_names
+    }
+
+    /// Contact and bond force on group `g` (gravity excluded).
+    pub fn group_force(&self, g: usize) -> Vec3 {
+        let group = &self.groups[g];
+        if group.is_rigid() {
+            return group.force;
+        }
+        let (f, m) = (&self.particles.force, &group.members);
+        let mut scratch = Vec::new();
+        parallel::sum_vec(m.len(), &mut scratch, |k| f[m[k] as usize])
+    }
+
+    pub fn broken_bonds(&self) -> u64 {
+        self.bonds.as_ref().map_or(0, |b| b.broken)
+    }
+
+    pub fn bond_count(&self) -> usize {
+        self.bonds.as_ref().map_or(0, |b| b.len())
+    }
+
+    /// Particles of solid `s` that had joints at set-up and have none left.
+    pub fn detached(&self, s: usize) -> u64 {
+        self.bonds.as_ref().map_or(0, |b| {
+            (0..b.count.len())
+                .filter(|&i| b.solid[i] as usize == s && b.initial_count[i] > 0 && b.count[i] == 0)
+                .count() as u64
+        })
+    }
+
+    /// Every touching pair of the last force computation: particle indices
+    /// (current order), overlap δ, and the energy the contact dissipated
+    /// over the last step.
+    pub fn contacts(&self) -> impl Iterator<Item = ContactRecord> + '_ {
+        let p = &self.particles;
+        let nl = &self.neighbours;
+        (0..p.len()).flat_map(move |i| {
+            (nl.start[i] as usize..nl.start[i + 1] as usize).filter_map(move |k| {
+                let e = &nl.pairs[k];
+                let j = e.j as usize;
+                let d = p.position[j] + self.shifts[e.shift as usize] - p.position[i];
+                let overlap = p.radius[i] + p.radius[j] - d.norm();
+                (e.touching && overlap > 0.0).then(|| ContactRecord {
+                    i,
+                    j,
+                    overlap,
+                    dissipated: nl.dissipated[k],
+                })
+            })
+        })
+    }
+
+    /// Number of touching pairs.
+    pub fn contact_count(&self) -> usize {
+        self.contacts().count()
+    }
+
+    /// The scene's energies now, summed in a fixed order.
+    pub fn energies(&mut self) -> Energies {
+        let p = &self.particles;
+        let gravity_on: Vec<bool> = self
+            .groups
+            .iter()
+            .map(|g| g.driver.as_ref().is_none_or(|d| d.feels_gravity()))
+            .collect();
+        let s = &mut self.scratch;
+        let kinetic = parallel::sum(p.len(), s, |i| {
+            0.5 * p.mass[i] * p.velocity[i].norm_squared()
+        });
+        let rotational = parallel::sum(p.len(), s, |i| {
+            0.5 * p.angular_velocity[i].norm_squared() / p.inv_inertia[i]
+        });
+        let g = self.gravity;
+        let gravitational = parallel::sum(p.len(), s, |i| {
+            if gravity_on[p.group[i] as usize] {
+                -p.mass[i] * g.dot(&p.position[i])
+            } else {
+                0.0
+            }
+        });
+        let mut elastic = self.energies.iter().map(|e| e.x).sum::<f64>();
+        if let Some(b) = &self.bonds {
+            let slots = &b.slots;
+            elastic += parallel::sum(slots.len(), s, |k| slots[k].elastic_energy);
+        }
+        Energies {
+            kinetic,
+            rotational,
+            elastic,
+            gravitational,
+            dissipated: self.dissipated,
+            driver_work: self.groups.iter().map(|g| g.driver_work).sum(),
+        }
+    }
+
+    #[cfg(test)]
+    pub(crate) fn particles_mut(&mut self) -> &mut ParticleSet {
+        &mut self.particles
+    }
+
+    /// Bytes held by the particle, pair and bond arrays.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let n = self.particles.len();
+        let per_particle = 7 * size_of::<Vec3>() + 6 * size_of::<f64>() + 5;
+        let nl = &self.neighbours;
+        let per_pair = size_of::<crate::neighbour::PairEntry>()
+            + size_of::<crate::neighbour::PairSlot>()
+            + size_of::<f64>()
+            + size_of::<u32>()
+            + if nl.history.is_empty() {
+                0
+            } else {
+                size_of::<Vec3>()
+            };
+        let bonds = self.bonds.as_ref().map_or(0, |b| {
+            b.len()
+                * (2 * 4
+                    + 2
+                    + 2 * size_of::<Vec3>()
+                    + 2 * 8
+                    + 2
+                    + size_of::<crate::bond::BondSlot>()
+                    + 8)
+                + n * 10
+        });
+        let thermal = self.thermal.as_ref().map_or(0, |_| {
+            4 * n * size_of::<f64>()
+                + self.bonds.as_ref().map_or(0, |b| {
+                    b.len() * (2 * size_of::<Vec3>() + 3 * size_of::<f64>())
+                })
+        });
+        n * per_particle
+            + nl.pairs.capacity() * per_pair
+            + bonds
+            + thermal
+            + self.pair_order.keys.capacity() * size_of::<PairKey>()
+    }
+
+    /// Particle ids in index order → index; use to write arrays in id order.
+    pub fn index_of_id(&self) -> Vec<u32> {
+        self.particles.index_of_id()
+    }
+}
+
+/// The neighbour build with the contact model's pair constants.
+struct Build<'a> {
+    list: &'a mut NeighbourList,
+    domain: &'a Domain,
+    particles: &'a ParticleSet,
+    carried: &'a [((u32, u32), Vec3)],
+    with_history: bool,
+}
+
+impl ContactVisitor for Build<'_> {
+    type Output = ();
+
+    fn visit<M: ContactModel>(self, table: &PairTable<M::Pair>) {
+        let rule = ModelRule::<M>(table);
+        self.list.build(
+            self.domain,
+            self.particles,
+            &rule,
+            self.carried,
+            self.with_history,
+        );
+    }
+}
+
+/// The contact force loop of the contact model, friction on or off.
+struct Contacts<'a> {
+    particles: &'a mut ParticleSet,
+    list: &'a mut NeighbourList,
+    energies: &'a mut [ChunkEnergies],
+    shifts: &'a [Vec3; 27],
+    dt: f64,
+    friction: bool,
+}
+
+impl ContactVisitor for Contacts<'_> {
+    type Output = ();
+
+    fn visit<M: ContactModel>(self, table: &PairTable<M::Pair>) {
+        let cx = ContactContext {
+            table,
+            shifts: self.shifts,
+            dt: self.dt,
+        };
+        if self.friction {
+            contact_forces::<M, WithFriction>(&cx, self.particles, self.list, self.energies);
+        } else {
+            contact_forces::<M, Frictionless>(&cx, self.particles, self.list, self.energies);
+        }
+    }
+}

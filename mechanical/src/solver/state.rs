@@ -1,0 +1,241 @@
+//! Save and restore: the whole dynamic state of a solver.
+
+use super::parts::PairOrder;
+use super::pipeline::MechanicalSolver;
+use crate::Vec3;
+use crate::bond::BondSet;
+use crate::energy::Dissipation;
+pub use crate::error::RestoreError;
+use crate::forces::ChunkEnergies;
+use crate::neighbour::NeighbourList;
+use crate::orientation::Orientation;
+use crate::particles::ParticleSet;
+
+/// What a group carries between steps (its driver is configuration).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(super) struct GroupState {
+    pub(super) members: Vec<u32>,
+    pub(super) mass: f64,
+    pub(super) velocity: Vec3,
+    pub(super) force: Vec3,
+    pub(super) driver_work: f64,
+    pub(super) displacement: Vec3,
+}
+
+/// What the thermal coupling carries between steps (its spec is configuration).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(super) struct ThermalDynamic {
+    pub(super) base_radius: Vec<f64>,
+    pub(super) built_radius: Vec<f64>,
+    pub(super) growth: f64,
+    pub(super) temperature: Vec<f64>,
+    pub(super) pending: Vec<f64>,
+    pub(super) pending_any: bool,
+}
+
+/// The whole dynamic state of a [`MechanicalSolver`]: everything a step
+/// changes, in the current storage order (particles, orientations, the
+/// neighbour list with its tangential spring history, the reference positions
+/// and cell grid of the last rebuild, joints with their broken state, the
+/// groups' motion, time, steps, the dissipation ledger, the energies of the
+/// last force computation, the thermal coupling's radii and temperatures).
+/// The configuration (laws, drivers, tables) is rebuilt from the setup; a
+/// solver built from the same setup and given this state steps on bit for
+/// bit as the one it was taken from. Only the sorted conduction pair order
+/// is left out: it is a cache, sorted again (to the same order) on demand.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct MechanicalState {
+    pub(super) particles: ParticleSet,
+    pub(super) neighbours: NeighbourList,
+    pub(super) bonds: Option<BondSet>,
+    pub(super) groups: Vec<GroupState>,
+    pub(super) time: f64,
+    pub(super) steps: u64,
+    pub(super) non_finite: bool,
+    pub(super) dissipated: Dissipation,
+    pub(super) energies: Vec<ChunkEnergies>,
+    pub(super) thermal: Option<ThermalDynamic>,
+}
+
+impl MechanicalSolver {
+    /// A copy of the dynamic state (see [`MechanicalState`]).
+    pub fn state(&self) -> MechanicalState {
+        MechanicalState {
+            particles: self.particles.clone(),
+            neighbours: self.neighbours.clone(),
+            bonds: self.bonds.clone(),
+            groups: self
+                .groups
+                .iter()
+                .map(|g| GroupState {
+                    members: g.members.clone(),
+                    mass: g.mass,
+                    velocity: g.velocity,
+                    force: g.force,
+                    driver_work: g.driver_work,
+                    displacement: g.displacement,
+                })
+                .collect(),
+            time: self.time,
+            steps: self.steps,
+            non_finite: self.non_finite,
+            dissipated: self.dissipated,
+            energies: self.energies.clone(),
+            thermal: self.thermal.as_ref().map(|t| ThermalDynamic {
+                base_radius: t.base_radius.clone(),
+                built_radius: t.built_radius.clone(),
+                growth: t.growth,
+                temperature: t.temperature.clone(),
+                pending: t.pending.clone(),
+                pending_any: t.pending_any,
+            }),
+        }
+    }
+
+    /// Returns to `state`, taken from a solver built from the same setup.
+    /// Refuses, changing nothing, a state whose sizes do not fit this solver
+    /// (particles, joints, groups, thermal coupling, neighbour arrays).
+    pub fn restore(&mut self, state: MechanicalState) -> Result<(), RestoreError> {
+        let n = self.particles.len();
+        let p = &state.particles;
+        let lengths = [
+            p.id.len(),
+            p.position.len(),
+            p.velocity.len(),
+            p.angular_velocity.len(),
+            p.force.len(),
+            p.torque.len(),
+            p.radius.len(),
+            p.mass.len(),
+            p.inv_mass.len(),
+            p.inv_inertia.len(),
+            p.material.len(),
+            p.group.len(),
+            p.free.len(),
+            p.dissipated.len(),
+            p.dissipated_total.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) {
+            return Err(RestoreError::ParticleCount(n));
+        }
+        let mut seen = vec![false; n];
+        for &id in &p.id {
+            match seen.get_mut(id as usize) {
+                Some(s) if !*s => *s = true,
+                _ => return Err(RestoreError::ParticleIds),
+            }
+        }
+        let orientation_ok = match (&self.particles.orientation, &p.orientation) {
+            (Orientation::Untracked, Orientation::Untracked) => true,
+            (Orientation::Planar(_), Orientation::Planar(t)) => t.len() == n,
+            (Orientation::Spatial(_), Orientation::Spatial(q)) => q.len() == n,
+            _ => false,
+        };
+        if !orientation_ok
+            || p.group.iter().any(|&g| g as usize >= self.groups.len())
+            || p.material
+                .iter()
+                .any(|&m| m as usize >= self.table.materials())
+        {
+            return Err(RestoreError::Particles);
+        }
+        let nl = &state.neighbours;
+        let pairs = nl.pairs.len();
+        if nl.start.len() != n + 1
+            || nl.start.first() != Some(&0)
+            || nl.start.last().map(|&s| s as usize) != Some(pairs)
+            || nl.start.windows(2).any(|w| w[0] > w[1])
+            || nl.pairs.iter().any(|e| {
+                e.j as usize >= n
+                    || e.shift >= 27
+                    || e.params as usize >= self.table.materials().pow(2)
+            })
+            || nl.slots.len() != pairs
+            || nl.dissipated.len() != pairs
+            || !(nl.history.is_empty() || nl.history.len() == pairs)
+            || nl.chunk_particles.len() < 2
+            || state.energies.len() != nl.chunk_particles.len() - 1
+            || nl.skin.to_bits() != self.neighbours.skin.to_bits()
+        {
+            return Err(RestoreError::Neighbours);
+        }
+        let bonds_ok = match (&self.bonds, &state.bonds) {
+            (None, None) => true,
+            (Some(a), Some(b)) => {
+                b.len() == a.len()
+                    && b.j.len() == a.len()
+                    && b.intact.len() == a.len()
+                    && b.slots.len() == a.len()
+                    && b.count.len() == n
+                    && b.i.iter().chain(&b.j).all(|&i| (i as usize) < n)
+                    && b.thermal.is_some() == a.thermal.is_some()
+                    && b.law.iter().all(|&l| (l as usize) < b.laws.len())
+            }
+            _ => false,
+        };
+        if !bonds_ok {
+            return Err(RestoreError::Joints);
+        }
+        if state.groups.len() != self.groups.len()
+            || state
+                .groups
+                .iter()
+                .any(|g| g.members.iter().any(|&m| m as usize >= n))
+        {
+            return Err(RestoreError::Groups);
+        }
+        let thermal_ok = match (&self.thermal, &state.thermal) {
+            (None, None) => true,
+            (Some(_), Some(t)) => [
+                t.base_radius.len(),
+                t.built_radius.len(),
+                t.temperature.len(),
+                t.pending.len(),
+            ]
+            .iter()
+            .all(|&l| l == n),
+            _ => false,
+        };
+        if !thermal_ok {
+            return Err(RestoreError::Thermal);
+        }
+        let MechanicalState {
+            particles,
+            neighbours,
+            bonds,
+            groups,
+            time,
+            steps,
+            non_finite,
+            dissipated,
+            energies,
+            thermal,
+        } = state;
+        self.particles = particles;
+        self.neighbours = neighbours;
+        self.bonds = bonds;
+        for (g, s) in self.groups.iter_mut().zip(groups) {
+            g.members = s.members;
+            g.mass = s.mass;
+            g.velocity = s.velocity;
+            g.force = s.force;
+            g.driver_work = s.driver_work;
+            g.displacement = s.displacement;
+        }
+        self.time = time;
+        self.steps = steps;
+        self.non_finite = non_finite;
+        self.dissipated = dissipated;
+        self.energies = energies;
+        if let (Some(t), Some(s)) = (&mut self.thermal, thermal) {
+            t.base_radius = s.base_radius;
+            t.built_radius = s.built_radius;
+            t.growth = s.growth;
+            t.temperature = s.temperature;
+            t.pending = s.pending;
+            t.pending_any = s.pending_any;
+        }
+        self.pair_order = PairOrder::default();
+        Ok(())
+    }
+}

@@ -1,0 +1,80 @@
+use super::*;
+use crate::Vec3;
+use crate::setup::spaced_spheres;
+
+#[test]
+fn a_non_finite_velocity_is_caught_at_the_next_drift() {
+    let mut m = MechanicalSolver::new(&spaced_spheres(2)).unwrap();
+    m.step();
+    assert!(!m.went_non_finite());
+    m.particles_mut().velocity[1].x = f64::NAN;
+    m.step();
+    assert!(m.went_non_finite());
+    // it stays set, and the state is not rebuilt around the NaN
+    let builds = m.neighbours().builds;
+    m.step();
+    assert!(m.went_non_finite());
+    assert_eq!(m.neighbours().builds, builds);
+}
+
+#[test]
+fn a_restored_state_steps_on_bit_for_bit_and_another_scene_is_refused() {
+    let mut a = MechanicalSolver::new(&spaced_spheres(3)).unwrap();
+    a.particles_mut().velocity[0].x = 0.5;
+    for _ in 0..20 {
+        a.step();
+    }
+    let saved = a.state();
+    let mut b = MechanicalSolver::new(&spaced_spheres(3)).unwrap();
+    b.restore(saved.clone()).unwrap();
+    for _ in 0..50 {
+        a.step();
+        b.step();
+    }
+    let bits = |m: &MechanicalSolver| {
+        let p = m.particles();
+        (p.position.iter().chain(&p.velocity).chain(&p.force))
+            .flat_map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+            .chain([m.time().to_bits(), m.dissipated.total().to_bits()])
+            .collect::<Vec<u64>>()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(a.steps(), b.steps());
+    let mut other = MechanicalSolver::new(&spaced_spheres(2)).unwrap();
+    let before = other.state().particles.position.clone();
+    let e = other.restore(saved).unwrap_err();
+    assert!(e.to_string().contains("another scene"), "{e}");
+    assert_eq!(other.particles().position, before, "nothing changed");
+}
+
+#[test]
+fn the_pair_order_is_kept_between_rebuilds_and_gives_the_same_list() {
+    // three unit spheres in a row, 1.99 apart: two touching pairs
+    let mut s = spaced_spheres(3);
+    for (k, p) in s.particles.iter_mut().enumerate() {
+        p.position = Vec3::new(1.99 * k as f64, 0.0, 0.0);
+    }
+    let mut m = MechanicalSolver::new(&s).unwrap();
+    let mut cached = ConductionPairs::default();
+    m.conduction_pairs(&mut cached);
+    assert_eq!(
+        (cached.i.clone(), cached.j.clone()),
+        (vec![0, 1], vec![1, 2])
+    );
+    let order = m.pair_order.built;
+    let builds = m.neighbours().builds;
+    for _ in 0..5 {
+        m.step();
+    }
+    assert_eq!(m.neighbours().builds, builds, "no rebuild");
+    m.conduction_pairs(&mut cached);
+    assert_eq!(m.pair_order.built, order, "not sorted again");
+    let mut fresh = ConductionPairs::default();
+    m.pair_order.built = None;
+    m.conduction_pairs(&mut fresh);
+    assert_eq!(cached, fresh);
+    // the particles pushed apart: a = √(R* δ) of the current overlap
+    let d = m.particles().position[1] - m.particles().position[0];
+    let a = (0.5 * (2.0 - d.norm())).sqrt();
+    assert!((cached.radius[0] - a).abs() < 1e-15);
+}
