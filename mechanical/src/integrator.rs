@@ -5,6 +5,7 @@
 
 use crate::Vec3;
 use crate::group::Group;
+use crate::parallel::CHUNK;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
@@ -57,32 +58,41 @@ fn kick_pass(
         ..
     } = particles;
     let fresh = drift.is_some_and(|(_, reference, _)| reference.len() != position.len());
+    let (force, torque, inv_mass, inv_inertia, free) =
+        (&*force, &*torque, &*inv_mass, &*inv_inertia, &*free);
+    // fixed chunks with a plain loop inside: the same arithmetic per particle
+    // as a zipped parallel iterator, but a loop the compiler keeps tight
     position
-        .par_iter_mut()
-        .zip(velocity.par_iter_mut())
-        .zip(angular_velocity.par_iter_mut())
-        .zip(force.par_iter())
-        .zip(torque.par_iter())
-        .zip(inv_mass.par_iter())
-        .zip(inv_inertia.par_iter())
-        .zip(free.par_iter())
+        .par_chunks_mut(CHUNK)
+        .zip(velocity.par_chunks_mut(CHUNK))
+        .zip(angular_velocity.par_chunks_mut(CHUNK))
         .enumerate()
-        .map(|(i, (((((((x, v), w), f), t), im), ii), free))| {
-            if *free {
-                *v += (f * *im + gravity) * half_dt;
-                *w += t * (*ii * half_dt);
-            }
-            match drift {
-                None => DriftCheck::default(),
-                Some((dt, reference, limit2)) => {
+        .map(|(c, ((x, v), w))| {
+            let r = c * CHUNK..c * CHUNK + x.len();
+            let mut check = DriftCheck::default();
+            let each = x
+                .iter_mut()
+                .zip(v)
+                .zip(w)
+                .zip(&force[r.clone()])
+                .zip(&torque[r.clone()])
+                .zip(&inv_mass[r.clone()])
+                .zip(&inv_inertia[r.clone()])
+                .zip(&free[r.clone()]);
+            for (k, (((((((x, v), w), f), t), im), ii), free)) in each.enumerate() {
+                if *free {
+                    *v += (f * *im + gravity) * half_dt;
+                    *w += t * (*ii * half_dt);
+                }
+                if let Some((dt, reference, limit2)) = drift {
                     *x += *v * dt;
                     let finite = x.iter().all(|c| c.is_finite());
-                    DriftCheck {
-                        beyond: finite && (fresh || (*x - reference[i]).norm_squared() > limit2),
-                        non_finite: !finite,
-                    }
+                    check.beyond |=
+                        finite && (fresh || (*x - reference[r.start + k]).norm_squared() > limit2);
+                    check.non_finite |= !finite;
                 }
             }
+            check
         })
         .reduce(DriftCheck::default, |a, b| DriftCheck {
             beyond: a.beyond || b.beyond,

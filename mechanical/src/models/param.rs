@@ -108,16 +108,23 @@ pub fn validate(prefix: &str, params: &[Param], values: &[Option<f64>]) -> Resul
     Ok(())
 }
 
-/// The value of parameter `k`, or its [`Fallback::Value`]; `None` when the
-/// fallback is another rule. Panics on a missing required value (the caller
-/// has read or validated the values against the same table first).
+/// The value of parameter `k`, or its [`Fallback::Value`]; `None` when it is
+/// not given and has no value of its own (required, derived or unset).
 pub fn value(params: &[Param], values: &[Option<f64>], k: usize) -> Option<f64> {
-    match (values[k], params[k].fallback) {
+    match (values.get(k).copied().flatten(), params[k].fallback) {
         (Some(v), _) => Some(v),
         (None, Fallback::Value(v)) => Some(v),
-        (None, Fallback::Required) => panic!("{}: required value missing", params[k].key),
         (None, _) => None,
     }
+}
+
+/// Whether `values` has one entry per parameter and every required one given.
+pub fn complete(params: &[Param], values: &[Option<f64>]) -> bool {
+    values.len() == params.len()
+        && params
+            .iter()
+            .zip(values)
+            .all(|(p, v)| v.is_some() || p.fallback != Fallback::Required)
 }
 
 #[cfg(test)]
@@ -144,5 +151,8 @@ mod tests {
         assert!(!Limit::DampingRatio.holds(f64::NAN));
         assert_eq!(value(PARAMS, &[Some(2.0), None, None], 1), Some(1.0));
         assert_eq!(value(PARAMS, &[Some(2.0), None, None], 2), None);
+        assert!(complete(PARAMS, &[Some(2.0), None, None]));
+        assert!(!complete(PARAMS, &[None, None, None]));
+        assert!(!complete(PARAMS, &[Some(2.0)]));
     }
 }

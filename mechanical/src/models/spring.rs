@@ -46,7 +46,8 @@ pub struct ImpactSpeed {
 pub struct SceneScales {
     /// M = m_min / 2: the lightest pair of free particles.
     pub pair_mass: f64,
-    /// R_max / 2: the largest R* = R_i R_j/(R_i + R_j) of any pair.
+    /// R_max / 2 over the free particles: the largest R* = R_i R_j/(R_i + R_j)
+    /// of two free particles.
     pub pair_radius: f64,
     pub speed: ImpactSpeed,
 }

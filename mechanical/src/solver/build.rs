@@ -240,7 +240,10 @@ fn particle_set(setup: &MechanicalSetup, groups: &mut [Group]) -> ParticleSet {
 
 /// The critical step of the contact model's springs on every pair of
 /// materials and of the bond laws' springs, for the lightest free particle
-/// (the lightest particle if none is free).
+/// and, for a law whose stiffness grows with the overlap, the largest free
+/// one (of all particles if none is free): a pair of free particles has
+/// m* ≥ m_min/2 and R* ≤ R_max/2, a free particle against a rigid one
+/// m* = m_free and R* < R_free, which bound its frequency from above too.
 fn critical_step(
     setup: &MechanicalSetup,
     p: &ParticleSet,
@@ -259,9 +262,17 @@ fn critical_step(
     } else {
         p.mass.iter().cloned().fold(f64::INFINITY, f64::min)
     };
+    let any_free = p.free.iter().any(|&f| f);
+    let largest = p
+        .radius
+        .iter()
+        .zip(&p.free)
+        .filter(|(_, f)| **f || !any_free)
+        .map(|(r, _)| *r)
+        .fold(0.0, f64::max);
     let scales = SceneScales {
         pair_mass: 0.5 * lightest,
-        pair_radius: 0.5 * p.radius.iter().cloned().fold(0.0, f64::max),
+        pair_radius: 0.5 * largest,
         speed: impact_speed(setup),
     };
     Ok(critical_time_step(

@@ -116,7 +116,7 @@ impl ContactModel for HertzMindlin {
     const INTERACTION_PARAMS: &'static [Param] = INTERACTION;
 
     fn material(values: &[Option<f64>]) -> HertzMindlinParams {
-        let v = |k| param::value(MATERIAL, values, k).unwrap_or(0.0);
+        let v = |k| param::value(MATERIAL, values, k).unwrap_or(f64::NAN);
         HertzMindlinParams {
             young_modulus: v(0),
             poisson_ratio: v(1),
@@ -133,8 +133,8 @@ impl ContactModel for HertzMindlin {
 
     fn interaction(values: &[Option<f64>]) -> HertzMindlinOverride {
         HertzMindlinOverride {
-            restitution: values[0],
-            friction: values[1],
+            restitution: param::value(INTERACTION, values, 0),
+            friction: param::value(INTERACTION, values, 1),
         }
     }
 

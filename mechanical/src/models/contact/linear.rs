@@ -55,14 +55,14 @@ fn harmonic(a: f64, b: f64) -> f64 {
 }
 
 fn params(values: &[Option<f64>]) -> ContactParams {
-    let v = |k| param::value(PARAMS, values, k).unwrap_or(0.0);
+    let v = |k| param::value(PARAMS, values, k).unwrap_or(f64::NAN);
     let stiffness = v(0);
     ContactParams {
         stiffness,
         damping: v(1),
         adhesion: v(2),
         friction: v(3),
-        tangential_stiffness: values[4].unwrap_or(2.0 / 7.0 * stiffness),
+        tangential_stiffness: param::value(PARAMS, values, 4).unwrap_or(2.0 / 7.0 * stiffness),
     }
 }
 

@@ -82,7 +82,7 @@ pub trait ContactModel: 'static {
     const INTERACTION_PARAMS: &'static [Param];
 
     /// From values read by [`Self::MATERIAL_PARAMS`] (`None`: not given; the
-    /// required ones are given and every value is within its limit).
+    /// required ones are given, see [`param::complete`]).
     fn material(values: &[Option<f64>]) -> Self::Material;
     /// The values of `m`, in the order of [`Self::MATERIAL_PARAMS`].
     fn material_values(m: &Self::Material) -> Vec<Option<f64>>;

@@ -41,10 +41,14 @@ macro_rules! contact_models {
 
             /// The material of model `keyword` from the values of its
             /// parameters (see [`ContactModel::material`]); `None` for an
-            /// unknown keyword.
+            /// unknown keyword or a required value missing. The limits are
+            /// checked by [`Self::validate`].
             pub fn from_values(keyword: &str, values: &[Option<f64>]) -> Option<ContactSpec> {
                 $( if keyword == $keyword {
-                    return Some(ContactSpec::$variant(<$model as ContactModel>::material(values)));
+                    let params = <$model as ContactModel>::MATERIAL_PARAMS;
+                    return param::complete(params, values).then(|| {
+                        ContactSpec::$variant(<$model as ContactModel>::material(values))
+                    });
                 } )+
                 None
             }
@@ -73,9 +77,10 @@ macro_rules! contact_models {
             /// As [`ContactSpec::from_values`], for an interaction.
             pub fn from_values(keyword: &str, values: &[Option<f64>]) -> Option<InteractionContact> {
                 $( if keyword == $keyword {
-                    return Some(InteractionContact::$variant(
-                        <$model as ContactModel>::interaction(values),
-                    ));
+                    let params = <$model as ContactModel>::INTERACTION_PARAMS;
+                    return param::complete(params, values).then(|| {
+                        InteractionContact::$variant(<$model as ContactModel>::interaction(values))
+                    });
                 } )+
                 None
             }
