@@ -174,9 +174,8 @@ fn keys_of_the_other_model_and_bad_values_are_refused_at_their_line() {
 
 #[test]
 fn a_2d_hertz_scene_a_mixed_scene_and_a_still_one_are_refused() {
-    let two_d = HERTZ
-        .replace("dimension = 3", "dimension = 2")
-        .replace("0.0, 0.0]", "0.0, 0.0]");
+    // every y is 0 already: only the dimension changes
+    let two_d = HERTZ.replace("dimension = 3", "dimension = 2");
     let e = refused("2d", &two_d);
     assert!(
         e.contains("contact_model \"hertz_mindlin\" is a law of 3D spheres")
