@@ -45,10 +45,13 @@ struct Impact {
     max_overlap: f64,
     duration: f64,
     steps: usize,
+    /// (energy balance after − before) / kinetic energy before.
+    ledger_error: f64,
 }
 
 fn impact(restitution: f64, v: f64, fraction: f64) -> Impact {
     let mut m = MechanicalSolver::new(&head_on(restitution, v, fraction)).unwrap();
+    let before = m.energies();
     let mut course = PairCourse::default();
     let (mut start, mut end, mut steps) = (None, None, 0);
     let mut previous = (0.0, gap_and_rate(&m, 0, 1).0);
@@ -74,6 +77,7 @@ fn impact(restitution: f64, v: f64, fraction: f64) -> Impact {
         max_overlap: course.max_overlap,
         duration: end.unwrap() - start.unwrap(),
         steps,
+        ledger_error: (m.energies().balance() - before.balance()) / before.kinetic,
     }
 }
 
@@ -110,10 +114,23 @@ fn damped_impact_rebounds_with_the_requested_restitution() {
             for v in [0.1, 1.0] {
                 let got = impact(e, v, 0.01);
                 eprintln!(
-                    "e = {e}, v = {v}: {:.5} ({:+.3} %), {} steps",
+                    "e = {e}, v = {v}: {:.5} ({:+.3} %), {} steps, ledger {:+.2e}",
                     got.restitution,
                     100.0 * (got.restitution / e - 1.0),
-                    got.steps
+                    got.steps,
+                    got.ledger_error
+                );
+                // the dashpot's work is booked with the half-step velocity:
+                // too much by at most α ω Δt of the damped energy (1 − e²) E₀,
+                // ω Δt = 0.01 × 2(√(1+α²) − α) at the largest overlap (10⁻⁵: what
+                // Verlet leaves of its bounded energy error once the contact ends)
+                let alpha = (5.0f64 / 6.0).sqrt() * damping_ratio(e);
+                let omega_dt = 0.01 * 2.0 * ((1.0 + alpha * alpha).sqrt() - alpha);
+                let bound = alpha * omega_dt * (1.0 - e * e);
+                assert!(
+                    got.ledger_error > -1e-5 && got.ledger_error < bound + 1e-5,
+                    "ledger {} above {bound}",
+                    got.ledger_error
                 );
                 // tolerance: 2 % of e (issue 12)
                 assert!(
