@@ -6,6 +6,7 @@ use grit_mechanical::Vec3;
 use grit_mechanical::models::contact::{ContactModelEntry, DEFAULT_CONTACT_MODEL};
 use grit_mechanical::models::param::{Fallback, Param};
 use grit_mechanical::setup::{BondLawSpec, ContactSpec, InteractionContact, Motion, RuptureSpec};
+use std::sync::LazyLock;
 use toml_edit::{Item, Table, Value};
 
 use super::error::{SceneError, num};
@@ -53,29 +54,17 @@ pub(crate) const OUTPUT_KEYS: &[&str] = &[
 /// `name`, `density`, `contact_model` and the keys of every contact model
 /// (`grit_mechanical::models::contact::CONTACT_MODELS`; each material takes its
 /// own model's, see [`read_contact`]).
-pub(crate) const MATERIAL_KEYS: &[&str] = &[
-    "name",
-    "density",
-    "contact_model",
-    "stiffness",
-    "damping",
-    "adhesion",
-    "friction",
-    "tangential_stiffness",
-    "young_modulus",
-    "poisson_ratio",
-    "restitution",
-];
+pub(crate) static MATERIAL_KEYS: LazyLock<Vec<&'static str>> = LazyLock::new(|| {
+    let mut keys = vec!["name", "density", "contact_model"];
+    keys.extend(grit_mechanical::models::contact::material_keys());
+    keys
+});
 /// `materials` and the interaction keys of every contact model.
-pub(crate) const INTERACTION_KEYS: &[&str] = &[
-    "materials",
-    "stiffness",
-    "damping",
-    "adhesion",
-    "friction",
-    "tangential_stiffness",
-    "restitution",
-];
+pub(crate) static INTERACTION_KEYS: LazyLock<Vec<&'static str>> = LazyLock::new(|| {
+    let mut keys = vec!["materials"];
+    keys.extend(grit_mechanical::models::contact::interaction_keys());
+    keys
+});
 pub(crate) const GROUP_KEYS: &[&str] = &["name", "motion", "velocity", "axis", "force"];
 pub(crate) const SOLID_KEYS: &[&str] = &[
     "name",
@@ -271,9 +260,9 @@ fn read_model_params(
     interaction: bool,
 ) -> Result<Vec<Option<f64>>, SceneError> {
     let (params, every): (&[Param], &[&str]) = if interaction {
-        (model.interaction, INTERACTION_KEYS)
+        (model.interaction, &INTERACTION_KEYS)
     } else {
-        (model.material, MATERIAL_KEYS)
+        (model.material, &MATERIAL_KEYS)
     };
     let own = ["name", "density", "contact_model", "materials"];
     for key in every.iter().filter(|k| !own.contains(k)) {

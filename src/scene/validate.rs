@@ -341,12 +341,16 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
 
     // ---- materials
     let mut materials = Vec::new();
-    for (_, sec) in array_sections(&cx, root, "material", MATERIAL_KEYS, |t, i| match peek_str(
-        t, "name",
-    ) {
-        Some(n) => format!("material \"{n}\""),
-        None => format!("[[material]] #{}", i + 1),
-    })? {
+    for (_, sec) in array_sections(
+        &cx,
+        root,
+        "material",
+        &MATERIAL_KEYS,
+        |t, i| match peek_str(t, "name") {
+            Some(n) => format!("material \"{n}\""),
+            None => format!("[[material]] #{}", i + 1),
+        },
+    )? {
         materials.push(read_material(sec)?);
     }
     if materials.is_empty() {
@@ -368,14 +372,15 @@ pub(crate) fn build(text: &str, file: &str) -> Result<Scene, SceneError> {
 
     // ---- interactions
     let mut interactions = Vec::new();
-    for (_, sec) in array_sections(&cx, root, "interaction", INTERACTION_KEYS, |t, i| {
-        match t.get("materials").and_then(|m| m.as_array()) {
-            Some(a) if a.len() == 2 && a.iter().all(|v| v.as_str().is_some()) => {
-                let n: Vec<&str> = a.iter().filter_map(|v| v.as_str()).collect();
-                format!("interaction [\"{}\", \"{}\"]", n[0], n[1])
-            }
-            _ => format!("[[interaction]] #{}", i + 1),
+    for (_, sec) in array_sections(&cx, root, "interaction", &INTERACTION_KEYS, |t, i| match t
+        .get("materials")
+        .and_then(|m| m.as_array())
+    {
+        Some(a) if a.len() == 2 && a.iter().all(|v| v.as_str().is_some()) => {
+            let n: Vec<&str> = a.iter().filter_map(|v| v.as_str()).collect();
+            format!("interaction [\"{}\", \"{}\"]", n[0], n[1])
         }
+        _ => format!("[[interaction]] #{}", i + 1),
     })? {
         interactions.push(read_interaction(sec, materials[0].contact.keyword())?);
     }

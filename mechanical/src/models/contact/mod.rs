@@ -224,6 +224,27 @@ impl ContactModelEntry {
     }
 }
 
+/// Every scene key of a material's contact parameters, over all models, in
+/// registry order, once each (a loader's unknown-key check).
+pub fn material_keys() -> Vec<&'static str> {
+    union(CONTACT_MODELS.iter().flat_map(|m| m.material))
+}
+
+/// Every scene key of an interaction's contact parameters, over all models.
+pub fn interaction_keys() -> Vec<&'static str> {
+    union(CONTACT_MODELS.iter().flat_map(|m| m.interaction))
+}
+
+fn union<'a>(params: impl Iterator<Item = &'a Param>) -> Vec<&'static str> {
+    let mut keys: Vec<&'static str> = Vec::new();
+    for p in params {
+        if !keys.contains(&p.key) {
+            keys.push(p.key);
+        }
+    }
+    keys
+}
+
 /// The keyword of a scene that does not name its contact model.
 pub const DEFAULT_CONTACT_MODEL: &str = "linear";
 
