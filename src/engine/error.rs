@@ -40,9 +40,9 @@ pub enum EngineError {
         #[source]
         source: UnitError,
     },
-    /// The mechanical solver refused a state (its message).
-    #[error("{0}")]
-    MechanicsRestore(String),
+    /// The mechanical solver refused a state.
+    #[error(transparent)]
+    MechanicsRestore(#[from] grit_mechanical::solver::RestoreError),
     #[error("the checkpoint is of a run with another engine (mechanics only / coupled)")]
     OtherEngine,
 }
