@@ -1,0 +1,144 @@
+//! [`MechanicalUnit`] behind the co-simulation [`Unit`] interface (FMI 2.0 life cycle).
+
+use super::*;
+
+impl Unit for MechanicalUnit {
+    fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+
+    fn setup_experiment(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), UnitError> {
+        self.life.check(Call::SetupExperiment)?;
+        check_interval(start_time, stop_time)?;
+        self.offset = start_time - self.solver.time();
+        self.stop_time = stop_time;
+        self.life.advance(Call::SetupExperiment)
+    }
+
+    fn enter_initialization_mode(&mut self) -> Result<(), UnitError> {
+        self.life.advance(Call::EnterInitializationMode)
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), UnitError> {
+        self.life.check(Call::ExitInitializationMode)?;
+        if let Some(m) = self.overflow {
+            return Err(self.overflow_error(m));
+        }
+        self.life.advance(Call::ExitInitializationMode)
+    }
+
+    fn get_real(&self, refs: &[u32], out: &mut [f64]) -> Result<(), UnitError> {
+        self.life.check(Call::GetReal)?;
+        check_lengths(Call::GetReal, refs.len(), out.len())?;
+        self.references.check_known(refs)?;
+        for (o, &r) in out.iter_mut().zip(refs) {
+            *o = self.value(self.locate(r), &self.index);
+        }
+        Ok(())
+    }
+
+    fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), UnitError> {
+        self.life.check(Call::SetReal)?;
+        check_lengths(Call::SetReal, refs.len(), values.len())?;
+        // every reference is checked before any value is written
+        self.references
+            .check_settable(&self.life, &self.variables, refs)?;
+        for (&r, &v) in refs.iter().zip(values) {
+            // only the T block is settable
+            if let Slot::Particle(Block::Temperature, id) = self.locate(r) {
+                self.temperature[id] = v;
+            }
+        }
+        Ok(())
+    }
+
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), UnitError> {
+        self.life.check(Call::DoStep)?;
+        let dt = self.solver.time_step();
+        check_step(current_time, step, self.time(), self.stop_time)?;
+        let ratio = step / dt;
+        let sub_steps = ratio.round();
+        if !(sub_steps >= 1.0 && (ratio - sub_steps).abs() <= STEP_TOLERANCE * sub_steps) {
+            return Err(UnitError::StepFailed(format!(
+                "the communication step h = {step:e} is not a whole multiple of the mechanical step Δt = {dt:e} (h / Δt = {ratio})"
+            )));
+        }
+        if self.solver.thermal().is_some() {
+            // temperatures set before the step act over the whole step
+            self.solver
+                .set_temperatures(&self.temperature)
+                .map_err(|e| UnitError::StepFailed(format!("temperatures refused: {e}")))?;
+        }
+        self.heat.iter_mut().for_each(|h| *h = 0.0);
+        for _ in 0..sub_steps as u64 {
+            self.solver.step();
+            let p = self.solver.particles();
+            for (&id, &d) in p.id.iter().zip(&p.dissipated) {
+                self.heat[id as usize] += d;
+            }
+            if self.solver.went_non_finite() {
+                self.refresh_index();
+                return Err(UnitError::StepFailed(format!(
+                    "a particle position went non-finite at t = {:e}",
+                    self.time()
+                )));
+            }
+        }
+        self.refresh_index();
+        self.solver.conduction_pairs(&mut self.pairs);
+        self.check_capacity();
+        if let Some(m) = self.overflow {
+            return Err(self.overflow_error(m));
+        }
+        self.life.advance(Call::DoStep)
+    }
+
+    fn terminate(&mut self) -> Result<(), UnitError> {
+        self.life.advance(Call::Terminate)
+    }
+
+    fn save_state(&self) -> Result<Vec<u8>, UnitError> {
+        grit_coupling::state::encode(&UnitState {
+            life: self.life,
+            offset: self.offset,
+            stop_time: self.stop_time,
+            solver: self.solver.state(),
+            heat: self.heat.clone(),
+            temperature: self.temperature.clone(),
+            pairs: self.pairs.clone(),
+            overflow: self.overflow,
+        })
+        .map_err(UnitError::from)
+    }
+
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), UnitError> {
+        let s: UnitState = grit_coupling::state::decode(state)?;
+        let n = self.particle_count();
+        let q = &s.pairs;
+        if s.heat.len() != n
+            || s.temperature.len() != n
+            || [q.j.len(), q.radius.len(), q.length.len()] != [q.i.len(); 3]
+            || q.i.len() > self.capacity
+        {
+            return Err(UnitError::State(
+                "the state is of another mechanical unit (particle or pair counts)".into(),
+            ));
+        }
+        self.solver
+            .restore(s.solver)
+            .map_err(|e| UnitError::State(e.to_string()))?;
+        self.life = s.life;
+        self.offset = s.offset;
+        self.stop_time = s.stop_time;
+        self.heat = s.heat;
+        self.temperature = s.temperature;
+        self.pairs = s.pairs;
+        self.overflow = s.overflow;
+        self.refresh_index();
+        Ok(())
+    }
+}
