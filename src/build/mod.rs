@@ -11,7 +11,7 @@
 //!   minimum image (`grit_mechanical::domain::minimum_image_along`);
 //! - [`cells`]: a linked-cell list over the mechanics' `CellGrid`;
 //! - [`overlap`]: the first overlapping pair of a set of particles;
-//! - [`lattice`]: square, hexagonal, cubic and fcc lattices;
+//! - [`lattice`](mod@lattice): square, hexagonal, cubic and fcc lattices;
 //! - [`packing`]: the packing box and target, random sequential addition;
 //! - [`dense`]: dense packings by collective rearrangement;
 //! - [`clusters`]: random straight clusters of touching particles;

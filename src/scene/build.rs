@@ -295,6 +295,7 @@ fn setup(r: &Resolved, particles: Vec<ParticleSpec>) -> MechanicalSetup {
         solids: r.solids.clone(),
         particles,
         time_step: r.time_step,
+        impact_speed: r.impact_speed,
         skin: r.skin_fraction * mean_radius,
         thermal: r
             .thermal

@@ -1,6 +1,6 @@
 //! Scene files: TOML in, a checked [`grit_mechanical::MechanicalSetup`] out.
 //!
-//! [`load`] / [`parse`] read a scene (schema in `docs/scenes.md`), refuse
+//! [`load`] / `parse` read a scene (schema in `docs/scenes.md`), refuse
 //! anything wrong with a [`SceneError`] that names the file, the line, the key
 //! and the limit broken, generate the particles of the blocks, and keep a
 //! [`SceneSource`] so that errors the solver finds later (a
@@ -9,21 +9,23 @@
 //!
 //! Module map — four stages, each using only the ones before it and the
 //! shared types:
-//! 1. [`parse`]: serde types of the file's shape with spans, and an index of
+//! 1. `parse`: serde types of the file's shape with spans, and an index of
 //!    where each table and key is (TOML syntax, unknown keys, wrong types);
-//! 2. [`resolve`]: required keys, one-key limits, defaults, names → indices;
-//!    particle blocks become plans holding their generator's spec;
-//! 3. [`build`]: the particles, made by the generators of `crate::build`, and
+//! 2. `resolve`: required keys, one-key limits, defaults, names → indices
+//!    (a material's contact keys by its contact model's parameter table, in
+//!    `grit_mechanical::models::contact`); particle blocks become plans
+//!    holding their generator's spec;
+//! 3. `build`: the particles, made by the generators of `crate::build`, and
 //!    the solver's set-up;
-//! 4. [`check`]: 2D rules, the periodic box, overlaps, rules across tables.
+//! 4. `check`: 2D rules, the periodic box, overlaps, rules across tables.
 //!
 //! Build and check run in two steps: the blocks whose positions depend on no
 //! other are made and checked (2D rules, the periodic box) before the
 //! packings and clusters are placed around them, then the whole scene is
 //! checked.
 //!
-//! Shared: [`error`] (the one error type), [`source`] (where things came
-//! from), [`types`], [`thermal`], [`damage`], [`cutting`], [`study`] (the
+//! Shared: `error` (the one error type), `source` (where things came
+//! from), `types`, `thermal`, `damage`, `cutting`, `study` (the
 //! settings of a loaded scene).
 
 mod build;

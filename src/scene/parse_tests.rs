@@ -3,7 +3,8 @@
 
 use super::parse::choices::{Axis, MotionKind};
 use super::parse::fields::{fields, variants};
-use super::parse::file::{Material, SceneFile};
+use super::parse::file::{MaterialKeys, SceneFile};
+use super::parse::model::ModelTable;
 use super::tests::{line_of, refused};
 use super::*;
 
@@ -182,15 +183,24 @@ fn the_first_refusal_in_the_file_is_reported() {
 #[test]
 fn keys_and_choices_come_from_the_derive() {
     assert_eq!(
-        fields::<Material>(),
+        fields::<MaterialKeys>(),
+        ["name", "density", "contact_model"]
+    );
+    // then the keys of every contact model, in registry order, once each
+    assert_eq!(
+        MaterialKeys::all_keys(),
         [
             "name",
             "density",
+            "contact_model",
             "stiffness",
             "damping",
             "adhesion",
             "friction",
-            "tangential_stiffness"
+            "tangential_stiffness",
+            "young_modulus",
+            "poisson_ratio",
+            "restitution"
         ]
     );
     assert_eq!(fields::<SceneFile>().len(), 22);
@@ -208,5 +218,81 @@ fn keys_and_choices_come_from_the_derive() {
         line_of(&src, "held"),
         "motion",
         "must be one of \"free\", \"fixed\", \"velocity\", \"force\", got \"held\"",
+    );
+}
+
+#[test]
+fn the_keys_of_a_contact_model_are_refused_and_located_as_the_others() {
+    // a misspelt model key: the hint lists the table's keys and every model's
+    let src = edit(
+        "stiffness = 1.0e5\n\n[[solid]]",
+        "stifness = 1.0e5\n\n[[solid]]",
+    );
+    let e = refused(
+        &src,
+        line_of(&src, "stifness"),
+        "stifness",
+        "unknown key; did you mean 'stiffness'? (expected one of 'name', 'density', 'contact_model', 'stiffness',",
+    );
+    assert!(e.message.contains("'poisson_ratio', 'restitution')"), "{e}");
+    // a model key of the wrong type, at its line
+    let src = edit(
+        "stiffness = 1.0e5\n\n[[solid]]",
+        "stiffness = 1.0e5\nfriction = \"high\"\n\n[[solid]]",
+    );
+    refused(
+        &src,
+        line_of(&src, "friction"),
+        "friction",
+        "expected a number, got a string",
+    );
+    // a key of the other model, and the model's own limit
+    let hertz = "contact_model = \"hertz_mindlin\"\nyoung_modulus = 2.0e11\npoisson_ratio = 0.3";
+    let src = edit(
+        "stiffness = 1.0e5\n\n[[solid]]",
+        &format!("{hertz}\ndamping = 0.1\n\n[[solid]]"),
+    );
+    refused(
+        &src,
+        line_of(&src, "damping"),
+        "damping",
+        "not a key of contact_model \"hertz_mindlin\" (it belongs to \"linear\")",
+    );
+    let src = edit("stiffness = 1.0e5", &hertz.replace("0.3", "-1.0"));
+    refused(
+        &src,
+        line_of(&src, "poisson_ratio"),
+        "poisson_ratio",
+        "ν must be in (−1, 0.5], got -1",
+    );
+    let s = parse(&edit("stiffness = 1.0e5", hertz), "t.toml").unwrap();
+    assert_eq!(s.setup.materials[0].contact.keyword(), "hertz_mindlin");
+}
+
+#[test]
+fn an_interaction_takes_the_keys_of_the_scenes_model() {
+    let src = format!(
+        "{SCENE}\n[[interaction]]\nmaterials = [\"steel\", \"steel\"]\nrestitusion = 0.5\n"
+    );
+    refused(
+        &src,
+        line_of(&src, "restitusion"),
+        "restitusion",
+        "unknown key; did you mean 'restitution'? (expected one of 'materials', 'stiffness',",
+    );
+    // restitution is a key of the Hertz interaction only
+    let src = src.replace("restitusion", "restitution");
+    refused(
+        &src,
+        line_of(&src, "restitution"),
+        "restitution",
+        "not a key of contact_model \"linear\" (it belongs to \"hertz_mindlin\")",
+    );
+    let src = src.replace("restitution = 0.5", "friction = 0.5");
+    refused(
+        &src,
+        line_of(&src, "[[interaction]]"),
+        "stiffness",
+        "required key is missing",
     );
 }

@@ -2,7 +2,7 @@
 //! what turns a mechanics-only scene into a coupled one.
 
 use grit_coupling::Scheme;
-use grit_thermal::{IntegratorKind, LinearSolverSettings, ThermalMaterial};
+use grit_thermal::{ConductanceKind, IntegratorKind, LinearSolverSettings, ThermalMaterial};
 
 /// Default communication step, in mechanical steps.
 pub(crate) const DEFAULT_RATIO: u64 = 10;
@@ -49,6 +49,8 @@ pub struct ThermalScene {
     pub monitor: Vec<Monitor>,
     /// (axis, bins) of the temperature profile written per frame.
     pub profile: Option<(usize, usize)>,
+    /// The conductance model; None: the dimension's default.
+    pub conductance: Option<ConductanceKind>,
 }
 
 impl ThermalScene {

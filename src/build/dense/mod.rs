@@ -299,7 +299,7 @@ fn step(
 }
 
 /// The relaxation of [`pack_dense`], from the centres `pos` (in range: see
-/// [`confine`]); the result keeps the order of `pos`.
+/// `confine`); the result keeps the order of `pos`.
 pub fn relax_packing(
     spec: &PackingSpec,
     per: &Periodicity,

@@ -40,9 +40,9 @@ impl RadiusLaw {
 /// How a packing places its particles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PackingMethod {
-    /// Random sequential addition ([`pack`]): loose.
+    /// Random sequential addition ([`crate::build::pack`]): loose.
     Rsa,
-    /// Collective rearrangement ([`dense::pack_dense`]): dense.
+    /// Collective rearrangement ([`crate::build::dense::pack_dense`]): dense.
     Dense,
 }
 

@@ -9,7 +9,6 @@ use serde::Deserialize;
 use serde::de::{self, Deserializer, Visitor};
 
 /// The keys of the table `T` (its fields, in their order).
-#[cfg(test)]
 pub(crate) fn fields<T: for<'de> Deserialize<'de>>() -> &'static [&'static str] {
     let seen = Cell::new(None);
     let _ = T::deserialize(Recorder { seen: &seen });

@@ -3,11 +3,16 @@
 //! value is optional here; what is required, the limits and the names are
 //! the later stages' business.
 
+use std::sync::LazyLock;
+
+use grit_mechanical::models::contact;
 use serde::Deserialize;
 use toml::Spanned;
 
 use super::choices::{Axis, LatticeName, MethodName, MotionKind, OrientationName, PlaneLattice};
+use super::fields::fields;
 use super::file_thermal::{Coupling, Thermal};
+use super::model::{ModelTable, WithModel};
 use super::values::{Choice, Count3, Flag, Int, List, Num, Str, Table, Tables, Triple};
 
 type V<T> = Option<Spanned<T>>;
@@ -75,6 +80,7 @@ pub(crate) struct Domain {
 pub(crate) struct Time {
     pub step_fraction: V<Num>,
     pub step: V<Num>,
+    pub impact_speed: V<Num>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -109,55 +115,53 @@ pub(crate) struct Output {
     pub sliding_axis: V<Choice<Axis>>,
 }
 
+/// A `[[material]]`: its own keys, and its contact model's.
+pub(crate) type Material = WithModel<MaterialKeys>;
+
+/// The keys of every `[[material]]`; `contact_model` names the model whose
+/// keys it takes besides (default `"linear"`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct Material {
+pub(crate) struct MaterialKeys {
     pub name: V<Str>,
     pub density: V<Num>,
-    pub stiffness: V<Num>,
-    pub damping: V<Num>,
-    pub adhesion: V<Num>,
-    pub friction: V<Num>,
-    pub tangential_stiffness: V<Num>,
+    pub contact_model: V<Str>,
 }
+
+/// An `[[interaction]]`: its materials, and the keys of the scene's contact model.
+pub(crate) type Interaction = WithModel<InteractionKeys>;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct Interaction {
+pub(crate) struct InteractionKeys {
     pub materials: V<List<Str>>,
-    pub stiffness: V<Num>,
-    pub damping: V<Num>,
-    pub adhesion: V<Num>,
-    pub friction: V<Num>,
-    pub tangential_stiffness: V<Num>,
 }
 
-/// The contact keys of a `[[material]]` or an `[[interaction]]`.
-pub(crate) struct ContactKeys<'a> {
-    pub stiffness: &'a V<Num>,
-    pub damping: &'a V<Num>,
-    pub adhesion: &'a V<Num>,
-    pub friction: &'a V<Num>,
-    pub tangential_stiffness: &'a V<Num>,
-}
-
-/// The contact keys of a table that has them.
-macro_rules! contact_keys {
-    ($($t:ty),*) => {$(
-        impl $t {
-            pub fn contact(&self) -> ContactKeys<'_> {
-                ContactKeys {
-                    stiffness: &self.stiffness,
-                    damping: &self.damping,
-                    adhesion: &self.adhesion,
-                    friction: &self.friction,
-                    tangential_stiffness: &self.tangential_stiffness,
-                }
+/// The [`ModelTable`] of `$t`, taking the contact-model keys that `$keys`
+/// (of `grit_mechanical::models::contact`) lists.
+macro_rules! model_table {
+    ($($t:ty => $keys:path),*) => {$(
+        impl ModelTable for $t {
+            fn own_keys() -> &'static [&'static str] {
+                static KEYS: LazyLock<&'static [&'static str]> = LazyLock::new(fields::<$t>);
+                &KEYS
+            }
+            fn model_keys() -> &'static [&'static str] {
+                static KEYS: LazyLock<Vec<&'static str>> = LazyLock::new($keys);
+                &KEYS
+            }
+            fn all_keys() -> &'static [&'static str] {
+                static KEYS: LazyLock<Vec<&'static str>> =
+                    LazyLock::new(|| [<$t>::own_keys(), <$t>::model_keys()].concat());
+                &KEYS
             }
         }
     )*};
 }
-contact_keys!(Material, Interaction);
+model_table!(
+    MaterialKeys => contact::material_keys,
+    InteractionKeys => contact::interaction_keys
+);
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

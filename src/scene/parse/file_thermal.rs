@@ -17,6 +17,7 @@ pub(crate) struct Thermal {
     pub solver: V<Choice<SolverName>>,
     pub tolerance: V<Num>,
     pub preconditioner: V<Str>,
+    pub conductance: V<Str>,
     pub monitor: V<List<Str>>,
     pub profile_axis: V<Choice<Axis>>,
     pub profile_bins: V<Int>,

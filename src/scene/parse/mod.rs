@@ -1,7 +1,9 @@
 //! Stage 1, parse: the text into the typed shape of a scene file
 //! ([`file::SceneFile`], serde derive with spans), and an [`Index`] of where
 //! every table and key is. Refusals here: TOML syntax, unknown keys, values
-//! of the wrong type or not finite.
+//! of the wrong type or not finite. The contact-model keys of a material or
+//! an interaction are collected beside its typed keys ([`model`]), for the
+//! model's parameter table to read.
 //!
 //! The later stages read a table through a [`Section`] (its label, line and
 //! key lines) and its typed fields (`field!(table, key)`), getting each value
@@ -14,6 +16,7 @@ pub(crate) mod file_thermal;
 pub(crate) mod hints;
 mod index;
 mod located;
+pub(crate) mod model;
 pub(crate) mod values;
 
 use serde::Deserialize;

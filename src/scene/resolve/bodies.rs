@@ -265,7 +265,7 @@ pub(crate) fn solid_laws(
                 PairLawSpec {
                     name: n.v,
                     materials: pair,
-                    bond,
+                    bond: bond.into(),
                 },
                 sec.line(),
             ));

@@ -35,6 +35,8 @@ pub(crate) struct Resolved<'p> {
     pub units: Units,
     pub domain: DomainPlan,
     pub time_step: TimeStep,
+    /// `[time] impact_speed`: the speed the critical step of a Hertz contact is taken at.
+    pub impact_speed: Option<f64>,
     /// Verlet skin, × the mean radius.
     pub skin_fraction: f64,
     pub stop: StopConditions,
@@ -75,7 +77,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let title = settings::title(p, file_name);
     let units = settings::units(p)?;
     let domain = settings::domain(p)?;
-    let time_step = settings::time_step(p)?;
+    let (time_step, impact_speed) = settings::time_step(p)?;
     let skin_fraction = settings::skin_fraction(p)?;
     let (mut stop, detached) = settings::stop(p)?;
     let mut output = settings::output(p, file_name)?;
@@ -85,7 +87,8 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         materials: materials.iter().map(|m| m.name.clone()).collect(),
         ..Names::default()
     };
-    let (interactions, interaction_secs) = materials::interactions(p, &names.materials())?;
+    let model = materials[0].contact.keyword();
+    let (interactions, interaction_secs) = materials::interactions(p, &names.materials(), model)?;
     let (groups, group_secs) = bodies::groups(p)?;
     names.groups = groups.iter().map(|g| g.name.clone()).collect();
     let (solid_plans, solid_secs) = bodies::solids(p)?;
@@ -98,7 +101,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         ));
     }
 
-    let thermal = thermal::thermal(p, &names)?;
+    let thermal = thermal::thermal(p, &names, domain.two_d)?;
     let coupling = thermal::coupling(p, thermal.is_some())?;
     let mut friction_axes = None;
     if let Some((sec, (group, normal, sliding))) = settings::friction_keys(p)? {
@@ -117,7 +120,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         .zip(laws)
         .map(|(s, pair_laws)| SolidSpec {
             name: s.name,
-            bond: s.bond,
+            bond: s.bond.into(),
             tolerance: s.tolerance,
             pair_laws,
         })
@@ -137,6 +140,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         units,
         domain,
         time_step,
+        impact_speed,
         skin_fraction,
         stop,
         output,

@@ -150,12 +150,17 @@ pub(crate) fn domain(p: &Parsed) -> Result<DomainPlan, SceneError> {
     })
 }
 
-pub(crate) fn time_step(p: &Parsed) -> Result<TimeStep, SceneError> {
+/// `[time]`: the step, and the impact speed (> 0) of the critical step, if given.
+pub(crate) fn time_step(p: &Parsed) -> Result<(TimeStep, Option<f64>), SceneError> {
     let (Some(time), Some(t)) = (Section::at(&p.cx, &p.index, "time"), &p.file.time) else {
         return Err(missing_section(p, "time", "step_fraction or step"));
     };
     let t = &t.0;
-    match (
+    let impact_speed = time.get(field!(t, impact_speed));
+    if let Some(v) = &impact_speed {
+        time.check(v, v.v > 0.0, "must be > 0")?;
+    }
+    let step = match (
         time.get(field!(t, step_fraction)),
         time.get(field!(t, step)),
     ) {
@@ -175,7 +180,8 @@ pub(crate) fn time_step(p: &Parsed) -> Result<TimeStep, SceneError> {
             time.check(&s, s.v > 0.0, "must be > 0")?;
             Ok(TimeStep::Absolute(s.v))
         }
-    }
+    }?;
+    Ok((step, impact_speed.map(|v| v.v)))
 }
 
 /// The Verlet skin as a fraction of the mean radius.

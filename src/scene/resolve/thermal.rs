@@ -3,8 +3,8 @@
 
 use grit_coupling::Scheme;
 use grit_thermal::{
-    IntegratorKind, LinearSolverKind, LinearSolverSettings, Preconditioner, TemperatureDependence,
-    ThermalMaterial,
+    ConductanceKind, IntegratorKind, LinearSolverKind, LinearSolverSettings, Preconditioner,
+    TemperatureDependence, ThermalMaterial,
 };
 
 use super::names::{Names, resolve};
@@ -37,8 +37,13 @@ fn temperature(sec: &Section, v: Option<Loc<f64>>) -> Result<Option<Loc<f64>>, S
     Ok(v)
 }
 
-/// Reads `[thermal]` and its arrays, resolving names against `names`.
-pub(crate) fn thermal(p: &Parsed, names: &Names) -> Result<Option<ThermalScene>, SceneError> {
+/// Reads `[thermal]` and its arrays, resolving names against `names`
+/// (`two_d`: the scene is 2D, for the conductance model's dimension).
+pub(crate) fn thermal(
+    p: &Parsed,
+    names: &Names,
+    two_d: bool,
+) -> Result<Option<ThermalScene>, SceneError> {
     let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "thermal"), &p.file.thermal) else {
         return Ok(None);
     };
@@ -86,6 +91,7 @@ pub(crate) fn thermal(p: &Parsed, names: &Names) -> Result<Option<ThermalScene>,
         (None, Some(_)) => return Err(sec.missing("profile_axis")),
         (None, None) => None,
     };
+    let conductance = conductance(&sec, t, two_d)?;
     Ok(Some(ThermalScene {
         initial_temperature,
         materials,
@@ -97,7 +103,35 @@ pub(crate) fn thermal(p: &Parsed, names: &Names) -> Result<Option<ThermalScene>,
         solver,
         monitor,
         profile,
+        conductance,
     }))
+}
+
+/// `conductance`: a keyword of the thermal crate's conductance table,
+/// refused (with the model's reason) in a dimension the model does not hold in.
+fn conductance(
+    sec: &Section,
+    t: &Thermal,
+    two_d: bool,
+) -> Result<Option<ConductanceKind>, SceneError> {
+    let Some(l) = sec.get(field!(t, conductance)) else {
+        return Ok(None);
+    };
+    let kind = ConductanceKind::from_keyword(&l.v).map_err(|_| {
+        let list = ConductanceKind::KEYWORDS
+            .iter()
+            .map(|c| format!("\"{c}\""))
+            .collect::<Vec<_>>()
+            .join(", ");
+        sec.err_at(
+            &l.key,
+            l.line,
+            format!("must be one of {list}, got \"{}\"", l.v),
+        )
+    })?;
+    kind.check_dimension(if two_d { 2 } else { 3 })
+        .map_err(|e| sec.err_at(&l.key, l.line, e.to_string()))?;
+    Ok(Some(kind))
 }
 
 /// The linear solver of the implicit integrators.

@@ -1,0 +1,117 @@
+//! `grit plot`: PNG figures from a run's trajectory (docs/plot.md).
+//!
+//! The trajectory is read with [`Trajectory`] (`output::trajectory::reader`).
+//! Every figure is one [`Figure`] (`figure.rs`) in its own file: the
+//! variables it needs, its pixel size and a draw function. A new figure is
+//! one more file with a type implementing [`Figure`] and one more entry in
+//! [`FIGURES`]; the chart
+//! helpers of [`chart`] ([`chart::draw_lines`], [`chart::Line`]) keep each
+//! draw function short. [`damage`] is the figure of several runs
+//! (`grit plot --compare`), [`cutting::side_by_side`] the last frames of
+//! several cutting runs.
+//!
+//! Text is drawn with the DejaVu Sans font bundled in `assets/fonts/` (plotters'
+//! `ab_glyph` feature), so no system font library is needed. Each figure is
+//! rendered in memory, encoded as PNG, written under a temporary name in the
+//! output folder and renamed: an error never leaves a half-written PNG.
+
+pub mod chart;
+pub mod cutting;
+pub mod damage;
+pub mod error;
+pub mod figure;
+pub mod friction;
+pub mod heat_partition;
+pub mod render;
+pub mod temperature_profile;
+
+#[cfg(test)]
+mod tests;
+
+use std::path::{Path, PathBuf};
+
+use crate::output::trajectory::Trajectory;
+
+pub use error::PlotError;
+pub use figure::{Area, Figure};
+pub use render::{register_font, render_with, write_atomically};
+
+/// A file that has none of these variables is neither a coupled run nor a
+/// cutting run: nothing to plot.
+const PLOTTABLE: &[&str] = &["temperature_profile", "heat_into", "state"];
+/// Every figure `grit plot` knows, in the order they are written.
+pub const FIGURES: &[&dyn Figure] = &[
+    &temperature_profile::TemperatureProfile,
+    &heat_partition::HeatPartition,
+    &friction::Friction,
+    &cutting::CuttingFrames,
+    &cutting::CuttingForces,
+];
+
+/// What [`plot`] did.
+#[derive(Debug, Default)]
+pub struct Report {
+    /// PNG files written.
+    pub written: Vec<PathBuf>,
+    /// Figures not drawn because the file lacks what they need, one line each.
+    pub skipped: Vec<String>,
+    /// Figures that failed to draw or to be written (nothing left on disk),
+    /// each [`PlotError::At`] its PNG file.
+    pub errors: Vec<PlotError>,
+}
+
+/// Writes every figure whose variables `file` has into `out` (default: the folder
+/// of `file`). Refuses a file that is not a coupled-run trajectory. A figure that
+/// fails to draw does not stop the others: its error goes into
+/// [`Report::errors`].
+pub fn plot(file: &Path, out: Option<&Path>) -> Result<Report, PlotError> {
+    let traj = Trajectory::open(file)?;
+    if !PLOTTABLE.iter().any(|name| traj.has(name)) {
+        return Err(PlotError::NothingToPlot {
+            path: file.to_path_buf(),
+        });
+    }
+    register_font()?;
+    let dir = match out {
+        Some(dir) => dir.to_path_buf(),
+        None => match file.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        },
+    };
+    if !dir.is_dir() {
+        std::fs::create_dir_all(&dir).map_err(|source| PlotError::Folder {
+            path: dir.clone(),
+            source,
+        })?;
+    }
+    let stem = file
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "trajectory".into());
+
+    let mut report = Report::default();
+    for fig in FIGURES.iter().filter(|f| f.applies(&traj)) {
+        let name = format!("{stem}_{}.png", fig.name());
+        let missing: Vec<String> = fig
+            .requires()
+            .iter()
+            .filter(|v| !traj.has(v))
+            .map(|v| format!("`{v}`"))
+            .collect();
+        if !missing.is_empty() {
+            report.skipped.push(format!(
+                "no {name}: {} has no {}",
+                file.display(),
+                missing.join(", ")
+            ));
+            continue;
+        }
+        let path = dir.join(&name);
+        match render_with(fig.size(), &path, |area| fig.draw(&traj, area)) {
+            Ok(()) => report.written.push(path),
+            Err(e) => report.errors.push(e.at(&path)),
+        }
+    }
+    Ok(report)
+}
