@@ -3,12 +3,14 @@
 //! calls [`cli`]).
 //!
 //! Modules, by role; imports run one way, cli → study → engine → probes →
-//! output → scene (plot → probes, output):
+//! output → scene → build (plot → probes, output):
 //!
 //! - [`cli`]: the command line, one file per command (`run`, `check`, `fmu`,
 //!   `study`, `bench`, `plot`): the clap types, everything printed for the
 //!   user, `anyhow` with context.
 //! - [`scene`]: scene files, TOML in, a checked scene out.
+//! - [`build`]: the particle generators of the scene's blocks (lattices,
+//!   packings, clusters, laminates, polygons), plain specs in, particles out.
 //! - [`engine`]: what advances a run — the mechanics alone or the coupled
 //!   units (`coupled`, `units`), the run loop (`run`), checkpoints
 //!   (`checkpoint`), the units through their shared libraries (`shared`)
@@ -25,6 +27,7 @@
 //! ([`error_message`] joins them as the program prints them).
 
 pub mod bench;
+pub mod build;
 pub mod cli;
 pub mod engine;
 pub mod output;

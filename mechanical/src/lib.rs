@@ -18,6 +18,7 @@
 //! `bond`) ← `forces`, `integrator` ← `solver` ← `unit`, `description`.
 
 pub mod bond;
+pub mod cells;
 pub mod critical;
 pub mod description;
 pub mod domain;
