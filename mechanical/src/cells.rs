@@ -91,6 +91,51 @@ impl CellGrid {
     }
 }
 
+impl CellGrid {
+    /// Calls `visit(cell, shift_code)` for the 27 cells around `c` (9 in a
+    /// `planar` grid, which has one cell along y): z slowest, x fastest, each
+    /// axis in the order −1, 0, +1. Off the grid, a periodic axis wraps and
+    /// gives the image shift of [`crate::domain::Domain::image_shifts`]
+    /// (code (s_x + 1) + 3 (s_y + 1) + 9 (s_z + 1)); a closed axis skips the cell.
+    #[inline]
+    pub fn for_each_stencil_cell(
+        &self,
+        c: [usize; 3],
+        periodic: [bool; 3],
+        planar: bool,
+        mut visit: impl FnMut(usize, u8),
+    ) {
+        let stencil_y: &[isize] = if planar { &[0] } else { &[-1, 0, 1] };
+        for &dz in &[-1isize, 0, 1] {
+            for &dy in stencil_y {
+                for &dx in &[-1isize, 0, 1] {
+                    let mut cell = [0usize; 3];
+                    let mut s = [0i32; 3];
+                    let mut inside = true;
+                    for (a, d) in [dx, dy, dz].into_iter().enumerate() {
+                        let k = c[a] as isize + d;
+                        let m = self.count[a] as isize;
+                        if k < 0 || k >= m {
+                            if !periodic[a] {
+                                inside = false;
+                                break;
+                            }
+                            s[a] = if k < 0 { -1 } else { 1 };
+                            cell[a] = k.rem_euclid(m) as usize;
+                        } else {
+                            cell[a] = k as usize;
+                        }
+                    }
+                    if inside {
+                        let code = ((s[0] + 1) + 3 * (s[1] + 1) + 9 * (s[2] + 1)) as u8;
+                        visit(self.linear(cell), code);
+                    }
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

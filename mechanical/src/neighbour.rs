@@ -212,33 +212,45 @@ impl NeighbourList {
         carried: &[((u32, u32), Vec3)],
         with_history: bool,
     ) {
-        let n = particles.len();
+        self.fill_cells(particles);
+        let chunks = self.find_pairs(domain, particles, rule);
+        self.assemble(&chunks);
+        self.transpose_crossing(particles.len());
+        self.carry_in_history(particles, carried, with_history);
+        self.reference.clear();
+        self.reference.extend_from_slice(&particles.position);
+        self.builds += 1;
+    }
+
+    /// Counting sort of the particles (already in cell order) into the cells:
+    /// particles of cell c are `cell_start[c]..cell_start[c + 1]`.
+    fn fill_cells(&mut self, particles: &ParticleSet) {
         let grid = &self.grid;
         let ncell = grid.count.iter().product::<usize>();
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
-        let cells: Vec<usize> = particles
-            .position
-            .iter()
-            .map(|x| grid.linear(grid.coord(x)))
-            .collect();
-        for &c in &cells {
-            self.cell_start[c + 1] += 1;
+        for x in &particles.position {
+            self.cell_start[grid.linear(grid.coord(x)) + 1] += 1;
         }
         for c in 0..ncell {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        let skin = self.skin;
-        let cell_start = &self.cell_start;
-        let stencil_y: &[isize] = if domain.dimension == Dimension::Two {
-            &[0]
-        } else {
-            &[-1, 0, 1]
-        };
+    }
+
+    /// The pairs (i, j > i) within R_i + R_j + skin, per fixed chunk of
+    /// particles (in parallel), each row closest partner first.
+    fn find_pairs<R: PairRule>(
+        &self,
+        domain: &Domain,
+        particles: &ParticleSet,
+        rule: &R,
+    ) -> Vec<(Vec<u32>, Vec<PairEntry>)> {
+        let n = particles.len();
+        let (grid, cell_start, skin) = (&self.grid, &self.cell_start, self.skin);
+        let planar = domain.dimension == Dimension::Two;
         let shifts = domain.image_shifts();
         let mass_of = |i: usize| (particles.free[i], particles.mass[i]);
-        // Pairs per fixed chunk of particles, concatenated in order.
-        let chunks: Vec<(Vec<u32>, Vec<PairEntry>)> = (0..n.div_ceil(CHUNK))
+        (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let mut counts = Vec::with_capacity(CHUNK);
@@ -247,69 +259,43 @@ impl NeighbourList {
                     let before = list.len();
                     let xi = particles.position[i];
                     let ri = particles.radius[i];
-                    let ci = grid.coord(&xi);
-                    for &dz in &[-1isize, 0, 1] {
-                        for &dy in stencil_y {
-                            for &dx in &[-1isize, 0, 1] {
-                                let mut cell = [0usize; 3];
-                                let mut s = [0i32; 3];
-                                let mut inside = true;
-                                for (a, d) in [dx, dy, dz].into_iter().enumerate() {
-                                    let k = ci[a] as isize + d;
-                                    let m = grid.count[a] as isize;
-                                    if k < 0 || k >= m {
-                                        if !domain.periodic[a] {
-                                            inside = false;
-                                            break;
-                                        }
-                                        s[a] = if k < 0 { -1 } else { 1 };
-                                        cell[a] = k.rem_euclid(m) as usize;
-                                    } else {
-                                        cell[a] = k as usize;
-                                    }
-                                }
-                                if !inside {
+                    grid.for_each_stencil_cell(
+                        grid.coord(&xi),
+                        domain.periodic,
+                        planar,
+                        |lc, shift_code| {
+                            let shift = shifts[shift_code as usize];
+                            for j in cell_start[lc] as usize..cell_start[lc + 1] as usize {
+                                if j <= i {
                                     continue;
                                 }
-                                let shift_code =
-                                    ((s[0] + 1) + 3 * (s[1] + 1) + 9 * (s[2] + 1)) as u8;
-                                let shift = shifts[shift_code as usize];
-                                let lc = grid.linear(cell);
-                                for j in cell_start[lc] as usize..cell_start[lc + 1] as usize {
-                                    if j <= i {
-                                        continue;
-                                    }
-                                    let (fi, mi) = mass_of(i);
-                                    let (fj, mj) = mass_of(j);
-                                    if !fi && !fj && particles.group[i] == particles.group[j] {
-                                        continue;
-                                    }
-                                    let d = particles.position[j] + shift - xi;
-                                    let reach = ri + particles.radius[j] + skin;
-                                    if d.norm_squared() >= reach * reach {
-                                        continue;
-                                    }
-                                    let m_eq = match (fi, fj) {
-                                        (true, true) | (false, false) => mi * mj / (mi + mj),
-                                        (true, false) => mi,
-                                        (false, true) => mj,
-                                    };
-                                    let (params, constant) = rule.entry(
-                                        particles.material[i],
-                                        particles.material[j],
-                                        m_eq,
-                                    );
-                                    list.push(PairEntry {
-                                        j: j as u32,
-                                        shift: shift_code,
-                                        params,
-                                        constant,
-                                        touching: true,
-                                    });
+                                let (fi, mi) = mass_of(i);
+                                let (fj, mj) = mass_of(j);
+                                if !fi && !fj && particles.group[i] == particles.group[j] {
+                                    continue;
                                 }
+                                let d = particles.position[j] + shift - xi;
+                                let reach = ri + particles.radius[j] + skin;
+                                if d.norm_squared() >= reach * reach {
+                                    continue;
+                                }
+                                let m_eq = match (fi, fj) {
+                                    (true, true) | (false, false) => mi * mj / (mi + mj),
+                                    (true, false) => mi,
+                                    (false, true) => mj,
+                                };
+                                let (params, constant) =
+                                    rule.entry(particles.material[i], particles.material[j], m_eq);
+                                list.push(PairEntry {
+                                    j: j as u32,
+                                    shift: shift_code,
+                                    params,
+                                    constant,
+                                    touching: true,
+                                });
                             }
-                        }
-                    }
+                        },
+                    );
                     // closest partners first: the pairs in contact lead each row,
                     // which keeps the touching test of the force loop predictable
                     let gap = |e: &PairEntry| {
@@ -324,8 +310,12 @@ impl NeighbourList {
                 }
                 (counts, list)
             })
-            .collect();
+            .collect()
+    }
 
+    /// The chunks' pairs concatenated in order into the CSR rows, the chunk
+    /// bounds, and per-pair slots and dissipation cleared.
+    fn assemble(&mut self, chunks: &[(Vec<u32>, Vec<PairEntry>)]) {
         self.start.clear();
         self.start.push(0);
         self.pairs.clear();
@@ -333,7 +323,7 @@ impl NeighbourList {
         self.chunk_pairs.clear();
         self.chunk_particles.push(0);
         self.chunk_pairs.push(0);
-        for (counts, list) in &chunks {
+        for (counts, list) in chunks {
             for &k in counts {
                 let last = *self.start.last().unwrap_or(&0);
                 self.start.push(last + k);
@@ -347,8 +337,10 @@ impl NeighbourList {
         self.slots.resize(np, PairSlot::default());
         self.dissipated.clear();
         self.dissipated.resize(np, 0.0);
+    }
 
-        // Transposed list of the pairs that cross chunks, ascending per particle.
+    /// Transposed list of the pairs that cross chunks, ascending per particle.
+    fn transpose_crossing(&mut self, n: usize) {
         let chunk_end = |i: usize| self.chunk_particles[i / CHUNK + 1];
         self.incoming_start.clear();
         self.incoming_start.resize(n + 1, 0);
@@ -374,28 +366,34 @@ impl NeighbourList {
                 }
             }
         }
+    }
 
+    /// Tangential spring history per pair (when friction is on), with the
+    /// elongations `carried` over from the previous list.
+    fn carry_in_history(
+        &mut self,
+        particles: &ParticleSet,
+        carried: &[((u32, u32), Vec3)],
+        with_history: bool,
+    ) {
         self.history.clear();
-        if with_history {
-            self.history.resize(np, Vec3::zeros());
-            if !carried.is_empty() {
-                let ids = &particles.id;
-                let start = &self.start;
-                let pairs = &self.pairs;
-                for i in 0..n {
-                    for p in start[i] as usize..start[i + 1] as usize {
-                        let (a, b) = (ids[i], ids[pairs[p].j as usize]);
-                        let (key, sign) = if a < b { ((a, b), 1.0) } else { ((b, a), -1.0) };
-                        if let Ok(k) = carried.binary_search_by(|(c, _)| c.cmp(&key)) {
-                            self.history[p] = carried[k].1 * sign;
-                        }
-                    }
+        if !with_history {
+            return;
+        }
+        self.history.resize(self.pairs.len(), Vec3::zeros());
+        if carried.is_empty() {
+            return;
+        }
+        let ids = &particles.id;
+        for i in 0..particles.len() {
+            for p in self.start[i] as usize..self.start[i + 1] as usize {
+                let (a, b) = (ids[i], ids[self.pairs[p].j as usize]);
+                let (key, sign) = if a < b { ((a, b), 1.0) } else { ((b, a), -1.0) };
+                if let Ok(k) = carried.binary_search_by(|(c, _)| c.cmp(&key)) {
+                    self.history[p] = carried[k].1 * sign;
                 }
             }
         }
-        self.reference.clear();
-        self.reference.extend_from_slice(&particles.position);
-        self.builds += 1;
     }
 
     /// Tangential elongations of the touching pairs, keyed by (id_a < id_b),
