@@ -1,4 +1,4 @@
-//! `[cutting]`: what the cutting outputs (src/cutting.rs) are about.
+//! `[cutting]`: what the cutting outputs (src/probes/cutting.rs) are about.
 
 /// The tool, the workpiece and its base, and the fibre laws of a cutting scene.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,5 +1,5 @@
 //! `[damage]`: which joints to count by depth below a solid's surface (the
-//! broken-joint profile of the paper's Fig. 3; the counting is in `src/damage.rs`).
+//! broken-joint profile of the paper's Fig. 3; the counting is in `src/probes/damage.rs`).
 
 /// Default number of depth bins.
 pub(crate) const DEFAULT_BINS: usize = 40;

@@ -81,7 +81,7 @@ pub struct Scene {
     pub coupling: Option<CouplingSettings>,
     /// `[damage]`: the broken-joint profile to record, if asked.
     pub damage: Option<DamageSettings>,
-    /// `[cutting]`: the cutting outputs (src/cutting.rs), if asked.
+    /// `[cutting]`: the cutting outputs (src/probes/cutting.rs), if asked.
     pub cutting: Option<CuttingSettings>,
     /// `[study]`: the results `grit study` compares (the defaults without it).
     pub study: Vec<StudyResult>,
