@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 /// Half kick of the free particles: v += Δt/2 (F/m + g), ω += Δt/2 T/I.
 pub fn kick_free(particles: &mut ParticleSet, gravity: &Vec3, half_dt: f64) {
-    kick_pass(particles, gravity, half_dt, None);
+    kick_pass::<false>(particles, gravity, half_dt, (0.0, &[], 0.0));
 }
 
 /// First half kick of the free particles fused with the drift of every
@@ -26,7 +26,7 @@ pub fn kick_and_drift(
     reference: &[Vec3],
     limit2: f64,
 ) -> DriftCheck {
-    kick_pass(particles, gravity, 0.5 * dt, Some((dt, reference, limit2)))
+    kick_pass::<true>(particles, gravity, 0.5 * dt, (dt, reference, limit2))
 }
 
 /// What the drift found.
@@ -38,13 +38,14 @@ pub struct DriftCheck {
     pub non_finite: bool,
 }
 
-/// One pass over the particles: a half kick, and the drift with the
-/// displacement check when `drift` = (Δt, reference positions, limit²) is given.
-fn kick_pass(
+/// One pass over the particles: a half kick, and with `DRIFT` the drift with
+/// the displacement check, `drift` = (Δt, reference positions, limit²). A
+/// const parameter, so that each pass is compiled without the other's branch.
+fn kick_pass<const DRIFT: bool>(
     particles: &mut ParticleSet,
     gravity: &Vec3,
     half_dt: f64,
-    drift: Option<(f64, &[Vec3], f64)>,
+    drift: (f64, &[Vec3], f64),
 ) -> DriftCheck {
     let ParticleSet {
         position,
@@ -57,7 +58,8 @@ fn kick_pass(
         free,
         ..
     } = particles;
-    let fresh = drift.is_some_and(|(_, reference, _)| reference.len() != position.len());
+    let (dt, reference, limit2) = drift;
+    let fresh = DRIFT && reference.len() != position.len();
     let (force, torque, inv_mass, inv_inertia, free) =
         (&*force, &*torque, &*inv_mass, &*inv_inertia, &*free);
     // fixed chunks with a plain loop inside: the same arithmetic per particle
@@ -84,7 +86,7 @@ fn kick_pass(
                     *v += (f * *im + gravity) * half_dt;
                     *w += t * (*ii * half_dt);
                 }
-                if let Some((dt, reference, limit2)) = drift {
+                if DRIFT {
                     *x += *v * dt;
                     let finite = x.iter().all(|c| c.is_finite());
                     check.beyond |=
