@@ -55,6 +55,13 @@ impl<T: Copy> PerParticle<T> {
     }
 }
 
+/// The value given for all particles, if any.
+impl<T> From<Option<Loc<T>>> for PerParticle<T> {
+    fn from(one: Option<Loc<T>>) -> Self {
+        one.map_or(PerParticle::None, PerParticle::One)
+    }
+}
+
 /// Material, group and solid of the particles of a block.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Ids {
@@ -162,6 +169,22 @@ pub(crate) fn ids(
     })
 }
 
+/// [`ids`] of the keys `material`, `group` and `solid` of the block table
+/// `$t` (the tables of `[[particles]]`, `[[lattice]]`, `[[packing]]` and
+/// `[[polygon]]` share these keys but no type).
+macro_rules! block_ids {
+    ($sec:expr, $t:expr, $names:expr) => {
+        $crate::scene::resolve::blocks::ids(
+            &$sec,
+            $sec.get(field!($t, material)),
+            $sec.get(field!($t, group)),
+            $sec.get(field!($t, solid)),
+            $names,
+        )
+    };
+}
+pub(crate) use block_ids;
+
 /// `single` xor `list` (both → refused at the list's line).
 fn one_or_each<T>(
     sec: &Section,
@@ -185,14 +208,7 @@ pub(crate) fn particles<'p>(
     (mut sec, t, offset): Entry<'p, file::Particles>,
     names: &Names,
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let material = sec.get(field!(t, material));
-    let ids = ids(
-        &sec,
-        material,
-        sec.get(field!(t, group)),
-        sec.get(field!(t, solid)),
-        names,
-    )?;
+    let ids = block_ids!(sec, t, names)?;
     let positions = sec.req("positions", sec.list(field!(t, positions)))?;
     sec.record(&positions);
     let n = positions.v.len();
@@ -274,14 +290,7 @@ pub(crate) fn lattice<'p>(
     (sec, t, offset): Entry<'p, file::Lattice>,
     names: &Names,
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let material = sec.get(field!(t, material));
-    let ids = ids(
-        &sec,
-        material,
-        sec.get(field!(t, group)),
-        sec.get(field!(t, solid)),
-        names,
-    )?;
+    let ids = block_ids!(sec, t, names)?;
     let kind = sec.need(field!(t, kind))?;
     let lattice = match kind.v.value {
         LatticeName::Square => LatticeKind::Square,
@@ -329,12 +338,8 @@ pub(crate) fn lattice<'p>(
         kind: BlockKind::Lattice,
         offset,
         ids,
-        velocities: sec
-            .get(field!(t, velocity))
-            .map_or(PerParticle::None, PerParticle::One),
-        angular_velocities: sec
-            .get(field!(t, angular_velocity))
-            .map_or(PerParticle::None, PerParticle::One),
+        velocities: sec.get(field!(t, velocity)).into(),
+        angular_velocities: sec.get(field!(t, angular_velocity)).into(),
         body: Body::Lattice {
             kind,
             lattice,
@@ -412,14 +417,7 @@ pub(crate) fn packing<'p>(
     names: &Names,
     two_d: bool,
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let material = sec.get(field!(t, material));
-    let ids = ids(
-        &sec,
-        material,
-        sec.get(field!(t, group)),
-        sec.get(field!(t, solid)),
-        names,
-    )?;
+    let ids = block_ids!(sec, t, names)?;
     let lower = sec.need(field!(t, lower))?;
     let upper = sec.need(field!(t, upper))?;
     let radius = radius_law(&sec, t)?;
@@ -463,12 +461,8 @@ pub(crate) fn packing<'p>(
         kind: BlockKind::Packing,
         offset,
         ids,
-        velocities: sec
-            .get(field!(t, velocity))
-            .map_or(PerParticle::None, PerParticle::One),
-        angular_velocities: sec
-            .get(field!(t, angular_velocity))
-            .map_or(PerParticle::None, PerParticle::One),
+        velocities: sec.get(field!(t, velocity)).into(),
+        angular_velocities: sec.get(field!(t, angular_velocity)).into(),
         body: Body::Packing {
             plan,
             lower,

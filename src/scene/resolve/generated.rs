@@ -11,7 +11,7 @@ use crate::scene::parse::values::Choice;
 use crate::scene::parse::{Loc, Section, field};
 use crate::scene::source::BlockKind;
 
-use super::blocks::{BlockPlan, Body, Entry, Ids, PerParticle, ids};
+use super::blocks::{BlockPlan, Body, Entry, Ids, PerParticle, block_ids, ids};
 use super::materials::positive;
 use super::names::{Names, resolve};
 
@@ -87,9 +87,7 @@ pub(crate) fn clusters<'p>(
         kind: BlockKind::Clusters,
         offset,
         ids,
-        velocities: sec
-            .get(field!(t, velocity))
-            .map_or(PerParticle::None, PerParticle::One),
+        velocities: sec.get(field!(t, velocity)).into(),
         angular_velocities: PerParticle::None,
         body: Body::Clusters {
             spec,
@@ -216,14 +214,7 @@ pub(crate) fn polygon<'p>(
     (mut sec, t, offset): Entry<'p, file::Polygon>,
     names: &Names,
 ) -> Result<BlockPlan<'p>, SceneError> {
-    let material = sec.get(field!(t, material));
-    let ids = ids(
-        &sec,
-        material,
-        sec.get(field!(t, group)),
-        sec.get(field!(t, solid)),
-        names,
-    )?;
+    let ids = block_ids!(sec, t, names)?;
     let radius = sec.req("radius", positive(&sec, sec.get(field!(t, radius)))?)?;
     let kind = plane_lattice(sec.get(field!(t, kind)));
     let vertices = sec.req("vertices", sec.list(field!(t, vertices)))?;
