@@ -358,33 +358,18 @@ impl BondSet {
     /// Computes every intact joint's force into its slot and breaks joints
     /// that meet their rupture criterion (their force is then not applied).
     pub fn compute(&mut self, particles: &ParticleSet, shifts: &[Vec3; 27], dt: f64) {
-        let BondSet {
-            i,
-            j,
-            law,
-            grip_i,
-            grip_j,
-            rest_gap,
-            constant,
-            shift,
-            intact,
-            slots,
-            laws,
-            thermal,
-            ..
-        } = self;
-        laws.visit(JointLoop {
-            i,
-            j,
-            law,
-            grip_i,
-            grip_j,
-            rest_gap,
-            constant,
-            shift,
-            intact,
-            slots,
-            softening: thermal.as_ref().map(|t| &t.softening[..]),
+        self.laws.visit(JointLoop {
+            i: &self.i,
+            j: &self.j,
+            law: &self.law,
+            grip_i: &self.grip_i,
+            grip_j: &self.grip_j,
+            rest_gap: &self.rest_gap,
+            constant: &self.constant,
+            shift: &self.shift,
+            intact: &mut self.intact,
+            slots: &mut self.slots,
+            softening: self.thermal.as_ref().map(|t| &t.softening[..]),
             particles,
             shifts,
             dt,

@@ -275,11 +275,7 @@ impl LinearSolver for DirectSolver {
         x: &mut [f64],
     ) -> Result<SolveInfo, ThermalError> {
         let n = system.len();
-        let mut info = SolveInfo {
-            used: SolverUsed::Direct,
-            ..Default::default()
-        };
-        system.check(b, x)?;
+        let mut info = system.start_solve(b, x, SolverUsed::Direct)?;
         if n == 0 {
             return Ok(info);
         }

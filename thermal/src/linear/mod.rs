@@ -73,6 +73,22 @@ impl SparseSystem<'_> {
         Ok(())
     }
 
+    /// The start of every solve: `b` and `x` checked ([`Self::check`]) and
+    /// the info of a solve by `used`, to be filled in (the whole info of the
+    /// solve of an empty system).
+    pub(crate) fn start_solve(
+        &self,
+        b: &[f64],
+        x: &[f64],
+        used: SolverUsed,
+    ) -> Result<SolveInfo, ThermalError> {
+        self.check(b, x)?;
+        Ok(SolveInfo {
+            used,
+            ..Default::default()
+        })
+    }
+
     /// Checks that every pair joins two distinct unknowns. Cost O(pairs);
     /// the solvers call it once per pattern.
     pub fn check_pattern(&self) -> Result<(), ThermalError> {

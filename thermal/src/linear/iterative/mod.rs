@@ -218,11 +218,7 @@ impl LinearSolver for IterativeSolver {
         x: &mut [f64],
     ) -> Result<SolveInfo, ThermalError> {
         let n = system.len();
-        let mut info = SolveInfo {
-            used: SolverUsed::Iterative,
-            ..Default::default()
-        };
-        system.check(b, x)?;
+        let mut info = system.start_solve(b, x, SolverUsed::Iterative)?;
         if n == 0 {
             return Ok(info);
         }

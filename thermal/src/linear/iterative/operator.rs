@@ -10,23 +10,38 @@ use rayon::prelude::*;
 /// Rows per parallel task of the product.
 pub(super) const ROW_CHUNK: usize = 4096;
 
+/// Off-diagonal entries in CSR: those of row i are `val[row_ptr[i]..row_ptr[i + 1]]`,
+/// in the columns `col[..]` (f64 in the operator, f32 in the Chebyshev matrix Â).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct CsrRows<'a, V> {
+    pub(super) row_ptr: &'a [usize],
+    pub(super) col: &'a [u32],
+    pub(super) val: &'a [V],
+}
+
+impl<V: Copy + Into<f64>> CsrRows<'_, V> {
+    /// s + Σ_j a_ij x_j over the entries of row i, added in storage order.
+    #[inline]
+    pub(super) fn dot(&self, i: usize, s: f64, x: impl Fn(usize) -> f64) -> f64 {
+        let (lo, hi) = (self.row_ptr[i], self.row_ptr[i + 1]);
+        let mut s = s;
+        for (&v, &j) in self.val[lo..hi].iter().zip(&self.col[lo..hi]) {
+            s += v.into() * x(j as usize);
+        }
+        s
+    }
+}
+
 /// A · x with A = diag + the off-diagonal CSR entries.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Operator<'a> {
-    pub(super) row_ptr: &'a [usize],
-    pub(super) col: &'a [u32],
-    pub(super) val: &'a [f64],
+    pub(super) off: CsrRows<'a, f64>,
     pub(super) diag: &'a [f64],
 }
 
 impl Operator<'_> {
     pub(super) fn row(&self, i: usize, x: impl Fn(usize) -> f64) -> f64 {
-        let (lo, hi) = (self.row_ptr[i], self.row_ptr[i + 1]);
-        let mut s = self.diag[i] * x(i);
-        for (v, &j) in self.val[lo..hi].iter().zip(&self.col[lo..hi]) {
-            s += v * x(j as usize);
-        }
-        s
+        self.off.dot(i, self.diag[i] * x(i), x)
     }
 
     pub(super) fn product(&self, x: &[f64], y: &mut [f64]) {

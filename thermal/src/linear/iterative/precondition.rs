@@ -2,7 +2,7 @@
 //! Jacobi (z = D⁻¹ r) and the Chebyshev polynomial of the module docs of
 //! [`super`].
 
-use super::operator::for_rows;
+use super::operator::{CsrRows, for_rows};
 use faer::dyn_stack::{MemStack, StackReq};
 use faer::matrix_free::{LinOp, Precond};
 use faer::reborrow::ReborrowMut;
@@ -75,9 +75,7 @@ impl ChebyshevCoefficients {
 /// most 2⁻²⁴ ρ, inside the interval's margin).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct ScaledMatrix<'a> {
-    pub(super) row_ptr: &'a [usize],
-    pub(super) col: &'a [u32],
-    pub(super) val: &'a [f32],
+    pub(super) off: CsrRows<'a, f32>,
     /// s_i = a_ii^{-½}.
     pub(super) scale: &'a [f64],
 }
@@ -85,12 +83,7 @@ pub(super) struct ScaledMatrix<'a> {
 impl ScaledMatrix<'_> {
     /// Σ_j â_ij w_j over the off-diagonal entries of row i.
     fn off_row(&self, i: usize, w: &[f64]) -> f64 {
-        let (lo, hi) = (self.row_ptr[i], self.row_ptr[i + 1]);
-        let mut s = 0.0;
-        for (&v, &j) in self.val[lo..hi].iter().zip(&self.col[lo..hi]) {
-            s += f64::from(v) * w[j as usize];
-        }
-        s
+        self.off.dot(i, 0.0, |j| w[j])
     }
 }
 

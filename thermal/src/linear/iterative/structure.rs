@@ -1,7 +1,7 @@
 //! The CSR structure of the operator and of the Chebyshev matrix Â, built
 //! once per pattern; each step refills only the values.
 
-use super::operator::{Operator, ROW_CHUNK, for_rows, row_chunks};
+use super::operator::{CsrRows, Operator, ROW_CHUNK, for_rows, row_chunks};
 use super::precondition::{CgPrecond, ChebyshevCoefficients, ScaledMatrix};
 use crate::linear::SparseSystem;
 use crate::setup::Preconditioner;
@@ -29,10 +29,17 @@ pub(super) struct Structure {
 impl Structure {
     pub(super) fn operator<'a>(&'a self, diag: &'a [f64]) -> Operator<'a> {
         Operator {
+            off: self.off(&self.val),
+            diag,
+        }
+    }
+
+    /// The off-diagonal `val`ues (of the operator or of Â) on the CSR pattern.
+    fn off<'a, V>(&'a self, val: &'a [V]) -> CsrRows<'a, V> {
+        CsrRows {
             row_ptr: &self.row_ptr,
             col: &self.col,
-            val: &self.val,
-            diag,
+            val,
         }
     }
 
@@ -43,9 +50,7 @@ impl Structure {
             },
             Preconditioner::Chebyshev { .. } => CgPrecond::Chebyshev {
                 matrix: ScaledMatrix {
-                    row_ptr: &self.row_ptr,
-                    col: &self.col,
-                    val: &self.scaled_val,
+                    off: self.off(&self.scaled_val),
                     scale: &self.scale,
                 },
                 coefficients: &self.chebyshev,
