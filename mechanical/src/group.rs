@@ -16,6 +16,9 @@ pub trait Driver: Send + Sync + Debug {
     fn feels_gravity(&self) -> bool {
         false
     }
+    /// Stops the group along the directions the driver leaves free (dynamic
+    /// relaxation, `MechanicalSolver::arrest`); imposed components stay.
+    fn arrest(&self, _velocity: &mut Vec3) {}
 }
 
 /// Held in place (fixed particles).
@@ -55,6 +58,9 @@ impl Driver for ImposedForce {
     }
     fn feels_gravity(&self) -> bool {
         true
+    }
+    fn arrest(&self, velocity: &mut Vec3) {
+        velocity[self.axis] = 0.0;
     }
 }
 

@@ -8,13 +8,15 @@
 //! Files, by responsibility: `pipeline.rs` (the solver, its step and what it
 //! reports), `build.rs` (set-up from a [`crate::MechanicalSetup`]: particles,
 //! critical step, joints), `state.rs` (save and restore), `conduction.rs` (the
-//! conduction pair list), `temperatures.rs` (what temperatures do), `parts.rs`
+//! conduction pair list), `temperatures.rs` (what temperatures do), `relax.rs` (dynamic
+//! relaxation for quasi-static tests), `parts.rs`
 //! (the solver's own bookkeeping types).
 
 mod build;
 mod conduction;
 mod parts;
 mod pipeline;
+mod relax;
 mod state;
 mod temperatures;
 #[cfg(test)]

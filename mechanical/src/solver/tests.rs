@@ -78,3 +78,72 @@ fn the_pair_order_is_kept_between_rebuilds_and_gives_the_same_list() {
     let a = (0.5 * (2.0 - d.norm())).sqrt();
     assert!((cached.radius[0] - a).abs() < 1e-15);
 }
+
+#[test]
+fn kinetic_damping_relaxes_a_pulled_joint_to_its_static_elongation() {
+    use crate::setup::{BondLawSpec, GroupSpec, Motion, RuptureSpec, SolidSpec};
+    // two unit spheres joined at contact, K = 1e3, no damping anywhere:
+    // sphere 0 held, sphere 1 pulled along x by F = 1 → elongation F/K
+    let mut s = spaced_spheres(2);
+    s.particles[0].position = Vec3::zeros();
+    s.particles[1].position = Vec3::new(2.0, 0.0, 0.0);
+    s.materials[0].contact = crate::setup::ContactParams {
+        stiffness: 1.0e3,
+        damping: 0.0,
+        adhesion: 0.0,
+        friction: 0.0,
+        tangential_stiffness: 1.0,
+    }
+    .into();
+    s.groups.push(GroupSpec {
+        name: "held".into(),
+        motion: Motion::Fixed,
+    });
+    s.groups.push(GroupSpec {
+        name: "pulled".into(),
+        motion: Motion::Force {
+            axis: 0,
+            force: 1.0,
+            velocity: Vec3::zeros(),
+        },
+    });
+    for (k, p) in s.particles.iter_mut().enumerate() {
+        p.group = k + 1;
+        p.solid = Some(0);
+    }
+    s.solids.push(SolidSpec {
+        name: "rod".into(),
+        bond: BondLawSpec {
+            stiffness: 1.0e3,
+            tangential_stiffness: 1.0e3,
+            damping: 0.0,
+            rupture: RuptureSpec::Unbreakable,
+        }
+        .into(),
+        tolerance: 0.05,
+        pair_laws: vec![],
+    });
+    let gap = |m: &MechanicalSolver| {
+        let id = m.index_of_id();
+        let p = m.particles();
+        (p.position[id[1] as usize] - p.position[id[0] as usize]).x - 2.0
+    };
+    let mut m = MechanicalSolver::new(&s).unwrap();
+    let mut last = 0.0;
+    let mut arrests = 0;
+    for _ in 0..20_000 {
+        m.step();
+        let e = m.kinetic_energy();
+        if e < last {
+            m.arrest();
+            arrests += 1;
+            last = 0.0;
+        } else {
+            last = e;
+        }
+    }
+    // undamped, the pulled sphere would oscillate between 0 and 2 F/K
+    assert!(arrests > 2, "{arrests} arrests");
+    assert!((gap(&m) - 1.0e-3).abs() < 1.0e-9, "gap {:e}", gap(&m));
+    assert!(m.kinetic_energy() < 1e-20, "{:e}", m.kinetic_energy());
+}
