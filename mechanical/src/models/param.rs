@@ -20,6 +20,8 @@ pub enum Limit {
     Restitution,
     /// A Poisson ratio ν in (−1, 0.5].
     PoissonRatio,
+    /// A flag: `true` (1) or `false` (0); a scene gives it as a boolean.
+    Flag,
 }
 
 impl Limit {
@@ -30,6 +32,7 @@ impl Limit {
             Limit::DampingRatio => (0.0..1.0).contains(&v),
             Limit::Restitution => v > 0.0 && v <= 1.0,
             Limit::PoissonRatio => v > -1.0 && v <= 0.5,
+            Limit::Flag => v == 0.0 || v == 1.0,
         }
     }
 
@@ -41,6 +44,7 @@ impl Limit {
             Limit::DampingRatio => "α must be in [0, 1)",
             Limit::Restitution => "e must be in (0, 1]",
             Limit::PoissonRatio => "ν must be in (−1, 0.5]",
+            Limit::Flag => "must be true or false",
         }
     }
 
@@ -52,6 +56,7 @@ impl Limit {
             Limit::DampingRatio => format!("damping ratio α must be in [0, 1), got {v}"),
             Limit::Restitution => format!("restitution e must be in (0, 1], got {v}"),
             Limit::PoissonRatio => format!("Poisson ratio ν must be in (−1, 0.5], got {v}"),
+            Limit::Flag => format!("must be true (1) or false (0), got {v}"),
         }
     }
 }
@@ -83,6 +88,27 @@ impl Param {
             fallback,
         }
     }
+}
+
+/// A flag's value: 1 for `true`, 0 for `false`.
+pub fn flag(b: bool) -> f64 {
+    if b { 1.0 } else { 0.0 }
+}
+
+/// A rule across a model's parameters that the given values break (e.g. "exactly
+/// one rupture law"), as a scene loader places it: each value is already within
+/// its limit and every required one is given.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RuleError {
+    /// `key` is needed by the keys given (at the table).
+    #[error("{key}: required key is missing")]
+    Missing { key: &'static str },
+    /// The table as a whole breaks the rule; reported under `key`, at the table.
+    #[error("{key}: {message}")]
+    Table { key: &'static str, message: String },
+    /// The given key `key` breaks the rule, at its own line.
+    #[error("{key}: {message}")]
+    Key { key: &'static str, message: String },
 }
 
 /// Checks `values` (in the order of `params`; `None`: not given) against the

@@ -13,8 +13,7 @@
 //! damping coefficient 2α√(K M_ij), at the set-up stiffness.
 
 use super::{BondLaw, BondSpec, JointForce, JointKinematics};
-use crate::error::SetupError;
-use crate::models::param::Limit;
+use crate::models::param::{self, Fallback, Limit, Param, RuleError};
 use crate::models::spring::{Spring, SpringKind};
 
 /// When a solid joint breaks (only ever in traction).
@@ -73,39 +72,109 @@ pub struct BondLawSpec {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct LinearJoint;
 
-fn check(prefix: &str, key: &str, limit: Limit, v: f64) -> Result<(), SetupError> {
-    if limit.holds(v) {
-        Ok(())
-    } else {
-        Err(SetupError::invalid(
-            format!("{prefix}.{key}"),
-            limit.message(v),
-        ))
-    }
-}
+/// The three rupture choices, as the refusals state them.
+const CHOICES: &str =
+    "give exactly one of yield_force, normal_rupture + tangential_rupture, or unbreakable = true";
+
+/// Positions in [`LinearJoint::PARAMS`].
+const STIFFNESS: usize = 0;
+const TANGENTIAL_STIFFNESS: usize = 1;
+const DAMPING: usize = 2;
+const YIELD_FORCE: usize = 3;
+const NORMAL_RUPTURE: usize = 4;
+const TANGENTIAL_RUPTURE: usize = 5;
+const UNBREAKABLE: usize = 6;
+
+const RUPTURE: Fallback = Fallback::Unset("exactly one rupture law");
 
 impl BondLaw for LinearJoint {
     type Params = BondLawSpec;
 
-    fn validate(b: &BondLawSpec, prefix: &str) -> Result<(), SetupError> {
-        check(prefix, "stiffness", Limit::Positive, b.stiffness)?;
-        check(
-            prefix,
-            "tangential_stiffness",
-            Limit::Positive,
-            b.tangential_stiffness,
-        )?;
-        check(prefix, "damping", Limit::DampingRatio, b.damping)?;
-        match b.rupture {
-            RuptureSpec::Unbreakable => Ok(()),
-            RuptureSpec::Equivalent { yield_force } => {
-                check(prefix, "yield_force", Limit::Positive, yield_force)
-            }
-            RuptureSpec::Separate { normal, tangential } => {
-                check(prefix, "normal_rupture", Limit::Positive, normal)?;
-                check(prefix, "tangential_rupture", Limit::Positive, tangential)
-            }
+    const PARAMS: &'static [Param] = &[
+        Param::new("stiffness", Limit::Positive, Fallback::Required),
+        Param::new("tangential_stiffness", Limit::Positive, Fallback::Required),
+        Param::new("damping", Limit::DampingRatio, Fallback::Value(0.0)),
+        Param::new("yield_force", Limit::Positive, RUPTURE),
+        Param::new("normal_rupture", Limit::Positive, RUPTURE),
+        Param::new("tangential_rupture", Limit::Positive, RUPTURE),
+        Param::new("unbreakable", Limit::Flag, Fallback::Value(0.0)),
+    ];
+
+    /// Stiffnesses, damping and exactly one rupture law: `yield_force` (eq. 6),
+    /// or `normal_rupture` + `tangential_rupture`, or `unbreakable = true`.
+    fn params(values: &[Option<f64>]) -> Result<BondLawSpec, RuleError> {
+        let value = |k| param::value(Self::PARAMS, values, k);
+        let given = |k: usize| values.get(k).copied().flatten();
+        let (yield_force, normal, tangential) = (
+            given(YIELD_FORCE),
+            given(NORMAL_RUPTURE),
+            given(TANGENTIAL_RUPTURE),
+        );
+        let unbreakable = value(UNBREAKABLE) == Some(1.0);
+        // the rupture choices given, in the order CHOICES lists them
+        let mut chosen: Vec<&'static str> = Vec::new();
+        if yield_force.is_some() {
+            chosen.push("yield_force");
         }
+        if normal.is_some() {
+            chosen.push("normal_rupture");
+        } else if tangential.is_some() {
+            chosen.push("tangential_rupture");
+        }
+        if unbreakable {
+            chosen.push("unbreakable");
+        }
+        let rupture = match (chosen.as_slice(), yield_force, normal, tangential) {
+            ([], ..) => {
+                return Err(RuleError::Table {
+                    key: "yield_force",
+                    message: format!("no rupture law: {CHOICES}"),
+                });
+            }
+            ([_], Some(yield_force), ..) => RuptureSpec::Equivalent { yield_force },
+            ([_], ..) if unbreakable => RuptureSpec::Unbreakable,
+            ([_], _, Some(normal), Some(tangential)) => {
+                RuptureSpec::Separate { normal, tangential }
+            }
+            ([_], _, None, _) => return Err(RuleError::Missing { key: "normal_rupture" }),
+            ([_], ..) => {
+                return Err(RuleError::Missing {
+                    key: "tangential_rupture",
+                });
+            }
+            ([first, second, ..], ..) => {
+                return Err(RuleError::Key {
+                    key: second,
+                    message: format!("{second} and {first} are both given: {CHOICES}"),
+                });
+            }
+        };
+        let required = |k| value(k).expect("a required value is given");
+        Ok(BondLawSpec {
+            stiffness: required(STIFFNESS),
+            tangential_stiffness: required(TANGENTIAL_STIFFNESS),
+            damping: required(DAMPING),
+            rupture,
+        })
+    }
+
+    fn values(b: &BondLawSpec) -> Vec<Option<f64>> {
+        let (yield_force, normal, tangential, unbreakable) = match b.rupture {
+            RuptureSpec::Unbreakable => (None, None, None, Some(param::flag(true))),
+            RuptureSpec::Equivalent { yield_force } => (Some(yield_force), None, None, None),
+            RuptureSpec::Separate { normal, tangential } => {
+                (None, Some(normal), Some(tangential), None)
+            }
+        };
+        vec![
+            Some(b.stiffness),
+            Some(b.tangential_stiffness),
+            Some(b.damping),
+            yield_force,
+            normal,
+            tangential,
+            unbreakable,
+        ]
     }
 
     /// 2 α √(K M_ij).
@@ -219,5 +288,64 @@ mod tests {
             .validate("solid[1].law[0].bond")
             .unwrap_err();
         assert_eq!(e.key(), "solid[1].law[0].bond.damping");
+    }
+
+    #[test]
+    fn the_scene_keys_give_exactly_one_rupture_law() {
+        let v = |y: Option<f64>, n: Option<f64>, t: Option<f64>, u: Option<f64>| {
+            vec![Some(100.0), Some(40.0), None, y, n, t, u]
+        };
+        let spec = BondSpec::from_values("linear", &v(Some(2.0), None, None, None))
+            .unwrap()
+            .unwrap();
+        let expected = BondLawSpec {
+            stiffness: 100.0,
+            tangential_stiffness: 40.0,
+            damping: 0.0,
+            rupture: RuptureSpec::Equivalent { yield_force: 2.0 },
+        };
+        assert_eq!(spec, BondSpec::Linear(expected));
+        // the values of a spec read back to the same spec
+        let back = LinearJoint::params(&LinearJoint::values(&expected)).unwrap();
+        assert_eq!(back, expected);
+        let law = |vals: Vec<Option<f64>>| LinearJoint::params(&vals);
+        assert_eq!(
+            law(v(None, None, None, Some(1.0))).unwrap().rupture,
+            RuptureSpec::Unbreakable
+        );
+        assert_eq!(
+            law(v(None, Some(1.0), Some(0.5), None)).unwrap().rupture,
+            RuptureSpec::Separate {
+                normal: 1.0,
+                tangential: 0.5
+            }
+        );
+        // unbreakable = false is no rupture law
+        let e = law(v(None, None, None, Some(0.0))).unwrap_err();
+        assert!(
+            matches!(&e, RuleError::Table { key: "yield_force", message } if message.starts_with("no rupture law: give exactly one of")),
+            "{e}"
+        );
+        assert_eq!(
+            law(v(None, Some(1.0), None, None)).unwrap_err(),
+            RuleError::Missing {
+                key: "tangential_rupture"
+            }
+        );
+        assert_eq!(
+            law(v(None, None, Some(1.0), None)).unwrap_err(),
+            RuleError::Missing {
+                key: "normal_rupture"
+            }
+        );
+        let e = law(v(Some(1.0), None, Some(1.0), Some(1.0))).unwrap_err();
+        assert!(
+            matches!(&e, RuleError::Key { key: "tangential_rupture", message } if message.starts_with("tangential_rupture and yield_force are both given")),
+            "{e}"
+        );
+        // a required value missing, an unknown keyword
+        assert!(BondSpec::from_values("linear", &[None; 7]).is_none());
+        assert!(BondSpec::from_values("plastic", &v(Some(2.0), None, None, None)).is_none());
+        assert_eq!(super::super::flag_keys(), ["unbreakable"]);
     }
 }

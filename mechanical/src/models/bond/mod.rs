@@ -1,15 +1,18 @@
 //! Bond laws: the force of a solid joint between two grip points, and when it
 //! breaks.
 //!
-//! A law is a type implementing [`BondLaw`]: its parameters with their
-//! validation, the one constant it keeps per joint (set at set-up from the
+//! A law is a type implementing [`BondLaw`]: its parameters (scene keys,
+//! limits, defaults: [`Param`]) with the rule across them that its own
+//! parameter type needs (the linear law's "exactly one rupture law"), the one constant it keeps per joint (set at set-up from the
 //! joint's equivalent mass), its normal and tangential forces from the joint's
 //! elongation (given by `bond::BondSet::compute`, which owns the grip
 //! geometry), its damping and stored energy for the ledger, its rupture
 //! criterion, and its springs for the critical step. The thermal softening
 //! factor s multiplies the law's stiffnesses and rupture forces.
 //!
-//! Laws are registered by keyword in the one table at the end of this file. A
+//! Laws are registered by keyword in the one table at the end of this file; a
+//! scene picks one with `joint_model = "keyword"` in its `[[solid]]` (default
+//! [`DEFAULT_BOND_LAW`]) and reads the law's keys by its [`BondLaw::PARAMS`]. A
 //! scene has one bond law for all its solids and pair laws; the joint loop is
 //! generic over it ([`BondLaws::visit`] dispatches once per loop).
 
@@ -19,6 +22,7 @@ pub mod linear;
 
 use crate::Vec3;
 use crate::error::SetupError;
+use crate::models::param::{self, Limit, Param, RuleError};
 use crate::models::spring::Spring;
 pub use linear::RuptureSpec;
 
@@ -53,10 +57,26 @@ pub struct JointForce {
 
 /// A solid-joint law.
 pub trait BondLaw: 'static {
+    /// Parameters of a joint law, in the order of [`Self::PARAMS`].
     type Params: Copy + std::fmt::Debug + PartialEq + Send + Sync;
 
-    /// Checks the parameters; keys `{prefix}.{key}` (e.g. `solid[0].bond.stiffness`).
-    fn validate(p: &Self::Params, prefix: &str) -> Result<(), SetupError>;
+    /// The scene keys of a `[[solid]]` or `[[solid.law]]` of this law (besides
+    /// `name`, `tolerance`, `materials`, `joint_model`).
+    const PARAMS: &'static [Param];
+
+    /// From values read by [`Self::PARAMS`] (`None`: not given), each within
+    /// its limit and every required one given (see [`param::complete`]);
+    /// refuses values that break a rule across the keys.
+    fn params(values: &[Option<f64>]) -> Result<Self::Params, RuleError>;
+
+    /// The values of `p`, in the order of [`Self::PARAMS`].
+    fn values(p: &Self::Params) -> Vec<Option<f64>>;
+
+    /// Checks the parameters against their limits; keys `{prefix}.{key}`
+    /// (e.g. `solid[0].bond.stiffness`).
+    fn validate(p: &Self::Params, prefix: &str) -> Result<(), SetupError> {
+        param::validate(prefix, Self::PARAMS, &Self::values(p))
+    }
 
     /// The one constant kept per joint, from its equivalent mass M_ij.
     fn joint_constant(p: &Self::Params, m_eq: f64) -> f64;
@@ -74,6 +94,56 @@ pub trait BondLaw: 'static {
 pub trait BondVisitor {
     type Output;
     fn visit<B: BondLaw>(self, laws: &[B::Params]) -> Self::Output;
+}
+
+/// A bond law's keyword and scene keys, as the registry lists them.
+#[derive(Debug, Clone, Copy)]
+pub struct BondLawEntry {
+    pub keyword: &'static str,
+    pub params: &'static [Param],
+}
+
+impl BondLawEntry {
+    /// The entry of `keyword`.
+    pub fn find(keyword: &str) -> Option<&'static BondLawEntry> {
+        BOND_LAWS.iter().find(|m| m.keyword == keyword)
+    }
+
+    /// The known keywords, quoted, for a message: `"linear"`.
+    pub fn known() -> String {
+        BOND_LAWS
+            .iter()
+            .map(|m| format!("\"{}\"", m.keyword))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// The keyword of a scene that does not name its bond law.
+pub const DEFAULT_BOND_LAW: &str = "linear";
+
+/// Every scene key of a joint law, over all laws, in registry order, once
+/// each (a loader's unknown-key check).
+pub fn law_keys() -> Vec<&'static str> {
+    let mut keys: Vec<&'static str> = Vec::new();
+    for p in BOND_LAWS.iter().flat_map(|m| m.params) {
+        if !keys.contains(&p.key) {
+            keys.push(p.key);
+        }
+    }
+    keys
+}
+
+/// The keys of [`law_keys`] that are flags ([`Limit::Flag`]): a loader reads
+/// them as booleans. A key is a flag in every law that has it, or in none.
+pub fn flag_keys() -> Vec<&'static str> {
+    let flag = |key: &str| {
+        BOND_LAWS
+            .iter()
+            .flat_map(|m| m.params)
+            .any(|p| p.key == key && p.limit == Limit::Flag)
+    };
+    law_keys().into_iter().filter(|k| flag(k)).collect()
 }
 
 bond_laws! {

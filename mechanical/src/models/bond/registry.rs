@@ -18,12 +18,35 @@ macro_rules! bond_laws {
             $( $(#[$doc])* $variant(Vec<<$law as BondLaw>::Params>), )+
         }
 
-        /// The keywords of every bond law.
-        pub const BOND_LAWS: &[&str] = &[$( $keyword, )+];
+        /// Every bond law: keyword and scene keys.
+        pub const BOND_LAWS: &[BondLawEntry] = &[
+            $( BondLawEntry {
+                keyword: $keyword,
+                params: <$law as BondLaw>::PARAMS,
+            }, )+
+        ];
 
         impl BondSpec {
             pub fn keyword(&self) -> &'static str {
                 match self { $( BondSpec::$variant(_) => $keyword, )+ }
+            }
+
+            /// The joint law of bond law `keyword` from the values of its
+            /// parameters (see [`BondLaw::params`]); `None` for an unknown
+            /// keyword or a required value missing, the law's refusal for
+            /// values that break its rule. The limits are checked by
+            /// [`Self::validate`].
+            pub fn from_values(
+                keyword: &str,
+                values: &[Option<f64>],
+            ) -> Option<Result<BondSpec, RuleError>> {
+                $( if keyword == $keyword {
+                    let params = <$law as BondLaw>::PARAMS;
+                    return param::complete(params, values).then(|| {
+                        <$law as BondLaw>::params(values).map(BondSpec::$variant)
+                    });
+                } )+
+                None
             }
 
             /// The law's rupture criterion.
