@@ -45,6 +45,8 @@ mod abrasion_tests;
 #[cfg(test)]
 mod cutting_tests;
 #[cfg(test)]
+mod joint_tests;
+#[cfg(test)]
 mod parse_tests;
 #[cfg(test)]
 mod tests;

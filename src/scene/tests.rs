@@ -245,7 +245,7 @@ fn every_key_is_documented() {
     use super::parse::keys;
     use super::parse::model::ModelTable;
     let doc = include_str!("../../docs/scenes.md");
-    let tables: [(&str, &[&str]); 21] = [
+    let tables: [(&str, &[&str]); 22] = [
         ("top", keys::<SceneFile>()),
         ("units", keys::<Units>()),
         ("domain", keys::<Domain>()),
@@ -257,7 +257,8 @@ fn every_key_is_documented() {
         ("material", MaterialKeys::all_keys()),
         ("interaction", InteractionKeys::all_keys()),
         ("group", keys::<Group>()),
-        ("solid", keys::<Solid>()),
+        ("solid", SolidKeys::all_keys()),
+        ("solid.law", SolidLawKeys::all_keys()),
         ("lattice", keys::<Lattice>()),
         ("packing", keys::<Packing>()),
         ("thermal", keys::<Thermal>()),

@@ -5,7 +5,7 @@
 
 use std::sync::LazyLock;
 
-use grit_mechanical::models::contact;
+use grit_mechanical::models::{bond, contact};
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -13,7 +13,7 @@ use super::choices::{Axis, LatticeName, MethodName, MotionKind, OrientationName,
 use super::fields::fields;
 use super::file_thermal::{Coupling, Thermal};
 use super::model::{ModelTable, WithModel};
-use super::values::{Choice, Count3, Flag, Int, List, Num, Str, Table, Tables, Triple};
+use super::values::{Choice, Count3, Int, List, Num, Str, Table, Tables, Triple};
 
 type V<T> = Option<Spanned<T>>;
 
@@ -137,10 +137,11 @@ pub(crate) struct InteractionKeys {
     pub materials: V<List<Str>>,
 }
 
-/// The [`ModelTable`] of `$t`, taking the contact-model keys that `$keys`
-/// (of `grit_mechanical::models::contact`) lists.
+/// The [`ModelTable`] of `$t`, taking the model keys that `$keys` lists and
+/// reading those that `$flags` lists as booleans; the own key `$last` (a
+/// sub-table) comes after the model keys in a hint.
 macro_rules! model_table {
-    ($($t:ty => $keys:path),*) => {$(
+    ($($t:ty => $keys:path, $flags:path $(, last = $last:literal)?);* $(;)?) => {$(
         impl ModelTable for $t {
             fn own_keys() -> &'static [&'static str] {
                 static KEYS: LazyLock<&'static [&'static str]> = LazyLock::new(fields::<$t>);
@@ -150,17 +151,34 @@ macro_rules! model_table {
                 static KEYS: LazyLock<Vec<&'static str>> = LazyLock::new($keys);
                 &KEYS
             }
+            fn flag_keys() -> &'static [&'static str] {
+                static KEYS: LazyLock<Vec<&'static str>> = LazyLock::new($flags);
+                &KEYS
+            }
             fn all_keys() -> &'static [&'static str] {
-                static KEYS: LazyLock<Vec<&'static str>> =
-                    LazyLock::new(|| [<$t>::own_keys(), <$t>::model_keys()].concat());
+                static KEYS: LazyLock<Vec<&'static str>> = LazyLock::new(|| {
+                    let last: &[&str] = &[$($last)?];
+                    let own = <$t>::own_keys().iter().filter(|k| !last.contains(k));
+                    own.chain(<$t>::model_keys())
+                        .chain(<$t>::own_keys().iter().filter(|k| last.contains(k)))
+                        .copied()
+                        .collect()
+                });
                 &KEYS
             }
         }
     )*};
 }
+
+fn no_flags() -> Vec<&'static str> {
+    Vec::new()
+}
+
 model_table!(
-    MaterialKeys => contact::material_keys,
-    InteractionKeys => contact::interaction_keys
+    MaterialKeys => contact::material_keys, no_flags;
+    InteractionKeys => contact::interaction_keys, no_flags;
+    SolidKeys => bond::law_keys, bond::flag_keys, last = "law";
+    SolidLawKeys => bond::law_keys, bond::flag_keys;
 );
 
 #[derive(Debug, Deserialize)]
@@ -173,66 +191,32 @@ pub(crate) struct Group {
     pub force: V<Num>,
 }
 
+/// A `[[solid]]`: its own keys, and its bond law's.
+pub(crate) type Solid = WithModel<SolidKeys>;
+
+/// The keys of every `[[solid]]`; `joint_model` names the bond law whose
+/// keys it takes besides (default `"linear"`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct Solid {
+pub(crate) struct SolidKeys {
     pub name: V<Str>,
     pub tolerance: V<Num>,
-    pub stiffness: V<Num>,
-    pub tangential_stiffness: V<Num>,
-    pub damping: V<Num>,
-    pub yield_force: V<Num>,
-    pub normal_rupture: V<Num>,
-    pub tangential_rupture: V<Num>,
-    pub unbreakable: V<Flag>,
+    pub joint_model: V<Str>,
     #[serde(default)]
     pub law: Tables<SolidLaw>,
 }
 
+/// A `[[solid.law]]`: its own keys, and its bond law's.
+pub(crate) type SolidLaw = WithModel<SolidLawKeys>;
+
+/// The keys of every `[[solid.law]]`; `joint_model` defaults to its solid's.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct SolidLaw {
+pub(crate) struct SolidLawKeys {
     pub name: V<Str>,
     pub materials: V<List<Str>>,
-    pub stiffness: V<Num>,
-    pub tangential_stiffness: V<Num>,
-    pub damping: V<Num>,
-    pub yield_force: V<Num>,
-    pub normal_rupture: V<Num>,
-    pub tangential_rupture: V<Num>,
-    pub unbreakable: V<Flag>,
+    pub joint_model: V<Str>,
 }
-
-/// The joint-law keys of a `[[solid]]` or a `[[solid.law]]`.
-pub(crate) struct BondKeys<'a> {
-    pub stiffness: &'a V<Num>,
-    pub tangential_stiffness: &'a V<Num>,
-    pub damping: &'a V<Num>,
-    pub yield_force: &'a V<Num>,
-    pub normal_rupture: &'a V<Num>,
-    pub tangential_rupture: &'a V<Num>,
-    pub unbreakable: &'a V<Flag>,
-}
-
-/// The joint-law keys of a table that has them.
-macro_rules! bond_keys {
-    ($($t:ty),*) => {$(
-        impl $t {
-            pub fn bond(&self) -> BondKeys<'_> {
-                BondKeys {
-                    stiffness: &self.stiffness,
-                    tangential_stiffness: &self.tangential_stiffness,
-                    damping: &self.damping,
-                    yield_force: &self.yield_force,
-                    normal_rupture: &self.normal_rupture,
-                    tangential_rupture: &self.tangential_rupture,
-                    unbreakable: &self.unbreakable,
-                }
-            }
-        }
-    )*};
-}
-bond_keys!(Solid, SolidLaw);
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -1,12 +1,15 @@
-//! Tables whose keys depend on the contact model: a `[[material]]` and an
+//! Tables whose keys depend on a model: a `[[material]]` and an
 //! `[[interaction]]` have their own typed keys (`name`, `density`,
-//! `contact_model`; `materials`) and the keys of a contact model, which the
-//! model's parameter table lists (`grit_mechanical::models::contact`, one
-//! [`grit_mechanical::models::param::Param`] per key). Those are collected
-//! here as numbers with their places, and read by the model's table in the
-//! resolve stage. A key that is neither the table's nor any model's is
-//! refused as serde refuses an unknown field (so with the same "did you
-//! mean" hint, located at the key).
+//! `contact_model`; `materials`) and the keys of a contact model, a
+//! `[[solid]]` and a `[[solid.law]]` theirs (`name`, `tolerance`,
+//! `joint_model`, `law`; `name`, `materials`, `joint_model`) and the keys of
+//! a bond law. The model's parameter table lists those
+//! (`grit_mechanical::models::{contact, bond}`, one
+//! [`grit_mechanical::models::param::Param`] per key). They are collected
+//! here as numbers with their places (a flag as 1 or 0, given as a boolean),
+//! and read by the model's table in the resolve stage. A key that is neither
+//! the table's nor any model's is refused as serde refuses an unknown field
+//! (so with the same "did you mean" hint, located at the key).
 //!
 //! Not `#[serde(flatten)]`: a flattened map is buffered by serde without the
 //! spans of its values.
@@ -14,26 +17,29 @@
 use std::fmt;
 use std::marker::PhantomData;
 
+use grit_mechanical::models::param;
 use serde::Deserialize;
 use serde::de::value::MapAccessDeserializer;
 use serde::de::{self, DeserializeSeed, Deserializer, IntoDeserializer, MapAccess, Visitor};
 use toml::Spanned;
 
 use super::Field;
-use super::values::Num;
+use super::values::{Flag, Num};
 
-/// The typed keys of a table that also takes contact-model keys.
+/// The typed keys of a table that also takes model keys.
 pub(crate) trait ModelTable: for<'de> Deserialize<'de> {
     /// The table's own keys (its fields).
     fn own_keys() -> &'static [&'static str];
-    /// The contact-model keys it takes: of every model, in registry order,
-    /// once each.
+    /// The model keys it takes: of every model, in registry order, once each.
     fn model_keys() -> &'static [&'static str];
-    /// Every key of the table: its own, then the models'.
+    /// The model keys given as booleans (flags).
+    fn flag_keys() -> &'static [&'static str];
+    /// Every key of the table, in the order a hint lists them: its own, then
+    /// the models' (then its sub-tables).
     fn all_keys() -> &'static [&'static str];
 }
 
-/// The contact-model keys of a table as given, in file order.
+/// The model keys of a table as given, in file order.
 #[derive(Debug, Default)]
 pub(crate) struct ModelKeys(pub Vec<(&'static str, Spanned<Num>)>);
 
@@ -52,7 +58,7 @@ impl ModelKeys {
     }
 }
 
-/// A table: its typed keys `C` and its contact-model keys.
+/// A table: its typed keys `C` and its model keys.
 #[derive(Debug)]
 pub(crate) struct WithModel<C> {
     pub keys: C,
@@ -104,6 +110,12 @@ impl<'de, A: MapAccess<'de>, C: ModelTable> MapAccess<'de> for Split<'_, A, C> {
             match self.map.next_key_seed(KeyOf::<C>(PhantomData))? {
                 None => return Ok(None),
                 Some(Key::Own(k)) => return seed.deserialize(k.into_deserializer()).map(Some),
+                Some(Key::Model(k)) if C::flag_keys().contains(&k) => {
+                    let v: Spanned<Flag> = self.map.next_value()?;
+                    let span = v.span();
+                    let n = Num(param::flag(v.into_inner().0));
+                    self.model.push((k, Spanned::new(span, n)));
+                }
                 Some(Key::Model(k)) => {
                     let v: Spanned<Num> = self.map.next_value()?;
                     self.model.push((k, v));

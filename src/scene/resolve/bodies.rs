@@ -1,16 +1,21 @@
 //! `[[group]]` and `[[solid]]` (with its `[[solid.law]]` entries): how
-//! particles move together, and the joints that hold them.
+//! particles move together, and the joints that hold them, each joint law
+//! read by its bond law's parameter table (`joint_model`, the registry of
+//! `grit_mechanical::models::bond`).
 
 use grit_mechanical::Vec3;
 use grit_mechanical::joint_laws::PairLawSpec;
-use grit_mechanical::setup::{BondLawSpec, GroupSpec, Motion, RuptureSpec};
+use grit_mechanical::models::bond::{BOND_LAWS, DEFAULT_BOND_LAW};
+use grit_mechanical::setup::{BondSpec, GroupSpec, Motion};
 
-use super::materials::{damping, non_negative, positive};
+use super::materials::non_negative;
+use super::models::{Kind, rule_error};
 use super::names::{material_pair, name, resolve_pair, unique};
 use crate::scene::error::{SceneError, num};
 use crate::scene::parse::choices::MotionKind;
-use crate::scene::parse::file::BondKeys;
-use crate::scene::parse::{Parsed, Section, field};
+use crate::scene::parse::file::{SolidKeys, SolidLawKeys};
+use crate::scene::parse::model::{ModelKeys, ModelTable};
+use crate::scene::parse::{Loc, Parsed, Section, field};
 
 /// Default bond tolerance, as a fraction of the smaller radius.
 pub(crate) const DEFAULT_TOLERANCE: f64 = 0.05;
@@ -118,102 +123,102 @@ fn group_motion(sec: &Section, g: &crate::scene::parse::file::Group) -> Result<M
 pub(crate) struct SolidPlan {
     pub name: String,
     pub tolerance: f64,
-    pub bond: BondLawSpec,
+    pub bond: BondSpec,
+    /// Its `joint_model`, and where the scene gives it.
+    pub model: JointModelOf,
 }
 
-/// The solids, names unique; with their sections.
+/// A table's joint model: the table as a message names it (`solid "a"`,
+/// `joint law "f"`), its keyword, and the line of its `joint_model` (the
+/// table's line when it takes the default).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct JointModelOf {
+    pub what: String,
+    pub keyword: &'static str,
+    pub line: usize,
+}
+
+/// The refusal of a table whose joint model is not the scene's (`first`,
+/// the first solid's): a scene has one bond law, as `BondLaws` holds one.
+pub(crate) fn mixed_joint_models(first: &JointModelOf, this: &JointModelOf) -> Option<String> {
+    (this.keyword != first.keyword).then(|| {
+        format!(
+            "{} has joint_model \"{}\" and {} has \"{}\": \
+             a scene has one joint model for all its solids and joint laws",
+            this.what, this.keyword, first.what, first.keyword
+        )
+    })
+}
+
+/// The bond laws, with their tables for a `[[solid]]` or a `[[solid.law]]`.
+fn joint_models() -> Kind {
+    Kind {
+        key: "joint_model",
+        noun: "joint model",
+        models: BOND_LAWS.iter().map(|m| (m.keyword, m.params)).collect(),
+    }
+}
+
+/// The joint law of a `[[solid]]` or a `[[solid.law]]` (`keys`: the bond-law
+/// keys its table takes): its `joint_model` (or `default`) and that law's
+/// keys, read by the law's table and its rule (for the paper's law, eq. 5–6:
+/// stiffnesses, damping and exactly one rupture law).
+fn joint_law(
+    sec: &Section,
+    what: String,
+    (picked, given): (Option<Loc<String>>, &ModelKeys),
+    keys: &[&str],
+    default: &str,
+) -> Result<(BondSpec, JointModelOf), SceneError> {
+    let kind = joint_models();
+    let line = picked.as_ref().map_or(sec.line(), |l| l.line);
+    let model = kind.pick(sec, picked, default)?;
+    let values = kind.values(sec, given, keys, model)?;
+    let bond = BondSpec::from_values(model.0, &values)
+        .expect("a registered law with its required values")
+        .map_err(|e| rule_error(sec, given, e))?;
+    let keyword = model.0;
+    Ok((
+        bond,
+        JointModelOf {
+            what,
+            keyword,
+            line,
+        },
+    ))
+}
+
+/// The solids, names unique, of one joint model; with their sections.
 pub(crate) fn solids(p: &Parsed) -> Result<(Vec<SolidPlan>, Vec<Section<'_>>), SceneError> {
     let secs = Section::entries(&p.cx, &p.index, "solid");
-    let mut plans = Vec::with_capacity(secs.len());
+    let mut plans: Vec<SolidPlan> = Vec::with_capacity(secs.len());
     let mut names = Vec::with_capacity(secs.len());
     for (sec, s) in secs.iter().zip(&p.file.solid.0) {
-        let n = name(sec, sec.get(field!(s, name)))?;
-        let tolerance =
-            non_negative(sec, sec.get(field!(s, tolerance)))?.map_or(DEFAULT_TOLERANCE, |l| l.v);
-        let bond = bond_law(sec, s.bond())?;
+        let n = name(sec, sec.get(field!(s.keys, name)))?;
+        let tolerance = non_negative(sec, sec.get(field!(s.keys, tolerance)))?
+            .map_or(DEFAULT_TOLERANCE, |l| l.v);
+        let (bond, model) = joint_law(
+            sec,
+            format!("solid \"{}\"", n.v),
+            (sec.get(field!(s.keys, joint_model)), &s.model),
+            SolidKeys::model_keys(),
+            DEFAULT_BOND_LAW,
+        )?;
+        if let Some(first) = plans.first()
+            && let Some(message) = mixed_joint_models(&first.model, &model)
+        {
+            return Err(sec.err_at("joint_model", model.line, message));
+        }
         plans.push(SolidPlan {
             name: n.v.clone(),
             tolerance,
             bond,
+            model,
         });
         names.push(n);
     }
     unique("solid", &secs.iter().zip(&names).collect::<Vec<_>>())?;
     Ok((plans, secs))
-}
-
-/// The joint-law keys of a `[[solid]]` (or a `[[solid.law]]`): stiffnesses,
-/// damping and exactly one rupture law (paper eq. 5–6).
-pub(crate) fn bond_law(sec: &Section, b: BondKeys) -> Result<BondLawSpec, SceneError> {
-    let stiffness = sec
-        .req("stiffness", positive(sec, sec.get(field!(b, stiffness)))?)?
-        .v;
-    let tangential_stiffness = sec
-        .req(
-            "tangential_stiffness",
-            positive(sec, sec.get(field!(b, tangential_stiffness)))?,
-        )?
-        .v;
-    let damping = damping(sec, sec.get(field!(b, damping)))?;
-    let yield_force = positive(sec, sec.get(field!(b, yield_force)))?;
-    let normal = positive(sec, sec.get(field!(b, normal_rupture)))?;
-    let tangential = positive(sec, sec.get(field!(b, tangential_rupture)))?;
-    let unbreakable = sec.get(field!(b, unbreakable));
-    // Which of the three rupture choices are given, with their lines.
-    let mut given: Vec<(&str, usize)> = Vec::new();
-    if let Some(l) = &yield_force {
-        given.push(("yield_force", l.line));
-    }
-    if let Some(l) = normal.as_ref().or(tangential.as_ref()) {
-        given.push((
-            if normal.is_some() {
-                "normal_rupture"
-            } else {
-                "tangential_rupture"
-            },
-            l.line,
-        ));
-    }
-    if let Some(l) = unbreakable.as_ref().filter(|l| l.v) {
-        given.push(("unbreakable", l.line));
-    }
-    const CHOICES: &str = "give exactly one of yield_force, normal_rupture + tangential_rupture, or unbreakable = true";
-    let rupture = match given.as_slice() {
-        [] => {
-            return Err(sec.err_at(
-                "yield_force",
-                sec.line(),
-                format!("no rupture law: {CHOICES}"),
-            ));
-        }
-        [_] => {
-            if let Some(y) = yield_force {
-                RuptureSpec::Equivalent { yield_force: y.v }
-            } else if unbreakable.is_some_and(|l| l.v) {
-                RuptureSpec::Unbreakable
-            } else {
-                let n = sec.req("normal_rupture", normal)?;
-                let t = sec.req("tangential_rupture", tangential)?;
-                RuptureSpec::Separate {
-                    normal: n.v,
-                    tangential: t.v,
-                }
-            }
-        }
-        [(first, _), (second, line), ..] => {
-            return Err(sec.err_at(
-                second,
-                *line,
-                format!("{second} and {first} are both given: {CHOICES}"),
-            ));
-        }
-    };
-    Ok(BondLawSpec {
-        stiffness,
-        tangential_stiffness,
-        damping,
-        rupture,
-    })
 }
 
 /// The `[[solid.law]]` entries of each solid, in solid order, with names
@@ -234,8 +239,8 @@ pub(crate) fn solid_laws(
     for (k, solid) in solids.iter().enumerate() {
         let mut laws: Vec<(PairLawSpec, usize)> = Vec::new();
         let secs = Section::entries(&p.cx, &p.index, &format!("solid[{k}].law"));
-        for (sec, law) in secs.into_iter().zip(&p.file.solid.0[k].law.0) {
-            let n = name(&sec, sec.get(field!(law, name)))?;
+        for (sec, law) in secs.into_iter().zip(&p.file.solid.0[k].keys.law.0) {
+            let n = name(&sec, sec.get(field!(law.keys, name)))?;
             if let Some((_, line)) = names.iter().find(|(m, _)| *m == n.v) {
                 return Err(sec.err_at(
                     &n.key,
@@ -247,7 +252,7 @@ pub(crate) fn solid_laws(
                 ));
             }
             names.push((n.v.clone(), n.line));
-            let list = sec.list(field!(law, materials));
+            let list = sec.list(field!(law.keys, materials));
             let materials_key = material_pair(&sec, list)?;
             let pair = resolve_pair(&sec, &materials_key, materials)?;
             if let Some((_, line)) = laws.iter().find(|(l, _)| l.materials == pair) {
@@ -260,12 +265,21 @@ pub(crate) fn solid_laws(
                     ),
                 ));
             }
-            let bond = bond_law(&sec, law.bond())?;
+            let (bond, model) = joint_law(
+                &sec,
+                format!("joint law \"{}\"", n.v),
+                (sec.get(field!(law.keys, joint_model)), &law.model),
+                SolidLawKeys::model_keys(),
+                solid.model.keyword,
+            )?;
+            if let Some(message) = mixed_joint_models(&solids[0].model, &model) {
+                return Err(sec.err_at("joint_model", model.line, message));
+            }
             laws.push((
                 PairLawSpec {
                     name: n.v,
                     materials: pair,
-                    bond: bond.into(),
+                    bond,
                 },
                 sec.line(),
             ));

@@ -9,6 +9,7 @@ mod bodies;
 mod extras;
 mod generated;
 mod materials;
+mod models;
 mod names;
 mod settings;
 mod thermal;
@@ -17,6 +18,8 @@ use grit_mechanical::setup::{GroupSpec, InteractionSpec, MaterialSpec, SolidSpec
 
 pub(crate) use blocks::{BlockPlan, Body, Ids, PerParticle};
 pub(crate) use bodies::v3;
+#[cfg(test)]
+pub(crate) use bodies::{JointModelOf, mixed_joint_models};
 pub(crate) use extras::{CuttingPlan, DamagePlan};
 use names::Names;
 pub(crate) use settings::DomainPlan;
@@ -120,7 +123,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         .zip(laws)
         .map(|(s, pair_laws)| SolidSpec {
             name: s.name,
-            bond: s.bond.into(),
+            bond: s.bond,
             tolerance: s.tolerance,
             pair_laws,
         })

@@ -136,7 +136,11 @@ impl BondLaw for LinearJoint {
             ([_], _, Some(normal), Some(tangential)) => {
                 RuptureSpec::Separate { normal, tangential }
             }
-            ([_], _, None, _) => return Err(RuleError::Missing { key: "normal_rupture" }),
+            ([_], _, None, _) => {
+                return Err(RuleError::Missing {
+                    key: "normal_rupture",
+                });
+            }
             ([_], ..) => {
                 return Err(RuleError::Missing {
                     key: "tangential_rupture",
