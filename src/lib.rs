@@ -28,6 +28,7 @@
 
 pub mod bench;
 pub mod build;
+pub mod calibrate;
 pub mod cli;
 pub mod engine;
 pub mod output;

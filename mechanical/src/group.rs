@@ -16,9 +16,10 @@ pub trait Driver: Send + Sync + Debug {
     fn feels_gravity(&self) -> bool {
         false
     }
-    /// Stops the group along the directions the driver leaves free (dynamic
-    /// relaxation, `MechanicalSolver::arrest`); imposed components stay.
-    fn arrest(&self, _velocity: &mut Vec3) {}
+    /// Scales the group's velocity by `factor` along the directions the
+    /// driver leaves free (dynamic relaxation,
+    /// `MechanicalSolver::scale_velocities`); imposed components stay.
+    fn scale_free(&self, _velocity: &mut Vec3, _factor: f64) {}
 }
 
 /// Held in place (fixed particles).
@@ -59,8 +60,8 @@ impl Driver for ImposedForce {
     fn feels_gravity(&self) -> bool {
         true
     }
-    fn arrest(&self, velocity: &mut Vec3) {
-        velocity[self.axis] = 0.0;
+    fn scale_free(&self, velocity: &mut Vec3, factor: f64) {
+        velocity[self.axis] *= factor;
     }
 }
 

@@ -2,6 +2,7 @@
 //! place that prints for the user; errors carry `anyhow` context here.
 
 mod bench;
+mod calibrate;
 mod check;
 mod fmu;
 mod plot;
@@ -40,6 +41,10 @@ enum Command {
     Study(study::Args),
     /// Check a scene and print its derived figures; runs nothing.
     Check(check::Args),
+    /// Measure the bulk properties of a scene's solid (E, ν, tensile
+    /// strength, conductivity) by virtual tests on its packing
+    /// (docs/calibration.md).
+    Calibrate(calibrate::Args),
     /// Time the solver on the reference granular bed (LAMMPS data file).
     Bench(bench::Args),
     /// Draw PNG figures (temperature profile, heat partition, friction; the
@@ -55,6 +60,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Fmu(a) => fmu::run(a),
         Command::Study(a) => study::run(a),
         Command::Check(a) => check::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Plot(a) => plot::run(a),
     }

@@ -1,13 +1,15 @@
-//! Dynamic relaxation by kinetic damping (Cundall 1976; Topping & Khan 1994,
-//! "Parallel finite element computations", §6): step freely, and each time
-//! the kinetic energy has passed a peak, stop every particle. At a peak of
-//! kinetic energy the dominant mode passes its equilibrium position, so the
-//! arrest leaves it there; repeated, this converges to the static equilibrium
-//! without any damping in the laws. `grit calibrate` relaxes its virtual
-//! tests so. The energy an arrest takes out is not booked in the ledger.
+//! Dynamic relaxation (Underwood 1983, "Dynamic relaxation", in Belytschko &
+//! Hughes, Computational Methods for Transient Analysis, ch. 5): the
+//! velocities scaled between steps, so that the motion dies out and the state
+//! settles to its static equilibrium whatever damping the laws have.
+//! Scaling by e^{−c Δt} each step is mass-proportional viscous damping of
+//! rate c (every mode decays as e^{−c t / 2}, fastest at c = 2 ω_min);
+//! scaling by 0 at each peak of kinetic energy is kinetic damping (Cundall
+//! 1976: at a peak the dominant mode passes its equilibrium position).
+//! `grit calibrate` relaxes its virtual tests so. What a scaling takes out is
+//! not booked in the energy ledger.
 
 use super::pipeline::MechanicalSolver;
-use crate::Vec3;
 use crate::integrator::impose_group_velocity;
 
 impl MechanicalSolver {
@@ -32,25 +34,31 @@ impl MechanicalSolver {
         free + rigid
     }
 
-    /// Stops every free particle (v = ω = 0) and every rigid group along the
-    /// directions its driver leaves free ([`crate::group::Driver::arrest`]);
-    /// imposed velocities stay. Positions, joints and contacts are untouched,
-    /// so the next step's forces are those of the state the arrest found.
-    pub fn arrest(&mut self) {
+    /// Scales v and ω of every free particle by `factor`, and the velocity of
+    /// every rigid group along the directions its driver leaves free
+    /// ([`crate::group::Driver::scale_free`]); imposed velocities stay.
+    /// Positions, joints and contacts are untouched. Cost O(N).
+    pub fn scale_velocities(&mut self, factor: f64) {
         let MechanicalSolver {
             particles, groups, ..
         } = self;
         for i in 0..particles.len() {
             if particles.free[i] {
-                particles.velocity[i] = Vec3::zeros();
-                particles.angular_velocity[i] = Vec3::zeros();
+                particles.velocity[i] *= factor;
+                particles.angular_velocity[i] *= factor;
             }
         }
         for g in groups.iter_mut() {
             if let Some(d) = &g.driver {
-                d.arrest(&mut g.velocity);
+                d.scale_free(&mut g.velocity, factor);
                 impose_group_velocity(particles, g);
             }
         }
+    }
+
+    /// Stops every free particle and every rigid group along its free
+    /// directions: [`Self::scale_velocities`] by 0 (kinetic damping).
+    pub fn arrest(&mut self) {
+        self.scale_velocities(0.0);
     }
 }

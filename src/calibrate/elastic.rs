@@ -1,0 +1,147 @@
+//! Uniaxial tension and compression at a small strain: Young's modulus and
+//! Poisson's ratio.
+//!
+//! The lower grip is held; the upper grip is a rigid body under an imposed
+//! force F along the axis, free along it and held across (`Motion::Force`).
+//! With σ = F / A, the test relaxes to equilibrium and fits, over the
+//! measuring region, the axial displacement against the axial initial
+//! position (slope ε_a) and each lateral one against its own (slopes ε_l):
+//! E = σ / ε_a, ν = −⟨ε_l⟩ / ε_a. It has converged when E and ν change by
+//! less than 10⁻⁵ (relative) between two evaluations and the grip force
+//! balances F to 10⁻⁴. F is chosen for a strain of about 10⁻⁴ from the
+//! joints' normal stiffness K (E ≈ K / d̄ in 3D, K in 2D), small enough for
+//! the response to be linear and large enough for round-off not to matter.
+
+use grit_mechanical::setup::{Motion, RuptureSpec};
+use grit_mechanical::{MechanicalSolver, Vec3};
+
+use super::error::CalibrateError;
+use super::relax::{Damping, relax};
+use super::sample::{Sample, slope};
+
+/// What one elastic test measured.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Elastic {
+    pub young_modulus: f64,
+    pub poisson_ratio: f64,
+    /// ε_a reached.
+    pub strain: f64,
+    pub steps: u64,
+    /// In tension: the strain at which the most loaded joint would break, by
+    /// linear scaling of this test's joint forces (None: unbreakable).
+    pub first_rupture_strain: Option<f64>,
+}
+
+pub const TARGET_STRAIN: f64 = 1e-4;
+const TOLERANCE: f64 = 1e-5;
+const BALANCE: f64 = 1e-4;
+/// Evaluations (a quarter period of the lowest axial mode apart) before giving up.
+const MAX_EVALUATIONS: u64 = 400;
+
+/// The strains (ε_a, ⟨ε_l⟩) of the region in the current state.
+pub fn strains(sample: &Sample, m: &MechanicalSolver) -> (f64, f64) {
+    let index = m.index_of_id();
+    let p = m.particles();
+    let fit = |a: usize| {
+        slope(sample.region.iter().map(|&id| {
+            let x0 = sample.setup.particles[id].position[a];
+            (x0, p.position[index[id] as usize][a] - x0)
+        }))
+    };
+    let lateral = sample.lateral.iter().map(|&a| fit(a)).sum::<f64>() / sample.lateral.len() as f64;
+    (fit(sample.axis), lateral)
+}
+
+/// The normal stiffness of the sample's joints (the solid's own law).
+pub fn joint_stiffness(sample: &Sample) -> Result<f64, CalibrateError> {
+    let laws =
+        grit_mechanical::models::bond::BondLaws::new(&[("solid", sample.setup.solids[0].bond)])?;
+    Ok(laws.springs()[0][0].stiffness)
+}
+
+/// One test: `sign` +1 pulls, −1 pushes.
+pub fn elastic(
+    sample: &Sample,
+    sign: f64,
+    tick: impl FnMut(u64),
+) -> Result<Elastic, CalibrateError> {
+    let test = if sign > 0.0 { "tension" } else { "compression" };
+    let k = joint_stiffness(sample)?;
+    let e_guess = k / sample.mean_diameter.powi(sample.dimension as i32 - 2);
+    let force = sign * TARGET_STRAIN * e_guess * sample.area;
+    let a = sample.axis;
+    let setup = sample.with_upper_grip(Motion::Force {
+        axis: a,
+        force,
+        velocity: Vec3::zeros(),
+    });
+    let mut m = MechanicalSolver::new(&setup)?;
+    let sigma = force / sample.area;
+    let mut last_nu = f64::NAN;
+    let measure = |m: &MechanicalSolver| {
+        let (ea, el) = strains(sample, m);
+        let nu = -el / ea;
+        let steady = (nu - last_nu).abs() <= TOLERANCE;
+        last_nu = nu;
+        let balance = (m.group_force(2)[a] + force).abs() <= BALANCE * force.abs();
+        (sigma / ea, steady && balance)
+    };
+    // the lowest axial mode of a held–free bar: ω₁ = π c / (2 L), c = √(E/ρ)
+    let omega =
+        std::f64::consts::PI * (e_guess / sample.density).sqrt() / (2.0 * sample.free_length);
+    let every = (0.25 * std::f64::consts::TAU / omega / m.time_step())
+        .ceil()
+        .max(10.0) as u64;
+    let (e, steps) = relax(
+        &mut m,
+        Damping::Viscous(2.0 * omega),
+        every,
+        MAX_EVALUATIONS * every,
+        TOLERANCE,
+        measure,
+        tick,
+    )
+    .map_err(|steps| CalibrateError::NotConverged {
+        test,
+        steps,
+        what: "E and ν still changing".into(),
+    })?;
+    if m.broken_bonds() > 0 {
+        return Err(CalibrateError::Failed {
+            test,
+            what: format!(
+                "{} joints broke at a strain of {TARGET_STRAIN:e}: the solid is too weak to be calibrated elastically",
+                m.broken_bonds()
+            ),
+        });
+    }
+    let (ea, el) = strains(sample, &m);
+    let first_rupture_strain = (sign > 0.0).then(|| first_rupture(&m, ea)).flatten();
+    Ok(Elastic {
+        young_modulus: e,
+        poisson_ratio: -el / ea,
+        strain: ea,
+        steps,
+        first_rupture_strain,
+    })
+}
+
+/// ε_a / max over joints of its load as a fraction of its rupture threshold.
+fn first_rupture(m: &MechanicalSolver, strain: f64) -> Option<f64> {
+    let bonds = m.bonds()?;
+    let mut worst: f64 = 0.0;
+    for (b, slot) in bonds.slots.iter().enumerate() {
+        if !bonds.intact[b] {
+            continue;
+        }
+        let t = (-slot.normal_force).max(0.0);
+        let f2 = slot.tangential_force;
+        let load = match bonds.laws.get(bonds.law[b] as usize).rupture() {
+            RuptureSpec::Unbreakable => 0.0,
+            RuptureSpec::Equivalent { yield_force } => (t * t + 3.0 * f2 * f2).sqrt() / yield_force,
+            RuptureSpec::Separate { normal, tangential } => (t / normal).max(f2 / tangential),
+        };
+        worst = worst.max(load);
+    }
+    (worst > 0.0).then(|| strain / worst)
+}

@@ -1,0 +1,302 @@
+//! `grit calibrate`: virtual tests on a solid as its scene builds it — the
+//! bulk properties its micro parameters give (docs/calibration.md).
+//!
+//! Per packing: uniaxial tension and compression at a small strain (E, ν;
+//! [`elastic`]), tension to failure (tensile strength; [`strength`]) and
+//! steady conduction between two faces (conductivity; [`conduction`]), on a
+//! sample of the solid ([`sample`]). A solid made by a random generator is
+//! calibrated on three packings (its seed, seed + 1, seed + 2) and the spread
+//! is reported; a lattice or laminate has one packing.
+//!
+//! 2D samples are discs of unit thickness in the x–z plane, free out of
+//! plane: E and ν are the in-plane moduli of a plate in plane stress, and
+//! forces, sections and heat flows are per unit thickness.
+
+pub mod conduction;
+pub mod elastic;
+pub mod error;
+pub mod relax;
+pub mod sample;
+pub mod strength;
+
+use std::path::Path;
+
+use toml_edit::DocumentMut;
+
+pub use error::CalibrateError;
+
+use crate::scene;
+
+/// What one packing gave.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct PackingResult {
+    /// The generator's seed (None: a deterministic packing).
+    pub seed: Option<i64>,
+    pub particles: usize,
+    pub joints: usize,
+    pub tension: elastic::Elastic,
+    pub compression: elastic::Elastic,
+    pub strength: Option<strength::Strength>,
+    pub conduction: Option<conduction::Conduction>,
+    /// Section (m², m in 2D), length between the grips (m), volume fraction,
+    /// density (kg/m³) of the sample.
+    pub area: f64,
+    pub free_length: f64,
+    pub volume_fraction: f64,
+    pub density: f64,
+}
+
+impl PackingResult {
+    /// E: the mean of tension and compression.
+    pub fn young_modulus(&self) -> f64 {
+        0.5 * (self.tension.young_modulus + self.compression.young_modulus)
+    }
+    pub fn poisson_ratio(&self) -> f64 {
+        0.5 * (self.tension.poisson_ratio + self.compression.poisson_ratio)
+    }
+}
+
+/// A measure's key, unit, and (mean, relative spread) over the packings.
+pub type Measure = (&'static str, &'static str, Option<(f64, f64)>);
+
+/// The whole calibration of one solid.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    pub scene: String,
+    pub solid: String,
+    pub dimension: usize,
+    pub axis: usize,
+    pub packings: Vec<PackingResult>,
+    /// Why some measure is absent (unbreakable joints, no `[thermal]`).
+    pub notes: Vec<String>,
+}
+
+/// One step of the work, for a progress display.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress<'a> {
+    pub packing: usize,
+    pub packings: usize,
+    pub test: &'a str,
+    pub steps: u64,
+}
+
+/// The seeds to calibrate on: the random blocks of the solid with their seed.
+fn seeds(doc: &DocumentMut, solid: &str) -> Option<i64> {
+    ["packing", "clusters"]
+        .iter()
+        .filter_map(|t| doc.get(t).and_then(|v| v.as_array_of_tables()))
+        .flat_map(|a| a.iter())
+        .find(|t| t.get("solid").and_then(|s| s.as_str()) == Some(solid))
+        .map(|t| t.get("seed").and_then(|s| s.as_integer()).unwrap_or(0))
+}
+
+/// The scene text with the solid's random blocks seeded `base + k`.
+fn reseeded(doc: &DocumentMut, solid: &str, seed: i64) -> String {
+    let mut d = doc.clone();
+    for t in ["packing", "clusters"] {
+        if let Some(a) = d.get_mut(t).and_then(|v| v.as_array_of_tables_mut()) {
+            for table in a.iter_mut() {
+                if table.get("solid").and_then(|s| s.as_str()) == Some(solid) {
+                    let own = table.get("seed").and_then(|s| s.as_integer()).unwrap_or(0);
+                    table.insert("seed", toml_edit::value(own + seed));
+                }
+            }
+        }
+    }
+    d.to_string()
+}
+
+/// Calibrates solid `name` of the scene at `path` along `axis` (None: the
+/// solid's longest extent) on `packings` packings of a random solid.
+pub fn calibrate(
+    path: &Path,
+    name: &str,
+    axis: Option<usize>,
+    packings: usize,
+    mut progress: impl FnMut(Progress),
+) -> Result<Calibration, CalibrateError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| CalibrateError::ReadScene {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let first = scene::parse(&text, &file)?;
+    let doc: DocumentMut =
+        text.parse()
+            .map_err(|e: toml_edit::TomlError| CalibrateError::Failed {
+                test: "scene",
+                what: e.to_string(),
+            })?;
+    let base = seeds(&doc, name);
+    let count = if base.is_some() { packings.max(1) } else { 1 };
+    let mut results = Vec::new();
+    let mut notes = Vec::new();
+    let mut the_axis = 0;
+    for k in 0..count {
+        let scene = if k == 0 {
+            first.clone()
+        } else {
+            scene::parse(&reseeded(&doc, name, k as i64), &file)?
+        };
+        let s = sample::sample(&scene.setup, &file, name, axis)?;
+        the_axis = s.axis;
+        let mut tell = |test: &'static str, steps: u64| {
+            progress(Progress {
+                packing: k,
+                packings: count,
+                test,
+                steps,
+            })
+        };
+        let tension = elastic::elastic(&s, 1.0, |n| tell("tension", n))?;
+        let compression = elastic::elastic(&s, -1.0, |n| tell("compression", n))?;
+        let e = 0.5 * (tension.young_modulus + compression.young_modulus);
+        let strength = match tension.first_rupture_strain {
+            Some(e1) => Some(strength::strength(&s, e, e1, |n, _| tell("strength", n))?),
+            None => {
+                if k == 0 {
+                    notes.push("tensile strength: the joints are unbreakable".to_string());
+                }
+                None
+            }
+        };
+        let conduction = match &scene.thermal {
+            Some(t) => {
+                tell("conduction", 0);
+                let k_of: Vec<f64> = t.materials.iter().map(|m| m.conductivity).collect();
+                let model = t
+                    .conductance
+                    .unwrap_or_else(|| grit_thermal::ConductanceKind::default_for(s.dimension));
+                Some(conduction::conduction(&s, &k_of, model)?)
+            }
+            None => {
+                if k == 0 {
+                    notes.push("conductivity: the scene has no [thermal] section".to_string());
+                }
+                None
+            }
+        };
+        let joints = grit_mechanical::MechanicalSolver::new(&s.setup)?.bond_count();
+        results.push(PackingResult {
+            seed: base.map(|b| b + k as i64),
+            particles: s.setup.particles.len(),
+            joints,
+            tension,
+            compression,
+            strength,
+            conduction,
+            area: s.area,
+            free_length: s.free_length,
+            volume_fraction: s.volume_fraction,
+            density: s.density,
+        });
+    }
+    Ok(Calibration {
+        scene: file,
+        solid: name.to_string(),
+        dimension: first
+            .setup
+            .particles
+            .first()
+            .map_or(3, |_| match first.setup.dimension {
+                grit_mechanical::setup::Dimension::Two => 2,
+                grit_mechanical::setup::Dimension::Three => 3,
+            }),
+        axis: the_axis,
+        packings: results,
+        notes,
+    })
+}
+
+/// Mean and relative spread (max − min) / |mean| of a measure over packings.
+pub fn mean_spread(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    (
+        mean,
+        if values.len() > 1 {
+            (hi - lo) / mean.abs()
+        } else {
+            0.0
+        },
+    )
+}
+
+impl Calibration {
+    /// (mean, spread) of E, ν, tensile strength and conductivity; None when
+    /// absent.
+    pub fn summary(&self) -> [Measure; 4] {
+        let of = |f: &dyn Fn(&PackingResult) -> Option<f64>| -> Option<(f64, f64)> {
+            let v: Option<Vec<f64>> = self.packings.iter().map(f).collect();
+            v.filter(|v| !v.is_empty()).map(|v| mean_spread(&v))
+        };
+        [
+            ("young_modulus", "Pa", of(&|p| Some(p.young_modulus()))),
+            ("poisson_ratio", "", of(&|p| Some(p.poisson_ratio()))),
+            (
+                "tensile_strength",
+                "Pa",
+                of(&|p| p.strength.map(|s| s.tensile_strength)),
+            ),
+            (
+                "conductivity",
+                "W/(m K)",
+                of(&|p| p.conduction.map(|c| c.conductivity)),
+            ),
+        ]
+    }
+
+    /// The JSON of `--json`: the four measures (SI; null when absent), the
+    /// sample and the spread over the packings, and every packing's figures.
+    pub fn to_json(&self) -> serde_json::Value {
+        let summary = self.summary();
+        let mut out = serde_json::Map::new();
+        out.insert("scene".into(), self.scene.clone().into());
+        out.insert("solid".into(), self.solid.clone().into());
+        out.insert("dimension".into(), self.dimension.into());
+        out.insert("axis".into(), ["x", "y", "z"][self.axis].into());
+        if self.dimension == 2 {
+            out.insert(
+                "plane".into(),
+                "plane stress, per unit thickness (discs of unit thickness, free out of plane)"
+                    .into(),
+            );
+        }
+        let mut spread = serde_json::Map::new();
+        for (key, unit, v) in summary {
+            out.insert(key.into(), v.map(|(m, _)| m).into());
+            spread.insert(key.into(), v.map(|(_, s)| s).into());
+            let _ = unit;
+        }
+        let p0 = &self.packings[0];
+        out.insert(
+            "sample".into(),
+            serde_json::json!({
+                "particles": p0.particles,
+                "joints": p0.joints,
+                "area": p0.area,
+                "free_length": p0.free_length,
+                "volume_fraction": p0.volume_fraction,
+                "density": p0.density,
+                "packings": self.packings.len(),
+            }),
+        );
+        out.insert("spread".into(), spread.into());
+        out.insert("units".into(), serde_json::json!({
+            "young_modulus": "Pa", "tensile_strength": "Pa", "conductivity": "W/(m K)",
+            "poisson_ratio": "1", "area": if self.dimension == 2 { "m (per m of thickness)" } else { "m2" },
+            "free_length": "m", "density": "kg/m3",
+        }));
+        out.insert(
+            "packings".into(),
+            serde_json::to_value(&self.packings).unwrap_or_default(),
+        );
+        out.insert("notes".into(), self.notes.clone().into());
+        serde_json::Value::Object(out)
+    }
+}
