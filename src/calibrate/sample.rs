@@ -1,9 +1,10 @@
 //! The sample of a virtual test: a box of the solid's particles as the scene
 //! builds them, gripped at its two ends along the loading axis.
 //!
-//! The box is the whole solid when it has at most [`MAX_PARTICLES`] (else a
-//! centred box, twice as long along the axis as across, cut to about that
-//! many). Its joints are made again at set-up from the same positions and
+//! The box is the whole solid when it has at most [`MAX_PARTICLES`] and is at
+//! most twice as long along the axis as it is across; else a centred box,
+//! twice as long along the axis as across (as its thinnest lateral extent),
+//! cut to at most that many. Its joints are made again at set-up from the same positions and
 //! laws, so they are the solid's, except those across a periodic boundary or
 //! the cut. The grips are the particles whose centres lie within one mean
 //! diameter d̄ of the two end faces; the measuring region is the middle 40 %
@@ -156,7 +157,8 @@ fn bounds(points: impl Iterator<Item = Vec3>) -> (Vec3, Vec3) {
 
 /// The members inside the centred box of half-extents t (lateral) and 2t
 /// (axis), each capped at the solid's, with t the largest that keeps at most
-/// `max` particles (bisection; all of them when they are few enough).
+/// `max` particles (bisection) and no more than the thinnest lateral half
+/// extent (so a thin layer gives a sample twice as long as it is thick).
 fn cut<'a>(
     members: &[&'a ParticleSpec],
     lo: &Vec3,
@@ -164,10 +166,14 @@ fn cut<'a>(
     axis: usize,
     max: usize,
 ) -> Vec<&'a ParticleSpec> {
-    if members.len() <= max {
+    let centre = 0.5 * (lo + hi);
+    let thinnest = (0..3)
+        .filter(|&a| a != axis && hi[a] > lo[a])
+        .map(|a| 0.5 * (hi[a] - lo[a]))
+        .fold(f64::INFINITY, f64::min);
+    if members.len() <= max && hi[axis] - lo[axis] <= 4.0 * thinnest {
         return members.to_vec();
     }
-    let centre = 0.5 * (lo + hi);
     let inside = |t: f64| {
         members
             .iter()
@@ -180,7 +186,10 @@ fn cut<'a>(
             })
             .collect::<Vec<_>>()
     };
-    let (mut a, mut b) = (0.0, (hi - lo).max());
+    let (mut a, mut b) = (0.0, thinnest);
+    if inside(b).len() <= max {
+        return inside(b);
+    }
     for _ in 0..60 {
         let t = 0.5 * (a + b);
         if inside(t).len() <= max {
