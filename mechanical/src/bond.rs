@@ -62,6 +62,10 @@ pub struct BondSet {
     /// law index = solid index.
     pub law_solid: Vec<u16>,
     pub law_names: Vec<String>,
+    /// Per law: whether its joints, while intact, exclude contact between
+    /// their particles (the rule; `SolidSpec::contact_while_bonded` = false);
+    /// empty: every law does.
+    pub law_excludes_contact: Vec<bool>,
     /// Per particle (in particle order): intact bonds now and at set-up, solid index.
     pub count: Vec<u16>,
     pub initial_count: Vec<u16>,
@@ -157,6 +161,16 @@ impl BondSet {
 
     pub fn len(&self) -> usize {
         self.i.len()
+    }
+
+    /// Whether joint `b`, while intact, excludes contact between its
+    /// particles (its law's [`Self::law_excludes_contact`]).
+    #[inline]
+    pub fn excludes_contact(&self, b: usize) -> bool {
+        self.law_excludes_contact
+            .get(self.law[b] as usize)
+            .copied()
+            .unwrap_or(true)
     }
 
     pub fn is_empty(&self) -> bool {

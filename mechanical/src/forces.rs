@@ -9,7 +9,7 @@
 use crate::Vec3;
 use crate::bond::BondSet;
 use crate::models::contact::{ContactKinematics, ContactModel, Friction, PairTable};
-use crate::neighbour::{NeighbourList, PairEntry, PairSlot};
+use crate::neighbour::{NeighbourList, PairEntry, PairSlot, PairState};
 use crate::parallel::{Split, for_each_chunk};
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
@@ -77,7 +77,8 @@ pub struct ContactContext<'a, P> {
     pub dt: f64,
 }
 
-/// Contact forces of every neighbour pair: the first member's share goes
+/// Contact forces of every neighbour pair not joined ([`PairState::Joined`]:
+/// no contact while its joint lives): the first member's share goes
 /// straight into `particles.force`/`torque`/`dissipated`, the second
 /// member's into the pair's slot, with the contact model `M` and friction
 /// on or off (`F`), both fixed for the whole loop. Cost: O(pairs).
@@ -155,8 +156,8 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
                     let reach = ri + rj;
                     if r2 >= reach * reach {
                         // most separated pairs stay separated: clear only on separation
-                        if e.touching {
-                            e.touching = false;
+                        if e.state == PairState::Touching {
+                            e.state = PairState::Apart;
                             s.pair_dissipated[q] = 0.0;
                             if j >= i1 {
                                 *slot = PairSlot::default();
@@ -167,7 +168,12 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
                         }
                         continue;
                     }
-                    e.touching = true;
+                    // a pair held by a joint feels the joint alone (one
+                    // predictable branch; never taken in a scene without joints)
+                    if e.state == PairState::Joined {
+                        continue;
+                    }
+                    e.state = PairState::Touching;
                     let dist = r2.sqrt();
                     let n = d * (1.0 / dist);
                     let overlap = reach - dist;

@@ -146,6 +146,7 @@ mod tests {
                     bond: law(k),
                 })
                 .collect(),
+            contact_while_bonded: false,
         }
     }
 

@@ -9,6 +9,7 @@
 //! image shift that gives the minimum-image separation.
 
 use crate::Vec3;
+use crate::bond::BondSet;
 use crate::cells::CellGrid;
 use crate::domain::{Dimension, Domain};
 use crate::error::SetupError;
@@ -16,6 +17,23 @@ use crate::models::contact::{ContactModel, PairTable};
 use crate::parallel::CHUNK;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
+
+/// What a neighbour pair was at the last force computation (one byte: with
+/// it a [`PairEntry`] is 16 bytes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[repr(u8)]
+pub enum PairState {
+    /// Apart: its slot and history are zero.
+    Apart,
+    /// Touching: the contact law acted on it.
+    Touching,
+    /// Held by an intact joint that excludes contact (DESIGN.md §2: a joined
+    /// pair feels its joint alone): the contact law gives it no force, no
+    /// damping, no friction history and no energy (its slot, dissipation and
+    /// history stay zero) until the joint breaks ([`NeighbourList::mark_joined`],
+    /// [`NeighbourList::release_broken`]).
+    Joined,
+}
 
 /// One neighbour pair (i, j) with j > i; i is implied by the CSR row.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -28,9 +46,8 @@ pub struct PairEntry {
     /// The contact model's constant of the pair ([`ContactModel::pair_constant`];
     /// the linear law: 2 α √(K M_ij)).
     pub constant: f64,
-    /// Whether the pair touched at the last force computation (its slot and
-    /// history are zero otherwise).
-    pub touching: bool,
+    /// Apart, touching or joined at the last force computation.
+    pub state: PairState,
 }
 
 /// What a neighbour build stores per pair besides its geometry: the index of
@@ -291,7 +308,7 @@ impl NeighbourList {
                                     shift: shift_code,
                                     params,
                                     constant,
-                                    touching: true,
+                                    state: PairState::Touching,
                                 });
                             }
                         },
@@ -393,6 +410,54 @@ impl NeighbourList {
                     self.history[p] = carried[k].1 * sign;
                 }
             }
+        }
+    }
+
+    /// Marks every pair held by an intact joint that excludes contact
+    /// ([`BondSet::excludes_contact`]) as [`PairState::Joined`]; called after
+    /// each build (pairs come out of it touching) and once the joints exist.
+    /// O(joints × row length), serial; nothing without joints.
+    pub fn mark_joined(&mut self, bonds: &BondSet) {
+        for b in 0..bonds.len() {
+            if bonds.intact[b] && bonds.excludes_contact(b) {
+                self.set_joined(bonds.i[b], bonds.j[b], true);
+            }
+        }
+    }
+
+    /// Makes the pairs of the joints broken by the last joint computation
+    /// (their slot says `broke`) ordinary pairs again: apart until the next
+    /// contact computation finds them touching. O(joints), serial; call it
+    /// only when some joint broke.
+    pub fn release_broken(&mut self, bonds: &BondSet) {
+        for b in 0..bonds.len() {
+            if bonds.slots[b].broke {
+                self.set_joined(bonds.i[b], bonds.j[b], false);
+            }
+        }
+    }
+
+    /// Marks the pair of particles `a` and `b` (indices, either order)
+    /// joined (its slot, dissipation and history cleared) or, if it was
+    /// joined, apart. Nothing if the pair is not in the list (a gap beyond the
+    /// skin). O(row length): a periodic pair is in the list through one image
+    /// only (`check_domain`).
+    pub fn set_joined(&mut self, a: u32, b: u32, joined: bool) {
+        let (i, j) = (a.min(b) as usize, a.max(b));
+        let row = self.start[i] as usize..self.start[i + 1] as usize;
+        let Some(p) = row.into_iter().find(|&p| self.pairs[p].j == j) else {
+            return;
+        };
+        let e = &mut self.pairs[p];
+        if joined {
+            e.state = PairState::Joined;
+            self.slots[p] = PairSlot::default();
+            self.dissipated[p] = 0.0;
+            if let Some(h) = self.history.get_mut(p) {
+                *h = Vec3::zeros();
+            }
+        } else if e.state == PairState::Joined {
+            e.state = PairState::Apart;
         }
     }
 

@@ -63,6 +63,12 @@ pub struct SolidSpec {
     /// (numbered as `joint_laws::LawTable` says).
     #[serde(default)]
     pub pair_laws: Vec<PairLawSpec>,
+    /// false (the rule, DESIGN.md §2): a pair held by an intact joint feels
+    /// the joint alone, the contact law from the step after it breaks. true:
+    /// touching joined pairs feel the contact law too, in parallel with the
+    /// joint (grit's behaviour before issue 13; stiffer in compression).
+    #[serde(default)]
+    pub contact_while_bonded: bool,
 }
 
 /// The joint law of one pair of materials within a solid.

@@ -292,6 +292,7 @@ mod tests {
                 bond: law.into(),
                 tolerance: 0.0,
                 pair_laws: Vec::new(),
+                contact_while_bonded: false,
             });
         }
         let e = validate(&s).unwrap_err();

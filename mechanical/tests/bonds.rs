@@ -17,8 +17,9 @@ const SPACING: f64 = 2.0 * R * 1.02;
 const TOLERANCE: f64 = 0.05;
 /// Step fraction. Δt_c is the two-body limit; a chain's shortest mode is
 /// faster (2√(K/m) against √(2K/m)) and, with α = 0.5, more damped (ζ = √2 α):
-/// it turns unstable above ≈ 0.59 Δt_c in traction, and above ≈ 0.33 Δt_c in
-/// compression, where the contacts close and act in parallel with the joints.
+/// it turns unstable above ≈ 0.59 Δt_c in traction, and, with
+/// `contact_while_bonded`, above ≈ 0.33 Δt_c in compression, where the
+/// contacts close and act in parallel with the joints.
 const FRACTION: f64 = 0.2;
 
 /// A straight chain of `n` particles along x (id = position along the chain),
@@ -366,61 +367,70 @@ fn compressed_joints_do_not_break() {
         let n = 10;
         let push = 10.0 * FY;
         for dim in DIMS {
-            let s = chain(
-                dim,
-                n,
-                0.5,
-                RuptureSpec::Equivalent { yield_force: FY },
-                Some(Motion::Force {
-                    axis: 0,
-                    force: -push,
-                    velocity: Vec3::zeros(),
-                }),
-                FRACTION,
-            );
-            let mut m = MechanicalSolver::new(&s).unwrap();
-            let mut max_compression: f64 = 0.0;
-            for _ in 0..10_000 {
-                m.step();
-                let b = m.bonds().unwrap();
-                for slot in &b.slots {
-                    max_compression = max_compression.max(slot.normal_force);
+            for parallel in [false, true] {
+                let mut s = chain(
+                    dim,
+                    n,
+                    0.5,
+                    RuptureSpec::Equivalent { yield_force: FY },
+                    Some(Motion::Force {
+                        axis: 0,
+                        force: -push,
+                        velocity: Vec3::zeros(),
+                    }),
+                    FRACTION,
+                );
+                s.solids[0].contact_while_bonded = parallel;
+                let mut m = MechanicalSolver::new(&s).unwrap();
+                let mut max_compression: f64 = 0.0;
+                for _ in 0..10_000 {
+                    m.step();
+                    let b = m.bonds().unwrap();
+                    for slot in &b.slots {
+                        max_compression = max_compression.max(slot.normal_force);
+                    }
                 }
+                let reaction = m.group_force(2).x;
+                let err = (reaction - push).abs() / push;
+                let gap0 = SPACING - 2.0 * R;
+                let per_link = if parallel {
+                    // past the 0.04 R gap each contact (K) acts in parallel with its
+                    // joint (K): K δ + K (δ − g₀) = F per link
+                    (push + K * gap0) / (2.0 * K)
+                } else {
+                    // the joint alone (DESIGN.md §2), though the discs overlap
+                    push / K
+                };
+                assert!(per_link > gap0, "the discs overlap at equilibrium");
+                let shortening = (n - 1) as f64 * SPACING
+                    - (m.particles().position[index(&m, n - 1)].x
+                        - m.particles().position[index(&m, 0)].x);
+                let expected = (n - 1) as f64 * per_link;
+                let err_x = (shortening - expected).abs() / expected;
+                eprintln!(
+                    "compression {dim:?}, contact_while_bonded = {parallel}: largest F₁ \
+                     {max_compression:.2} = {:.2} F_y, broken {}, end force {reaction:.6} vs {push} \
+                     (rel. error {err:.2e}), contacts {}, shortening {shortening:.6e} vs \
+                     {expected:.6e} (rel. error {err_x:.2e})",
+                    max_compression / FY,
+                    m.broken_bonds(),
+                    m.contact_count()
+                );
+                assert_eq!(m.contact_count(), if parallel { n - 1 } else { 0 });
+                // tolerance 0.1 %
+                assert!(
+                    err_x < 1e-3,
+                    "{dim:?}: shortening {shortening}, expected {expected}"
+                );
+                assert!(
+                    max_compression > 5.0 * FY,
+                    "joints were loaded well past F_y in compression"
+                );
+                assert_eq!(m.broken_bonds(), 0, "eq. 6 applies in traction only");
+                assert_eq!(m.bond_count(), n - 1);
+                // equilibrium, tolerance 0.1 %
+                assert!(err < 1e-3, "{dim:?}: end force {reaction}, expected {push}");
             }
-            let reaction = m.group_force(2).x;
-            let err = (reaction - push).abs() / push;
-            // in compression past the 0.04 R gap each contact (K) acts in parallel with
-            // its joint (K): K δ + K (δ − g₀) = F per link
-            let gap0 = SPACING - 2.0 * R;
-            let per_link = (push + K * gap0) / (2.0 * K);
-            assert!(per_link > gap0, "contacts are closed at equilibrium");
-            let shortening = (n - 1) as f64 * SPACING
-                - (m.particles().position[index(&m, n - 1)].x
-                    - m.particles().position[index(&m, 0)].x);
-            let expected = (n - 1) as f64 * per_link;
-            let err_x = (shortening - expected).abs() / expected;
-            eprintln!(
-                "compression {dim:?}: largest F₁ {max_compression:.2} = {:.2} F_y, broken {}, end force \
-                 {reaction:.6} vs {push} (rel. error {err:.2e}), contacts {}, shortening {shortening:.6e} \
-                 vs {expected:.6e} (rel. error {err_x:.2e})",
-                max_compression / FY,
-                m.broken_bonds(),
-                m.contact_count()
-            );
-            assert_eq!(m.contact_count(), n - 1);
-            // tolerance 0.1 %
-            assert!(
-                err_x < 1e-3,
-                "{dim:?}: shortening {shortening}, expected {expected}"
-            );
-            assert!(
-                max_compression > 5.0 * FY,
-                "joints were loaded well past F_y in compression"
-            );
-            assert_eq!(m.broken_bonds(), 0, "eq. 6 applies in traction only");
-            assert_eq!(m.bond_count(), n - 1);
-            // equilibrium, tolerance 0.1 %
-            assert!(err < 1e-3, "{dim:?}: end force {reaction}, expected {push}");
         }
     })
 }

@@ -234,6 +234,7 @@ impl Variant {
                     bond: bond.into(),
                     tolerance: 0.02,
                     pair_laws: vec![],
+                    contact_while_bonded: false,
                 }];
                 for p in setup.particles.iter_mut().filter(|p| p.group == 0) {
                     p.solid = Some(0);

@@ -105,6 +105,7 @@ impl MechanicalSolver {
             if solver.thermal.is_some() {
                 bonds.enable_thermal();
             }
+            solver.neighbours.mark_joined(&bonds);
             solver.bonds = Some(bonds);
         }
         solver.compute_forces();
@@ -165,6 +166,11 @@ impl MechanicalSolver {
         let mut bonds = BondSet::new(p, &self.domain, &pairs, bond_laws, solid_index);
         bonds.law_solid = laws.solid.clone();
         bonds.law_names = laws.names.clone();
+        bonds.law_excludes_contact = laws
+            .solid
+            .iter()
+            .map(|&s| !setup.solids[s as usize].contact_while_bonded)
+            .collect();
         bonds
     }
 }

@@ -13,7 +13,7 @@ use crate::integrator::{impose_group_velocity, kick_and_drift, kick_free};
 use crate::models::contact::{
     ContactModel, ContactTable, ContactVisitor, Frictionless, PairTable, WithFriction,
 };
-use crate::neighbour::{ModelRule, NeighbourList};
+use crate::neighbour::{ModelRule, NeighbourList, PairState};
 use crate::parallel;
 use crate::particles::ParticleSet;
 
@@ -86,6 +86,9 @@ impl MechanicalSolver {
             carried: &carried,
             with_history: self.friction,
         });
+        if let Some(b) = &self.bonds {
+            self.neighbours.mark_joined(b);
+        }
         self.energies
             .resize(self.neighbours.chunk_particles.len() - 1, Vec3::zeros());
         if let Some(t) = &mut self.thermal {
@@ -127,6 +130,10 @@ impl MechanicalSolver {
             self.dissipated.bond_damping += bl.x;
             self.dissipated.rupture += bl.y;
             b.broken += bl.z as u64;
+            if bl.z > 0.0 {
+                // from the next step on, the broken joints' pairs are contacts
+                self.neighbours.release_broken(b);
+            }
         }
     }
 
@@ -257,7 +264,7 @@ impl MechanicalSolver {
                 let j = e.j as usize;
                 let d = p.position[j] + self.shifts[e.shift as usize] - p.position[i];
                 let overlap = p.radius[i] + p.radius[j] - d.norm();
-                (e.touching && overlap > 0.0).then(|| ContactRecord {
+                (e.state == PairState::Touching && overlap > 0.0).then(|| ContactRecord {
                     i,
                     j,
                     overlap,

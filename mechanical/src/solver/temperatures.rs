@@ -117,6 +117,9 @@ impl MechanicalSolver {
             );
             th.pending_any |= softened.changed > 0;
             self.dissipated.rupture += softened.released;
+            if softened.broken > 0 {
+                self.neighbours.release_broken(b);
+            }
         }
         Ok(())
     }

@@ -161,6 +161,7 @@ fn default_pair_capacity_is_joints_plus_8n_in_3d_and_4n_in_2d() {
         .into(),
         tolerance: 0.01,
         pair_laws: Vec::new(),
+        contact_while_bonded: false,
     });
     for p in &mut s.particles {
         p.solid = Some(0);

@@ -89,6 +89,7 @@ pub fn solid(bond: BondLawSpec, tolerance: f64) -> SolidSpec {
         bond: bond.into(),
         tolerance,
         pair_laws: Vec::new(),
+        contact_while_bonded: false,
     }
 }
 

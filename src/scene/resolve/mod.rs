@@ -123,6 +123,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
             bond: s.bond.into(),
             tolerance: s.tolerance,
             pair_laws,
+            contact_while_bonded: false,
         })
         .collect();
     let damage = extras::damage(p, &names)?;
