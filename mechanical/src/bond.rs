@@ -2,11 +2,18 @@
 //! points on the two particle surfaces, on the initial line of centres; the
 //! grip points move and rotate with their particles.
 //!
-//! With n the current line of centres, d = g_j − g_i the grip-to-grip vector,
-//! L = d·n its normal part and l = d − L n its tangential part:
-//! the scene's bond law ([`crate::models::bond`]) gives F₁ and F₂ from
-//! δ = L₀ − L and l (the paper's law: F₁ = K δ − 2α√(K M_ij) L̇, F₂ = k l,
-//! eq. 5). The force on i, −F₁ n + F₂, acts at g_i, so bonds carry torques. A
+//! With n the current line of centres, L = |x_j − x_i| − R_i − R_j the
+//! surface gap on it (L₀ at set-up, the initial grip-to-grip gap), d = g_j −
+//! g_i the grip-to-grip vector and l = d − (d·n) n its tangential part: the
+//! scene's bond law ([`crate::models::bond`]) gives F₁ and F₂ from δ = L₀ − L
+//! and l (the paper's law: F₁ = K δ − 2α√(K M_ij) L̇, F₂ = k l, eq. 5). The
+//! normal force −F₁ n on i acts through the centres, F₂ at the grip g_i, so
+//! bonds carry torques. L is measured on the centres, not between the grips
+//! (d·n, the same to second order in the grips' turn): a joined pair feels its
+//! joint alone (DESIGN.md §2), and a gap between the grips would let two
+//! discs turning like gears (grips turning the same way round the pair, d
+//! staying along n and shortening by 2R(1 − cos θ)) pass through each other
+//! unresisted. A
 //! bond breaks only in traction, by the law's rupture criterion (eq. 6); a
 //! broken bond is gone for good and its elastic energy is released as
 //! dissipation.
@@ -455,17 +462,17 @@ impl BondVisitor for JointLoop<'_> {
                 let (pi, pj) = (i[b] as usize, j[b] as usize);
                 let centres =
                     particles.position[pj] + shifts[shift[b] as usize] - particles.position[pi];
-                let n = centres / centres.norm();
+                let dist = centres.norm();
+                let n = centres / dist;
                 let ai = orientation.rotate(pi, &grip_i[b]);
                 let aj = orientation.rotate(pj, &grip_j[b]);
                 let d = centres + aj - ai;
                 let gap = d.dot(&n);
-                let vgi = particles.velocity[pi] + particles.angular_velocity[pi].cross(&ai);
-                let vgj = particles.velocity[pj] + particles.angular_velocity[pj].cross(&aj);
+                let centre_gap = dist - grip_i[b].norm() - grip_j[b].norm();
                 let joint = JointKinematics {
-                    overlap: rest_gap[b] - gap,
+                    overlap: rest_gap[b] - centre_gap,
                     tangential: d - n * gap,
-                    opening_rate: (vgj - vgi).dot(&n),
+                    opening_rate: (particles.velocity[pj] - particles.velocity[pi]).dot(&n),
                     // s multiplies the stiffnesses and the rupture forces (1 without softening)
                     softening: softening.map_or(1.0, |v| v[b]),
                     dt,
@@ -486,8 +493,8 @@ impl BondVisitor for JointLoop<'_> {
                 let force_i = -n * f.normal + f.tangential;
                 *slot = BondSlot {
                     force_i,
-                    torque_i: ai.cross(&force_i),
-                    torque_j: aj.cross(&(-force_i)),
+                    torque_i: ai.cross(&f.tangential),
+                    torque_j: aj.cross(&(-f.tangential)),
                     normal_force: f.normal,
                     tangential_force: f.tangential_magnitude,
                     elastic_energy: f.elastic_energy,

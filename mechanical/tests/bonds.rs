@@ -460,16 +460,17 @@ fn shear_pair(dim: Dimension, rupture: RuptureSpec, vz: f64) -> MechanicalSolver
 }
 
 /// Exact joint force on particle 0 for the tangential offset `s` (α = 0):
-/// (F₁, tangential grip displacement |l|, force vector on 0).
-fn shear_expected(s: f64, k_t: f64) -> (f64, f64, Vec3) {
+/// (F₁, tangential grip displacement |l|, force vector on 0, its tangential
+/// part k l). F₁ = K (L₀ − L) with L the surface gap on the line of centres,
+/// √(d² + s²) − 2R; l the tangential part of the grip-to-grip vector.
+fn shear_expected(s: f64, k_t: f64) -> (f64, f64, Vec3, Vec3) {
     let d = SPACING;
     let l0 = d - 2.0 * R;
     let n = Vec3::new(d, 0.0, s).normalize();
     let grip = Vec3::new(l0, 0.0, s);
-    let gap = grip.dot(&n);
-    let l = grip - n * gap;
-    let f1 = K * (l0 - gap);
-    (f1, l.norm(), -n * f1 + l * k_t)
+    let l = grip - n * grip.dot(&n);
+    let f1 = K * (l0 - ((d * d + s * s).sqrt() - 2.0 * R));
+    (f1, l.norm(), -n * f1 + l * k_t, l * k_t)
 }
 
 #[test]
@@ -493,7 +494,7 @@ fn joint_shear_force_is_k_times_the_grip_displacement() {
             let force = p.force[ia];
             let n = (p.position[ib] - p.position[ia]).normalize();
             let tangential = force - n * force.dot(&n);
-            let (f1, l, expected) = shear_expected(s, k_t);
+            let (f1, l, expected, shear) = shear_expected(s, k_t);
             // |l| = 2R s / √(d² + s²): the grip points sit at ±R x̂ from the centres
             // (they turn only with their particles), so only 2R of the arm d turns
             assert!((l - 2.0 * R * s / (SPACING * SPACING + s * s).sqrt()).abs() < 1e-15);
@@ -517,9 +518,9 @@ fn joint_shear_force_is_k_times_the_grip_displacement() {
             );
             assert!((force - expected).norm() < 1e-9 * expected.norm());
             assert!(force.z > 0.0);
-            // the force acts at the grip point R x̂: torque R x̂ × F
+            // F₁ acts through the centres, F₂ at the grip point R x̂: torque R x̂ × k l
             let arm = Vec3::new(R, 0.0, 0.0);
-            assert!((p.torque[ia] - arm.cross(&force)).norm() < 1e-9 * (R * force.norm()));
+            assert!((p.torque[ia] - arm.cross(&shear)).norm() < 1e-9 * (R * force.norm()));
             // the joint acts on the slider with the opposite force
             assert!((m.group_force(2) + force).norm() < 1e-9 * force.norm());
             assert_eq!(m.broken_bonds(), 0);

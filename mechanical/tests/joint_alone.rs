@@ -322,3 +322,38 @@ fn a_pressed_joined_pair_feels_the_joint_alone_until_softening_breaks_it() {
         }
     })
 }
+
+#[test]
+fn a_joined_pair_turning_like_gears_keeps_its_centres_apart() {
+    // Two free bonded discs spinning at ±ω: their grip points turn the same
+    // way around the pair, so the grip-to-grip vector stays on the line of
+    // centres and shortens by 2R(1 − cos θ). A joint whose normal gap were
+    // measured between the grips would pull the centres through each other
+    // (nothing else resists once the contact is off); measured on the line of
+    // centres it holds them at 2R while the discs turn freely.
+    serial(|| {
+        let omega = 1.0;
+        let mut s = bonded_pair(2.0 * R, Motion::Free, 0.0, RuptureSpec::Unbreakable);
+        s.particles[0].group = 0;
+        s.particles[1].group = 0;
+        s.particles[0].angular_velocity = Vec3::new(0.0, omega, 0.0);
+        s.particles[1].angular_velocity = Vec3::new(0.0, -omega, 0.0);
+        let mut m = MechanicalSolver::new(&s).unwrap();
+        let e0 = m.energies();
+        let mut closest: f64 = 0.0;
+        while m.time() < std::f64::consts::PI / omega {
+            m.step();
+            closest = closest.max(force_and_overlap(&m).1);
+        }
+        let e = m.energies();
+        eprintln!(
+            "turned {:.3} rad: largest overlap {closest:.3e} R, energy {:.9e} → {:.9e}",
+            omega * m.time(),
+            e0.mechanical(),
+            e.mechanical()
+        );
+        assert!(closest < 1e-9 * R, "the centres approached by {closest}");
+        assert_eq!(m.contact_count(), 0);
+        assert!((e.mechanical() - e0.mechanical()).abs() < 1e-9 * e0.mechanical());
+    })
+}

@@ -23,8 +23,9 @@ use crate::models::spring::Spring;
 pub use linear::RuptureSpec;
 
 /// A joint's deformation and motion over the step, along the current line of
-/// centres n: δ = L₀ − L (> 0 in compression), the tangential grip offset l,
-/// and the opening rate L̇.
+/// centres n: δ = L₀ − L (> 0 in compression) with L the surface gap on the
+/// line of centres, the tangential grip offset l, and the opening rate
+/// L̇ = (v_j − v_i)·n.
 #[derive(Debug, Clone, Copy)]
 pub struct JointKinematics {
     pub overlap: f64,
