@@ -104,7 +104,10 @@ fn modulus(dim: Dimension, force: f64, parallel: bool) -> (f64, f64, u64) {
         if (dz - last).abs() < 1e-7 * dz.abs() {
             break;
         }
-        assert!(m.steps() < 2_000_000, "{dim:?}: not converged, {dz} then {last}");
+        assert!(
+            m.steps() < 2_000_000,
+            "{dim:?}: not converged, {dz} then {last}"
+        );
         last = dz;
     }
     assert_eq!(m.broken_bonds(), 0);
@@ -181,7 +184,8 @@ fn bonded_pair(d: f64, motion: Motion, alpha_joint: f64, rupture: RuptureSpec) -
     );
     s.groups.push(group("fixed", Motion::Fixed));
     s.groups.push(group("moving", motion));
-    s.solids.push(solid(bond_law(K_JOINT, alpha_joint, rupture), 0.05));
+    s.solids
+        .push(solid(bond_law(K_JOINT, alpha_joint, rupture), 0.05));
     s
 }
 
@@ -189,10 +193,7 @@ fn bonded_pair(d: f64, motion: Motion, alpha_joint: f64, rupture: RuptureSpec) -
 fn force_and_overlap(m: &MechanicalSolver) -> (Vec3, f64) {
     let (i, j) = (index(m, 0), index(m, 1));
     let p = m.particles();
-    (
-        p.force[i],
-        2.0 * R - (p.position[j] - p.position[i]).norm(),
-    )
+    (p.force[i], 2.0 * R - (p.position[j] - p.position[i]).norm())
 }
 
 #[test]
@@ -247,7 +248,11 @@ fn an_overlapping_joined_pair_feels_the_joint_alone_then_the_contact_once_it_bro
             );
             assert!((m.energies().elastic - 0.5 * K_CONTACT * overlap * overlap).abs() < 1e-9);
         }
-        assert_eq!(m.neighbours().builds, builds, "released by the break, not a rebuild");
+        assert_eq!(
+            m.neighbours().builds,
+            builds,
+            "released by the break, not a rebuild"
+        );
         eprintln!(
             "joint broke after {intact_steps} steps; then contact force {:.6e} = K δ",
             force_and_overlap(&m).0.x
