@@ -17,8 +17,9 @@ const SPACING: f64 = 2.0 * R * 1.02;
 const TOLERANCE: f64 = 0.05;
 /// Step fraction. Δt_c is the two-body limit; a chain's shortest mode is
 /// faster (2√(K/m) against √(2K/m)) and, with α = 0.5, more damped (ζ = √2 α):
-/// it turns unstable above ≈ 0.59 Δt_c in traction, and above ≈ 0.33 Δt_c in
-/// compression, where the contacts close and act in parallel with the joints.
+/// it turns unstable above ≈ 0.59 Δt_c in traction, and, with
+/// `contact_while_bonded`, above ≈ 0.33 Δt_c in compression, where the
+/// contacts close and act in parallel with the joints.
 const FRACTION: f64 = 0.2;
 
 /// A straight chain of `n` particles along x (id = position along the chain),
@@ -366,61 +367,70 @@ fn compressed_joints_do_not_break() {
         let n = 10;
         let push = 10.0 * FY;
         for dim in DIMS {
-            let s = chain(
-                dim,
-                n,
-                0.5,
-                RuptureSpec::Equivalent { yield_force: FY },
-                Some(Motion::Force {
-                    axis: 0,
-                    force: -push,
-                    velocity: Vec3::zeros(),
-                }),
-                FRACTION,
-            );
-            let mut m = MechanicalSolver::new(&s).unwrap();
-            let mut max_compression: f64 = 0.0;
-            for _ in 0..10_000 {
-                m.step();
-                let b = m.bonds().unwrap();
-                for slot in &b.slots {
-                    max_compression = max_compression.max(slot.normal_force);
+            for parallel in [false, true] {
+                let mut s = chain(
+                    dim,
+                    n,
+                    0.5,
+                    RuptureSpec::Equivalent { yield_force: FY },
+                    Some(Motion::Force {
+                        axis: 0,
+                        force: -push,
+                        velocity: Vec3::zeros(),
+                    }),
+                    FRACTION,
+                );
+                s.solids[0].contact_while_bonded = parallel;
+                let mut m = MechanicalSolver::new(&s).unwrap();
+                let mut max_compression: f64 = 0.0;
+                for _ in 0..10_000 {
+                    m.step();
+                    let b = m.bonds().unwrap();
+                    for slot in &b.slots {
+                        max_compression = max_compression.max(slot.normal_force);
+                    }
                 }
+                let reaction = m.group_force(2).x;
+                let err = (reaction - push).abs() / push;
+                let gap0 = SPACING - 2.0 * R;
+                let per_link = if parallel {
+                    // past the 0.04 R gap each contact (K) acts in parallel with its
+                    // joint (K): K δ + K (δ − g₀) = F per link
+                    (push + K * gap0) / (2.0 * K)
+                } else {
+                    // the joint alone (DESIGN.md §2), though the discs overlap
+                    push / K
+                };
+                assert!(per_link > gap0, "the discs overlap at equilibrium");
+                let shortening = (n - 1) as f64 * SPACING
+                    - (m.particles().position[index(&m, n - 1)].x
+                        - m.particles().position[index(&m, 0)].x);
+                let expected = (n - 1) as f64 * per_link;
+                let err_x = (shortening - expected).abs() / expected;
+                eprintln!(
+                    "compression {dim:?}, contact_while_bonded = {parallel}: largest F₁ \
+                     {max_compression:.2} = {:.2} F_y, broken {}, end force {reaction:.6} vs {push} \
+                     (rel. error {err:.2e}), contacts {}, shortening {shortening:.6e} vs \
+                     {expected:.6e} (rel. error {err_x:.2e})",
+                    max_compression / FY,
+                    m.broken_bonds(),
+                    m.contact_count()
+                );
+                assert_eq!(m.contact_count(), if parallel { n - 1 } else { 0 });
+                // tolerance 0.1 %
+                assert!(
+                    err_x < 1e-3,
+                    "{dim:?}: shortening {shortening}, expected {expected}"
+                );
+                assert!(
+                    max_compression > 5.0 * FY,
+                    "joints were loaded well past F_y in compression"
+                );
+                assert_eq!(m.broken_bonds(), 0, "eq. 6 applies in traction only");
+                assert_eq!(m.bond_count(), n - 1);
+                // equilibrium, tolerance 0.1 %
+                assert!(err < 1e-3, "{dim:?}: end force {reaction}, expected {push}");
             }
-            let reaction = m.group_force(2).x;
-            let err = (reaction - push).abs() / push;
-            // in compression past the 0.04 R gap each contact (K) acts in parallel with
-            // its joint (K): K δ + K (δ − g₀) = F per link
-            let gap0 = SPACING - 2.0 * R;
-            let per_link = (push + K * gap0) / (2.0 * K);
-            assert!(per_link > gap0, "contacts are closed at equilibrium");
-            let shortening = (n - 1) as f64 * SPACING
-                - (m.particles().position[index(&m, n - 1)].x
-                    - m.particles().position[index(&m, 0)].x);
-            let expected = (n - 1) as f64 * per_link;
-            let err_x = (shortening - expected).abs() / expected;
-            eprintln!(
-                "compression {dim:?}: largest F₁ {max_compression:.2} = {:.2} F_y, broken {}, end force \
-                 {reaction:.6} vs {push} (rel. error {err:.2e}), contacts {}, shortening {shortening:.6e} \
-                 vs {expected:.6e} (rel. error {err_x:.2e})",
-                max_compression / FY,
-                m.broken_bonds(),
-                m.contact_count()
-            );
-            assert_eq!(m.contact_count(), n - 1);
-            // tolerance 0.1 %
-            assert!(
-                err_x < 1e-3,
-                "{dim:?}: shortening {shortening}, expected {expected}"
-            );
-            assert!(
-                max_compression > 5.0 * FY,
-                "joints were loaded well past F_y in compression"
-            );
-            assert_eq!(m.broken_bonds(), 0, "eq. 6 applies in traction only");
-            assert_eq!(m.bond_count(), n - 1);
-            // equilibrium, tolerance 0.1 %
-            assert!(err < 1e-3, "{dim:?}: end force {reaction}, expected {push}");
         }
     })
 }
@@ -450,16 +460,17 @@ fn shear_pair(dim: Dimension, rupture: RuptureSpec, vz: f64) -> MechanicalSolver
 }
 
 /// Exact joint force on particle 0 for the tangential offset `s` (α = 0):
-/// (F₁, tangential grip displacement |l|, force vector on 0).
-fn shear_expected(s: f64, k_t: f64) -> (f64, f64, Vec3) {
+/// (F₁, tangential grip displacement |l|, force vector on 0, its tangential
+/// part k l). F₁ = K (L₀ − L) with L the surface gap on the line of centres,
+/// √(d² + s²) − 2R; l the tangential part of the grip-to-grip vector.
+fn shear_expected(s: f64, k_t: f64) -> (f64, f64, Vec3, Vec3) {
     let d = SPACING;
     let l0 = d - 2.0 * R;
     let n = Vec3::new(d, 0.0, s).normalize();
     let grip = Vec3::new(l0, 0.0, s);
-    let gap = grip.dot(&n);
-    let l = grip - n * gap;
-    let f1 = K * (l0 - gap);
-    (f1, l.norm(), -n * f1 + l * k_t)
+    let l = grip - n * grip.dot(&n);
+    let f1 = K * (l0 - ((d * d + s * s).sqrt() - 2.0 * R));
+    (f1, l.norm(), -n * f1 + l * k_t, l * k_t)
 }
 
 #[test]
@@ -483,7 +494,7 @@ fn joint_shear_force_is_k_times_the_grip_displacement() {
             let force = p.force[ia];
             let n = (p.position[ib] - p.position[ia]).normalize();
             let tangential = force - n * force.dot(&n);
-            let (f1, l, expected) = shear_expected(s, k_t);
+            let (f1, l, expected, shear) = shear_expected(s, k_t);
             // |l| = 2R s / √(d² + s²): the grip points sit at ±R x̂ from the centres
             // (they turn only with their particles), so only 2R of the arm d turns
             assert!((l - 2.0 * R * s / (SPACING * SPACING + s * s).sqrt()).abs() < 1e-15);
@@ -507,9 +518,9 @@ fn joint_shear_force_is_k_times_the_grip_displacement() {
             );
             assert!((force - expected).norm() < 1e-9 * expected.norm());
             assert!(force.z > 0.0);
-            // the force acts at the grip point R x̂: torque R x̂ × F
+            // F₁ acts through the centres, F₂ at the grip point R x̂: torque R x̂ × k l
             let arm = Vec3::new(R, 0.0, 0.0);
-            assert!((p.torque[ia] - arm.cross(&force)).norm() < 1e-9 * (R * force.norm()));
+            assert!((p.torque[ia] - arm.cross(&shear)).norm() < 1e-9 * (R * force.norm()));
             // the joint acts on the slider with the opposite force
             assert!((m.group_force(2) + force).norm() < 1e-9 * force.norm());
             assert_eq!(m.broken_bonds(), 0);

@@ -126,6 +126,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
             bond: s.bond,
             tolerance: s.tolerance,
             pair_laws,
+            contact_while_bonded: false,
         })
         .collect();
     let damage = extras::damage(p, &names)?;
