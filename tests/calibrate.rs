@@ -14,6 +14,7 @@
 mod common;
 
 use grit::calibrate::{conduction, elastic, sample};
+use nalgebra::{Matrix3, Matrix6, Vector3};
 
 const KN: f64 = 1.0e6;
 const KS: f64 = 3.0e5;
@@ -60,6 +61,54 @@ fn lattice(kind: &str, count: [usize; 3]) -> String {
     )
 }
 
+/// E, ν along x of the affine lattice with half-bond directions `dirs`,
+/// spacing s = 2 mm, volume per particle `vp` (3D).
+fn affine_3d(dirs: &[Vector3<f64>], s: f64, vp: f64) -> (f64, f64) {
+    let voigt = |v: &[f64; 6]| {
+        Matrix3::new(
+            v[0],
+            v[5] / 2.0,
+            v[4] / 2.0,
+            v[5] / 2.0,
+            v[1],
+            v[3] / 2.0,
+            v[4] / 2.0,
+            v[3] / 2.0,
+            v[2],
+        )
+    };
+    let w = |v: [f64; 6]| {
+        let e = voigt(&v);
+        dirs.iter()
+            .map(|n| {
+                let en = e * n;
+                let nn = n.dot(&en);
+                0.5 * s * s * (KN * nn * nn + KS * (en.norm_squared() - nn * nn))
+            })
+            .sum::<f64>()
+            / vp
+    };
+    let unit = |i: usize| {
+        let mut v = [0.0; 6];
+        v[i] = 1.0;
+        v
+    };
+    let mut c = Matrix6::zeros();
+    for i in 0..6 {
+        for j in 0..6 {
+            let mut both = unit(i);
+            both[j] += 1.0;
+            c[(i, j)] = if i == j {
+                2.0 * w(unit(i))
+            } else {
+                w(both) - w(unit(i)) - w(unit(j))
+            };
+        }
+    }
+    let s_ = c.try_inverse().expect("a stable lattice");
+    (1.0 / s_[(0, 0)], -s_[(1, 0)] / s_[(0, 0)])
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
@@ -73,28 +122,132 @@ fn a_hexagonal_lattice_gives_the_analytic_moduli_and_conductivity() {
     let t = elastic::elastic(&s, 1.0, |_| {}).unwrap();
     let e = 2.0 * 3f64.sqrt() * KN * (KN + KS) / (3.0 * KN + KS);
     let nu = (KN - KS) / (3.0 * KN + KS);
-    // the surface rows carry 1/6 less: 2 rows × 1/6 / 24 rows ≈ 1.4 % softer
+    // the interior's stress leaves the surface layer out: the bulk
     assert!(
-        rel(t.young_modulus, e) < 0.025,
+        rel(t.young_modulus, e) < 0.01,
         "E {:e} against {e:e}",
         t.young_modulus
     );
+    // ν: the grips, held across, leave +2 % at the ends of a sample twice as long as wide
     assert!(
         rel(t.poisson_ratio, nu) < 0.03,
         "ν {} against {nu}",
         t.poisson_ratio
     );
+    // the sample's own, with its surface rows (1/6 fewer joints): about 1/(3 × 24) softer
+    assert!(
+        rel(t.sample_modulus, e * (1.0 - 1.0 / 72.0)) < 0.01,
+        "{t:?}"
+    );
     // H = k 2 r_b / L_b = k between touching discs: k_eff = √3 k
     let h =
         conduction::conduction(&s, &[1.4], grit_thermal::ConductanceKind::default_for(2)).unwrap();
     assert!(
-        rel(h.conductivity, 3f64.sqrt() * 1.4) < 0.025,
+        rel(h.conductivity, 3f64.sqrt() * 1.4) < 0.01,
         "k {}",
         h.conductivity
     );
     // the first joint breaks when its F₁ reaches F_y: a stress of E ε₁
     let e1 = t.first_rupture_strain.unwrap();
     assert!(e1 > 0.0 && e1 < 0.05, "{e1}");
+}
+
+#[test]
+fn an_fcc_lattice_gives_the_analytic_moduli_and_conductivity() {
+    let text = scene(3, &lattice("fcc", [12, 6, 6]));
+    let sc = grit::scene::parse(&text, "fcc.toml").unwrap();
+    let s = sample::sample(&sc.setup, "fcc.toml", "block", None).unwrap();
+    let t = elastic::elastic(&s, 1.0, |_| {}).unwrap();
+    let r = 1.0 / 2f64.sqrt();
+    let dirs: Vec<Vector3<f64>> = [
+        [1., 1., 0.],
+        [1., -1., 0.],
+        [1., 0., 1.],
+        [1., 0., -1.],
+        [0., 1., 1.],
+        [0., 1., -1.],
+    ]
+    .iter()
+    .map(|d| Vector3::new(d[0], d[1], d[2]) * r)
+    .collect();
+    let sp = 0.002;
+    let vp = sp * sp * sp / 2f64.sqrt();
+    let (e, nu) = affine_3d(&dirs, sp, vp);
+    assert!(
+        rel(t.young_modulus, e) < 0.02,
+        "E {:e} against {e:e}",
+        t.young_modulus
+    );
+    // the free faces of a sample 12 layers wide raise ν by about 6 % (7 % with
+    // central joints alone, against ν = 1/3; docs/calibration.md)
+    assert!(
+        rel(t.poisson_ratio, nu) < 0.08,
+        "ν {} against {nu}",
+        t.poisson_ratio
+    );
+    // H = k π r_b² / L_b = k π r / 2; k_eff = (1/V_p) Σ H s² n_x² over the 6 half bonds
+    let hb = 1.4 * std::f64::consts::PI * 0.001 / 2.0;
+    let k = dirs.iter().map(|n| hb * sp * sp * n.x * n.x).sum::<f64>() / vp;
+    let h =
+        conduction::conduction(&s, &[1.4], grit_thermal::ConductanceKind::default_for(3)).unwrap();
+    assert!(
+        rel(h.conductivity, k) < 0.02,
+        "k {} against {k}",
+        h.conductivity
+    );
+}
+
+#[test]
+fn a_random_packing_is_calibrated_on_three_seeds_and_is_as_stiff_in_compression() {
+    let dir = common::scratch("calibrate", "dense");
+    let block = "[[packing]]\nmaterial = \"silica\"\nsolid = \"block\"\nlower = [0.0, 0.0, 0.0]\n\
+                 upper = [0.06, 0.0, 0.03]\nradius_min = 0.0008\nradius_max = 0.0012\n\
+                 volume_fraction = 0.8\nmethod = \"dense\"\nseed = 4\n";
+    let path = common::write_scene(&dir, &scene(2, block));
+    let json = dir.join("dense.json");
+    let out = common::grit(&[
+        "calibrate",
+        path.to_str().unwrap(),
+        "--solid",
+        "block",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", common::stderr(&out));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let packings = v["packings"].as_array().unwrap();
+    let seeds: Vec<i64> = packings
+        .iter()
+        .map(|p| p["seed"].as_i64().unwrap())
+        .collect();
+    assert_eq!(seeds, [4, 5, 6]);
+    for p in packings {
+        // joints alone while they live: as stiff in compression as in traction
+        let (t, c) = (
+            p["tension"]["young_modulus"].as_f64().unwrap(),
+            p["compression"]["young_modulus"].as_f64().unwrap(),
+        );
+        assert!(rel(c, t) < 0.02, "tension {t:e}, compression {c:e}");
+        assert!(p["strength"]["broken_joints"].as_u64().unwrap() > 0, "{p}");
+    }
+    for key in [
+        "young_modulus",
+        "poisson_ratio",
+        "tensile_strength",
+        "conductivity",
+    ] {
+        let m = v[key].as_f64().unwrap();
+        let s = v["spread"][key].as_f64().unwrap();
+        // about 600 discs: ν scatters by tens of percent between seeds
+        assert!(m > 0.0 && (0.0..1.0).contains(&s), "{key}: {m} spread {s}");
+    }
+    // a random 2D packing at φ ≈ 0.8 conducts less than the particles
+    assert!(
+        v["conductivity"].as_f64().unwrap() < 1.4,
+        "{}",
+        v["conductivity"]
+    );
 }
 
 #[test]
@@ -127,7 +280,7 @@ fn a_missing_solid_and_a_small_sample_are_refused_and_nothing_is_written() {
     assert!(!out.status.success());
     let e = common::stderr(&out);
     assert!(
-        e.contains("solid 'block': its sample has 60 particles")
+        e.contains("solid 'block': its sample has 54 particles")
             && e.contains("needs at least 150 particles"),
         "{e}"
     );

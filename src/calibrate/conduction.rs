@@ -20,7 +20,10 @@ use super::sample::{Sample, slope};
 
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct Conduction {
+    /// Of the interior: its flux density over the gradient (the bulk).
     pub conductivity: f64,
+    /// Q / (A |g|): the sample's with its surface layer.
+    pub sample_conductivity: f64,
     /// k over the particles' own (volume-weighted mean) conductivity.
     pub factor: f64,
     /// Heat flow (W; W per m of thickness in 2D) for 1 K across.
@@ -117,14 +120,26 @@ pub fn conduction(
             heat_flow += hq * (1.0 - temperature(i));
         }
     }
+    let x = |i: usize| p[i].position;
+    let interior = |i: &usize| fixed[*i].is_some() || !isolated[unknown[*i] as usize];
     let g = slope(
         sample
             .region
             .iter()
-            .filter(|&&i| fixed[i].is_some() || !isolated[unknown[i] as usize])
-            .map(|&i| (p[i].position[sample.axis], temperature(i))),
+            .filter(|&&i| interior(&i) && sample.interior.contains(&x(i)))
+            .map(|&i| (x(i)[sample.axis], temperature(i))),
     );
-    let conductivity_value = heat_flow / (sample.area * g.abs());
+    // the flux density of the interior: (1/V) Σ Q_ij l_a, Q_ij = H (T_i − T_j)
+    let flux = sample.interior.density((0..pairs.len()).map(|q| {
+        let (i, j) = (pairs.i[q] as usize, pairs.j[q] as usize);
+        let l = x(j) - x(i);
+        (
+            0.5 * (x(i) + x(j)),
+            h[q] * (temperature(i) - temperature(j)) * l[sample.axis],
+        )
+    }));
+    let conductivity_value = flux / g.abs();
+    let sample_conductivity = heat_flow / (sample.area * g.abs());
     let mean_k = {
         let w: Vec<(f64, f64)> = p
             .iter()
@@ -140,6 +155,7 @@ pub fn conduction(
     Ok(Conduction {
         conductivity: conductivity_value,
         factor: conductivity_value / mean_k,
+        sample_conductivity,
         heat_flow,
     })
 }

@@ -3,10 +3,13 @@
 //!
 //! The lower grip is held; the upper grip is a rigid body under an imposed
 //! force F along the axis, free along it and held across (`Motion::Force`).
-//! With σ = F / A, the test relaxes to equilibrium and fits, over the
-//! measuring region, the axial displacement against the axial initial
-//! position (slope ε_a) and each lateral one against its own (slopes ε_l):
-//! E = σ / ε_a, ν = −⟨ε_l⟩ / ε_a. It has converged when E and ν change by
+//! The test relaxes to equilibrium and fits, over the interior of the
+//! measuring region (`Sample::interior`), the axial displacement against the
+//! axial initial position (slope ε_a) and each lateral one against its own
+//! (slopes ε_l): E = σ / ε_a, ν = −⟨ε_l⟩ / ε_a, with σ the interior's stress
+//! from its joints (Love–Weber, free of the surface layer, whose particles
+//! have fewer joints), or F / A when contacts carry force too. (F / A)/ε_a,
+//! the sample's modulus with its surface layer, is reported beside it. It has converged when E and ν change by
 //! less than 10⁻⁵ (relative) between two evaluations and the grip force
 //! balances F to 10⁻⁴. F is chosen for a strain of about 10⁻⁴ from the
 //! joints' normal stiffness K (E ≈ K / d̄ in 3D, K in 2D), small enough for
@@ -22,7 +25,10 @@ use super::sample::{Sample, slope};
 /// What one elastic test measured.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct Elastic {
+    /// σ/ε of the interior (the bulk).
     pub young_modulus: f64,
+    /// (F/A)/ε: the sample's with its surface layer.
+    pub sample_modulus: f64,
     pub poisson_ratio: f64,
     /// ε_a reached.
     pub strain: f64,
@@ -42,14 +48,38 @@ const MAX_EVALUATIONS: u64 = 400;
 pub fn strains(sample: &Sample, m: &MechanicalSolver) -> (f64, f64) {
     let index = m.index_of_id();
     let p = m.particles();
+    let interior = sample.region.iter().copied().filter(|&id| {
+        sample
+            .interior
+            .contains(&sample.setup.particles[id].position)
+    });
     let fit = |a: usize| {
-        slope(sample.region.iter().map(|&id| {
+        slope(interior.clone().map(|id| {
             let x0 = sample.setup.particles[id].position[a];
             (x0, p.position[index[id] as usize][a] - x0)
         }))
     };
     let lateral = sample.lateral.iter().map(|&a| fit(a)).sum::<f64>() / sample.lateral.len() as f64;
     (fit(sample.axis), lateral)
+}
+
+/// σ_aa of the interior from the joints (Love–Weber: (1/V) Σ l_a f_a, l =
+/// x_j − x_i, f the force on i), or None when contacts also carry force.
+pub fn interior_stress(sample: &Sample, m: &MechanicalSolver) -> Option<f64> {
+    if m.contact_count() > 0 {
+        return None;
+    }
+    let bonds = m.bonds()?;
+    let x = &m.particles().position;
+    let a = sample.axis;
+    Some(
+        sample
+            .interior
+            .density((0..bonds.len()).filter(|&b| bonds.intact[b]).map(|b| {
+                let (xi, xj) = (x[bonds.i[b] as usize], x[bonds.j[b] as usize]);
+                (0.5 * (xi + xj), (xj - xi)[a] * bonds.slots[b].force_i[a])
+            })),
+    )
 }
 
 /// The normal stiffness of the sample's joints (the solid's own law).
@@ -84,7 +114,10 @@ pub fn elastic(
         let steady = (nu - last_nu).abs() <= TOLERANCE;
         last_nu = nu;
         let balance = (m.group_force(2)[a] + force).abs() <= BALANCE * force.abs();
-        (sigma / ea, steady && balance)
+        (
+            interior_stress(sample, m).unwrap_or(sigma) / ea,
+            steady && balance,
+        )
     };
     // the lowest axial mode of a held–free bar: ω₁ = π c / (2 L), c = √(E/ρ)
     let omega =
@@ -116,9 +149,11 @@ pub fn elastic(
         });
     }
     let (ea, el) = strains(sample, &m);
+    let sample_modulus = sigma / ea;
     let first_rupture_strain = (sign > 0.0).then(|| first_rupture(&m, ea)).flatten();
     Ok(Elastic {
         young_modulus: e,
+        sample_modulus,
         poisson_ratio: -el / ea,
         strain: ea,
         steps,

@@ -30,8 +30,6 @@ pub const MAX_PARTICLES: [usize; 2] = [2_500, 4_000];
 /// Smallest representative sample: particles, and diameters across.
 pub const MIN_PARTICLES: [usize; 2] = [150, 400];
 pub const MIN_ACROSS: f64 = 8.0;
-/// Lateral insets of the boxes whose fill gives φ: d̄ to 2 d̄ in this many steps.
-const INSETS: usize = 40;
 
 /// A sample and its geometry; ids are the particles' indices in `setup`.
 #[derive(Debug, Clone)]
@@ -56,6 +54,72 @@ pub struct Sample {
     pub density: f64,
     pub volume_fraction: f64,
     pub mean_diameter: f64,
+    pub interior: Interior,
+}
+
+/// The interior of the measuring region: its axial extent, and laterally the
+/// sample's extent less an inset of d̄ to 2 d̄ on each side.
+#[derive(Debug, Clone)]
+pub struct Interior {
+    lower: Vec3,
+    upper: Vec3,
+    axial: (f64, f64),
+    axis: usize,
+    lateral: Vec<usize>,
+    mean_diameter: f64,
+}
+
+impl Interior {
+    /// The window's ramp width: 2 d̄.
+    fn ramp(&self) -> f64 {
+        2.0 * self.mean_diameter
+    }
+
+    /// 0 outside [a, b], rising linearly to 1 over the ramp width inside.
+    fn window(&self, x: f64, a: f64, b: f64) -> f64 {
+        let t = self.ramp();
+        ((x - a) / t).clamp(0.0, 1.0) * ((b - x) / t).clamp(0.0, 1.0)
+    }
+
+    /// The weight of the axial window at `x`.
+    pub fn axial_weight(&self, x: &Vec3) -> f64 {
+        self.window(x[self.axis], self.axial.0, self.axial.1)
+    }
+
+    /// ∫ of the axial window along the axis.
+    pub fn axial_length(&self) -> f64 {
+        self.axial.1 - self.axial.0 - self.ramp()
+    }
+
+    /// The weight of the interior window at `x`: the axial one times, per
+    /// lateral axis, one that is 0 in the surface layer (within d̄ of the
+    /// sample's faces) and rises to 1 over 2 d̄.
+    pub fn weight(&self, x: &Vec3) -> f64 {
+        self.lateral.iter().fold(self.axial_weight(x), |w, &a| {
+            w * self.window(
+                x[a],
+                self.lower[a] + self.mean_diameter,
+                self.upper[a] - self.mean_diameter,
+            )
+        })
+    }
+
+    /// Whether `x` is inside the window.
+    pub fn contains(&self, x: &Vec3) -> bool {
+        self.weight(x) > 0.0
+    }
+
+    /// The amount per volume of a quantity carried by points (values at
+    /// positions) in the interior: Σ w v / ∫ w dV with the window
+    /// [`Self::weight`], whose ramps (2 d̄, longer than the plane spacing of
+    /// the packings) average out the lattice planes, and which leaves out
+    /// the surface layer.
+    pub fn density(&self, items: impl Iterator<Item = (Vec3, f64)>) -> f64 {
+        let volume = self.lateral.iter().fold(self.axial_length(), |v, &a| {
+            v * (self.upper[a] - self.lower[a] - 2.0 * self.mean_diameter - self.ramp())
+        });
+        items.map(|(x, v)| self.weight(&x) * v).sum::<f64>() / volume
+    }
 }
 
 fn volume(dimension: usize, r: f64) -> f64 {
@@ -240,26 +304,24 @@ fn assemble(
         .filter(|&i| (r0..=r1).contains(&particles[i].position[axis]))
         .collect();
     let region_length = r1 - r0;
-    let vol = |ids: &mut dyn Iterator<Item = usize>| -> f64 {
-        ids.map(|i| volume(dimension, particles[i].radius)).sum()
+    let interior = Interior {
+        lower: lo,
+        upper: hi,
+        axial: (r0, r1),
+        axis,
+        lateral: lateral.clone(),
+        mean_diameter: d,
     };
-    let volume_fraction = slope((0..=INSETS).map(|k| {
-        let inset = d * (1.0 + k as f64 / INSETS as f64);
-        let inside = |i: &usize| {
-            lateral
-                .iter()
-                .all(|&a| (lo[a] + inset..=hi[a] - inset).contains(&particles[*i].position[a]))
-        };
-        let box_volume: f64 = lateral
+    let volume_fraction = interior.density(
+        particles
             .iter()
-            .map(|&a| hi[a] - lo[a] - 2.0 * inset)
-            .product();
-        (
-            box_volume * region_length,
-            vol(&mut region.iter().copied().filter(inside)),
-        )
-    }));
-    let area = vol(&mut region.iter().copied()) / (volume_fraction * region_length);
+            .map(|p| (p.position, volume(dimension, p.radius))),
+    );
+    let area = particles
+        .iter()
+        .map(|p| interior.axial_weight(&p.position) * volume(dimension, p.radius))
+        .sum::<f64>()
+        / (volume_fraction * interior.axial_length());
     let mass: f64 = region
         .iter()
         .map(|&i| {
@@ -305,6 +367,7 @@ fn assemble(
         density,
         volume_fraction,
         mean_diameter: d,
+        interior,
     }
 }
 

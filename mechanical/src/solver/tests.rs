@@ -122,6 +122,7 @@ fn kinetic_damping_relaxes_a_pulled_joint_to_its_static_elongation() {
         .into(),
         tolerance: 0.05,
         pair_laws: vec![],
+        contact_while_bonded: false,
     });
     let gap = |m: &MechanicalSolver| {
         let id = m.index_of_id();
