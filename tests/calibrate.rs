@@ -205,15 +205,8 @@ fn a_random_packing_is_calibrated_on_three_seeds_and_is_as_stiff_in_compression(
                  volume_fraction = 0.8\nmethod = \"dense\"\nseed = 4\n";
     let path = common::write_scene(&dir, &scene(2, block));
     let json = dir.join("dense.json");
-    let out = common::grit(&[
-        "calibrate",
-        path.to_str().unwrap(),
-        "--solid",
-        "block",
-        "--json",
-        json.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", common::stderr(&out));
+    let (ok, e) = calibrate(&path, "block", &["--json", json.to_str().unwrap()]);
+    assert!(ok, "{e}");
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let packings = v["packings"].as_array().unwrap();
@@ -250,52 +243,32 @@ fn a_random_packing_is_calibrated_on_three_seeds_and_is_as_stiff_in_compression(
     );
 }
 
+/// `grit calibrate SCENE --solid SOLID [extra]`: whether it passed, and stderr.
+fn calibrate(scene: &std::path::Path, solid: &str, extra: &[&str]) -> (bool, String) {
+    let mut args = vec!["calibrate", scene.to_str().unwrap(), "--solid", solid];
+    args.extend_from_slice(extra);
+    let out = common::grit(&args);
+    (out.status.success(), common::stderr(&out))
+}
+
 #[test]
 fn a_missing_solid_and_a_small_sample_are_refused_and_nothing_is_written() {
     let dir = common::scratch("calibrate", "refusals");
     let path = common::write_scene(&dir, &scene(2, &lattice("hexagonal", [10, 1, 6])));
     let json = dir.join("out.json");
-    let out = common::grit(&[
-        "calibrate",
-        path.to_str().unwrap(),
-        "--solid",
-        "plate",
-        "--json",
-        json.to_str().unwrap(),
-    ]);
-    assert!(!out.status.success());
-    let e = common::stderr(&out);
+    let out = ["--json", json.to_str().unwrap()];
+    let (ok, e) = calibrate(&path, "plate", &out);
     assert!(
-        e.contains("has no solid named 'plate' (its solids: 'block')"),
+        !ok && e.contains("has no solid named 'plate' (its solids: 'block')"),
         "{e}"
     );
-    let out = common::grit(&[
-        "calibrate",
-        path.to_str().unwrap(),
-        "--solid",
-        "block",
-        "--json",
-        json.to_str().unwrap(),
-    ]);
-    assert!(!out.status.success());
-    let e = common::stderr(&out);
+    let (ok, e) = calibrate(&path, "block", &out);
     assert!(
-        e.contains("solid 'block': its sample has 54 particles")
+        !ok && e.contains("solid 'block': its sample has 54 particles")
             && e.contains("needs at least 150 particles"),
         "{e}"
     );
     assert!(!json.exists(), "nothing written on failure");
-    let out = common::grit(&[
-        "calibrate",
-        path.to_str().unwrap(),
-        "--solid",
-        "block",
-        "--axis",
-        "y",
-    ]);
-    assert!(
-        common::stderr(&out).contains("is not a loading axis"),
-        "{}",
-        common::stderr(&out)
-    );
+    let (ok, e) = calibrate(&path, "block", &["--axis", "y"]);
+    assert!(!ok && e.contains("is not a loading axis"), "{e}");
 }
