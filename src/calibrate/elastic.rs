@@ -36,6 +36,9 @@ pub struct Elastic {
     /// In tension: the strain at which the most loaded joint would break, by
     /// linear scaling of this test's joint forces (None: unbreakable).
     pub first_rupture_strain: Option<f64>,
+    /// The same for the joint law whose first joint breaks last (a
+    /// composite's fibres after its matrix).
+    pub last_law_rupture_strain: Option<f64>,
 }
 
 pub const TARGET_STRAIN: f64 = 1e-4;
@@ -150,33 +153,44 @@ pub fn elastic(
     }
     let (ea, el) = strains(sample, &m);
     let sample_modulus = sigma / ea;
-    let first_rupture_strain = (sign > 0.0).then(|| first_rupture(&m, ea)).flatten();
+    let ruptures = (sign > 0.0).then(|| rupture_strains(&m, ea)).flatten();
     Ok(Elastic {
         young_modulus: e,
         sample_modulus,
         poisson_ratio: -el / ea,
         strain: ea,
         steps,
-        first_rupture_strain,
+        first_rupture_strain: ruptures.map(|r| r.0),
+        last_law_rupture_strain: ruptures.map(|r| r.1),
     })
 }
 
-/// ε_a / max over joints of its load as a fraction of its rupture threshold.
-fn first_rupture(m: &MechanicalSolver, strain: f64) -> Option<f64> {
+/// Per joint law, ε_a / (the largest load of its joints as a fraction of
+/// their rupture threshold): the strain at which the law's first joint would
+/// break. Returns (the smallest, the largest) over the breakable laws.
+fn rupture_strains(m: &MechanicalSolver, strain: f64) -> Option<(f64, f64)> {
     let bonds = m.bonds()?;
-    let mut worst: f64 = 0.0;
+    let mut worst = vec![0.0_f64; bonds.laws.len()];
     for (b, slot) in bonds.slots.iter().enumerate() {
         if !bonds.intact[b] {
             continue;
         }
         let t = (-slot.normal_force).max(0.0);
         let f2 = slot.tangential_force;
-        let load = match bonds.laws.get(bonds.law[b] as usize).rupture() {
+        let law = bonds.law[b] as usize;
+        let load = match bonds.laws.get(law).rupture() {
             RuptureSpec::Unbreakable => 0.0,
             RuptureSpec::Equivalent { yield_force } => (t * t + 3.0 * f2 * f2).sqrt() / yield_force,
             RuptureSpec::Separate { normal, tangential } => (t / normal).max(f2 / tangential),
         };
-        worst = worst.max(load);
+        worst[law] = worst[law].max(load);
     }
-    (worst > 0.0).then(|| strain / worst)
+    let strains: Vec<f64> = worst
+        .iter()
+        .filter(|&&w| w > 0.0)
+        .map(|w| strain / w)
+        .collect();
+    let first = strains.iter().copied().fold(f64::INFINITY, f64::min);
+    let last = strains.iter().copied().fold(0.0, f64::max);
+    (!strains.is_empty()).then_some((first, last))
 }

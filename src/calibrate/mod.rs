@@ -57,7 +57,7 @@ impl PackingResult {
 }
 
 /// A measure's key, unit, and (mean, relative spread) over the packings.
-pub type Measure = (&'static str, &'static str, Option<(f64, f64)>);
+pub type Measure = (&'static str, String, Option<(f64, f64)>);
 
 /// The whole calibration of one solid.
 #[derive(Debug, Clone)]
@@ -69,6 +69,51 @@ pub struct Calibration {
     pub packings: Vec<PackingResult>,
     /// Why some measure is absent (unbreakable joints, no `[thermal]`).
     pub notes: Vec<String>,
+    /// The units of stress, conductivity, section and length: the scene's
+    /// (`Pa`, `W/(m K)`, … in an SI scene).
+    pub units: MeasureUnits,
+}
+
+/// The units the measures are in, from the scene's `[units]`.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct MeasureUnits {
+    pub stress: String,
+    pub conductivity: String,
+    pub area: String,
+    pub length: String,
+    pub density: String,
+}
+
+impl MeasureUnits {
+    fn of(u: &scene::Units, dimension: usize) -> Self {
+        let si = u.length == "m" && u.mass == "kg" && u.time == "s";
+        let (l, m, t) = (&u.length, &u.mass, &u.time);
+        let area = match (dimension, si) {
+            (2, true) => "m (per m of thickness)".to_string(),
+            (2, false) => format!("{l} (per {l} of thickness)"),
+            (_, true) => "m2".to_string(),
+            _ => format!("{l}^2"),
+        };
+        MeasureUnits {
+            stress: if si {
+                "Pa".into()
+            } else {
+                format!("{f}/{l}^2", f = u.force)
+            },
+            conductivity: if si {
+                "W/(m K)".into()
+            } else {
+                format!("{e}/({t} {l} K)", e = u.energy)
+            },
+            area,
+            length: l.clone(),
+            density: if si {
+                "kg/m3".into()
+            } else {
+                format!("{m}/{l}^{dimension}")
+            },
+        }
+    }
 }
 
 /// One step of the work, for a progress display.
@@ -151,9 +196,14 @@ pub fn calibrate(
         let tension = elastic::elastic(&s, 1.0, |n| tell("tension", n))?;
         let compression = elastic::elastic(&s, -1.0, |n| tell("compression", n))?;
         let e = 0.5 * (tension.young_modulus + compression.young_modulus);
-        let strength = match tension.first_rupture_strain {
-            Some(e1) => Some(strength::strength(&s, e, e1, |n, _| tell("strength", n))?),
-            None => {
+        let strength = match (
+            tension.first_rupture_strain,
+            tension.last_law_rupture_strain,
+        ) {
+            (Some(e1), Some(e2)) => Some(strength::strength(&s, e, e1, e2, |n, _| {
+                tell("strength", n)
+            })?),
+            _ => {
                 if k == 0 {
                     notes.push("tensile strength: the joints are unbreakable".to_string());
                 }
@@ -191,20 +241,18 @@ pub fn calibrate(
             density: s.density,
         });
     }
+    let dimension = match first.setup.dimension {
+        grit_mechanical::setup::Dimension::Two => 2,
+        grit_mechanical::setup::Dimension::Three => 3,
+    };
     Ok(Calibration {
         scene: file,
         solid: name.to_string(),
-        dimension: first
-            .setup
-            .particles
-            .first()
-            .map_or(3, |_| match first.setup.dimension {
-                grit_mechanical::setup::Dimension::Two => 2,
-                grit_mechanical::setup::Dimension::Three => 3,
-            }),
+        dimension,
         axis: the_axis,
         packings: results,
         notes,
+        units: MeasureUnits::of(&first.units, dimension),
     })
 }
 
@@ -235,17 +283,26 @@ impl Calibration {
             let v: Option<Vec<f64>> = self.packings.iter().map(f).collect();
             v.filter(|v| !v.is_empty()).map(|v| mean_spread(&v))
         };
+        let u = &self.units;
         [
-            ("young_modulus", "Pa", of(&|p| Some(p.young_modulus()))),
-            ("poisson_ratio", "", of(&|p| Some(p.poisson_ratio()))),
+            (
+                "young_modulus",
+                u.stress.clone(),
+                of(&|p| Some(p.young_modulus())),
+            ),
+            (
+                "poisson_ratio",
+                "1".into(),
+                of(&|p| Some(p.poisson_ratio())),
+            ),
             (
                 "tensile_strength",
-                "Pa",
+                u.stress.clone(),
                 of(&|p| p.strength.map(|s| s.tensile_strength)),
             ),
             (
                 "conductivity",
-                "W/(m K)",
+                u.conductivity.clone(),
                 of(&|p| p.conduction.map(|c| c.conductivity)),
             ),
         ]
@@ -287,11 +344,16 @@ impl Calibration {
             }),
         );
         out.insert("spread".into(), spread.into());
-        out.insert("units".into(), serde_json::json!({
-            "young_modulus": "Pa", "tensile_strength": "Pa", "conductivity": "W/(m K)",
-            "poisson_ratio": "1", "area": if self.dimension == 2 { "m (per m of thickness)" } else { "m2" },
-            "free_length": "m", "density": "kg/m3",
-        }));
+        let u = &self.units;
+        out.insert(
+            "units".into(),
+            serde_json::json!({
+                "young_modulus": u.stress, "tensile_strength": u.stress,
+                "conductivity": u.conductivity, "poisson_ratio": "1",
+                "area": u.area, "free_length": u.length, "density": u.density,
+            }),
+        );
+
         out.insert(
             "packings".into(),
             serde_json::to_value(&self.packings).unwrap_or_default(),

@@ -7,7 +7,9 @@
 //! t = L / c with c = √(E / ρ). The particles are relaxed on the way by
 //! kinetic damping. σ = −F_grip / A is followed; the strength is its peak,
 //! and the test ends (converged) once σ has fallen below half the peak after
-//! joints broke. A sample still intact at 5 ε₁ is reported as such.
+//! joints broke. A sample that still carries half its peak at 5 ε₁, or at
+//! twice the strain at which the first joint of its last law would break (a
+//! composite's fibres after its matrix), is reported as such.
 
 use grit_mechanical::setup::Motion;
 use grit_mechanical::{MechanicalSolver, Vec3};
@@ -33,6 +35,7 @@ pub fn strength(
     sample: &Sample,
     young_modulus: f64,
     first_rupture_strain: f64,
+    last_law_rupture_strain: f64,
     mut tick: impl FnMut(u64, f64),
 ) -> Result<Strength, CalibrateError> {
     let a = sample.axis;
@@ -44,7 +47,7 @@ pub fn strength(
     let mut m = MechanicalSolver::new(&sample.with_upper_grip(Motion::Velocity(v)))?;
     let across = (length / sample.mean_diameter).max(5.0) as u64;
     let (mut peak, mut peak_strain) = (0.0_f64, 0.0);
-    let limit = 5.0 * first_rupture_strain;
+    let limit = (5.0 * first_rupture_strain).max(2.0 * last_law_rupture_strain);
     let mut relaxer = Relaxer::new(Damping::Kinetic, &m);
     loop {
         relaxer.step(&mut m);
@@ -71,7 +74,7 @@ pub fn strength(
                 test: "strength",
                 steps: m.steps(),
                 what: format!(
-                    "the sample still carries {sigma:e} Pa at 5 × the first-rupture strain {first_rupture_strain:e} \
+                    "the sample still carries a stress of {sigma:e} (its peak: {peak:e}) at a strain of {limit:e} (5 × the first joint's rupture strain, or 2 × that of the law whose first joint breaks last) \
                      ({} joints broken)",
                     m.broken_bonds()
                 ),

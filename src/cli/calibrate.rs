@@ -70,18 +70,15 @@ fn print_table(c: &Calibration, seconds: f64) {
     let p0 = &c.packings[0];
     println!("solid        {} of {}", c.solid, c.scene);
     println!(
-        "sample       {} particles, {} joints, {}D, loaded along {}, section {:.4e} {}, {:.4e} m between the grips, φ = {:.3}",
+        "sample       {} particles, {} joints, {}D, loaded along {}, section {:.4e} {}, {:.4e} {} between the grips, φ = {:.3}",
         p0.particles,
         p0.joints,
         c.dimension,
         ["x", "y", "z"][c.axis],
         p0.area,
-        if c.dimension == 2 {
-            "m (per m of thickness)"
-        } else {
-            "m²"
-        },
+        c.units.area,
         p0.free_length,
+        c.units.length,
         p0.volume_fraction,
     );
     if c.dimension == 2 {
@@ -99,20 +96,21 @@ fn print_table(c: &Calibration, seconds: f64) {
             .seed
             .map_or("lattice".to_string(), |s| format!("seed {s}"));
         println!(
-            "packing {} ({seed}): E tension {:.5e}, compression {:.5e} Pa (converged in {} and {} steps); ν {:.4}{}{}",
+            "packing {} ({seed}): E tension {:.5e}, compression {:.5e} {} (converged in {} and {} steps); ν {:.4}{}{}",
             k + 1,
             p.tension.young_modulus,
             p.compression.young_modulus,
+            c.units.stress,
             p.tension.steps,
             p.compression.steps,
             p.poisson_ratio(),
             p.strength.map_or(String::new(), |s| format!(
-                "; strength {:.4e} Pa at strain {:.3e}, stopped after {} steps when the stress fell below half its peak ({} joints broken)",
-                s.tensile_strength, s.peak_strain, s.steps, s.broken_joints
+                "; strength {:.4e} {} at strain {:.3e}, stopped after {} steps when the stress fell below half its peak ({} joints broken)",
+                s.tensile_strength, c.units.stress, s.peak_strain, s.steps, s.broken_joints
             )),
             p.conduction.map_or(String::new(), |h| format!(
-                "; k {:.4e} W/(m K) = {:.4} × the particles' (steady state solved directly)",
-                h.conductivity, h.factor
+                "; k {:.4e} {} = {:.4} × the particles' (steady state solved directly)",
+                h.conductivity, c.units.conductivity, h.factor
             )),
         );
     }
