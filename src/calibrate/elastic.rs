@@ -11,7 +11,8 @@
 //! have fewer joints), or F / A when contacts carry force too. (F / A)/ε_a,
 //! the sample's modulus with its surface layer, is reported beside it. It has converged when E and ν change by
 //! less than 10⁻⁵ (relative) between two evaluations and the grip force
-//! balances F to 10⁻⁴. F is chosen for a strain of about 10⁻⁴ from the
+//! balances F to 10⁻⁴. F is chosen for a strain of about 10⁻⁴ (10⁻⁵, 10⁻⁶
+//! if joints break) from the
 //! joints' normal stiffness K (E ≈ K / d̄ in 3D, K in 2D), small enough for
 //! the response to be linear and large enough for round-off not to matter.
 
@@ -92,16 +93,34 @@ pub fn joint_stiffness(sample: &Sample) -> Result<f64, CalibrateError> {
     Ok(laws.springs()[0][0].stiffness)
 }
 
-/// One test: `sign` +1 pulls, −1 pushes.
+/// One test: `sign` +1 pulls, −1 pushes. A test in which joints break (the
+/// load of a random packing concentrates on a few) is repeated at a ten
+/// times smaller strain, down to 10⁻⁶: the response being linear, E and ν do
+/// not depend on it.
 pub fn elastic(
     sample: &Sample,
     sign: f64,
+    mut tick: impl FnMut(u64),
+) -> Result<Elastic, CalibrateError> {
+    let mut strain = TARGET_STRAIN;
+    loop {
+        match elastic_at(sample, sign, strain, &mut tick) {
+            Err(CalibrateError::Failed { .. }) if strain > 1.5e-6 => strain /= 10.0,
+            other => return other,
+        }
+    }
+}
+
+fn elastic_at(
+    sample: &Sample,
+    sign: f64,
+    strain: f64,
     tick: impl FnMut(u64),
 ) -> Result<Elastic, CalibrateError> {
     let test = if sign > 0.0 { "tension" } else { "compression" };
     let k = joint_stiffness(sample)?;
     let e_guess = k / sample.mean_diameter.powi(sample.dimension as i32 - 2);
-    let force = sign * TARGET_STRAIN * e_guess * sample.area;
+    let force = sign * strain * e_guess * sample.area;
     let a = sample.axis;
     let setup = sample.with_upper_grip(Motion::Force {
         axis: a,
@@ -146,7 +165,7 @@ pub fn elastic(
         return Err(CalibrateError::Failed {
             test,
             what: format!(
-                "{} joints broke at a strain of {TARGET_STRAIN:e}: the solid is too weak to be calibrated elastically",
+                "{} joints broke at a strain of {strain:e}: the solid is too weak to be calibrated elastically",
                 m.broken_bonds()
             ),
         });
