@@ -20,7 +20,7 @@
 //! of the same material would have.
 
 use grit_mechanical::setup::Dimension;
-use grit_mechanical::setup::{GroupSpec, Motion, ParticleSpec};
+use grit_mechanical::setup::{GroupSpec, Motion, ParticleSpec, TimeStep};
 use grit_mechanical::{MechanicalSetup, Vec3};
 
 use super::error::CalibrateError;
@@ -330,7 +330,7 @@ fn assemble(
         .sum();
     let density = mass / (area * region_length);
     let free_length = length - 2.0 * d;
-    let sample_setup = MechanicalSetup {
+    let mut sample_setup = MechanicalSetup {
         periodic: [false; 3],
         gravity: Vec3::zeros(),
         groups: vec![
@@ -352,6 +352,7 @@ fn assemble(
         thermal: None,
         ..setup.clone()
     };
+    sample_setup.time_step = stable_step(&sample_setup);
     Sample {
         solid: setup.solids[s].name.clone(),
         setup: sample_setup,
@@ -369,6 +370,21 @@ fn assemble(
         mean_diameter: d,
         interior,
     }
+}
+
+/// 0.9 Δt_c / √z_max, z_max the most joints of a particle: the critical
+/// step is a two-body bound, and a particle with z joints oscillates up to
+/// √z faster (docs/mechanics.md, "Integration and the time step"); the
+/// virtual tests are quasi-static, so their step does not change what they
+/// measure. The scene's own step otherwise (when the set-up is refused, the
+/// tests report why).
+fn stable_step(setup: &MechanicalSetup) -> TimeStep {
+    let z = grit_mechanical::MechanicalSolver::new(setup)
+        .ok()
+        .and_then(|m| m.bonds().and_then(|b| b.count.iter().copied().max()))
+        .unwrap_or(1)
+        .max(1);
+    TimeStep::Fraction(0.9 / f64::from(z).sqrt())
 }
 
 impl Sample {
