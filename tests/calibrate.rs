@@ -113,6 +113,14 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// |got − want| < tol |want|, or a message naming the measure.
+fn assert_close(got: f64, want: f64, tol: f64, what: &str) {
+    assert!(
+        rel(got, want) < tol,
+        "{what} {got:e} against {want:e} (tolerance {tol})"
+    );
+}
+
 #[test]
 fn a_hexagonal_lattice_gives_the_analytic_moduli_and_conductivity() {
     let text = scene(2, &lattice("hexagonal", [48, 1, 24]));
@@ -123,17 +131,9 @@ fn a_hexagonal_lattice_gives_the_analytic_moduli_and_conductivity() {
     let e = 2.0 * 3f64.sqrt() * KN * (KN + KS) / (3.0 * KN + KS);
     let nu = (KN - KS) / (3.0 * KN + KS);
     // the interior's stress leaves the surface layer out: the bulk
-    assert!(
-        rel(t.young_modulus, e) < 0.01,
-        "E {:e} against {e:e}",
-        t.young_modulus
-    );
+    assert_close(t.young_modulus, e, 0.01, "E");
     // ν: the grips, held across, leave +2 % at the ends of a sample twice as long as wide
-    assert!(
-        rel(t.poisson_ratio, nu) < 0.03,
-        "ν {} against {nu}",
-        t.poisson_ratio
-    );
+    assert_close(t.poisson_ratio, nu, 0.03, "ν");
     // the sample's own, with its surface rows (1/6 fewer joints): about 1/(3 × 24) softer
     assert!(
         rel(t.sample_modulus, e * (1.0 - 1.0 / 72.0)) < 0.01,
@@ -142,14 +142,12 @@ fn a_hexagonal_lattice_gives_the_analytic_moduli_and_conductivity() {
     // H = k 2 r_b / L_b = k between touching discs: k_eff = √3 k
     let h =
         conduction::conduction(&s, &[1.4], grit_thermal::ConductanceKind::default_for(2)).unwrap();
-    assert!(
-        rel(h.conductivity, 3f64.sqrt() * 1.4) < 0.01,
-        "k {}",
-        h.conductivity
-    );
+    assert_close(h.conductivity, 3f64.sqrt() * 1.4, 0.01, "k");
     // the first joint breaks when its F₁ reaches F_y: a stress of E ε₁
     let e1 = t.first_rupture_strain.unwrap();
-    assert!(e1 > 0.0 && e1 < 0.05, "{e1}");
+    // the bulk's joints along x break first, at F_y / (K s) = 0.025 (those at ±60° carry
+    // F_eq = 0.29 of theirs); the grips concentrate the load a little
+    assert!((0.015..=0.0251).contains(&e1), "{e1}");
 }
 
 #[test]
@@ -173,28 +171,16 @@ fn an_fcc_lattice_gives_the_analytic_moduli_and_conductivity() {
     let sp = 0.002;
     let vp = sp * sp * sp / 2f64.sqrt();
     let (e, nu) = affine_3d(&dirs, sp, vp);
-    assert!(
-        rel(t.young_modulus, e) < 0.02,
-        "E {:e} against {e:e}",
-        t.young_modulus
-    );
+    assert_close(t.young_modulus, e, 0.02, "E");
     // the free faces of a sample 12 layers wide raise ν by about 6 % (7 % with
     // central joints alone, against ν = 1/3; docs/calibration.md)
-    assert!(
-        rel(t.poisson_ratio, nu) < 0.08,
-        "ν {} against {nu}",
-        t.poisson_ratio
-    );
+    assert_close(t.poisson_ratio, nu, 0.08, "ν");
     // H = k π r_b² / L_b = k π r / 2; k_eff = (1/V_p) Σ H s² n_x² over the 6 half bonds
     let hb = 1.4 * std::f64::consts::PI * 0.001 / 2.0;
     let k = dirs.iter().map(|n| hb * sp * sp * n.x * n.x).sum::<f64>() / vp;
     let h =
         conduction::conduction(&s, &[1.4], grit_thermal::ConductanceKind::default_for(3)).unwrap();
-    assert!(
-        rel(h.conductivity, k) < 0.02,
-        "k {} against {k}",
-        h.conductivity
-    );
+    assert_close(h.conductivity, k, 0.02, "k");
 }
 
 #[test]
