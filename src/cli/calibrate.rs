@@ -14,7 +14,8 @@ pub struct Args {
     /// The `[[solid]]` to calibrate.
     #[arg(long)]
     solid: String,
-    /// Write the results as JSON here (SI units), only when every test passed.
+    /// Write the results as JSON here (in the scene's units: SI in an SI scene), only
+    /// when every test passed.
     #[arg(long)]
     json: Option<PathBuf>,
     /// Loading axis (default: the solid's longest extent).
