@@ -240,7 +240,9 @@ fn calibrate(scene: &std::path::Path, solid: &str, extra: &[&str]) -> (bool, Str
 #[test]
 fn a_missing_solid_and_a_small_sample_are_refused_and_nothing_is_written() {
     let dir = common::scratch("calibrate", "refusals");
-    let path = common::write_scene(&dir, &scene(2, &lattice("hexagonal", [10, 1, 6])));
+    let small = "[[packing]]\nmaterial = \"silica\"\nsolid = \"block\"\nlower = [0.0, 0.0, 0.0]\n\
+                 upper = [0.04, 0.0, 0.02]\nradius = 0.001\ncount = 40\nseed = 1\n";
+    let path = common::write_scene(&dir, &scene(2, small));
     let json = dir.join("out.json");
     let out = ["--json", json.to_str().unwrap()];
     let (ok, e) = calibrate(&path, "plate", &out);
@@ -250,11 +252,41 @@ fn a_missing_solid_and_a_small_sample_are_refused_and_nothing_is_written() {
     );
     let (ok, e) = calibrate(&path, "block", &out);
     assert!(
-        !ok && e.contains("solid 'block': its sample has 54 particles")
+        !ok && e.contains("solid 'block': its sample has 35 particles")
             && e.contains("needs at least 150 particles"),
         "{e}"
     );
     assert!(!json.exists(), "nothing written on failure");
     let (ok, e) = calibrate(&path, "block", &["--axis", "y"]);
     assert!(!ok && e.contains("is not a loading axis"), "{e}");
+}
+
+#[test]
+fn a_body_too_thin_is_calibrated_on_a_larger_block_of_its_lattice() {
+    // the sliding contact's lower body: 6 rows of hexagonally stacked steel
+    // discs, K = 1e8 N/m, k = K/2, k = 50 W/(m K)
+    let json = common::scratch("calibrate", "thin").join("lower.json");
+    let (ok, e) = calibrate(
+        std::path::Path::new("scenarios/sliding_contact.toml"),
+        "lower",
+        &["--json", json.to_str().unwrap()],
+    );
+    assert!(ok, "{e}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let r = 0.5;
+    let e_hex = 2.0 * 3f64.sqrt() * 1.0e8 * (1.0 + r) / (3.0 + r);
+    assert_close(v["young_modulus"].as_f64().unwrap(), e_hex, 0.01, "E");
+    assert_close(
+        v["conductivity"].as_f64().unwrap(),
+        3f64.sqrt() * 50.0,
+        0.01,
+        "k",
+    );
+    assert!(v["tensile_strength"].is_null(), "unbreakable joints");
+    let notes = v["notes"].to_string();
+    assert!(
+        notes.contains("calibrated on a larger block of its lattice"),
+        "{notes}"
+    );
 }

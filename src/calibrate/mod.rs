@@ -125,6 +125,53 @@ pub struct Progress<'a> {
     pub steps: u64,
 }
 
+/// Particle blocks of a scene file.
+const BLOCKS: [&str; 6] = [
+    "particles",
+    "lattice",
+    "packing",
+    "clusters",
+    "laminate",
+    "polygon",
+];
+
+/// A representative sample of a solid too small or too thin to be its own:
+/// the scene with only the solid's largest `[[lattice]]`, enlarged to 60 × 30
+/// nodes (2D) or 12 × 6 × 6 cells (fcc; 24 × 12 × 12 nodes for a cubic
+/// lattice), and no periodic axis. None when the solid has no lattice block.
+fn enlarged_lattice(doc: &DocumentMut, solid: &str, dimension: usize) -> Option<String> {
+    let lattices = doc.get("lattice")?.as_array_of_tables()?;
+    let count = |t: &toml_edit::Table| -> i64 {
+        t.get("count")
+            .and_then(|c| c.as_array())
+            .map_or(0, |a| a.iter().filter_map(|v| v.as_integer()).product())
+    };
+    let block = lattices
+        .iter()
+        .filter(|t| t.get("solid").and_then(|s| s.as_str()) == Some(solid))
+        .max_by_key(|t| count(t))?;
+    let mut block = block.clone();
+    let size: [i64; 3] = match (dimension, block.get("kind").and_then(|k| k.as_str())) {
+        (2, _) => [60, 1, 30],
+        (_, Some("fcc")) => [12, 6, 6],
+        _ => [24, 12, 12],
+    };
+    let mut counts = toml_edit::Array::new();
+    size.iter().for_each(|&n| counts.push(n));
+    block.insert("count", toml_edit::value(counts));
+    let mut d = doc.clone();
+    for b in BLOCKS {
+        d.remove(b);
+    }
+    if let Some(domain) = d.get_mut("domain").and_then(|t| t.as_table_like_mut()) {
+        domain.remove("periodic");
+    }
+    let mut only = toml_edit::ArrayOfTables::new();
+    only.push(block);
+    d.insert("lattice", toml_edit::Item::ArrayOfTables(only));
+    Some(d.to_string())
+}
+
 /// The seeds to calibrate on: the random blocks of the solid with their seed.
 fn seeds(doc: &DocumentMut, solid: &str) -> Option<i64> {
     ["packing", "clusters"]
@@ -173,6 +220,10 @@ pub fn calibrate(
                 what: e.to_string(),
             })?;
     let base = seeds(&doc, name);
+    let dimension = match first.setup.dimension {
+        grit_mechanical::setup::Dimension::Two => 2,
+        grit_mechanical::setup::Dimension::Three => 3,
+    };
     let count = if base.is_some() { packings.max(1) } else { 1 };
     let mut results = Vec::new();
     let mut notes = Vec::new();
@@ -183,7 +234,21 @@ pub fn calibrate(
         } else {
             scene::parse(&reseeded(&doc, name, k as i64), &file)?
         };
-        let s = sample::sample(&scene.setup, &file, name, axis)?;
+        let s = match sample::sample(&scene.setup, &file, name, axis) {
+            Err(small @ CalibrateError::TooSmall { .. }) => {
+                let Some(text) = enlarged_lattice(&doc, name, dimension) else {
+                    return Err(small);
+                };
+                if k == 0 {
+                    notes.push(format!(
+                        "sample: the solid is too small or too thin ({small}); calibrated on a larger block of its lattice instead"
+                    ));
+                }
+                let big = scene::parse(&text, &file)?;
+                sample::sample(&big.setup, &file, name, axis)?
+            }
+            other => other?,
+        };
         the_axis = s.axis;
         let mut tell = |test: &'static str, steps: u64| {
             progress(Progress {
@@ -241,10 +306,6 @@ pub fn calibrate(
             density: s.density,
         });
     }
-    let dimension = match first.setup.dimension {
-        grit_mechanical::setup::Dimension::Two => 2,
-        grit_mechanical::setup::Dimension::Three => 3,
-    };
     Ok(Calibration {
         scene: file,
         solid: name.to_string(),
