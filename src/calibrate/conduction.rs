@@ -76,7 +76,6 @@ pub fn conduction(
     let mut diag = vec![0.0; count as usize];
     let mut b = vec![0.0; count as usize];
     let (mut links, mut off) = (Vec::new(), Vec::new());
-    let mut heat_flow = 0.0;
     for (q, &hq) in h.iter().enumerate() {
         let (i, j) = (pairs.i[q] as usize, pairs.j[q] as usize);
         match (fixed[i], fixed[j]) {
@@ -91,7 +90,7 @@ pub fn conduction(
                 diag[u] += hq;
                 b[u] += hq * t;
             }
-            (Some(ti), Some(tj)) => heat_flow += hq * (ti - tj).abs(),
+            (Some(_), Some(_)) => {}
         }
     }
     // a particle joined to nothing keeps T = 0 and is left out of the fit
@@ -111,15 +110,16 @@ pub fn conduction(
     let mut t = vec![0.0; count as usize];
     DirectSolver::new(FillOrdering::Amd, u64::MAX).solve(&system, &b, &mut t)?;
     let temperature = |i: usize| fixed[i].unwrap_or_else(|| t[unknown[i] as usize]);
-    for (q, &hq) in h.iter().enumerate() {
-        let (i, j) = (pairs.i[q] as usize, pairs.j[q] as usize);
-        let hot = |k: usize| fixed[k] == Some(1.0);
-        if hot(i) && fixed[j].is_none() {
-            heat_flow += hq * (1.0 - temperature(j));
-        } else if hot(j) && fixed[i].is_none() {
-            heat_flow += hq * (1.0 - temperature(i));
-        }
-    }
+    // the heat leaving the hot grip, through every pair with one end in it
+    let hot = |k: usize| fixed[k] == Some(1.0);
+    let heat_flow: f64 = h
+        .iter()
+        .enumerate()
+        .filter(|&(q, _)| hot(pairs.i[q] as usize) != hot(pairs.j[q] as usize))
+        .map(|(q, &hq)| {
+            hq * (temperature(pairs.i[q] as usize) - temperature(pairs.j[q] as usize)).abs()
+        })
+        .sum();
     let x = |i: usize| p[i].position;
     let interior = |i: &usize| fixed[*i].is_some() || !isolated[unknown[*i] as usize];
     let g = slope(

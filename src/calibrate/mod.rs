@@ -134,6 +134,8 @@ const BLOCKS: [&str; 6] = [
     "laminate",
     "polygon",
 ];
+/// The blocks drawn from a seed.
+const RANDOM_BLOCKS: [&str; 2] = ["packing", "clusters"];
 
 /// A representative sample of a solid too small or too thin to be its own:
 /// the scene with only the solid's largest `[[lattice]]`, enlarged to 60 × 30
@@ -174,7 +176,7 @@ fn enlarged_lattice(doc: &DocumentMut, solid: &str, dimension: usize) -> Option<
 
 /// The seeds to calibrate on: the random blocks of the solid with their seed.
 fn seeds(doc: &DocumentMut, solid: &str) -> Option<i64> {
-    ["packing", "clusters"]
+    RANDOM_BLOCKS
         .iter()
         .filter_map(|t| doc.get(t).and_then(|v| v.as_array_of_tables()))
         .flat_map(|a| a.iter())
@@ -185,7 +187,7 @@ fn seeds(doc: &DocumentMut, solid: &str) -> Option<i64> {
 /// The scene text with the solid's random blocks seeded `base + k`.
 fn reseeded(doc: &DocumentMut, solid: &str, seed: i64) -> String {
     let mut d = doc.clone();
-    for t in ["packing", "clusters"] {
+    for t in RANDOM_BLOCKS {
         if let Some(a) = d.get_mut(t).and_then(|v| v.as_array_of_tables_mut()) {
             for table in a.iter_mut() {
                 if table.get("solid").and_then(|s| s.as_str()) == Some(solid) {
@@ -291,11 +293,10 @@ pub fn calibrate(
                 None
             }
         };
-        let joints = grit_mechanical::MechanicalSolver::new(&s.setup)?.bond_count();
         results.push(PackingResult {
             seed: base.map(|b| b + k as i64),
             particles: s.setup.particles.len(),
-            joints,
+            joints: s.joints,
             tension,
             compression,
             strength,

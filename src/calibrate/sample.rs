@@ -24,6 +24,7 @@ use grit_mechanical::setup::{GroupSpec, Motion, ParticleSpec, TimeStep};
 use grit_mechanical::{MechanicalSetup, Vec3};
 
 use super::error::CalibrateError;
+use crate::build::common::{axes, particle_volume};
 
 /// Largest sample (particles); cost grows with it, accuracy saturates.
 pub const MAX_PARTICLES: [usize; 2] = [2_500, 4_000];
@@ -55,6 +56,8 @@ pub struct Sample {
     pub volume_fraction: f64,
     pub mean_diameter: f64,
     pub interior: Interior,
+    /// Joints made at set-up.
+    pub joints: usize,
 }
 
 /// The interior of the measuring region: its axial extent, and laterally the
@@ -122,14 +125,6 @@ impl Interior {
     }
 }
 
-fn volume(dimension: usize, r: f64) -> f64 {
-    if dimension == 2 {
-        std::f64::consts::PI * r * r
-    } else {
-        4.0 / 3.0 * std::f64::consts::PI * r * r * r
-    }
-}
-
 /// The solid `name`'s sample along `axis` (None: its longest extent).
 pub fn sample(
     setup: &MechanicalSetup,
@@ -150,7 +145,7 @@ pub fn sample(
         Dimension::Two => 2,
         Dimension::Three => 3,
     };
-    let axes: &[usize] = if dimension == 2 { &[0, 2] } else { &[0, 1, 2] };
+    let axes = axes(dimension == 2);
     let members: Vec<&ParticleSpec> = setup
         .particles
         .iter()
@@ -315,17 +310,18 @@ fn assemble(
     let volume_fraction = interior.density(
         particles
             .iter()
-            .map(|p| (p.position, volume(dimension, p.radius))),
+            .map(|p| (p.position, particle_volume(dimension == 2, p.radius))),
     );
     let area = particles
         .iter()
-        .map(|p| interior.axial_weight(&p.position) * volume(dimension, p.radius))
+        .map(|p| interior.axial_weight(&p.position) * particle_volume(dimension == 2, p.radius))
         .sum::<f64>()
         / (volume_fraction * interior.axial_length());
     let mass: f64 = region
         .iter()
         .map(|&i| {
-            setup.materials[particles[i].material].density * volume(dimension, particles[i].radius)
+            setup.materials[particles[i].material].density
+                * particle_volume(dimension == 2, particles[i].radius)
         })
         .sum();
     let density = mass / (area * region_length);
@@ -352,7 +348,8 @@ fn assemble(
         thermal: None,
         ..setup.clone()
     };
-    sample_setup.time_step = stable_step(&sample_setup);
+    let (time_step, joints) = stable_step(&sample_setup);
+    sample_setup.time_step = time_step;
     Sample {
         solid: setup.solids[s].name.clone(),
         setup: sample_setup,
@@ -369,22 +366,25 @@ fn assemble(
         volume_fraction,
         mean_diameter: d,
         interior,
+        joints,
     }
 }
 
-/// 0.9 Δt_c / √z_max, z_max the most joints of a particle: the critical
-/// step is a two-body bound, and a particle with z joints oscillates up to
-/// √z faster (docs/mechanics.md, "Integration and the time step"); the
-/// virtual tests are quasi-static, so their step does not change what they
-/// measure. The scene's own step otherwise (when the set-up is refused, the
-/// tests report why).
-fn stable_step(setup: &MechanicalSetup) -> TimeStep {
-    let z = grit_mechanical::MechanicalSolver::new(setup)
-        .ok()
-        .and_then(|m| m.bonds().and_then(|b| b.count.iter().copied().max()))
+/// 0.9 Δt_c / √z_max, z_max the most joints of a particle, and the number
+/// of joints: the critical step is a two-body bound, and a particle with z
+/// joints oscillates up to √z faster (docs/mechanics.md, "Integration and the
+/// time step"); the virtual tests are quasi-static, so their step does not
+/// change what they measure. When the set-up is refused, z = 1 and no joints
+/// (the tests then report why).
+fn stable_step(setup: &MechanicalSetup) -> (TimeStep, usize) {
+    let m = grit_mechanical::MechanicalSolver::new(setup).ok();
+    let bonds = m.as_ref().and_then(|m| m.bonds());
+    let z = bonds
+        .and_then(|b| b.count.iter().copied().max())
         .unwrap_or(1)
         .max(1);
-    TimeStep::Fraction(0.9 / f64::from(z).sqrt())
+    let joints = bonds.map_or(0, |b| b.len());
+    (TimeStep::Fraction(0.9 / f64::from(z).sqrt()), joints)
 }
 
 impl Sample {
