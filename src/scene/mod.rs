@@ -45,9 +45,17 @@ mod abrasion_tests;
 #[cfg(test)]
 mod cutting_tests;
 #[cfg(test)]
+mod dense_tests;
+#[cfg(test)]
+mod generator_tests;
+#[cfg(test)]
 mod joint_tests;
 #[cfg(test)]
+mod layout_refusal_tests;
+#[cfg(test)]
 mod parse_tests;
+#[cfg(test)]
+mod refusal_tests;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]

@@ -1,0 +1,331 @@
+//! The loader's refusals of single keys: unknown, missing, mistyped, unresolved, out of range; each breaks the base scene one key at a time.
+use grit_mechanical::setup::{RuptureSpec, TimeStep};
+
+use super::tests::{BASE, edit, line_of, refused};
+use super::*;
+
+// ---------------------------------------------------------------- refusals
+
+#[test]
+fn refuses_unknown_keys() {
+    let src = edit("damping = 0.1\n", "damping = 0.1\nstifness = 3\n");
+    let e = refused(&src, line_of(&src, "stifness"), "stifness", "unknown key");
+    assert!(e.message.contains("did you mean 'stiffness'"), "{e}");
+    assert_eq!(e.context, "material \"steel\"");
+    let src = edit("[domain]\n", "[domian]\nx = 1\n[domain]\n");
+    refused(
+        &src,
+        line_of(&src, "[domian]"),
+        "domian",
+        "did you mean 'domain'",
+    );
+    let src = edit(
+        "end_time = 1.0\n",
+        "end_time = 1.0\ndetached = { solid = \"piece\", cout = 3 }\n",
+    );
+    refused(&src, line_of(&src, "cout"), "detached.cout", "unknown key");
+}
+
+#[test]
+fn refuses_missing_keys() {
+    let src = edit("density = 7800.0\n", "");
+    refused(
+        &src,
+        line_of(&src, "[[material]]"),
+        "density",
+        "required key is missing",
+    );
+    let src = edit("[domain]\ndimension = 3\n", "[domain]\n");
+    refused(&src, line_of(&src, "[domain]"), "dimension", "missing");
+    let src = edit("[time]\nstep_fraction = 0.1\n", "");
+    refused(&src, 1, "time", "required section [time]");
+}
+
+#[test]
+fn refuses_a_material_without_name() {
+    let src = edit("name = \"steel\"\n", "");
+    let e = refused(
+        &src,
+        line_of(&src, "[[material]]"),
+        "name",
+        "required key is missing",
+    );
+    assert_eq!(e.context, "[[material]] #1");
+}
+
+#[test]
+fn refuses_wrong_types() {
+    let src = edit("density = 7800.0", "density = \"heavy\"");
+    refused(
+        &src,
+        line_of(&src, "heavy"),
+        "density",
+        "expected a number, got a string",
+    );
+    let src = edit("dimension = 3", "dimension = 3.5");
+    refused(
+        &src,
+        line_of(&src, "dimension"),
+        "dimension",
+        "must be an integer",
+    );
+    let src = edit("  [0.003, 0.0, 0.0],", "  [0.003, 0.0],");
+    refused(
+        &src,
+        line_of(&src, "[0.003, 0.0]"),
+        "positions[1]",
+        "expected 3 numbers",
+    );
+    let src = edit("[[group]]\nname = \"wall\"", "[group]\nname = \"wall\"");
+    refused(
+        &src,
+        line_of(&src, "[group]"),
+        "group",
+        "expected an array of tables [[group]]",
+    );
+    let src = edit("end_time = 1.0", "end_time = nan");
+    refused(&src, line_of(&src, "nan"), "end_time", "finite");
+}
+
+#[test]
+fn refuses_names_that_do_not_resolve() {
+    let src = edit(
+        "material = \"steel\"\npositions",
+        "material = \"copper\"\npositions",
+    );
+    let e = refused(
+        &src,
+        line_of(&src, "copper"),
+        "material",
+        "material \"copper\" is not defined",
+    );
+    assert_eq!(e.context, "[[particles]] #1");
+    let src = edit(
+        "material = \"steel\"\npositions",
+        "material = \"steel\"\ngroup = \"wal\"\npositions",
+    );
+    refused(
+        &src,
+        line_of(&src, "\"wal\""),
+        "group",
+        "did you mean \"wall\"? (defined: \"free\", \"wall\")",
+    );
+    let src = edit(
+        "material = \"steel\"\npositions",
+        "material = \"steel\"\nsolid = \"peice\"\npositions",
+    );
+    refused(
+        &src,
+        line_of(&src, "peice"),
+        "solid",
+        "solid \"peice\" is not defined",
+    );
+    let src = format!("{BASE}\n[[material]]\nname = \"steel\"\ndensity = 1.0\nstiffness = 1.0\n");
+    let second = src
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| l.contains("name = \"steel\""))
+        .nth(1)
+        .unwrap()
+        .0
+        + 1;
+    let first = line_of(BASE, "name = \"steel\"");
+    refused(
+        &src,
+        second,
+        "name",
+        &format!("material \"steel\" is already defined at line {first}"),
+    );
+}
+
+#[test]
+fn refuses_non_positive_parameters() {
+    // The message of the brief, to the letter.
+    let src = edit("stiffness = 1.0e5", "stiffness = -3");
+    let e = refused(
+        &src,
+        line_of(&src, "stiffness = -3"),
+        "stiffness",
+        "must be > 0, got -3",
+    );
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "t.toml:{}: material \"steel\" key 'stiffness': must be > 0, got -3",
+            line_of(&src, "-3")
+        )
+    );
+    let src = edit("density = 7800.0", "density = 0");
+    refused(
+        &src,
+        line_of(&src, "density"),
+        "density",
+        "must be > 0, got 0",
+    );
+    let src = edit(
+        "damping = 0.1\n",
+        "damping = 0.1\ntangential_stiffness = 0.0\n",
+    );
+    refused(
+        &src,
+        line_of(&src, "tangential_stiffness"),
+        "tangential_stiffness",
+        "must be > 0",
+    );
+    let src = edit("stiffness = 1.0e6", "stiffness = -1.0e6");
+    let e = refused(
+        &src,
+        line_of(&src, "-1.0e6"),
+        "stiffness",
+        "must be > 0, got -1e6",
+    );
+    assert_eq!(e.context, "solid \"piece\"");
+    let src = edit("tangential_stiffness = 5.0e5", "tangential_stiffness = 0");
+    refused(
+        &src,
+        line_of(&src, "tangential_stiffness = 0"),
+        "tangential_stiffness",
+        "must be > 0",
+    );
+}
+
+#[test]
+fn refuses_a_negative_radius_in_an_explicit_list() {
+    let src = edit("  0.001,\n]", "  -0.001,\n]");
+    let e = refused(
+        &src,
+        line_of(&src, "-0.001"),
+        "radii[1]",
+        "must be > 0, got -0.001",
+    );
+    assert_eq!(e.context, "[[particles]] #1");
+    let src = BASE.replace("radii = [\n  0.001,\n  0.001,\n]", "radius = 0.0");
+    refused(
+        &src,
+        line_of(&src, "radius = 0.0"),
+        "radius",
+        "must be > 0, got 0",
+    );
+}
+
+#[test]
+fn refuses_damping_outside_its_range() {
+    let src = edit("damping = 0.1", "damping = 1.0");
+    refused(
+        &src,
+        line_of(&src, "damping = 1.0"),
+        "damping",
+        "α must be in [0, 1), got 1",
+    );
+    let src = edit("yield_force = 10.0", "yield_force = 10.0\ndamping = -0.2");
+    refused(&src, line_of(&src, "-0.2"), "damping", "got -0.2");
+}
+
+#[test]
+fn refuses_negative_adhesion_friction_and_rupture() {
+    let src = edit("damping = 0.1\n", "damping = 0.1\nadhesion = -1.0\n");
+    refused(
+        &src,
+        line_of(&src, "adhesion"),
+        "adhesion",
+        "must be ≥ 0, got -1",
+    );
+    let src = edit("damping = 0.1\n", "damping = 0.1\nfriction = -0.3\n");
+    refused(
+        &src,
+        line_of(&src, "friction"),
+        "friction",
+        "must be ≥ 0, got -0.3",
+    );
+    let src = edit("yield_force = 10.0", "yield_force = -10.0");
+    refused(
+        &src,
+        line_of(&src, "yield_force"),
+        "yield_force",
+        "must be > 0, got -10",
+    );
+    let src = edit(
+        "yield_force = 10.0",
+        "normal_rupture = 1.0\ntangential_rupture = -2.0",
+    );
+    refused(
+        &src,
+        line_of(&src, "tangential_rupture"),
+        "tangential_rupture",
+        "must be > 0, got -2",
+    );
+}
+
+#[test]
+fn refuses_rupture_choices_other_than_one() {
+    let src = edit(
+        "yield_force = 10.0",
+        "yield_force = 10.0\nunbreakable = true",
+    );
+    refused(
+        &src,
+        line_of(&src, "unbreakable"),
+        "unbreakable",
+        "exactly one of",
+    );
+    let src = edit("yield_force = 10.0", "unbreakable = false");
+    refused(
+        &src,
+        line_of(&src, "[[solid]]"),
+        "yield_force",
+        "no rupture law",
+    );
+    let src = edit("yield_force = 10.0", "normal_rupture = 1.0");
+    refused(
+        &src,
+        line_of(&src, "[[solid]]"),
+        "tangential_rupture",
+        "missing",
+    );
+    let s = parse(
+        &edit(
+            "yield_force = 10.0",
+            "normal_rupture = 1.0\ntangential_rupture = 2.0",
+        ),
+        "t.toml",
+    )
+    .unwrap();
+    assert_eq!(
+        s.setup.solids[0].bond.rupture(),
+        RuptureSpec::Separate {
+            normal: 1.0,
+            tangential: 2.0
+        }
+    );
+    let s = parse(&edit("yield_force = 10.0", "unbreakable = true"), "t.toml").unwrap();
+    assert_eq!(s.setup.solids[0].bond.rupture(), RuptureSpec::Unbreakable);
+}
+
+#[test]
+fn refuses_both_or_neither_time_step() {
+    let src = edit("step_fraction = 0.1", "step_fraction = 0.1\nstep = 1e-6");
+    refused(&src, line_of(&src, "step = 1e-6"), "step", "not both");
+    let src = edit("step_fraction = 0.1", "");
+    refused(
+        &src,
+        line_of(&src, "[time]"),
+        "step_fraction",
+        "required key is missing",
+    );
+    let src = edit("step_fraction = 0.1", "step_fraction = 1.5");
+    refused(
+        &src,
+        line_of(&src, "1.5"),
+        "step_fraction",
+        "must be in (0, 1], got 1.5",
+    );
+    let src = edit("step_fraction = 0.1", "step_fraction = 0.0");
+    refused(
+        &src,
+        line_of(&src, "step_fraction"),
+        "step_fraction",
+        "must be in (0, 1], got 0",
+    );
+    let s = parse(&edit("step_fraction = 0.1", "step = 1e-6"), "t.toml").unwrap();
+    assert_eq!(s.setup.time_step, TimeStep::Absolute(1e-6));
+}
