@@ -73,11 +73,15 @@ pub fn conduction(
             count += 1;
         }
     }
+    let floating = floating(n, &pairs, &h, &fixed);
     let mut diag = vec![0.0; count as usize];
     let mut b = vec![0.0; count as usize];
     let (mut links, mut off) = (Vec::new(), Vec::new());
     for (q, &hq) in h.iter().enumerate() {
         let (i, j) = (pairs.i[q] as usize, pairs.j[q] as usize);
+        if floating[i] || floating[j] {
+            continue;
+        }
         match (fixed[i], fixed[j]) {
             (None, None) => {
                 diag[unknown[i] as usize] += hq;
@@ -93,7 +97,7 @@ pub fn conduction(
             (Some(_), Some(_)) => {}
         }
     }
-    // a particle joined to nothing keeps T = 0 and is left out of the fit
+    // a particle with no path to a grip keeps T = 0 and is left out of the fit
     let isolated: Vec<bool> = diag.iter().map(|&d| d == 0.0).collect();
     diag.iter_mut()
         .filter(|d| **d == 0.0)
@@ -158,4 +162,42 @@ pub fn conduction(
         sample_conductivity,
         heat_flow,
     })
+}
+
+/// The particles with no path of conductances H > 0 to a grip (rattlers and
+/// clusters joined only among themselves): their steady temperature is not
+/// defined, and they would make the system singular.
+fn floating(n: usize, pairs: &ConductionPairs, h: &[f64], fixed: &[Option<f64>]) -> Vec<bool> {
+    let mut start = vec![0usize; n + 1];
+    for (q, &hq) in h.iter().enumerate() {
+        if hq > 0.0 {
+            start[pairs.i[q] as usize + 1] += 1;
+            start[pairs.j[q] as usize + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut next = start.clone();
+    let mut neighbours = vec![0usize; start[n]];
+    for (q, &hq) in h.iter().enumerate() {
+        if hq > 0.0 {
+            let (i, j) = (pairs.i[q] as usize, pairs.j[q] as usize);
+            neighbours[next[i]] = j;
+            next[i] += 1;
+            neighbours[next[j]] = i;
+            next[j] += 1;
+        }
+    }
+    let mut reached: Vec<bool> = fixed.iter().map(Option::is_some).collect();
+    let mut queue: Vec<usize> = (0..n).filter(|&i| reached[i]).collect();
+    while let Some(i) = queue.pop() {
+        for &j in &neighbours[start[i]..start[i + 1]] {
+            if !reached[j] {
+                reached[j] = true;
+                queue.push(j);
+            }
+        }
+    }
+    reached.iter().map(|r| !r).collect()
 }
