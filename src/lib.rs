@@ -28,6 +28,7 @@
 
 pub mod bench;
 pub mod build;
+pub mod bulk;
 pub mod calibrate;
 pub mod cli;
 pub mod engine;

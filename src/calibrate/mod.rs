@@ -15,6 +15,7 @@
 pub mod conduction;
 pub mod elastic;
 pub mod error;
+pub mod relations;
 pub mod relax;
 pub mod sample;
 pub mod strength;
@@ -44,6 +45,8 @@ pub struct PackingResult {
     pub free_length: f64,
     pub volume_fraction: f64,
     pub density: f64,
+    /// Number-mean diameter of the sample's particles.
+    pub mean_diameter: f64,
 }
 
 impl PackingResult {
@@ -207,14 +210,27 @@ pub fn calibrate(
     name: &str,
     axis: Option<usize>,
     packings: usize,
-    mut progress: impl FnMut(Progress),
+    progress: impl FnMut(Progress),
 ) -> Result<Calibration, CalibrateError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| CalibrateError::ReadScene {
         path: path.to_path_buf(),
         source,
     })?;
-    let first = scene::parse(&text, &file)?;
+    calibrate_text(&text, &file, name, axis, packings, progress)
+}
+
+/// [`calibrate`] of a scene given as text (`file`: its name in messages).
+pub fn calibrate_text(
+    text: &str,
+    file: &str,
+    name: &str,
+    axis: Option<usize>,
+    packings: usize,
+    mut progress: impl FnMut(Progress),
+) -> Result<Calibration, CalibrateError> {
+    let file = file.to_string();
+    let first = scene::parse(text, &file)?;
     let doc: DocumentMut =
         text.parse()
             .map_err(|e: toml_edit::TomlError| CalibrateError::Failed {
@@ -305,6 +321,7 @@ pub fn calibrate(
             free_length: s.free_length,
             volume_fraction: s.volume_fraction,
             density: s.density,
+            mean_diameter: s.mean_diameter,
         });
     }
     Ok(Calibration {

@@ -10,10 +10,16 @@ use crate::calibrate::{Calibration, Progress, calibrate};
 
 #[derive(clap::Args)]
 pub struct Args {
-    scene: PathBuf,
+    #[arg(required_unless_present = "relations")]
+    scene: Option<PathBuf>,
     /// The `[[solid]]` to calibrate.
-    #[arg(long)]
-    solid: String,
+    #[arg(long, required_unless_present = "relations")]
+    solid: Option<String>,
+    /// Measure the micro–macro table of `bulk = { … }` targets again on the
+    /// four reference packings (scenarios/calibration/) and write it here
+    /// (the crate's is src/bulk/relations.toml); about 10 minutes.
+    #[arg(long, conflicts_with_all = ["scene", "solid", "json", "axis"])]
+    relations: Option<PathBuf>,
     /// Write the results as JSON here (in the scene's units: SI in an SI scene), only
     /// when every test passed.
     #[arg(long)]
@@ -27,6 +33,12 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if let Some(out) = &a.relations {
+        return relations(out);
+    }
+    let (Some(scene), Some(solid)) = (&a.scene, &a.solid) else {
+        anyhow::bail!("give a scene and --solid, or --relations");
+    };
     let axis = a.axis.as_deref().map(|s| match s {
         "x" => 0,
         "y" => 1,
@@ -37,34 +49,81 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}").expect("a valid template"),
     );
     let started = std::time::Instant::now();
-    let result = calibrate(
-        &a.scene,
-        &a.solid,
-        axis,
-        a.packings as usize,
-        |p: Progress| {
-            bar.set_message(format!(
-                "packing {}/{}: {} (step {})",
-                p.packing + 1,
-                p.packings,
-                p.test,
-                p.steps
-            ));
-            bar.tick();
-        },
-    );
+    let result = calibrate(scene, solid, axis, a.packings as usize, |p: Progress| {
+        bar.set_message(format!(
+            "packing {}/{}: {} (step {})",
+            p.packing + 1,
+            p.packings,
+            p.test,
+            p.steps
+        ));
+        bar.tick();
+    });
     bar.finish_and_clear();
-    let c = result
-        .with_context(|| format!("calibrating solid '{}' of {}", a.solid, a.scene.display()))?;
+    let c =
+        result.with_context(|| format!("calibrating solid '{solid}' of {}", scene.display()))?;
     print_table(&c, started.elapsed().as_secs_f64());
     if let Some(path) = &a.json {
         let text = serde_json::to_string_pretty(&c.to_json())?;
-        let tmp = path.with_extension("json.part");
-        std::fs::write(&tmp, text + "\n").with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
-        println!("wrote {}", path.display());
+        write_whole(path, &(text + "\n"))?;
     }
     Ok(())
+}
+
+/// Writes `text` to `path` through a `.part` file renamed at the end: a
+/// failed write leaves nothing that looks complete.
+fn write_whole(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
+    let tmp = path.with_extension("part");
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// `--relations OUT`: the table measured again.
+fn relations(out: &std::path::Path) -> anyhow::Result<()> {
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}").expect("a valid template"),
+    );
+    let started = std::time::Instant::now();
+    let table = crate::calibrate::relations::measure_all(|kind, r, p| {
+        bar.set_message(format!(
+            "{} at k_s/k_n = {r}: packing {}/{}: {} (step {})",
+            kind.describe(),
+            p.packing + 1,
+            p.packings,
+            p.test,
+            p.steps
+        ));
+        bar.tick();
+    });
+    bar.finish_and_clear();
+    let table = table.context("measuring the micro–macro relations")?;
+    for p in &table.packing {
+        println!(
+            "{:<26} {} particles, z = {:.2}, φ = {:.3}, k/k_p = {:.4}",
+            p.packing.describe(),
+            p.particles,
+            p.coordination,
+            p.volume_fraction,
+            p.conductivity_factor
+        );
+        for q in &p.point {
+            println!(
+                "  k_s/k_n {:<5} E d^(D-2)/K {:.4} ({:.1}%)  ν {:.4} ({:.1}%)  σ d^(D-1)/F_y {:.4} ({:.1}%)",
+                q.stiffness_ratio,
+                q.modulus_factor,
+                100.0 * q.modulus_spread,
+                q.poisson_ratio,
+                100.0 * q.poisson_spread,
+                q.strength_factor,
+                100.0 * q.strength_spread
+            );
+        }
+    }
+    println!("time         {:.1} s", started.elapsed().as_secs_f64());
+    write_whole(out, &crate::calibrate::relations::to_toml(&table)?)
 }
 
 fn print_table(c: &Calibration, seconds: f64) {

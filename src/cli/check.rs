@@ -35,6 +35,9 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
             .collect();
         println!("joint laws   {}", list.join(", "));
     }
+    for d in &scene.derived {
+        print_derived(d, &scene.units);
+    }
     for g in m.groups() {
         println!(
             "group        {:<12} {:>8} particles, mass {:e}, rigid {}",
@@ -102,4 +105,50 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
         _ => println!("thermal      none (mechanics only)"),
     }
     Ok(())
+}
+
+/// The micro parameters a solid's `bulk` targets derived, and what the
+/// table predicts the solid gives.
+fn print_derived(d: &crate::scene::DerivedSolid, u: &crate::scene::Units) {
+    let v = &d.derived;
+    let t = &d.targets;
+    let si = u.length == "m" && u.mass == "kg" && u.time == "s";
+    let f = if si { "N" } else { u.force.as_str() };
+    let l = &u.length;
+    let k_unit = if si {
+        "W/(m K)".to_string()
+    } else {
+        format!("{}/({} {l} K)", u.energy, u.time)
+    };
+    let target = |x: Option<f64>| x.map_or("(not a target)".to_string(), |x| format!("{x:.4e}"));
+    println!(
+        "bulk         solid \"{}\", a {} of mean diameter {:.4e} {l} (table: src/bulk/relations.toml)",
+        d.solid,
+        d.packing.describe(),
+        v.mean_diameter
+    );
+    println!(
+        "  targets    E {}, ν {}, tensile strength {}, k {}",
+        target(t.young_modulus),
+        target(t.poisson_ratio),
+        target(t.tensile_strength),
+        target(t.conductivity)
+    );
+    println!(
+        "  derived    stiffness {:.4e} {f}/{l}, tangential_stiffness {:.4e} {f}/{l} (k_s/k_n = {:.4})",
+        v.stiffness, v.tangential_stiffness, v.stiffness_ratio
+    );
+    if let Some(y) = v.yield_force {
+        println!("  derived    yield_force {y:.4e} {f} (eq. 6)");
+    }
+    if let (Some(k), Some(m)) = (v.particle_conductivity, &d.material) {
+        println!("  derived    conductivity of material \"{m}\" {k:.4e} {k_unit} (the particles')");
+    }
+    println!(
+        "  predicted  E {:.4e}, ν {:.4} (the table at k_s/k_n = {:.4})",
+        v.young_modulus, v.poisson_ratio, v.stiffness_ratio
+    );
+    for n in &d.notes {
+        println!("  note       {n}");
+    }
 }

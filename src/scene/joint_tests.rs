@@ -150,7 +150,7 @@ fn the_keys_of_the_law_come_from_its_table() {
         line_of(&src, "yeild_force"),
         "yeild_force",
         "unknown key; did you mean 'yield_force'? (expected one of 'name', 'tolerance', \
-         'joint_model', 'stiffness', 'tangential_stiffness', 'damping', 'yield_force', \
+         'joint_model', 'bulk', 'stiffness', 'tangential_stiffness', 'damping', 'yield_force', \
          'normal_rupture', 'tangential_rupture', 'unbreakable', 'law')",
     );
     assert_eq!(e.context, "solid \"piece\"");

@@ -16,7 +16,8 @@
 //!    `grit_mechanical::models::contact`); particle blocks become plans
 //!    holding their generator's spec;
 //! 3. `build`: the particles, made by the generators of `crate::build`, and
-//!    the solver's set-up;
+//!    the solver's set-up; then `bulk`: the micro parameters a solid's
+//!    `bulk` targets derive, from the made particles (`crate::bulk`'s table);
 //! 4. `check`: 2D rules, the periodic box, overlaps, rules across tables.
 //!
 //! Build and check run in two steps: the blocks whose positions depend on no
@@ -29,6 +30,7 @@
 //! settings of a loaded scene).
 
 mod build;
+mod bulk;
 mod check;
 mod cutting;
 mod damage;
@@ -42,6 +44,8 @@ mod types;
 
 #[cfg(test)]
 mod abrasion_tests;
+#[cfg(test)]
+mod bulk_tests;
 #[cfg(test)]
 mod cutting_tests;
 #[cfg(test)]
@@ -63,6 +67,7 @@ mod thermal_tests;
 
 use std::path::Path;
 
+pub use bulk::DerivedSolid;
 pub use cutting::CuttingSettings;
 pub use damage::{DamageSettings, Surface};
 pub use error::SceneError;
@@ -95,6 +100,8 @@ pub struct Scene {
     pub cutting: Option<CuttingSettings>,
     /// `[study]`: the results `grit study` compares (the defaults without it).
     pub study: Vec<StudyResult>,
+    /// The micro parameters derived from `bulk` targets, per solid that has them.
+    pub derived: Vec<DerivedSolid>,
 }
 
 /// Reads and checks the scene file at `path`; messages name the file as `path`
@@ -111,10 +118,12 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
 /// for the default title and to resolve `output.file`.
 pub fn parse(source: &str, file_name: &str) -> Result<Scene, SceneError> {
     let parsed = parse::parse(source, file_name)?;
-    let resolved = resolve::resolve(&parsed, file_name)?;
+    let mut resolved = resolve::resolve(&parsed, file_name)?;
     let fixed = build::fixed(&resolved)?;
     check::placed(&parsed, &resolved, &fixed)?;
-    let built = build::random(&parsed, source, &resolved, fixed)?;
+    let mut built = build::random(&parsed, source, &resolved, fixed)?;
+    let (derived, conductivity) =
+        bulk::apply(&parsed, &resolved.bulk, &resolved.blocks, &mut built.setup)?;
     let checked = check::built(&resolved, &built)?;
     let build::Built {
         blocks,
@@ -122,6 +131,13 @@ pub fn parse(source: &str, file_name: &str) -> Result<Scene, SceneError> {
         source,
     } = built;
     drop(blocks);
+    if let Some(t) = resolved.thermal.as_mut() {
+        for (m, k) in t.materials.iter_mut().zip(conductivity) {
+            if let Some(k) = k {
+                m.conductivity = k;
+            }
+        }
+    }
     Ok(Scene {
         setup,
         units: resolved.units,
@@ -134,5 +150,6 @@ pub fn parse(source: &str, file_name: &str) -> Result<Scene, SceneError> {
         damage: checked.damage,
         cutting: checked.cutting,
         study: checked.study,
+        derived,
     })
 }

@@ -202,8 +202,20 @@ pub(crate) struct SolidKeys {
     pub name: V<Str>,
     pub tolerance: V<Num>,
     pub joint_model: V<Str>,
+    pub bulk: Option<Table<Bulk>>,
     #[serde(default)]
     pub law: Tables<SolidLaw>,
+}
+
+/// `bulk = { … }` of a `[[solid]]`: the bulk properties its micro
+/// parameters are derived from (any subset).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Bulk {
+    pub young_modulus: V<Num>,
+    pub poisson_ratio: V<Num>,
+    pub tensile_strength: V<Num>,
+    pub conductivity: V<Num>,
 }
 
 /// A `[[solid.law]]`: its own keys, and its bond law's.

@@ -11,6 +11,7 @@ use grit_mechanical::setup::{BondSpec, GroupSpec, Motion};
 use super::materials::non_negative;
 use super::models::{Kind, rule_error};
 use super::names::{material_pair, name, resolve_pair, unique};
+use crate::scene::bulk::{self, BulkPlan};
 use crate::scene::error::{SceneError, num};
 use crate::scene::parse::choices::MotionKind;
 use crate::scene::parse::file::{SolidKeys, SolidLawKeys};
@@ -123,9 +124,13 @@ fn group_motion(sec: &Section, g: &crate::scene::parse::file::Group) -> Result<M
 pub(crate) struct SolidPlan {
     pub name: String,
     pub tolerance: f64,
+    /// Where the scene gives `tolerance` (None: the default).
+    pub tolerance_at: Option<(String, usize)>,
     pub bond: BondSpec,
     /// Its `joint_model`, and where the scene gives it.
     pub model: JointModelOf,
+    /// `bulk = { … }`, if given.
+    pub bulk: Option<BulkPlan>,
 }
 
 /// A table's joint model: the table as a message names it (`solid "a"`,
@@ -169,11 +174,16 @@ fn joint_law(
     (picked, given): (Option<Loc<String>>, &ModelKeys),
     keys: &[&str],
     default: &str,
+    bulk: Option<&mut (BulkPlan, Vec<&'static str>)>,
 ) -> Result<(BondSpec, JointModelOf), SceneError> {
     let kind = joint_models();
     let line = picked.as_ref().map_or(sec.line(), |l| l.line);
     let model = kind.pick(sec, picked, default)?;
-    let values = kind.values(sec, given, keys, model)?;
+    let derived: &[&str] = bulk.as_ref().map_or(&[], |(_, replaced)| replaced);
+    let mut values = kind.values(sec, given, keys, model, derived)?;
+    if let Some((plan, replaced)) = bulk {
+        plan.take_law(sec, given, model, replaced, &mut values)?;
+    }
     let bond = BondSpec::from_values(model.0, &values)
         .expect("a registered law with its required values")
         .map_err(|e| rule_error(sec, given, e))?;
@@ -193,16 +203,28 @@ pub(crate) fn solids(p: &Parsed) -> Result<(Vec<SolidPlan>, Vec<Section<'_>>), S
     let secs = Section::entries(&p.cx, &p.index, "solid");
     let mut plans: Vec<SolidPlan> = Vec::with_capacity(secs.len());
     let mut names = Vec::with_capacity(secs.len());
-    for (sec, s) in secs.iter().zip(&p.file.solid.0) {
+    for (k, (sec, s)) in secs.iter().zip(&p.file.solid.0).enumerate() {
         let n = name(sec, sec.get(field!(s.keys, name)))?;
-        let tolerance = non_negative(sec, sec.get(field!(s.keys, tolerance)))?
-            .map_or(DEFAULT_TOLERANCE, |l| l.v);
+        let tolerance = non_negative(sec, sec.get(field!(s.keys, tolerance)))?;
+        let tolerance_at = tolerance.as_ref().map(|l| (l.key.clone(), l.line));
+        let tolerance = tolerance.map_or(DEFAULT_TOLERANCE, |l| l.v);
+        let mut bulk = bulk::read(p, sec, k, s.keys.bulk.as_ref())?;
+        if let Some((plan, _)) = &bulk
+            && !s.keys.law.0.is_empty()
+        {
+            return Err(bulk::refuse(
+                p,
+                plan,
+                "needs one joint law: a solid with [[solid.law]] entries (a composite) keeps its micro parameters",
+            ));
+        }
         let (bond, model) = joint_law(
             sec,
             format!("solid \"{}\"", n.v),
             (sec.get(field!(s.keys, joint_model)), &s.model),
             SolidKeys::model_keys(),
             DEFAULT_BOND_LAW,
+            bulk.as_mut(),
         )?;
         if let Some(first) = plans.first()
             && let Some(message) = mixed_joint_models(&first.model, &model)
@@ -212,8 +234,10 @@ pub(crate) fn solids(p: &Parsed) -> Result<(Vec<SolidPlan>, Vec<Section<'_>>), S
         plans.push(SolidPlan {
             name: n.v.clone(),
             tolerance,
+            tolerance_at,
             bond,
             model,
+            bulk: bulk.map(|(plan, _)| plan),
         });
         names.push(n);
     }
@@ -271,6 +295,7 @@ pub(crate) fn solid_laws(
                 (sec.get(field!(law.keys, joint_model)), &law.model),
                 SolidLawKeys::model_keys(),
                 solid.model.keyword,
+                None,
             )?;
             if let Some(message) = mixed_joint_models(&solids[0].model, &model) {
                 return Err(sec.err_at("joint_model", model.line, message));

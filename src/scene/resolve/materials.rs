@@ -65,7 +65,7 @@ pub(crate) fn materials(p: &Parsed) -> Result<(Vec<MaterialSpec>, Vec<Section<'_
         let kind = contact_models(false);
         let given = sec.get(field!(m.keys, contact_model));
         let model = kind.pick(sec, given, DEFAULT_CONTACT_MODEL)?;
-        let values = kind.values(sec, &m.model, MaterialKeys::model_keys(), model)?;
+        let values = kind.values(sec, &m.model, MaterialKeys::model_keys(), model, &[])?;
         let contact = ContactSpec::from_values(model.0, &values)
             .expect("a registered model with its required values");
         specs.push(MaterialSpec {
@@ -104,7 +104,7 @@ pub(crate) fn interactions<'p>(
     let mut specs: Vec<InteractionSpec> = Vec::with_capacity(secs.len());
     for (sec, it) in secs.iter().zip(&p.file.interaction.0) {
         let m = material_pair(sec, sec.list(field!(it.keys, materials)))?;
-        let values = kind.values(sec, &it.model, InteractionKeys::model_keys(), model)?;
+        let values = kind.values(sec, &it.model, InteractionKeys::model_keys(), model, &[])?;
         let contact = InteractionContact::from_values(model.0, &values)
             .expect("a registered model with its required values");
         let pair = resolve_pair(sec, &m, materials)?;

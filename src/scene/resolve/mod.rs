@@ -24,6 +24,7 @@ pub(crate) use extras::{CuttingPlan, DamagePlan};
 use names::Names;
 pub(crate) use settings::DomainPlan;
 
+use super::bulk::{self, BulkPlan};
 use super::error::SceneError;
 use super::parse::choices::Axis;
 use super::parse::{Loc, Parsed, Section};
@@ -50,6 +51,8 @@ pub(crate) struct Resolved<'p> {
     pub interactions: Vec<InteractionSpec>,
     pub groups: Vec<GroupSpec>,
     pub solids: Vec<SolidSpec>,
+    /// Per solid, its `bulk` targets (derived once the particles are made).
+    pub bulk: Vec<Option<BulkPlan>>,
     /// In file order.
     pub blocks: Vec<BlockPlan<'p>>,
     pub thermal: Option<ThermalScene>,
@@ -104,7 +107,23 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         ));
     }
 
-    let thermal = thermal::thermal(p, &names, domain.two_d)?;
+    let tolerances: Vec<f64> = solid_plans.iter().map(|s| s.tolerance).collect();
+    let blocks = blocks_in_file_order(p, &names, domain.two_d, &tolerances)?;
+    let mut solid_plans = solid_plans;
+    let derived_conductivity = bulk_packings(p, &names, &mut solid_plans, &blocks, domain.two_d)?;
+    let thermal = thermal::thermal(p, &names, domain.two_d, &derived_conductivity)?;
+    if thermal.is_none()
+        && let Some(plan) = solid_plans
+            .iter()
+            .filter_map(|s| s.bulk.as_ref())
+            .find(|b| b.derives_conductivity())
+    {
+        return Err(bulk::refuse(
+            p,
+            plan,
+            "conductivity needs a [thermal] section (a mechanics-only scene has no conductivity)",
+        ));
+    }
     let coupling = thermal::coupling(p, thermal.is_some())?;
     let mut friction_axes = None;
     if let Some((sec, (group, normal, sliding))) = settings::friction_keys(p)? {
@@ -116,8 +135,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         friction_axes = Some((normal, sliding));
     }
 
-    let tolerances: Vec<f64> = solid_plans.iter().map(|s| s.tolerance).collect();
-    let blocks = blocks_in_file_order(p, &names, domain.two_d, &tolerances)?;
+    let bulk_plans: Vec<Option<BulkPlan>> = solid_plans.iter_mut().map(|s| s.bulk.take()).collect();
     let solids: Vec<SolidSpec> = solid_plans
         .into_iter()
         .zip(laws)
@@ -153,6 +171,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         interactions,
         groups,
         solids,
+        bulk: bulk_plans,
         blocks,
         thermal,
         coupling,
@@ -167,6 +186,78 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
             solids: infos(&solid_secs),
         },
     })
+}
+
+/// The packing of every solid with `bulk` targets (refused when the table
+/// has not got it), a dense packing's joint tolerance set to the table's;
+/// and per material, the solid whose `conductivity` target derives its
+/// conductivity (refused when particles outside the solid use it too).
+fn bulk_packings(
+    p: &Parsed,
+    names: &Names,
+    solids: &mut [bodies::SolidPlan],
+    blocks: &[BlockPlan],
+    two_d: bool,
+) -> Result<Vec<Option<String>>, SceneError> {
+    let mut derived = vec![None; names.materials.len()];
+    for (k, s) in solids.iter_mut().enumerate() {
+        let Some(plan) = s.bulk.as_mut() else {
+            continue;
+        };
+        let packing = bulk::packing_of(blocks, k, two_d).map_err(|m| bulk::refuse(p, plan, m))?;
+        plan.packing = Some(packing);
+        let rel = crate::bulk::Relations::shipped().get(packing);
+        if packing.is_random()
+            && let Some(rel) = rel
+            && (s.tolerance - rel.tolerance).abs() > 1e-12
+        {
+            match &s.tolerance_at {
+                None => s.tolerance = rel.tolerance,
+                Some((key, line)) => {
+                    return Err(p.cx.err(
+                        *line,
+                        format!("solid \"{}\"", s.name),
+                        key.clone(),
+                        format!(
+                            "must be {} (the table's) for bulk targets on a dense packing, whose relations were measured with joints to that distance; got {}",
+                            crate::bulk::short(rel.tolerance),
+                            crate::bulk::short(s.tolerance)
+                        ),
+                    ));
+                }
+            }
+        }
+        if plan.derives_conductivity() {
+            let mine = |b: &&BlockPlan| b.ids.solid == Some(k);
+            let mut materials: Vec<usize> =
+                blocks.iter().filter(mine).map(|b| b.ids.material).collect();
+            materials.dedup();
+            let [m] = materials[..] else {
+                return Err(bulk::refuse(
+                    p,
+                    plan,
+                    "conductivity needs a solid of one material (it sets that material's conductivity)",
+                ));
+            };
+            if let Some(other) = blocks
+                .iter()
+                .find(|b| b.ids.material == m && b.ids.solid != Some(k))
+            {
+                return Err(bulk::refuse(
+                    p,
+                    plan,
+                    format!(
+                        "conductivity sets the conductivity of material \"{}\", which the block at line {} uses outside solid \"{}\" too: give the solid its own material",
+                        names.materials[m],
+                        other.sec.line(),
+                        s.name,
+                    ),
+                ));
+            }
+            derived[m] = Some(s.name.clone());
+        }
+    }
+    Ok(derived)
 }
 
 /// Every particle block, read and resolved, in file order; refused when

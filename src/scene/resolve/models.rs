@@ -56,6 +56,7 @@ impl Kind {
         given: &ModelKeys,
         keys: &[&str],
         (keyword, params): (&str, &[Param]),
+        derived: &[&str],
     ) -> Result<Vec<Option<f64>>, SceneError> {
         for key in keys.iter().filter(|k| given.has(k)) {
             if params.iter().any(|p| p.key == *key) {
@@ -81,7 +82,9 @@ impl Kind {
             let v = sec.get(given.field(p.key));
             match &v {
                 Some(l) => sec.check(l, p.limit.holds(l.v), p.limit.scene_message())?,
-                None if p.fallback == Fallback::Required => return Err(sec.missing(p.key)),
+                None if p.fallback == Fallback::Required && !derived.contains(&p.key) => {
+                    return Err(sec.missing(p.key));
+                }
                 None => {}
             }
             values.push(v.map(|l| l.v));

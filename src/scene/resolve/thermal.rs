@@ -43,6 +43,7 @@ pub(crate) fn thermal(
     p: &Parsed,
     names: &Names,
     two_d: bool,
+    derived_conductivity: &[Option<String>],
 ) -> Result<Option<ThermalScene>, SceneError> {
     let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "thermal"), &p.file.thermal) else {
         return Ok(None);
@@ -56,7 +57,8 @@ pub(crate) fn thermal(
         _ => IntegratorKind::BackwardEuler,
     };
     let solver = solver(&sec, t, integrator)?;
-    let (materials, expansion) = materials(p, &sec, names, initial_temperature)?;
+    let (materials, expansion) =
+        materials(p, &sec, names, initial_temperature, derived_conductivity)?;
     let imposed = group_values(p, "imposed", names, |s, i| {
         let v = &t.imposed.0[i];
         Ok((
@@ -195,6 +197,7 @@ fn materials(
     sec: &Section,
     names: &Names,
     initial_temperature: f64,
+    derived_conductivity: &[Option<String>],
 ) -> Result<(Vec<ThermalMaterial>, Vec<f64>), SceneError> {
     let tables = p
         .file
@@ -218,9 +221,21 @@ fn materials(
                 ),
             ));
         }
-        let conductivity = m
-            .req("conductivity", positive(m, m.get(field!(t, conductivity)))?)?
-            .v;
+        let given = positive(m, m.get(field!(t, conductivity)))?;
+        let conductivity = match (&derived_conductivity[index], given) {
+            (Some(solid), Some(l)) => {
+                return Err(m.err_at(
+                    &l.key,
+                    l.line,
+                    format!(
+                        "is derived from solid \"{solid}\"'s bulk.conductivity: give one of the two"
+                    ),
+                ));
+            }
+            // set once the particles are made
+            (Some(_), None) => 1.0,
+            (None, given) => m.req("conductivity", given)?.v,
+        };
         let specific_heat = m
             .req(
                 "specific_heat",
