@@ -21,36 +21,7 @@ const TARGETS: [(&str, f64, f64); 4] = [
 ];
 
 fn scene(dimension: usize, block: &str) -> String {
-    let (lo, hi) = if dimension == 2 {
-        ("[-0.01, 0.0, -0.01]", "[0.13, 0.0, 0.07]")
-    } else {
-        ("[-0.01, -0.01, -0.01]", "[0.05, 0.03, 0.03]")
-    };
-    format!(
-        r#"
-[domain]
-dimension = {dimension}
-lower = {lo}
-upper = {hi}
-[time]
-step_fraction = 0.5
-[stop]
-steps = 1
-[[material]]
-name = "silica"
-density = 2200.0
-stiffness = 1.0e8
-damping = 0.1
-[[solid]]
-name = "block"
-{BULK}
-{block}
-[thermal]
-[[thermal.material]]
-material = "silica"
-specific_heat = 730.0
-"#
-    )
+    common::calibration_scene(dimension, 1.0e8, BULK, block, "")
 }
 
 /// Calibrates the solid of `text` and checks every target; returns the
@@ -216,4 +187,25 @@ fn the_relations_command_measures_the_shipped_table() {
     }
     assert!((measured.conductivity_factor / shipped.conductivity_factor - 1.0).abs() < 1e-9);
     assert_eq!(measured.particles, shipped.particles);
+}
+
+/// `grit plot --relations PNG` draws the shipped table: a 1800 × 600 PNG of
+/// three panels.
+#[test]
+fn the_relations_figure_is_drawn() {
+    let png = common::scratch("bulk", "figure").join("relations.png");
+    let out = common::grit(&["plot", "--relations", png.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
+    assert_eq!((be(16), be(20)), (1800, 600), "IHDR width and height");
+    assert!(
+        bytes.len() > 20_000,
+        "three drawn panels, not a blank image"
+    );
 }

@@ -20,38 +20,12 @@ const KN: f64 = 1.0e6;
 const KS: f64 = 3.0e5;
 
 fn scene(dimension: usize, block: &str) -> String {
-    let (lo, hi) = if dimension == 2 {
-        ("[-1.0, 0.0, -1.0]", "[1.0, 0.0, 1.0]")
-    } else {
-        ("[-1.0, -1.0, -1.0]", "[1.0, 1.0, 1.0]")
-    };
-    format!(
-        r#"
-[domain]
-dimension = {dimension}
-lower = {lo}
-upper = {hi}
-[time]
-step_fraction = 0.5
-[stop]
-steps = 1
-[[material]]
-name = "silica"
-density = 2200.0
-stiffness = {KN:e}
-damping = 0.1
-[[solid]]
-name = "block"
-stiffness = {KN:e}
-tangential_stiffness = {KS:e}
-yield_force = 50.0
-{block}
-[thermal]
-[[thermal.material]]
-material = "silica"
-conductivity = 1.4
-specific_heat = 730.0
-"#
+    common::calibration_scene(
+        dimension,
+        KN,
+        &format!("stiffness = {KN:e}\ntangential_stiffness = {KS:e}\nyield_force = 50.0"),
+        block,
+        "conductivity = 1.4",
     )
 }
 
@@ -264,7 +238,7 @@ fn a_missing_solid_and_a_small_sample_are_refused_and_nothing_is_written() {
 #[test]
 fn a_body_too_thin_is_calibrated_on_a_larger_block_of_its_lattice() {
     // the sliding contact's lower body: 6 rows of hexagonally stacked steel
-    // discs, K = 1e8 N/m, k = K/2, k = 50 W/(m K)
+    // discs, given AISI 1045's E = 205 GPa, ν = 0.29, k = 49.8 W/(m K)
     let json = common::scratch("calibrate", "thin").join("lower.json");
     let (ok, e) = calibrate(
         std::path::Path::new("scenarios/sliding_contact.toml"),
@@ -274,15 +248,9 @@ fn a_body_too_thin_is_calibrated_on_a_larger_block_of_its_lattice() {
     assert!(ok, "{e}");
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    let r = 0.5;
-    let e_hex = 2.0 * 3f64.sqrt() * 1.0e8 * (1.0 + r) / (3.0 + r);
-    assert_close(v["young_modulus"].as_f64().unwrap(), e_hex, 0.01, "E");
-    assert_close(
-        v["conductivity"].as_f64().unwrap(),
-        3f64.sqrt() * 50.0,
-        0.01,
-        "k",
-    );
+    assert_close(v["young_modulus"].as_f64().unwrap(), 205.0e9, 0.03, "E");
+    assert_close(v["poisson_ratio"].as_f64().unwrap(), 0.29, 0.05, "ν");
+    assert_close(v["conductivity"].as_f64().unwrap(), 49.8, 0.03, "k");
     assert!(v["tensile_strength"].is_null(), "unbreakable joints");
     let notes = v["notes"].to_string();
     assert!(

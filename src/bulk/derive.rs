@@ -267,6 +267,7 @@ mod tests {
             conductivity_factor: 3f64.sqrt(),
             conductivity_spread: 0.0,
             point,
+            conduction: Vec::new(),
         }
     }
 

@@ -12,4 +12,4 @@ mod relations;
 
 pub use derive::{Derived, Given, Targets, derive};
 pub use error::{BulkError, short};
-pub use relations::{PackingKind, PackingRelation, RelationPoint, Relations};
+pub use relations::{ConductionPoint, PackingKind, PackingRelation, RelationPoint, Relations};

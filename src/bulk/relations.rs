@@ -79,6 +79,17 @@ pub struct RelationPoint {
     pub strength_spread: f64,
 }
 
+/// The conductivity factor of a packing at one joint tolerance.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ConductionPoint {
+    /// Joints to this gap, × the smaller radius.
+    pub tolerance: f64,
+    /// Joints per particle of the sample (surface included), mean over the seeds.
+    pub coordination: f64,
+    /// f_k = k/k_p, mean over the seeds.
+    pub conductivity_factor: f64,
+}
+
 /// One reference packing: how it was made and its relations.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PackingRelation {
@@ -104,6 +115,10 @@ pub struct PackingRelation {
     pub conductivity_spread: f64,
     /// In increasing r.
     pub point: Vec<RelationPoint>,
+    /// f_k against coordination: the reference at other joint tolerances
+    /// (a lattice: its own tolerance only).
+    #[serde(default)]
+    pub conduction: Vec<ConductionPoint>,
 }
 
 /// The whole table.

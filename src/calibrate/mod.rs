@@ -171,10 +171,49 @@ fn enlarged_lattice(doc: &DocumentMut, solid: &str, dimension: usize) -> Option<
     if let Some(domain) = d.get_mut("domain").and_then(|t| t.as_table_like_mut()) {
         domain.remove("periodic");
     }
+    let material = block
+        .get("material")
+        .and_then(|m| m.as_str())
+        .map(str::to_string);
     let mut only = toml_edit::ArrayOfTables::new();
     only.push(block);
     d.insert("lattice", toml_edit::Item::ArrayOfTables(only));
+    without_other_targets(&mut d, solid, material.as_deref());
     Some(d.to_string())
+}
+
+/// The other solids of an enlarged sample have no particles: their `bulk`
+/// targets, which derive from particles, become placeholder keys, and the
+/// materials no particle uses any more get a placeholder conductivity.
+fn without_other_targets(d: &mut DocumentMut, solid: &str, material: Option<&str>) {
+    if let Some(solids) = d.get_mut("solid").and_then(|v| v.as_array_of_tables_mut()) {
+        for t in solids.iter_mut() {
+            if t.get("name").and_then(|n| n.as_str()) == Some(solid) || t.remove("bulk").is_none() {
+                continue;
+            }
+            for key in ["stiffness", "tangential_stiffness"] {
+                if !t.contains_key(key) {
+                    t.insert(key, toml_edit::value(1.0));
+                }
+            }
+            let rupture = ["yield_force", "normal_rupture", "unbreakable"];
+            if !rupture.iter().any(|k| t.contains_key(k)) {
+                t.insert("unbreakable", toml_edit::value(true));
+            }
+        }
+    }
+    let thermal = d
+        .get_mut("thermal")
+        .and_then(|t| t.get_mut("material"))
+        .and_then(|m| m.as_array_of_tables_mut());
+    if let Some(materials) = thermal {
+        for t in materials.iter_mut() {
+            let used = t.get("material").and_then(|m| m.as_str()) == material;
+            if !used && !t.contains_key("conductivity") {
+                t.insert("conductivity", toml_edit::value(1.0));
+            }
+        }
+    }
 }
 
 /// The seeds to calibrate on: the random blocks of the solid with their seed.

@@ -6,7 +6,11 @@
 use toml_edit::DocumentMut;
 
 use super::{CalibrateError, Calibration, Progress, calibrate_text, mean_spread};
-use crate::bulk::{PackingKind, PackingRelation, RelationPoint, Relations};
+use crate::bulk::{ConductionPoint, PackingKind, PackingRelation, RelationPoint, Relations};
+
+/// The joint tolerances the conductivity factor of a dense packing is
+/// measured at (f_k against coordination).
+pub const TOLERANCES: [f64; 4] = [0.05, 0.1, 0.25, 0.5];
 
 /// The ratios k_s/k_n the table is measured at.
 pub const RATIOS: [f64; 9] = [0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 1.0];
@@ -133,7 +137,17 @@ pub fn measure(
         // the same graph at every ratio: the spread is the seeds'
         mean_spread(&factors)
     };
+    let tolerances: &[f64] = if kind.is_random() {
+        &TOLERANCES
+    } else {
+        &[tolerance]
+    };
+    let conduction = tolerances
+        .iter()
+        .map(|&t| conduction_at(&doc, file, name, t, seeds))
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(PackingRelation {
+        conduction,
         packing: kind,
         scene: file.to_string(),
         tolerance,
@@ -146,6 +160,44 @@ pub fn measure(
         conductivity_factor,
         conductivity_spread,
         point: points,
+    })
+}
+
+/// f_k and z of the reference with joints to `tolerance`, the means over
+/// `seeds` seeds (the conduction test alone).
+fn conduction_at(
+    doc: &DocumentMut,
+    file: &str,
+    name: &str,
+    tolerance: f64,
+    seeds: usize,
+) -> Result<ConductionPoint, CalibrateError> {
+    let mut d = doc.clone();
+    if let Some(s) = d["solid"]
+        .as_array_of_tables_mut()
+        .and_then(|a| a.get_mut(0))
+    {
+        s.insert("tolerance", toml_edit::value(tolerance));
+    }
+    let (mut z, mut f) = (0.0, 0.0);
+    for k in 0..seeds {
+        let text = super::reseeded(&d, name, k as i64);
+        let scene = crate::scene::parse(&text, file)?;
+        let s = super::sample::sample(&scene.setup, file, name, None)?;
+        let t = scene.thermal.as_ref().ok_or_else(|| bad("no [thermal]"))?;
+        let k_of: Vec<f64> = t.materials.iter().map(|m| m.conductivity).collect();
+        let model = t
+            .conductance
+            .unwrap_or_else(|| grit_thermal::ConductanceKind::default_for(s.dimension));
+        let c = super::conduction::conduction(&s, &k_of, model)?;
+        z += 2.0 * s.joints as f64 / s.setup.particles.len() as f64;
+        f += c.factor;
+    }
+    let n = seeds as f64;
+    Ok(ConductionPoint {
+        tolerance,
+        coordination: z / n,
+        conductivity_factor: f / n,
     })
 }
 

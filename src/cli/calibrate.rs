@@ -44,10 +44,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "y" => 1,
         _ => 2,
     });
-    let bar = ProgressBar::new_spinner();
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}").expect("a valid template"),
-    );
+    let bar = spinner();
     let started = std::time::Instant::now();
     let result = calibrate(scene, solid, axis, a.packings as usize, |p: Progress| {
         bar.set_message(format!(
@@ -70,6 +67,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The progress display: a spinner, the time and the current test.
+fn spinner() -> ProgressBar {
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}").expect("a valid template"),
+    );
+    bar
+}
+
 /// Writes `text` to `path` through a `.part` file renamed at the end: a
 /// failed write leaves nothing that looks complete.
 fn write_whole(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
@@ -82,10 +88,7 @@ fn write_whole(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
 
 /// `--relations OUT`: the table measured again.
 fn relations(out: &std::path::Path) -> anyhow::Result<()> {
-    let bar = ProgressBar::new_spinner();
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}").expect("a valid template"),
-    );
+    let bar = spinner();
     let started = std::time::Instant::now();
     let table = crate::calibrate::relations::measure_all(|kind, r, p| {
         bar.set_message(format!(

@@ -9,7 +9,7 @@ use crate::plot::{self, cutting, damage};
 #[derive(clap::Args)]
 pub struct Args {
     /// Trajectories (.nc) written by `grit run`.
-    #[arg(required_unless_present = "compare")]
+    #[arg(required_unless_present_any = ["compare", "relations"])]
     files: Vec<PathBuf>,
     /// Trajectories of scenes with [damage]: their broken-joint profiles on
     /// one figure (paper Fig. 3).
@@ -24,9 +24,18 @@ pub struct Args {
     /// in this one PNG file.
     #[arg(long, value_name = "PNG")]
     side_by_side: Option<PathBuf>,
+    /// Instead: the micro–macro relations of `bulk` targets (the table in
+    /// the binary, src/bulk/relations.toml) in this PNG file.
+    #[arg(long, value_name = "PNG", conflicts_with_all = ["files", "compare", "side_by_side", "out"])]
+    relations: Option<PathBuf>,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if let Some(png) = &a.relations {
+        plot::relations::draw(crate::bulk::Relations::shipped(), png)?;
+        println!("{}", png.display());
+        return Ok(());
+    }
     if !a.compare.is_empty() {
         let png = damage::run(&a.compare, a.out.as_deref())?;
         println!("{}", png.display());

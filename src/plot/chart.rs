@@ -161,9 +161,16 @@ pub fn draw_lines(
     for line in lines {
         let style = line.color.stroke_width(2);
         for (k, run) in finite_runs(&line.points).into_iter().enumerate() {
-            let drawn = chart
-                .draw_series(LineSeries::new(run, style))
-                .map_err(drawing)?;
+            // a single point would draw nothing as a line: a dot
+            let drawn = if let [point] = run[..] {
+                chart
+                    .draw_series(std::iter::once(Circle::new(point, 6, line.color.filled())))
+                    .map_err(drawing)?
+            } else {
+                chart
+                    .draw_series(LineSeries::new(run, style))
+                    .map_err(drawing)?
+            };
             if k == 0 && !line.label.is_empty() {
                 let c = line.color;
                 drawn.label(line.label.as_str()).legend(move |(x, y)| {

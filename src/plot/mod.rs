@@ -22,6 +22,7 @@ pub mod error;
 pub mod figure;
 pub mod friction;
 pub mod heat_partition;
+pub mod relations;
 pub mod render;
 pub mod temperature_profile;
 

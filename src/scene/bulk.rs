@@ -201,12 +201,13 @@ impl BulkPlan {
     }
 }
 
-/// The packing solid `k`'s blocks make, if the table has it.
+/// The packing solid `k`'s blocks make, if the table has it; None for a
+/// solid without particles (nothing to derive: it has no joints).
 pub(crate) fn packing_of(
     blocks: &[BlockPlan],
     k: usize,
     two_d: bool,
-) -> Result<PackingKind, String> {
+) -> Result<Option<PackingKind>, String> {
     let mut kinds = Vec::new();
     for b in blocks.iter().filter(|b| b.ids.solid == Some(k)) {
         let kind = match (&b.body, two_d) {
@@ -251,14 +252,14 @@ pub(crate) fn packing_of(
         kinds.push((kind, b.sec.line()));
     }
     match kinds.as_slice() {
-        [] => Err("the solid has no particles".to_string()),
+        [] => Ok(None),
         [(first, _), rest @ ..] => match rest.iter().find(|(k, _)| k != first) {
             Some((other, line)) => Err(format!(
                 "needs one kind of packing: the solid is a {} and a {} (line {line})",
                 first.describe(),
                 other.describe()
             )),
-            None => Ok(*first),
+            None => Ok(Some(*first)),
         },
     }
 }
@@ -280,8 +281,9 @@ pub(crate) fn apply(
     let mut out = Vec::new();
     let mut conductivity = vec![None; setup.materials.len()];
     for (k, plan) in plans.iter().enumerate() {
-        let Some(plan) = plan else { continue };
-        let packing = plan.packing.expect("set with the blocks");
+        let Some((plan, packing)) = plan.as_ref().and_then(|p| Some((p, p.packing?))) else {
+            continue;
+        };
         let rel = Relations::shipped()
             .get(packing)
             .ok_or_else(|| refuse(p, plan, format!("the table has no {}", packing.describe())))?;

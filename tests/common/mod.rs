@@ -127,3 +127,28 @@ pub fn run_hot_bar(dir: &Path, integrator: &str, units: &str) -> (serde_json::Va
     let out = |ext: &str| dir.join(format!("{integrator}-{units}.{ext}"));
     run_units_with_summary_and_stderr(&scene, &out("nc"), &out("json"), "1", units)
 }
+
+/// A calibration scene: one material "silica" (ρ = 2200 kg/m³, contact
+/// stiffness `contact`), one solid "block" with the keys `solid` made by
+/// `block`, and `[thermal]` with the material's keys `thermal`, in a
+/// domain of ±1 m.
+pub fn calibration_scene(
+    dimension: usize,
+    contact: f64,
+    solid: &str,
+    block: &str,
+    thermal: &str,
+) -> String {
+    let (lo, hi) = if dimension == 2 {
+        ("[-1.0, 0.0, -1.0]", "[1.0, 0.0, 1.0]")
+    } else {
+        ("[-1.0, -1.0, -1.0]", "[1.0, 1.0, 1.0]")
+    };
+    format!(
+        "[domain]\ndimension = {dimension}\nlower = {lo}\nupper = {hi}\n\
+         [time]\nstep_fraction = 0.5\n[stop]\nsteps = 1\n\
+         [[material]]\nname = \"silica\"\ndensity = 2200.0\nstiffness = {contact:e}\ndamping = 0.1\n\
+         [[solid]]\nname = \"block\"\n{solid}\n{block}\n\
+         [thermal]\n[[thermal.material]]\nmaterial = \"silica\"\n{thermal}\nspecific_heat = 730.0\n"
+    )
+}

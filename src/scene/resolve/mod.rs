@@ -204,7 +204,11 @@ fn bulk_packings(
         let Some(plan) = s.bulk.as_mut() else {
             continue;
         };
-        let packing = bulk::packing_of(blocks, k, two_d).map_err(|m| bulk::refuse(p, plan, m))?;
+        let Some(packing) =
+            bulk::packing_of(blocks, k, two_d).map_err(|m| bulk::refuse(p, plan, m))?
+        else {
+            continue;
+        };
         plan.packing = Some(packing);
         let rel = crate::bulk::Relations::shipped().get(packing);
         if packing.is_random()
