@@ -19,7 +19,7 @@ fn sliding_contact(dir: &Path, steps: u64) -> PathBuf {
     )
     .unwrap()
     .replace("end_time = 0.06", &format!("steps = {steps}"))
-    .replace("every = 500", "every = 100")
+    .replace("every = 20000", "every = 100")
     .replace("file = \"sliding_contact.nc\"\n", "");
     let path = dir.join("sliding.toml");
     std::fs::write(&path, text).unwrap();
