@@ -47,13 +47,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let bar = spinner();
     let started = std::time::Instant::now();
     let result = calibrate(scene, solid, axis, a.packings as usize, |p: Progress| {
-        bar.set_message(format!(
-            "packing {}/{}: {} (step {})",
-            p.packing + 1,
-            p.packings,
-            p.test,
-            p.steps
-        ));
+        bar.set_message(progress(&p));
         bar.tick();
     });
     bar.finish_and_clear();
@@ -65,6 +59,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         write_whole(path, &(text + "\n"))?;
     }
     Ok(())
+}
+
+/// One step of the work, as the spinner says it.
+fn progress(p: &Progress) -> String {
+    format!(
+        "packing {}/{}: {} (step {})",
+        p.packing + 1,
+        p.packings,
+        p.test,
+        p.steps
+    )
 }
 
 /// The progress display: a spinner, the time and the current test.
@@ -92,12 +97,9 @@ fn relations(out: &std::path::Path) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
     let table = crate::calibrate::relations::measure_all(|kind, r, p| {
         bar.set_message(format!(
-            "{} at k_s/k_n = {r}: packing {}/{}: {} (step {})",
+            "{} at k_s/k_n = {r}: {}",
             kind.describe(),
-            p.packing + 1,
-            p.packings,
-            p.test,
-            p.steps
+            progress(&p)
         ));
         bar.tick();
     });
