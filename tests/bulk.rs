@@ -27,11 +27,6 @@ fn scene(dimension: usize, block: &str) -> String {
 /// Calibrates the solid of `text` and checks every target; returns the
 /// relative errors in the order of [`TARGETS`].
 fn reproduces(name: &str, text: &str) -> Vec<f64> {
-    reproduces_within(name, text, TARGETS.map(|(_, _, tol)| tol))
-}
-
-/// [`reproduces`] with other tolerances (in the order of [`TARGETS`]).
-fn reproduces_within(name: &str, text: &str, tolerances: [f64; 4]) -> Vec<f64> {
     let dir = common::scratch("bulk", name);
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
@@ -52,7 +47,7 @@ fn reproduces_within(name: &str, text: &str, tolerances: [f64; 4]) -> Vec<f64> {
         .map(|((key, ..), e)| format!("{key} {:+.2} %", 100.0 * e))
         .collect();
     eprintln!("{name}: {}", shown.join(", "));
-    for (((key, ..), tol), e) in TARGETS.iter().zip(&tolerances).zip(&errors) {
+    for ((key, _, tol), e) in TARGETS.iter().zip(&errors) {
         assert!(
             e.abs() <= *tol,
             "{name}: {key} off the target by {:+.2} % (tolerance {} %): {}",
@@ -78,23 +73,12 @@ fn an_fcc_lattice_reproduces_silica() {
     reproduces("fcc", &scene(3, block));
 }
 
-/// E, ν and k within the issue's tolerances; the tensile strength only
-/// within the spread over three seeds the table recorded for this packing
-/// (45–56 %): the 2D dense generator's packings are not uniform (the
-/// volume fraction of 10-diameter squares ranges over 0.71–0.84), and the
-/// weakest region sets the strength, so the issue's 10 % is not met here
-/// (docs/calibration.md).
 #[test]
-fn a_dense_2d_packing_reproduces_silica_but_its_strength_only_within_the_seed_spread() {
+fn a_dense_2d_packing_reproduces_silica() {
     let block = "[[packing]]\nmaterial = \"silica\"\nsolid = \"block\"\nlower = [0.0, 0.0, 0.0]\n\
                  upper = [0.12, 0.0, 0.06]\nradius_min = 0.0008\nradius_max = 0.0012\n\
                  volume_fraction = 0.8\nmethod = \"dense\"\nseed = 11\n";
-    let rel = grit::bulk::Relations::shipped()
-        .get(grit::bulk::PackingKind::Dense2d)
-        .unwrap();
-    let spread = rel.range_of(|p| p.strength_spread).0;
-    assert!(spread > 0.4, "{spread}");
-    reproduces_within("dense_2d", &scene(2, block), [0.03, 0.05, spread, 0.03]);
+    reproduces("dense_2d", &scene(2, block));
 }
 
 #[test]

@@ -10,7 +10,7 @@ use crate::bulk::{ConductionPoint, PackingKind, PackingRelation, RelationPoint, 
 
 /// The joint tolerances the conductivity factor of a dense packing is
 /// measured at (f_k against coordination).
-pub const TOLERANCES: [f64; 4] = [0.05, 0.1, 0.25, 0.5];
+pub const TOLERANCES: [f64; 6] = [0.05, 0.1, 0.25, 0.5, 1.0, 1.5];
 
 /// The ratios k_s/k_n the table is measured at.
 pub const RATIOS: [f64; 9] = [0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.75, 1.0];

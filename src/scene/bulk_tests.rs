@@ -210,7 +210,7 @@ fn a_dense_packing_takes_the_tables_joint_tolerance() {
         &src,
         line_of(&src, "tolerance = 0.05"),
         "tolerance",
-        "must be 0.25 (the table's)",
+        "must be 1.5 (the table's)",
     );
     let src = edit(
         lattice,
