@@ -202,14 +202,20 @@ impl BulkPlan {
 }
 
 /// The packing solid `k`'s blocks make, if the table has it; None for a
-/// solid without particles (nothing to derive: it has no joints).
+/// solid without particles (nothing to derive: it has no joints). Blocks of
+/// a rigid group (`rigid[g]`: a wall glued to the solid, whose joints take
+/// the solid's law) do not count: the bulk is the rest's.
 pub(crate) fn packing_of(
     blocks: &[BlockPlan],
     k: usize,
     two_d: bool,
+    rigid: &[bool],
 ) -> Result<Option<PackingKind>, String> {
     let mut kinds = Vec::new();
-    for b in blocks.iter().filter(|b| b.ids.solid == Some(k)) {
+    let counted = |b: &&BlockPlan| {
+        b.ids.solid == Some(k) && !rigid.get(b.ids.group).copied().unwrap_or(false)
+    };
+    for b in blocks.iter().filter(counted) {
         let kind = match (&b.body, two_d) {
             (
                 Body::Lattice {

@@ -223,3 +223,23 @@ fn a_dense_packing_takes_the_tables_joint_tolerance() {
         s.derived[0].notes
     );
 }
+
+#[test]
+fn a_wall_glued_to_the_solid_does_not_count_for_its_packing() {
+    // a fixed row of a square lattice, part of the solid (as the abrasion
+    // silica's upper wall): the packing is the hexagonal lattice's
+    let wall = "[[group]]\nname = \"wall\"\nmotion = \"fixed\"\n[[lattice]]\nmaterial = \"silica\"\n\
+                group = \"wall\"\nsolid = \"block\"\nkind = \"square\"\norigin = [0.0, 0.0, 0.0275]\n\
+                count = [30, 1, 1]\nradius = 0.001\n";
+    let src = edit("[thermal]\n", &format!("{wall}[thermal]\n"));
+    let s = parse(&src, "t.toml").unwrap();
+    assert_eq!(s.derived[0].packing, PackingKind::Hexagonal2d);
+    // free, the same row makes the solid two kinds of packing
+    let src = src.replace("motion = \"fixed\"", "motion = \"free\"");
+    refused(
+        &src,
+        line_of(&src, "bulk = "),
+        "bulk",
+        "the solid is made by a square lattice",
+    );
+}

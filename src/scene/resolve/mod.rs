@@ -110,7 +110,13 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let tolerances: Vec<f64> = solid_plans.iter().map(|s| s.tolerance).collect();
     let blocks = blocks_in_file_order(p, &names, domain.two_d, &tolerances)?;
     let mut solid_plans = solid_plans;
-    let derived_conductivity = bulk_packings(p, &names, &mut solid_plans, &blocks, domain.two_d)?;
+    let derived_conductivity = bulk_packings(
+        p,
+        &names,
+        &mut solid_plans,
+        &blocks,
+        (domain.two_d, &groups),
+    )?;
     let thermal = thermal::thermal(p, &names, domain.two_d, &derived_conductivity)?;
     if thermal.is_none()
         && let Some(plan) = solid_plans
@@ -197,15 +203,19 @@ fn bulk_packings(
     names: &Names,
     solids: &mut [bodies::SolidPlan],
     blocks: &[BlockPlan],
-    two_d: bool,
+    (two_d, groups): (bool, &[GroupSpec]),
 ) -> Result<Vec<Option<String>>, SceneError> {
+    let rigid: Vec<bool> = groups
+        .iter()
+        .map(|g| !matches!(g.motion, grit_mechanical::setup::Motion::Free))
+        .collect();
     let mut derived = vec![None; names.materials.len()];
     for (k, s) in solids.iter_mut().enumerate() {
         let Some(plan) = s.bulk.as_mut() else {
             continue;
         };
         let Some(packing) =
-            bulk::packing_of(blocks, k, two_d).map_err(|m| bulk::refuse(p, plan, m))?
+            bulk::packing_of(blocks, k, two_d, &rigid).map_err(|m| bulk::refuse(p, plan, m))?
         else {
             continue;
         };
