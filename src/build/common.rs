@@ -17,6 +17,12 @@ pub fn num(x: f64) -> String {
     }
 }
 
+/// The number-mean diameter 2 Σ R / n of particles of radii `radii` (0 for none).
+pub fn mean_diameter(radii: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = radii.fold((0.0, 0usize), |(s, n), r| (s + r, n + 1));
+    2.0 * sum / n.max(1) as f64
+}
+
 /// The axes a particle moves along: x and z in 2D (the x–z plane), all three in 3D.
 pub fn axes(two_d: bool) -> &'static [usize] {
     if two_d { &[0, 2] } else { &[0, 1, 2] }

@@ -88,7 +88,7 @@ pub struct MeasureUnits {
 }
 
 impl MeasureUnits {
-    fn of(u: &scene::Units, dimension: usize) -> Self {
+    pub fn of(u: &scene::Units, dimension: usize) -> Self {
         let si = u.length == "m" && u.mass == "kg" && u.time == "s";
         let (l, m, t) = (&u.length, &u.mass, &u.time);
         let area = match (dimension, si) {

@@ -85,7 +85,6 @@ pub fn measure(
     let seeds = if kind.is_random() { 3 } else { 1 };
     let mut points = Vec::new();
     let mut last: Option<Calibration> = None;
-    let mut conductivity = Vec::new();
     for &r in ratios {
         let mut d = doc.clone();
         let s = d["solid"]
@@ -112,10 +111,6 @@ pub fn measure(
             p.strength
                 .map(|s| s.tensile_strength * p.mean_diameter.powi(dim - 1) / yield_force)
         });
-        if let Some(first) = c.packings.first() {
-            conductivity.extend(c.packings.iter().filter_map(|p| p.conduction));
-            let _ = first;
-        }
         points.push(RelationPoint {
             stiffness_ratio: r,
             modulus_factor,
@@ -130,11 +125,16 @@ pub fn measure(
     let c = last.ok_or_else(|| bad("no ratio"))?;
     let n = c.packings.len() as f64;
     let mean = |f: &dyn Fn(&super::PackingResult) -> f64| c.packings.iter().map(f).sum::<f64>() / n;
-    let factors: Vec<f64> = conductivity.iter().map(|k| k.factor).collect();
+    // the conductance graph does not depend on the stiffnesses: the last
+    // ratio's seeds give f_k and its spread
+    let factors: Vec<f64> = c
+        .packings
+        .iter()
+        .filter_map(|p| p.conduction.map(|k| k.factor))
+        .collect();
     let (conductivity_factor, conductivity_spread) = if factors.is_empty() {
         (f64::NAN, f64::NAN)
     } else {
-        // the same graph at every ratio: the spread is the seeds'
         mean_spread(&factors)
     };
     let tolerances: &[f64] = if kind.is_random() {

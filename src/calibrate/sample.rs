@@ -168,7 +168,7 @@ pub fn sample(
     };
     let lateral: Vec<usize> = axes.iter().copied().filter(|&a| a != axis).collect();
     let kept = cut(&members, &lo, &hi, axis, MAX_PARTICLES[dimension - 2]);
-    let mean_diameter = 2.0 * kept.iter().map(|p| p.radius).sum::<f64>() / kept.len().max(1) as f64;
+    let mean_diameter = crate::build::common::mean_diameter(kept.iter().map(|p| p.radius));
     let (lo, hi) = bounds(kept.iter().map(|p| p.position));
     let across = lateral
         .iter()

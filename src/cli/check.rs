@@ -115,11 +115,7 @@ fn print_derived(d: &crate::scene::DerivedSolid, u: &crate::scene::Units) {
     let si = u.length == "m" && u.mass == "kg" && u.time == "s";
     let f = if si { "N" } else { u.force.as_str() };
     let l = &u.length;
-    let k_unit = if si {
-        "W/(m K)".to_string()
-    } else {
-        format!("{}/({} {l} K)", u.energy, u.time)
-    };
+    let k_unit = crate::calibrate::MeasureUnits::of(u, d.packing.dimension()).conductivity;
     let target = |x: Option<f64>| x.map_or("(not a target)".to_string(), |x| format!("{x:.4e}"));
     println!(
         "bulk         solid \"{}\", a {} of mean diameter {:.4e} {l} (table: src/bulk/relations.toml)",

@@ -298,8 +298,7 @@ pub(crate) fn apply(
             .iter()
             .filter(|q| q.solid == Some(k))
             .collect();
-        let mean_diameter =
-            2.0 * mine.iter().map(|q| q.radius).sum::<f64>() / mine.len().max(1) as f64;
+        let mean_diameter = crate::build::common::mean_diameter(mine.iter().map(|q| q.radius));
         let derived = derive(rel, &plan.targets, plan.given, mean_diameter)
             .map_err(|e| plan.error(&p.cx, e))?;
         let mut values = plan.values.clone();
