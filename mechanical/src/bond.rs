@@ -8,7 +8,10 @@
 //! scene's bond law ([`crate::models::bond`]) gives F₁ and F₂ from δ = L₀ − L
 //! and l (the paper's law: F₁ = K δ − 2α√(K M_ij) L̇, F₂ = k l, eq. 5). The
 //! normal force −F₁ n on i acts through the centres, F₂ at the grip g_i, so
-//! bonds carry torques. L is measured on the centres, not between the grips
+//! bonds carry torques; since n turns with the centres, the centres carry
+//! F₂ (1 − d·n/|r|) and the grips' torques F₂ (r = x_j − x_i): the force
+//! conjugate to l, so that a joint across a gap (tolerance ≳ 0.1) conserves
+//! energy and angular momentum. L is measured on the centres, not between the grips
 //! (d·n, the same to second order in the grips' turn): a joined pair feels its
 //! joint alone (DESIGN.md §2), and a gap between the grips would let two
 //! discs turning like gears (grips turning the same way round the pair, d
@@ -490,7 +493,12 @@ impl BondVisitor for JointLoop<'_> {
                     };
                     return;
                 }
-                let force_i = -n * f.normal + f.tangential;
+                // F₂ is conjugate to l = d − (d·n) n, and n turns with the
+                // centres: l̇ = ḋ_t − (d·n) ṅ, ṅ = (ṙ)_t / |r|. The centres
+                // therefore carry F₂ (1 − d·n/|r|), the grips' torques F₂ in
+                // full: the joint's work is then exactly −ΔU and the couple
+                // of the grip forces is balanced, at any gap.
+                let force_i = -n * f.normal + f.tangential * (1.0 - gap / dist);
                 *slot = BondSlot {
                     force_i,
                     torque_i: ai.cross(&f.tangential),

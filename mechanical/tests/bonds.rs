@@ -470,7 +470,9 @@ fn shear_expected(s: f64, k_t: f64) -> (f64, f64, Vec3, Vec3) {
     let grip = Vec3::new(l0, 0.0, s);
     let l = grip - n * grip.dot(&n);
     let f1 = K * (l0 - ((d * d + s * s).sqrt() - 2.0 * R));
-    (f1, l.norm(), -n * f1 + l * k_t, l * k_t)
+    // the centres carry F₂ (1 − d·n/|r|): n turns with them
+    let centre = 1.0 - grip.dot(&n) / (d * d + s * s).sqrt();
+    (f1, l.norm(), -n * f1 + l * (k_t * centre), l * k_t)
 }
 
 #[test]
@@ -498,7 +500,9 @@ fn joint_shear_force_is_k_times_the_grip_displacement() {
             // |l| = 2R s / √(d² + s²): the grip points sit at ±R x̂ from the centres
             // (they turn only with their particles), so only 2R of the arm d turns
             assert!((l - 2.0 * R * s / (SPACING * SPACING + s * s).sqrt()).abs() < 1e-15);
-            let err = (tangential.norm() - k_t * l).abs() / (k_t * l);
+            // on the centre F₂ (1 − d·n/|r|), 2 % less than k l at this gap
+            let on_centre = (expected - n * expected.dot(&n)).norm();
+            let err = (tangential.norm() - on_centre).abs() / on_centre;
             eprintln!(
                 "{dim:?}: s = {s:.6e}, |F₂| on the fixed particle {:.9e} vs k l = {:.9e} (rel. error \
                  {err:.2e}); k s = {:.9e}; F₁ = {:.3e} vs {f1:.3e}; torque {:.6e}",
@@ -508,7 +512,7 @@ fn joint_shear_force_is_k_times_the_grip_displacement() {
                 -force.dot(&n),
                 p.torque[ia].y
             );
-            // tolerance 0.5 % (eq. 5); the force is along +z on the fixed particle,
+            // tolerance 0.5 % (eq. 5 and the turning n); the force is along +z on the fixed particle,
             // pulled towards its partner
             assert!(
                 err < 5e-3,
@@ -643,6 +647,49 @@ fn joint_pushing_while_stretched_does_not_break() {
                 broke_with, None,
                 "{dim:?}: a joint carrying a compressive F₁ broke"
             );
+        }
+    })
+}
+
+/// Three particles joined across surface gaps of 1.5 R (tolerance 1.6, as
+/// the 2D dense reference packing of docs/calibration.md), thrown and spun,
+/// undamped: the joint force is the one conjugate to (δ, l) (the centres
+/// carry F₂ (1 − d·n/|r|)), so velocity Verlet keeps the energy to its O(Δt²)
+/// fluctuation. With F₂ in full on the centres the same run gained 10⁷
+/// times its energy within 2·10⁵ steps.
+#[test]
+fn joints_across_a_gap_conserve_energy() {
+    serial(|| {
+        for dim in DIMS {
+            let at = [[0.0, 0.0], [3.5, 0.0], [1.75, 3.0]];
+            let v = [[0.0, 1e-2], [5e-3, -1e-2], [0.0, 0.0]];
+            let w = [1e-2, -5e-3, 3e-3];
+            let particles = (0..3)
+                .map(|k| {
+                    let mut p = particle(
+                        Vec3::new(at[k][0] * R, 0.0, at[k][1] * R),
+                        Vec3::new(v[k][0], 0.0, v[k][1]),
+                        R,
+                    );
+                    p.angular_velocity = Vec3::new(0.0, w[k], 0.0);
+                    p.solid = Some(0);
+                    p
+                })
+                .collect();
+            let mut s = setup(dim, vec![material(RHO, contact(K, 0.0))], particles, 0.05);
+            s.solids
+                .push(solid(bond_law(K, 0.0, RuptureSpec::Unbreakable), 1.6));
+            let mut m = MechanicalSolver::new(&s).unwrap();
+            assert_eq!(m.bond_count(), 3);
+            let e0 = m.energies().balance();
+            let mut worst: f64 = 0.0;
+            for _ in 0..200_000 {
+                m.step();
+                worst = worst.max((m.energies().balance() - e0).abs() / e0);
+            }
+            eprintln!("{dim:?}: worst |E − E₀|/E₀ = {worst:.3e}");
+            // measured 3e-5 (2D); 1e-3 leaves room and catches any drift
+            assert!(worst < 1e-3, "{dim:?}: energy moved by {worst:e} of itself");
         }
     })
 }

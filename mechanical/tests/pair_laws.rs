@@ -160,10 +160,11 @@ fn fibre_and_matrix_joints_break_at_their_tangential_rupture_forces() {
         ("fibre–matrix", fb, MATRIX_TANGENTIAL, K_MATRIX),
     ] {
         // |F| = √(F₁² + F₂²) with F₁ (the stretch of the sheared joint) small;
-        // F₂ = k l grows by k v Δt per step, k = K/2
+        // F₂ = k l grows by k v Δt per step, k = K/2; the centre reads
+        // F₂ (1 − d·n/|r|), d·n/|r| = (l/|r|)² ≤ 6e-4 at these ruptures
         let growth = 0.5 * k * SPEED * dt;
         assert!(
-            force < limit * (1.0 + 1e-3) && limit - force <= 1.001 * growth,
+            force < limit * (1.0 + 1e-3) && limit - force <= 1.001 * growth + 6e-4 * limit,
             "{what}: broke at {force}, limit {limit}, growth per step {growth}"
         );
     }
