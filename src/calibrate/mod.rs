@@ -89,8 +89,8 @@ pub struct MeasureUnits {
 
 impl MeasureUnits {
     pub fn of(u: &scene::Units, dimension: usize) -> Self {
-        let si = u.length == "m" && u.mass == "kg" && u.time == "s";
-        let (l, m, t) = (&u.length, &u.mass, &u.time);
+        let si = u.si;
+        let (l, m, t) = (&u.length, &u.base_mass, &u.time);
         let area = match (dimension, si) {
             (2, true) => "m (per m of thickness)".to_string(),
             (2, false) => format!("{l} (per {l} of thickness)"),
@@ -101,12 +101,12 @@ impl MeasureUnits {
             stress: if si {
                 "Pa".into()
             } else {
-                format!("{f}/{l}^2", f = u.force)
+                format!("{m}/({l}*{t}^2)")
             },
             conductivity: if si {
                 "W/(m K)".into()
             } else {
-                format!("{e}/({t} {l} K)", e = u.energy)
+                format!("{m}*{l}/({t}^3 K)")
             },
             area,
             length: l.clone(),

@@ -12,7 +12,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 }
 
 fn check(path: &std::path::Path) -> anyhow::Result<()> {
-    let (scene, engine) = crate::engine::prepare(path)?;
+    let (scene, mut engine) = crate::engine::prepare(path)?;
+    let scales = match engine.coupled_mut() {
+        Some(c) => Some(crate::engine::time_scales::time_scales(&scene, c)?),
+        None => None,
+    };
     let m = engine.solver();
     let p = m.particles();
     let free = p.free.iter().filter(|f| **f).count();
@@ -104,7 +108,72 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
         }
         _ => println!("thermal      none (mechanics only)"),
     }
+    if let Some(s) = &scales {
+        print_time_scales(s, &scene);
+    }
     Ok(())
+}
+
+/// The thermal explicit limit, each solid's diffusion time and its cost in
+/// mechanical steps, and the knob that bridges it when the run falls short.
+fn print_time_scales(s: &crate::engine::time_scales::TimeScales, scene: &crate::scene::Scene) {
+    let u = &scene.units;
+    let axis = ["x", "y", "z"];
+    let at = s
+        .limit_particle
+        .map_or(String::new(), |p| format!(", set by particle id {}", p + 1));
+    println!(
+        "heat         explicit limit min C_i/ΣH_ij {:.3e} {} ({:.3e} mechanical steps{at}); acceleration m = {}",
+        s.explicit_limit,
+        u.time,
+        s.explicit_limit / s.time_step,
+        s.acceleration
+    );
+    for d in &s.solids {
+        let k = if d.bulk_conductivity {
+            "its bulk conductivity"
+        } else {
+            "its material's, without the packing's conduction factor"
+        };
+        println!(
+            "  solid      \"{}\": L {:.3e} {} along {}, diffusion time L²ρc/k = {:.3e} {} (ρ {:.4e}, c {:.4e}, k {:.4e}: {k}) = {:.3e} mechanical steps at m = {}",
+            d.solid,
+            d.length,
+            u.length,
+            axis[d.axis],
+            d.diffusion_time,
+            u.time,
+            d.density,
+            d.specific_heat,
+            d.conductivity,
+            d.mechanical_steps,
+            s.acceleration
+        );
+    }
+    let Some(end) = scene
+        .stop
+        .end_time
+        .or(scene.stop.steps.map(|n| n as f64 * s.time_step))
+    else {
+        return;
+    };
+    let thermal_end = end * s.acceleration;
+    if let Some(m) = s.acceleration_for(end)
+        && let Some(slowest) = s
+            .solids
+            .iter()
+            .max_by(|a, b| a.diffusion_time.total_cmp(&b.diffusion_time))
+        && slowest.diffusion_time > thermal_end
+    {
+        println!(
+            "  note       the run ({end:e} {t}) is {:.1e} {t} of thermal time, {:.1} % of solid \"{}\"'s diffusion time: heat will not cross it. [thermal] acceleration = {:.3e} (or more) makes the thermal time reach it (docs/coupling.md, \"Bridging the time scales\")",
+            thermal_end,
+            100.0 * thermal_end / slowest.diffusion_time,
+            slowest.solid,
+            m,
+            t = u.time
+        );
+    }
 }
 
 /// The micro parameters a solid's `bulk` targets derived, and what the
@@ -112,8 +181,11 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
 fn print_derived(d: &crate::scene::DerivedSolid, u: &crate::scene::Units) {
     let v = &d.derived;
     let t = &d.targets;
-    let si = u.length == "m" && u.mass == "kg" && u.time == "s";
-    let f = if si { "N" } else { u.force.as_str() };
+    let f = if u.si {
+        "N".to_string()
+    } else {
+        format!("{}*{}/{}^2", u.base_mass, u.length, u.time)
+    };
     let l = &u.length;
     let k_unit = crate::calibrate::MeasureUnits::of(u, d.packing.dimension()).conductivity;
     let target = |x: Option<f64>| x.map_or("(not a target)".to_string(), |x| format!("{x:.4e}"));

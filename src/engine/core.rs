@@ -37,6 +37,13 @@ impl Engine {
         }
     }
 
+    pub fn coupled_mut(&mut self) -> Option<&mut Coupled> {
+        match self {
+            Engine::Mechanics(_) => None,
+            Engine::Coupled(c) => Some(c),
+        }
+    }
+
     /// Mechanical steps per advance: 1, or the communication step n.
     pub fn stride(&self) -> u64 {
         self.coupled().map_or(1, Coupled::ratio)

@@ -285,7 +285,12 @@ impl Coupled {
             .collect();
         let counters = self.thermal.solver().counters();
         let balance = self.energy_balance(e);
+        let m = t.map_or(1.0, |t| t.acceleration);
+        let time = self.mechanics.time();
         json!({
+            "acceleration": m,
+            "mechanical_time": time,
+            "thermal_time": m * time,
             "scheme": self.master.scheme().name(),
             "ratio": self.ratio,
             "communication_step": self.master.step(),
@@ -306,7 +311,13 @@ impl Coupled {
             "largest_step_residual": self.worst_residual,
             "maximum_principle": json!(self.thermal.oscillation()),
             "energy_balance": balance,
-            "units": { "temperature": "K", "energy": scene.units.energy },
+            "units": {
+                "temperature": "K",
+                "energy": scene.units.energy,
+                "power": scene.units.power,
+                "time": scene.units.time,
+                "note": "temperatures are at thermal_time; energies and heat flows are over mechanical_time (over thermal_time they are acceleration × these)",
+            },
         })
     }
 }

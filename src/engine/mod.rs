@@ -6,7 +6,7 @@
 //! ([`fmu`]).
 //!
 //! Imports run one way: `run` → `shared` → `fmu` → `units`; `run` →
-//! `checkpoint` → `core` → `coupled` → `units`; the others → `error`,
+//! `checkpoint` → `core` → `coupled` → `units`; `time_scales` → `coupled`; the others → `error`,
 //! `monitor`, `options`. This file only declares and re-exports.
 
 pub mod checkpoint;
@@ -19,6 +19,7 @@ pub mod options;
 pub mod run;
 pub mod shared;
 pub mod signals;
+pub mod time_scales;
 pub mod units;
 
 pub use core::{Engine, prepare};

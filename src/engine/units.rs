@@ -114,6 +114,7 @@ pub fn descriptions(
         integrator: t.integrator,
         solver: t.solver.clone(),
         conductance: t.conductance,
+        acceleration: t.acceleration,
     };
     for (g, group) in t.imposed.iter().zip(&setup.imposed_temperature) {
         if group.particles.is_empty() {

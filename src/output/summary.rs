@@ -55,6 +55,7 @@ pub fn run(scene: &Scene, m: &MechanicalSolver, f: &Facts) -> Value {
             "force": scene.units.force,
             "energy": scene.units.energy,
             "velocity": scene.units.velocity,
+            "power": scene.units.power,
         },
     })
 }

@@ -1,5 +1,5 @@
 //! `<stem>_heat_partition.png`: the share of the conducted heat that went
-//! into each monitored set, and the heat flux into each.
+//! into each monitored set, and the heat flow rate into each.
 
 use super::chart::{Line, axis_label, color, draw_lines};
 use super::error::PlotError;
@@ -52,8 +52,18 @@ fn columns(rows: &[(f64, Vec<f64>)], width: usize) -> Vec<Vec<(f64, f64)>> {
 }
 
 /// `<stem>_heat_partition.png`: top, the fraction of the conducted heat that went
-/// into each monitored set; bottom, the heat flux into each set.
+/// into each monitored set; bottom, the heat flow rate into each set.
 pub struct HeatPartition;
+
+/// The unit of an energy per time: W (W/m in 2D) for SI's J (J/m).
+fn power_units(energy: &str, time: &str) -> String {
+    match (energy, time) {
+        ("", _) | (_, "") => String::new(),
+        ("J", "s") => "W".into(),
+        (e, "s") if e.starts_with("J/") => format!("W/{}", &e[2..]),
+        (e, t) => format!("({e})/{t}"),
+    }
+}
 
 impl Figure for HeatPartition {
     fn name(&self) -> &'static str {
@@ -91,15 +101,11 @@ impl Figure for HeatPartition {
             &lines(&heat_fractions(&t, &heat.rows)),
             &[0.0, 1.0],
         )?;
-        let flux_units = match (heat.units.as_str(), time.units.as_str()) {
-            ("", _) | (_, "") => String::new(),
-            (e, t) => format!("{e}/{t}"),
-        };
         draw_lines(
             &panels[1],
-            "Heat flux into each set",
+            "Heat flow rate into each set",
             &time_label,
-            &axis_label("heat flux", &flux_units),
+            &axis_label("heat flow rate", &power_units(&heat.units, &time.units)),
             &lines(&heat_fluxes(&t, &heat.rows)),
             &[0.0],
         )

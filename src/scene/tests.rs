@@ -82,6 +82,19 @@ pub(super) fn refused(src: &str, line: usize, key: &str, fragment: &str) -> Scen
 // ---------------------------------------------------------------- shipped scenes
 
 #[test]
+fn units_in_2d_are_per_metre_of_thickness() {
+    let u = Units::derived("m", "kg", "s", true);
+    assert_eq!(
+        [&u.mass, &u.force, &u.energy, &u.power],
+        ["kg/m", "N/m", "J/m", "W/m"]
+    );
+    let u = Units::derived("mm", "g", "ms", true);
+    assert_eq!(u.energy, "(g*mm^2/ms^2)/mm");
+    assert_eq!(u.power, "(g*mm^2/ms^3)/mm");
+    assert!(!u.si);
+}
+
+#[test]
 fn base_scene_parses() {
     let s = parse(BASE, "dir/base.toml").unwrap();
     assert_eq!(s.setup.particles.len(), 2);
@@ -91,8 +104,11 @@ fn base_scene_parses() {
     assert_eq!(s.setup.time_step, TimeStep::Fraction(0.1));
     assert_eq!(s.output.every, 1000);
     assert_eq!(s.title, "base");
-    assert_eq!(s.units, Units::derived("m", "kg", "s"));
-    assert_eq!(s.units.force, "kg*m/s^2");
+    assert_eq!(s.units, Units::derived("m", "kg", "s", false));
+    assert_eq!(
+        [&s.units.force, &s.units.energy, &s.units.power],
+        ["N", "J", "W"]
+    );
     // Default tangential stiffness 2/7 K, default skin 0.2 × mean radius.
     assert!(
         (s.setup.materials[0]

@@ -51,6 +51,8 @@ pub struct ThermalScene {
     pub profile: Option<(usize, usize)>,
     /// The conductance model; None: the dimension's default.
     pub conductance: Option<ConductanceKind>,
+    /// Thermal acceleration m: thermal time = m × mechanical time (1: none).
+    pub acceleration: f64,
 }
 
 impl ThermalScene {

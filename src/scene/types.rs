@@ -5,35 +5,68 @@ use std::path::PathBuf;
 
 /// Labels of the scene's consistent unit set. Nothing is converted: the
 /// numbers of the file are used as they are, and these labels go to the output.
+/// In 2D every extensive quantity is per unit of thickness (mass kg/m, force
+/// N/m, energy J/m, power W/m in SI).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Units {
     pub length: String,
     pub mass: String,
     pub time: String,
-    /// Given, or derived: `{mass}*{length}/{time}^2`.
+    /// Given, or derived: `N`, else `{mass}*{length}/{time}^2`.
     pub force: String,
-    /// Given, or derived: `{mass}*{length}^2/{time}^2`.
+    /// Given, or derived: `J`, else `{mass}*{length}^2/{time}^2`.
     pub energy: String,
     /// Given, or derived: `{length}/{time}`.
     pub velocity: String,
+    /// Derived: `W`, else `{energy}/{time}` (a heat flow rate).
+    pub power: String,
+    /// Whether the base labels are SI's m, kg, s.
+    pub si: bool,
+    /// The mass label as given (`mass` is per unit of thickness in 2D).
+    pub base_mass: String,
 }
 
 impl Default for Units {
     fn default() -> Self {
-        Units::derived("m", "kg", "s")
+        Units::derived("m", "kg", "s", false)
     }
 }
 
 impl Units {
-    /// The labels derived from a length, a mass and a time label.
-    pub fn derived(length: &str, mass: &str, time: &str) -> Self {
+    /// The labels derived from a length, a mass and a time label; `two_d`:
+    /// the extensive ones per `length` of thickness.
+    pub fn derived(length: &str, mass: &str, time: &str, two_d: bool) -> Self {
+        let si = length == "m" && mass == "kg" && time == "s";
+        let (force, energy, power) = if si {
+            ("N".to_string(), "J".to_string(), "W".to_string())
+        } else {
+            (
+                format!("{mass}*{length}/{time}^2"),
+                format!("{mass}*{length}^2/{time}^2"),
+                format!("{mass}*{length}^2/{time}^3"),
+            )
+        };
+        let per = |x: String| {
+            if two_d {
+                if si {
+                    format!("{x}/{length}")
+                } else {
+                    format!("({x})/{length}")
+                }
+            } else {
+                x
+            }
+        };
         Units {
             length: length.to_string(),
-            mass: mass.to_string(),
+            mass: per(mass.to_string()),
             time: time.to_string(),
-            force: format!("{mass}*{length}/{time}^2"),
-            energy: format!("{mass}*{length}^2/{time}^2"),
+            force: per(force),
+            energy: per(energy),
             velocity: format!("{length}/{time}"),
+            power: per(power),
+            si,
+            base_mass: mass.to_string(),
         }
     }
 }

@@ -114,6 +114,13 @@ const KNOWN: &[Known] = &[
         changes_step: false,
     },
     Known {
+        short: Some("acceleration"),
+        path: "thermal.acceleration",
+        replaces: None,
+        finest: Finest::Smallest,
+        changes_step: false,
+    },
+    Known {
         short: Some("scheme"),
         path: "coupling.scheme",
         replaces: None,

@@ -165,6 +165,16 @@ pub struct ThermalSetup {
     /// default ([`ConductanceKind::default_for`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub conductance: Option<ConductanceKind>,
+    /// Thermal acceleration m: a step Δt advances the heat equation by m Δt
+    /// with the heat rates of the step. C dT/dτ = F(T) with τ = m t is
+    /// (C/m) dT/dt = F(T), so the solver uses C_i/m — the same equations,
+    /// temperature-dependent properties included. 1: none.
+    #[serde(default = "no_acceleration")]
+    pub acceleration: f64,
+}
+
+fn no_acceleration() -> f64 {
+    1.0
 }
 
 impl ThermalSetup {
@@ -184,6 +194,7 @@ impl ThermalSetup {
             integrator: IntegratorKind::BackwardEuler,
             solver: LinearSolverSettings::default(),
             conductance: None,
+            acceleration: 1.0,
         }
     }
 
@@ -442,6 +453,12 @@ impl ThermalSetup {
 
     /// The linear solver's settings.
     fn check_solver(&self) -> Result<(), SetupError> {
+        if !(self.acceleration.is_finite() && self.acceleration > 0.0) {
+            return Err(SetupError::invalid(
+                "acceleration",
+                format!("must be finite and > 0, got {}", self.acceleration),
+            ));
+        }
         let s = &self.solver;
         if !(s.tolerance.is_finite() && s.tolerance > 0.0 && s.tolerance < 1.0) {
             return Err(SetupError::invalid(

@@ -21,6 +21,7 @@ pub(crate) struct Thermal {
     pub monitor: V<List<Str>>,
     pub profile_axis: V<Choice<Axis>>,
     pub profile_bins: V<Int>,
+    pub acceleration: V<Num>,
     #[serde(default)]
     pub material: Tables<ThermalMaterial>,
     #[serde(default)]

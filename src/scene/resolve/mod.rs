@@ -81,8 +81,8 @@ fn infos(secs: &[Section]) -> Vec<SectionInfo> {
 /// Reads and resolves the parsed scene `p` (named `file_name`).
 pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>, SceneError> {
     let title = settings::title(p, file_name);
-    let units = settings::units(p)?;
     let domain = settings::domain(p)?;
+    let units = settings::units(p, domain.two_d)?;
     let (time_step, impact_speed) = settings::time_step(p)?;
     let skin_fraction = settings::skin_fraction(p)?;
     let (mut stop, detached) = settings::stop(p)?;

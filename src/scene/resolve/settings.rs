@@ -39,9 +39,10 @@ pub(crate) fn title(p: &Parsed, file_name: &str) -> String {
     }
 }
 
-pub(crate) fn units(p: &Parsed) -> Result<Units, SceneError> {
+/// `[units]`; `two_d`: the extensive labels per unit of thickness.
+pub(crate) fn units(p: &Parsed, two_d: bool) -> Result<Units, SceneError> {
     let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "units"), &p.file.units) else {
-        return Ok(Units::default());
+        return Ok(Units::derived("m", "kg", "s", two_d));
     };
     let t = &t.0;
     let label = |l: Option<Loc<String>>| -> Result<Option<String>, SceneError> {
@@ -55,7 +56,7 @@ pub(crate) fn units(p: &Parsed) -> Result<Units, SceneError> {
     let length = label(sec.get(field!(t, length)))?.unwrap_or_else(|| "m".into());
     let mass = label(sec.get(field!(t, mass)))?.unwrap_or_else(|| "kg".into());
     let time = label(sec.get(field!(t, time)))?.unwrap_or_else(|| "s".into());
-    let mut u = Units::derived(&length, &mass, &time);
+    let mut u = Units::derived(&length, &mass, &time, two_d);
     if let Some(f) = label(sec.get(field!(t, force)))? {
         u.force = f;
     }

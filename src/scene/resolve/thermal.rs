@@ -94,7 +94,19 @@ pub(crate) fn thermal(
         (None, None) => None,
     };
     let conductance = conductance(&sec, t, two_d)?;
+    let acceleration = match sec.get(field!(t, acceleration)) {
+        Some(l) => {
+            sec.check(
+                &l,
+                l.v.is_finite() && l.v > 0.0,
+                "must be finite and > 0 (the thermal unit advances m × each communication step)",
+            )?;
+            l.v
+        }
+        None => 1.0,
+    };
     Ok(Some(ThermalScene {
+        acceleration,
         initial_temperature,
         materials,
         expansion,

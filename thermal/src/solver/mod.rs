@@ -158,12 +158,13 @@ impl ThermalSolver {
         } else {
             setup.material.iter().map(|&m| m as u32).collect()
         };
+        let m = setup.acceleration;
         let base_capacity: Vec<f64> = match &setup.capacity {
-            Capacity::HeatCapacity(c) => c.clone(),
-            Capacity::Mass(m) => m
+            Capacity::HeatCapacity(c) => c.iter().map(|c| c / m).collect(),
+            Capacity::Mass(mass) => mass
                 .iter()
                 .zip(&material)
-                .map(|(m, &k)| m * setup.materials[k as usize].specific_heat.unwrap_or(0.0))
+                .map(|(x, &k)| x * setup.materials[k as usize].specific_heat.unwrap_or(0.0) / m)
                 .collect(),
         };
         let mut temperature = setup.temperature.clone();

@@ -37,6 +37,18 @@ impl ThermalUnit {
         self.life.advance(Call::DoStep)
     }
 
+    /// The explicit Euler limit min_i C_i / Σ_j H_ij (in the unit's time:
+    /// the heat capacities are C_i/m under an acceleration m) of the graph
+    /// the inputs give now, and the particle (0-based id) that sets it; ∞
+    /// when no free particle conducts. Nothing is advanced. Cost O(pairs + N).
+    pub fn explicit_limit(&mut self) -> Result<(f64, usize), UnitError> {
+        self.read_pairs()?;
+        self.fill_graph()?;
+        self.solver
+            .explicit_limit(&self.graph)
+            .map_err(|e| step_failed(format!("thermal solver: {e}")))
+    }
+
     /// k = ⌈h / Δt_max⌉ explicit Euler sub-steps of h/k with heat/k each; a
     /// refused later sub-step rolls the earlier ones back. Returns k.
     fn explicit_steps(

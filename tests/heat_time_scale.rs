@@ -1,0 +1,137 @@
+//! Heat on its own time scale (issue 14): the thermal acceleration m, the
+//! time scales `grit check` says before a run, and the refusals.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+fn scratch(name: &str) -> PathBuf {
+    common::scratch("heat_time_scale", name)
+}
+
+/// The hot bar (tests/data/hot_bar.toml) under backward Euler with `[thermal]`
+/// `extra` keys and the steel's specific heat `c`.
+fn bar(extra: &str, c: f64) -> String {
+    let text = common::hot_bar("backward_euler");
+    let key = "specific_heat = 1.0";
+    assert_eq!(
+        text.matches(key).count(),
+        1,
+        "the hot bar's specific heat moved"
+    );
+    text.replace(key, &format!("specific_heat = {c:?}"))
+        .replace("[thermal]\n", &format!("[thermal]\n{extra}\n"))
+}
+
+fn run(dir: &Path, name: &str, text: &str) -> (Vec<f64>, serde_json::Value) {
+    let scene = dir.join(format!("{name}.toml"));
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.join(format!("{name}.nc"));
+    let json = common::run_with_summary(&scene, &out, &dir.join(format!("{name}.json")), "1");
+    let file = netcdf::open(&out).unwrap();
+    let frames = file.dimension("frame").unwrap().len();
+    let t = file
+        .variable("temperature")
+        .unwrap()
+        .get_values::<f64, _>((frames - 1, ..))
+        .unwrap();
+    (t, json)
+}
+
+/// C dT/dτ = F(T) with τ = m t is (C/m) dT/dt = F(T): the accelerated bar
+/// has the temperatures of the bar of specific heat c/m, to rounding, while
+/// the unaccelerated one is kelvins away; the summary keeps both times.
+#[test]
+fn an_acceleration_m_gives_the_temperatures_of_c_over_m() {
+    let dir = scratch("acceleration");
+    let (accelerated, json) = run(&dir, "m10", &bar("acceleration = 10.0", 1.0));
+    let (divided, _) = run(&dir, "c01", &bar("", 0.1));
+    let (plain, _) = run(&dir, "m1", &bar("", 1.0));
+    let largest = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    let same = largest(&accelerated, &divided);
+    let apart = largest(&accelerated, &plain);
+    eprintln!("m = 10 against c/10: {same:e} K; against m = 1: {apart} K");
+    assert!(same < 1e-9, "m = 10 and c/10 differ by {same} K");
+    assert!(apart > 1.0, "m = 10 changed the bar by only {apart} K");
+    let t = &json["thermal"];
+    assert_eq!(t["acceleration"], 10.0);
+    let (mech, therm) = (
+        t["mechanical_time"].as_f64().unwrap(),
+        t["thermal_time"].as_f64().unwrap(),
+    );
+    assert!(mech > 0.0 && (therm - 10.0 * mech).abs() <= 1e-12 * therm);
+    // 2D: energies per metre of thickness, flow rates in W/m
+    assert_eq!(t["units"]["energy"], "J/m");
+    assert_eq!(t["units"]["power"], "W/m");
+}
+
+#[test]
+fn an_acceleration_that_is_not_positive_and_finite_is_refused() {
+    let dir = scratch("refusals");
+    for (value, limit) in [
+        ("0.0", "must be finite and > 0"),
+        ("-2.0", "must be finite and > 0"),
+        ("inf", "must be a finite number, got inf"),
+        ("nan", "must be a finite number, got NaN"),
+    ] {
+        let text = bar(&format!("acceleration = {value}"), 1.0);
+        let scene = common::write_scene(&dir, &text);
+        let out = common::grit(&["check", scene.to_str().unwrap()]);
+        let e = common::stderr(&out);
+        let line = text
+            .lines()
+            .position(|l| l.starts_with("acceleration"))
+            .unwrap()
+            + 1;
+        assert!(!out.status.success(), "{value} accepted");
+        assert!(
+            e.contains("acceleration")
+                && e.contains(limit)
+                && e.contains(&format!(":{line}:")),
+            "{value}: {e}"
+        );
+    }
+}
+
+/// The bar: 20 discs of R = 1 mm (L = 40 mm), ρ 7800, c 1, k 50 (2D, bonds
+/// k̄ 2 r_b / L_b = 50 W/(m K) each): C/ΣH = 7800 π R² / 100 for an interior
+/// disc, τ = L² ρ c / k = 0.2496 s, and m divides the limit and the steps.
+#[test]
+fn check_says_the_time_scales_and_the_knob_that_bridges_them() {
+    let dir = scratch("check");
+    for m in [1.0, 10.0] {
+        let scene = common::write_scene(&dir, &bar(&format!("acceleration = {m:?}"), 1.0));
+        let (s, mut engine) = grit::engine::prepare(&scene).unwrap();
+        let c = engine.coupled_mut().unwrap();
+        let scales = grit::engine::time_scales::time_scales(&s, c).unwrap();
+        let limit = 7800.0 * std::f64::consts::PI * 1e-6 / 100.0 / m;
+        assert!(
+            (scales.explicit_limit - limit).abs() <= 1e-9 * limit,
+            "{} against {limit}",
+            scales.explicit_limit
+        );
+        let bar = &scales.solids[0];
+        assert_eq!(bar.solid, "bar");
+        assert!((bar.length - 0.04).abs() < 1e-15 && bar.axis == 0);
+        assert!((bar.diffusion_time - 0.2496).abs() < 1e-12);
+        let steps = 0.2496 / (m * scales.time_step);
+        assert!((bar.mechanical_steps - steps).abs() <= 1e-12 * steps);
+        let out = common::grit(&["check", scene.to_str().unwrap()]);
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        assert!(text.contains("L²ρc/k = 2.496e-1 s"), "{text}");
+        // the run (4000 steps of 1.1e-5 s) is 18 % of τ at m = 1: say so and
+        // give the m that reaches it; at m = 10 it is reached
+        let note = text.lines().any(|l| l.contains("heat will not cross it"));
+        assert_eq!(note, m == 1.0, "{text}");
+        if m == 1.0 {
+            let duration = 4000.0 * scales.time_step;
+            let needed = format!("acceleration = {:.3e}", 0.2496 / duration);
+            assert!(text.contains(&needed), "{needed} not in {text}");
+        }
+    }
+}
