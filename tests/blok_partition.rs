@@ -139,6 +139,56 @@ fn blok_partition_steady_between_two_slabs_held_at_their_far_faces() {
     }
 }
 
+/// The thermal continuation on the same slabs: the mechanics (at rest,
+/// dissipating nothing) is steady after two windows, and the one sparse solve
+/// gives the temperatures that 4 backward Euler steps of 2·10⁴ s reach.
+#[test]
+fn blok_partition_by_the_continuation_is_the_long_run_steady_state() {
+    let dir = scratch("continuation");
+    let long = scene(10, 30, 2.0, 10_000, 40_000, 10_000);
+    let (_, _, _) = run(&dir, "long", &long);
+    let solved = scene(10, 30, 2.0e-3, 1, 100_000, 100_000).replace(
+        "monitor = [\"slab1\", \"slab2\"]\n",
+        "monitor = [\"slab1\", \"slab2\"]\ncontinuation_window = 0.01\n",
+    );
+    let (_, _, _) = run(&dir, "solved", &solved);
+    let last = |name: &str| {
+        let file = netcdf::open(dir.join(format!("{name}.nc"))).unwrap();
+        let frames = file.dimension("frame").unwrap().len();
+        file.variable("temperature")
+            .unwrap()
+            .get_values::<f64, _>((frames - 1, ..))
+            .unwrap()
+    };
+    let (a, b) = (last("long"), last("solved"));
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "steady solve against the long run: {worst:e} K (the layer at {:.3} K)",
+        b[4 * 11]
+    );
+    assert!(worst < 1e-6, "{worst} K apart");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("solved.json")).unwrap()).unwrap();
+    assert!(
+        summary["stop_reason"]
+            .as_str()
+            .unwrap()
+            .contains("thermal continuation")
+    );
+    assert_eq!(summary["steps"], 10, "two windows of 5 steps");
+    let s = &summary["thermal"]["continuation"]["solution"];
+    let (l1, l2) = (21.0 * R, 61.0 * R);
+    let expected = (ONE.0 / l1) / (ONE.0 / l1 + TWO.0 / l2);
+    let r1 = s["reservoir_heat_rate"]["cold1"].as_f64().unwrap();
+    let r2 = s["reservoir_heat_rate"]["cold2"].as_f64().unwrap();
+    assert!((r1 / (r1 + r2) - expected).abs() < 1e-3 * expected);
+    assert!((r1 + r2 - POWER).abs() < 1e-9 * POWER);
+}
+
 #[test]
 fn blok_partition_transient_follows_the_effusivity_ratio_at_early_times() {
     let dir = scratch("transient");

@@ -90,9 +90,7 @@ fn an_acceleration_that_is_not_positive_and_finite_is_refused() {
             + 1;
         assert!(!out.status.success(), "{value} accepted");
         assert!(
-            e.contains("acceleration")
-                && e.contains(limit)
-                && e.contains(&format!(":{line}:")),
+            e.contains("acceleration") && e.contains(limit) && e.contains(&format!(":{line}:")),
             "{value}: {e}"
         );
     }
@@ -133,5 +131,140 @@ fn check_says_the_time_scales_and_the_knob_that_bridges_them() {
             let needed = format!("acceleration = {:.3e}", 0.2496 / duration);
             assert!(text.contains(&needed), "{needed} not in {text}");
         }
+    }
+}
+
+/// tests/data/small_sliding.toml with `[thermal]` `extra` keys, `steps` steps.
+fn sliding(extra: &str, steps: u64) -> String {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/small_sliding.toml"),
+    )
+    .unwrap();
+    let key = "monitor = [\"lower\", \"upper\"]\n";
+    assert_eq!(
+        text.matches(key).count(),
+        1,
+        "the small sliding scene's monitor moved"
+    );
+    text.replace(key, &format!("{key}{extra}\n"))
+        .replace("steps = 6000", &format!("steps = {steps}"))
+}
+
+/// The continuation on the small sliding contact: it stops once two windows
+/// of 2·10⁻⁴ s agree within 5 %, and the steady state it solves sends the
+/// mean dissipated power of the last window to the two held walls.
+#[test]
+fn a_continuation_solves_the_steady_state_once_the_mechanics_is_steady() {
+    let dir = scratch("continuation");
+    let extra = "continuation_window = 2.0e-4\ncontinuation_tolerance = 0.05";
+    let (t, json) = run(&dir, "sliding", &sliding(extra, 60_000));
+    assert!(
+        json["stop_reason"]
+            .as_str()
+            .unwrap()
+            .starts_with("thermal continuation: the mechanics is steady"),
+        "{}",
+        json["stop_reason"]
+    );
+    let c = &json["thermal"]["continuation"];
+    assert_eq!(c["steady"], true);
+    let windows = c["windows"].as_array().unwrap();
+    let (a, b) = (
+        windows[windows.len() - 2]["mean_power"].as_f64().unwrap(),
+        windows[windows.len() - 1]["mean_power"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() <= 0.05 * b, "{a} and {b}");
+    let s = &c["solution"];
+    let power = s["power"].as_f64().unwrap();
+    let reservoirs: f64 = ["lower_wall", "upper_wall"]
+        .iter()
+        .map(|g| s["reservoir_heat_rate"][g].as_f64().unwrap())
+        .sum();
+    eprintln!("steady: P̄ {power} W/m, into the walls {reservoirs} W/m");
+    assert!(
+        (power - b).abs() <= 1e-9 * b,
+        "the last window's power is the source"
+    );
+    assert!((reservoirs - power).abs() <= 1e-9 * power);
+    // the final frame holds the steady state: hotter than the walls, and the
+    // walls at their imposed 293.15 K
+    let max = t.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let min = t.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(max > 300.0 && (min - 293.15).abs() < 1e-9, "{min} … {max}");
+}
+
+#[test]
+fn a_continuation_that_never_becomes_steady_says_so_and_keeps_the_output() {
+    let dir = scratch("unsteady");
+    let scene = dir.join("unsteady.toml");
+    std::fs::write(&scene, sliding("continuation_window = 5.0e-3", 2000)).unwrap();
+    let (out, summary) = (dir.join("unsteady.nc"), dir.join("unsteady.json"));
+    let o = common::grit_run(&scene, &out, &summary, &[]);
+    assert!(o.status.success());
+    let e = common::stderr(&o);
+    assert!(
+        e.contains("thermal continuation: the mechanics did not become steady before the run stopped (2000 steps done): fewer than two windows closed"),
+        "{e}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(json["thermal"]["continuation"]["steady"], false);
+    assert_eq!(json["steps"], 2000);
+    assert!(out.exists());
+}
+
+#[test]
+fn a_continuation_the_scene_cannot_have_is_refused_at_its_key() {
+    let dir = scratch("continuation_refusals");
+    let no_imposed = sliding("continuation_window = 1.0e-3", 100).replace(
+        "[[thermal.imposed]]\ngroup = \"upper_wall\"\ntemperature = 293.15\n",
+        "",
+    );
+    let no_imposed = no_imposed.replace(
+        "[[thermal.imposed]]\ngroup = \"lower_wall\"\ntemperature = 293.15\n",
+        "",
+    );
+    assert!(!no_imposed.contains("[[thermal.imposed]]"));
+    let two_way = sliding("continuation_window = 1.0e-3", 100)
+        .replace("expansion = 0.0", "expansion = 1.0e-5");
+    for (text, key, message) in [
+        (
+            no_imposed,
+            "continuation_window",
+            "the steady problem is singular",
+        ),
+        (
+            two_way,
+            "continuation_window",
+            "needs the mechanics ↔ thermal fixed point",
+        ),
+        (
+            sliding("continuation_window = 0.0", 100),
+            "continuation_window",
+            "must be a time, finite and > 0",
+        ),
+        (
+            sliding("continuation_tolerance = 0.1", 100),
+            "continuation_tolerance",
+            "needs continuation_window",
+        ),
+        (
+            sliding(
+                "continuation_window = 1.0e-3\ncontinuation_tolerance = 1.5",
+                100,
+            ),
+            "continuation_tolerance",
+            "must lie in (0, 1)",
+        ),
+    ] {
+        let scene = common::write_scene(&dir, &text);
+        let out = common::grit(&["check", scene.to_str().unwrap()]);
+        let e = common::stderr(&out);
+        let line = text.lines().position(|l| l.starts_with(key)).unwrap() + 1;
+        assert!(!out.status.success(), "{key}: accepted");
+        assert!(
+            e.contains(key) && e.contains(message) && e.contains(&format!(":{line}:")),
+            "{key}: {e}"
+        );
     }
 }

@@ -14,8 +14,9 @@ use grit_mechanical::unit::MechanicalUnit;
 use grit_thermal::unit::ThermalUnit;
 use serde_json::json;
 
+use super::continuation::{Continuation, SteadySolution};
 use super::error::EngineError;
-use super::units::{descriptions, ratio, take_warnings, wiring};
+use super::units::{descriptions, ratio, selection_ids, take_warnings, wiring};
 use crate::probes::Thermal;
 use crate::scene::Scene;
 
@@ -40,6 +41,12 @@ pub struct Coupled {
     pub imposed_names: Vec<String>,
     /// Largest |balance residual| of a thermal step (J).
     pub worst_residual: f64,
+    /// The thermal continuation, when the scene asks for one.
+    continuation: Option<Continuation>,
+    /// The friction coefficient the continuation's criterion follows.
+    friction: Option<crate::scene::Friction>,
+    /// The steady state, once solved.
+    steady: Option<SteadySolution>,
 }
 
 /// What a coupled run carries between communication steps: both units'
@@ -57,6 +64,8 @@ pub struct CoupledState {
     heat_handed_over: f64,
     flux_heat: f64,
     worst_residual: f64,
+    #[serde(default)]
+    continuation: Option<Continuation>,
 }
 
 impl Coupled {
@@ -107,6 +116,11 @@ impl Coupled {
             monitor_names: t.monitor.iter().map(|m| m.name.clone()).collect(),
             imposed_names: t.imposed.iter().map(|g| g.name.clone()).collect(),
             worst_residual: 0.0,
+            continuation: t
+                .continuation
+                .map(|s| Continuation::new(s, scene.setup.particles.len())),
+            friction: scene.output.friction.clone(),
+            steady: None,
             mechanics,
             thermal,
             master,
@@ -130,6 +144,7 @@ impl Coupled {
             heat_handed_over: self.heat_handed_over,
             flux_heat: self.flux_heat,
             worst_residual: self.worst_residual,
+            continuation: self.continuation.clone(),
         })
     }
 
@@ -162,6 +177,9 @@ impl Coupled {
         self.heat_handed_over = state.heat_handed_over;
         self.flux_heat = state.flux_heat;
         self.worst_residual = state.worst_residual;
+        if self.continuation.is_some() {
+            self.continuation = state.continuation;
+        }
         Ok(())
     }
 
@@ -198,7 +216,86 @@ impl Coupled {
         self.worst_residual = self
             .worst_residual
             .max(self.thermal.balance_residual().abs());
+        if let Some(c) = &mut self.continuation {
+            let mu = self
+                .friction
+                .as_ref()
+                .map(|f| crate::probes::friction::coefficient(self.mechanics.solver(), f));
+            let g = self.thermal.graph();
+            c.record(
+                self.master.step(),
+                self.mechanics.heat(),
+                self.thermal.solver().flux_powers(),
+                g.pairs(),
+                g.conductances(),
+                mu,
+            );
+        }
         Ok(())
+    }
+
+    /// Whether the continuation's criterion holds and its steady state is
+    /// not solved yet.
+    pub fn continuation_ready(&self) -> bool {
+        self.steady.is_none()
+            && self
+                .continuation
+                .as_ref()
+                .is_some_and(Continuation::is_steady)
+    }
+
+    /// Solves the steady state of the continuation and sets the thermal
+    /// unit's temperatures to it (particles with no path to an imposed
+    /// temperature keep theirs). Returns how many floated.
+    pub fn solve_steady(&mut self, scene: &Scene) -> Result<usize, EngineError> {
+        let file = || scene.source.file_name.clone();
+        let (Some(c), Some(t)) = (&self.continuation, scene.thermal.as_ref()) else {
+            return Ok(0);
+        };
+        let solver = self.thermal.solver();
+        let n = solver.particle_count();
+        let temps = solver.temperatures();
+        let imposed: Vec<Option<f64>> = (0..n)
+            .map(|i| solver.is_imposed(i).then(|| temps[i]))
+            .collect();
+        let monitored: Vec<Vec<usize>> = t
+            .monitor
+            .iter()
+            .map(|m| selection_ids(scene, &m.selection))
+            .collect();
+        let groups: Vec<Vec<usize>> = t
+            .imposed
+            .iter()
+            .map(|g| selection_ids(scene, &crate::scene::ParticleSelection::Group(g.group)))
+            .collect();
+        let Some(solved) = c.solve(&imposed, &monitored, &groups, solver.dimension()) else {
+            return Ok(0);
+        };
+        let s = solved.map_err(|e| EngineError::ThermalUnit {
+            file: file(),
+            message: format!("thermal continuation: {e}"),
+        })?;
+        let merged: Vec<f64> = s
+            .state
+            .temperature
+            .iter()
+            .zip(temps)
+            .map(|(&steady, &now)| if steady.is_nan() { now } else { steady })
+            .collect();
+        self.thermal
+            .set_temperatures(&merged)
+            .map_err(|e| EngineError::ThermalUnit {
+                file: file(),
+                message: format!("thermal continuation: {e}"),
+            })?;
+        let floating = s.state.floating_count();
+        self.steady = Some(s);
+        Ok(floating)
+    }
+
+    /// The continuation's state: its windows and drift (None without one).
+    pub fn continuation(&self) -> Option<&Continuation> {
+        self.continuation.as_ref()
     }
 
     /// The texts of the warnings the units raised since the last call.
@@ -311,6 +408,11 @@ impl Coupled {
             "largest_step_residual": self.worst_residual,
             "maximum_principle": json!(self.thermal.oscillation()),
             "energy_balance": balance,
+            "continuation": self.continuation.as_ref().map(|c| c.summary(
+                self.steady.as_ref(),
+                &self.monitor_names,
+                &self.imposed_names,
+            )),
             "units": {
                 "temperature": "K",
                 "energy": scene.units.energy,

@@ -287,6 +287,9 @@ impl<'a> Run<'a> {
             let m = self.engine.solver();
             let steps = m.steps();
             self.probes.sample(m);
+            if let Some(r) = self.continue_thermally()? {
+                break r;
+            }
             if steps.is_multiple_of(every) {
                 self.write_frame()?;
                 self.last_written = steps;
@@ -314,7 +317,38 @@ impl<'a> Run<'a> {
         if self.last_written != self.engine.solver().steps() {
             self.write_frame()?;
         }
+        if let Some(c) = self.engine.coupled().and_then(|c| c.continuation())
+            && !c.is_steady()
+        {
+            let drift = c
+                .drift
+                .map_or("fewer than two windows closed".to_string(), |(p, mu)| {
+                    let mu = mu.map_or(String::new(), |d| {
+                        format!(", of the friction coefficient {d:.3e}")
+                    });
+                    format!(
+                        "the mean dissipated power of the last two windows differs by {p:.3e}{mu}"
+                    )
+                });
+            monitor.warning(&format!(
+                "thermal continuation: the mechanics did not become steady before the run stopped ({reason}): {drift}; the output written so far is kept, with the temperatures the run reached"
+            ));
+        }
         Ok(reason)
+    }
+
+    /// The thermal continuation's steady solve, once its criterion holds:
+    /// the temperatures set to the steady state, and why the run stops.
+    fn continue_thermally(&mut self) -> Result<Option<String>, RunError> {
+        let Some(c) = self.engine.coupled_mut().filter(|c| c.continuation_ready()) else {
+            return Ok(None);
+        };
+        let floating = c.solve_steady(&self.scene)?;
+        let t = self.engine.solver().time();
+        Ok(Some(format!(
+            "thermal continuation: the mechanics is steady at t = {t:e} {}, the thermal steady state solved ({floating} particles with no path to an imposed temperature keep theirs)",
+            self.scene.units.time
+        )))
     }
 
     /// One advance of the engine, its warnings passed on, and the checks of

@@ -46,14 +46,7 @@ impl Probe for FrictionProbe {
     }
 
     fn record(&mut self, view: &View, record: &mut Record) {
-        let f = &self.settings;
-        let force = view.solver.group_force(f.group);
-        let normal = force[f.normal_axis].abs();
-        let mu = if normal > 0.0 {
-            force[f.sliding_axis].abs() / normal
-        } else {
-            0.0
-        };
+        let mu = coefficient(view.solver, &self.settings);
         self.history.push(mu);
         record.series.push(vec![mu]);
     }
@@ -77,5 +70,17 @@ impl Probe for FrictionProbe {
     fn restore(&mut self, state: &[u8]) -> Result<(), ProbeError> {
         self.history = decode(NAME, state)?;
         Ok(())
+    }
+}
+
+/// μ = |F_sliding| / |F_normal| of the contact and joint force on the
+/// group now (0 without a normal force).
+pub fn coefficient(solver: &grit_mechanical::MechanicalSolver, f: &Friction) -> f64 {
+    let force = solver.group_force(f.group);
+    let normal = force[f.normal_axis].abs();
+    if normal > 0.0 {
+        force[f.sliding_axis].abs() / normal
+    } else {
+        0.0
     }
 }

@@ -76,7 +76,8 @@ pub use source::{ParticleOrigin, SceneSource};
 pub use study::StudyResult;
 #[allow(unused_imports)]
 pub use thermal::{
-    CommunicationStep, CouplingSettings, GroupValue, Monitor, ParticleSelection, ThermalScene,
+    CommunicationStep, ContinuationSettings, CouplingSettings, GroupValue, Monitor,
+    ParticleSelection, ThermalScene,
 };
 #[allow(unused_imports)]
 pub use types::{Friction, OutputSettings, StopConditions, Units};

@@ -53,6 +53,19 @@ pub struct ThermalScene {
     pub conductance: Option<ConductanceKind>,
     /// Thermal acceleration m: thermal time = m × mechanical time (1: none).
     pub acceleration: f64,
+    /// The steady solve once the mechanics is steady (docs/coupling.md).
+    pub continuation: Option<ContinuationSettings>,
+}
+
+/// `continuation_window` and `continuation_tolerance` of `[thermal]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContinuationSettings {
+    /// W (time): the mechanics is steady when the mean dissipated power (and
+    /// friction coefficient) of two consecutive windows of W agree within
+    /// `tolerance`; the last window's means are the steady sources.
+    pub window: f64,
+    /// ε: relative agreement of the two windows' means.
+    pub tolerance: f64,
 }
 
 impl ThermalScene {

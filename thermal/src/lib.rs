@@ -27,6 +27,7 @@ pub mod ordering;
 pub mod report;
 pub mod setup;
 pub mod solver;
+pub mod steady;
 pub mod system;
 pub mod unit;
 

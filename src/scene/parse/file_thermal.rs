@@ -22,6 +22,8 @@ pub(crate) struct Thermal {
     pub profile_axis: V<Choice<Axis>>,
     pub profile_bins: V<Int>,
     pub acceleration: V<Num>,
+    pub continuation_window: V<Num>,
+    pub continuation_tolerance: V<Num>,
     #[serde(default)]
     pub material: Tables<ThermalMaterial>,
     #[serde(default)]

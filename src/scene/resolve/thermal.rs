@@ -13,8 +13,8 @@ use crate::scene::parse::choices::{IntegratorName, SchemeName, SolverName};
 use crate::scene::parse::file_thermal::Thermal;
 use crate::scene::parse::{Loc, Parsed, Section, field};
 use crate::scene::thermal::{
-    CommunicationStep, CouplingSettings, DEFAULT_RATIO, DEFAULT_TEMPERATURE, GroupValue,
-    MAX_PROFILE_BINS, Monitor, ParticleSelection, ThermalScene,
+    CommunicationStep, ContinuationSettings, CouplingSettings, DEFAULT_RATIO, DEFAULT_TEMPERATURE,
+    GroupValue, MAX_PROFILE_BINS, Monitor, ParticleSelection, ThermalScene,
 };
 
 /// A value finite and > 0, if given.
@@ -105,7 +105,25 @@ pub(crate) fn thermal(
         }
         None => 1.0,
     };
+    let continuation = continuation(&sec, t, !imposed.is_empty())?;
+    if continuation.is_some() {
+        let at = sec
+            .get(field!(t, continuation_window))
+            .map_or(0, |l| l.line);
+        let refuse = |why: &str| sec.err_at("continuation_window", at, why.to_string());
+        if expansion.iter().any(|&b| b != 0.0) || softening.iter().any(Option::is_some) {
+            return Err(refuse(
+                "a two-way scene (expansion or softening) needs the mechanics ↔ thermal fixed point, which grit does not build yet; use acceleration",
+            ));
+        }
+        if materials.iter().any(|m| m.temperature_dependence.is_some()) {
+            return Err(refuse(
+                "temperature-dependent k or c make the steady problem nonlinear, which the continuation does not solve; use acceleration",
+            ));
+        }
+    }
     Ok(Some(ThermalScene {
+        continuation,
         acceleration,
         initial_temperature,
         materials,
@@ -118,6 +136,43 @@ pub(crate) fn thermal(
         monitor,
         profile,
         conductance,
+    }))
+}
+
+/// `continuation_window` and `continuation_tolerance` (default 0.02);
+/// `imposed`: whether the scene holds a group at a temperature, without
+/// which the steady problem is singular.
+fn continuation(
+    sec: &Section,
+    t: &Thermal,
+    imposed: bool,
+) -> Result<Option<ContinuationSettings>, SceneError> {
+    let window = sec.get(field!(t, continuation_window));
+    let tolerance = sec.get(field!(t, continuation_tolerance));
+    let Some(w) = window else {
+        return match tolerance {
+            Some(l) => Err(sec.err_at(&l.key, l.line, "needs continuation_window")),
+            None => Ok(None),
+        };
+    };
+    sec.check(
+        &w,
+        w.v.is_finite() && w.v > 0.0,
+        "must be a time, finite and > 0",
+    )?;
+    if let Some(l) = &tolerance {
+        sec.check(l, l.v > 0.0 && l.v < 1.0, "must lie in (0, 1)")?;
+    }
+    if !imposed {
+        return Err(sec.err_at(
+            &w.key,
+            w.line,
+            "a steady solve needs a [[thermal.imposed]] group: without one the steady problem is singular (the heat has nowhere to go and the temperatures are fixed only up to a constant)",
+        ));
+    }
+    Ok(Some(ContinuationSettings {
+        window: w.v,
+        tolerance: tolerance.map_or(0.02, |l| l.v),
     }))
 }
 

@@ -289,6 +289,41 @@ impl ThermalSolver {
         })
     }
 
+    /// Sets the temperatures of the particles not held at an imposed one
+    /// (`t` over every particle; the imposed entries are ignored), and the
+    /// heat capacities at them. For a state solved outside the integrator
+    /// (the steady state of a thermal continuation); the next step starts
+    /// from it. Refused, with nothing changed, for a wrong length or a
+    /// temperature that is not finite and > 0.
+    pub fn set_temperatures(&mut self, t: &[f64]) -> Result<(), ThermalError> {
+        if t.len() != self.temperature.len() {
+            return Err(ThermalError::invalid(
+                "temperatures",
+                format!(
+                    "has {} entries for {} particles",
+                    t.len(),
+                    self.temperature.len()
+                ),
+            ));
+        }
+        let valid = |i: usize, v: f64| self.is_imposed(i) || (v.is_finite() && v > 0.0);
+        if let Some((i, v)) = t.iter().enumerate().find(|&(i, &v)| !valid(i, v)) {
+            return Err(ThermalError::invalid(
+                format!("temperatures[{i}]"),
+                format!("must be finite and > 0 K, got {v}"),
+            ));
+        }
+        for (i, &v) in t.iter().enumerate() {
+            if !self.is_imposed(i) {
+                self.temperature[i] = v;
+            }
+            let m = &self.materials[self.material[i] as usize];
+            self.capacity[i] = self.base_capacity[i] * m.capacity_factor(self.temperature[i]);
+        }
+        self.last = None;
+        Ok(())
+    }
+
     /// Whether particle `i` is held at an imposed temperature.
     pub fn is_imposed(&self, i: usize) -> bool {
         self.unknowns

@@ -267,6 +267,15 @@ impl ThermalUnit {
         &self.solver
     }
 
+    /// Sets the free particles' temperatures (a steady state solved outside
+    /// the integrator; [`ThermalSolver::set_temperatures`]) and the heat
+    /// content output with them.
+    pub fn set_temperatures(&mut self, t: &[f64]) -> Result<(), crate::ThermalError> {
+        self.solver.set_temperatures(t)?;
+        self.heat_content = self.solver.heat_content();
+        Ok(())
+    }
+
     /// The conductance graph of the last step (one graph, reused).
     pub fn graph(&self) -> &ConductanceGraph {
         &self.graph
