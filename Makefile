@@ -13,7 +13,7 @@ SHELL := /bin/bash
 
 CARGO   ?= cargo
 PYTHON  ?= python3
-SCENE   ?= scenarios/sliding_contact.toml
+SCENE   ?= scenarios/sliding_steel.toml
 OUT     ?= out
 NAME     = $(basename $(notdir $(SCENE)))
 VENV    := .venv

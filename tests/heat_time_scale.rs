@@ -9,18 +9,26 @@ fn scratch(name: &str) -> PathBuf {
     common::scratch("heat_time_scale", name)
 }
 
+/// `text` with its one `key` replaced by `with` (a scene the tests edit).
+fn replace_once(text: &str, key: &str, with: &str) -> String {
+    assert_eq!(
+        text.matches(key).count(),
+        1,
+        "'{key}' moved in the test scene"
+    );
+    text.replace(key, with)
+}
+
 /// The hot bar (tests/data/hot_bar.toml) under backward Euler with `[thermal]`
 /// `extra` keys and the steel's specific heat `c`.
 fn bar(extra: &str, c: f64) -> String {
     let text = common::hot_bar("backward_euler");
-    let key = "specific_heat = 1.0";
-    assert_eq!(
-        text.matches(key).count(),
-        1,
-        "the hot bar's specific heat moved"
-    );
-    text.replace(key, &format!("specific_heat = {c:?}"))
-        .replace("[thermal]\n", &format!("[thermal]\n{extra}\n"))
+    replace_once(
+        &text,
+        "specific_heat = 1.0",
+        &format!("specific_heat = {c:?}"),
+    )
+    .replace("[thermal]\n", &format!("[thermal]\n{extra}\n"))
 }
 
 fn run(dir: &Path, name: &str, text: &str) -> (Vec<f64>, serde_json::Value) {
@@ -136,18 +144,14 @@ fn check_says_the_time_scales_and_the_knob_that_bridges_them() {
 
 /// tests/data/small_sliding.toml with `[thermal]` `extra` keys, `steps` steps.
 fn sliding(extra: &str, steps: u64) -> String {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/small_sliding.toml"),
-    )
-    .unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/small_sliding.toml");
     let key = "monitor = [\"lower\", \"upper\"]\n";
-    assert_eq!(
-        text.matches(key).count(),
-        1,
-        "the small sliding scene's monitor moved"
-    );
-    text.replace(key, &format!("{key}{extra}\n"))
-        .replace("steps = 6000", &format!("steps = {steps}"))
+    replace_once(
+        &std::fs::read_to_string(path).unwrap(),
+        key,
+        &format!("{key}{extra}\n"),
+    )
+    .replace("steps = 6000", &format!("steps = {steps}"))
 }
 
 /// The continuation on the small sliding contact: it stops once two windows
@@ -267,4 +271,20 @@ fn a_continuation_the_scene_cannot_have_is_refused_at_its_key() {
             "{key}: {e}"
         );
     }
+}
+
+#[test]
+fn a_continuation_through_the_shared_units_is_refused() {
+    let dir = scratch("shared");
+    let scene = dir.join("shared.toml");
+    std::fs::write(&scene, sliding("continuation_window = 1.0e-3", 100)).unwrap();
+    let (out, summary) = (dir.join("shared.nc"), dir.join("shared.json"));
+    let o = common::grit_run(&scene, &out, &summary, &["--units", "shared"]);
+    let e = common::stderr(&o);
+    assert!(!o.status.success());
+    assert!(
+        e.contains("--units shared has no thermal continuation"),
+        "{e}"
+    );
+    assert!(!out.exists() && !summary.exists());
 }

@@ -158,6 +158,13 @@ fn print_time_scales(s: &crate::engine::time_scales::TimeScales, scene: &crate::
         return;
     };
     let thermal_end = end * s.acceleration;
+    if let Some(c) = scene.thermal.as_ref().and_then(|t| t.continuation) {
+        println!(
+            "  note       continuation_window = {:e} {}: the run solves the thermal steady state once the mean dissipated power of two windows agrees within {} (docs/coupling.md, \"Bridging the time scales\")",
+            c.window, u.time, c.tolerance
+        );
+        return;
+    }
     if let Some(m) = s.acceleration_for(end)
         && let Some(slowest) = s
             .solids

@@ -47,6 +47,11 @@ pub enum SharedError {
         path.display()
     )]
     StopCondition { path: PathBuf },
+    #[error(
+        "{}: --units shared has no thermal continuation (the steady solve runs in process): drop continuation_window, or run without --units shared",
+        path.display()
+    )]
+    Continuation { path: PathBuf },
     #[error("{}", path.display())]
     Io {
         path: PathBuf,
@@ -172,6 +177,15 @@ fn load(
     let (scene, engine) = super::core::prepare(scene_path)?;
     if scene.stop.broken_bonds.is_some() || scene.stop.detached.is_some() {
         return Err(SharedError::StopCondition {
+            path: scene_path.to_path_buf(),
+        });
+    }
+    if scene
+        .thermal
+        .as_ref()
+        .is_some_and(|t| t.continuation.is_some())
+    {
+        return Err(SharedError::Continuation {
             path: scene_path.to_path_buf(),
         });
     }

@@ -81,6 +81,34 @@ pub(super) fn refused(src: &str, line: usize, key: &str, fragment: &str) -> Scen
 
 // ---------------------------------------------------------------- shipped scenes
 
+/// The default scene of `make run` is in physical units: steel's ρ and c,
+/// both first bodies' conductivity from steel's bulk k, a cohesive third
+/// body, and the thermal continuation that brings it to its steady state.
+#[test]
+fn the_default_scene_is_steel_in_physical_units() {
+    let s = parse(
+        include_str!("../../scenarios/sliding_steel.toml"),
+        "scenarios/sliding_steel.toml",
+    )
+    .unwrap();
+    let t = s.thermal.as_ref().unwrap();
+    let names: Vec<&str> = s.setup.materials.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names, ["steel", "steel_upper", "debris"]);
+    for (m, spec) in t.materials.iter().zip(&s.setup.materials) {
+        assert_eq!(spec.density, 7850.0);
+        assert_eq!(m.specific_heat, Some(486.0));
+    }
+    assert_eq!(t.materials[2].conductivity, 5.0);
+    let bulk: Vec<Option<f64>> = s.derived.iter().map(|d| d.targets.conductivity).collect();
+    assert_eq!(bulk, [Some(49.8), Some(49.8)]);
+    let debris = s.setup.materials[2].contact.linear().unwrap();
+    assert_eq!(debris.adhesion, 50.0);
+    let c = t.continuation.unwrap();
+    assert_eq!((c.window, c.tolerance), (2.0e-3, 0.1));
+    assert_eq!(t.acceleration, 1.0);
+    assert_eq!(s.units.power, "W/m");
+}
+
 #[test]
 fn units_in_2d_are_per_metre_of_thickness() {
     let u = Units::derived("m", "kg", "s", true);

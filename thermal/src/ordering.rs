@@ -40,23 +40,7 @@ pub fn nested_dissection(
             ),
         ));
     }
-    // Full adjacency (both directions), CSR.
-    let mut start = vec![0usize; n + 1];
-    for &[a, b] in pairs {
-        start[a as usize + 1] += 1;
-        start[b as usize + 1] += 1;
-    }
-    for i in 0..n {
-        start[i + 1] += start[i];
-    }
-    let mut cursor = start.clone();
-    let mut adjacent = vec![0u32; start[n]];
-    for &[a, b] in pairs {
-        adjacent[cursor[a as usize]] = b;
-        cursor[a as usize] += 1;
-        adjacent[cursor[b as usize]] = a;
-        cursor[b as usize] += 1;
-    }
+    let (start, adjacent) = adjacency(n, pairs);
     let mut d = Dissection {
         start,
         adjacent,
@@ -211,4 +195,26 @@ mod tests {
             || last.iter().all(|&v| v % m == last[0] % m);
         assert!(line, "top separator is not a grid line: {last:?}");
     }
+}
+
+/// The full adjacency (both directions) of `n` vertices joined by `pairs`,
+/// in CSR form: the neighbours of v are `adjacent[start[v]..start[v + 1]]`.
+pub(crate) fn adjacency(n: usize, pairs: &[[u32; 2]]) -> (Vec<usize>, Vec<u32>) {
+    let mut start = vec![0usize; n + 1];
+    for &[a, b] in pairs {
+        start[a as usize + 1] += 1;
+        start[b as usize + 1] += 1;
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut cursor = start.clone();
+    let mut adjacent = vec![0u32; start[n]];
+    for &[a, b] in pairs {
+        adjacent[cursor[a as usize]] = b;
+        cursor[a as usize] += 1;
+        adjacent[cursor[b as usize]] = a;
+        cursor[b as usize] += 1;
+    }
+    (start, adjacent)
 }

@@ -13,6 +13,7 @@
 use crate::error::ThermalError;
 use crate::linear::direct::DirectSolver;
 use crate::linear::{LinearSolver, SparseSystem};
+use crate::ordering::adjacency;
 use crate::setup::FillOrdering;
 
 /// The solved state.
@@ -125,34 +126,20 @@ pub fn steady_state(
 
 /// The free particles with no path of conductances H > 0 to an imposed one.
 fn floating(n: usize, pairs: &[[u32; 2]], h: &[f64], imposed: &[Option<f64>]) -> Vec<bool> {
-    let mut start = vec![0usize; n + 1];
-    for (&[i, j], &hq) in pairs.iter().zip(h) {
-        if hq > 0.0 {
-            start[i as usize + 1] += 1;
-            start[j as usize + 1] += 1;
-        }
-    }
-    for i in 0..n {
-        start[i + 1] += start[i];
-    }
-    let mut next = start.clone();
-    let mut neighbours = vec![0usize; start[n]];
-    for (&[i, j], &hq) in pairs.iter().zip(h) {
-        if hq > 0.0 {
-            let (i, j) = (i as usize, j as usize);
-            neighbours[next[i]] = j;
-            next[i] += 1;
-            neighbours[next[j]] = i;
-            next[j] += 1;
-        }
-    }
+    let conducting: Vec<[u32; 2]> = pairs
+        .iter()
+        .zip(h)
+        .filter(|&(_, &hq)| hq > 0.0)
+        .map(|(&p, _)| p)
+        .collect();
+    let (start, neighbours) = adjacency(n, &conducting);
     let mut reached: Vec<bool> = imposed.iter().map(Option::is_some).collect();
     let mut queue: Vec<usize> = (0..n).filter(|&i| reached[i]).collect();
     while let Some(i) = queue.pop() {
         for &j in &neighbours[start[i]..start[i + 1]] {
-            if !reached[j] {
-                reached[j] = true;
-                queue.push(j);
+            if !reached[j as usize] {
+                reached[j as usize] = true;
+                queue.push(j as usize);
             }
         }
     }
