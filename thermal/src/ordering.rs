@@ -160,6 +160,28 @@ impl Dissection<'_> {
     }
 }
 
+/// The full adjacency (both directions) of `n` vertices joined by `pairs`,
+/// in CSR form: the neighbours of v are `adjacent[start[v]..start[v + 1]]`.
+pub(crate) fn adjacency(n: usize, pairs: &[[u32; 2]]) -> (Vec<usize>, Vec<u32>) {
+    let mut start = vec![0usize; n + 1];
+    for &[a, b] in pairs {
+        start[a as usize + 1] += 1;
+        start[b as usize + 1] += 1;
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut cursor = start.clone();
+    let mut adjacent = vec![0u32; start[n]];
+    for &[a, b] in pairs {
+        adjacent[cursor[a as usize]] = b;
+        cursor[a as usize] += 1;
+        adjacent[cursor[b as usize]] = a;
+        cursor[b as usize] += 1;
+    }
+    (start, adjacent)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -195,26 +217,4 @@ mod tests {
             || last.iter().all(|&v| v % m == last[0] % m);
         assert!(line, "top separator is not a grid line: {last:?}");
     }
-}
-
-/// The full adjacency (both directions) of `n` vertices joined by `pairs`,
-/// in CSR form: the neighbours of v are `adjacent[start[v]..start[v + 1]]`.
-pub(crate) fn adjacency(n: usize, pairs: &[[u32; 2]]) -> (Vec<usize>, Vec<u32>) {
-    let mut start = vec![0usize; n + 1];
-    for &[a, b] in pairs {
-        start[a as usize + 1] += 1;
-        start[b as usize + 1] += 1;
-    }
-    for i in 0..n {
-        start[i + 1] += start[i];
-    }
-    let mut cursor = start.clone();
-    let mut adjacent = vec![0u32; start[n]];
-    for &[a, b] in pairs {
-        adjacent[cursor[a as usize]] = b;
-        cursor[a as usize] += 1;
-        adjacent[cursor[b as usize]] = a;
-        cursor[b as usize] += 1;
-    }
-    (start, adjacent)
 }
