@@ -66,7 +66,8 @@ def main() -> int:
         copy = out / scene.name
         copy.write_text(text)
         runs.append((scene.stem, copy, []))
-        if "[thermal]" in text:
+        # the shared units have no thermal continuation (grit refuses it)
+        if "[thermal]" in text and "continuation_window" not in text:
             runs.append((scene.stem + "+shared", copy, ["--units", "shared"]))
     for name, copy, extra in runs:
         nc = out / f"{name}.nc"
