@@ -288,3 +288,32 @@ fn a_continuation_through_the_shared_units_is_refused() {
     );
     assert!(!out.exists() && !summary.exists());
 }
+
+/// The dissipation profile (Richard et al.'s "where the heat is generated"):
+/// its bins hold every particle's dissipated energy, so they sum to the
+/// heat the mechanics handed over.
+#[test]
+fn the_dissipation_profile_holds_all_the_heat_handed_over() {
+    let dir = scratch("dissipation_profile");
+    let (_, json) = run(
+        &dir,
+        "profile",
+        &sliding("profile_axis = \"z\"\nprofile_bins = 8", 2000),
+    );
+    let p = &json["thermal"]["profile"];
+    let bins: Vec<f64> = p["dissipated"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let handed = json["thermal"]["heat_handed_over"].as_f64().unwrap();
+    let sum: f64 = bins.iter().sum();
+    eprintln!("bins {bins:?}: Σ {sum} J/m, handed over {handed} J/m");
+    assert!(handed > 0.0 && (sum - handed).abs() <= 1e-9 * handed);
+    // the heat is released in the gap, not in the first bodies' far rows
+    assert!(bins[0] < 0.05 * sum && bins[7] < 0.05 * sum);
+    let t = json["time"].as_f64().unwrap();
+    let power = p["mean_dissipated_power"][3].as_f64().unwrap();
+    assert!((power - bins[3] / t).abs() <= 1e-12 * power.abs().max(1e-300));
+}

@@ -56,7 +56,7 @@ fn columns(rows: &[(f64, Vec<f64>)], width: usize) -> Vec<Vec<(f64, f64)>> {
 pub struct HeatPartition;
 
 /// The unit of an energy per time: W (W/m in 2D) for SI's J (J/m).
-fn power_units(energy: &str, time: &str) -> String {
+pub(super) fn power_units(energy: &str, time: &str) -> String {
     match (energy, time) {
         ("", _) | (_, "") => String::new(),
         ("J", "s") => "W".into(),

@@ -10,7 +10,8 @@ use crate::output::trajectory::Trajectory;
 pub const PROFILE_FRAMES: usize = 5;
 
 /// `<stem>_temperature_profile.png`: mean particle temperature in the bins
-/// across the contact against the bins' position, at about five frames.
+/// across the contact against the bins' position, at about five frames; below
+/// it (when the file has it) the mean dissipated power per bin since the start.
 pub struct TemperatureProfile;
 
 impl Figure for TemperatureProfile {
@@ -19,6 +20,9 @@ impl Figure for TemperatureProfile {
     }
     fn requires(&self) -> &'static [&'static str] {
         &["temperature_profile", "profile_position"]
+    }
+    fn size(&self) -> (u32, u32) {
+        (1000, 1100)
     }
     fn draw(&self, traj: &Trajectory, area: &Area<'_>) -> Result<(), PlotError> {
         let time = traj.time()?;
@@ -32,11 +36,13 @@ impl Figure for TemperatureProfile {
                 second_bins: pos.width(),
             });
         }
-        let lines: Vec<Line> = pick_frames(traj.frames(), PROFILE_FRAMES)
-            .into_iter()
+        let frames = pick_frames(traj.frames(), PROFILE_FRAMES);
+        let label = |f: usize| format!("t = {} {}", number(time.rows[f][0]), time.units);
+        let lines: Vec<Line> = frames
+            .iter()
             .enumerate()
-            .map(|(k, f)| Line {
-                label: format!("t = {} {}", number(time.rows[f][0]), time.units),
+            .map(|(k, &f)| Line {
+                label: label(f),
                 color: color(k),
                 points: pos.rows[f]
                     .iter()
@@ -45,13 +51,50 @@ impl Figure for TemperatureProfile {
                     .collect(),
             })
             .collect();
+        let position = axis_label("position", &pos.units);
+        if !traj.has("dissipation_profile") {
+            return draw_lines(
+                area,
+                "Temperature across the contact",
+                &position,
+                &axis_label("temperature", &temp.units),
+                &lines,
+                &[],
+            );
+        }
+        // files since 2026-12-21 also hold where the heat is released
+        let heat = traj.series("dissipation_profile")?;
+        let panels = area.split_evenly((2, 1));
         draw_lines(
-            area,
+            &panels[0],
             "Temperature across the contact",
-            &axis_label("position", &pos.units),
+            &position,
             &axis_label("temperature", &temp.units),
             &lines,
             &[],
+        )?;
+        let power: Vec<Line> = frames
+            .iter()
+            .enumerate()
+            .filter(|&(_, &f)| time.rows[f][0] > 0.0)
+            .map(|(k, &f)| Line {
+                label: label(f),
+                color: color(k),
+                points: pos.rows[f]
+                    .iter()
+                    .copied()
+                    .zip(heat.rows[f].iter().map(|q| q / time.rows[f][0]))
+                    .collect(),
+            })
+            .collect();
+        let units = super::heat_partition::power_units(&heat.units, &time.units);
+        draw_lines(
+            &panels[1],
+            "Where the heat is released: mean dissipated power since the start, per bin",
+            &position,
+            &axis_label("dissipated power per bin", &units),
+            &power,
+            &[0.0],
         )
     }
 }

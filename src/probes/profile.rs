@@ -1,8 +1,13 @@
 //! The temperature profile of a coupled run (`[thermal] profile`): B bins
 //! evenly over the particles' initial extent along an axis; each holds the
 //! mean temperature of the particles whose centre lies in it (NaN for an
-//! empty bin), particles outside go to the end bins. In the summary, the
-//! last frame's profile (`thermal.profile`).
+//! empty bin), particles outside go to the end bins. Beside it, the
+//! dissipation profile: the mechanical energy dissipated since the start
+//! into the particles now in each bin (J; J/m in 2D), binned by where the
+//! particles are now, not where the energy was dissipated (the same while
+//! the third body's discs keep their height in the gap). In the summary, the
+//! last frame's profiles (`thermal.profile`), the dissipation also as a mean
+//! power over the run.
 
 use grit_mechanical::MechanicalSolver;
 use serde_json::{Value, json};
@@ -52,16 +57,19 @@ impl Profile {
         }
     }
 
-    /// (profile, bin centres); `temperature` in id order.
+    /// (temperature profile, bin centres, dissipation profile);
+    /// `temperature` in id order.
     pub fn values(&self, m: &MechanicalSolver, temperature: &[f64]) -> Vec<Vec<f64>> {
         let mut sum = vec![0.0; self.bins];
         let mut count = vec![0usize; self.bins];
+        let mut dissipated = vec![0.0; self.bins];
         let p = m.particles();
-        for (x, &id) in p.position.iter().zip(&p.id) {
+        for (i, (x, &id)) in p.position.iter().zip(&p.id).enumerate() {
             let k = ((x[self.axis] - self.lower) / self.width).floor();
             let k = (k.max(0.0) as usize).min(self.bins - 1);
             sum[k] += temperature[id as usize];
             count[k] += 1;
+            dissipated[k] += p.dissipated_total[i];
         }
         let mean = sum
             .iter()
@@ -71,7 +79,7 @@ impl Profile {
         let centres = (0..self.bins)
             .map(|k| self.lower + (k as f64 + 0.5) * self.width)
             .collect();
-        vec![mean, centres]
+        vec![mean, centres, dissipated]
     }
 }
 
@@ -91,6 +99,14 @@ impl Probe for Profile {
                 &format!("bin centres of temperature_profile along {axis}"),
                 self.bins,
             ),
+            spec(
+                "dissipation_profile",
+                &u.energy,
+                &format!(
+                    "mechanical energy dissipated since the start into the particles now in each bin along {axis}"
+                ),
+                self.bins,
+            ),
         ]
     }
 
@@ -103,10 +119,15 @@ impl Probe for Profile {
         record.series.extend(values);
     }
 
-    fn summary(&self, _view: &View, summary: &mut Value) {
+    fn summary(&self, view: &View, summary: &mut Value) {
         let Some(p) = &self.last else {
             return;
         };
+        let time = view.solver.time();
+        let power: Vec<f64> = p[2]
+            .iter()
+            .map(|q| if time > 0.0 { q / time } else { 0.0 })
+            .collect();
         let temperature: Vec<Value> = p[0]
             .iter()
             .map(|t| if t.is_finite() { json!(t) } else { Value::Null })
@@ -114,6 +135,8 @@ impl Probe for Profile {
         summary["thermal"]["profile"] = json!({
             "position": p[1],
             "temperature": temperature,
+            "dissipated": p[2],
+            "mean_dissipated_power": power,
         });
     }
 

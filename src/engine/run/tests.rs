@@ -46,6 +46,7 @@ fn the_probes_write_their_series_in_table_order() {
             "friction_coefficient",
             "temperature_profile",
             "profile_position",
+            "dissipation_profile",
             "thermal_energy",
             "heat_handed_over",
             "coupled_energy_balance",
