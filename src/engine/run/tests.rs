@@ -75,7 +75,7 @@ fn probe_states_survive_a_checkpoint_and_refuse_another_scene() {
     let mut a = Probes::new(&v);
     for _ in 0..3 {
         let record = a.record(&v);
-        assert_eq!(record.series.len(), 18);
+        assert_eq!(record.series.len(), 19);
     }
     let mut b = Probes::new(&v);
     let (mut sa, mut sb) = (serde_json::json!({}), serde_json::json!({}));
