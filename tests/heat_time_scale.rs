@@ -229,8 +229,10 @@ fn a_continuation_the_scene_cannot_have_is_refused_at_its_key() {
         "",
     );
     assert!(!no_imposed.contains("[[thermal.imposed]]"));
-    let two_way = sliding("continuation_window = 1.0e-3", 100)
-        .replace("expansion = 0.0", "expansion = 1.0e-5");
+    let dependent = sliding("continuation_window = 1.0e-3", 100).replace(
+        "conductivity = 10.0\nspecific_heat = 5.0",
+        "conductivity = 10.0\nspecific_heat = 5.0\nconductivity_slope = 1.0e-3",
+    );
     for (text, key, message) in [
         (
             no_imposed,
@@ -238,9 +240,9 @@ fn a_continuation_the_scene_cannot_have_is_refused_at_its_key() {
             "the steady problem is singular",
         ),
         (
-            two_way,
+            dependent,
             "continuation_window",
-            "needs the mechanics ↔ thermal fixed point",
+            "temperature-dependent k or c",
         ),
         (
             sliding("continuation_window = 0.0", 100),
@@ -316,4 +318,42 @@ fn the_dissipation_profile_holds_all_the_heat_handed_over() {
     let t = json["time"].as_f64().unwrap();
     let power = p["mean_dissipated_power"][3].as_f64().unwrap();
     assert!((power - bins[3] / t).abs() <= 1e-12 * power.abs().max(1e-300));
+}
+
+/// A two-way scene (the third body expands, β = 10⁻⁴/K): after each steady
+/// solve the mechanics runs on with the new temperatures until it is steady
+/// again, and the solves repeat until the monitored bodies' mean
+/// temperatures of two in a row agree within ε × their rise.
+#[test]
+fn a_two_way_continuation_iterates_to_a_fixed_point() {
+    let dir = scratch("fixed_point");
+    let two_way = |eps: &str| {
+        sliding(
+            &format!("continuation_window = 5.0e-4\ncontinuation_tolerance = {eps}"),
+            100_000,
+        )
+        .replace("expansion = 0.0", "expansion = 1.0e-4")
+    };
+    let (_, json) = run(&dir, "loose", &two_way("0.1"));
+    let reason = json["stop_reason"].as_str().unwrap();
+    assert!(
+        reason.contains("the fixed point of mechanics and heat reached"),
+        "{reason}"
+    );
+    let solves = json["thermal"]["continuation"]["solves"]
+        .as_array()
+        .unwrap();
+    let last = solves.last().unwrap();
+    let (change, rise) = (
+        last["largest_change"].as_f64().unwrap(),
+        last["largest_rise"].as_f64().unwrap(),
+    );
+    eprintln!(
+        "{} solves, the last change {change} K on a rise of {rise} K",
+        solves.len()
+    );
+    assert!(solves.len() >= 2 && rise > 0.0 && change <= 0.1 * rise);
+    assert!(solves[..solves.len() - 1].iter().skip(1).all(|s| {
+        s["largest_change"].as_f64().unwrap() > 0.1 * s["largest_rise"].as_f64().unwrap()
+    }));
 }

@@ -43,7 +43,32 @@ pub struct Continuation {
     pub drift: Option<(f64, Option<f64>)>,
     /// The last window's means, kept once the criterion holds.
     steady: Option<Averages>,
+    /// Each steady solve so far: the mechanical time, the largest change of
+    /// a monitored set's mean temperature since the solve before (K) and the
+    /// largest rise of one above the initial temperature (K). More than one
+    /// on a two-way scene only.
+    #[serde(default)]
+    pub solves: Vec<SolveRecord>,
+    /// The monitored sets' mean temperatures of the last solve (a two-way
+    /// scene's fixed point compares the next one with them).
+    #[serde(default)]
+    last_solution: Vec<f64>,
+    /// Windows closed before the last solve (the criterion compares only
+    /// windows after it).
+    #[serde(default)]
+    after_solve: usize,
 }
+
+/// One steady solve of the fixed-point iteration.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SolveRecord {
+    pub time: f64,
+    pub change: Option<f64>,
+    pub rise: f64,
+}
+
+/// Steady solves a two-way scene iterates at most.
+pub const MAX_SOLVES: usize = 10;
 
 /// The steady problem's data: Q̄_i and the pairs' H̄.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -77,12 +102,46 @@ impl Continuation {
             closed: Vec::new(),
             drift: None,
             steady: None,
+            solves: Vec::new(),
+            last_solution: Vec::new(),
+            after_solve: 0,
         }
+    }
+
+    /// The relative tolerance ε of the windows (and of the fixed point).
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// Records the solve at `time` whose monitored sets have the mean
+    /// temperatures `means` (initial temperature `t0`); returns it. Then, for
+    /// the next iteration of a two-way scene, the windows start again.
+    pub fn record_solve(&mut self, time: f64, means: &[f64], t0: f64) -> SolveRecord {
+        let change = (self.last_solution.len() == means.len()).then(|| {
+            means
+                .iter()
+                .zip(&self.last_solution)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        });
+        let rise = means.iter().map(|x| x - t0).fold(0.0, f64::max);
+        let r = SolveRecord { time, change, rise };
+        self.solves.push(r);
+        self.last_solution = means.to_vec();
+        self.steady = None;
+        self.after_solve = self.closed.len();
+        self.drift = None;
+        r
     }
 
     /// Whether the criterion holds (the steady problem is ready).
     pub fn is_steady(&self) -> bool {
         self.steady.is_some()
+    }
+
+    /// Whether a steady state was solved (at least once).
+    pub fn solved(&self) -> bool {
+        !self.solves.is_empty()
     }
 
     /// Adds one communication step of length `h`: the heat the mechanics
@@ -120,7 +179,7 @@ impl Continuation {
             power: self.heat.iter().sum::<f64>() / w - flux_power,
             friction: friction.map(|_| self.friction / w),
         };
-        if let Some(last) = self.closed.last() {
+        if let Some(last) = self.closed[self.after_solve..].last() {
             let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(f64::MIN_POSITIVE);
             let dp = rel(means.power, last.power);
             let dmu = means.friction.zip(last.friction).map(|(a, b)| rel(a, b));
@@ -211,10 +270,16 @@ impl Continuation {
             .iter()
             .map(|w| json!({ "mean_power": w.power, "mean_friction": w.friction }))
             .collect();
+        let solves: Vec<Value> = self
+            .solves
+            .iter()
+            .map(|s| json!({ "time": s.time, "largest_change": s.change, "largest_rise": s.rise }))
+            .collect();
         let mut v = json!({
             "window": self.window,
             "tolerance": self.tolerance,
-            "steady": self.steady.is_some(),
+            "steady": self.solved(),
+            "solves": solves,
             "windows": windows,
             "drift": self.drift.map(|(p, mu)| json!({ "power": p, "friction": mu })),
         });
@@ -243,5 +308,39 @@ impl Continuation {
             });
         }
         v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two windows that agree make the problem ready; a solve starts the
+    /// windows again and the next solve reports its change of the sets'
+    /// means against the one before.
+    #[test]
+    fn windows_then_solves_then_windows_again() {
+        let settings = ContinuationSettings {
+            window: 1.0,
+            tolerance: 0.1,
+        };
+        let mut c = Continuation::new(settings, 2);
+        let pairs = [[0u32, 1u32]];
+        for q in [10.0, 10.5] {
+            assert!(!c.is_steady());
+            c.record(1.0, &[q, 0.0], &[0.0, 0.0], &pairs, &[2.0], None);
+        }
+        assert!(c.is_steady(), "10 and 10.5 agree within 10 %");
+        let first = c.record_solve(2.0, &[300.0], 293.0);
+        assert_eq!((first.change, first.rise), (None, 7.0));
+        assert!(!c.is_steady());
+        // one window after the solve is not enough, whatever came before
+        c.record(1.0, &[10.4, 0.0], &[0.0, 0.0], &pairs, &[2.0], None);
+        assert!(!c.is_steady());
+        c.record(1.0, &[10.2, 0.0], &[0.0, 0.0], &pairs, &[2.0], None);
+        assert!(c.is_steady());
+        let second = c.record_solve(4.0, &[299.5], 293.0);
+        assert_eq!((second.change, second.rise), (Some(0.5), 6.5));
+        assert_eq!(c.solves.len(), 2);
     }
 }

@@ -49,6 +49,18 @@ pub struct Coupled {
     steady: Option<SteadySolution>,
 }
 
+/// What a steady solve of the continuation leaves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SteadyOutcome {
+    /// The steady state (of a one-way scene, or the fixed point of a two-way
+    /// one after `solves` solves) is in the thermal unit: the run stops.
+    Done { floating: usize, solves: usize },
+    /// A two-way scene: the mechanics runs on with the new temperatures.
+    Again,
+    /// A two-way scene that has not reached its fixed point in the most solves.
+    NotConverged { solves: usize, change: f64 },
+}
+
 /// What a coupled run carries between communication steps: both units'
 /// states ([`Unit::save_state`]), the master's progress and the running
 /// totals (the heat in transit of the parallel scheme is the mechanical
@@ -234,23 +246,27 @@ impl Coupled {
         Ok(())
     }
 
-    /// Whether the continuation's criterion holds and its steady state is
-    /// not solved yet.
+    /// Whether the continuation's criterion holds: its steady state is to
+    /// be solved.
     pub fn continuation_ready(&self) -> bool {
-        self.steady.is_none()
-            && self
-                .continuation
-                .as_ref()
-                .is_some_and(Continuation::is_steady)
+        self.continuation
+            .as_ref()
+            .is_some_and(Continuation::is_steady)
     }
 
     /// Solves the steady state of the continuation and sets the thermal
     /// unit's temperatures to it (particles with no path to an imposed
-    /// temperature keep theirs). Returns how many floated.
-    pub fn solve_steady(&mut self, scene: &Scene) -> Result<usize, EngineError> {
+    /// temperature keep theirs). On a two-way scene (expansion, softening)
+    /// the mechanics then runs on with those temperatures until it is steady
+    /// again, and the solves repeat until two in a row differ by at most
+    /// ε × the largest rise: a fixed point of mechanics ↔ thermal.
+    pub fn solve_steady(&mut self, scene: &Scene) -> Result<SteadyOutcome, EngineError> {
         let file = || scene.source.file_name.clone();
         let (Some(c), Some(t)) = (&self.continuation, scene.thermal.as_ref()) else {
-            return Ok(0);
+            return Ok(SteadyOutcome::Done {
+                floating: 0,
+                solves: 0,
+            });
         };
         let solver = self.thermal.solver();
         let n = solver.particle_count();
@@ -269,7 +285,10 @@ impl Coupled {
             .map(|g| selection_ids(scene, &crate::scene::ParticleSelection::Group(g.group)))
             .collect();
         let Some(solved) = c.solve(&imposed, &monitored, &groups, solver.dimension()) else {
-            return Ok(0);
+            return Ok(SteadyOutcome::Done {
+                floating: 0,
+                solves: 0,
+            });
         };
         let s = solved.map_err(|e| EngineError::ThermalUnit {
             file: file(),
@@ -290,7 +309,42 @@ impl Coupled {
             })?;
         let floating = s.state.floating_count();
         self.steady = Some(s);
-        Ok(floating)
+        let time = self.mechanics.time();
+        let Some(c) = self.continuation.as_mut() else {
+            return Ok(SteadyOutcome::Done {
+                floating,
+                solves: 0,
+            });
+        };
+        // the sets' means: single third-body discs follow their window's
+        // sources, which fluctuate from one window to the next
+        let sets = if monitored.is_empty() {
+            vec![(0..n).filter(|&i| imposed[i].is_none()).collect()]
+        } else {
+            monitored
+        };
+        let means: Vec<f64> = sets
+            .iter()
+            .map(|s: &Vec<usize>| s.iter().map(|&i| merged[i]).sum::<f64>() / s.len().max(1) as f64)
+            .collect();
+        let record = c.record_solve(time, &means, t.initial_temperature);
+        let solves = c.solves.len();
+        if !t.two_way() {
+            return Ok(SteadyOutcome::Done { floating, solves });
+        }
+        let converged = record
+            .change
+            .is_some_and(|d| d <= c.tolerance() * record.rise.max(f64::MIN_POSITIVE));
+        Ok(
+            match (converged, solves >= super::continuation::MAX_SOLVES) {
+                (true, _) => SteadyOutcome::Done { floating, solves },
+                (false, true) => SteadyOutcome::NotConverged {
+                    solves,
+                    change: record.change.unwrap_or(f64::NAN),
+                },
+                (false, false) => SteadyOutcome::Again,
+            },
+        )
     }
 
     /// The continuation's state: its windows and drift (None without one).

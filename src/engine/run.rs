@@ -28,6 +28,7 @@ use files::{Files, SummaryFile, output_path};
 
 use super::checkpoint::{self, Checkpoint, LoopState};
 use super::core::{Engine, prepare};
+use super::coupled::SteadyOutcome;
 use super::monitor::Monitor;
 use super::options::{RunOptions, UnitsMode};
 use super::shared;
@@ -317,8 +318,19 @@ impl<'a> Run<'a> {
         if self.last_written != self.engine.solver().steps() {
             self.write_frame()?;
         }
+        let two_way = self.scene.thermal.as_ref().is_some_and(|t| t.two_way());
         if let Some(c) = self.engine.coupled().and_then(|c| c.continuation())
-            && !c.is_steady()
+            && c.solved()
+            && two_way
+            && !reason.starts_with("thermal continuation")
+        {
+            monitor.warning(&format!(
+                "thermal continuation: the run stopped ({reason}) before the fixed point of mechanics and heat, after {} steady solves; the temperatures are the mechanics' since the last one",
+                c.solves.len()
+            ));
+        }
+        if let Some(c) = self.engine.coupled().and_then(|c| c.continuation())
+            && !c.solved()
         {
             let drift = c
                 .drift
@@ -343,12 +355,21 @@ impl<'a> Run<'a> {
         let Some(c) = self.engine.coupled_mut().filter(|c| c.continuation_ready()) else {
             return Ok(None);
         };
-        let floating = c.solve_steady(&self.scene)?;
+        let outcome = c.solve_steady(&self.scene)?;
         let t = self.engine.solver().time();
-        Ok(Some(format!(
-            "thermal continuation: the mechanics is steady at t = {t:e} {}, the thermal steady state solved ({floating} particles with no path to an imposed temperature keep theirs)",
-            self.scene.units.time
-        )))
+        let unit = &self.scene.units.time;
+        Ok(match outcome {
+            SteadyOutcome::Again => None,
+            SteadyOutcome::Done { floating, solves } if solves > 1 => Some(format!(
+                "thermal continuation: the fixed point of mechanics and heat reached at t = {t:e} {unit} after {solves} steady solves ({floating} particles with no path to an imposed temperature keep theirs)"
+            )),
+            SteadyOutcome::Done { floating, .. } => Some(format!(
+                "thermal continuation: the mechanics is steady at t = {t:e} {unit}, the thermal steady state solved ({floating} particles with no path to an imposed temperature keep theirs)"
+            )),
+            SteadyOutcome::NotConverged { solves, change } => Some(format!(
+                "thermal continuation: no fixed point of mechanics and heat after {solves} steady solves (the last two differ by up to {change:.3e} K); the last one is kept"
+            )),
+        })
     }
 
     /// One advance of the engine, its warnings passed on, and the checks of

@@ -111,11 +111,6 @@ pub(crate) fn thermal(
             .get(field!(t, continuation_window))
             .map_or(0, |l| l.line);
         let refuse = |why: &str| sec.err_at("continuation_window", at, why.to_string());
-        if expansion.iter().any(|&b| b != 0.0) || softening.iter().any(Option::is_some) {
-            return Err(refuse(
-                "a two-way scene (expansion or softening) needs the mechanics ↔ thermal fixed point, which grit does not build yet; use acceleration",
-            ));
-        }
         if materials.iter().any(|m| m.temperature_dependence.is_some()) {
             return Err(refuse(
                 "temperature-dependent k or c make the steady problem nonlinear, which the continuation does not solve; use acceleration",
