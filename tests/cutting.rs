@@ -249,3 +249,31 @@ fn check_prints_the_joints_per_law() {
     assert!(counts.iter().all(|c| c.1 > 100), "{laws}");
     assert_eq!(counts.iter().map(|c| c.1).sum::<usize>(), bonds);
 }
+
+/// The energy balance of the cut, as its drift from the start (it starts at
+/// the tool's kinetic energy): 0.12 % of the tool's work on this scene. With
+/// the joint's tangential force in full on the centres (before 2026-12-21)
+/// this scene drifted by 7.5 % and the full-size 0° cut by 37 %.
+#[test]
+fn the_energy_balance_of_the_cut_closes() {
+    let (dir, json) = run();
+    let file = netcdf::open(dir.join("small.nc")).unwrap();
+    let balance = file
+        .variable("energy_balance")
+        .unwrap()
+        .get_values::<f64, _>(..)
+        .unwrap();
+    let work = f(&json["energies"]["driver_work"]);
+    let drift = balance
+        .iter()
+        .map(|b| (b - balance[0]).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "largest drift {drift:e} of a work of {work:e} ({:.3} %)",
+        100.0 * drift / work
+    );
+    assert!(
+        work > 0.0 && drift < 0.01 * work,
+        "drift {drift} against work {work}"
+    );
+}
