@@ -31,6 +31,21 @@ fn bar(extra: &str, c: f64) -> String {
     .replace("[thermal]\n", &format!("[thermal]\n{extra}\n"))
 }
 
+/// `grit run` of `text` (as NAME.toml in its own scratch folder) with
+/// `extra` arguments, whatever its outcome: the output, trajectory and
+/// summary paths.
+fn run_raw(name: &str, text: &str, extra: &[&str]) -> (std::process::Output, PathBuf, PathBuf) {
+    let dir = scratch(name);
+    let scene = dir.join(format!("{name}.toml"));
+    std::fs::write(&scene, text).unwrap();
+    let (out, summary) = (
+        dir.join(format!("{name}.nc")),
+        dir.join(format!("{name}.json")),
+    );
+    let o = common::grit_run(&scene, &out, &summary, extra);
+    (o, out, summary)
+}
+
 fn run(dir: &Path, name: &str, text: &str) -> (Vec<f64>, serde_json::Value) {
     let scene = dir.join(format!("{name}.toml"));
     std::fs::write(&scene, text).unwrap();
@@ -199,11 +214,11 @@ fn a_continuation_solves_the_steady_state_once_the_mechanics_is_steady() {
 
 #[test]
 fn a_continuation_that_never_becomes_steady_says_so_and_keeps_the_output() {
-    let dir = scratch("unsteady");
-    let scene = dir.join("unsteady.toml");
-    std::fs::write(&scene, sliding("continuation_window = 5.0e-3", 2000)).unwrap();
-    let (out, summary) = (dir.join("unsteady.nc"), dir.join("unsteady.json"));
-    let o = common::grit_run(&scene, &out, &summary, &[]);
+    let (o, out, summary) = run_raw(
+        "unsteady",
+        &sliding("continuation_window = 5.0e-3", 2000),
+        &[],
+    );
     assert!(o.status.success());
     let e = common::stderr(&o);
     assert!(
@@ -277,11 +292,11 @@ fn a_continuation_the_scene_cannot_have_is_refused_at_its_key() {
 
 #[test]
 fn a_continuation_through_the_shared_units_is_refused() {
-    let dir = scratch("shared");
-    let scene = dir.join("shared.toml");
-    std::fs::write(&scene, sliding("continuation_window = 1.0e-3", 100)).unwrap();
-    let (out, summary) = (dir.join("shared.nc"), dir.join("shared.json"));
-    let o = common::grit_run(&scene, &out, &summary, &["--units", "shared"]);
+    let (o, out, summary) = run_raw(
+        "shared",
+        &sliding("continuation_window = 1.0e-3", 100),
+        &["--units", "shared"],
+    );
     let e = common::stderr(&o);
     assert!(!o.status.success());
     assert!(

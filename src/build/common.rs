@@ -23,6 +23,21 @@ pub fn mean_diameter(radii: impl Iterator<Item = f64>) -> f64 {
     2.0 * sum / n.max(1) as f64
 }
 
+/// The extent (lowest and highest surface point) of `particles` along `axis`.
+pub fn span<'a>(
+    particles: impl IntoIterator<Item = &'a grit_mechanical::setup::ParticleSpec>,
+    axis: usize,
+) -> (f64, f64) {
+    particles
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (
+                lo.min(p.position[axis] - p.radius),
+                hi.max(p.position[axis] + p.radius),
+            )
+        })
+}
+
 /// The axes a particle moves along: x and z in 2D (the x–z plane), all three in 3D.
 pub fn axes(two_d: bool) -> &'static [usize] {
     if two_d { &[0, 2] } else { &[0, 1, 2] }

@@ -35,8 +35,16 @@ pub struct Continuation {
     tolerance: f64,
     elapsed: f64,
     heat: Vec<f64>,
-    /// Σ H h per pair, keyed i << 32 | j.
+    /// Σ H h per pair over the window's earlier patterns, keyed i << 32 | j.
     conductance: BTreeMap<u64, f64>,
+    /// The graph pattern now (its id and pairs) and the running Σ H h of its
+    /// pairs, loaded from `conductance` when the pattern starts and written
+    /// back when it changes: a step costs one addition per pair, not a map
+    /// update (patterns last tens of communication steps).
+    #[serde(default)]
+    pattern: (u64, Vec<[u32; 2]>),
+    #[serde(default)]
+    pattern_sum: Vec<f64>,
     friction: f64,
     closed: Vec<WindowMeans>,
     /// Relative change of P̄ (and μ̄) between the last two windows.
@@ -65,6 +73,18 @@ pub struct SolveRecord {
     pub time: f64,
     pub change: Option<f64>,
     pub rise: f64,
+}
+
+/// What a steady solve of the continuation leaves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SteadyOutcome {
+    /// The steady state (of a one-way scene, or the fixed point of a two-way
+    /// one after `solves` solves) is in the thermal unit: the run stops.
+    Done { floating: usize, solves: usize },
+    /// A two-way scene: the mechanics runs on with the new temperatures.
+    Again,
+    /// A two-way scene that has not reached its fixed point in the most solves.
+    NotConverged { solves: usize, change: f64 },
 }
 
 /// Steady solves a two-way scene iterates at most.
@@ -98,6 +118,8 @@ impl Continuation {
             elapsed: 0.0,
             heat: vec![0.0; particles],
             conductance: BTreeMap::new(),
+            pattern: (0, Vec::new()),
+            pattern_sum: Vec::new(),
             friction: 0.0,
             closed: Vec::new(),
             drift: None,
@@ -145,38 +167,43 @@ impl Continuation {
     }
 
     /// Adds one communication step of length `h`: the heat the mechanics
-    /// handed over (`heat[i]`, energy), the graph the thermal unit used, the
-    /// imposed flux powers, and μ of the step if recorded.
+    /// handed over (`heat[i]`, energy), the graph the thermal unit used (its
+    /// pattern id, pairs and conductances), and μ of the step if recorded.
     pub fn record(
         &mut self,
         h: f64,
         heat: &[f64],
-        flux: &[f64],
-        pairs: &[[u32; 2]],
-        conductance: &[f64],
+        graph: (u64, &[[u32; 2]], &[f64]),
         friction: Option<f64>,
     ) {
         if self.steady.is_some() {
             return;
         }
-        for ((a, &q), &p) in self.heat.iter_mut().zip(heat).zip(flux) {
-            *a += q + p * h;
+        for (a, &q) in self.heat.iter_mut().zip(heat) {
+            *a += q;
         }
-        for (&[i, j], &c) in pairs.iter().zip(conductance) {
-            *self
-                .conductance
-                .entry((i as u64) << 32 | j as u64)
-                .or_insert(0.0) += c * h;
+        let (id, pairs, conductance) = graph;
+        if self.pattern.0 != id || self.pattern.1.len() != pairs.len() {
+            self.flush_pattern();
+            self.pattern = (id, pairs.to_vec());
+            let key = |&[i, j]: &[u32; 2]| (i as u64) << 32 | j as u64;
+            self.pattern_sum = pairs
+                .iter()
+                .map(|p| self.conductance.get(&key(p)).copied().unwrap_or(0.0))
+                .collect();
+        }
+        for (s, &c) in self.pattern_sum.iter_mut().zip(conductance) {
+            *s += c * h;
         }
         self.friction += friction.unwrap_or(0.0) * h;
         self.elapsed += h;
         if self.elapsed < self.window * (1.0 - 1e-9) {
             return;
         }
+        self.flush_pattern();
         let w = self.elapsed;
-        let flux_power: f64 = flux.iter().sum();
         let means = WindowMeans {
-            power: self.heat.iter().sum::<f64>() / w - flux_power,
+            power: self.heat.iter().sum::<f64>() / w,
             friction: friction.map(|_| self.friction / w),
         };
         if let Some(last) = self.closed[self.after_solve..].last() {
@@ -201,22 +228,82 @@ impl Continuation {
         self.elapsed = 0.0;
         self.heat.iter_mut().for_each(|q| *q = 0.0);
         self.conductance.clear();
+        self.pattern_sum.iter_mut().for_each(|s| *s = 0.0);
         self.friction = 0.0;
     }
 
+    /// Writes the current pattern's running sums back into the window's
+    /// per-pair sums (they started from them: the same additions, in the
+    /// same order, as a map update per step).
+    fn flush_pattern(&mut self) {
+        for (&[i, j], &s) in self.pattern.1.iter().zip(&self.pattern_sum) {
+            self.conductance.insert((i as u64) << 32 | j as u64, s);
+        }
+    }
+
+    /// What the run does after the solve `r` (`two_way`: temperatures act
+    /// on the mechanics; `floating`: particles the solve left out): stop on
+    /// a one-way scene or at the fixed point, else run on, up to
+    /// [`MAX_SOLVES`].
+    pub fn outcome(&self, r: SolveRecord, two_way: bool, floating: usize) -> SteadyOutcome {
+        let solves = self.solves.len();
+        if !two_way {
+            return SteadyOutcome::Done { floating, solves };
+        }
+        let converged = r
+            .change
+            .is_some_and(|d| d <= self.tolerance * r.rise.max(f64::MIN_POSITIVE));
+        match (converged, solves >= MAX_SOLVES) {
+            (true, _) => SteadyOutcome::Done { floating, solves },
+            (false, true) => SteadyOutcome::NotConverged {
+                solves,
+                change: r.change.unwrap_or(f64::NAN),
+            },
+            (false, false) => SteadyOutcome::Again,
+        }
+    }
+
+    /// The warning of a run that stopped (`reason`) before the continuation
+    /// finished: never steady, or (`two_way`) short of its fixed point.
+    pub fn unfinished(&self, reason: &str, two_way: bool) -> Option<String> {
+        if reason.starts_with("thermal continuation") {
+            return None;
+        }
+        if self.solved() {
+            return two_way.then(|| format!(
+                "thermal continuation: the run stopped ({reason}) before the fixed point of mechanics and heat, after {} steady solves; the temperatures are the mechanics' since the last one",
+                self.solves.len()
+            ));
+        }
+        let drift = self
+            .drift
+            .map_or("fewer than two windows closed".to_string(), |(p, mu)| {
+                let mu = mu.map_or(String::new(), |d| {
+                    format!(", of the friction coefficient {d:.3e}")
+                });
+                format!("the mean dissipated power of the last two windows differs by {p:.3e}{mu}")
+            });
+        Some(format!(
+            "thermal continuation: the mechanics did not become steady before the run stopped ({reason}): {drift}; the output written so far is kept, with the temperatures the run reached"
+        ))
+    }
+
     /// Solves the steady problem: `imposed[i]` the held temperatures,
-    /// `monitored` and `groups` the particle ids of the monitored sets and of
-    /// the imposed groups. None before the criterion holds.
+    /// `flux[i]` the imposed flux powers (W), `monitored` and `groups` the
+    /// particle ids of the monitored sets and of the imposed groups. None
+    /// before the criterion holds.
     pub fn solve(
         &self,
         imposed: &[Option<f64>],
+        flux: &[f64],
         monitored: &[Vec<usize>],
         groups: &[Vec<usize>],
         dimension: usize,
     ) -> Option<Result<SteadySolution, grit_thermal::ThermalError>> {
         let a = self.steady.as_ref()?;
+        let source: Vec<f64> = a.heat_rate.iter().zip(flux).map(|(q, p)| q + p).collect();
         Some(
-            steady_state(&a.pairs, &a.conductance, imposed, &a.heat_rate, dimension).map(|state| {
+            steady_state(&a.pairs, &a.conductance, imposed, &source, dimension).map(|state| {
                 let n = imposed.len();
                 let into = |set: &[usize]| {
                     let mut inside = vec![false; n];
@@ -242,11 +329,11 @@ impl Continuation {
                 let heat_into = monitored.iter().map(|s| into(s)).collect();
                 let reservoir = groups
                     .iter()
-                    .map(|g| into(g) + g.iter().map(|&i| a.heat_rate[i]).sum::<f64>())
+                    .map(|g| into(g) + g.iter().map(|&i| source[i]).sum::<f64>())
                     .collect();
                 let power = (0..n)
                     .filter(|&i| !state.floating[i])
-                    .map(|i| a.heat_rate[i])
+                    .map(|i| source[i])
                     .sum();
                 SteadySolution {
                     state,
@@ -328,16 +415,16 @@ mod tests {
         let pairs = [[0u32, 1u32]];
         for q in [10.0, 10.5] {
             assert!(!c.is_steady());
-            c.record(1.0, &[q, 0.0], &[0.0, 0.0], &pairs, &[2.0], None);
+            c.record(1.0, &[q, 0.0], (1, &pairs, &[2.0]), None);
         }
         assert!(c.is_steady(), "10 and 10.5 agree within 10 %");
         let first = c.record_solve(2.0, &[300.0], 293.0);
         assert_eq!((first.change, first.rise), (None, 7.0));
         assert!(!c.is_steady());
         // one window after the solve is not enough, whatever came before
-        c.record(1.0, &[10.4, 0.0], &[0.0, 0.0], &pairs, &[2.0], None);
+        c.record(1.0, &[10.4, 0.0], (1, &pairs, &[2.0]), None);
         assert!(!c.is_steady());
-        c.record(1.0, &[10.2, 0.0], &[0.0, 0.0], &pairs, &[2.0], None);
+        c.record(1.0, &[10.2, 0.0], (1, &pairs, &[2.0]), None);
         assert!(c.is_steady());
         let second = c.record_solve(4.0, &[299.5], 293.0);
         assert_eq!((second.change, second.rise), (Some(0.5), 6.5));

@@ -14,6 +14,7 @@ use grit_mechanical::unit::MechanicalUnit;
 use grit_thermal::unit::ThermalUnit;
 use serde_json::json;
 
+pub use super::continuation::SteadyOutcome;
 use super::continuation::{Continuation, SteadySolution};
 use super::error::EngineError;
 use super::units::{descriptions, ratio, selection_ids, take_warnings, wiring};
@@ -47,18 +48,6 @@ pub struct Coupled {
     friction: Option<crate::scene::Friction>,
     /// The steady state, once solved.
     steady: Option<SteadySolution>,
-}
-
-/// What a steady solve of the continuation leaves.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SteadyOutcome {
-    /// The steady state (of a one-way scene, or the fixed point of a two-way
-    /// one after `solves` solves) is in the thermal unit: the run stops.
-    Done { floating: usize, solves: usize },
-    /// A two-way scene: the mechanics runs on with the new temperatures.
-    Again,
-    /// A two-way scene that has not reached its fixed point in the most solves.
-    NotConverged { solves: usize, change: f64 },
 }
 
 /// What a coupled run carries between communication steps: both units'
@@ -237,9 +226,7 @@ impl Coupled {
             c.record(
                 self.master.step(),
                 self.mechanics.heat(),
-                self.thermal.solver().flux_powers(),
-                g.pairs(),
-                g.conductances(),
+                (g.pattern_id(), g.pairs(), g.conductances()),
                 mu,
             );
         }
@@ -261,7 +248,10 @@ impl Coupled {
     /// again, and the solves repeat until two in a row differ by at most
     /// ε × the largest rise: a fixed point of mechanics ↔ thermal.
     pub fn solve_steady(&mut self, scene: &Scene) -> Result<SteadyOutcome, EngineError> {
-        let file = || scene.source.file_name.clone();
+        let unit_error = |e: grit_thermal::ThermalError| EngineError::ThermalUnit {
+            file: scene.source.file_name.clone(),
+            message: format!("thermal continuation: {e}"),
+        };
         let (Some(c), Some(t)) = (&self.continuation, scene.thermal.as_ref()) else {
             return Ok(SteadyOutcome::Done {
                 floating: 0,
@@ -284,16 +274,14 @@ impl Coupled {
             .iter()
             .map(|g| selection_ids(scene, &crate::scene::ParticleSelection::Group(g.group)))
             .collect();
-        let Some(solved) = c.solve(&imposed, &monitored, &groups, solver.dimension()) else {
+        let flux = solver.flux_powers();
+        let Some(solved) = c.solve(&imposed, flux, &monitored, &groups, solver.dimension()) else {
             return Ok(SteadyOutcome::Done {
                 floating: 0,
                 solves: 0,
             });
         };
-        let s = solved.map_err(|e| EngineError::ThermalUnit {
-            file: file(),
-            message: format!("thermal continuation: {e}"),
-        })?;
+        let s = solved.map_err(unit_error)?;
         let merged: Vec<f64> = s
             .state
             .temperature
@@ -301,23 +289,11 @@ impl Coupled {
             .zip(temps)
             .map(|(&steady, &now)| if steady.is_nan() { now } else { steady })
             .collect();
-        self.thermal
-            .set_temperatures(&merged)
-            .map_err(|e| EngineError::ThermalUnit {
-                file: file(),
-                message: format!("thermal continuation: {e}"),
-            })?;
+        self.thermal.set_temperatures(&merged).map_err(unit_error)?;
         let floating = s.state.floating_count();
         self.steady = Some(s);
-        let time = self.mechanics.time();
-        let Some(c) = self.continuation.as_mut() else {
-            return Ok(SteadyOutcome::Done {
-                floating,
-                solves: 0,
-            });
-        };
-        // the sets' means: single third-body discs follow their window's
-        // sources, which fluctuate from one window to the next
+        // the fixed point follows the sets' means: single third-body discs
+        // follow their window's sources, which fluctuate window to window
         let sets = if monitored.is_empty() {
             vec![(0..n).filter(|&i| imposed[i].is_none()).collect()]
         } else {
@@ -327,24 +303,15 @@ impl Coupled {
             .iter()
             .map(|s: &Vec<usize>| s.iter().map(|&i| merged[i]).sum::<f64>() / s.len().max(1) as f64)
             .collect();
+        let time = self.mechanics.time();
+        let Some(c) = self.continuation.as_mut() else {
+            return Ok(SteadyOutcome::Done {
+                floating,
+                solves: 0,
+            });
+        };
         let record = c.record_solve(time, &means, t.initial_temperature);
-        let solves = c.solves.len();
-        if !t.two_way() {
-            return Ok(SteadyOutcome::Done { floating, solves });
-        }
-        let converged = record
-            .change
-            .is_some_and(|d| d <= c.tolerance() * record.rise.max(f64::MIN_POSITIVE));
-        Ok(
-            match (converged, solves >= super::continuation::MAX_SOLVES) {
-                (true, _) => SteadyOutcome::Done { floating, solves },
-                (false, true) => SteadyOutcome::NotConverged {
-                    solves,
-                    change: record.change.unwrap_or(f64::NAN),
-                },
-                (false, false) => SteadyOutcome::Again,
-            },
-        )
+        Ok(c.outcome(record, t.two_way(), floating))
     }
 
     /// The continuation's state: its windows and drift (None without one).

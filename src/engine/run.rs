@@ -319,32 +319,13 @@ impl<'a> Run<'a> {
             self.write_frame()?;
         }
         let two_way = self.scene.thermal.as_ref().is_some_and(|t| t.two_way());
-        if let Some(c) = self.engine.coupled().and_then(|c| c.continuation())
-            && c.solved()
-            && two_way
-            && !reason.starts_with("thermal continuation")
+        if let Some(w) = self
+            .engine
+            .coupled()
+            .and_then(|c| c.continuation())
+            .and_then(|c| c.unfinished(&reason, two_way))
         {
-            monitor.warning(&format!(
-                "thermal continuation: the run stopped ({reason}) before the fixed point of mechanics and heat, after {} steady solves; the temperatures are the mechanics' since the last one",
-                c.solves.len()
-            ));
-        }
-        if let Some(c) = self.engine.coupled().and_then(|c| c.continuation())
-            && !c.solved()
-        {
-            let drift = c
-                .drift
-                .map_or("fewer than two windows closed".to_string(), |(p, mu)| {
-                    let mu = mu.map_or(String::new(), |d| {
-                        format!(", of the friction coefficient {d:.3e}")
-                    });
-                    format!(
-                        "the mean dissipated power of the last two windows differs by {p:.3e}{mu}"
-                    )
-                });
-            monitor.warning(&format!(
-                "thermal continuation: the mechanics did not become steady before the run stopped ({reason}): {drift}; the output written so far is kept, with the temperatures the run reached"
-            ));
+            monitor.warning(&w);
         }
         Ok(reason)
     }

@@ -70,10 +70,10 @@ pub fn time_scales(scene: &Scene, c: &mut Coupled) -> Result<TimeScales, EngineE
         })?;
     let dt = c.mechanics.solver().time_step();
     let setup = &scene.setup;
-    let active: Vec<usize> = match setup.dimension {
-        grit_mechanical::setup::Dimension::Two => vec![0, 2],
-        grit_mechanical::setup::Dimension::Three => vec![0, 1, 2],
-    };
+    let active = crate::build::common::axes(matches!(
+        setup.dimension,
+        grit_mechanical::setup::Dimension::Two
+    ));
     let mut solids = Vec::new();
     for (s, spec) in setup.solids.iter().enumerate() {
         let members: Vec<_> = setup
@@ -90,14 +90,7 @@ pub fn time_scales(scene: &Scene, c: &mut Coupled) -> Result<TimeScales, EngineE
             .max_by_key(|&m| count[m])
             .unwrap_or(first.material);
         let extent = |a: usize| {
-            let lo = members
-                .iter()
-                .map(|p| p.position[a] - p.radius)
-                .fold(f64::INFINITY, f64::min);
-            let hi = members
-                .iter()
-                .map(|p| p.position[a] + p.radius)
-                .fold(f64::NEG_INFINITY, f64::max);
+            let (lo, hi) = crate::build::common::span(members.iter().copied(), a);
             hi - lo
         };
         let open: Vec<usize> = active
@@ -105,7 +98,7 @@ pub fn time_scales(scene: &Scene, c: &mut Coupled) -> Result<TimeScales, EngineE
             .copied()
             .filter(|&a| !setup.periodic[a])
             .collect();
-        let axes = if open.is_empty() { &active } else { &open };
+        let axes = if open.is_empty() { active } else { &open };
         let (axis, length) = axes
             .iter()
             .map(|&a| (a, extent(a)))

@@ -37,63 +37,52 @@ impl Figure for TemperatureProfile {
             });
         }
         let frames = pick_frames(traj.frames(), PROFILE_FRAMES);
-        let label = |f: usize| format!("t = {} {}", number(time.rows[f][0]), time.units);
-        let lines: Vec<Line> = frames
-            .iter()
-            .enumerate()
-            .map(|(k, &f)| Line {
-                label: label(f),
-                color: color(k),
-                points: pos.rows[f]
-                    .iter()
-                    .copied()
-                    .zip(temp.rows[f].iter().copied())
-                    .collect(),
-            })
-            .collect();
+        // one line per picked frame (at t > 0 when `after_start`) of the
+        // bin values `value(frame, bin)` against the bin centres
+        let lines = |after_start: bool, value: &dyn Fn(usize, usize) -> f64| -> Vec<Line> {
+            frames
+                .iter()
+                .enumerate()
+                .filter(|&(_, &f)| !after_start || time.rows[f][0] > 0.0)
+                .map(|(k, &f)| Line {
+                    label: format!("t = {} {}", number(time.rows[f][0]), time.units),
+                    color: color(k),
+                    points: pos.rows[f]
+                        .iter()
+                        .enumerate()
+                        .map(|(b, &x)| (x, value(f, b)))
+                        .collect(),
+                })
+                .collect()
+        };
         let position = axis_label("position", &pos.units);
-        if !traj.has("dissipation_profile") {
-            return draw_lines(
-                area,
-                "Temperature across the contact",
-                &position,
-                &axis_label("temperature", &temp.units),
-                &lines,
-                &[],
-            );
-        }
         // files since 2026-12-21 also hold where the heat is released
-        let heat = traj.series("dissipation_profile")?;
-        let panels = area.split_evenly((2, 1));
+        let heat = if traj.has("dissipation_profile") {
+            Some(traj.series("dissipation_profile")?)
+        } else {
+            None
+        };
+        let panels = area.split_evenly((if heat.is_some() { 2 } else { 1 }, 1));
         draw_lines(
             &panels[0],
             "Temperature across the contact",
             &position,
             &axis_label("temperature", &temp.units),
-            &lines,
+            &lines(false, &|f, b| temp.rows[f][b]),
             &[],
         )?;
-        let power: Vec<Line> = frames
-            .iter()
-            .enumerate()
-            .filter(|&(_, &f)| time.rows[f][0] > 0.0)
-            .map(|(k, &f)| Line {
-                label: label(f),
-                color: color(k),
-                points: pos.rows[f]
-                    .iter()
-                    .copied()
-                    .zip(heat.rows[f].iter().map(|q| q / time.rows[f][0]))
-                    .collect(),
-            })
-            .collect();
-        let units = super::heat_partition::power_units(&heat.units, &time.units);
+        let Some(heat) = heat else {
+            return Ok(());
+        };
         draw_lines(
             &panels[1],
             "Where the heat is released: mean dissipated power since the start, per bin",
             &position,
-            &axis_label("dissipated power per bin", &units),
-            &power,
+            &axis_label(
+                "dissipated power per bin",
+                &super::heat_partition::power_units(&heat.units, &time.units),
+            ),
+            &lines(true, &|f, b| heat.rows[f][b] / time.rows[f][0]),
             &[0.0],
         )
     }

@@ -176,14 +176,7 @@ impl DamageProfile {
             .collect();
         let count = members.len().max(1) as f64;
         let mean_radius = members.iter().map(|p| p.radius).sum::<f64>() / count;
-        let low = members
-            .iter()
-            .map(|p| p.position[a] - p.radius)
-            .fold(f64::INFINITY, f64::min);
-        let high = members
-            .iter()
-            .map(|p| p.position[a] + p.radius)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let (low, high) = crate::build::common::span(members.iter().copied(), a);
         let surface_position = match settings.surface {
             Surface::Min => low,
             Surface::Max => high,

@@ -110,13 +110,8 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let tolerances: Vec<f64> = solid_plans.iter().map(|s| s.tolerance).collect();
     let blocks = blocks_in_file_order(p, &names, domain.two_d, &tolerances)?;
     let mut solid_plans = solid_plans;
-    let derived_conductivity = bulk_packings(
-        p,
-        &names,
-        &mut solid_plans,
-        &blocks,
-        (domain.two_d, &groups),
-    )?;
+    let derived_conductivity =
+        bulk_packings(p, &names, &mut solid_plans, &blocks, domain.two_d, &groups)?;
     let thermal = thermal::thermal(p, &names, domain.two_d, &derived_conductivity)?;
     if thermal.is_none()
         && let Some(plan) = solid_plans
@@ -203,7 +198,8 @@ fn bulk_packings(
     names: &Names,
     solids: &mut [bodies::SolidPlan],
     blocks: &[BlockPlan],
-    (two_d, groups): (bool, &[GroupSpec]),
+    two_d: bool,
+    groups: &[GroupSpec],
 ) -> Result<Vec<Option<String>>, SceneError> {
     let rigid: Vec<bool> = groups
         .iter()
