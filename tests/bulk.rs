@@ -8,7 +8,7 @@
 
 mod common;
 
-use grit::calibrate::calibrate;
+use grit::calibrate::{Options, calibrate};
 
 /// Silica (Corning 7980 fused silica data sheet: E = 72.7 GPa, ν = 0.16,
 /// k = 1.38 W/(m K); design tensile strength ≈ 50 MPa), rounded.
@@ -30,7 +30,7 @@ fn reproduces(name: &str, text: &str) -> Vec<f64> {
     let dir = common::scratch("bulk", name);
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
-    let c = calibrate(&path, "block", None, 3, |_| {}).unwrap();
+    let c = calibrate(&path, "block", &Options::default(), |_| {}).unwrap();
     let summary = c.summary();
     let errors: Vec<f64> = TARGETS
         .iter()

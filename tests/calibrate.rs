@@ -258,3 +258,132 @@ fn a_body_too_thin_is_calibrated_on_a_larger_block_of_its_lattice() {
         "{notes}"
     );
 }
+
+/// G = τ₁₂ / γ₁₂ of the interior in axes at 30° and 45° to the load: the
+/// affine hexagonal lattice is isotropic, G = E / (2(1 + ν)) = √3 (k_n + k_s) / 4.
+#[test]
+fn a_hexagonal_lattice_gives_the_analytic_shear_modulus_in_any_axes() {
+    let text = scene(2, &lattice("hexagonal", [48, 1, 24]));
+    let sc = grit::scene::parse(&text, "hex.toml").unwrap();
+    let mut s = sample::sample(&sc.setup, "hex.toml", "block", None).unwrap();
+    let g = 3f64.sqrt() * (KN + KS) / 4.0;
+    for degrees in [30.0_f64, 45.0] {
+        s.material_angle = Some(degrees.to_radians());
+        let t = elastic::elastic(&s, 1.0, |_| {}).unwrap();
+        assert_close(
+            t.shear_modulus.unwrap(),
+            g,
+            0.01,
+            &format!("G at {degrees}°"),
+        );
+    }
+    // axes along the load's carry no shear: not measured
+    s.material_angle = Some(0.0);
+    assert!(
+        elastic::elastic(&s, 1.0, |_| {})
+            .unwrap()
+            .shear_modulus
+            .is_none()
+    );
+}
+
+/// A laminate's G₁₂ is a constant of the material: the same whatever the
+/// angle of its fibres to the load, and between its phases' (each an
+/// isotropic hexagonal lattice, G = √3 (K + k)/4).
+#[test]
+fn a_laminate_has_one_shear_modulus_whatever_its_fibre_angle() {
+    let base = std::fs::read_to_string("scenarios/cutting_45.toml").unwrap();
+    let mut measured = Vec::new();
+    for degrees in [30.0_f64, 60.0] {
+        let text = base
+            .replace("upper = [140, 0.0, 50]", "upper = [48, 0.0, 24]")
+            .replace("angle = 45", &format!("angle = {degrees}"));
+        let sc = grit::scene::parse(&text, "laminate.toml").unwrap();
+        let mut s = sample::sample(&sc.setup, "laminate.toml", "workpiece", Some(0)).unwrap();
+        s.material_angle = Some(degrees.to_radians());
+        let t = elastic::elastic(&s, 1.0, |_| {}).unwrap();
+        measured.push(t.shear_modulus.unwrap());
+    }
+    assert_close(measured[0], measured[1], 0.02, "G12 at 30° against 60°");
+    let g = |k: f64| 3f64.sqrt() * 1.5 * k / 4.0;
+    for g12 in measured {
+        assert!(g(0.028) < g12 && g12 < g(0.425), "{g12}");
+    }
+}
+
+/// Compression to failure: a lattice whose joints crush at F_c carries at
+/// least E ε₁ (its first joint crushes at ε₁, and its contacts are as stiff
+/// as the joints); with the paper's law, which never breaks a compressed
+/// joint, and k_s = K/2 (ν = 0.145: every joint of the lattice is
+/// compressed), there is no compressive strength, and grit says why.
+#[test]
+fn compression_to_failure_crushes_joints_or_says_the_solid_does_not_fail() {
+    let dir = common::scratch("calibrate", "compression");
+    let crushing = common::calibration_scene(
+        2,
+        KN,
+        &format!(
+            "stiffness = {KN:e}\ntangential_stiffness = {KS:e}\nyield_force = 50.0\ncompressive_rupture = 100.0"
+        ),
+        &lattice("hexagonal", [40, 1, 20]),
+        "conductivity = 1.4",
+    );
+    let path = common::write_scene(&dir, &crushing);
+    let json = dir.join("crushing.json");
+    let (ok, e) = calibrate(
+        &path,
+        "block",
+        &["--compressive-strength", "--json", json.to_str().unwrap()],
+    );
+    assert!(ok, "{e}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let p = &v["packings"][0];
+    let first = p["compression"]["young_modulus"].as_f64().unwrap()
+        * p["compression"]["first_rupture_strain"].as_f64().unwrap();
+    let strength = v["compressive_strength"].as_f64().unwrap();
+    assert!(
+        strength >= first && strength < 3.0 * first,
+        "{strength:e} against E ε₁ = {first:e}"
+    );
+    let c = &p["compressive"];
+    assert!(c["crushed_joints"].as_u64().unwrap() > 0, "{c}");
+    assert!(
+        ["fell", "cohesion_lost"].contains(&c["end"].as_str().unwrap()),
+        "{c}"
+    );
+    // far stronger in compression than in traction, as F_c = 2 F_y says
+    assert!(strength > 2.0 * v["tensile_strength"].as_f64().unwrap());
+
+    let paper = common::write_scene(
+        &dir,
+        &common::calibration_scene(
+            2,
+            KN,
+            &format!(
+                "stiffness = {KN:e}\ntangential_stiffness = {:e}\nyield_force = 50.0",
+                KN / 2.0
+            ),
+            &lattice("hexagonal", [40, 1, 20]),
+            "conductivity = 1.4",
+        ),
+    );
+    let json = dir.join("paper.json");
+    let (ok, e) = calibrate(
+        &paper,
+        "block",
+        &["--compressive-strength", "--json", json.to_str().unwrap()],
+    );
+    assert!(ok, "{e}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(v["compressive_strength"].is_null(), "{v}");
+    assert!(v["shear_modulus"].is_null(), "no material axes: {v}");
+    assert!(
+        v["notes"]
+            .to_string()
+            .contains("does not fail in uniaxial compression"),
+        "{}",
+        v["notes"]
+    );
+}

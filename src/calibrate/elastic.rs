@@ -16,7 +16,7 @@
 //! joints' normal stiffness K (E ≈ K / d̄ in 3D, K in 2D), small enough for
 //! the response to be linear and large enough for round-off not to matter.
 
-use grit_mechanical::setup::{Motion, RuptureSpec};
+use grit_mechanical::setup::Motion;
 use grit_mechanical::{MechanicalSolver, Vec3};
 
 use super::error::CalibrateError;
@@ -31,11 +31,17 @@ pub struct Elastic {
     /// (F/A)/ε: the sample's with its surface layer.
     pub sample_modulus: f64,
     pub poisson_ratio: f64,
+    /// G₁₂ = τ₁₂ / γ₁₂ in the material's axes (`Sample::material_angle`),
+    /// from the interior's stress and strain tensors ([`shear_modulus`]);
+    /// None when not asked or the axes are near the load's.
+    pub shear_modulus: Option<f64>,
     /// ε_a reached.
     pub strain: f64,
     pub steps: u64,
-    /// In tension: the strain at which the most loaded joint would break, by
-    /// linear scaling of this test's joint forces (None: unbreakable).
+    /// |ε| at which the most loaded joint would break under this sign of
+    /// load, by linear scaling of this test's joint forces (None: no joint
+    /// breaks under it: unbreakable, or in compression without
+    /// `compressive_rupture`).
     pub first_rupture_strain: Option<f64>,
     /// The same for the joint law whose first joint breaks last (a
     /// composite's fibres after its matrix).
@@ -84,6 +90,69 @@ pub fn interior_stress(sample: &Sample, m: &MechanicalSolver) -> Option<f64> {
                 (0.5 * (xi + xj), (xj - xi)[a] * bonds.slots[b].force_i[a])
             })),
     )
+}
+
+/// How far (degrees) the material's axes must be from the load's for a
+/// uniaxial test to load shear in them: the shear stress in the material's
+/// axes is σ sin 2θ / 2.
+pub const SHEAR_ANGLE_MARGIN: f64 = 5.0;
+
+/// The in-plane (x–z) stress tensor of the interior from its joints
+/// (Love–Weber, symmetrised): [σ_xx, σ_zz, σ_xz]; None when contacts also
+/// carry force.
+fn interior_stress_tensor(sample: &Sample, m: &MechanicalSolver) -> Option<[f64; 3]> {
+    if m.contact_count() > 0 {
+        return None;
+    }
+    let bonds = m.bonds()?;
+    let x = &m.particles().position;
+    let intact = (0..bonds.len()).filter(|&b| bonds.intact[b]);
+    let component = |a: usize, c: usize| {
+        sample.interior.density(intact.clone().map(|b| {
+            let (xi, xj) = (x[bonds.i[b] as usize], x[bonds.j[b] as usize]);
+            let (l, f) = (xj - xi, bonds.slots[b].force_i);
+            (0.5 * (xi + xj), 0.5 * (l[a] * f[c] + l[c] * f[a]))
+        }))
+    };
+    Some([component(0, 0), component(2, 2), component(0, 2)])
+}
+
+/// The in-plane (x–z) strain tensor of the interior, [ε_xx, ε_zz, ε_xz]: the
+/// symmetric part of the displacement gradient fitted (least squares,
+/// weighted by the interior's window, as the stress) to u(X) = c + ∇u X.
+fn interior_strain_tensor(sample: &Sample, m: &MechanicalSolver) -> Option<[f64; 3]> {
+    let index = m.index_of_id();
+    let p = m.particles();
+    // weighted normal equations of [1, X, Z] for u_x and u_z
+    let mut a = nalgebra::Matrix3::<f64>::zeros();
+    let mut b = nalgebra::Matrix3x2::<f64>::zeros();
+    for (id, spec) in sample.setup.particles.iter().enumerate() {
+        let w = sample.interior.weight(&spec.position);
+        if w <= 0.0 {
+            continue;
+        }
+        let x0 = spec.position;
+        let u = p.position[index[id] as usize] - x0;
+        let row = nalgebra::Vector3::new(1.0, x0[0], x0[2]);
+        a += w * row * row.transpose();
+        b += w * row * nalgebra::RowVector2::new(u[0], u[2]);
+    }
+    let g = a.lu().solve(&b)?;
+    // g[(1, c)] = ∂u_c/∂x, g[(2, c)] = ∂u_c/∂z
+    Some([g[(1, 0)], g[(2, 1)], 0.5 * (g[(2, 0)] + g[(1, 1)])])
+}
+
+/// G₁₂ = τ₁₂ / (2 ε₁₂) in axes at θ from +x toward +z: with n₁ = (cos θ,
+/// sin θ), n₂ = (−sin θ, cos θ), τ₁₂ = n₁·σ n₂ and ε₁₂ = n₁·ε n₂ of the
+/// interior's tensors. The interior's means obey the material's law
+/// whatever the grips make of the state, so an off-axis uniaxial test gives
+/// G₁₂ of an orthotropic solid (for an isotropic one, E / (2(1 + ν))).
+pub fn shear_modulus(sample: &Sample, m: &MechanicalSolver, theta: f64) -> Option<f64> {
+    let [sxx, szz, sxz] = interior_stress_tensor(sample, m)?;
+    let [exx, ezz, exz] = interior_strain_tensor(sample, m)?;
+    let (sin, cos) = theta.sin_cos();
+    let rotated = |xx: f64, zz: f64, xz: f64| (zz - xx) * sin * cos + xz * (cos * cos - sin * sin);
+    Some(rotated(sxx, szz, sxz) / (2.0 * rotated(exx, ezz, exz)))
 }
 
 /// The normal stiffness of the sample's joints (the solid's own law).
@@ -172,11 +241,16 @@ fn elastic_at(
     }
     let (ea, el) = strains(sample, &m);
     let sample_modulus = sigma / ea;
-    let ruptures = (sign > 0.0).then(|| rupture_strains(&m, ea)).flatten();
+    let ruptures = rupture_strains(&m, ea);
+    let shear_modulus = sample
+        .material_angle
+        .filter(|t| (2.0 * t).sin().abs() >= (2.0 * SHEAR_ANGLE_MARGIN).to_radians().sin())
+        .and_then(|t| shear_modulus(sample, &m, t));
     Ok(Elastic {
         young_modulus: e,
         sample_modulus,
         poisson_ratio: -el / ea,
+        shear_modulus,
         strain: ea,
         steps,
         first_rupture_strain: ruptures.map(|r| r.0),
@@ -184,9 +258,10 @@ fn elastic_at(
     })
 }
 
-/// Per joint law, ε_a / (the largest load of its joints as a fraction of
-/// their rupture threshold): the strain at which the law's first joint would
-/// break. Returns (the smallest, the largest) over the breakable laws.
+/// Per joint law, |ε_a| / (the largest load of its joints as a fraction of
+/// their rupture threshold, [`grit_mechanical::models::bond::BondLaws::rupture_load`]): the strain at which
+/// the law's first joint would break under this sign of load. Returns (the
+/// smallest, the largest) over the laws that can break under it.
 fn rupture_strains(m: &MechanicalSolver, strain: f64) -> Option<(f64, f64)> {
     let bonds = m.bonds()?;
     let mut worst = vec![0.0_f64; bonds.laws.len()];
@@ -194,20 +269,16 @@ fn rupture_strains(m: &MechanicalSolver, strain: f64) -> Option<(f64, f64)> {
         if !bonds.intact[b] {
             continue;
         }
-        let t = (-slot.normal_force).max(0.0);
-        let f2 = slot.tangential_force;
         let law = bonds.law[b] as usize;
-        let load = match bonds.laws.get(law).rupture() {
-            RuptureSpec::Unbreakable => 0.0,
-            RuptureSpec::Equivalent { yield_force } => (t * t + 3.0 * f2 * f2).sqrt() / yield_force,
-            RuptureSpec::Separate { normal, tangential } => (t / normal).max(f2 / tangential),
-        };
+        let load = bonds
+            .laws
+            .rupture_load(law, slot.normal_force, slot.tangential_force);
         worst[law] = worst[law].max(load);
     }
     let strains: Vec<f64> = worst
         .iter()
         .filter(|&&w| w > 0.0)
-        .map(|w| strain / w)
+        .map(|w| strain.abs() / w)
         .collect();
     let first = strains.iter().copied().fold(f64::INFINITY, f64::min);
     let last = strains.iter().copied().fold(0.0, f64::max);

@@ -2,9 +2,11 @@
 //! bulk properties its micro parameters give (docs/calibration.md).
 //!
 //! Per packing: uniaxial tension and compression at a small strain (E, ν;
-//! [`elastic`]), tension to failure (tensile strength; [`strength`]) and
-//! steady conduction between two faces (conductivity; [`conduction`]), on a
-//! sample of the solid ([`sample`]). A solid made by a random generator is
+//! and the shear modulus in the material's axes when it has them, [`elastic`]),
+//! tension to failure (tensile strength) and, when asked, compression to
+//! failure (compressive strength; [`strength`]), and steady conduction
+//! between two faces (conductivity; [`conduction`]), on a sample of the
+//! solid ([`sample`]). A solid made by a random generator is
 //! calibrated on three packings (its seed, seed + 1, seed + 2) and the spread
 //! is reported; a lattice or laminate has one packing.
 //!
@@ -38,6 +40,8 @@ pub struct PackingResult {
     pub tension: elastic::Elastic,
     pub compression: elastic::Elastic,
     pub strength: Option<strength::Strength>,
+    /// Compression to failure (`Options::compressive_strength`).
+    pub compressive: Option<strength::Strength>,
     pub conduction: Option<conduction::Conduction>,
     /// Section (m², m in 2D), length between the grips (m), volume fraction,
     /// density (kg/m³) of the sample.
@@ -57,6 +61,36 @@ impl PackingResult {
     pub fn poisson_ratio(&self) -> f64 {
         0.5 * (self.tension.poisson_ratio + self.compression.poisson_ratio)
     }
+    /// G₁₂ in the material's axes: the mean of tension and compression.
+    pub fn shear_modulus(&self) -> Option<f64> {
+        Some(0.5 * (self.tension.shear_modulus? + self.compression.shear_modulus?))
+    }
+}
+
+/// What to measure, and on what.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Loading axis (None: the solid's longest extent).
+    pub axis: Option<usize>,
+    /// Packings (seeds) of a random solid.
+    pub packings: usize,
+    /// Run the compression-to-failure test too (it runs to several times
+    /// the first joint's rupture strain: slower than the tension one).
+    pub compressive_strength: bool,
+    /// The material's first axis, in degrees from +x toward +z (None: a
+    /// laminate's fibre angle, or no shear modulus).
+    pub material_angle: Option<f64>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            axis: None,
+            packings: 3,
+            compressive_strength: false,
+            material_angle: None,
+        }
+    }
 }
 
 /// A measure's key, unit, and (mean, relative spread) over the packings.
@@ -69,6 +103,9 @@ pub struct Calibration {
     pub solid: String,
     pub dimension: usize,
     pub axis: usize,
+    /// The material's first axis of the shear modulus (degrees from +x
+    /// toward +z), if any.
+    pub material_angle: Option<f64>,
     pub packings: Vec<PackingResult>,
     /// Why some measure is absent (unbreakable joints, no `[thermal]`).
     pub notes: Vec<String>,
@@ -217,6 +254,19 @@ fn without_other_targets(d: &mut DocumentMut, solid: &str, material: Option<&str
     }
 }
 
+/// The fibre angle (degrees) of the solid's `[[laminate]]` block, if it is
+/// one (0 when the block does not give it).
+fn laminate_angle(doc: &DocumentMut, solid: &str) -> Option<f64> {
+    let block = doc
+        .get("laminate")?
+        .as_array_of_tables()?
+        .iter()
+        .find(|t| t.get("solid").and_then(|s| s.as_str()) == Some(solid))?;
+    block.get("angle").map_or(Some(0.0), |a| {
+        a.as_float().or_else(|| a.as_integer().map(|i| i as f64))
+    })
+}
+
 /// The seeds to calibrate on: the random blocks of the solid with their seed.
 fn seeds(doc: &DocumentMut, solid: &str) -> Option<i64> {
     RANDOM_BLOCKS
@@ -243,13 +293,11 @@ fn reseeded(doc: &DocumentMut, solid: &str, seed: i64) -> String {
     d.to_string()
 }
 
-/// Calibrates solid `name` of the scene at `path` along `axis` (None: the
-/// solid's longest extent) on `packings` packings of a random solid.
+/// Calibrates solid `name` of the scene at `path` as `options` say.
 pub fn calibrate(
     path: &Path,
     name: &str,
-    axis: Option<usize>,
-    packings: usize,
+    options: &Options,
     progress: impl FnMut(Progress),
 ) -> Result<Calibration, CalibrateError> {
     let file = path.display().to_string();
@@ -257,7 +305,7 @@ pub fn calibrate(
         path: path.to_path_buf(),
         source,
     })?;
-    calibrate_text(&text, &file, name, axis, packings, progress)
+    calibrate_text(&text, &file, name, options, progress)
 }
 
 /// [`calibrate`] of a scene given as text (`file`: its name in messages).
@@ -265,10 +313,10 @@ pub fn calibrate_text(
     text: &str,
     file: &str,
     name: &str,
-    axis: Option<usize>,
-    packings: usize,
+    options: &Options,
     mut progress: impl FnMut(Progress),
 ) -> Result<Calibration, CalibrateError> {
+    let (axis, packings) = (options.axis, options.packings);
     let file = file.to_string();
     let first = scene::parse(text, &file)?;
     let doc: DocumentMut =
@@ -278,6 +326,9 @@ pub fn calibrate_text(
                 what: e.to_string(),
             })?;
     let base = seeds(&doc, name);
+    let material_angle = options
+        .material_angle
+        .or_else(|| laminate_angle(&doc, name));
     let dimension = match first.setup.dimension {
         grit_mechanical::setup::Dimension::Two => 2,
         grit_mechanical::setup::Dimension::Three => 3,
@@ -308,6 +359,8 @@ pub fn calibrate_text(
             other => other?,
         };
         the_axis = s.axis;
+        let mut s = s;
+        s.material_angle = material_angle.map(f64::to_radians);
         let mut tell = |test: &'static str, steps: u64| {
             progress(Progress {
                 packing: k,
@@ -323,7 +376,7 @@ pub fn calibrate_text(
             tension.first_rupture_strain,
             tension.last_law_rupture_strain,
         ) {
-            (Some(e1), Some(e2)) => Some(strength::strength(&s, e, e1, e2, |n, _| {
+            (Some(e1), Some(e2)) => Some(strength::tensile_strength(&s, e, e1, e2, |n, _| {
                 tell("strength", n)
             })?),
             _ => {
@@ -333,6 +386,37 @@ pub fn calibrate_text(
                 None
             }
         };
+        let compressive = match (
+            options.compressive_strength,
+            compression.first_rupture_strain,
+            compression.last_law_rupture_strain,
+        ) {
+            (false, ..) => None,
+            (true, Some(e1), Some(e2)) => {
+                Some(strength::compressive_strength(&s, e, e1, e2, |n, _| {
+                    tell("compressive strength", n)
+                })?)
+            }
+            (true, ..) => {
+                if k == 0 {
+                    notes.push(
+                        "compressive strength: no joint is loaded toward its rupture in compression \
+                         (every joint is compressed and the law has no compressive_rupture): \
+                         the solid does not fail in uniaxial compression"
+                            .to_string(),
+                    );
+                }
+                None
+            }
+        };
+        if k == 0 && s.material_angle.is_some() && tension.shear_modulus.is_none() {
+            notes.push(format!(
+                "shear modulus: the material's axes ({:.1}°) are within {}° of the load's; \
+                 the test loads no shear in them (test a sample at an angle)",
+                material_angle.unwrap_or(0.0),
+                elastic::SHEAR_ANGLE_MARGIN
+            ));
+        }
         let conduction = match &scene.thermal {
             Some(t) => {
                 tell("conduction", 0);
@@ -356,6 +440,7 @@ pub fn calibrate_text(
             tension,
             compression,
             strength,
+            compressive,
             conduction,
             area: s.area,
             free_length: s.free_length,
@@ -369,6 +454,7 @@ pub fn calibrate_text(
         solid: name.to_string(),
         dimension,
         axis: the_axis,
+        material_angle,
         packings: results,
         notes,
         units: MeasureUnits::of(&first.units, dimension),
@@ -395,9 +481,9 @@ pub fn mean_spread(values: &[f64]) -> (f64, f64) {
 }
 
 impl Calibration {
-    /// (mean, spread) of E, ν, tensile strength and conductivity; None when
-    /// absent.
-    pub fn summary(&self) -> [Measure; 4] {
+    /// (mean, spread) of E, ν, tensile strength, conductivity, compressive
+    /// strength and shear modulus; None when absent.
+    pub fn summary(&self) -> [Measure; 6] {
         let of = |f: &dyn Fn(&PackingResult) -> Option<f64>| -> Option<(f64, f64)> {
             let v: Option<Vec<f64>> = self.packings.iter().map(f).collect();
             v.filter(|v| !v.is_empty()).map(|v| mean_spread(&v))
@@ -417,12 +503,22 @@ impl Calibration {
             (
                 "tensile_strength",
                 u.stress.clone(),
-                of(&|p| p.strength.map(|s| s.tensile_strength)),
+                of(&|p| p.strength.map(|s| s.peak_stress)),
             ),
             (
                 "conductivity",
                 u.conductivity.clone(),
                 of(&|p| p.conduction.map(|c| c.conductivity)),
+            ),
+            (
+                "compressive_strength",
+                u.stress.clone(),
+                of(&|p| p.compressive.map(|s| s.peak_stress)),
+            ),
+            (
+                "shear_modulus",
+                u.stress.clone(),
+                of(&|p| p.shear_modulus()),
             ),
         ]
     }
@@ -436,6 +532,7 @@ impl Calibration {
         out.insert("solid".into(), self.solid.clone().into());
         out.insert("dimension".into(), self.dimension.into());
         out.insert("axis".into(), ["x", "y", "z"][self.axis].into());
+        out.insert("material_angle".into(), self.material_angle.into());
         if self.dimension == 2 {
             out.insert(
                 "plane".into(),
@@ -468,6 +565,8 @@ impl Calibration {
             "units".into(),
             serde_json::json!({
                 "young_modulus": u.stress, "tensile_strength": u.stress,
+                "compressive_strength": u.stress, "shear_modulus": u.stress,
+                "material_angle": "degree",
                 "conductivity": u.conductivity, "poisson_ratio": "1",
                 "area": u.area, "free_length": u.length, "density": u.density,
             }),
@@ -479,5 +578,23 @@ impl Calibration {
         );
         out.insert("notes".into(), self.notes.clone().into());
         serde_json::Value::Object(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_laminate_gives_its_fibre_angle_and_other_blocks_none() {
+        let doc = |t: &str| t.parse::<DocumentMut>().unwrap();
+        let two = "[[laminate]]\nsolid = \"a\"\nangle = 30\n[[laminate]]\nsolid = \"b\"\nangle = -22.5\n";
+        assert_eq!(laminate_angle(&doc(two), "a"), Some(30.0));
+        assert_eq!(laminate_angle(&doc(two), "b"), Some(-22.5));
+        assert_eq!(laminate_angle(&doc(two), "c"), None);
+        let no_angle = "[[laminate]]\nsolid = \"a\"\n";
+        assert_eq!(laminate_angle(&doc(no_angle), "a"), Some(0.0));
+        let lattice = "[[lattice]]\nsolid = \"a\"\n";
+        assert_eq!(laminate_angle(&doc(lattice), "a"), None);
     }
 }

@@ -92,7 +92,11 @@ pub fn measure(
             .and_then(|a| a.get_mut(0))
             .ok_or_else(|| bad("no [[solid]]"))?;
         s.insert("tangential_stiffness", toml_edit::value(r * stiffness));
-        let c = calibrate_text(&d.to_string(), file, name, None, seeds, |p| {
+        let options = super::Options {
+            packings: seeds,
+            ..super::Options::default()
+        };
+        let c = calibrate_text(&d.to_string(), file, name, &options, |p| {
             progress(kind, r, p)
         })?;
         let factor = |f: &dyn Fn(&super::PackingResult) -> Option<f64>| -> (f64, f64) {
@@ -109,7 +113,7 @@ pub fn measure(
         let (poisson_ratio, poisson_spread) = factor(&|p| Some(p.poisson_ratio()));
         let (strength_factor, strength_spread) = factor(&|p| {
             p.strength
-                .map(|s| s.tensile_strength * p.mean_diameter.powi(dim - 1) / yield_force)
+                .map(|s| s.peak_stress * p.mean_diameter.powi(dim - 1) / yield_force)
         });
         points.push(RelationPoint {
             stiffness_ratio: r,

@@ -58,6 +58,9 @@ pub struct Sample {
     pub interior: Interior,
     /// Joints made at set-up.
     pub joints: usize,
+    /// The material's first axis in the x–z plane (radians from +x toward
+    /// +z), for the shear modulus in its axes; None: not asked.
+    pub material_angle: Option<f64>,
 }
 
 /// The interior of the measuring region: its axial extent, and laterally the
@@ -367,6 +370,7 @@ fn assemble(
         mean_diameter: d,
         interior,
         joints,
+        material_angle: None,
     }
 }
 

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::calibrate::{Calibration, Progress, calibrate};
+use crate::calibrate::{Calibration, Options, Progress, calibrate};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -18,7 +18,7 @@ pub struct Args {
     /// Measure the micro–macro table of `bulk = { … }` targets again on the
     /// four reference packings (scenarios/calibration/) and write it here
     /// (the crate's is src/bulk/relations.toml); about 10 minutes.
-    #[arg(long, conflicts_with_all = ["scene", "solid", "json", "axis"])]
+    #[arg(long, conflicts_with_all = ["scene", "solid", "json", "axis", "compressive_strength", "material_angle"])]
     relations: Option<PathBuf>,
     /// Write the results as JSON here (in the scene's units: SI in an SI scene), only
     /// when every test passed.
@@ -30,6 +30,23 @@ pub struct Args {
     /// Packings (seeds) of a random solid to calibrate on.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=20))]
     packings: u32,
+    /// Also compress the sample to failure: the compressive strength (slower
+    /// than the tension test: it runs to several times the first joint's
+    /// rupture strain).
+    #[arg(long)]
+    compressive_strength: bool,
+    /// The material's first axis, degrees from +x toward +z, for the shear
+    /// modulus G₁₂ in its axes (default: a laminate's fibre angle).
+    #[arg(long, allow_hyphen_values = true, value_parser = finite_angle)]
+    material_angle: Option<f64>,
+}
+
+/// A finite angle in degrees.
+fn finite_angle(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("'{s}' is not a finite angle in degrees")),
+    }
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -46,7 +63,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     });
     let bar = spinner();
     let started = std::time::Instant::now();
-    let result = calibrate(scene, solid, axis, a.packings as usize, |p: Progress| {
+    let options = Options {
+        axis,
+        packings: a.packings as usize,
+        compressive_strength: a.compressive_strength,
+        material_angle: a.material_angle,
+    };
+    let result = calibrate(scene, solid, &options, |p: Progress| {
         bar.set_message(progress(&p));
         bar.tick();
     });
@@ -161,7 +184,7 @@ fn print_table(c: &Calibration, seconds: f64) {
             .seed
             .map_or("lattice".to_string(), |s| format!("seed {s}"));
         println!(
-            "packing {} ({seed}): E tension {:.5e}, compression {:.5e} {} (converged in {} and {} steps); ν {:.4}{}{}",
+            "packing {} ({seed}): E tension {:.5e}, compression {:.5e} {} (converged in {} and {} steps); ν {:.4}{}{}{}{}",
             k + 1,
             p.tension.young_modulus,
             p.compression.young_modulus,
@@ -169,10 +192,15 @@ fn print_table(c: &Calibration, seconds: f64) {
             p.tension.steps,
             p.compression.steps,
             p.poisson_ratio(),
-            p.strength.map_or(String::new(), |s| format!(
-                "; strength {:.4e} {} at strain {:.3e}, stopped after {} steps when the stress fell below half its peak ({} joints broken)",
-                s.tensile_strength, c.units.stress, s.peak_strain, s.steps, s.broken_joints
+            p.shear_modulus().map_or(String::new(), |g| format!(
+                "; G12 {g:.5e} {} in axes at {:.1}°",
+                c.units.stress,
+                c.material_angle.unwrap_or(0.0)
             )),
+            p.strength
+                .map_or(String::new(), |s| strength("tensile strength", &s, c)),
+            p.compressive
+                .map_or(String::new(), |s| strength("compressive strength", &s, c)),
             p.conduction.map_or(String::new(), |h| format!(
                 "; k {:.4e} {} = {:.4} × the particles' (steady state solved directly)",
                 h.conductivity, c.units.conductivity, h.factor
@@ -183,4 +211,23 @@ fn print_table(c: &Calibration, seconds: f64) {
         println!("note         {n}");
     }
     println!("time         {seconds:.1} s");
+}
+
+/// A strength test's line: the peak, where, and why it stopped.
+fn strength(what: &str, s: &crate::calibrate::strength::Strength, c: &Calibration) -> String {
+    let why = match s.end {
+        crate::calibrate::strength::End::Fell => "the stress fell below half its peak",
+        crate::calibrate::strength::End::CohesionLost => {
+            "every joint of the measuring region had broken"
+        }
+    };
+    let crushed = if s.crushed_joints > 0 {
+        format!(", {} of them crushed", s.crushed_joints)
+    } else {
+        String::new()
+    };
+    format!(
+        "; {what} {:.4e} {} at strain {:.3e}, stopped after {} steps when {why} ({} joints broken{crushed})",
+        s.peak_stress, c.units.stress, s.peak_strain, s.steps, s.broken_joints
+    )
 }

@@ -35,6 +35,18 @@ pub enum RuptureSpec {
 }
 
 impl RuptureSpec {
+    /// √(t² + 3F₂²) / F_y, or max(t / F_n,r, |F₂| / F_t,r), or 0: the
+    /// fraction of the criterion a stretched joint has reached.
+    pub fn load(&self, tension: f64, f2: f64) -> f64 {
+        match *self {
+            RuptureSpec::Unbreakable => 0.0,
+            RuptureSpec::Equivalent { yield_force } => {
+                (tension * tension + 3.0 * f2 * f2).sqrt() / yield_force
+            }
+            RuptureSpec::Separate { normal, tangential } => (tension / normal).max(f2 / tangential),
+        }
+    }
+
     /// Whether a stretched joint breaks, given the tensile part of its normal
     /// force, `tension` = max(−F₁, 0), and |F₂|: √(t² + 3F₂²) ≥ F_y (eq. 6), or
     /// t ≥ F_n,r or |F₂| ≥ F_t,r.
@@ -262,6 +274,19 @@ impl BondLaw for LinearJoint {
         p.rupture
     }
 
+    /// In traction (F₁ < 0) the fraction of the rupture criterion, in
+    /// compression that of the crushing criterion √(c² + 3F₂²) / F_c (0
+    /// without F_c).
+    fn rupture_load(p: &BondLawSpec, normal: f64, tangential: f64) -> f64 {
+        if normal < 0.0 {
+            p.rupture.load(-normal, tangential)
+        } else {
+            p.compressive_rupture.map_or(0.0, |f_c| {
+                RuptureSpec::Equivalent { yield_force: f_c }.load(normal, tangential)
+            })
+        }
+    }
+
     fn springs(p: &BondLawSpec) -> [Spring; 2] {
         [
             Spring::new(SpringKind::Normal, p.stiffness, p.damping),
@@ -436,6 +461,36 @@ mod tests {
     /// F_eq = √(F₁² + 3F₂²) of a joint force.
     fn f_eq(f: &JointForce) -> f64 {
         (f.normal * f.normal + 3.0 * f.tangential_magnitude.powi(2)).sqrt()
+    }
+
+    #[test]
+    fn the_rupture_load_is_one_on_the_criterion_that_breaks_the_joint() {
+        let p = crushable();
+        // a stretched joint on eq. 6: t = 0.6, F₂ = 0.8/√3: √(0.36 + 0.64) = F_y
+        let f2 = 0.8 / 3f64.sqrt();
+        assert!((LinearJoint::rupture_load(&p, -0.6, f2) - 1.0).abs() < 1e-12);
+        // a compressed one against F_c = 2: √(1.2² + 3 (0.8 × 2/√3)²) = 2
+        let load = LinearJoint::rupture_load(&p, 1.2, 2.0 * f2);
+        assert!((load - 1.0).abs() < 1e-12, "{load}");
+        // and the force law breaks it just past the load the ratio says
+        let at =
+            |s: f64| LinearJoint::force(&p, 0.0, &kin(0.012 * s, 2.0 * f2 / 40.0 * s, 0.0, 1.0));
+        assert!(!at(1.0 - 1e-9).crushed && at(1.0 + 1e-9).crushed);
+        // without F_c a compressed joint cannot break: 0, whatever its shear
+        let paper = BondLawSpec {
+            compressive_rupture: None,
+            ..p
+        };
+        assert_eq!(LinearJoint::rupture_load(&paper, 1.2, 10.0), 0.0);
+        // separate forces: the larger of the two fractions
+        let separate = BondLawSpec {
+            rupture: RuptureSpec::Separate {
+                normal: 2.0,
+                tangential: 0.5,
+            },
+            ..paper
+        };
+        assert_eq!(LinearJoint::rupture_load(&separate, -1.0, 0.4), 0.8);
     }
 
     #[test]

@@ -89,6 +89,13 @@ pub trait BondLaw: 'static {
     /// When a joint of this law breaks (its criterion is applied by [`Self::force`]).
     fn rupture(p: &Self::Params) -> RuptureSpec;
 
+    /// How near a joint of normal force F₁ (> 0 in compression) and
+    /// tangential force |F₂| is to its rupture criterion: the factor by which
+    /// both forces would have to grow for it to break (1 on the criterion; 0
+    /// when it cannot break under this sign of load). The virtual tests
+    /// scale their loading rate with it.
+    fn rupture_load(p: &Self::Params, normal: f64, tangential: f64) -> f64;
+
     /// The normal and the tangential spring, for the critical step.
     fn springs(p: &Self::Params) -> [Spring; 2];
 }
@@ -157,6 +164,18 @@ bond_laws! {
 }
 
 impl BondLaws {
+    /// [`BondLaw::rupture_load`] of a joint of law `law`.
+    pub fn rupture_load(&self, law: usize, normal: f64, tangential: f64) -> f64 {
+        struct Load(usize, f64, f64);
+        impl BondVisitor for Load {
+            type Output = f64;
+            fn visit<B: BondLaw>(self, laws: &[B::Params]) -> f64 {
+                B::rupture_load(&laws[self.0], self.1, self.2)
+            }
+        }
+        self.visit(Load(law, normal, tangential))
+    }
+
     /// The springs of every law, in law order.
     pub fn springs(&self) -> Vec<[Spring; 2]> {
         struct Springs;
