@@ -588,7 +588,8 @@ mod tests {
     #[test]
     fn a_laminate_gives_its_fibre_angle_and_other_blocks_none() {
         let doc = |t: &str| t.parse::<DocumentMut>().unwrap();
-        let two = "[[laminate]]\nsolid = \"a\"\nangle = 30\n[[laminate]]\nsolid = \"b\"\nangle = -22.5\n";
+        let two =
+            "[[laminate]]\nsolid = \"a\"\nangle = 30\n[[laminate]]\nsolid = \"b\"\nangle = -22.5\n";
         assert_eq!(laminate_angle(&doc(two), "a"), Some(30.0));
         assert_eq!(laminate_angle(&doc(two), "b"), Some(-22.5));
         assert_eq!(laminate_angle(&doc(two), "c"), None);
