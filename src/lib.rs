@@ -36,6 +36,7 @@ pub mod output;
 pub mod plot;
 pub mod probes;
 pub mod scene;
+pub mod stops;
 pub mod study;
 
 /// `error` followed by its sources, joined by ": " (what `grit: …` shows):

@@ -85,6 +85,22 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
             (t / m.time_step()).round() as u64
         );
     }
+    for (k, w) in scene.stop.when.iter().enumerate() {
+        let combine = match scene.stop.combine {
+            crate::stops::Combine::Any => "any",
+            crate::stops::Combine::All => "all",
+        };
+        println!(
+            "stop when    #{} {}{} (combined: {combine})",
+            k + 1,
+            w.kind,
+            if w.after > 0.0 {
+                format!(", from t = {:e}", w.after)
+            } else {
+                String::new()
+            }
+        );
+    }
     println!(
         "memory       {:.1} MiB (particle, pair and bond arrays)",
         m.memory_bytes() as f64 / (1 << 20) as f64

@@ -51,6 +51,8 @@ pub struct LoopState {
     pub last_written: u64,
     /// Each probe's state, by name (`probes::Probes::save`).
     pub probes: Vec<(String, Vec<u8>)>,
+    /// Each `[[stop.when]]` condition's state (`stops::Watch::save`).
+    pub stops: Vec<Vec<u8>>,
 }
 
 /// One checkpoint of a run.

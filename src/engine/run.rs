@@ -37,6 +37,7 @@ use crate::output::summary;
 use crate::output::trajectory::{Frame, TrajectoryHeader, TrajectoryWriter};
 use crate::probes::{Probes, View};
 use crate::scene::{self, Scene};
+use crate::stops::Watch;
 
 /// The scene of `grit run`: as given, else the one a checkpoint records.
 pub fn scene_of(scene: Option<&Path>, restart: Option<&Path>) -> Result<PathBuf, RunError> {
@@ -185,12 +186,16 @@ fn view<'a>(scene: &'a Scene, engine: &'a Engine, e: &'a Energies) -> View<'a> {
 fn resume(
     engine: &mut Engine,
     probes: &mut Probes,
+    watch: &mut Watch,
     c: Checkpoint,
     out: &Path,
     header: TrajectoryHeader,
 ) -> Result<(TrajectoryWriter, u64), RunError> {
     engine.restore(c.engine)?;
     probes.restore(&c.run.probes)?;
+    if !watch.restore(&c.run.stops) {
+        return Err(RunError::StopState);
+    }
     let writer = TrajectoryWriter::reopen(out, header, c.frames)?;
     Ok((writer, c.run.last_written))
 }
@@ -214,6 +219,8 @@ struct Run<'a> {
     scene: Scene,
     engine: Engine,
     probes: Probes,
+    /// The `[[stop.when]]` conditions.
+    watch: Watch,
     writer: TrajectoryWriter,
     files: Files,
     /// Storage index of each particle id, reused between frames.
@@ -241,8 +248,9 @@ impl<'a> Run<'a> {
             std::fs::create_dir_all(dir).map_err(io(dir))?;
         }
         let summary_file = SummaryFile::open(options.summary.as_deref())?;
+        let mut watch = Watch::new(&scene.stop.when, scene.stop.combine);
         let opened = match restart {
-            Some(c) => resume(&mut engine, &mut probes, c, &files.out, header),
+            Some(c) => resume(&mut engine, &mut probes, &mut watch, c, &files.out, header),
             None => TrajectoryWriter::create(&files.out, header)
                 .map(|w| (w, 0))
                 .map_err(RunError::from),
@@ -253,6 +261,7 @@ impl<'a> Run<'a> {
             scene,
             engine,
             probes,
+            watch,
             writer,
             files,
             order: Vec::new(),
@@ -289,6 +298,9 @@ impl<'a> Run<'a> {
             let steps = m.steps();
             let temperatures = self.engine.coupled().map(|c| c.temperatures());
             self.probes.sample(m, temperatures);
+            if let Some(r) = self.watch.check(self.engine.solver()) {
+                break r;
+            }
             if let Some(r) = self.continue_thermally()? {
                 break r;
             }
@@ -421,6 +433,7 @@ impl<'a> Run<'a> {
         let run = LoopState {
             last_written: self.last_written,
             probes: self.probes.save()?,
+            stops: self.watch.save(),
         };
         checkpoint::write(
             &path,

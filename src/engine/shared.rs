@@ -43,7 +43,7 @@ pub enum SharedError {
     #[error(transparent)]
     Output(#[from] OutputError),
     #[error(
-        "{}: --units shared stops by end_time or steps only: broken_bonds and detached need the in-process solver",
+        "{}: --units shared stops by end_time or steps only: broken_bonds, detached and [[stop.when]] need the in-process solver",
         path.display()
     )]
     StopCondition { path: PathBuf },
@@ -175,7 +175,10 @@ fn load(
     threads: usize,
 ) -> Result<(Scene, Plan, Loaded), SharedError> {
     let (scene, engine) = super::core::prepare(scene_path)?;
-    if scene.stop.broken_bonds.is_some() || scene.stop.detached.is_some() {
+    if scene.stop.broken_bonds.is_some()
+        || scene.stop.detached.is_some()
+        || !scene.stop.when.is_empty()
+    {
         return Err(SharedError::StopCondition {
             path: scene_path.to_path_buf(),
         });

@@ -61,6 +61,8 @@ mod parse_tests;
 #[cfg(test)]
 mod refusal_tests;
 #[cfg(test)]
+mod stop_when_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod thermal_tests;

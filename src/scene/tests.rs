@@ -288,7 +288,7 @@ fn every_key_is_documented() {
     use super::parse::keys;
     use super::parse::model::ModelTable;
     let doc = include_str!("../../docs/scenes.md");
-    let tables: [(&str, &[&str]); 22] = [
+    let tables: [(&str, &[&str]); 23] = [
         ("top", keys::<SceneFile>()),
         ("units", keys::<Units>()),
         ("domain", keys::<Domain>()),
@@ -296,6 +296,7 @@ fn every_key_is_documented() {
         ("neighbour", keys::<Neighbour>()),
         ("stop", keys::<Stop>()),
         ("detached", keys::<Detached>()),
+        ("stop.when", keys::<When>()),
         ("output", keys::<Output>()),
         ("material", MaterialKeys::all_keys()),
         ("interaction", InteractionKeys::all_keys()),

@@ -83,6 +83,10 @@ pub struct StopConditions {
     /// (solid index in `MechanicalSetup::solids`, count): stop once that many of
     /// the solid's particles have lost all their bonds.
     pub detached: Option<(usize, u64)>,
+    /// `[[stop.when]]`: conditions watched by `crate::stops::Watch`.
+    pub when: Vec<crate::stops::WhenSpec>,
+    /// How they combine.
+    pub combine: crate::stops::Combine,
 }
 
 /// What the run writes.

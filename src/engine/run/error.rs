@@ -35,6 +35,10 @@ pub enum RunError {
     NoScene,
     #[error("--restart and --checkpoint-every need --units inprocess (the default)")]
     SharedCheckpoint,
+    #[error(
+        "the checkpoint's [[stop.when]] states do not fit the scene's conditions (a scene changed since?)"
+    )]
+    StopState,
     #[error("--checkpoint-every must be at least 1 step")]
     ZeroCheckpointEvery,
     #[error("{}", path.display())]

@@ -96,6 +96,26 @@ pub(crate) struct Stop {
     pub steps: V<Int>,
     pub broken_bonds: V<Int>,
     pub detached: Option<Table<Detached>>,
+    pub combine: V<Str>,
+    #[serde(default)]
+    pub when: Tables<When>,
+}
+
+/// One `[[stop.when]]`: a condition of a kind of `crate::stops::KINDS`,
+/// with the keys that kind takes.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct When {
+    pub kind: V<Str>,
+    pub after: V<Num>,
+    pub below: V<Num>,
+    pub window: V<Num>,
+    pub group: V<Str>,
+    pub axis: V<Choice<Axis>>,
+    pub fraction: V<Num>,
+    pub solid: V<Str>,
+    pub count: V<Int>,
+    pub min_particles: V<Int>,
 }
 
 #[derive(Debug, Deserialize)]

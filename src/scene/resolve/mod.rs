@@ -13,6 +13,7 @@ mod materials;
 mod models;
 mod names;
 mod settings;
+mod stop_when;
 mod thermal;
 
 use grit_mechanical::setup::{GroupSpec, InteractionSpec, MaterialSpec, SolidSpec, TimeStep};
@@ -101,6 +102,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let (solid_plans, solid_secs) = bodies::solids(p)?;
     names.solids = solid_plans.iter().map(|s| s.name.clone()).collect();
     let laws = bodies::solid_laws(p, &solid_plans, &solid_secs, &names.materials())?;
+    (stop.when, stop.combine) = stop_when::when(p, &names, domain.two_d)?;
     if let Some((sec, solid, count)) = &detached {
         stop.detached = Some((
             names::resolve(sec, solid, "solid", &names.solids())?,

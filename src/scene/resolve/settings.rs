@@ -239,11 +239,23 @@ pub(crate) fn stop(p: &Parsed) -> Result<(StopConditions, Detached<'_>), SceneEr
         }
         _ => None,
     };
+    let when = !t.when.0.is_empty();
     if end_time.is_none() && steps.is_none() && broken_bonds.is_none() && detached.is_none() {
         return Err(sec.err_at(
             "end_time",
             sec.line(),
-            "no stop condition: give at least one of end_time, steps, broken_bonds, detached",
+            if when {
+                "[[stop.when]] needs end_time or steps beside it: the limit of a run whose conditions never hold"
+            } else {
+                "no stop condition: give at least one of end_time, steps, broken_bonds, detached"
+            },
+        ));
+    }
+    if when && end_time.is_none() && steps.is_none() {
+        return Err(sec.err_at(
+            "end_time",
+            sec.line(),
+            "[[stop.when]] needs end_time or steps beside it: the limit of a run whose conditions never hold",
         ));
     }
     let stop = StopConditions {
@@ -251,6 +263,7 @@ pub(crate) fn stop(p: &Parsed) -> Result<(StopConditions, Detached<'_>), SceneEr
         steps: steps.map(|l| l.v),
         broken_bonds: broken_bonds.map(|l| l.v),
         detached: None,
+        ..StopConditions::default()
     };
     Ok((stop, detached))
 }

@@ -1,0 +1,178 @@
+//! Stop conditions that watch the run (`[[stop.when]]`, docs/scenes.md):
+//! the kinetic energy settled, a group force fallen from its peak, a solid
+//! split into fragments.
+//!
+//! A condition is a type implementing [`StopCondition`], registered by
+//! keyword, with its scene keys, in [`KINDS`]: a new condition is one file and
+//! one line of that table. The scene reads a `[[stop.when]]` table into a
+//! [`WhenSpec`] (the keys its kind lists, checked and names resolved);
+//! [`Watch`] builds the conditions and asks them after every step (every
+//! communication step of a coupled run), combined by `[stop] combine`
+//! ("any" or "all"). Their state goes into checkpoints.
+
+mod force_drop;
+mod fragments;
+mod kinetic;
+
+use grit_mechanical::MechanicalSolver;
+
+/// A condition on the state of the run, asked after each step.
+pub trait StopCondition: Send {
+    /// Whether the condition holds after the step just taken.
+    fn holds(&mut self, m: &MechanicalSolver) -> bool;
+    /// What holds, for the run's stop reason.
+    fn reason(&self, m: &MechanicalSolver) -> String;
+    /// The state kept between steps, for a checkpoint.
+    fn save(&self) -> Vec<u8>;
+    /// Back to a saved state; false when the bytes are not one.
+    fn restore(&mut self, state: &[u8]) -> bool;
+}
+
+/// A key of a kind: its name and whether it must be given.
+#[derive(Debug, Clone, Copy)]
+pub struct Key {
+    pub name: &'static str,
+    pub required: bool,
+}
+
+const fn required(name: &'static str) -> Key {
+    Key {
+        name,
+        required: true,
+    }
+}
+
+const fn optional(name: &'static str) -> Key {
+    Key {
+        name,
+        required: false,
+    }
+}
+
+/// A registered kind of condition.
+pub struct Kind {
+    pub keyword: &'static str,
+    /// Its keys besides `kind` (and `after`, which every kind takes).
+    pub keys: &'static [Key],
+    pub build: fn(&WhenSpec) -> Box<dyn StopCondition>,
+}
+
+/// Every kind of condition, by keyword.
+pub const KINDS: &[Kind] = &[kinetic::KIND, force_drop::KIND, fragments::KIND];
+
+/// The kind of `keyword`.
+pub fn find(keyword: &str) -> Option<&'static Kind> {
+    KINDS.iter().find(|k| k.keyword == keyword)
+}
+
+/// The keywords, quoted, for a message.
+pub fn known() -> String {
+    KINDS
+        .iter()
+        .map(|k| format!("\"{}\"", k.keyword))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One `[[stop.when]]` as the scene resolved it: the values its kind takes
+/// (the others `None`), in the scene's units, names as indices.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct WhenSpec {
+    pub kind: &'static str,
+    /// Not asked before this time.
+    pub after: f64,
+    pub below: Option<f64>,
+    pub window: Option<f64>,
+    pub group: Option<usize>,
+    pub axis: Option<usize>,
+    pub fraction: Option<f64>,
+    pub solid: Option<usize>,
+    pub count: Option<u64>,
+    pub min_particles: Option<u64>,
+}
+
+/// How the conditions of `[[stop.when]]` combine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Combine {
+    /// The run stops when one holds.
+    #[default]
+    Any,
+    /// When all hold at once.
+    All,
+}
+
+/// The conditions of a run.
+pub struct Watch {
+    conditions: Vec<(f64, Box<dyn StopCondition>)>,
+    combine: Combine,
+}
+
+impl Watch {
+    pub fn new(specs: &[WhenSpec], combine: Combine) -> Self {
+        let conditions = specs
+            .iter()
+            .map(|s| {
+                let kind = find(s.kind).expect("a kind the scene checked");
+                (s.after, (kind.build)(s))
+            })
+            .collect();
+        Watch {
+            conditions,
+            combine,
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.conditions.is_empty()
+    }
+
+    /// Asks every condition (each keeps its state up to date, whether or not
+    /// the others hold); the reason when they stop the run.
+    pub fn check(&mut self, m: &MechanicalSolver) -> Option<String> {
+        if self.conditions.is_empty() {
+            return None;
+        }
+        let held: Vec<bool> = self
+            .conditions
+            .iter_mut()
+            .map(|(after, c)| m.time() >= *after && c.holds(m))
+            .collect();
+        let stop = match self.combine {
+            Combine::Any => held.iter().any(|&h| h),
+            Combine::All => held.iter().all(|&h| h),
+        };
+        stop.then(|| {
+            let reasons: Vec<String> = self
+                .conditions
+                .iter()
+                .zip(&held)
+                .filter(|(_, h)| **h)
+                .map(|((_, c), _)| c.reason(m))
+                .collect();
+            reasons.join(" and ")
+        })
+    }
+
+    pub fn save(&self) -> Vec<Vec<u8>> {
+        self.conditions.iter().map(|(_, c)| c.save()).collect()
+    }
+
+    /// Back to the states of [`Self::save`]; false when they do not fit.
+    pub fn restore(&mut self, states: &[Vec<u8>]) -> bool {
+        states.len() == self.conditions.len()
+            && self
+                .conditions
+                .iter_mut()
+                .zip(states)
+                .all(|((_, c), s)| c.restore(s))
+    }
+}
+
+/// postcard of a condition's state.
+fn encode<T: serde::Serialize>(state: &T) -> Vec<u8> {
+    postcard::to_allocvec(state).expect("a condition's state encodes")
+}
+
+fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Option<T> {
+    postcard::from_bytes(bytes).ok()
+}
