@@ -2,17 +2,36 @@
 //!
 //! A rigid group translates as one body (no rotation): a [`Driver`] sets its
 //! velocity at each half kick from the force the other particles exert on it.
-//! The work a driver does is booked so that the energy balance closes.
+//! The work a driver does is booked so that the energy balance closes. A
+//! [`Ramp`] multiplies the imposed velocity or force by f(t).
 
 use crate::Vec3;
+use crate::ramp::Ramp;
 use crate::setup::Motion;
 use std::fmt::Debug;
+
+/// The ramp's factor at a half kick: `now`, at the kick's time, and
+/// `drift`, at the middle of the drift that follows it (the first half kick
+/// of a step; at the second, the step's end, both are f(t)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RampAt {
+    pub now: f64,
+    pub drift: f64,
+}
+
+impl RampAt {
+    pub const NONE: RampAt = RampAt {
+        now: 1.0,
+        drift: 1.0,
+    };
+}
 
 /// Sets the velocity of a rigid group at a half kick of velocity Verlet.
 pub trait Driver: Send + Sync + Debug {
     /// `force` is the contact and bond force on the group, plus M g when
-    /// [`Driver::feels_gravity`]; `mass` the group's total mass.
-    fn kick(&self, velocity: &mut Vec3, force: &Vec3, mass: f64, half_dt: f64);
+    /// [`Driver::feels_gravity`]; `mass` the group's total mass; `ramp` the
+    /// factor of the imposed value.
+    fn kick(&self, velocity: &mut Vec3, force: &Vec3, mass: f64, half_dt: f64, ramp: RampAt);
     fn feels_gravity(&self) -> bool {
         false
     }
@@ -27,23 +46,26 @@ pub trait Driver: Send + Sync + Debug {
 pub struct Held;
 
 impl Driver for Held {
-    fn kick(&self, velocity: &mut Vec3, _: &Vec3, _: f64, _: f64) {
+    fn kick(&self, velocity: &mut Vec3, _: &Vec3, _: f64, _: f64, _: RampAt) {
         *velocity = Vec3::zeros();
     }
 }
 
-/// Constant imposed velocity.
+/// Imposed velocity v f(t), f taken at the middle of the drift: the
+/// displacement of a linear ramp is exact.
 #[derive(Debug, Clone, Copy)]
 pub struct ImposedVelocity(pub Vec3);
 
 impl Driver for ImposedVelocity {
-    fn kick(&self, velocity: &mut Vec3, _: &Vec3, _: f64, _: f64) {
-        *velocity = self.0;
+    fn kick(&self, velocity: &mut Vec3, _: &Vec3, _: f64, _: f64, ramp: RampAt) {
+        *velocity = self.0 * ramp.drift;
     }
 }
 
-/// Imposed force along one axis and free motion along it (normal load);
-/// the other velocity components are imposed. Feels gravity.
+/// Imposed force F f(t) along one axis and free motion along it (normal
+/// load), f at each half kick's time (velocity Verlet with a time-dependent
+/// force); the other velocity components are imposed (not ramped). Feels
+/// gravity.
 #[derive(Debug, Clone, Copy)]
 pub struct ImposedForce {
     pub axis: usize,
@@ -52,8 +74,9 @@ pub struct ImposedForce {
 }
 
 impl Driver for ImposedForce {
-    fn kick(&self, velocity: &mut Vec3, force: &Vec3, mass: f64, half_dt: f64) {
-        let along = velocity[self.axis] + (force[self.axis] + self.force) / mass * half_dt;
+    fn kick(&self, velocity: &mut Vec3, force: &Vec3, mass: f64, half_dt: f64, ramp: RampAt) {
+        let along =
+            velocity[self.axis] + (force[self.axis] + self.force * ramp.now) / mass * half_dt;
         *velocity = self.velocity;
         velocity[self.axis] = along;
     }
@@ -71,6 +94,8 @@ pub struct Group {
     pub name: String,
     /// None for free particles.
     pub driver: Option<Box<dyn Driver>>,
+    /// The factor of the driver's imposed value.
+    pub ramp: Ramp,
     /// Member indices in particle order.
     pub members: Vec<u32>,
     pub mass: f64,
@@ -85,7 +110,7 @@ pub struct Group {
 }
 
 impl Group {
-    pub fn new(name: String, motion: Motion) -> Group {
+    pub fn new(name: String, motion: Motion, ramp: Ramp) -> Group {
         let driver: Option<Box<dyn Driver>> = match motion {
             Motion::Free => None,
             Motion::Fixed => Some(Box::new(Held)),
@@ -103,6 +128,7 @@ impl Group {
         Group {
             name,
             driver,
+            ramp,
             members: Vec::new(),
             mass: 0.0,
             velocity: Vec3::zeros(),
@@ -116,16 +142,30 @@ impl Group {
         self.driver.is_some()
     }
 
-    /// Half kick of a rigid group: the driver sets the velocity; the impulse
-    /// it adds beyond what `force` gives is booked as driver work J·v̄.
-    pub fn kick(&mut self, gravity: &Vec3, half_dt: f64) {
+    /// Half kick of a rigid group at time `t` (`first`: the kick that
+    /// starts a step, before its drift): the driver sets the velocity; the
+    /// impulse it adds beyond what `force` gives is booked as driver work J·v̄.
+    pub fn kick(&mut self, gravity: &Vec3, half_dt: f64, t: f64, first: bool) {
         let Some(driver) = &self.driver else { return };
+        let ramp = if self.ramp.is_none() {
+            RampAt::NONE
+        } else {
+            let now = self.ramp.at(t);
+            RampAt {
+                now,
+                drift: if first {
+                    self.ramp.at(t + half_dt)
+                } else {
+                    now
+                },
+            }
+        };
         let mut load = self.force;
         if driver.feels_gravity() {
             load += gravity * self.mass;
         }
         let before = self.velocity;
-        driver.kick(&mut self.velocity, &load, self.mass, half_dt);
+        driver.kick(&mut self.velocity, &load, self.mass, half_dt, ramp);
         let impulse = (self.velocity - before) * self.mass - load * half_dt;
         self.driver_work += impulse.dot(&(0.5 * (before + self.velocity)));
     }
@@ -143,18 +183,30 @@ mod tests {
             velocity: Vec3::new(1.0, 0.0, 0.0),
         };
         let mut v = Vec3::zeros();
-        d.kick(&mut v, &Vec3::new(5.0, 5.0, 4.0), 2.0, 0.5);
+        d.kick(&mut v, &Vec3::new(5.0, 5.0, 4.0), 2.0, 0.5, RampAt::NONE);
         assert_eq!(v, Vec3::new(1.0, 0.0, -1.5));
+        // half the force at half the ramp
+        let mut v = Vec3::zeros();
+        let half = RampAt {
+            now: 0.5,
+            drift: 0.5,
+        };
+        d.kick(&mut v, &Vec3::new(5.0, 5.0, 4.0), 2.0, 0.5, half);
+        assert_eq!(v, Vec3::new(1.0, 0.0, -0.25));
     }
 
     #[test]
     fn imposed_velocity_driver_work_balances_the_load() {
-        let mut g = Group::new("tool".into(), Motion::Velocity(Vec3::new(2.0, 0.0, 0.0)));
+        let mut g = Group::new(
+            "tool".into(),
+            Motion::Velocity(Vec3::new(2.0, 0.0, 0.0)),
+            Ramp::default(),
+        );
         g.mass = 1.0;
         g.velocity = Vec3::new(2.0, 0.0, 0.0);
         g.force = Vec3::new(-3.0, 0.0, 0.0);
-        g.kick(&Vec3::zeros(), 0.5);
-        g.kick(&Vec3::zeros(), 0.5);
+        g.kick(&Vec3::zeros(), 0.5, 0.0, true);
+        g.kick(&Vec3::zeros(), 0.5, 0.5, false);
         // the driver pushes with +3 over a distance of 2 in one unit of time
         assert!((g.driver_work - 6.0).abs() < 1e-14);
     }

@@ -33,6 +33,7 @@ pub mod neighbour;
 pub mod orientation;
 pub mod parallel;
 pub mod particles;
+pub mod ramp;
 pub mod setup;
 pub mod softening;
 pub mod solver;

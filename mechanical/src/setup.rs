@@ -51,6 +51,9 @@ pub enum Motion {
 pub struct GroupSpec {
     pub name: String,
     pub motion: Motion,
+    /// f(t) multiplying an imposed velocity or force (none: 1).
+    #[serde(default)]
+    pub ramp: crate::ramp::Ramp,
 }
 
 /// A solid: the particles tagged with it are bonded to each neighbour of the
@@ -184,6 +187,7 @@ pub(crate) fn spaced_spheres(n: usize) -> MechanicalSetup {
         groups: vec![GroupSpec {
             name: "free".into(),
             motion: Motion::Free,
+            ramp: Default::default(),
         }],
         solids: vec![],
         particles: (0..n).map(particle).collect(),

@@ -250,10 +250,12 @@ fn dragged(friction: f64, overlap: f64, speed: f64) -> MechanicalSetup {
     s.groups.push(GroupSpec {
         name: "base".into(),
         motion: Motion::Fixed,
+        ramp: Default::default(),
     });
     s.groups.push(GroupSpec {
         name: "slider".into(),
         motion: Motion::Velocity(Vec3::new(speed, 0.0, 0.0)),
+        ramp: Default::default(),
     });
     s.skin = 0.1 * R;
     s

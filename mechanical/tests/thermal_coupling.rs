@@ -1128,6 +1128,7 @@ fn a_rigid_group_of_a_solid_conducts_through_rigid_links() {
         s.groups.push(GroupSpec {
             name: "tool".into(),
             motion: Motion::Velocity(Vec3::new(1.0, 0.0, 0.0)),
+            ramp: Default::default(),
         });
         s.particles.iter_mut().for_each(|p| p.group = 1);
         let mut rigid = MechanicalSolver::new(&s).unwrap();

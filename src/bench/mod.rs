@@ -168,10 +168,12 @@ pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
             GroupSpec {
                 name: "free".into(),
                 motion: Motion::Free,
+                ramp: Default::default(),
             },
             GroupSpec {
                 name: "base".into(),
                 motion: Motion::Fixed,
+                ramp: Default::default(),
             },
         ],
         solids: vec![],

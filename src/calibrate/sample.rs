@@ -336,14 +336,17 @@ fn assemble(
             GroupSpec {
                 name: "free".into(),
                 motion: Motion::Free,
+                ramp: Default::default(),
             },
             GroupSpec {
                 name: "lower_grip".into(),
                 motion: Motion::Fixed,
+                ramp: Default::default(),
             },
             GroupSpec {
                 name: "upper_grip".into(),
                 motion: Motion::Fixed,
+                ramp: Default::default(),
             },
         ],
         solids: vec![solid],

@@ -194,11 +194,15 @@ fn groups(setup: &MechanicalSetup) -> Vec<Group> {
     let mut groups: Vec<Group> = setup
         .groups
         .iter()
-        .map(|g| Group::new(g.name.clone(), g.motion))
+        .map(|g| Group::new(g.name.clone(), g.motion, g.ramp.clone()))
         .collect();
     for (g, spec) in groups.iter_mut().zip(&setup.groups) {
         if let Motion::Velocity(v) = spec.motion {
-            g.velocity = v;
+            g.velocity = if spec.ramp.is_none() {
+                v
+            } else {
+                v * spec.ramp.at(0.0)
+            };
         }
         if let Motion::Force { velocity, axis, .. } = spec.motion {
             g.velocity = velocity;
@@ -352,7 +356,8 @@ pub(super) fn impact_speed(setup: &MechanicalSetup) -> ImpactSpeed {
     };
     for g in &setup.groups {
         match g.motion {
-            Motion::Velocity(v) | Motion::Force { velocity: v, .. } => push(v.norm()),
+            Motion::Velocity(v) => push(v.norm() * g.ramp.peak()),
+            Motion::Force { velocity: v, .. } => push(v.norm()),
             Motion::Free | Motion::Fixed => {}
         }
     }

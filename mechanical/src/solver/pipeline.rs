@@ -137,17 +137,18 @@ impl MechanicalSolver {
         }
     }
 
-    /// Half kick of the rigid groups through their drivers.
-    fn kick_groups(&mut self) {
+    /// Half kick of the rigid groups through their drivers, at the start of
+    /// a step (`first`) or at its end.
+    fn kick_groups(&mut self, first: bool) {
         for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
-            g.kick(&self.gravity, 0.5 * self.dt);
+            g.kick(&self.gravity, 0.5 * self.dt, self.time, first);
             impose_group_velocity(&mut self.particles, g);
         }
     }
 
     /// Advances one step of Δt.
     pub fn step(&mut self) {
-        self.kick_groups();
+        self.kick_groups(true);
         let (reference, limit2) = match &self.thermal {
             None => self.neighbours.rebuild_check(),
             Some(t) => self.neighbours.rebuild_check_grown(t.growth),
@@ -185,7 +186,7 @@ impl MechanicalSolver {
             t.pending_any = false;
         }
         kick_free(&mut self.particles, &self.gravity, 0.5 * self.dt);
-        self.kick_groups();
+        self.kick_groups(false);
     }
 
     pub fn time(&self) -> f64 {

@@ -98,6 +98,7 @@ fn kinetic_damping_relaxes_a_pulled_joint_to_its_static_elongation() {
     s.groups.push(GroupSpec {
         name: "held".into(),
         motion: Motion::Fixed,
+        ramp: Default::default(),
     });
     s.groups.push(GroupSpec {
         name: "pulled".into(),
@@ -106,6 +107,7 @@ fn kinetic_damping_relaxes_a_pulled_joint_to_its_static_elongation() {
             force: 1.0,
             velocity: Vec3::zeros(),
         },
+        ramp: Default::default(),
     });
     for (k, p) in s.particles.iter_mut().enumerate() {
         p.group = k + 1;

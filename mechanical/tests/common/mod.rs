@@ -51,6 +51,7 @@ pub fn setup(
         groups: vec![GroupSpec {
             name: "free".into(),
             motion: Motion::Free,
+            ramp: Default::default(),
         }],
         solids: vec![],
         particles,
@@ -69,6 +70,7 @@ pub fn group(name: &str, motion: Motion) -> GroupSpec {
     GroupSpec {
         name: name.into(),
         motion,
+        ramp: Default::default(),
     }
 }
 

@@ -209,6 +209,9 @@ pub(crate) struct Group {
     pub velocity: V<Triple>,
     pub axis: V<Choice<Axis>>,
     pub force: V<Num>,
+    pub ramp_time: V<Num>,
+    pub ramp_times: V<List<Num>>,
+    pub ramp_factors: V<List<Num>>,
 }
 
 /// A `[[solid]]`: its own keys, and its bond law's.

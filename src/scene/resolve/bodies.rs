@@ -6,6 +6,7 @@
 use grit_mechanical::Vec3;
 use grit_mechanical::joint_laws::PairLawSpec;
 use grit_mechanical::models::bond::{BOND_LAWS, DEFAULT_BOND_LAW};
+use grit_mechanical::ramp::Ramp;
 use grit_mechanical::setup::{BondSpec, GroupSpec, Motion};
 
 use super::materials::non_negative;
@@ -31,6 +32,7 @@ pub(crate) fn groups(p: &Parsed) -> Result<(Vec<GroupSpec>, Vec<Section<'_>>), S
     let mut specs = vec![GroupSpec {
         name: "free".into(),
         motion: Motion::Free,
+        ramp: Default::default(),
     }];
     let mut names = Vec::with_capacity(secs.len());
     for (sec, g) in secs.iter().zip(&p.file.group.0) {
@@ -42,14 +44,105 @@ pub(crate) fn groups(p: &Parsed) -> Result<(Vec<GroupSpec>, Vec<Section<'_>>), S
             ));
         }
         let motion = group_motion(sec, g)?;
+        let ramp = group_ramp(sec, g, &motion)?;
         specs.push(GroupSpec {
             name: n.v.clone(),
             motion,
+            ramp,
         });
         names.push(n);
     }
     unique("group", &secs.iter().zip(&names).collect::<Vec<_>>())?;
     Ok((specs, secs))
+}
+
+/// `ramp_time` (f from 0 to 1 over it) or `ramp_times` with
+/// `ramp_factors` (f through the points, times increasing), on a group whose
+/// motion imposes a velocity or a force.
+fn group_ramp(
+    sec: &Section,
+    g: &crate::scene::parse::file::Group,
+    motion: &Motion,
+) -> Result<Ramp, SceneError> {
+    let time = sec.get(field!(g, ramp_time));
+    let times = sec.list(field!(g, ramp_times));
+    let factors = sec.list(field!(g, ramp_factors));
+    let given = [
+        ("ramp_time", time.as_ref().map(|l| l.line)),
+        ("ramp_times", times.as_ref().map(|l| l.line)),
+        ("ramp_factors", factors.as_ref().map(|l| l.line)),
+    ];
+    let Some((first, line)) = given.iter().find_map(|&(k, l)| l.map(|l| (k, l))) else {
+        return Ok(Ramp::default());
+    };
+    if matches!(motion, Motion::Free | Motion::Fixed) {
+        return Err(sec.err_at(
+            &sec.full_key(first),
+            line,
+            "ramps an imposed velocity or force: only with motion = \"velocity\" or \"force\"",
+        ));
+    }
+    match (time, times, factors) {
+        (Some(t), None, None) => {
+            sec.check(&t, t.v > 0.0 && t.v.is_finite(), "must be > 0 and finite")?;
+            Ok(Ramp::linear(t.v))
+        }
+        (Some(_), Some(l), _) | (Some(_), None, Some(l)) => Err(sec.err_at(
+            &l.key,
+            l.line,
+            "ramp_time and a ramp table (ramp_times, ramp_factors) are both given: give one",
+        )),
+        (None, Some(times), Some(factors)) => {
+            if times.v.len() != factors.v.len() || times.v.len() < 2 {
+                return Err(sec.err_at(
+                    &factors.key,
+                    factors.line,
+                    format!(
+                        "needs as many factors as ramp_times, at least two: {} times, {} factors",
+                        times.v.len(),
+                        factors.v.len()
+                    ),
+                ));
+            }
+            for i in 0..times.v.len() {
+                let (t, f) = (times.v[i], factors.v[i]);
+                if !(t.is_finite() && t >= 0.0) {
+                    let at = times.elem(i);
+                    return Err(sec.err_at(
+                        &at.key,
+                        at.line,
+                        format!("must be ≥ 0 and finite, got {}", num(t)),
+                    ));
+                }
+                if !f.is_finite() {
+                    let at = factors.elem(i);
+                    return Err(sec.err_at(
+                        &at.key,
+                        at.line,
+                        format!("must be finite, got {}", num(f)),
+                    ));
+                }
+                if i > 0 && t <= times.v[i - 1] {
+                    let at = times.elem(i);
+                    return Err(sec.err_at(
+                        &at.key,
+                        at.line,
+                        format!(
+                            "the times must increase: {} after {}",
+                            num(t),
+                            num(times.v[i - 1])
+                        ),
+                    ));
+                }
+            }
+            Ok(Ramp {
+                points: times.v.into_iter().zip(factors.v).collect(),
+            })
+        }
+        (None, Some(_), None) => Err(sec.missing("ramp_factors")),
+        (None, None, Some(_)) => Err(sec.missing("ramp_times")),
+        (None, None, None) => Ok(Ramp::default()),
+    }
 }
 
 /// `motion` and the keys it takes: `velocity` (velocity, force), `axis` and
