@@ -27,11 +27,16 @@ pub struct Dissipation {
     pub bond_damping: f64,
     /// Elastic energy released by broken joints.
     pub rupture: f64,
+    /// Background viscous damping (`MechanicalSetup::background_damping`):
+    /// numerical, not a mechanism of the material, so not handed to the
+    /// thermal unit.
+    #[serde(default)]
+    pub background: f64,
 }
 
 impl Dissipation {
     pub fn total(&self) -> f64 {
-        self.contact_damping + self.friction + self.bond_damping + self.rupture
+        self.contact_damping + self.friction + self.bond_damping + self.rupture + self.background
     }
 }
 

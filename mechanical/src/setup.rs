@@ -131,6 +131,11 @@ pub struct MechanicalSetup {
     /// (Hertz); None: the set-up foresees it (see `docs/mechanics.md`).
     #[serde(default)]
     pub impact_speed: Option<f64>,
+    /// Background viscous damping rate c (1/time), mass-proportional: each
+    /// step ends with the free particles' v and ω × e^{−c Δt}, the energy
+    /// taken booked as `Dissipation::background`. 0: none.
+    #[serde(default)]
+    pub background_damping: f64,
 }
 
 /// What temperatures do to the mechanics (docs/coupling.md "Mechanical unit"),
@@ -195,5 +200,6 @@ pub(crate) fn spaced_spheres(n: usize) -> MechanicalSetup {
         skin: 0.1,
         thermal: None,
         impact_speed: None,
+        background_damping: 0.0,
     }
 }

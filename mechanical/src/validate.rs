@@ -101,6 +101,12 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
         }
     }
     positive("neighbour.skin".into(), setup.skin)?;
+    if !(setup.background_damping.is_finite() && setup.background_damping >= 0.0) {
+        return Err(SetupError::invalid(
+            "background_damping",
+            format!("must be ≥ 0 and finite, got {}", setup.background_damping),
+        ));
+    }
     if let Some(v) = setup.impact_speed {
         positive("time.impact_speed".into(), v)?;
     }

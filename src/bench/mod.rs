@@ -194,6 +194,7 @@ pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
         skin: 0.3,
         thermal: None,
         impact_speed: None,
+        background_damping: 0.0,
     }
 }
 

@@ -147,18 +147,22 @@ impl Probe for Ledger {
                 })
             })
             .collect();
+        let mut dissipated = json!({
+            "contact_damping": e.dissipated.contact_damping,
+            "friction": e.dissipated.friction,
+            "bond_damping": e.dissipated.bond_damping,
+            "rupture": e.dissipated.rupture,
+            "total": e.dissipated.total(),
+        });
+        if m.background_damping() > 0.0 {
+            dissipated["background_damping"] = json!(e.dissipated.background);
+        }
         summary["energies"] = json!({
             "kinetic": e.kinetic,
             "rotational": e.rotational,
             "elastic": e.elastic,
             "gravitational": e.gravitational,
-            "dissipated": {
-                "contact_damping": e.dissipated.contact_damping,
-                "friction": e.dissipated.friction,
-                "bond_damping": e.dissipated.bond_damping,
-                "rupture": e.dissipated.rupture,
-                "total": e.dissipated.total(),
-            },
+            "dissipated": dissipated,
             "driver_work": e.driver_work,
             "balance": e.balance(),
         });

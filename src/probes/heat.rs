@@ -42,7 +42,7 @@ impl Probe for Heat {
             spec(
                 "coupled_energy_balance",
                 &u.energy,
-                "kinetic + rotational + elastic + gravitational - driver work + heat stored + heat in transit + heat absorbed by imposed groups - imposed flux heat",
+                "kinetic + rotational + elastic + gravitational - driver work + heat stored + heat in transit + heat absorbed by imposed groups - imposed flux heat + background damping (lost)",
                 1,
             ),
         ];

@@ -296,6 +296,7 @@ fn setup(r: &Resolved, particles: Vec<ParticleSpec>) -> MechanicalSetup {
         particles,
         time_step: r.time_step,
         impact_speed: r.impact_speed,
+        background_damping: r.background_damping,
         skin: r.skin_fraction * mean_radius,
         thermal: r
             .thermal

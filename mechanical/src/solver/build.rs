@@ -66,6 +66,7 @@ impl MechanicalSolver {
             energies: Vec::new(),
             scratch: Vec::new(),
             scratch_vec: Vec::new(),
+            background_damping: setup.background_damping,
             thermal: setup.thermal.as_ref().map(|spec| {
                 let radii: Vec<f64> = setup.particles.iter().map(|s| s.radius).collect();
                 Box::new(ThermalState {

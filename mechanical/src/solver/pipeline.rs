@@ -16,6 +16,7 @@ use crate::models::contact::{
 use crate::neighbour::{ModelRule, NeighbourList, PairState};
 use crate::parallel;
 use crate::particles::ParticleSet;
+use rayon::prelude::*;
 
 /// Discrete element solver of one scene.
 #[derive(Debug)]
@@ -43,6 +44,8 @@ pub struct MechanicalSolver {
     pub(super) shifts: [Vec3; 27],
     pub(super) scratch: Vec<f64>,
     pub(super) scratch_vec: Vec<Vec3>,
+    /// Background viscous damping rate (1/time; 0: none).
+    pub(super) background_damping: f64,
     pub(super) thermal: Option<Box<ThermalState>>,
     pub(super) pair_order: PairOrder,
 }
@@ -187,6 +190,43 @@ impl MechanicalSolver {
         }
         kick_free(&mut self.particles, &self.gravity, 0.5 * self.dt);
         self.kick_groups(false);
+        if self.background_damping > 0.0 {
+            self.damp_background();
+        }
+    }
+
+    /// The free particles' v and ω × f = e^{−c Δt}: the kinetic energy they
+    /// lose, (1 − f²) Σ (½ m v² + ½ I ω²), is booked as background damping.
+    /// Cost O(N), one parallel pass to sum and one to scale.
+    fn damp_background(&mut self) {
+        let f = (-self.background_damping * self.dt).exp();
+        let p = &self.particles;
+        let kinetic = parallel::sum(p.len(), &mut self.scratch, |i| {
+            if p.free[i] {
+                let w = p.angular_velocity[i];
+                0.5 * p.mass[i] * p.velocity[i].norm_squared()
+                    + 0.5 * w.norm_squared() / p.inv_inertia[i]
+            } else {
+                0.0
+            }
+        });
+        self.dissipated.background += (1.0 - f * f) * kinetic;
+        let ParticleSet {
+            velocity,
+            angular_velocity,
+            free,
+            ..
+        } = &mut self.particles;
+        velocity
+            .par_iter_mut()
+            .zip(angular_velocity.par_iter_mut())
+            .zip(free.par_iter())
+            .for_each(|((v, w), free)| {
+                if *free {
+                    *v *= f;
+                    *w *= f;
+                }
+            });
     }
 
     pub fn time(&self) -> f64 {
@@ -234,6 +274,11 @@ impl MechanicalSolver {
         let (f, m) = (&self.particles.force, &group.members);
         let mut scratch = Vec::new();
         parallel::sum_vec(m.len(), &mut scratch, |k| f[m[k] as usize])
+    }
+
+    /// The background damping rate c (1/time; 0: none).
+    pub fn background_damping(&self) -> f64 {
+        self.background_damping
     }
 
     pub fn broken_bonds(&self) -> u64 {

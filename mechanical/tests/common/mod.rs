@@ -59,6 +59,7 @@ pub fn setup(
         skin: 0.1 * particles_mean_radius(),
         thermal: None,
         impact_speed: None,
+        background_damping: 0.0,
     }
 }
 

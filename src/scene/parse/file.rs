@@ -81,6 +81,7 @@ pub(crate) struct Time {
     pub step_fraction: V<Num>,
     pub step: V<Num>,
     pub impact_speed: V<Num>,
+    pub background_damping: V<Num>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -43,6 +43,8 @@ pub(crate) struct Resolved<'p> {
     pub time_step: TimeStep,
     /// `[time] impact_speed`: the speed the critical step of a Hertz contact is taken at.
     pub impact_speed: Option<f64>,
+    /// `[time] background_damping` (1/time; 0: none).
+    pub background_damping: f64,
     /// Verlet skin, × the mean radius.
     pub skin_fraction: f64,
     pub stop: StopConditions,
@@ -85,7 +87,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let title = settings::title(p, file_name);
     let domain = settings::domain(p)?;
     let units = settings::units(p, domain.two_d)?;
-    let (time_step, impact_speed) = settings::time_step(p)?;
+    let (time_step, impact_speed, background_damping) = settings::time_step(p)?;
     let skin_fraction = settings::skin_fraction(p)?;
     let (mut stop, detached) = settings::stop(p)?;
     let mut output = settings::output(p, file_name)?;
@@ -186,6 +188,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         domain,
         time_step,
         impact_speed,
+        background_damping,
         skin_fraction,
         stop,
         output,

@@ -152,7 +152,8 @@ pub(crate) fn domain(p: &Parsed) -> Result<DomainPlan, SceneError> {
 }
 
 /// `[time]`: the step, and the impact speed (> 0) of the critical step, if given.
-pub(crate) fn time_step(p: &Parsed) -> Result<(TimeStep, Option<f64>), SceneError> {
+/// `[time]`: the step, `impact_speed` and `background_damping` (0 when not given).
+pub(crate) fn time_step(p: &Parsed) -> Result<(TimeStep, Option<f64>, f64), SceneError> {
     let (Some(time), Some(t)) = (Section::at(&p.cx, &p.index, "time"), &p.file.time) else {
         return Err(missing_section(p, "time", "step_fraction or step"));
     };
@@ -160,6 +161,14 @@ pub(crate) fn time_step(p: &Parsed) -> Result<(TimeStep, Option<f64>), SceneErro
     let impact_speed = time.get(field!(t, impact_speed));
     if let Some(v) = &impact_speed {
         time.check(v, v.v > 0.0, "must be > 0")?;
+    }
+    let background = time.get(field!(t, background_damping));
+    if let Some(c) = &background {
+        time.check(
+            c,
+            c.v >= 0.0 && c.v.is_finite(),
+            "must be ≥ 0 and finite (1/time)",
+        )?;
     }
     let step = match (
         time.get(field!(t, step_fraction)),
@@ -182,7 +191,11 @@ pub(crate) fn time_step(p: &Parsed) -> Result<(TimeStep, Option<f64>), SceneErro
             Ok(TimeStep::Absolute(s.v))
         }
     }?;
-    Ok((step, impact_speed.map(|v| v.v)))
+    Ok((
+        step,
+        impact_speed.map(|v| v.v),
+        background.map_or(0.0, |c| c.v),
+    ))
 }
 
 /// The Verlet skin as a fraction of the mean radius.
