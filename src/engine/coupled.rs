@@ -363,9 +363,9 @@ impl Coupled {
     }
 
     /// Kinetic + rotational + elastic + gravitational − driver work + heat
-    /// stored + heat in transit + heat absorbed by imposed groups − flux heat
-    /// + background damping (lost, not heat): constant up to the integration
-    /// error of the mechanics.
+    /// stored + heat in transit + heat absorbed by imposed groups − flux heat,
+    /// plus the background damping (lost, not heat): constant up to the
+    /// integration error of the mechanics.
     pub fn energy_balance(&self, e: &grit_mechanical::energy::Energies) -> f64 {
         e.kinetic + e.rotational + e.elastic + e.gravitational - e.driver_work
             + self.thermal_energy()
