@@ -52,4 +52,6 @@ pub enum RestoreError {
     Groups,
     #[error("the state's thermal coupling does not fit this scene")]
     Thermal,
+    #[error("the state's loads do not fit this scene")]
+    Loads,
 }

@@ -136,6 +136,20 @@ pub struct MechanicalSetup {
     /// taken booked as `Dissipation::background`. 0: none.
     #[serde(default)]
     pub background_damping: f64,
+    /// External forces on groups of free particles.
+    #[serde(default)]
+    pub loads: Vec<LoadSpec>,
+}
+
+/// An external force F f(t) on a group of free particles, shared equally by
+/// its members (a point force: a group of one particle). Its work is booked
+/// with the drivers'.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LoadSpec {
+    pub group: usize,
+    pub force: Vec3,
+    #[serde(default)]
+    pub ramp: crate::ramp::Ramp,
 }
 
 /// What temperatures do to the mechanics (docs/coupling.md "Mechanical unit"),
@@ -201,5 +215,6 @@ pub(crate) fn spaced_spheres(n: usize) -> MechanicalSetup {
         thermal: None,
         impact_speed: None,
         background_damping: 0.0,
+        loads: Vec::new(),
     }
 }

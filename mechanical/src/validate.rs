@@ -107,6 +107,33 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
             format!("must be ≥ 0 and finite, got {}", setup.background_damping),
         ));
     }
+    for (k, l) in setup.loads.iter().enumerate() {
+        let key = format!("load[{k}]");
+        match setup.groups.get(l.group) {
+            None => {
+                return Err(SetupError::invalid(
+                    format!("{key}.group"),
+                    format!("group {} does not exist", l.group),
+                ));
+            }
+            Some(g) if g.motion != crate::setup::Motion::Free => {
+                return Err(SetupError::invalid(
+                    format!("{key}.group"),
+                    format!(
+                        "group '{}' is rigid: a load acts on free particles (give a rigid group motion = \"force\")",
+                        g.name
+                    ),
+                ));
+            }
+            Some(_) => {}
+        }
+        if !l.force.iter().all(|f| f.is_finite()) {
+            return Err(SetupError::invalid(
+                format!("{key}.force"),
+                "must be finite",
+            ));
+        }
+    }
     if let Some(v) = setup.impact_speed {
         positive("time.impact_speed".into(), v)?;
     }

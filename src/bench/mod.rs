@@ -195,6 +195,7 @@ pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
         thermal: None,
         impact_speed: None,
         background_damping: 0.0,
+        loads: Vec::new(),
     }
 }
 

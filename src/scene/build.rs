@@ -297,6 +297,7 @@ fn setup(r: &Resolved, particles: Vec<ParticleSpec>) -> MechanicalSetup {
         time_step: r.time_step,
         impact_speed: r.impact_speed,
         background_damping: r.background_damping,
+        loads: r.loads.clone(),
         skin: r.skin_fraction * mean_radius,
         thermal: r
             .thermal

@@ -288,7 +288,7 @@ fn every_key_is_documented() {
     use super::parse::keys;
     use super::parse::model::ModelTable;
     let doc = include_str!("../../docs/scenes.md");
-    let tables: [(&str, &[&str]); 23] = [
+    let tables: [(&str, &[&str]); 24] = [
         ("top", keys::<SceneFile>()),
         ("units", keys::<Units>()),
         ("domain", keys::<Domain>()),
@@ -301,6 +301,7 @@ fn every_key_is_documented() {
         ("material", MaterialKeys::all_keys()),
         ("interaction", InteractionKeys::all_keys()),
         ("group", keys::<Group>()),
+        ("load", keys::<Load>()),
         ("solid", SolidKeys::all_keys()),
         ("solid.law", SolidLawKeys::all_keys()),
         ("lattice", keys::<Lattice>()),

@@ -67,6 +67,9 @@ impl MechanicalSolver {
             scratch: Vec::new(),
             scratch_vec: Vec::new(),
             background_damping: setup.background_damping,
+            loads: setup.loads.clone(),
+            load_share: vec![Vec3::zeros(); setup.loads.len()],
+            load_work: 0.0,
             thermal: setup.thermal.as_ref().map(|spec| {
                 let radii: Vec<f64> = setup.particles.iter().map(|s| s.radius).collect();
                 Box::new(ThermalState {

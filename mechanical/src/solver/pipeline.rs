@@ -16,6 +16,7 @@ use crate::models::contact::{
 use crate::neighbour::{ModelRule, NeighbourList, PairState};
 use crate::parallel;
 use crate::particles::ParticleSet;
+use crate::setup::LoadSpec;
 use rayon::prelude::*;
 
 /// Discrete element solver of one scene.
@@ -46,6 +47,12 @@ pub struct MechanicalSolver {
     pub(super) scratch_vec: Vec<Vec3>,
     /// Background viscous damping rate (1/time; 0: none).
     pub(super) background_damping: f64,
+    /// External loads, and the force on each member of each at the last
+    /// force computation.
+    pub(super) loads: Vec<LoadSpec>,
+    pub(super) load_share: Vec<Vec3>,
+    /// The loads' work since the start (booked with the drivers').
+    pub(super) load_work: f64,
     pub(super) thermal: Option<Box<ThermalState>>,
     pub(super) pair_order: PairOrder,
 }
@@ -115,6 +122,9 @@ impl MechanicalSolver {
             b.compute(&self.particles, &self.shifts, self.dt);
         }
         gather(&mut self.particles, &self.neighbours, self.bonds.as_mut());
+        if !self.loads.is_empty() {
+            self.apply_loads();
+        }
         for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
             g.force = g
                 .members
@@ -163,6 +173,9 @@ impl MechanicalSolver {
             reference,
             limit2,
         );
+        if !self.loads.is_empty() {
+            self.book_load_work();
+        }
         self.particles
             .orientation
             .advance(&self.particles.angular_velocity, self.dt);
@@ -189,9 +202,38 @@ impl MechanicalSolver {
             t.pending_any = false;
         }
         kick_free(&mut self.particles, &self.gravity, 0.5 * self.dt);
+        if !self.loads.is_empty() {
+            self.book_load_work();
+        }
         self.kick_groups(false);
         if self.background_damping > 0.0 {
             self.damp_background();
+        }
+    }
+
+    /// Each load's F f(t) / n on each of its group's n members, at the time
+    /// of this force computation.
+    fn apply_loads(&mut self) {
+        for (l, share) in self.loads.iter().zip(&mut self.load_share) {
+            let members = &self.groups[l.group].members;
+            *share = l.force * (l.ramp.at(self.time) / members.len().max(1) as f64);
+            for &m in members {
+                self.particles.force[m as usize] += *share;
+            }
+        }
+    }
+
+    /// The work of the loads over the half kick just taken, J·v̄ per member
+    /// (as a driver's): J = f Δt/2 and v̄ the mean velocity over the kick,
+    /// v − (F/m + g) Δt/4 with F the member's whole force.
+    fn book_load_work(&mut self) {
+        let (p, h) = (&self.particles, 0.5 * self.dt);
+        for (l, share) in self.loads.iter().zip(&self.load_share) {
+            for &m in &self.groups[l.group].members {
+                let i = m as usize;
+                let mean = p.velocity[i] - (p.force[i] * p.inv_mass[i] + self.gravity) * (0.5 * h);
+                self.load_work += (share * h).dot(&mean);
+            }
         }
     }
 
@@ -372,7 +414,7 @@ impl MechanicalSolver {
             elastic,
             gravitational,
             dissipated: self.dissipated,
-            driver_work: self.groups.iter().map(|g| g.driver_work).sum(),
+            driver_work: self.groups.iter().map(|g| g.driver_work).sum::<f64>() + self.load_work,
         }
     }
 

@@ -55,6 +55,11 @@ pub struct MechanicalState {
     pub(super) dissipated: Dissipation,
     pub(super) energies: Vec<ChunkEnergies>,
     pub(super) thermal: Option<ThermalDynamic>,
+    /// The loads' work and last shares.
+    #[serde(default)]
+    pub(super) load_work: f64,
+    #[serde(default)]
+    pub(super) load_share: Vec<Vec3>,
 }
 
 impl MechanicalSolver {
@@ -89,6 +94,8 @@ impl MechanicalSolver {
                 pending: t.pending.clone(),
                 pending_any: t.pending_any,
             }),
+            load_work: self.load_work,
+            load_share: self.load_share.clone(),
         }
     }
 
@@ -210,7 +217,14 @@ impl MechanicalSolver {
             dissipated,
             energies,
             thermal,
+            load_work,
+            load_share,
         } = state;
+        if load_share.len() != self.loads.len() {
+            return Err(RestoreError::Loads);
+        }
+        self.load_work = load_work;
+        self.load_share = load_share;
         self.particles = particles;
         self.neighbours = neighbours;
         self.bonds = bonds;

@@ -60,6 +60,7 @@ pub fn setup(
         thermal: None,
         impact_speed: None,
         background_damping: 0.0,
+        loads: Vec::new(),
     }
 }
 

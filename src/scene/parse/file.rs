@@ -34,6 +34,8 @@ pub(crate) struct SceneFile {
     #[serde(default)]
     pub group: Tables<Group>,
     #[serde(default)]
+    pub load: Tables<Load>,
+    #[serde(default)]
     pub solid: Tables<Solid>,
     #[serde(default)]
     pub particles: Tables<Particles>,
@@ -210,6 +212,17 @@ pub(crate) struct Group {
     pub velocity: V<Triple>,
     pub axis: V<Choice<Axis>>,
     pub force: V<Num>,
+    pub ramp_time: V<Num>,
+    pub ramp_times: V<List<Num>>,
+    pub ramp_factors: V<List<Num>>,
+}
+
+/// A `[[load]]`: an external force on a group of free particles.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Load {
+    pub group: V<Str>,
+    pub force: V<Triple>,
     pub ramp_time: V<Num>,
     pub ramp_times: V<List<Num>>,
     pub ramp_factors: V<List<Num>>,

@@ -7,7 +7,7 @@ use grit_mechanical::Vec3;
 use grit_mechanical::joint_laws::PairLawSpec;
 use grit_mechanical::models::bond::{BOND_LAWS, DEFAULT_BOND_LAW};
 use grit_mechanical::ramp::Ramp;
-use grit_mechanical::setup::{BondSpec, GroupSpec, Motion};
+use grit_mechanical::setup::{BondSpec, GroupSpec, LoadSpec, Motion};
 
 use super::materials::non_negative;
 use super::models::{Kind, rule_error};
@@ -17,7 +17,7 @@ use crate::scene::error::{SceneError, num};
 use crate::scene::parse::choices::MotionKind;
 use crate::scene::parse::file::{SolidKeys, SolidLawKeys};
 use crate::scene::parse::model::{ModelKeys, ModelTable};
-use crate::scene::parse::{Loc, Parsed, Section, field};
+use crate::scene::parse::{Loc, LocList, Parsed, Section, field};
 
 /// Default bond tolerance, as a fraction of the smaller radius.
 pub(crate) const DEFAULT_TOLERANCE: f64 = 0.05;
@@ -56,6 +56,58 @@ pub(crate) fn groups(p: &Parsed) -> Result<(Vec<GroupSpec>, Vec<Section<'_>>), S
     Ok((specs, secs))
 }
 
+/// The `[[load]]` entries: each on a `[[group]]` of free particles, its
+/// force finite (y = 0 in 2D), its ramp.
+pub(crate) fn loads(
+    p: &Parsed,
+    names: &[&str],
+    groups: &[GroupSpec],
+    two_d: bool,
+) -> Result<Vec<LoadSpec>, SceneError> {
+    let secs = Section::entries(&p.cx, &p.index, "load");
+    let mut out = Vec::new();
+    for (sec, l) in secs.iter().zip(&p.file.load.0) {
+        let name = sec.need(field!(l, group))?;
+        let group = super::names::resolve(sec, &name, "group", names)?;
+        if groups[group].motion != Motion::Free {
+            return Err(sec.err_at(
+                &name.key,
+                name.line,
+                format!(
+                    "group \"{}\" is rigid: a load acts on free particles (a rigid group takes a force through motion = \"force\")",
+                    name.v
+                ),
+            ));
+        }
+        let force = sec.need(field!(l, force))?;
+        if !force.v.iter().all(|f| f.is_finite()) {
+            return Err(sec.err_at(&force.key, force.line, "must be finite"));
+        }
+        if two_d && force.v[1] != 0.0 {
+            return Err(sec.err_at(
+                &format!("{}[1]", force.key),
+                force.line,
+                format!(
+                    "y is out of the plane of a 2D scene: give 0, got {}",
+                    num(force.v[1])
+                ),
+            ));
+        }
+        let ramp = ramp(
+            sec,
+            sec.get(field!(l, ramp_time)),
+            sec.list(field!(l, ramp_times)),
+            sec.list(field!(l, ramp_factors)),
+        )?;
+        out.push(LoadSpec {
+            group,
+            force: v3(force.v),
+            ramp,
+        });
+    }
+    Ok(out)
+}
+
 /// `ramp_time` (f from 0 to 1 over it) or `ramp_times` with
 /// `ramp_factors` (f through the points, times increasing), on a group whose
 /// motion imposes a velocity or a force.
@@ -67,21 +119,35 @@ fn group_ramp(
     let time = sec.get(field!(g, ramp_time));
     let times = sec.list(field!(g, ramp_times));
     let factors = sec.list(field!(g, ramp_factors));
-    let given = [
-        ("ramp_time", time.as_ref().map(|l| l.line)),
-        ("ramp_times", times.as_ref().map(|l| l.line)),
-        ("ramp_factors", factors.as_ref().map(|l| l.line)),
-    ];
-    let Some((first, line)) = given.iter().find_map(|&(k, l)| l.map(|l| (k, l))) else {
-        return Ok(Ramp::default());
-    };
-    if matches!(motion, Motion::Free | Motion::Fixed) {
+    let first = [
+        time.as_ref().map(|l| ("ramp_time", l.line)),
+        times.as_ref().map(|l| ("ramp_times", l.line)),
+        factors.as_ref().map(|l| ("ramp_factors", l.line)),
+    ]
+    .into_iter()
+    .flatten()
+    .next();
+    if let Some((key, line)) = first
+        && matches!(motion, Motion::Free | Motion::Fixed)
+    {
         return Err(sec.err_at(
-            &sec.full_key(first),
+            &sec.full_key(key),
             line,
             "ramps an imposed velocity or force: only with motion = \"velocity\" or \"force\"",
         ));
     }
+    ramp(sec, time, times, factors)
+}
+
+/// A ramp from `ramp_time` (f from 0 to 1 over it), or from `ramp_times`
+/// with `ramp_factors` (f through the points, times increasing); none
+/// without them.
+pub(crate) fn ramp(
+    sec: &Section,
+    time: Option<Loc<f64>>,
+    times: Option<LocList<f64>>,
+    factors: Option<LocList<f64>>,
+) -> Result<Ramp, SceneError> {
     match (time, times, factors) {
         (Some(t), None, None) => {
             sec.check(&t, t.v > 0.0 && t.v.is_finite(), "must be > 0 and finite")?;

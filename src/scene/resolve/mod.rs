@@ -16,7 +16,9 @@ mod settings;
 mod stop_when;
 mod thermal;
 
-use grit_mechanical::setup::{GroupSpec, InteractionSpec, MaterialSpec, SolidSpec, TimeStep};
+use grit_mechanical::setup::{
+    GroupSpec, InteractionSpec, LoadSpec, MaterialSpec, SolidSpec, TimeStep,
+};
 
 pub(crate) use blocks::{BlockPlan, Body, Ids, PerParticle};
 pub(crate) use bodies::v3;
@@ -45,6 +47,8 @@ pub(crate) struct Resolved<'p> {
     pub impact_speed: Option<f64>,
     /// `[time] background_damping` (1/time; 0: none).
     pub background_damping: f64,
+    /// `[[load]]`: external forces on groups of free particles.
+    pub loads: Vec<LoadSpec>,
     /// Verlet skin, × the mean radius.
     pub skin_fraction: f64,
     pub stop: StopConditions,
@@ -101,6 +105,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let (interactions, interaction_secs) = materials::interactions(p, &names.materials(), model)?;
     let (groups, group_secs) = bodies::groups(p)?;
     names.groups = groups.iter().map(|g| g.name.clone()).collect();
+    let loads = bodies::loads(p, &names.groups(), &groups, domain.two_d)?;
     let (solid_plans, solid_secs) = bodies::solids(p)?;
     names.solids = solid_plans.iter().map(|s| s.name.clone()).collect();
     let laws = bodies::solid_laws(p, &solid_plans, &solid_secs, &names.materials())?;
@@ -189,6 +194,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         time_step,
         impact_speed,
         background_damping,
+        loads,
         skin_fraction,
         stop,
         output,
