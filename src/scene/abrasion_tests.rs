@@ -513,3 +513,25 @@ fn the_four_scenes_of_table_1() {
     // the four cases differ by their abrasive only
     assert!(loads.iter().all(|&l| l == loads[0] && l < 0.0), "{loads:?}");
 }
+
+/// The ramped DiscreteBig is DiscreteBig with the upper wall's load ramped
+/// over 1 ms, and nothing else.
+#[test]
+fn the_ramped_discrete_big_differs_by_its_ramp_alone() {
+    let plain = parse(TABLE_1[0].1, "scenarios/abrasion_discrete_big.toml").unwrap();
+    let ramped = parse(
+        include_str!("../../scenarios/abrasion_discrete_big_ramped.toml"),
+        "scenarios/abrasion_discrete_big_ramped.toml",
+    )
+    .unwrap();
+    let mut setup = ramped.setup.clone();
+    let wall = setup
+        .groups
+        .iter_mut()
+        .find(|g| g.name == "upper_wall")
+        .unwrap();
+    assert_eq!(wall.ramp, grit_mechanical::ramp::Ramp::linear(1.0e-3));
+    wall.ramp = Default::default();
+    assert!(setup == plain.setup, "the setups differ beyond the ramp");
+    assert_eq!(ramped.stop, plain.stop);
+}
