@@ -32,20 +32,7 @@ radius = 0.001
 }
 
 fn run(name: &str, text: &str) -> (serde_json::Value, std::path::PathBuf) {
-    let dir = scratch("background_damping", name);
-    let scene = write_scene(&dir, text);
-    let (summary, out) = (dir.join("s.json"), dir.join("o.nc"));
-    let o = grit(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
-    (v, out)
+    common::run_text("background_damping", name, text)
 }
 
 fn rel(a: f64, b: f64) -> f64 {

@@ -37,19 +37,7 @@ group = "tip"
 }
 
 fn run(name: &str, text: &str) -> serde_json::Value {
-    let dir = scratch("loads", name);
-    let path = write_scene(&dir, text);
-    let summary = dir.join("s.json");
-    let o = grit(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        dir.join("o.nc").to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap()
+    common::run_text("loads", name, text).0
 }
 
 fn mass() -> f64 {

@@ -34,20 +34,7 @@ radius = 0.001
 
 /// `grit run`: the summary of the group `body`.
 fn body(name: &str, text: &str) -> serde_json::Value {
-    let dir = scratch("ramps", name);
-    let scene = write_scene(&dir, text);
-    let summary = dir.join("s.json");
-    let o = grit(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        dir.join("o.nc").to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let v = common::run_text("ramps", name, text).0;
     let g = v["groups"].as_array().unwrap();
     g.iter().find(|g| g["name"] == "body").unwrap().clone()
 }

@@ -70,19 +70,7 @@ fn run(name: &str, text: &str) -> (u64, String) {
 
 /// `grit run` of `text`: its summary.
 fn summary(name: &str, text: &str) -> serde_json::Value {
-    let dir = scratch("stop_conditions", name);
-    let scene = write_scene(&dir, text);
-    let summary = dir.join("s.json");
-    let o = grit(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        dir.join("o.nc").to_str().unwrap(),
-        "--summary",
-        summary.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap()
+    common::run_text("stop_conditions", name, text).0
 }
 
 #[test]

@@ -94,20 +94,8 @@ pub fn compressive_strength(
     last_law_rupture_strain: f64,
     mut tick: impl FnMut(u64, f64),
 ) -> Result<Strength, CalibrateError> {
-    let mut transits = TRANSITS;
-    let mut last = strength(
-        sample,
-        -1.0,
-        transits,
-        young_modulus,
-        first_rupture_strain,
-        last_law_rupture_strain,
-        &mut tick,
-    )?;
-    let mut peaks = vec![last.peak_stress];
-    while transits < MAX_TRANSITS {
-        transits *= 2.0;
-        let next = strength(
+    let mut at = |transits: f64| {
+        strength(
             sample,
             -1.0,
             transits,
@@ -115,7 +103,14 @@ pub fn compressive_strength(
             first_rupture_strain,
             last_law_rupture_strain,
             &mut tick,
-        )?;
+        )
+    };
+    let mut transits = TRANSITS;
+    let mut last = at(transits)?;
+    let mut peaks = vec![last.peak_stress];
+    while transits < MAX_TRANSITS {
+        transits *= 2.0;
+        let next = at(transits)?;
         peaks.push(next.peak_stress);
         let change = (next.peak_stress - last.peak_stress).abs() / next.peak_stress;
         last = next;

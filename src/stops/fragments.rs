@@ -7,6 +7,7 @@
 use grit_mechanical::MechanicalSolver;
 
 use super::{Kind, StopCondition, decode, encode, optional, required};
+use crate::probes::cutting::analysis::components;
 
 pub const KIND: Kind = Kind {
     keyword: "fragments",
@@ -35,37 +36,20 @@ struct Fragments {
     fragments: u64,
 }
 
-/// The fragments of solid `s` of at least `min` particles.
+/// The fragments of solid `s` of at least `min` particles: the components
+/// of its intact joints over the particles it joined at set-up.
 fn count(m: &MechanicalSolver, s: usize, min: u64) -> u64 {
     let Some(b) = m.bonds() else {
         return 0;
     };
     let n = b.count.len();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn root(parent: &mut [u32], mut i: u32) -> u32 {
-        while parent[i as usize] != i {
-            let up = parent[parent[i as usize] as usize];
-            parent[i as usize] = up;
-            i = up;
-        }
-        i
-    }
-    for k in (0..b.len()).filter(|&k| b.intact[k]) {
-        let (i, j) = (b.i[k], b.j[k]);
-        if b.solid[i as usize] as usize != s {
-            continue;
-        }
-        let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
-        if ri != rj {
-            parent[ri.max(rj) as usize] = ri.min(rj);
-        }
-    }
+    let edges = (0..b.len())
+        .filter(|&k| b.intact[k] && b.solid[b.i[k] as usize] as usize == s)
+        .map(|k| (b.i[k] as usize, b.j[k] as usize));
+    let root = components(n, edges);
     let mut size = vec![0u64; n];
-    for i in 0..n {
-        if b.solid[i] as usize == s && b.initial_count[i] > 0 {
-            let r = root(&mut parent, i as u32);
-            size[r as usize] += 1;
-        }
+    for i in (0..n).filter(|&i| b.solid[i] as usize == s && b.initial_count[i] > 0) {
+        size[root[i] as usize] += 1;
     }
     size.iter().filter(|&&c| c > 0 && c >= min).count() as u64
 }

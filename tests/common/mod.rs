@@ -66,6 +66,18 @@ pub fn run_with_summary(
     run_units_with_summary_and_stderr(scene, out, summary, threads, "inprocess").0
 }
 
+/// Writes `text` as a scene into a fresh folder (`scratch(suite, name)`),
+/// runs it (2 threads) and returns its summary and its output file.
+pub fn run_text(suite: &str, name: &str, text: &str) -> (serde_json::Value, PathBuf) {
+    let dir = scratch(suite, name);
+    let scene = write_scene(&dir, text);
+    let out = dir.join("o.nc");
+    (
+        run_with_summary(&scene, &out, &dir.join("s.json"), "2"),
+        out,
+    )
+}
+
 /// `grit run SCENE --out OUT --summary SUMMARY` and any `extra` arguments,
 /// whatever its outcome.
 pub fn grit_run(scene: &Path, out: &Path, summary: &Path, extra: &[&str]) -> Output {
