@@ -246,3 +246,41 @@ fn the_example_of_the_docs_stops_the_chain_at_its_rupture() {
     let (steps, reason) = run("docs", &chain(&body[from..to]));
     assert_eq!(steps, broken, "{reason}");
 }
+
+/// A recorded series past a value, asked at every frame: the broken-joint
+/// count above 0.5 stops the chain at the first frame after its rupture; a
+/// series the run does not record is refused before the run, with the list.
+#[test]
+fn a_series_past_a_value_stops_at_the_first_frame_after_it() {
+    let (broken, _) = run("series-broken", &chain("end_time = 0.1\nbroken_bonds = 1"));
+    let every = |text: String| text.replace("every = 100000", "every = 10");
+    let (steps, reason) = run(
+        "series",
+        &every(chain(
+            "end_time = 0.1\n[[stop.when]]\nkind = \"series\"\nseries = \"broken_bonds\"\nabove = 0.5",
+        )),
+    );
+    assert_eq!(steps, broken.div_ceil(10) * 10, "{reason}");
+    assert!(reason.contains("broken_bonds[1] = "), "{reason}");
+    let dir = scratch("stop_conditions", "series-unknown");
+    let scene = write_scene(
+        &dir,
+        &chain(
+            "end_time = 0.1\n[[stop.when]]\nkind = \"series\"\nseries = \"friction\"\nabove = 0.5",
+        ),
+    );
+    let o = grit(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.join("o.nc").to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert!(!o.status.success(), "{e}");
+    assert!(
+        e.contains("'friction' column 1 is not a recorded series")
+            && e.contains("broken_bonds (1)"),
+        "{e}"
+    );
+    assert!(!dir.join("o.nc").exists(), "nothing written");
+}

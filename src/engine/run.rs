@@ -249,6 +249,18 @@ impl<'a> Run<'a> {
         }
         let summary_file = SummaryFile::open(options.summary.as_deref())?;
         let mut watch = Watch::new(&scene.stop.when, scene.stop.combine);
+        let recorded: Vec<(String, usize)> = probes
+            .series(&scene.units)
+            .into_iter()
+            .map(|s| (s.name, s.width))
+            .collect();
+        watch
+            .bind(&recorded)
+            .map_err(|what| RunError::StopSeries {
+                path: scene_path.to_path_buf(),
+                what,
+            })
+            .inspect_err(|_| summary_file.remove())?;
         let opened = match restart {
             Some(c) => resume(&mut engine, &mut probes, &mut watch, c, &files.out, header),
             None => TrajectoryWriter::create(&files.out, header)
@@ -298,15 +310,15 @@ impl<'a> Run<'a> {
             let steps = m.steps();
             let temperatures = self.engine.coupled().map(|c| c.temperatures());
             self.probes.sample(m, temperatures);
-            if let Some(r) = self.watch.check(self.engine.solver()) {
-                break r;
-            }
             if let Some(r) = self.continue_thermally()? {
                 break r;
             }
             if steps.is_multiple_of(every) {
                 self.write_frame()?;
                 self.last_written = steps;
+            }
+            if let Some(r) = self.watch.check(self.engine.solver()) {
+                break r;
             }
             if steps / 100 != before / 100 {
                 let m = self.engine.solver();
@@ -404,6 +416,7 @@ impl<'a> Run<'a> {
         }
         let e = self.engine.solver_mut().energies();
         let record = self.probes.record(&view(&self.scene, &self.engine, &e));
+        self.watch.frame(&record.series);
         let m = self.engine.solver();
         let mut d = frame::frame_data(m, &mut self.order);
         d.ints.extend(record.ints);

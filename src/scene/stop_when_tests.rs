@@ -110,6 +110,27 @@ fn refuses_bad_conditions_at_their_key() {
 }
 
 #[test]
+fn a_series_takes_above_or_below_of_any_sign() {
+    let src = with(
+        "[[stop.when]]\nkind = \"series\"\nseries = \"friction_coefficient\"\nbelow = -0.5\ncolumn = 2\n",
+    );
+    let s = parse(&src, "t.toml").unwrap();
+    assert_eq!(s.stop.when[0].below, Some(-0.5));
+    assert_eq!(s.stop.when[0].column, Some(2));
+    let src = with("[[stop.when]]\nkind = \"series\"\nseries = \"x\"\nbelow = 1.0\nabove = 2.0\n");
+    refused(&src, line_of(&src, "above = 2.0"), "above", "both given");
+    let src = with("[[stop.when]]\nkind = \"series\"\nseries = \"x\"\n");
+    refused(
+        &src,
+        line_of(&src, "[[stop.when]]"),
+        "above",
+        "give above or below",
+    );
+    let src = with("[[stop.when]]\nkind = \"series\"\nseries = \"x\"\nabove = 1.0\ncolumn = 0\n");
+    refused(&src, line_of(&src, "column = 0"), "column", "must be ≥ 1");
+}
+
+#[test]
 fn refuses_the_out_of_plane_axis_in_2d() {
     let src = with(
         "[[stop.when]]\nkind = \"force_drop\"\ngroup = \"wall\"\naxis = \"y\"\nfraction = 0.5\n",

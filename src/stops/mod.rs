@@ -1,6 +1,6 @@
 //! Stop conditions that watch the run (`[[stop.when]]`, docs/scenes.md):
 //! the kinetic energy settled, a group force fallen from its peak, a solid
-//! split into fragments.
+//! split into fragments, a recorded series past a value.
 //!
 //! A condition is a type implementing [`StopCondition`], registered by
 //! keyword, with its scene keys, in [`KINDS`]: a new condition is one file and
@@ -13,6 +13,7 @@
 mod force_drop;
 mod fragments;
 mod kinetic;
+mod series;
 
 use grit_mechanical::MechanicalSolver;
 
@@ -26,6 +27,13 @@ pub trait StopCondition: Send {
     fn save(&self) -> Vec<u8>;
     /// Back to a saved state; false when the bytes are not one.
     fn restore(&mut self, state: &[u8]) -> bool;
+    /// The recorded series (name, 0-based column) it watches, if it watches
+    /// one: the run hands it that column at every frame ([`Self::frame`]).
+    fn series(&self) -> Option<(&str, usize)> {
+        None
+    }
+    /// The values of its series at the frame just written.
+    fn frame(&mut self, _values: &[f64]) {}
 }
 
 /// A key of a kind: its name and whether it must be given.
@@ -58,7 +66,12 @@ pub struct Kind {
 }
 
 /// Every kind of condition, by keyword.
-pub const KINDS: &[Kind] = &[kinetic::KIND, force_drop::KIND, fragments::KIND];
+pub const KINDS: &[Kind] = &[
+    kinetic::KIND,
+    force_drop::KIND,
+    fragments::KIND,
+    series::KIND,
+];
 
 /// The kind of `keyword`.
 pub fn find(keyword: &str) -> Option<&'static Kind> {
@@ -89,6 +102,10 @@ pub struct WhenSpec {
     pub solid: Option<usize>,
     pub count: Option<u64>,
     pub min_particles: Option<u64>,
+    pub series: Option<String>,
+    pub above: Option<f64>,
+    /// 1-based.
+    pub column: Option<u64>,
 }
 
 /// How the conditions of `[[stop.when]]` combine.
@@ -105,6 +122,21 @@ pub enum Combine {
 pub struct Watch {
     conditions: Vec<(f64, Box<dyn StopCondition>)>,
     combine: Combine,
+    /// Per condition, the index of its series among the recorded ones.
+    series: Vec<Option<usize>>,
+}
+
+/// A `"series"` condition names a series the run does not record, or a
+/// column beyond its width.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "[[stop.when]] #{entry} key 'series': '{name}' column {column} is not a recorded series of this run (its series and widths: {known})"
+)]
+pub struct UnknownSeries {
+    pub entry: usize,
+    pub name: String,
+    pub column: usize,
+    pub known: String,
 }
 
 impl Watch {
@@ -116,9 +148,45 @@ impl Watch {
                 (s.after, (kind.build)(s))
             })
             .collect();
+        let series = vec![None; specs.len()];
         Watch {
             conditions,
             combine,
+            series,
+        }
+    }
+
+    /// Finds each watched series among the run's (names and widths, in
+    /// the order of its frames' series).
+    pub fn bind(&mut self, recorded: &[(String, usize)]) -> Result<(), UnknownSeries> {
+        for (k, (_, c)) in self.conditions.iter().enumerate() {
+            let Some((name, column)) = c.series() else {
+                continue;
+            };
+            let found = recorded.iter().position(|(n, w)| n == name && column < *w);
+            if found.is_none() {
+                return Err(UnknownSeries {
+                    entry: k + 1,
+                    name: name.to_string(),
+                    column: column + 1,
+                    known: recorded
+                        .iter()
+                        .map(|(n, w)| format!("{n} ({w})"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                });
+            }
+            self.series[k] = found;
+        }
+        Ok(())
+    }
+
+    /// Hands the conditions that watch a series its values at this frame.
+    pub fn frame(&mut self, series: &[Vec<f64>]) {
+        for ((_, c), s) in self.conditions.iter_mut().zip(&self.series) {
+            if let Some(s) = s {
+                c.frame(&series[*s]);
+            }
         }
     }
 

@@ -39,6 +39,11 @@ pub enum RunError {
         "the checkpoint's [[stop.when]] states do not fit the scene's conditions (a scene changed since?)"
     )]
     StopState,
+    #[error("{}: {what}", path.display())]
+    StopSeries {
+        path: PathBuf,
+        what: crate::stops::UnknownSeries,
+    },
     #[error("--checkpoint-every must be at least 1 step")]
     ZeroCheckpointEvery,
     #[error("{}", path.display())]

@@ -119,6 +119,9 @@ pub(crate) struct When {
     pub solid: V<Str>,
     pub count: V<Int>,
     pub min_particles: V<Int>,
+    pub series: V<Str>,
+    pub above: V<Num>,
+    pub column: V<Int>,
 }
 
 #[derive(Debug, Deserialize)]

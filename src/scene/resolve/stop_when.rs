@@ -80,6 +80,9 @@ fn one(sec: &Section, w: &When, names: &Names, two_d: bool) -> Result<WhenSpec, 
             "min_particles",
             w.min_particles.as_ref().map(|v| sec.cx.line_of(v)),
         ),
+        ("series", w.series.as_ref().map(|v| sec.cx.line_of(v))),
+        ("above", w.above.as_ref().map(|v| sec.cx.line_of(v))),
+        ("column", w.column.as_ref().map(|v| sec.cx.line_of(v))),
     ]
     .into_iter()
     .filter_map(|(k, l)| l.map(|l| (k, l)))
@@ -119,6 +122,38 @@ fn one(sec: &Section, w: &When, names: &Names, two_d: bool) -> Result<WhenSpec, 
         }
         Ok(l.map(|l| l.v))
     };
+    let finite = |l: Option<Loc<f64>>| -> Result<Option<f64>, SceneError> {
+        if let Some(l) = &l {
+            sec.check(l, l.v.is_finite(), "must be finite")?;
+        }
+        Ok(l.map(|l| l.v))
+    };
+    // a series crosses a value of either sign; an energy is below a positive one
+    let (below, above) = if kind.keyword == "series" {
+        let (below, above) = (sec.get(field!(w, below)), sec.get(field!(w, above)));
+        match (&below, &above) {
+            (Some(_), Some(a)) => {
+                return Err(sec.err_at(&a.key, a.line, "above and below are both given: give one"));
+            }
+            (None, None) => {
+                return Err(sec.err_at(
+                    &sec.full_key("above"),
+                    sec.line(),
+                    "required key of kind \"series\" is missing: give above or below",
+                ));
+            }
+            _ => {}
+        }
+        (finite(below)?, finite(above)?)
+    } else {
+        (positive(sec.get(field!(w, below)))?, None)
+    };
+    let column = sec.get(field!(w, column));
+    if let Some(c) = &column
+        && c.v == 0
+    {
+        return Err(sec.err_at(&c.key, c.line, "must be ≥ 1 (columns count from 1), got 0"));
+    }
     let fraction = sec.get(field!(w, fraction));
     if let Some(f) = &fraction {
         sec.check(f, f.v > 0.0 && f.v < 1.0, "must be in (0, 1)")?;
@@ -162,7 +197,7 @@ fn one(sec: &Section, w: &When, names: &Names, two_d: bool) -> Result<WhenSpec, 
     Ok(WhenSpec {
         kind: kind.keyword,
         after: not_negative(sec.get(field!(w, after)))?.unwrap_or(0.0),
-        below: positive(sec.get(field!(w, below)))?,
+        below,
         window: not_negative(sec.get(field!(w, window)))?,
         group,
         axis,
@@ -170,5 +205,8 @@ fn one(sec: &Section, w: &When, names: &Names, two_d: bool) -> Result<WhenSpec, 
         solid,
         count: count.map(|c| c.v),
         min_particles: min_particles.map(|c| c.v),
+        series: sec.get(field!(w, series)).map(|s| s.v),
+        above,
+        column: column.map(|c| c.v),
     })
 }
