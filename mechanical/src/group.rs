@@ -88,6 +88,30 @@ impl Driver for ImposedForce {
     }
 }
 
+/// A servo along one axis (LIGGGHTS's `fix wall/servo`, YADE's
+/// stress-controlled walls): v_axis = clamp(g (F_axis + F_target f(t)),
+/// ±v_max), F the contact and joint force on the group, so that it presses
+/// on what it touches with F_target; a first-order loop of time constant
+/// 1/(g K) against a contact stiffness K, stable for g K Δt < 2. The other
+/// velocity components are imposed.
+#[derive(Debug, Clone, Copy)]
+pub struct Servo {
+    pub axis: usize,
+    pub force: f64,
+    pub gain: f64,
+    pub max_speed: f64,
+    pub velocity: Vec3,
+}
+
+impl Driver for Servo {
+    fn kick(&self, velocity: &mut Vec3, force: &Vec3, _: f64, _: f64, ramp: RampAt) {
+        let along = (self.gain * (force[self.axis] + self.force * ramp.now))
+            .clamp(-self.max_speed, self.max_speed);
+        *velocity = self.velocity;
+        velocity[self.axis] = along;
+    }
+}
+
 /// A group's motion and its state.
 #[derive(Debug)]
 pub struct Group {
@@ -122,6 +146,19 @@ impl Group {
             } => Some(Box::new(ImposedForce {
                 axis,
                 force,
+                velocity,
+            })),
+            Motion::Servo {
+                axis,
+                force,
+                gain,
+                max_speed,
+                velocity,
+            } => Some(Box::new(Servo {
+                axis,
+                force,
+                gain,
+                max_speed,
                 velocity,
             })),
         };

@@ -45,6 +45,17 @@ pub enum Motion {
         force: f64,
         velocity: Vec3,
     },
+    /// Rigid body whose velocity along `axis` a servo sets so that the
+    /// contact and joint force on it comes to −`force` (a wall pressing with
+    /// `force`): v = clamp(gain (F + force), ±max_speed); the other
+    /// velocity components imposed.
+    Servo {
+        axis: usize,
+        force: f64,
+        gain: f64,
+        max_speed: f64,
+        velocity: Vec3,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -85,7 +85,16 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
     }
     crate::joint_laws::validate_pair_laws(&setup.solids, setup.materials.len())?;
     for (g, group) in setup.groups.iter().enumerate() {
-        if let crate::setup::Motion::Force { axis, force, .. } = group.motion {
+        if let crate::setup::Motion::Servo {
+            gain, max_speed, ..
+        } = group.motion
+        {
+            positive(format!("group[{g}].servo_gain"), gain)?;
+            positive(format!("group[{g}].max_speed"), max_speed)?;
+        }
+        if let crate::setup::Motion::Force { axis, force, .. }
+        | crate::setup::Motion::Servo { axis, force, .. } = group.motion
+        {
             if axis > 2 {
                 return Err(SetupError::invalid(
                     format!("group[{g}].axis"),

@@ -206,7 +206,7 @@ fn keys_and_choices_come_from_the_derive() {
     assert_eq!(fields::<SceneFile>().len(), 23);
     assert_eq!(
         variants::<MotionKind>(),
-        ["free", "fixed", "velocity", "force"]
+        ["free", "fixed", "velocity", "force", "servo"]
     );
     assert_eq!(variants::<Axis>(), ["x", "y", "z"]);
     let src = edit(
@@ -217,7 +217,7 @@ fn keys_and_choices_come_from_the_derive() {
         &src,
         line_of(&src, "held"),
         "motion",
-        "must be one of \"free\", \"fixed\", \"velocity\", \"force\", got \"held\"",
+        "must be one of \"free\", \"fixed\", \"velocity\", \"force\", \"servo\", got \"held\"",
     );
 }
 

@@ -208,7 +208,9 @@ fn groups(setup: &MechanicalSetup) -> Vec<Group> {
                 v * spec.ramp.at(0.0)
             };
         }
-        if let Motion::Force { velocity, axis, .. } = spec.motion {
+        if let Motion::Force { velocity, axis, .. } | Motion::Servo { velocity, axis, .. } =
+            spec.motion
+        {
             g.velocity = velocity;
             g.velocity[axis] = 0.0;
         }
@@ -362,6 +364,11 @@ pub(super) fn impact_speed(setup: &MechanicalSetup) -> ImpactSpeed {
         match g.motion {
             Motion::Velocity(v) => push(v.norm() * g.ramp.peak()),
             Motion::Force { velocity: v, .. } => push(v.norm()),
+            Motion::Servo {
+                velocity: v,
+                max_speed,
+                ..
+            } => push(v.norm() + max_speed),
             Motion::Free | Motion::Fixed => {}
         }
     }

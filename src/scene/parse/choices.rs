@@ -26,6 +26,7 @@ pub(crate) enum MotionKind {
     Fixed,
     Velocity,
     Force,
+    Servo,
 }
 
 /// `kind` of a `[[lattice]]`.

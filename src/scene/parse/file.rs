@@ -215,6 +215,8 @@ pub(crate) struct Group {
     pub velocity: V<Triple>,
     pub axis: V<Choice<Axis>>,
     pub force: V<Num>,
+    pub servo_gain: V<Num>,
+    pub max_speed: V<Num>,
     pub ramp_time: V<Num>,
     pub ramp_times: V<List<Num>>,
     pub ramp_factors: V<List<Num>>,

@@ -218,6 +218,20 @@ fn group_motion(sec: &Section, g: &crate::scene::parse::file::Group) -> Result<M
     let velocity = sec.get(field!(g, velocity));
     let axis = sec.get(field!(g, axis));
     let force = sec.get(field!(g, force));
+    let gain = sec.get(field!(g, servo_gain));
+    let max_speed = sec.get(field!(g, max_speed));
+    if motion.v.value != MotionKind::Servo
+        && let Some(l) = gain.as_ref().or(max_speed.as_ref())
+    {
+        return Err(sec.err_at(
+            &l.key,
+            l.line,
+            format!(
+                "is only used with motion = \"servo\", not with motion = \"{}\"",
+                motion.v.name
+            ),
+        ));
+    }
     let not_for = |key: &str, used: &str| -> SceneError {
         sec.err(
             key,
@@ -253,7 +267,7 @@ fn group_motion(sec: &Section, g: &crate::scene::parse::file::Group) -> Result<M
             }
             Motion::Velocity(v3(sec.req("velocity", velocity)?.v))
         }
-        MotionKind::Force => {
+        MotionKind::Force | MotionKind::Servo => {
             let a = sec.req("axis", axis)?;
             let f = sec.req("force", force)?;
             let ax = a.v.value.index();
@@ -264,16 +278,40 @@ fn group_motion(sec: &Section, g: &crate::scene::parse::file::Group) -> Result<M
                     &format!("velocity[{ax}]"),
                     l.line,
                     format!(
-                        "the velocity along axis {} is free under motion = \"force\": give 0, got {}",
+                        "the velocity along axis {} is free under motion = \"{}\": give 0, got {}",
                         a.v.name,
+                        motion.v.name,
                         num(l.v[ax])
                     ),
                 ));
             }
-            Motion::Force {
-                axis: ax,
-                force: f.v,
-                velocity: v3(velocity.map_or([0.0; 3], |l| l.v)),
+            let velocity = v3(velocity.map_or([0.0; 3], |l| l.v));
+            if motion.v.value == MotionKind::Force {
+                Motion::Force {
+                    axis: ax,
+                    force: f.v,
+                    velocity,
+                }
+            } else {
+                let gain = sec.req("servo_gain", gain)?;
+                sec.check(
+                    &gain,
+                    gain.v > 0.0 && gain.v.is_finite(),
+                    "must be > 0 and finite (velocity per force)",
+                )?;
+                let max_speed = sec.req("max_speed", max_speed)?;
+                sec.check(
+                    &max_speed,
+                    max_speed.v > 0.0 && max_speed.v.is_finite(),
+                    "must be > 0 and finite",
+                )?;
+                Motion::Servo {
+                    axis: ax,
+                    force: f.v,
+                    gain: gain.v,
+                    max_speed: max_speed.v,
+                    velocity,
+                }
             }
         }
     })
