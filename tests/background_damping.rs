@@ -118,6 +118,21 @@ fn in_a_coupled_run_the_background_damping_is_lost_and_the_balance_holds() {
 }
 
 #[test]
+fn grit_check_says_the_background_damping() {
+    let dir = scratch("background_damping", "check");
+    let scene = write_scene(&dir, &coasting("background_damping = 50.0"));
+    let o = grit(&["check", scene.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    // e^{−50 × 1e-5}
+    assert!(
+        o.status.success()
+            && out.contains("background c = 5e1 1/s")
+            && out.contains("× 0.999500 per step"),
+        "{out}"
+    );
+}
+
+#[test]
 fn a_negative_rate_is_refused_at_its_key() {
     let dir = scratch("background_damping", "refused");
     let scene = write_scene(&dir, &coasting("background_damping = -1.0"));

@@ -132,6 +132,22 @@ fn a_load_on_a_rigid_or_unknown_group_is_refused() {
         .replace("[[load]]\ngroup = \"tip\"", "[[load]]\ngroup = \"tp\"");
     let e = check(&unknown);
     assert!(e.contains("did you mean \"tip\""), "{e}");
+    // grit check says the load
+    let path = write_scene(
+        &dir,
+        &scene(
+            "[[0.0, 0.0, 0.0], [0.01, 0.0, 0.0]]",
+            "force = [1.0, 0.0, 0.0]\nramp_time = 0.001",
+            "",
+        ),
+    );
+    let o = grit(&["check", path.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success()
+            && out.contains("load         [1e0, 0e0, 0e0] N on group 'tip' (2 particles), ramped"),
+        "{out}"
+    );
     let missing = scene("[[0.0, 0.0, 0.0]]", "", "");
     let e = check(&missing);
     assert!(e.contains("key 'force'") && e.contains("missing"), "{e}");

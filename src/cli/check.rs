@@ -101,6 +101,32 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
             }
         );
     }
+    if m.background_damping() > 0.0 {
+        let c = m.background_damping();
+        println!(
+            "damping      background c = {c:e} 1/{}: the free particles' velocities × {:.6} per step, the energy taken booked as background_damping (lost, not heat)",
+            scene.units.time,
+            (-c * m.time_step()).exp()
+        );
+    }
+    for l in &scene.setup.loads {
+        let g = &scene.setup.groups[l.group];
+        let members = scene
+            .setup
+            .particles
+            .iter()
+            .filter(|p| p.group == l.group)
+            .count();
+        println!(
+            "load         [{:e}, {:e}, {:e}] {} on group '{}' ({members} particles){}",
+            l.force.x,
+            l.force.y,
+            l.force.z,
+            scene.units.force,
+            g.name,
+            if l.ramp.is_none() { "" } else { ", ramped" }
+        );
+    }
     println!(
         "memory       {:.1} MiB (particle, pair and bond arrays)",
         m.memory_bytes() as f64 / (1 << 20) as f64
