@@ -175,3 +175,52 @@ fn the_example_of_the_docs_loads_its_tip() {
         "{e}"
     );
 }
+
+/// A checkpoint in the middle of a ramped load: the restart ends with the
+/// same energies, the load's work included, bit for bit.
+#[test]
+fn a_restart_keeps_the_work_of_the_loads() {
+    let text = scene(
+        "[[0.0, 0.0, 0.0]]",
+        "force = [1.0e-3, 0.0, 0.0]\nramp_time = 5.0e-3",
+        "gravity = [0.0, 0.0, -9.81]",
+    );
+    let dir = scratch("loads", "restart");
+    let path = write_scene(&dir, &text);
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_string();
+    let (whole, restarted) = (dir.join("whole.json"), dir.join("restarted.json"));
+    let o = grit(&[
+        "run",
+        &s(&path),
+        "--out",
+        &s(&dir.join("a.nc")),
+        "--summary",
+        &s(&whole),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = grit(&[
+        "run",
+        &s(&path),
+        "--out",
+        &s(&dir.join("b.nc")),
+        "--checkpoint-every",
+        "300",
+        "--checkpoint",
+        &s(&dir.join("ck-{step}")),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = grit(&[
+        "run",
+        "--restart",
+        &s(&dir.join("ck-300")),
+        "--summary",
+        &s(&restarted),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let read = |p: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (a, b) = (read(&whole), read(&restarted));
+    assert_eq!(a["energies"], b["energies"]);
+    assert!(a["energies"]["driver_work"].as_f64().unwrap() > 0.0);
+}
