@@ -32,6 +32,7 @@ pub mod bulk;
 pub mod calibrate;
 pub mod cli;
 pub mod engine;
+pub mod graph;
 pub mod output;
 pub mod plot;
 pub mod probes;

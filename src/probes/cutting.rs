@@ -18,7 +18,7 @@
 //! - state per particle: −1 not of the workpiece (the tool), 0 attached and
 //!   intact, 1 attached with a broken fibre joint, 2 detached.
 
-pub(crate) mod analysis;
+mod analysis;
 
 use grit_mechanical::{MechanicalSolver, Vec3};
 use serde_json::{Value, json};

@@ -7,7 +7,7 @@
 use grit_mechanical::MechanicalSolver;
 
 use super::{Kind, StopCondition, decode, encode, optional, required};
-use crate::probes::cutting::analysis::components;
+use crate::graph::components;
 
 pub const KIND: Kind = Kind {
     keyword: "fragments",
