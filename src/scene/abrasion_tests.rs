@@ -514,24 +514,36 @@ fn the_four_scenes_of_table_1() {
     assert!(loads.iter().all(|&l| l == loads[0] && l < 0.0), "{loads:?}");
 }
 
-/// The ramped DiscreteBig is DiscreteBig with the upper wall's load ramped
-/// over 1 ms, and nothing else.
+/// The ramped DiscreteBig and DiscreteLittle are their scenes with the upper
+/// wall's load ramped over 1 ms, and nothing else.
 #[test]
-fn the_ramped_discrete_big_differs_by_its_ramp_alone() {
-    let plain = parse(TABLE_1[0].1, "scenarios/abrasion_discrete_big.toml").unwrap();
-    let ramped = parse(
-        include_str!("../../scenarios/abrasion_discrete_big_ramped.toml"),
-        "scenarios/abrasion_discrete_big_ramped.toml",
-    )
-    .unwrap();
-    let mut setup = ramped.setup.clone();
-    let wall = setup
-        .groups
-        .iter_mut()
-        .find(|g| g.name == "upper_wall")
-        .unwrap();
-    assert_eq!(wall.ramp, grit_mechanical::ramp::Ramp::linear(1.0e-3));
-    wall.ramp = Default::default();
-    assert!(setup == plain.setup, "the setups differ beyond the ramp");
-    assert_eq!(ramped.stop, plain.stop);
+fn the_ramped_scenes_differ_by_their_ramp_alone() {
+    let ramped_scenes = [
+        (
+            TABLE_1[0].1,
+            include_str!("../../scenarios/abrasion_discrete_big_ramped.toml"),
+        ),
+        (
+            TABLE_1[2].1,
+            include_str!("../../scenarios/abrasion_discrete_little_ramped.toml"),
+        ),
+    ];
+    for (plain, ramped) in ramped_scenes {
+        let plain = parse(plain, "plain.toml").unwrap();
+        let ramped = parse(ramped, "ramped.toml").unwrap();
+        let mut setup = ramped.setup.clone();
+        let wall = setup
+            .groups
+            .iter_mut()
+            .find(|g| g.name == "upper_wall")
+            .unwrap();
+        assert_eq!(wall.ramp, grit_mechanical::ramp::Ramp::linear(1.0e-3));
+        wall.ramp = Default::default();
+        assert!(
+            setup == plain.setup,
+            "{}: the setups differ beyond the ramp",
+            ramped.title
+        );
+        assert_eq!(ramped.stop, plain.stop);
+    }
 }
