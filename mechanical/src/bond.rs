@@ -30,7 +30,7 @@ use crate::domain::Domain;
 use crate::models::bond::{BondLaw, BondLaws, BondVisitor, JointKinematics};
 use crate::orientation::Orientation;
 use crate::particles::ParticleSet;
-use crate::softening::SofteningLaw;
+use crate::softening::Normalised;
 use rayon::prelude::*;
 
 /// Result of one bond over one step.
@@ -107,7 +107,7 @@ pub struct JointThermal {
     pub grip_i: Vec<Vec3>,
     pub grip_j: Vec<Vec3>,
     pub rest_gap: Vec<f64>,
-    /// s per joint (its law's [`SofteningLaw::factor`]), 1 without softening.
+    /// s per joint (its law's [`crate::softening::SofteningLaw::factor`]), 1 without softening.
     pub softening: Vec<f64>,
     /// Elastic energy released by the last change of s, per joint (scratch).
     released: Vec<f64>,
@@ -221,8 +221,7 @@ impl BondSet {
         &mut self,
         factor: F,
         temperature: T,
-        reference_temperature: f64,
-        softening: &[Option<SofteningLaw>],
+        softening: &[Option<Normalised>],
         pending: &mut [f64],
         dissipated_total: &mut [f64],
         scratch: &mut Vec<f64>,
@@ -251,10 +250,6 @@ impl BondSet {
             return Softened::default();
         };
         let (i, j, law) = (&*i, &*j, &*law);
-        let reference: Vec<_> = softening
-            .iter()
-            .map(|l| l.as_ref().map(|l| l.reference(reference_temperature)))
-            .collect();
         let (newly_broken, changed) = grip_i
             .par_iter_mut()
             .zip(grip_j.par_iter_mut())
@@ -277,13 +272,12 @@ impl BondSet {
                 // s only falls: a joint that cools keeps the lowest s it had
                 // (re-stiffening its stored strain would take the energy
                 // E (s₁/s₀ − 1) out of the heat, 49 E from the rubbery 0.02)
-                let l = law[b] as usize;
-                let s1 = match (&softening[l], reference[l]) {
-                    (Some(soft), Some(r)) => {
+                let s1 = match &softening[law[b] as usize] {
+                    None => 1.0,
+                    Some(soft) => {
                         let mean = 0.5 * (temperature(pi) + temperature(pj));
-                        soft.at(mean, r).clamp(0.0, *s)
+                        soft.at(mean).clamp(0.0, *s)
                     }
-                    _ => 1.0,
                 };
                 if s1 == *s {
                     return (0, 0);
@@ -345,33 +339,23 @@ impl BondSet {
     pub fn first_negative_softening<T>(
         &self,
         temperature: T,
-        reference_temperature: f64,
-        softening: &[Option<SofteningLaw>],
+        softening: &[Option<Normalised>],
     ) -> Option<(usize, f64, f64)>
     where
         T: Fn(usize) -> f64 + Sync,
     {
-        if !softening
-            .iter()
-            .flatten()
-            .any(SofteningLaw::can_go_negative)
-        {
+        if !softening.iter().flatten().any(|s| s.law.can_go_negative()) {
             return None;
         }
-        let reference: Vec<_> = softening
-            .iter()
-            .map(|l| l.as_ref().map(|l| l.reference(reference_temperature)))
-            .collect();
         (0..self.len())
             .into_par_iter()
             .filter_map(|b| {
-                let l = self.law[b] as usize;
-                let (soft, r) = (softening[l].as_ref()?, reference[l]?);
-                if !self.intact[b] || !soft.can_go_negative() {
+                let soft = softening[self.law[b] as usize].as_ref()?;
+                if !self.intact[b] || !soft.law.can_go_negative() {
                     return None;
                 }
                 let t = 0.5 * (temperature(self.i[b] as usize) + temperature(self.j[b] as usize));
-                let s = soft.at(t, r);
+                let s = soft.at(t);
                 (s < 0.0).then_some((b, t, s))
             })
             .min_by_key(|&(b, ..)| b)

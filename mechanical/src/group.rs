@@ -184,18 +184,15 @@ impl Group {
     /// impulse it adds beyond what `force` gives is booked as driver work J·v̄.
     pub fn kick(&mut self, gravity: &Vec3, half_dt: f64, t: f64, first: bool) {
         let Some(driver) = &self.driver else { return };
-        let ramp = if self.ramp.is_none() {
-            RampAt::NONE
-        } else {
-            let now = self.ramp.at(t);
-            RampAt {
-                now,
-                drift: if first {
-                    self.ramp.at(t + half_dt)
-                } else {
-                    now
-                },
-            }
+        // f = 1 exactly without a ramp
+        let now = self.ramp.at(t);
+        let ramp = RampAt {
+            now,
+            drift: if first {
+                self.ramp.at(t + half_dt)
+            } else {
+                now
+            },
         };
         let mut load = self.force;
         if driver.feels_gravity() {

@@ -33,6 +33,14 @@ pub struct ParticleSet {
 }
 
 impl ParticleSet {
+    /// ½ m v² + ½ I ω² of particle `i`.
+    #[inline]
+    pub fn kinetic_energy(&self, i: usize) -> f64 {
+        let w = self.angular_velocity[i];
+        0.5 * self.mass[i] * self.velocity[i].norm_squared()
+            + 0.5 * w.norm_squared() / self.inv_inertia[i]
+    }
+
     pub fn len(&self) -> usize {
         self.id.len()
     }

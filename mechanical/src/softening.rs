@@ -13,6 +13,22 @@ pub struct Reference {
     p_ref: f64,
 }
 
+/// A law with its normalisation at T_ref, made once per run
+/// ([`SofteningLaw::normalised`]) for the joints to evaluate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Normalised {
+    pub law: SofteningLaw,
+    pub reference: Reference,
+}
+
+impl Normalised {
+    /// s at `t` ([`SofteningLaw::at`]).
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        self.law.at(t, self.reference)
+    }
+}
+
 /// One joint law's softening.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum SofteningLaw {
@@ -42,6 +58,14 @@ impl SofteningLaw {
     /// (negative only for a [`SofteningLaw::Table`] extrapolated below zero).
     pub fn factor(&self, t: f64, t_ref: f64) -> f64 {
         self.at(t, self.reference(t_ref))
+    }
+
+    /// The law with its normalisation at `t_ref`.
+    pub fn normalised(&self, t_ref: f64) -> Normalised {
+        Normalised {
+            law: self.clone(),
+            reference: self.reference(t_ref),
+        }
     }
 
     /// The law normalised at `t_ref` once, for evaluating many joints.

@@ -74,6 +74,11 @@ impl MechanicalSolver {
                 let radii: Vec<f64> = setup.particles.iter().map(|s| s.radius).collect();
                 Box::new(ThermalState {
                     spec: spec.clone(),
+                    softening: spec
+                        .softening
+                        .iter()
+                        .map(|l| l.as_ref().map(|l| l.normalised(spec.reference_temperature)))
+                        .collect(),
                     base_radius: radii.clone(),
                     built_radius: radii,
                     growth: 0.0,

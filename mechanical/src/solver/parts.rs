@@ -2,6 +2,7 @@
 //! of the conduction pairs, and what a scene with thermal coupling keeps.
 
 use crate::setup::ThermalCoupling;
+use crate::softening::Normalised;
 
 /// One touching pair, as [`super::MechanicalSolver::contacts`] reports it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,6 +55,8 @@ pub(super) struct RigidLink {
 #[derive(Debug)]
 pub(super) struct ThermalState {
     pub(super) spec: ThermalCoupling,
+    /// `spec.softening`, each law normalised at T_ref once.
+    pub(super) softening: Vec<Option<Normalised>>,
     /// R⁰ by id: radii at T_ref.
     pub(super) base_radius: Vec<f64>,
     /// Radii at the last neighbour build, by id.

@@ -244,13 +244,7 @@ impl MechanicalSolver {
         let f = (-self.background_damping * self.dt).exp();
         let p = &self.particles;
         let kinetic = parallel::sum(p.len(), &mut self.scratch, |i| {
-            if p.free[i] {
-                let w = p.angular_velocity[i];
-                0.5 * p.mass[i] * p.velocity[i].norm_squared()
-                    + 0.5 * w.norm_squared() / p.inv_inertia[i]
-            } else {
-                0.0
-            }
+            if p.free[i] { p.kinetic_energy(i) } else { 0.0 }
         });
         self.dissipated.background += (1.0 - f * f) * kinetic;
         let ParticleSet {

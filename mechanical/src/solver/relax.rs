@@ -19,11 +19,7 @@ impl MechanicalSolver {
         let p = self.particles();
         let free: f64 = (0..p.len())
             .filter(|&i| p.free[i])
-            .map(|i| {
-                let w = p.angular_velocity[i];
-                0.5 * p.mass[i] * p.velocity[i].norm_squared()
-                    + 0.5 * w.norm_squared() / p.inv_inertia[i]
-            })
+            .map(|i| p.kinetic_energy(i))
             .sum();
         let rigid: f64 = self
             .groups()

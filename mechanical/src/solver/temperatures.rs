@@ -88,9 +88,7 @@ impl MechanicalSolver {
         }
         if let Some(b) = &self.bonds {
             let temperature = |i: usize| t_by_id[ids[i] as usize];
-            if let Some((k, t, s)) =
-                b.first_negative_softening(temperature, t_ref, &th.spec.softening)
-            {
+            if let Some((k, t, s)) = b.first_negative_softening(temperature, &th.softening) {
                 let (i, j) = (ids[b.i[k] as usize], ids[b.j[k] as usize]);
                 let law = b
                     .law_names
@@ -127,8 +125,7 @@ impl MechanicalSolver {
             let softened = b.apply_temperatures(
                 factor,
                 temperature,
-                t_ref,
-                &th.spec.softening,
+                &th.softening,
                 &mut th.pending,
                 &mut self.particles.dissipated_total,
                 &mut self.scratch,
