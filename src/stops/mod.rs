@@ -124,6 +124,8 @@ pub struct Watch {
     combine: Combine,
     /// Per condition, the index of its series among the recorded ones.
     series: Vec<Option<usize>>,
+    /// Per condition, whether it held at the last check (reused).
+    held: Vec<bool>,
 }
 
 /// A `"series"` condition names a series the run does not record, or a
@@ -148,11 +150,11 @@ impl Watch {
                 (s.after, (kind.build)(s))
             })
             .collect();
-        let series = vec![None; specs.len()];
         Watch {
             conditions,
             combine,
-            series,
+            series: vec![None; specs.len()],
+            held: vec![false; specs.len()],
         }
     }
 
@@ -200,20 +202,18 @@ impl Watch {
         if self.conditions.is_empty() {
             return None;
         }
-        let held: Vec<bool> = self
-            .conditions
-            .iter_mut()
-            .map(|(after, c)| m.time() >= *after && c.holds(m))
-            .collect();
+        for ((after, c), held) in self.conditions.iter_mut().zip(&mut self.held) {
+            *held = m.time() >= *after && c.holds(m);
+        }
         let stop = match self.combine {
-            Combine::Any => held.iter().any(|&h| h),
-            Combine::All => held.iter().all(|&h| h),
+            Combine::Any => self.held.iter().any(|&h| h),
+            Combine::All => self.held.iter().all(|&h| h),
         };
         stop.then(|| {
             let reasons: Vec<String> = self
                 .conditions
                 .iter()
-                .zip(&held)
+                .zip(&self.held)
                 .filter(|(_, h)| **h)
                 .map(|((_, c), _)| c.reason(m))
                 .collect();
