@@ -112,6 +112,37 @@ impl Driver for Servo {
     }
 }
 
+/// The driver of `motion` (none for free particles).
+fn driver_of(motion: Motion) -> Option<Box<dyn Driver>> {
+    match motion {
+        Motion::Free => None,
+        Motion::Fixed => Some(Box::new(Held)),
+        Motion::Velocity(v) => Some(Box::new(ImposedVelocity(v))),
+        Motion::Force {
+            axis,
+            force,
+            velocity,
+        } => Some(Box::new(ImposedForce {
+            axis,
+            force,
+            velocity,
+        })),
+        Motion::Servo {
+            axis,
+            force,
+            gain,
+            max_speed,
+            velocity,
+        } => Some(Box::new(Servo {
+            axis,
+            force,
+            gain,
+            max_speed,
+            velocity,
+        })),
+    }
+}
+
 /// A group's motion and its state.
 #[derive(Debug)]
 pub struct Group {
@@ -135,33 +166,7 @@ pub struct Group {
 
 impl Group {
     pub fn new(name: String, motion: Motion, ramp: Ramp) -> Group {
-        let driver: Option<Box<dyn Driver>> = match motion {
-            Motion::Free => None,
-            Motion::Fixed => Some(Box::new(Held)),
-            Motion::Velocity(v) => Some(Box::new(ImposedVelocity(v))),
-            Motion::Force {
-                axis,
-                force,
-                velocity,
-            } => Some(Box::new(ImposedForce {
-                axis,
-                force,
-                velocity,
-            })),
-            Motion::Servo {
-                axis,
-                force,
-                gain,
-                max_speed,
-                velocity,
-            } => Some(Box::new(Servo {
-                axis,
-                force,
-                gain,
-                max_speed,
-                velocity,
-            })),
-        };
+        let driver = driver_of(motion);
         Group {
             name,
             driver,
@@ -177,6 +182,13 @@ impl Group {
 
     pub fn is_rigid(&self) -> bool {
         self.driver.is_some()
+    }
+
+    /// Replaces the driver and its ramp (a stage's motion): the velocity,
+    /// force and booked work carry on.
+    pub fn set_motion(&mut self, motion: Motion, ramp: Ramp) {
+        self.driver = driver_of(motion);
+        self.ramp = ramp;
     }
 
     /// Half kick of a rigid group at time `t` (`first`: the kick that

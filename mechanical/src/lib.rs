@@ -37,6 +37,7 @@ pub mod ramp;
 pub mod setup;
 pub mod softening;
 pub mod solver;
+pub mod stage;
 pub mod unit;
 pub mod validate;
 

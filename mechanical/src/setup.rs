@@ -150,6 +150,10 @@ pub struct MechanicalSetup {
     /// External forces on groups of free particles.
     #[serde(default)]
     pub loads: Vec<LoadSpec>,
+    /// What each stage of the run changes (`[[stage]]`; empty: one stage,
+    /// the scene as it is). [`crate::MechanicalSolver::enter_stage`] applies one.
+    #[serde(default)]
+    pub stages: Vec<crate::stage::StageSpec>,
 }
 
 /// An external force F f(t) on a group of free particles, shared equally by
@@ -227,5 +231,6 @@ pub(crate) fn spaced_spheres(n: usize) -> MechanicalSetup {
         impact_speed: None,
         background_damping: 0.0,
         loads: Vec::new(),
+        stages: Vec::new(),
     }
 }

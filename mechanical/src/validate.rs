@@ -85,29 +85,7 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
     }
     crate::joint_laws::validate_pair_laws(&setup.solids, setup.materials.len())?;
     for (g, group) in setup.groups.iter().enumerate() {
-        if let crate::setup::Motion::Servo {
-            gain, max_speed, ..
-        } = group.motion
-        {
-            positive(format!("group[{g}].servo_gain"), gain)?;
-            positive(format!("group[{g}].max_speed"), max_speed)?;
-        }
-        if let crate::setup::Motion::Force { axis, force, .. }
-        | crate::setup::Motion::Servo { axis, force, .. } = group.motion
-        {
-            if axis > 2 {
-                return Err(SetupError::invalid(
-                    format!("group[{g}].axis"),
-                    "axis must be x, y or z",
-                ));
-            }
-            if !force.is_finite() {
-                return Err(SetupError::invalid(
-                    format!("group[{g}].force"),
-                    "must be finite",
-                ));
-            }
-        }
+        motion(&format!("group[{g}]"), &group.motion)?;
     }
     positive("neighbour.skin".into(), setup.skin)?;
     if !(setup.background_damping.is_finite() && setup.background_damping >= 0.0) {
@@ -117,31 +95,10 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
         ));
     }
     for (k, l) in setup.loads.iter().enumerate() {
-        let key = format!("load[{k}]");
-        match setup.groups.get(l.group) {
-            None => {
-                return Err(SetupError::invalid(
-                    format!("{key}.group"),
-                    format!("group {} does not exist", l.group),
-                ));
-            }
-            Some(g) if g.motion != crate::setup::Motion::Free => {
-                return Err(SetupError::invalid(
-                    format!("{key}.group"),
-                    format!(
-                        "group '{}' is rigid: a load acts on free particles (give a rigid group motion = \"force\")",
-                        g.name
-                    ),
-                ));
-            }
-            Some(_) => {}
-        }
-        if !l.force.iter().all(|f| f.is_finite()) {
-            return Err(SetupError::invalid(
-                format!("{key}.force"),
-                "must be finite",
-            ));
-        }
+        load(&format!("load[{k}]"), l, setup)?;
+    }
+    for (k, stage) in setup.stages.iter().enumerate() {
+        self::stage(&format!("stage[{k}]"), stage, setup)?;
     }
     if let Some(v) = setup.impact_speed {
         positive("time.impact_speed".into(), v)?;
@@ -272,6 +229,103 @@ fn validate_thermal(t: &ThermalCoupling, materials: usize, laws: usize) -> Resul
                 format!("must be finite and > 0, got {f}"),
             ));
         }
+    }
+    Ok(())
+}
+
+/// The keys of a driven motion: a servo's gain and speed, an axis, a finite force.
+fn motion(key: &str, motion: &crate::setup::Motion) -> Result<(), SetupError> {
+    use crate::setup::Motion;
+    if let Motion::Servo {
+        gain, max_speed, ..
+    } = *motion
+    {
+        positive(format!("{key}.servo_gain"), gain)?;
+        positive(format!("{key}.max_speed"), max_speed)?;
+    }
+    if let Motion::Force { axis, force, .. } | Motion::Servo { axis, force, .. } = *motion {
+        if axis > 2 {
+            return Err(SetupError::invalid(
+                format!("{key}.axis"),
+                "axis must be x, y or z",
+            ));
+        }
+        if !force.is_finite() {
+            return Err(SetupError::invalid(
+                format!("{key}.force"),
+                "must be finite",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A load: on an existing group of free particles, its force finite.
+fn load(key: &str, l: &crate::setup::LoadSpec, setup: &MechanicalSetup) -> Result<(), SetupError> {
+    match setup.groups.get(l.group) {
+        None => {
+            return Err(SetupError::invalid(
+                format!("{key}.group"),
+                format!("group {} does not exist", l.group),
+            ));
+        }
+        Some(g) if g.motion != crate::setup::Motion::Free => {
+            return Err(SetupError::invalid(
+                format!("{key}.group"),
+                format!(
+                    "group '{}' is rigid: a load acts on free particles (give a rigid group motion = \"force\")",
+                    g.name
+                ),
+            ));
+        }
+        Some(_) => {}
+    }
+    if !l.force.iter().all(|f| f.is_finite()) {
+        return Err(SetupError::invalid(
+            format!("{key}.force"),
+            "must be finite",
+        ));
+    }
+    Ok(())
+}
+
+/// A stage: its drivers on rigid groups and rigid themselves, its loads as
+/// the scene's, its damping ≥ 0.
+fn stage(
+    key: &str,
+    stage: &crate::stage::StageSpec,
+    setup: &MechanicalSetup,
+) -> Result<(), SetupError> {
+    use crate::setup::Motion;
+    for (k, d) in stage.drivers.iter().enumerate() {
+        let dkey = format!("{key}.group[{k}]");
+        let Some(g) = setup.groups.get(d.group) else {
+            return Err(SetupError::invalid(
+                dkey,
+                format!("group {} does not exist", d.group),
+            ));
+        };
+        if g.motion == Motion::Free || d.motion == Motion::Free {
+            return Err(SetupError::invalid(
+                format!("{dkey}.motion"),
+                format!(
+                    "group '{}' is {} for the whole run: a stage changes the motion of a rigid group only (free particles are not made rigid, nor a rigid group free)",
+                    g.name,
+                    if g.motion == Motion::Free {
+                        "free"
+                    } else {
+                        "rigid"
+                    }
+                ),
+            ));
+        }
+        motion(&dkey, &d.motion)?;
+    }
+    for (k, l) in stage.loads.iter().enumerate() {
+        load(&format!("{key}.load[{k}]"), l, setup)?;
+    }
+    if let Some(c) = stage.background_damping {
+        non_negative(format!("{key}.background_damping"), c)?;
     }
     Ok(())
 }

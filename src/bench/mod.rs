@@ -196,6 +196,7 @@ pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
         impact_speed: None,
         background_damping: 0.0,
         loads: Vec::new(),
+        stages: Vec::new(),
     }
 }
 

@@ -127,6 +127,14 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
             if l.ramp.is_none() { "" } else { ", ramped" }
         );
     }
+    for (k, (st, spec)) in scene.stages.iter().zip(&scene.setup.stages).enumerate() {
+        println!(
+            "stage        #{} '{}': {}",
+            k + 1,
+            st.name,
+            stage_line(&scene, st, spec)
+        );
+    }
     println!(
         "memory       {:.1} MiB (particle, pair and bond arrays)",
         m.memory_bytes() as f64 / (1 << 20) as f64
@@ -275,5 +283,91 @@ fn print_derived(d: &crate::scene::DerivedSolid, u: &crate::scene::Units) {
     );
     for n in &d.notes {
         println!("  note       {n}");
+    }
+}
+
+/// What a stage changes and when it ends, in one line.
+fn stage_line(
+    scene: &crate::scene::Scene,
+    st: &crate::scene::Stage,
+    spec: &grit_mechanical::stage::StageSpec,
+) -> String {
+    let s = &st.stop;
+    let mut ends = Vec::new();
+    if let Some(d) = s.duration {
+        ends.push(format!("after {d:e} {}", scene.units.time));
+    }
+    if let Some(t) = s.end_time {
+        ends.push(format!("at t = {t:e} {}", scene.units.time));
+    }
+    if let Some(n) = s.steps {
+        ends.push(format!("after {n} steps"));
+    }
+    if let Some(n) = s.broken_bonds {
+        ends.push(format!("at {n} broken bonds"));
+    }
+    if s.detached.is_some() {
+        ends.push("at its detached count".into());
+    }
+    if !s.when.is_empty() {
+        let kinds: Vec<&str> = s.when.iter().map(|w| w.kind).collect();
+        ends.push(format!("when {}", kinds.join(", ")));
+    }
+    let mut changes: Vec<String> = spec
+        .drivers
+        .iter()
+        .map(|d| {
+            format!(
+                "group '{}' {}{}",
+                scene.setup.groups[d.group].name,
+                motion(&d.motion),
+                if d.ramp.is_none() { "" } else { ", ramped" }
+            )
+        })
+        .collect();
+    changes.extend(
+        spec.loads
+            .iter()
+            .map(|l| format!("a load on '{}'", scene.setup.groups[l.group].name)),
+    );
+    if let Some(c) = spec.background_damping {
+        changes.push(format!("background damping {c:e}"));
+    }
+    if let Some(t) = &scene.thermal {
+        changes.extend(
+            st.imposed
+                .iter()
+                .map(|&(i, v)| format!("'{}' held at {v} K", t.imposed[i].name)),
+        );
+        changes.extend(
+            st.flux.iter().map(|&(i, v)| {
+                format!("'{}' heated by {v:e} {}", t.flux[i].name, scene.units.power)
+            }),
+        );
+    }
+    let ends = if ends.is_empty() {
+        "ends with the run ([stop])".to_string()
+    } else {
+        format!("ends {}", ends.join(" or "))
+    };
+    if changes.is_empty() {
+        format!("{ends}; changes nothing")
+    } else {
+        format!("{ends}; {}", changes.join(", "))
+    }
+}
+
+/// A rigid group's motion in words.
+fn motion(m: &grit_mechanical::setup::Motion) -> String {
+    use grit_mechanical::setup::Motion;
+    let axis = |a: usize| ["x", "y", "z"].get(a).copied().unwrap_or("?");
+    match *m {
+        Motion::Free => "free".into(),
+        Motion::Fixed => "fixed".into(),
+        Motion::Velocity(v) => format!("at velocity [{:e}, {:e}, {:e}]", v.x, v.y, v.z),
+        Motion::Force { axis: a, force, .. } => format!("under force {force:e} along {}", axis(a)),
+        Motion::Servo { axis: a, force, .. } => {
+            format!("servo to force {force:e} along {}", axis(a))
+        }
     }
 }

@@ -53,6 +53,8 @@ pub struct LoopState {
     pub probes: Vec<(String, Vec<u8>)>,
     /// Each `[[stop.when]]` condition's state (`stops::Watch::save`).
     pub stops: Vec<Vec<u8>>,
+    /// The stage the run is in and those that ended (`[[stage]]`).
+    pub stages: Option<super::run::StageProgress>,
 }
 
 /// One checkpoint of a run.

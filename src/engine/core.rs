@@ -60,6 +60,31 @@ impl Engine {
         }
     }
 
+    /// Puts the engine in stage `stage` of `scene`, begun at `start`: the
+    /// mechanics' drivers, loads and damping, the thermal unit's imposed
+    /// temperatures and fluxes (the stage's where it sets them, else the
+    /// scene's).
+    /// `resumed`: the engine was restored from a state taken in the stage.
+    pub fn enter_stage(
+        &mut self,
+        scene: &Scene,
+        stage: usize,
+        start: f64,
+        resumed: bool,
+    ) -> Result<(), EngineError> {
+        let m = self.solver_mut();
+        if resumed {
+            m.resume_stage(Some(stage), start)
+        } else {
+            m.enter_stage(Some(stage), start)
+        }
+        .map_err(EngineError::StageMechanics)?;
+        if let (Some(c), Some(t)) = (self.coupled_mut(), scene.thermal.as_ref()) {
+            c.set_thermal_values(t, &scene.stages[stage])?;
+        }
+        Ok(())
+    }
+
     /// The warnings the units raised since the last call (none for the
     /// mechanics alone).
     pub fn take_warnings(&mut self) -> Vec<String> {

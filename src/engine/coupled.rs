@@ -184,6 +184,36 @@ impl Coupled {
         Ok(())
     }
 
+    /// The imposed temperatures and flux powers during `stage`: its values
+    /// where it sets them, else the scene's `t`.
+    pub fn set_thermal_values(
+        &mut self,
+        t: &crate::scene::ThermalScene,
+        stage: &crate::scene::Stage,
+    ) -> Result<(), EngineError> {
+        let unit = EngineError::StageThermal;
+        for (k, g) in t.imposed.iter().enumerate() {
+            let v = stage
+                .imposed
+                .iter()
+                .find(|(i, _)| *i == k)
+                .map_or(g.value, |&(_, v)| v);
+            self.thermal.set_imposed_temperature(k, v).map_err(unit)?;
+        }
+        let mut total = 0.0;
+        for (k, g) in t.flux.iter().enumerate() {
+            let v = stage
+                .flux
+                .iter()
+                .find(|(i, _)| *i == k)
+                .map_or(g.value, |&(_, v)| v);
+            self.thermal.set_flux_power(k, v).map_err(unit)?;
+            total += v;
+        }
+        self.flux_power = total;
+        Ok(())
+    }
+
     /// Mechanical steps per communication step.
     pub fn ratio(&self) -> u64 {
         self.ratio

@@ -47,4 +47,10 @@ pub enum EngineError {
     MechanicsRestore(#[from] grit_mechanical::solver::RestoreError),
     #[error("the checkpoint is of a run with another engine (mechanics only / coupled)")]
     OtherEngine,
+    /// The mechanics refused a stage's changes.
+    #[error("cannot enter the stage")]
+    StageMechanics(#[source] grit_mechanical::SetupError),
+    /// The thermal unit refused a stage's imposed values.
+    #[error("cannot enter the stage")]
+    StageThermal(#[source] grit_thermal::ThermalError),
 }

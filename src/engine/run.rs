@@ -10,6 +10,7 @@
 mod error;
 mod files;
 mod frame;
+mod stages;
 mod stop;
 
 #[cfg(test)]
@@ -25,6 +26,8 @@ use serde_json::{Value, json};
 pub use error::RunError;
 use error::io;
 use files::{Files, SummaryFile, output_path};
+pub use stages::StageProgress;
+use stages::Stages;
 
 use super::checkpoint::{self, Checkpoint, LoopState};
 use super::core::{Engine, prepare};
@@ -132,6 +135,7 @@ fn run_in_pool(
         probes,
         writer,
         files,
+        stages,
         ..
     } = run;
     writer.finish()?;
@@ -143,7 +147,10 @@ fn run_in_pool(
         threads,
         reason: &reason,
     };
-    let value = summarise(&scene, &mut engine, &probes, &facts, first_step);
+    let mut value = summarise(&scene, &mut engine, &probes, &facts, first_step);
+    if let Some(st) = &stages {
+        value["stages"] = st.reports();
+    }
     summary_file.write(&value)?;
     Ok(value)
 }
@@ -184,9 +191,10 @@ fn view<'a>(scene: &'a Scene, engine: &'a Engine, e: &'a Energies) -> View<'a> {
 /// trajectory at the checkpoint's frame; also gives the step of the last
 /// frame written.
 fn resume(
+    scene: &Scene,
     engine: &mut Engine,
     probes: &mut Probes,
-    watch: &mut Watch,
+    (watch, stages, recorded): (&mut Watch, Option<&mut Stages>, &[(String, usize)]),
     c: Checkpoint,
     out: &Path,
     header: TrajectoryHeader,
@@ -195,6 +203,11 @@ fn resume(
     probes.restore(&c.run.probes)?;
     if !watch.restore(&c.run.stops) {
         return Err(RunError::StopState);
+    }
+    match (stages, &c.run.stages) {
+        (Some(st), Some(p)) => st.restore(scene, engine, p, recorded)?,
+        (None, None) => {}
+        _ => return Err(RunError::StopState),
     }
     let writer = TrajectoryWriter::reopen(out, header, c.frames)?;
     Ok((writer, c.run.last_written))
@@ -221,6 +234,10 @@ struct Run<'a> {
     probes: Probes,
     /// The `[[stop.when]]` conditions.
     watch: Watch,
+    /// The stage the run is in (a scene of `[[stage]]`s).
+    stages: Option<Stages>,
+    /// The recorded series (name, width), for the stages' conditions.
+    recorded: Vec<(String, usize)>,
     writer: TrajectoryWriter,
     files: Files,
     /// Storage index of each particle id, reused between frames.
@@ -261,8 +278,18 @@ impl<'a> Run<'a> {
                 what,
             })
             .inspect_err(|_| summary_file.remove())?;
+        let mut stages =
+            Stages::start(&scene, &mut engine, &recorded).inspect_err(|_| summary_file.remove())?;
         let opened = match restart {
-            Some(c) => resume(&mut engine, &mut probes, &mut watch, c, &files.out, header),
+            Some(c) => resume(
+                &scene,
+                &mut engine,
+                &mut probes,
+                (&mut watch, stages.as_mut(), &recorded),
+                c,
+                &files.out,
+                header,
+            ),
             None => TrajectoryWriter::create(&files.out, header)
                 .map(|w| (w, 0))
                 .map_err(RunError::from),
@@ -274,6 +301,8 @@ impl<'a> Run<'a> {
             engine,
             probes,
             watch,
+            stages,
+            recorded,
             writer,
             files,
             order: Vec::new(),
@@ -301,7 +330,13 @@ impl<'a> Run<'a> {
             self.write_frame()?;
         }
         let reason = loop {
-            if let Some(r) = stop::reason(&self.scene, self.engine.solver(), stride) {
+            let run_origin = stop::Origin::default();
+            if let Some(r) =
+                stop::reason(&self.scene.stop, self.engine.solver(), stride, &run_origin)
+            {
+                break r;
+            }
+            if let Some(r) = self.turn_stage(stride)? {
                 break r;
             }
             let before = self.engine.solver().steps();
@@ -319,6 +354,9 @@ impl<'a> Run<'a> {
             }
             if let Some(r) = self.watch.check(self.engine.solver()) {
                 break r;
+            }
+            if let Some(st) = &mut self.stages {
+                st.check(self.engine.solver());
             }
             if steps / 100 != before / 100 {
                 let m = self.engine.solver();
@@ -343,6 +381,11 @@ impl<'a> Run<'a> {
         if self.last_written != self.engine.solver().steps() {
             self.write_frame()?;
         }
+        if let Some(st) = &mut self.stages
+            && !st.closed()
+        {
+            st.close(&self.scene, &mut self.engine, &reason);
+        }
         let two_way = self.scene.thermal.as_ref().is_some_and(|t| t.two_way());
         if let Some(w) = self
             .engine
@@ -353,6 +396,29 @@ impl<'a> Run<'a> {
             monitor.warning(&w);
         }
         Ok(reason)
+    }
+
+    /// Ends the stage the run is in when its conditions hold (a frame of
+    /// the state it leaves written) and begins the next, as many as end at
+    /// once; after the last, the run's stop reason.
+    fn turn_stage(&mut self, stride: u64) -> Result<Option<String>, RunError> {
+        loop {
+            let Some(st) = &self.stages else {
+                return Ok(None);
+            };
+            let Some(reason) = st.ended(&self.scene, self.engine.solver(), stride) else {
+                return Ok(None);
+            };
+            let steps = self.engine.solver().steps();
+            if self.last_written != steps {
+                self.write_frame()?;
+                self.last_written = steps;
+            }
+            let st = self.stages.as_mut().expect("checked above");
+            if let Some(end) = st.next(&self.scene, &mut self.engine, &reason, &self.recorded)? {
+                return Ok(Some(end));
+            }
+        }
     }
 
     /// The thermal continuation's steady solve, once its criterion holds:
@@ -417,6 +483,9 @@ impl<'a> Run<'a> {
         let e = self.engine.solver_mut().energies();
         let record = self.probes.record(&view(&self.scene, &self.engine, &e));
         self.watch.frame(&record.series);
+        if let Some(st) = &mut self.stages {
+            st.frame(&record.series);
+        }
         let m = self.engine.solver();
         let mut d = frame::frame_data(m, &mut self.order);
         d.ints.extend(record.ints);
@@ -447,6 +516,7 @@ impl<'a> Run<'a> {
             last_written: self.last_written,
             probes: self.probes.save()?,
             stops: self.watch.save(),
+            stages: self.stages.as_ref().map(Stages::save),
         };
         checkpoint::write(
             &path,

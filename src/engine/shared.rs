@@ -48,6 +48,11 @@ pub enum SharedError {
     )]
     StopCondition { path: PathBuf },
     #[error(
+        "{}: --units shared runs one stage: [[stage]] needs the in-process solver (it changes drivers and imposed values between steps)",
+        path.display()
+    )]
+    Stages { path: PathBuf },
+    #[error(
         "{}: --units shared has no thermal continuation (the steady solve runs in process): drop continuation_window, or run without --units shared",
         path.display()
     )]
@@ -180,6 +185,11 @@ fn load(
         || !scene.stop.when.is_empty()
     {
         return Err(SharedError::StopCondition {
+            path: scene_path.to_path_buf(),
+        });
+    }
+    if !scene.stages.is_empty() {
+        return Err(SharedError::Stages {
             path: scene_path.to_path_buf(),
         });
     }

@@ -298,6 +298,7 @@ fn setup(r: &Resolved, particles: Vec<ParticleSpec>) -> MechanicalSetup {
         impact_speed: r.impact_speed,
         background_damping: r.background_damping,
         loads: r.loads.clone(),
+        stages: r.stage_specs.clone(),
         skin: r.skin_fraction * mean_radius,
         thermal: r
             .thermal

@@ -82,7 +82,7 @@ pub use thermal::{
     ParticleSelection, ThermalScene,
 };
 #[allow(unused_imports)]
-pub use types::{Friction, OutputSettings, StopConditions, Units};
+pub use types::{Friction, OutputSettings, Stage, StopConditions, Units};
 
 /// A loaded, checked scene.
 #[derive(Debug, Clone, PartialEq)]
@@ -90,6 +90,8 @@ pub struct Scene {
     pub setup: grit_mechanical::MechanicalSetup,
     pub units: Units,
     pub stop: StopConditions,
+    /// `[[stage]]` in order (empty: the run is one stage, the scene as it is).
+    pub stages: Vec<Stage>,
     pub output: OutputSettings,
     pub title: String,
     pub source: SceneSource,
@@ -145,6 +147,7 @@ pub fn parse(source: &str, file_name: &str) -> Result<Scene, SceneError> {
         setup,
         units: resolved.units,
         stop: resolved.stop,
+        stages: resolved.stages,
         output: resolved.output,
         title: resolved.title,
         source,

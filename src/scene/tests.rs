@@ -288,7 +288,7 @@ fn every_key_is_documented() {
     use super::parse::keys;
     use super::parse::model::ModelTable;
     let doc = include_str!("../../docs/scenes.md");
-    let tables: [(&str, &[&str]); 24] = [
+    let tables: [(&str, &[&str]); 26] = [
         ("top", keys::<SceneFile>()),
         ("units", keys::<Units>()),
         ("domain", keys::<Domain>()),
@@ -313,6 +313,8 @@ fn every_key_is_documented() {
         ("thermal.solid", keys::<ThermalSolid>()),
         ("coupling", keys::<Coupling>()),
         ("study", keys::<Study>()),
+        ("stage", keys::<Stage>()),
+        ("stage.imposed", keys::<StageValue>()),
     ];
     for (table, keys) in tables
         .into_iter()

@@ -76,7 +76,9 @@ impl Units {
 pub struct StopConditions {
     /// Simulated time.
     pub end_time: Option<f64>,
-    /// Number of steps.
+    /// Simulated time since the start of the stage (`[stage.stop]` only).
+    pub duration: Option<f64>,
+    /// Number of steps (of the stage, in `[stage.stop]`).
     pub steps: Option<u64>,
     /// Number of broken bonds, all solids together.
     pub broken_bonds: Option<u64>,
@@ -87,6 +89,22 @@ pub struct StopConditions {
     pub when: Vec<crate::stops::WhenSpec>,
     /// How they combine.
     pub combine: crate::stops::Combine,
+}
+
+/// A `[[stage]]` as resolved: when it ends and the thermal values it sets;
+/// what it changes of the mechanics is `MechanicalSetup::stages`, index
+/// for index.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stage {
+    pub name: String,
+    /// `duration`, `steps` and `broken_bonds` count from the stage's start;
+    /// `end_time` is the run's clock.
+    pub stop: StopConditions,
+    /// (index in `ThermalScene::imposed`, temperature) during the stage;
+    /// the others keep the scene's.
+    pub imposed: Vec<(usize, f64)>,
+    /// (index in `ThermalScene::flux`, power) during the stage.
+    pub flux: Vec<(usize, f64)>,
 }
 
 /// What the run writes.

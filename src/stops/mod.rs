@@ -158,6 +158,15 @@ impl Watch {
         }
     }
 
+    /// The same conditions with their `after` counted from `start` (a
+    /// stage's start), not from the run's.
+    pub fn starting_at(mut self, start: f64) -> Self {
+        for (after, _) in &mut self.conditions {
+            *after += start;
+        }
+        self
+    }
+
     /// Finds each watched series among the run's (names and widths, in
     /// the order of its frames' series).
     pub fn bind(&mut self, recorded: &[(String, usize)]) -> Result<(), UnknownSeries> {

@@ -46,6 +46,7 @@ impl MechanicalSolver {
         let critical = critical_step(setup, &p, &table, &bond_laws)?;
         let dt = time_step(setup.time_step, &critical)?;
         let friction = table.any_friction();
+        let loads = super::stages::all_loads(setup);
         let mut solver = MechanicalSolver {
             shifts: domain.image_shifts(),
             domain,
@@ -67,8 +68,10 @@ impl MechanicalSolver {
             scratch: Vec::new(),
             scratch_vec: Vec::new(),
             background_damping: setup.background_damping,
-            loads: setup.loads.clone(),
-            load_share: vec![Vec3::zeros(); setup.loads.len()],
+            load_share: vec![Vec3::zeros(); loads.len()],
+            load_active: (0..loads.len()).map(|k| k < setup.loads.len()).collect(),
+            loads,
+            stage_plan: super::stages::StagePlan::new(setup),
             load_work: 0.0,
             thermal: setup.thermal.as_ref().map(|spec| {
                 let radii: Vec<f64> = setup.particles.iter().map(|s| s.radius).collect();
@@ -365,9 +368,16 @@ pub(super) fn impact_speed(setup: &MechanicalSetup) -> ImpactSpeed {
             top[1] = s;
         }
     };
-    for g in &setup.groups {
-        match g.motion {
-            Motion::Velocity(v) => push(v.norm() * g.ramp.peak()),
+    // the scene's drivers and every stage's (one Δt for the whole run)
+    let stage_drivers = setup.stages.iter().flat_map(|s| &s.drivers);
+    let drivers = setup
+        .groups
+        .iter()
+        .map(|g| (g.motion, &g.ramp))
+        .chain(stage_drivers.map(|d| (d.motion, &d.ramp)));
+    for (motion, ramp) in drivers {
+        match motion {
+            Motion::Velocity(v) => push(v.norm() * ramp.peak()),
             Motion::Force { velocity: v, .. } => push(v.norm()),
             Motion::Servo {
                 velocity: v,

@@ -17,6 +17,7 @@ mod conduction;
 mod parts;
 mod pipeline;
 mod relax;
+mod stages;
 mod state;
 mod temperatures;
 #[cfg(test)]

@@ -51,6 +51,9 @@ pub struct MechanicalSolver {
     /// force computation.
     pub(super) loads: Vec<LoadSpec>,
     pub(super) load_share: Vec<Vec3>,
+    /// Whether each load acts in the current stage.
+    pub(super) load_active: Vec<bool>,
+    pub(super) stage_plan: super::stages::StagePlan,
     /// The loads' work since the start (booked with the drivers').
     pub(super) load_work: f64,
     pub(super) thermal: Option<Box<ThermalState>>,
@@ -214,7 +217,16 @@ impl MechanicalSolver {
     /// Each load's F f(t) / n on each of its group's n members, at the time
     /// of this force computation.
     fn apply_loads(&mut self) {
-        for (l, share) in self.loads.iter().zip(&mut self.load_share) {
+        for ((l, share), &active) in self
+            .loads
+            .iter()
+            .zip(&mut self.load_share)
+            .zip(&self.load_active)
+        {
+            if !active {
+                *share = Vec3::zeros();
+                continue;
+            }
             let members = &self.groups[l.group].members;
             *share = l.force * (l.ramp.at(self.time) / members.len().max(1) as f64);
             for &m in members {
@@ -228,7 +240,11 @@ impl MechanicalSolver {
     /// v − (F/m + g) Δt/4 with F the member's whole force.
     fn book_load_work(&mut self) {
         let (p, h) = (&self.particles, 0.5 * self.dt);
+        // a load a stage just ended still books the half kick of its last force
         for (l, share) in self.loads.iter().zip(&self.load_share) {
+            if *share == Vec3::zeros() {
+                continue;
+            }
             for &m in &self.groups[l.group].members {
                 let i = m as usize;
                 let mean = p.velocity[i] - (p.force[i] * p.inv_mass[i] + self.gravity) * (0.5 * h);

@@ -61,6 +61,7 @@ pub fn setup(
         impact_speed: None,
         background_damping: 0.0,
         loads: Vec::new(),
+        stages: Vec::new(),
     }
 }
 

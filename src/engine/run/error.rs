@@ -44,6 +44,11 @@ pub enum RunError {
         path: PathBuf,
         what: crate::stops::UnknownSeries,
     },
+    #[error("stage '{stage}': {what}")]
+    StageSeries {
+        stage: String,
+        what: crate::stops::UnknownSeries,
+    },
     #[error("--checkpoint-every must be at least 1 step")]
     ZeroCheckpointEvery,
     #[error("{}", path.display())]

@@ -5,26 +5,49 @@ use grit_mechanical::MechanicalSolver;
 
 use super::error::RunError;
 use crate::engine::core::Engine;
-use crate::scene::Scene;
+use crate::scene::{Scene, StopConditions};
 
-/// Why a run stopped, if a stop condition holds now.
-pub fn reason(scene: &Scene, m: &MechanicalSolver, stride: u64) -> Option<String> {
-    let s = &scene.stop;
+/// Where a set of stop conditions counts from: the run's start, or a
+/// stage's (its step, time and broken joints then).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Origin {
+    pub step: u64,
+    pub time: f64,
+    pub broken: u64,
+}
+
+/// Why a run (or a stage, counted from `origin`) stopped, if one of the
+/// conditions `s` holds now.
+pub fn reason(
+    s: &StopConditions,
+    m: &MechanicalSolver,
+    stride: u64,
+    origin: &Origin,
+) -> Option<String> {
     // stop at the step (or communication step) closest to the end time
+    let half = 0.5 * stride as f64 * m.time_step();
     if let Some(t) = s.end_time
-        && m.time() + 0.5 * stride as f64 * m.time_step() >= t
+        && m.time() + half >= t
     {
         return Some(format!("end_time {t} reached"));
     }
+    if let Some(d) = s.duration
+        && m.time() - origin.time + half >= d
+    {
+        return Some(format!("duration {d} reached"));
+    }
     if let Some(n) = s.steps
-        && m.steps() >= n
+        && m.steps() - origin.step >= n
     {
         return Some(format!("{n} steps done"));
     }
     if let Some(n) = s.broken_bonds
-        && m.broken_bonds() >= n
+        && m.broken_bonds() - origin.broken >= n
     {
-        return Some(format!("{} bonds broken (limit {n})", m.broken_bonds()));
+        return Some(format!(
+            "{} bonds broken (limit {n})",
+            m.broken_bonds() - origin.broken
+        ));
     }
     if let Some((solid, n)) = s.detached {
         let d = m.detached(solid);

@@ -54,6 +54,8 @@ pub(crate) struct SceneFile {
     pub polygon: Tables<Polygon>,
     pub cutting: Option<Table<Cutting>>,
     pub study: Option<Table<Study>>,
+    #[serde(default)]
+    pub stage: Tables<Stage>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -96,12 +98,41 @@ pub(crate) struct Neighbour {
 #[serde(deny_unknown_fields)]
 pub(crate) struct Stop {
     pub end_time: V<Num>,
+    pub duration: V<Num>,
     pub steps: V<Int>,
     pub broken_bonds: V<Int>,
     pub detached: Option<Table<Detached>>,
     pub combine: V<Str>,
     #[serde(default)]
     pub when: Tables<When>,
+}
+
+/// A `[[stage]]`: a part of the run with its own stop conditions and what
+/// it changes of the scene while it lasts.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Stage {
+    pub name: V<Str>,
+    pub background_damping: V<Num>,
+    pub stop: Option<Table<Stop>>,
+    #[serde(default)]
+    pub group: Tables<Group>,
+    #[serde(default)]
+    pub load: Tables<Load>,
+    #[serde(default)]
+    pub imposed: Tables<StageValue>,
+    #[serde(default)]
+    pub flux: Tables<StageValue>,
+}
+
+/// A `[[stage.imposed]]` (`temperature`) or `[[stage.flux]]` (`power`): the
+/// value of a `[[thermal.imposed]]` or `[[thermal.flux]]` group during a stage.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct StageValue {
+    pub group: V<Str>,
+    pub temperature: V<Num>,
+    pub power: V<Num>,
 }
 
 /// One `[[stop.when]]`: a condition of a kind of `crate::stops::KINDS`,

@@ -260,6 +260,15 @@ fn label(path: &[Seg], t: &DeTable, parent: Option<&DeTable>) -> String {
         }
         ["thermal", "material"] => by("material", &array),
         ["thermal", "imposed"] | ["thermal", "flux"] => by("group", &array),
+        ["stage"] => by("name", "stage"),
+        ["stage", sub] => {
+            let stage = parent.and_then(|p| peek(p, "name")).unwrap_or_default();
+            let key = if *sub == "group" { "name" } else { "group" };
+            match peek(t, key) {
+                Some(n) => format!("stage \"{stage}\" {sub} \"{n}\""),
+                None => format!("stage \"{stage}\" [[stage.{sub}]] #{}", i + 1),
+            }
+        }
         ["thermal", "solid"] => by("solid", &array),
         _ => format!("[[{array}]] #{}", i + 1),
     }

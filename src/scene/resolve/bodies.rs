@@ -65,8 +65,20 @@ pub(crate) fn loads(
     two_d: bool,
 ) -> Result<Vec<LoadSpec>, SceneError> {
     let secs = Section::entries(&p.cx, &p.index, "load");
+    loads_in(&secs, &p.file.load.0, names, groups, two_d)
+}
+
+/// The loads of the tables `loads` (`[[load]]`, `[[stage.load]]`), each
+/// located by its section of `secs`.
+pub(crate) fn loads_in(
+    secs: &[Section],
+    loads: &[crate::scene::parse::file::Load],
+    names: &[&str],
+    groups: &[GroupSpec],
+    two_d: bool,
+) -> Result<Vec<LoadSpec>, SceneError> {
     let mut out = Vec::new();
-    for (sec, l) in secs.iter().zip(&p.file.load.0) {
+    for (sec, l) in secs.iter().zip(loads) {
         let name = sec.need(field!(l, group))?;
         let group = super::names::resolve(sec, &name, "group", names)?;
         if groups[group].motion != Motion::Free {
@@ -111,7 +123,7 @@ pub(crate) fn loads(
 /// `ramp_time` (f from 0 to 1 over it) or `ramp_times` with
 /// `ramp_factors` (f through the points, times increasing), on a group whose
 /// motion imposes a velocity or a force.
-fn group_ramp(
+pub(crate) fn group_ramp(
     sec: &Section,
     g: &crate::scene::parse::file::Group,
     motion: &Motion,
@@ -213,7 +225,10 @@ pub(crate) fn ramp(
 
 /// `motion` and the keys it takes: `velocity` (velocity, force), `axis` and
 /// `force` (force).
-fn group_motion(sec: &Section, g: &crate::scene::parse::file::Group) -> Result<Motion, SceneError> {
+pub(crate) fn group_motion(
+    sec: &Section,
+    g: &crate::scene::parse::file::Group,
+) -> Result<Motion, SceneError> {
     let motion = sec.need(field!(g, motion))?;
     let velocity = sec.get(field!(g, velocity));
     let axis = sec.get(field!(g, axis));

@@ -13,6 +13,7 @@ mod materials;
 mod models;
 mod names;
 mod settings;
+mod stages;
 mod stop_when;
 mod thermal;
 
@@ -34,7 +35,7 @@ use super::parse::choices::Axis;
 use super::parse::{Loc, Parsed, Section};
 use super::source::SectionInfo;
 use super::thermal::{CouplingSettings, ThermalScene};
-use super::types::{Friction, OutputSettings, StopConditions, Units};
+use super::types::{Friction, OutputSettings, Stage, StopConditions, Units};
 use crate::build::MAX_PARTICLES;
 
 /// A scene read and resolved, its particles still to be made.
@@ -52,6 +53,9 @@ pub(crate) struct Resolved<'p> {
     /// Verlet skin, × the mean radius.
     pub skin_fraction: f64,
     pub stop: StopConditions,
+    /// `[[stage]]`: the scene's part of each, and the mechanical part.
+    pub stages: Vec<Stage>,
+    pub stage_specs: Vec<grit_mechanical::stage::StageSpec>,
     pub output: OutputSettings,
     /// The friction coefficient's axes as given (checked with the domain).
     pub friction_axes: Option<(Loc<Axis>, Loc<Axis>)>,
@@ -93,7 +97,8 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let units = settings::units(p, domain.two_d)?;
     let (time_step, impact_speed, background_damping) = settings::time_step(p)?;
     let skin_fraction = settings::skin_fraction(p)?;
-    let (mut stop, detached) = settings::stop(p)?;
+    let staged = !p.file.stage.0.is_empty();
+    let (mut stop, detached) = settings::stop(p, staged)?;
     let mut output = settings::output(p, file_name)?;
 
     let (materials, material_secs) = materials::materials(p)?;
@@ -115,6 +120,10 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
             names::resolve(sec, solid, "solid", &names.solids())?,
             *count,
         ));
+    }
+    let stop_sec = Section::at(&p.cx, &p.index, "stop");
+    if let Some(sec) = &stop_sec {
+        settings::refuse_endless(sec, &stop, detached.is_some(), None)?;
     }
 
     let tolerances: Vec<f64> = solid_plans.iter().map(|s| s.tolerance).collect();
@@ -152,6 +161,14 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         ));
     }
     let coupling = thermal::coupling(p, thermal.is_some())?;
+    let (stages, stage_specs) = stages::stages(
+        p,
+        &names,
+        &groups,
+        domain.two_d,
+        thermal.as_ref(),
+        stop_sec.as_ref().map(|_| &stop),
+    )?;
     let mut friction_axes = None;
     if let Some((sec, (group, normal, sliding))) = settings::friction_keys(p)? {
         output.friction = Some(Friction {
@@ -197,6 +214,8 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         loads,
         skin_fraction,
         stop,
+        stages,
+        stage_specs,
         output,
         friction_axes,
         materials,

@@ -217,18 +217,40 @@ pub(crate) fn skin_fraction(p: &Parsed) -> Result<f64, SceneError> {
 /// unresolved, the count).
 pub(crate) type Detached<'p> = Option<(Section<'p>, Loc<String>, u64)>;
 
-/// `[stop]`; `detached` names a solid: resolved with the solids.
-pub(crate) fn stop(p: &Parsed) -> Result<(StopConditions, Detached<'_>), SceneError> {
+/// `[stop]`; `detached` names a solid: resolved with the solids. Optional
+/// in a scene of stages (`staged`), where it bounds the whole run.
+pub(crate) fn stop(p: &Parsed, staged: bool) -> Result<(StopConditions, Detached<'_>), SceneError> {
     let (Some(sec), Some(t)) = (Section::at(&p.cx, &p.index, "stop"), &p.file.stop) else {
+        if staged {
+            return Ok((StopConditions::default(), None));
+        }
         return Err(missing_section(
             p,
             "stop",
             "end_time, steps, broken_bonds or detached",
         ));
     };
-    let t = &t.0;
+    if let Some(d) = sec.get(field!(t.0, duration)) {
+        return Err(sec.err_at(
+            &d.key,
+            d.line,
+            "counts from the start of a stage ([stage.stop]): [stop] takes end_time, the run's clock",
+        ));
+    }
+    stop_conditions(p, sec, "stop", &t.0)
+}
+
+/// The conditions of a stop table at `path` (`stop`, `stage[k].stop`), each
+/// within its limits; whether they can end a run is [`refuse_endless`]'s.
+pub(crate) fn stop_conditions<'p>(
+    p: &'p Parsed,
+    sec: Section<'p>,
+    path: &str,
+    t: &crate::scene::parse::file::Stop,
+) -> Result<(StopConditions, Detached<'p>), SceneError> {
     let end_time = sec.get(field!(t, end_time));
-    if let Some(e) = &end_time {
+    let duration = sec.get(field!(t, duration));
+    for e in [&end_time, &duration].into_iter().flatten() {
         sec.check(e, e.v > 0.0, "must be > 0")?;
     }
     let steps = sec.get(field!(t, steps));
@@ -238,10 +260,7 @@ pub(crate) fn stop(p: &Parsed) -> Result<(StopConditions, Detached<'_>), SceneEr
             return Err(sec.err_at(&l.key, l.line, "must be ≥ 1, got 0"));
         }
     }
-    let detached = match (
-        Section::sub(&p.cx, &p.index, "stop", "detached"),
-        &t.detached,
-    ) {
+    let detached = match (Section::sub(&p.cx, &p.index, path, "detached"), &t.detached) {
         (Some(d), Some(dt)) => {
             let solid = d.need(field!(dt.0, solid))?;
             let count = d.need(field!(dt.0, count))?;
@@ -252,33 +271,60 @@ pub(crate) fn stop(p: &Parsed) -> Result<(StopConditions, Detached<'_>), SceneEr
         }
         _ => None,
     };
-    let when = !t.when.0.is_empty();
-    if end_time.is_none() && steps.is_none() && broken_bonds.is_none() && detached.is_none() {
-        return Err(sec.err_at(
-            "end_time",
-            sec.line(),
-            if when {
-                "[[stop.when]] needs end_time or steps beside it: the limit of a run whose conditions never hold"
-            } else {
-                "no stop condition: give at least one of end_time, steps, broken_bonds, detached"
-            },
-        ));
-    }
-    if when && end_time.is_none() && steps.is_none() {
-        return Err(sec.err_at(
-            "end_time",
-            sec.line(),
-            "[[stop.when]] needs end_time or steps beside it: the limit of a run whose conditions never hold",
-        ));
-    }
     let stop = StopConditions {
         end_time: end_time.map(|l| l.v),
+        duration: duration.map(|l| l.v),
         steps: steps.map(|l| l.v),
         broken_bonds: broken_bonds.map(|l| l.v),
         detached: None,
         ..StopConditions::default()
     };
     Ok((stop, detached))
+}
+
+/// Refuses stop conditions that cannot end a run: none at all (unless
+/// `bounded`: a run-wide `[stop]` can), or `[[stop.when]]` with no time or
+/// step limit beside it (or in `bounded`'s).
+pub(crate) fn refuse_endless(
+    sec: &Section,
+    s: &StopConditions,
+    has_detached: bool,
+    stage: Option<Option<&StopConditions>>,
+) -> Result<(), SceneError> {
+    let (staged, bounded) = (stage.is_some(), stage.flatten());
+    let limit =
+        |s: &StopConditions| s.end_time.is_some() || s.steps.is_some() || s.duration.is_some();
+    let any = limit(s) || s.broken_bonds.is_some() || has_detached;
+    let when = !s.when.is_empty();
+    let outer = bounded.is_some_and(limit);
+    let message = if when {
+        if staged {
+            "[[stage.stop.when]] needs duration, end_time or steps beside it (or a limit in [stop]): the limit of a stage whose conditions never hold"
+        } else {
+            "[[stop.when]] needs end_time or steps beside it: the limit of a run whose conditions never hold"
+        }
+    } else if staged {
+        "no stop condition: give at least one of duration, end_time, steps, broken_bonds, detached (only the last stage may leave them to [stop])"
+    } else {
+        "no stop condition: give at least one of end_time, steps, broken_bonds, detached"
+    };
+    if (!any && !outer_any(bounded)) || (when && !limit(s) && !outer) {
+        return Err(sec.err_at(
+            if staged { "stop.duration" } else { "end_time" },
+            sec.line(),
+            message,
+        ));
+    }
+    Ok(())
+}
+
+fn outer_any(s: Option<&StopConditions>) -> bool {
+    s.is_some_and(|s| {
+        s.end_time.is_some()
+            || s.steps.is_some()
+            || s.broken_bonds.is_some()
+            || s.detached.is_some()
+    })
 }
 
 /// `[output]` `every` and `file` (`file` resolved against the scene file's folder).

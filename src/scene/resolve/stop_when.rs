@@ -4,7 +4,7 @@
 
 use super::names::{Names, resolve};
 use crate::scene::error::SceneError;
-use crate::scene::parse::file::When;
+use crate::scene::parse::file::{Stop, When};
 use crate::scene::parse::hints::closest;
 use crate::scene::parse::{Loc, Parsed, Section, field};
 use crate::stops::{self, Combine, WhenSpec};
@@ -15,16 +15,27 @@ pub(crate) fn when(
     names: &Names,
     two_d: bool,
 ) -> Result<(Vec<WhenSpec>, Combine), SceneError> {
-    let Some(stop) = &p.file.stop else {
+    when_at(p, "stop", p.file.stop.as_ref().map(|t| &t.0), names, two_d)
+}
+
+/// The `when` entries and `combine` of the stop table at `path` (`stop`,
+/// `stage[k].stop`).
+pub(crate) fn when_at(
+    p: &Parsed,
+    path: &str,
+    stop: Option<&Stop>,
+    names: &Names,
+    two_d: bool,
+) -> Result<(Vec<WhenSpec>, Combine), SceneError> {
+    let Some(stop) = stop else {
         return Ok((Vec::new(), Combine::Any));
     };
-    let stop = &stop.0;
-    let secs = Section::entries(&p.cx, &p.index, "stop.when");
+    let secs = Section::entries(&p.cx, &p.index, &format!("{path}.when"));
     let mut specs = Vec::new();
     for (sec, w) in secs.iter().zip(&stop.when.0) {
         specs.push(one(sec, w, names, two_d)?);
     }
-    let combine = match Section::at(&p.cx, &p.index, "stop")
+    let combine = match Section::at(&p.cx, &p.index, path)
         .and_then(|sec| sec.get(field!(stop, combine)).map(|c| (sec, c)))
     {
         None => Combine::Any,
@@ -40,7 +51,7 @@ pub(crate) fn when(
     };
     if combine == Combine::All
         && specs.is_empty()
-        && let Some(sec) = Section::at(&p.cx, &p.index, "stop")
+        && let Some(sec) = Section::at(&p.cx, &p.index, path)
     {
         return Err(sec.err(
             "combine",

@@ -271,6 +271,21 @@ impl ThermalUnit {
         &self.solver
     }
 
+    /// Changes the temperature of imposed group `group`
+    /// ([`ThermalSolver::set_imposed_temperature`]).
+    pub fn set_imposed_temperature(
+        &mut self,
+        group: usize,
+        value: f64,
+    ) -> Result<(), crate::ThermalError> {
+        self.solver.set_imposed_temperature(group, value)
+    }
+
+    /// Changes the power of flux group `group` ([`ThermalSolver::set_flux_power`]).
+    pub fn set_flux_power(&mut self, group: usize, power: f64) -> Result<(), crate::ThermalError> {
+        self.solver.set_flux_power(group, power)
+    }
+
     /// Sets the free particles' temperatures (a steady state solved outside
     /// the integrator; [`ThermalSolver::set_temperatures`]) and the heat
     /// content output with them.

@@ -1,0 +1,247 @@
+//! `[[stage]]`: each stage's stop conditions (`[stage.stop]`, with its
+//! `when` entries), and what it changes while it lasts: rigid groups'
+//! motions (`[[stage.group]]`), loads besides the scene's (`[[stage.load]]`),
+//! the background damping, the values of imposed temperatures and fluxes
+//! (`[[stage.imposed]]`, `[[stage.flux]]`).
+
+use grit_mechanical::setup::{GroupSpec, Motion};
+use grit_mechanical::stage::{StageDriver, StageSpec};
+
+use super::bodies::{group_motion, group_ramp, loads_in};
+use super::names::{Names, resolve, unique};
+use super::settings::{refuse_endless, stop_conditions};
+use super::stop_when::when_at;
+use crate::scene::error::SceneError;
+use crate::scene::parse::file::StageValue;
+use crate::scene::parse::{Parsed, Section, field};
+use crate::scene::thermal::ThermalScene;
+use crate::scene::types::{Stage, StopConditions};
+
+/// The stages in file order: the scene's part (stop conditions, thermal
+/// values) and the mechanical part, index for index. `run_stop`: the
+/// scene's `[stop]`, if it has one (it bounds the whole run).
+pub(crate) fn stages(
+    p: &Parsed,
+    names: &Names,
+    groups: &[GroupSpec],
+    two_d: bool,
+    thermal: Option<&ThermalScene>,
+    run_stop: Option<&StopConditions>,
+) -> Result<(Vec<Stage>, Vec<StageSpec>), SceneError> {
+    let secs = Section::entries(&p.cx, &p.index, "stage");
+    let count = secs.len();
+    if let (Some(first), Some(t)) = (secs.first(), thermal)
+        && t.continuation.is_some()
+    {
+        return Err(first.err_at(
+            "[[stage]]",
+            first.line(),
+            "a scene of stages has no thermal continuation (the steady solve ends a run): drop [thermal] continuation_window, or the stages",
+        ));
+    }
+    let mut scene_part = Vec::with_capacity(count);
+    let mut mechanical = Vec::with_capacity(count);
+    let mut named = Vec::with_capacity(count);
+    for (k, (sec, st)) in secs.iter().zip(&p.file.stage.0).enumerate() {
+        let path = format!("stage[{k}]");
+        let name = match sec.get(field!(st, name)) {
+            Some(n) => {
+                if n.v.is_empty() {
+                    return Err(sec.err_at(&n.key, n.line, "must not be empty"));
+                }
+                n
+            }
+            None => crate::scene::parse::Loc {
+                v: format!("stage {}", k + 1),
+                line: sec.line(),
+                key: "name".into(),
+            },
+        };
+        named.push(name.clone());
+
+        // the stop conditions: the stage's own, else (last stage) the run's
+        let stop_path = format!("{path}.stop");
+        let stop = match (Section::sub(&p.cx, &p.index, &path, "stop"), &st.stop) {
+            (Some(stop_sec), Some(t)) => {
+                let (mut stop, detached) = stop_conditions(p, stop_sec, &stop_path, &t.0)?;
+                (stop.when, stop.combine) = when_at(p, &stop_path, Some(&t.0), names, two_d)?;
+                let sub = Section::sub(&p.cx, &p.index, &path, "stop").expect("found above");
+                if let Some((dsec, solid, n)) = &detached {
+                    stop.detached = Some((resolve(dsec, solid, "solid", &names.solids())?, *n));
+                }
+                let last = k + 1 == count;
+                refuse_endless(
+                    &sub,
+                    &stop,
+                    detached.is_some(),
+                    Some(run_stop.filter(|_| last)),
+                )?;
+                stop
+            }
+            _ if k + 1 == count && run_stop.is_some() => StopConditions::default(),
+            _ => {
+                return Err(sec.err_at(
+                    "stop",
+                    sec.line(),
+                    "a stage needs [stage.stop]: duration, end_time, steps, broken_bonds, detached or [[stage.stop.when]] (only the last stage may leave its end to [stop])",
+                ));
+            }
+        };
+
+        let background_damping = match sec.get(field!(st, background_damping)) {
+            Some(c) => {
+                sec.check(&c, c.v >= 0.0 && c.v.is_finite(), "must be ≥ 0 and finite")?;
+                Some(c.v)
+            }
+            None => None,
+        };
+
+        let mut drivers: Vec<(StageDriver, usize)> = Vec::new();
+        let group_secs = Section::entries(&p.cx, &p.index, &format!("{path}.group"));
+        for (gsec, g) in group_secs.iter().zip(&st.group.0) {
+            let n = gsec.need(field!(g, name))?;
+            let group = resolve(gsec, &n, "group", &names.groups())?;
+            if groups[group].motion == Motion::Free {
+                return Err(gsec.err_at(
+                    &n.key,
+                    n.line,
+                    format!(
+                        "group \"{}\" is free for the whole run: a stage changes the motion of a rigid group only (free particles are not made rigid)",
+                        n.v
+                    ),
+                ));
+            }
+            if let Some((_, line)) = drivers.iter().find(|(d, _)| d.group == group) {
+                return Err(gsec.err_at(
+                    &n.key,
+                    n.line,
+                    format!(
+                        "group \"{}\" is already set in this stage at line {line}",
+                        n.v
+                    ),
+                ));
+            }
+            let motion = group_motion(gsec, g)?;
+            if motion == Motion::Free {
+                return Err(gsec.err(
+                    "motion",
+                    format!(
+                        "group \"{}\" is rigid for the whole run: a stage gives it \"fixed\", \"velocity\", \"force\" or \"servo\"",
+                        n.v
+                    ),
+                ));
+            }
+            let ramp = group_ramp(gsec, g, &motion)?;
+            drivers.push((
+                StageDriver {
+                    group,
+                    motion,
+                    ramp,
+                },
+                gsec.line(),
+            ));
+        }
+
+        let load_secs = Section::entries(&p.cx, &p.index, &format!("{path}.load"));
+        let loads = loads_in(&load_secs, &st.load.0, &names.groups(), groups, two_d)?;
+        let imposed = values(p, &path, "imposed", &st.imposed.0, names, thermal)?;
+        let flux = values(p, &path, "flux", &st.flux.0, names, thermal)?;
+
+        scene_part.push(Stage {
+            name: name.v.clone(),
+            stop,
+            imposed,
+            flux,
+        });
+        mechanical.push(StageSpec {
+            name: name.v,
+            drivers: drivers.into_iter().map(|(d, _)| d).collect(),
+            loads,
+            background_damping,
+        });
+    }
+    let with_names: Vec<(&Section, &crate::scene::parse::Loc<String>)> =
+        secs.iter().zip(&named).collect();
+    unique("stage", &with_names)?;
+    Ok((scene_part, mechanical))
+}
+
+/// `[[stage.imposed]]` (temperature) or `[[stage.flux]]` (power): the
+/// index of the `[[thermal.imposed]]` / `[[thermal.flux]]` entry of each
+/// group, and its value during the stage.
+fn values(
+    p: &Parsed,
+    path: &str,
+    what: &str,
+    tables: &[StageValue],
+    names: &Names,
+    thermal: Option<&ThermalScene>,
+) -> Result<Vec<(usize, f64)>, SceneError> {
+    let secs = Section::entries(&p.cx, &p.index, &format!("{path}.{what}"));
+    let own = if what == "imposed" {
+        "temperature"
+    } else {
+        "power"
+    };
+    let mut out: Vec<(usize, f64)> = Vec::new();
+    for (sec, v) in secs.iter().zip(tables) {
+        let Some(t) = thermal else {
+            return Err(sec.err_at(
+                &format!("[[stage.{what}]]"),
+                sec.line(),
+                "needs a [thermal] section: a mechanics-only scene has no temperatures",
+            ));
+        };
+        let wrong = if what == "imposed" {
+            sec.get(field!(v, power))
+        } else {
+            sec.get(field!(v, temperature))
+        };
+        if let Some(w) = wrong {
+            return Err(sec.err_at(
+                &w.key,
+                w.line,
+                format!(
+                    "is a key of [[stage.{}]]; [[stage.{what}]] takes {own}",
+                    if what == "imposed" { "flux" } else { "imposed" }
+                ),
+            ));
+        }
+        let n = sec.need(field!(v, group))?;
+        let group = resolve(sec, &n, "group", &names.groups())?;
+        let list = if what == "imposed" {
+            &t.imposed
+        } else {
+            &t.flux
+        };
+        let Some(index) = list.iter().position(|g| g.group == group) else {
+            return Err(sec.err_at(
+                &n.key,
+                n.line,
+                format!(
+                    "group \"{}\" has no [[thermal.{what}]] entry: a stage changes the value of an imposed {} (give the group one in [thermal])",
+                    n.v,
+                    if what == "imposed" { "temperature" } else { "flux" }
+                ),
+            ));
+        };
+        if out.iter().any(|(i, _)| *i == index) {
+            return Err(sec.err_at(
+                &n.key,
+                n.line,
+                format!("group \"{}\" is already set in this stage", n.v),
+            ));
+        }
+        let value = if what == "imposed" {
+            let t = sec.need(field!(v, temperature))?;
+            sec.check(&t, t.v > 0.0 && t.v.is_finite(), "must be > 0 K and finite")?;
+            t.v
+        } else {
+            let w = sec.need(field!(v, power))?;
+            sec.check(&w, w.v.is_finite(), "must be finite")?;
+            w.v
+        };
+        out.push((index, value));
+    }
+    Ok(out)
+}
