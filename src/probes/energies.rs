@@ -154,7 +154,8 @@ impl Probe for Ledger {
             "rupture": e.dissipated.rupture,
             "total": e.dissipated.total(),
         });
-        if m.background_damping() > 0.0 {
+        // a stage's damping booked, whatever the damping is now
+        if m.background_damping() > 0.0 || e.dissipated.background > 0.0 {
             dissipated["background_damping"] = json!(e.dissipated.background);
         }
         summary["energies"] = json!({

@@ -4,6 +4,7 @@
 //! solver is put back in its stage by the caller.
 
 use super::pipeline::MechanicalSolver;
+use crate::Vec3;
 use crate::error::SetupError;
 use crate::ramp::Ramp;
 use crate::setup::{MechanicalSetup, Motion};
@@ -122,7 +123,32 @@ impl MechanicalSolver {
             .and_then(|s| s.background_damping)
             .unwrap_or(plan.base_damping);
         self.stage_plan.current = stage;
+        if book {
+            self.share_loads_now();
+        }
         Ok(())
+    }
+
+    /// The loads a stage starts (or ends) act from its start: their share,
+    /// F f(t)/n at this time, goes into (or out of) the forces the next half
+    /// kick uses, as a load of the scene's is in the forces at t = 0.
+    fn share_loads_now(&mut self) {
+        for k in 0..self.loads.len() {
+            let l = &self.loads[k];
+            let members = &self.groups[l.group].members;
+            let share = if self.load_active[k] {
+                l.force * (l.ramp.at(self.time) / members.len().max(1) as f64)
+            } else {
+                Vec3::zeros()
+            };
+            let change = share - self.load_share[k];
+            if change != Vec3::zeros() {
+                for &m in members {
+                    self.particles.force[m as usize] += change;
+                }
+                self.load_share[k] = share;
+            }
+        }
     }
 
     /// The stage the solver is in (None: the scene as it is).
