@@ -54,4 +54,6 @@ pub enum RestoreError {
     Thermal,
     #[error("the state's loads do not fit this scene")]
     Loads,
+    #[error("the state's walls do not fit this scene")]
+    Walls,
 }

@@ -40,6 +40,7 @@ pub mod solver;
 pub mod stage;
 pub mod unit;
 pub mod validate;
+pub mod wall;
 
 /// Three-component vector of the particle state (2D scenes keep y = 0).
 pub type Vec3 = nalgebra::Vector3<f64>;

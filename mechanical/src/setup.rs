@@ -154,6 +154,9 @@ pub struct MechanicalSetup {
     /// the scene as it is). [`crate::MechanicalSolver::enter_stage`] applies one.
     #[serde(default)]
     pub stages: Vec<crate::stage::StageSpec>,
+    /// Geometric walls (`[[wall]]`).
+    #[serde(default)]
+    pub walls: Vec<crate::wall::WallSpec>,
 }
 
 /// An external force F f(t) on a group of free particles, shared equally by
@@ -232,5 +235,6 @@ pub(crate) fn spaced_spheres(n: usize) -> MechanicalSetup {
         background_damping: 0.0,
         loads: Vec::new(),
         stages: Vec::new(),
+        walls: Vec::new(),
     }
 }

@@ -100,6 +100,9 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
     for (k, stage) in setup.stages.iter().enumerate() {
         self::stage(&format!("stage[{k}]"), stage, setup)?;
     }
+    for (k, w) in setup.walls.iter().enumerate() {
+        wall(&format!("wall[{k}]"), w, setup)?;
+    }
     if let Some(v) = setup.impact_speed {
         positive("time.impact_speed".into(), v)?;
     }
@@ -326,6 +329,54 @@ fn stage(
     }
     if let Some(c) = stage.background_damping {
         non_negative(format!("{key}.background_damping"), c)?;
+    }
+    Ok(())
+}
+
+/// A wall: its material, a driven motion (a force on a mass), its shape
+/// and bounds finite.
+fn wall(key: &str, w: &crate::wall::WallSpec, setup: &MechanicalSetup) -> Result<(), SetupError> {
+    use crate::setup::Motion;
+    use crate::wall::WallShape;
+    if w.material >= setup.materials.len() {
+        return Err(SetupError::invalid(
+            format!("{key}.material"),
+            "unknown material",
+        ));
+    }
+    if w.motion == Motion::Free {
+        return Err(SetupError::invalid(
+            format!("{key}.motion"),
+            "a wall is never free",
+        ));
+    }
+    motion(key, &w.motion)?;
+    if matches!(w.motion, Motion::Force { .. }) {
+        positive(format!("{key}.mass"), w.mass)?;
+    }
+    let unit = |v: &crate::Vec3| (v.norm() - 1.0).abs() < 1e-12;
+    let ok = match &w.shape {
+        WallShape::Plane { point, normal } => point.iter().all(|x| x.is_finite()) && unit(normal),
+        WallShape::Cylinder {
+            point,
+            direction,
+            radius,
+            ..
+        } => {
+            point.iter().all(|x| x.is_finite())
+                && unit(direction)
+                && *radius > 0.0
+                && radius.is_finite()
+        }
+    };
+    if !ok {
+        return Err(SetupError::invalid(
+            format!("{key}.shape"),
+            "a finite point, a unit normal or direction, a radius > 0",
+        ));
+    }
+    if !w.spin.is_finite() {
+        return Err(SetupError::invalid(format!("{key}.spin"), "must be finite"));
     }
     Ok(())
 }

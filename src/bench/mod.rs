@@ -197,6 +197,7 @@ pub fn bed_setup(bed: &LammpsBed) -> MechanicalSetup {
         background_damping: 0.0,
         loads: Vec::new(),
         stages: Vec::new(),
+        walls: Vec::new(),
     }
 }
 

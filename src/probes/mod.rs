@@ -19,6 +19,7 @@ pub mod friction;
 pub mod heat;
 pub mod probe;
 pub mod profile;
+pub mod walls;
 
 use grit_mechanical::MechanicalSolver;
 use serde_json::Value;
@@ -40,6 +41,7 @@ pub const PROBES: &[(&str, Make)] = &[
     ("damage", damage::make),
     ("cutting", cutting::make),
     ("cutting_heat", cutting_heat::make),
+    ("walls", walls::make),
 ];
 
 /// The probes of one run.

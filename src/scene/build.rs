@@ -299,6 +299,7 @@ fn setup(r: &Resolved, particles: Vec<ParticleSpec>) -> MechanicalSetup {
         background_damping: r.background_damping,
         loads: r.loads.clone(),
         stages: r.stage_specs.clone(),
+        walls: r.walls.clone(),
         skin: r.skin_fraction * mean_radius,
         thermal: r
             .thermal

@@ -130,6 +130,7 @@ pub fn parse(source: &str, file_name: &str) -> Result<Scene, SceneError> {
     let (derived, conductivity) =
         bulk::apply(&parsed, &resolved.bulk, &resolved.blocks, &mut built.setup)?;
     let checked = check::built(&resolved, &built)?;
+    resolve::walls::placement(&parsed, &built.setup)?;
     let build::Built {
         blocks,
         setup,

@@ -72,6 +72,12 @@ impl MechanicalSolver {
             load_active: (0..loads.len()).map(|k| k < setup.loads.len()).collect(),
             loads,
             stage_plan: super::stages::StagePlan::new(setup),
+            walls: setup
+                .walls
+                .iter()
+                .map(|w| super::walls::Wall::new(w, n))
+                .collect(),
+            wall_sums: Vec::new(),
             load_work: 0.0,
             thermal: setup.thermal.as_ref().map(|spec| {
                 let radii: Vec<f64> = setup.particles.iter().map(|s| s.radius).collect();
@@ -374,7 +380,8 @@ pub(super) fn impact_speed(setup: &MechanicalSetup) -> ImpactSpeed {
         .groups
         .iter()
         .map(|g| (g.motion, &g.ramp))
-        .chain(stage_drivers.map(|d| (d.motion, &d.ramp)));
+        .chain(stage_drivers.map(|d| (d.motion, &d.ramp)))
+        .chain(setup.walls.iter().map(|w| (w.motion, &w.ramp)));
     for (motion, ramp) in drivers {
         match motion {
             Motion::Velocity(v) => push(v.norm() * ramp.peak()),

@@ -22,8 +22,10 @@ mod state;
 mod temperatures;
 #[cfg(test)]
 mod tests;
+mod walls;
 
 pub use conduction::ConductionPairs;
 pub use parts::ContactRecord;
 pub use pipeline::MechanicalSolver;
 pub use state::{MechanicalState, RestoreError};
+pub use walls::Wall;

@@ -54,6 +54,9 @@ pub struct MechanicalSolver {
     /// Whether each load acts in the current stage.
     pub(super) load_active: Vec<bool>,
     pub(super) stage_plan: super::stages::StagePlan,
+    /// Geometric walls, and their per-chunk sums (reused).
+    pub(super) walls: Vec<super::walls::Wall>,
+    pub(super) wall_sums: Vec<super::walls::WallSum>,
     /// The loads' work since the start (booked with the drivers').
     pub(super) load_work: f64,
     pub(super) thermal: Option<Box<ThermalState>>,
@@ -75,6 +78,9 @@ impl MechanicalSolver {
                 && t.pending_any
             {
                 t.pending = order.iter().map(|&o| t.pending[o as usize]).collect();
+            }
+            for w in &mut self.walls {
+                w.history = order.iter().map(|&o| w.history[o as usize]).collect();
             }
             let mut new_index = vec![0u32; order.len()];
             for (k, &o) in order.iter().enumerate() {
@@ -125,6 +131,9 @@ impl MechanicalSolver {
             b.compute(&self.particles, &self.shifts, self.dt);
         }
         gather(&mut self.particles, &self.neighbours, self.bonds.as_mut());
+        if !self.walls.is_empty() {
+            self.wall_forces();
+        }
         if !self.loads.is_empty() {
             self.apply_loads();
         }
@@ -160,6 +169,9 @@ impl MechanicalSolver {
             g.kick(&self.gravity, 0.5 * self.dt, self.time, first);
             impose_group_velocity(&mut self.particles, g);
         }
+        if !self.walls.is_empty() {
+            self.kick_walls(first);
+        }
     }
 
     /// Advances one step of Δt.
@@ -184,6 +196,9 @@ impl MechanicalSolver {
             .advance(&self.particles.angular_velocity, self.dt);
         for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
             g.displacement += g.velocity * self.dt;
+        }
+        for w in &mut self.walls {
+            w.body.displacement += w.body.velocity * self.dt;
         }
         self.time += self.dt;
         self.steps += 1;
@@ -418,13 +433,22 @@ impl MechanicalSolver {
             let slots = &b.slots;
             elastic += parallel::sum(slots.len(), s, |k| slots[k].elastic_energy);
         }
+        let (driver_work, kinetic, gravitational, elastic) = if self.walls.is_empty() {
+            (0.0, kinetic, gravitational, elastic)
+        } else {
+            let (k, g, e) = self.wall_energies();
+            let work: f64 = self.walls.iter().map(|w| w.body.driver_work).sum();
+            (work, kinetic + k, gravitational + g, elastic + e)
+        };
         Energies {
             kinetic,
             rotational,
             elastic,
             gravitational,
             dissipated: self.dissipated,
-            driver_work: self.groups.iter().map(|g| g.driver_work).sum::<f64>() + self.load_work,
+            driver_work: self.groups.iter().map(|g| g.driver_work).sum::<f64>()
+                + self.load_work
+                + driver_work,
         }
     }
 

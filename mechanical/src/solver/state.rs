@@ -60,6 +60,21 @@ pub struct MechanicalState {
     pub(super) load_work: f64,
     #[serde(default)]
     pub(super) load_share: Vec<Vec3>,
+    /// Each wall's motion and tangential histories.
+    #[serde(default)]
+    pub(super) walls: Vec<WallState>,
+}
+
+/// What a wall carries between steps.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(super) struct WallState {
+    velocity: Vec3,
+    force: Vec3,
+    driver_work: f64,
+    displacement: Vec3,
+    history: Vec<Vec3>,
+    contacts: usize,
+    elastic: f64,
 }
 
 impl MechanicalSolver {
@@ -96,6 +111,19 @@ impl MechanicalSolver {
             }),
             load_work: self.load_work,
             load_share: self.load_share.clone(),
+            walls: self
+                .walls
+                .iter()
+                .map(|w| WallState {
+                    velocity: w.body.velocity,
+                    force: w.body.force,
+                    driver_work: w.body.driver_work,
+                    displacement: w.body.displacement,
+                    history: w.history.clone(),
+                    contacts: w.contacts,
+                    elastic: w.elastic,
+                })
+                .collect(),
         }
     }
 
@@ -219,9 +247,22 @@ impl MechanicalSolver {
             thermal,
             load_work,
             load_share,
+            walls,
         } = state;
         if load_share.len() != self.loads.len() {
             return Err(RestoreError::Loads);
+        }
+        if walls.len() != self.walls.len() || walls.iter().any(|w| w.history.len() != n) {
+            return Err(RestoreError::Walls);
+        }
+        for (w, s) in self.walls.iter_mut().zip(walls) {
+            w.body.velocity = s.velocity;
+            w.body.force = s.force;
+            w.body.driver_work = s.driver_work;
+            w.body.displacement = s.displacement;
+            w.history = s.history;
+            w.contacts = s.contacts;
+            w.elastic = s.elastic;
         }
         self.load_work = load_work;
         self.load_share = load_share;

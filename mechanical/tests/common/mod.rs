@@ -62,6 +62,7 @@ pub fn setup(
         background_damping: 0.0,
         loads: Vec::new(),
         stages: Vec::new(),
+        walls: Vec::new(),
     }
 }
 

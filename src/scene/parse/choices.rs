@@ -29,6 +29,14 @@ pub(crate) enum MotionKind {
     Servo,
 }
 
+/// `kind` of a `[[wall]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum WallKind {
+    Plane,
+    Cylinder,
+}
+
 /// `kind` of a `[[lattice]]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -9,11 +9,13 @@ use grit_mechanical::models::{bond, contact};
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::choices::{Axis, LatticeName, MethodName, MotionKind, OrientationName, PlaneLattice};
+use super::choices::{
+    Axis, LatticeName, MethodName, MotionKind, OrientationName, PlaneLattice, WallKind,
+};
 use super::fields::fields;
 use super::file_thermal::{Coupling, Thermal};
 use super::model::{ModelTable, WithModel};
-use super::values::{Choice, Count3, Int, List, Num, Str, Table, Tables, Triple};
+use super::values::{Choice, Count3, Flag, Int, List, Num, Str, Table, Tables, Triple};
 
 type V<T> = Option<Spanned<T>>;
 
@@ -56,6 +58,8 @@ pub(crate) struct SceneFile {
     pub study: Option<Table<Study>>,
     #[serde(default)]
     pub stage: Tables<Stage>,
+    #[serde(default)]
+    pub wall: Tables<Wall>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -105,6 +109,34 @@ pub(crate) struct Stop {
     pub combine: V<Str>,
     #[serde(default)]
     pub when: Tables<When>,
+}
+
+/// A `[[wall]]`: a plane or a cylinder, its material, and how it moves
+/// (the motion keys of a `[[group]]`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Wall {
+    pub name: V<Str>,
+    pub kind: V<Choice<WallKind>>,
+    pub material: V<Str>,
+    pub point: V<Triple>,
+    pub normal: V<Triple>,
+    pub direction: V<Triple>,
+    pub radius: V<Num>,
+    pub inside: V<Flag>,
+    pub lower: V<Triple>,
+    pub upper: V<Triple>,
+    pub motion: V<Choice<MotionKind>>,
+    pub velocity: V<Triple>,
+    pub axis: V<Choice<Axis>>,
+    pub force: V<Num>,
+    pub servo_gain: V<Num>,
+    pub max_speed: V<Num>,
+    pub mass: V<Num>,
+    pub spin: V<Num>,
+    pub ramp_time: V<Num>,
+    pub ramp_times: V<List<Num>>,
+    pub ramp_factors: V<List<Num>>,
 }
 
 /// A `[[stage]]`: a part of the run with its own stop conditions and what

@@ -261,6 +261,7 @@ fn label(path: &[Seg], t: &DeTable, parent: Option<&DeTable>) -> String {
         ["thermal", "material"] => by("material", &array),
         ["thermal", "imposed"] | ["thermal", "flux"] => by("group", &array),
         ["stage"] => by("name", "stage"),
+        ["wall"] => by("name", "wall"),
         ["stage", sub] => {
             let stage = parent.and_then(|p| peek(p, "name")).unwrap_or_default();
             let key = if *sub == "group" { "name" } else { "group" };

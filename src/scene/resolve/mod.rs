@@ -16,6 +16,7 @@ mod settings;
 mod stages;
 mod stop_when;
 mod thermal;
+pub(crate) mod walls;
 
 use grit_mechanical::setup::{
     GroupSpec, InteractionSpec, LoadSpec, MaterialSpec, SolidSpec, TimeStep,
@@ -56,6 +57,8 @@ pub(crate) struct Resolved<'p> {
     /// `[[stage]]`: the scene's part of each, and the mechanical part.
     pub stages: Vec<Stage>,
     pub stage_specs: Vec<grit_mechanical::stage::StageSpec>,
+    /// `[[wall]]`.
+    pub walls: Vec<grit_mechanical::wall::WallSpec>,
     pub output: OutputSettings,
     /// The friction coefficient's axes as given (checked with the domain).
     pub friction_axes: Option<(Loc<Axis>, Loc<Axis>)>,
@@ -111,6 +114,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let (groups, group_secs) = bodies::groups(p)?;
     names.groups = groups.iter().map(|g| g.name.clone()).collect();
     let loads = bodies::loads(p, &names.groups(), &groups, domain.two_d)?;
+    let walls = walls::walls(p, &names, domain.two_d)?;
     let (solid_plans, solid_secs) = bodies::solids(p)?;
     names.solids = solid_plans.iter().map(|s| s.name.clone()).collect();
     let laws = bodies::solid_laws(p, &solid_plans, &solid_secs, &names.materials())?;
@@ -216,6 +220,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         stop,
         stages,
         stage_specs,
+        walls,
         output,
         friction_axes,
         materials,

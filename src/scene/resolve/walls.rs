@@ -1,0 +1,252 @@
+//! `[[wall]]`: each plane or cylinder, its material, bounds and motion (the
+//! motion keys of a `[[group]]`, default `"fixed"`), and the refusal of a
+//! wall that starts inside particles.
+
+use grit_mechanical::setup::{MechanicalSetup, Motion};
+use grit_mechanical::wall::{WallShape, WallSpec};
+
+use super::bodies::{group_motion, group_ramp, v3};
+use super::names::{Names, name, resolve, unique};
+use crate::scene::error::{SceneError, num};
+use crate::scene::parse::choices::WallKind;
+use crate::scene::parse::file::{Group, Wall};
+use crate::scene::parse::{Loc, Parsed, Section, field};
+
+/// Most overlap of a particle with a wall at set-up, × its radius.
+pub(crate) const MAX_START_OVERLAP: f64 = 0.05;
+
+/// The walls in file order.
+pub(crate) fn walls(p: &Parsed, names: &Names, two_d: bool) -> Result<Vec<WallSpec>, SceneError> {
+    let secs = Section::entries(&p.cx, &p.index, "wall");
+    let mut out = Vec::with_capacity(secs.len());
+    let mut named = Vec::with_capacity(secs.len());
+    for (sec, w) in secs.iter().zip(&p.file.wall.0) {
+        let n = name(sec, sec.get(field!(w, name)))?;
+        let material = sec.need(field!(w, material))?;
+        let material = resolve(sec, &material, "material", &names.materials())?;
+        let kind = sec.need(field!(w, kind))?;
+        let point = sec.need(field!(w, point))?;
+        finite(sec, &point)?;
+        if two_d && point.v[1] != 0.0 {
+            return Err(out_of_plane(sec, &point));
+        }
+        let only = |key: &str, given: bool, of: &str| -> Result<(), SceneError> {
+            if given {
+                Err(sec.err(
+                    key,
+                    format!("is a key of a {of} wall, not of kind = \"{}\"", kind.v.name),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        let shape = match kind.v.value {
+            WallKind::Plane => {
+                only("direction", w.direction.is_some(), "cylinder")?;
+                only("radius", w.radius.is_some(), "cylinder")?;
+                only("inside", w.inside.is_some(), "cylinder")?;
+                let normal = unit(sec, sec.need(field!(w, normal))?)?;
+                if two_d && normal[1] != 0.0 {
+                    return Err(sec.err("normal", "must lie in the x–z plane of a 2D scene: y = 0"));
+                }
+                WallShape::Plane {
+                    point: v3(point.v),
+                    normal,
+                }
+            }
+            WallKind::Cylinder => {
+                only("normal", w.normal.is_some(), "plane")?;
+                let direction = unit(sec, sec.need(field!(w, direction))?)?;
+                if two_d && (direction[0] != 0.0 || direction[2] != 0.0) {
+                    return Err(sec.err(
+                        "direction",
+                        "must be along y in a 2D scene (a circle in the x–z plane): [0, 1, 0]",
+                    ));
+                }
+                let radius = sec.need(field!(w, radius))?;
+                sec.check(
+                    &radius,
+                    radius.v > 0.0 && radius.v.is_finite(),
+                    "must be > 0 and finite",
+                )?;
+                WallShape::Cylinder {
+                    point: v3(point.v),
+                    direction,
+                    radius: radius.v,
+                    inside: sec.get(field!(w, inside)).is_none_or(|l| l.v),
+                }
+            }
+        };
+        let bounds = match (sec.get(field!(w, lower)), sec.get(field!(w, upper))) {
+            (None, None) => None,
+            (Some(lo), Some(hi)) => {
+                finite(sec, &lo)?;
+                finite(sec, &hi)?;
+                if let Some(a) = (0..3).find(|&a| lo.v[a] > hi.v[a]) {
+                    return Err(sec.err_at(
+                        &format!("{}[{a}]", hi.key),
+                        hi.line,
+                        format!("must be ≥ lower: {} < {}", num(hi.v[a]), num(lo.v[a])),
+                    ));
+                }
+                Some([v3(lo.v), v3(hi.v)])
+            }
+            (Some(_), None) => return Err(sec.missing("upper")),
+            (None, Some(_)) => return Err(sec.missing("lower")),
+        };
+        let drive = drive_keys(w);
+        let motion = if w.motion.is_some() {
+            group_motion(sec, &drive)?
+        } else {
+            let given = [
+                ("velocity", w.velocity.is_some()),
+                ("axis", w.axis.is_some()),
+                ("force", w.force.is_some()),
+                ("servo_gain", w.servo_gain.is_some()),
+                ("max_speed", w.max_speed.is_some()),
+            ];
+            if let Some((key, _)) = given.iter().find(|(_, g)| *g) {
+                return Err(sec.err(key, "needs motion = \"velocity\", \"force\" or \"servo\" beside it (a wall is fixed without motion)"));
+            }
+            Motion::Fixed
+        };
+        if motion == Motion::Free {
+            return Err(sec.err("motion", "a wall is never free: \"fixed\" (the default), \"velocity\", \"force\" or \"servo\""));
+        }
+        let ramp = group_ramp(sec, &drive, &motion)?;
+        let mass = match (sec.get(field!(w, mass)), &motion) {
+            (Some(m), Motion::Force { .. }) => {
+                sec.check(&m, m.v > 0.0 && m.v.is_finite(), "must be > 0 and finite")?;
+                m.v
+            }
+            (None, Motion::Force { .. }) => {
+                return Err(sec.err_at(
+                    &sec.full_key("mass"),
+                    sec.line(),
+                    "required with motion = \"force\": the wall's mass, which the force accelerates",
+                ));
+            }
+            (Some(m), _) => {
+                return Err(sec.err_at(&m.key, m.line, "is only used with motion = \"force\""));
+            }
+            (None, _) => 0.0,
+        };
+        let spin = match sec.get(field!(w, spin)) {
+            Some(s) => {
+                sec.check(&s, s.v.is_finite(), "must be finite")?;
+                if two_d && matches!(shape, WallShape::Plane { .. }) && s.v != 0.0 {
+                    return Err(sec.err_at(
+                        &s.key,
+                        s.line,
+                        "a plane of a 2D scene cannot spin (its axis, the normal, lies in the plane)",
+                    ));
+                }
+                s.v
+            }
+            None => 0.0,
+        };
+        named.push(n.clone());
+        out.push(WallSpec {
+            name: n.v,
+            shape,
+            material,
+            motion,
+            ramp,
+            mass,
+            spin,
+            bounds,
+        });
+    }
+    unique("wall", &secs.iter().zip(&named).collect::<Vec<_>>())?;
+    Ok(out)
+}
+
+/// The wall's motion keys as a `[[group]]`'s, for the group readers.
+fn drive_keys(w: &Wall) -> Group {
+    Group {
+        name: None,
+        motion: w.motion.clone(),
+        velocity: w.velocity.clone(),
+        axis: w.axis.clone(),
+        force: w.force.clone(),
+        servo_gain: w.servo_gain.clone(),
+        max_speed: w.max_speed.clone(),
+        ramp_time: w.ramp_time.clone(),
+        ramp_times: w.ramp_times.clone(),
+        ramp_factors: w.ramp_factors.clone(),
+    }
+}
+
+fn finite(sec: &Section, l: &Loc<[f64; 3]>) -> Result<(), SceneError> {
+    match (0..3).find(|&a| !l.v[a].is_finite()) {
+        Some(a) => Err(sec.err_at(
+            &format!("{}[{a}]", l.key),
+            l.line,
+            format!("must be finite, got {}", num(l.v[a])),
+        )),
+        None => Ok(()),
+    }
+}
+
+fn out_of_plane(sec: &Section, l: &Loc<[f64; 3]>) -> SceneError {
+    sec.err_at(
+        &format!("{}[1]", l.key),
+        l.line,
+        format!(
+            "y is out of the plane of a 2D scene: give 0, got {}",
+            num(l.v[1])
+        ),
+    )
+}
+
+/// A direction made unit; refused when zero or not finite.
+fn unit(sec: &Section, l: Loc<[f64; 3]>) -> Result<grit_mechanical::Vec3, SceneError> {
+    finite(sec, &l)?;
+    let v = v3(l.v);
+    let n = v.norm();
+    if !(n > 0.0 && n.is_finite()) {
+        return Err(sec.err_at(&l.key, l.line, "must be a non-zero direction"));
+    }
+    Ok(v / n)
+}
+
+/// Refuses a wall that starts inside particles: one whose overlap with a
+/// particle exceeds [`MAX_START_OVERLAP`] of its radius.
+pub(crate) fn placement(p: &Parsed, setup: &MechanicalSetup) -> Result<(), SceneError> {
+    let secs = Section::entries(&p.cx, &p.index, "wall");
+    for (sec, w) in secs.iter().zip(&setup.walls) {
+        let zero = grit_mechanical::Vec3::zeros();
+        let inside: Vec<(usize, f64)> = setup
+            .particles
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| {
+                w.bounds.is_none_or(|[lo, hi]| {
+                    (0..3).all(|a| lo[a] <= s.position[a] && s.position[a] <= hi[a])
+                })
+            })
+            .filter_map(|(i, s)| {
+                let (d, _) = w.shape.distance(&s.position, &zero)?;
+                let overlap = s.radius - d;
+                (overlap > MAX_START_OVERLAP * s.radius).then_some((i, overlap / s.radius))
+            })
+            .collect();
+        if let Some(&(first, depth)) = inside.first() {
+            return Err(sec.err_at(
+                "point",
+                sec.key_line("point"),
+                format!(
+                    "wall \"{}\" starts inside {} particle(s): particle {} (at [{}, {}, {}]) overlaps it by {:.3} of its radius (at most {MAX_START_OVERLAP}); move the wall or the particles",
+                    w.name,
+                    inside.len(),
+                    first + 1,
+                    num(setup.particles[first].position[0]),
+                    num(setup.particles[first].position[1]),
+                    num(setup.particles[first].position[2]),
+                    depth
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
