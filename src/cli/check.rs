@@ -127,6 +127,32 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
             if l.ramp.is_none() { "" } else { ", ramped" }
         );
     }
+    for w in &scene.setup.walls {
+        let shape = match &w.shape {
+            grit_mechanical::wall::WallShape::Plane { normal, .. } => {
+                format!(
+                    "plane, normal [{:.3}, {:.3}, {:.3}]",
+                    normal.x, normal.y, normal.z
+                )
+            }
+            grit_mechanical::wall::WallShape::Cylinder { radius, inside, .. } => format!(
+                "cylinder of radius {radius:e} {}, particles {}",
+                scene.units.length,
+                if *inside { "inside" } else { "outside" }
+            ),
+        };
+        println!(
+            "wall         '{}': {shape}, material '{}', {}{}",
+            w.name,
+            scene.setup.materials[w.material].name,
+            motion(&w.motion),
+            if w.spin != 0.0 {
+                format!(", spinning at {:e} rad/{}", w.spin, scene.units.time)
+            } else {
+                String::new()
+            }
+        );
+    }
     for (k, (st, spec)) in scene.stages.iter().zip(&scene.setup.stages).enumerate() {
         println!(
             "stage        #{} '{}': {}",

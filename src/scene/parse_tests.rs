@@ -203,7 +203,7 @@ fn keys_and_choices_come_from_the_derive() {
             "restitution"
         ]
     );
-    assert_eq!(fields::<SceneFile>().len(), 24);
+    assert_eq!(fields::<SceneFile>().len(), 25);
     assert_eq!(
         variants::<MotionKind>(),
         ["free", "fixed", "velocity", "force", "servo"]

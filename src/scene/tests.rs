@@ -288,7 +288,7 @@ fn every_key_is_documented() {
     use super::parse::keys;
     use super::parse::model::ModelTable;
     let doc = include_str!("../../docs/scenes.md");
-    let tables: [(&str, &[&str]); 26] = [
+    let tables: [(&str, &[&str]); 27] = [
         ("top", keys::<SceneFile>()),
         ("units", keys::<Units>()),
         ("domain", keys::<Domain>()),
@@ -315,6 +315,7 @@ fn every_key_is_documented() {
         ("study", keys::<Study>()),
         ("stage", keys::<Stage>()),
         ("stage.imposed", keys::<StageValue>()),
+        ("wall", keys::<Wall>()),
     ];
     for (table, keys) in tables
         .into_iter()
