@@ -457,7 +457,8 @@ impl MechanicalSolver {
         &mut self.particles
     }
 
-    /// Bytes held by the particle, pair and bond arrays.
+    /// Bytes held by the particle, pair and bond arrays (and the walls'
+    /// tangential histories).
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         let n = self.particles.len();
@@ -494,6 +495,7 @@ impl MechanicalSolver {
             + bonds
             + thermal
             + self.pair_order.keys.capacity() * size_of::<PairKey>()
+            + self.walls.len() * n * size_of::<Vec3>()
     }
 
     /// Particle ids in index order → index; use to write arrays in id order.
