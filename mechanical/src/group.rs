@@ -162,6 +162,16 @@ pub struct Group {
     pub driver_work: f64,
     /// Displacement since the start.
     pub displacement: Vec3,
+    /// How it turns about `centre` (`crate::rotation`).
+    pub rotation: crate::setup::Rotation,
+    /// The point it turns about, now.
+    pub centre: Vec3,
+    pub angular_velocity: Vec3,
+    /// L about the centre (free rotation).
+    pub angular_momentum: Vec3,
+    /// Torque about the centre of the contact and joint forces on it (and
+    /// of gravity, under free rotation) at the last step.
+    pub torque: Vec3,
 }
 
 impl Group {
@@ -177,7 +187,18 @@ impl Group {
             force: Vec3::zeros(),
             driver_work: 0.0,
             displacement: Vec3::zeros(),
+            rotation: crate::setup::Rotation::None,
+            centre: Vec3::zeros(),
+            angular_velocity: Vec3::zeros(),
+            angular_momentum: Vec3::zeros(),
+            torque: Vec3::zeros(),
         }
+    }
+
+    /// Whether it turns (its members' velocities are then set by
+    /// `crate::rotation`).
+    pub fn turns(&self) -> bool {
+        self.rotation != crate::setup::Rotation::None
     }
 
     pub fn is_rigid(&self) -> bool {
@@ -195,25 +216,44 @@ impl Group {
     /// starts a step, before its drift): the driver sets the velocity; the
     /// impulse it adds beyond what `force` gives is booked as driver work J·v̄.
     pub fn kick(&mut self, gravity: &Vec3, half_dt: f64, t: f64, first: bool) {
-        let Some(driver) = &self.driver else { return };
+        if let Some((before, load)) = self.drive(gravity, half_dt, t, first) {
+            let impulse = (self.velocity - before) * self.mass - load * half_dt;
+            self.driver_work += impulse.dot(&(0.5 * (before + self.velocity)));
+        }
+    }
+
+    /// The driver's half kick of the group's velocity, not booked: the
+    /// velocity before and the load the driver saw.
+    pub fn drive(
+        &mut self,
+        gravity: &Vec3,
+        half_dt: f64,
+        t: f64,
+        first: bool,
+    ) -> Option<(Vec3, Vec3)> {
         // f = 1 exactly without a ramp
-        let now = self.ramp.at(t);
-        let ramp = RampAt {
-            now,
-            drift: if first {
-                self.ramp.at(t + half_dt)
-            } else {
-                now
-            },
-        };
+        let ramp = self.ramp_at(t, half_dt, first);
+        let driver = self.driver.as_ref()?;
         let mut load = self.force;
         if driver.feels_gravity() {
             load += gravity * self.mass;
         }
         let before = self.velocity;
         driver.kick(&mut self.velocity, &load, self.mass, half_dt, ramp);
-        let impulse = (self.velocity - before) * self.mass - load * half_dt;
-        self.driver_work += impulse.dot(&(0.5 * (before + self.velocity)));
+        Some((before, load))
+    }
+
+    /// The ramp's factor for a half kick at `t` (see [`RampAt`]).
+    pub fn ramp_at(&self, t: f64, half_dt: f64, first: bool) -> RampAt {
+        let now = self.ramp.at(t);
+        RampAt {
+            now,
+            drift: if first {
+                self.ramp.at(t + half_dt)
+            } else {
+                now
+            },
+        }
     }
 }
 

@@ -58,6 +58,19 @@ pub enum Motion {
     },
 }
 
+/// How a rigid group turns about its centre (`crate::rotation`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Rotation {
+    /// It translates only.
+    #[default]
+    None,
+    /// At an imposed angular velocity ω f(t) (f the group's ramp).
+    Imposed(Vec3),
+    /// Freely under the torque about its centre of the contacts, joints and
+    /// gravity on it, from an initial angular velocity.
+    Free(Vec3),
+}
+
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GroupSpec {
     pub name: String,
@@ -65,6 +78,12 @@ pub struct GroupSpec {
     /// f(t) multiplying an imposed velocity or force (none: 1).
     #[serde(default)]
     pub ramp: crate::ramp::Ramp,
+    #[serde(default)]
+    pub rotation: Rotation,
+    /// The point it turns about (moving with it); None: its centre of mass
+    /// at set-up.
+    #[serde(default)]
+    pub centre: Option<Vec3>,
 }
 
 /// A solid: the particles tagged with it are bonded to each neighbour of the
@@ -225,6 +244,8 @@ pub(crate) fn spaced_spheres(n: usize) -> MechanicalSetup {
             name: "free".into(),
             motion: Motion::Free,
             ramp: Default::default(),
+            rotation: Default::default(),
+            centre: None,
         }],
         solids: vec![],
         particles: (0..n).map(particle).collect(),

@@ -86,6 +86,7 @@ pub fn validate(setup: &MechanicalSetup) -> Result<(), SetupError> {
     crate::joint_laws::validate_pair_laws(&setup.solids, setup.materials.len())?;
     for (g, group) in setup.groups.iter().enumerate() {
         motion(&format!("group[{g}]"), &group.motion)?;
+        turning(&format!("group[{g}]"), group, setup)?;
     }
     positive("neighbour.skin".into(), setup.skin)?;
     if !(setup.background_damping.is_finite() && setup.background_damping >= 0.0) {
@@ -377,6 +378,49 @@ fn wall(key: &str, w: &crate::wall::WallSpec, setup: &MechanicalSetup) -> Result
     }
     if !w.spin.is_finite() {
         return Err(SetupError::invalid(format!("{key}.spin"), "must be finite"));
+    }
+    Ok(())
+}
+
+/// A turning group: rigid, its ω and centre finite (ω along y in 2D), not
+/// in a periodic box (its members are wrapped one by one).
+fn turning(
+    key: &str,
+    g: &crate::setup::GroupSpec,
+    setup: &MechanicalSetup,
+) -> Result<(), SetupError> {
+    use crate::setup::{Motion, Rotation};
+    let w = match g.rotation {
+        Rotation::None => return Ok(()),
+        Rotation::Imposed(w) | Rotation::Free(w) => w,
+    };
+    if g.motion == Motion::Free {
+        return Err(SetupError::invalid(
+            format!("{key}.rotation"),
+            "a free group does not turn as one body",
+        ));
+    }
+    if !w
+        .iter()
+        .chain(g.centre.iter().flatten())
+        .all(|x| x.is_finite())
+    {
+        return Err(SetupError::invalid(
+            format!("{key}.angular_velocity"),
+            "must be finite",
+        ));
+    }
+    if setup.dimension == Dimension::Two && (w.x != 0.0 || w.z != 0.0) {
+        return Err(SetupError::invalid(
+            format!("{key}.angular_velocity"),
+            "a 2D scene turns about y only: [0, ω, 0]",
+        ));
+    }
+    if setup.periodic.iter().any(|&p| p) {
+        return Err(SetupError::invalid(
+            format!("{key}.rotation"),
+            "a turning group in a periodic box is not supported (its members are wrapped one by one)",
+        ));
     }
     Ok(())
 }

@@ -251,11 +251,15 @@ fn dragged(friction: f64, overlap: f64, speed: f64) -> MechanicalSetup {
         name: "base".into(),
         motion: Motion::Fixed,
         ramp: Default::default(),
+        rotation: Default::default(),
+        centre: None,
     });
     s.groups.push(GroupSpec {
         name: "slider".into(),
         motion: Motion::Velocity(Vec3::new(speed, 0.0, 0.0)),
         ramp: Default::default(),
+        rotation: Default::default(),
+        centre: None,
     });
     s.skin = 0.1 * R;
     s

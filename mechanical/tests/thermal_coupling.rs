@@ -1129,6 +1129,8 @@ fn a_rigid_group_of_a_solid_conducts_through_rigid_links() {
             name: "tool".into(),
             motion: Motion::Velocity(Vec3::new(1.0, 0.0, 0.0)),
             ramp: Default::default(),
+            rotation: Default::default(),
+            centre: None,
         });
         s.particles.iter_mut().for_each(|p| p.group = 1);
         let mut rigid = MechanicalSolver::new(&s).unwrap();

@@ -136,7 +136,7 @@ impl Probe for Ledger {
         let groups: Vec<Value> = (0..m.groups().len())
             .map(|g| {
                 let group = &m.groups()[g];
-                json!({
+                let mut v = json!({
                     "name": group.name,
                     "particles": group.members.len(),
                     "rigid": group.is_rigid(),
@@ -144,7 +144,16 @@ impl Probe for Ledger {
                     "velocity": group.velocity.as_slice(),
                     "displacement": group.displacement.as_slice(),
                     "driver_work": group.driver_work,
-                })
+                });
+                if group.turns() {
+                    v["centre"] = json!(group.centre.as_slice());
+                    v["angular_velocity"] = json!(group.angular_velocity.as_slice());
+                    if matches!(group.rotation, grit_mechanical::setup::Rotation::Free(_)) {
+                        v["angular_momentum"] = json!(group.angular_momentum.as_slice());
+                    }
+                    v["torque"] = json!(group.torque.as_slice());
+                }
+                v
             })
             .collect();
         let mut dissipated = json!({

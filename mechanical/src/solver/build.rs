@@ -112,6 +112,8 @@ impl MechanicalSolver {
                 }
             }
         }
+        let centres: Vec<Option<Vec3>> = setup.groups.iter().map(|g| g.centre).collect();
+        solver.start_turning(&centres);
         if has_solids {
             let solid_of: Vec<Option<usize>> = solver
                 .particles
@@ -212,7 +214,11 @@ fn groups(setup: &MechanicalSetup) -> Vec<Group> {
     let mut groups: Vec<Group> = setup
         .groups
         .iter()
-        .map(|g| Group::new(g.name.clone(), g.motion, g.ramp.clone()))
+        .map(|g| {
+            let mut group = Group::new(g.name.clone(), g.motion, g.ramp.clone());
+            group.rotation = g.rotation;
+            group
+        })
         .collect();
     for (g, spec) in groups.iter_mut().zip(&setup.groups) {
         if let Motion::Velocity(v) = spec.motion {
@@ -398,6 +404,26 @@ pub(super) fn impact_speed(setup: &MechanicalSetup) -> ImpactSpeed {
         if setup.groups[s.group].motion == Motion::Free {
             push(s.velocity.norm());
         }
+    }
+    // a turning group's members: |ω| times their distance from its centre
+    for (k, g) in setup.groups.iter().enumerate() {
+        let w = match g.rotation {
+            crate::setup::Rotation::None => continue,
+            crate::setup::Rotation::Imposed(w) => w.norm() * g.ramp.peak(),
+            crate::setup::Rotation::Free(w) => w.norm(),
+        };
+        let members = setup.particles.iter().filter(|s| s.group == k);
+        let mass: f64 = members.clone().map(|s| s.radius.powi(3)).sum();
+        let centre = g.centre.unwrap_or_else(|| {
+            members
+                .clone()
+                .fold(Vec3::zeros(), |a, s| a + s.position * s.radius.powi(3))
+                / mass
+        });
+        let reach = members
+            .map(|s| (s.position - centre).norm() + s.radius)
+            .fold(0.0, f64::max);
+        push(w * reach);
     }
     let moving = top[0] + top[1];
     let mut source = format!("initial and driver speeds {:e} + {:e}", top[0], top[1]);

@@ -22,6 +22,7 @@ mod state;
 mod temperatures;
 #[cfg(test)]
 mod tests;
+mod turning;
 mod walls;
 
 pub use conduction::ConductionPairs;

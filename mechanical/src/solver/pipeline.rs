@@ -143,6 +143,9 @@ impl MechanicalSolver {
                 .iter()
                 .fold(Vec3::zeros(), |a, &m| a + self.particles.force[m as usize]);
         }
+        if self.groups.iter().any(|g| g.turns()) {
+            self.turning_torques();
+        }
         let lost = self.energies.iter().fold(Vec3::zeros(), |a, b| a + b);
         self.dissipated.contact_damping += lost.y;
         self.dissipated.friction += lost.z;
@@ -165,7 +168,15 @@ impl MechanicalSolver {
     /// Half kick of the rigid groups through their drivers, at the start of
     /// a step (`first`) or at its end.
     fn kick_groups(&mut self, first: bool) {
-        for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
+        for k in 0..self.groups.len() {
+            if !self.groups[k].is_rigid() {
+                continue;
+            }
+            if self.groups[k].turns() {
+                self.kick_turning(k, first);
+                continue;
+            }
+            let g = &mut self.groups[k];
             g.kick(&self.gravity, 0.5 * self.dt, self.time, first);
             impose_group_velocity(&mut self.particles, g);
         }
@@ -196,6 +207,9 @@ impl MechanicalSolver {
             .advance(&self.particles.angular_velocity, self.dt);
         for g in self.groups.iter_mut().filter(|g| g.is_rigid()) {
             g.displacement += g.velocity * self.dt;
+            if g.turns() {
+                g.centre += g.velocity * self.dt;
+            }
         }
         for w in &mut self.walls {
             w.body.displacement += w.body.velocity * self.dt;
@@ -411,7 +425,7 @@ impl MechanicalSolver {
         let gravity_on: Vec<bool> = self
             .groups
             .iter()
-            .map(|g| g.driver.as_ref().is_none_or(|d| d.feels_gravity()))
+            .map(super::turning::feels_gravity)
             .collect();
         let s = &mut self.scratch;
         let kinetic = parallel::sum(p.len(), s, |i| {

@@ -20,6 +20,9 @@ pub(super) struct GroupState {
     pub(super) force: Vec3,
     pub(super) driver_work: f64,
     pub(super) displacement: Vec3,
+    /// A turning group's centre, ω, L and torque.
+    #[serde(default)]
+    pub(super) turning: [Vec3; 4],
 }
 
 /// What the thermal coupling carries between steps (its spec is configuration).
@@ -94,6 +97,7 @@ impl MechanicalSolver {
                     force: g.force,
                     driver_work: g.driver_work,
                     displacement: g.displacement,
+                    turning: [g.centre, g.angular_velocity, g.angular_momentum, g.torque],
                 })
                 .collect(),
             time: self.time,
@@ -276,6 +280,7 @@ impl MechanicalSolver {
             g.force = s.force;
             g.driver_work = s.driver_work;
             g.displacement = s.displacement;
+            [g.centre, g.angular_velocity, g.angular_momentum, g.torque] = s.turning;
         }
         self.time = time;
         self.steps = steps;

@@ -99,6 +99,8 @@ fn kinetic_damping_relaxes_a_pulled_joint_to_its_static_elongation() {
         name: "held".into(),
         motion: Motion::Fixed,
         ramp: Default::default(),
+        rotation: Default::default(),
+        centre: None,
     });
     s.groups.push(GroupSpec {
         name: "pulled".into(),
@@ -108,6 +110,8 @@ fn kinetic_damping_relaxes_a_pulled_joint_to_its_static_elongation() {
             velocity: Vec3::zeros(),
         },
         ramp: Default::default(),
+        rotation: Default::default(),
+        centre: None,
     });
     for (k, p) in s.particles.iter_mut().enumerate() {
         p.group = k + 1;

@@ -52,6 +52,8 @@ pub fn setup(
             name: "free".into(),
             motion: Motion::Free,
             ramp: Default::default(),
+            rotation: Default::default(),
+            centre: None,
         }],
         solids: vec![],
         particles,
@@ -75,6 +77,8 @@ pub fn group(name: &str, motion: Motion) -> GroupSpec {
         name: name.into(),
         motion,
         ramp: Default::default(),
+        rotation: Default::default(),
+        centre: None,
     }
 }
 

@@ -29,6 +29,14 @@ pub(crate) enum MotionKind {
     Servo,
 }
 
+/// `rotation` of a `[[group]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum RotationKind {
+    Imposed,
+    Free,
+}
+
 /// `kind` of a `[[wall]]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -10,7 +10,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::choices::{
-    Axis, LatticeName, MethodName, MotionKind, OrientationName, PlaneLattice, WallKind,
+    Axis, LatticeName, MethodName, MotionKind, OrientationName, PlaneLattice, RotationKind,
+    WallKind,
 };
 use super::fields::fields;
 use super::file_thermal::{Coupling, Thermal};
@@ -283,6 +284,9 @@ pub(crate) struct Group {
     pub ramp_time: V<Num>,
     pub ramp_times: V<List<Num>>,
     pub ramp_factors: V<List<Num>>,
+    pub angular_velocity: V<Triple>,
+    pub rotation: V<Choice<RotationKind>>,
+    pub centre: V<Triple>,
 }
 
 /// A `[[load]]`: an external force on a group of free particles.

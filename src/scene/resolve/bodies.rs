@@ -7,7 +7,7 @@ use grit_mechanical::Vec3;
 use grit_mechanical::joint_laws::PairLawSpec;
 use grit_mechanical::models::bond::{BOND_LAWS, DEFAULT_BOND_LAW};
 use grit_mechanical::ramp::Ramp;
-use grit_mechanical::setup::{BondSpec, GroupSpec, LoadSpec, Motion};
+use grit_mechanical::setup::{BondSpec, GroupSpec, LoadSpec, Motion, Rotation};
 
 use super::materials::non_negative;
 use super::models::{Kind, rule_error};
@@ -33,6 +33,8 @@ pub(crate) fn groups(p: &Parsed) -> Result<(Vec<GroupSpec>, Vec<Section<'_>>), S
         name: "free".into(),
         motion: Motion::Free,
         ramp: Default::default(),
+        rotation: Rotation::None,
+        centre: None,
     }];
     let mut names = Vec::with_capacity(secs.len());
     for (sec, g) in secs.iter().zip(&p.file.group.0) {
@@ -45,10 +47,13 @@ pub(crate) fn groups(p: &Parsed) -> Result<(Vec<GroupSpec>, Vec<Section<'_>>), S
         }
         let motion = group_motion(sec, g)?;
         let ramp = group_ramp(sec, g, &motion)?;
+        let (rotation, centre) = group_rotation(sec, g, &motion)?;
         specs.push(GroupSpec {
             name: n.v.clone(),
             motion,
             ramp,
+            rotation,
+            centre,
         });
         names.push(n);
     }
@@ -139,13 +144,17 @@ pub(crate) fn group_ramp(
     .into_iter()
     .flatten()
     .next();
+    let turns = g.angular_velocity.is_some()
+        && g.rotation.as_ref().is_none_or(|r| {
+            r.get_ref().value == crate::scene::parse::choices::RotationKind::Imposed
+        });
     if let Some((key, line)) = first
-        && matches!(motion, Motion::Free | Motion::Fixed)
+        && (*motion == Motion::Free || (*motion == Motion::Fixed && !turns))
     {
         return Err(sec.err_at(
             &sec.full_key(key),
             line,
-            "ramps an imposed velocity or force: only with motion = \"velocity\" or \"force\"",
+            "ramps an imposed velocity, force or angular velocity: only with motion = \"velocity\" or \"force\", or an imposed angular_velocity",
         ));
     }
     ramp(sec, time, times, factors)
@@ -221,6 +230,55 @@ pub(crate) fn ramp(
         (None, None, Some(_)) => Err(sec.missing("ramp_times")),
         (None, None, None) => Ok(Ramp::default()),
     }
+}
+
+/// `angular_velocity`, `rotation` and `centre` of a rigid group: how it
+/// turns about its centre.
+pub(crate) fn group_rotation(
+    sec: &Section,
+    g: &crate::scene::parse::file::Group,
+    motion: &Motion,
+) -> Result<(Rotation, Option<grit_mechanical::Vec3>), SceneError> {
+    use crate::scene::parse::choices::RotationKind;
+    let omega = sec.get(field!(g, angular_velocity));
+    let kind = sec.get(field!(g, rotation));
+    let centre = sec.get(field!(g, centre));
+    let first = [
+        omega.as_ref().map(|l| (&l.key, l.line)),
+        kind.as_ref().map(|l| (&l.key, l.line)),
+        centre.as_ref().map(|l| (&l.key, l.line)),
+    ]
+    .into_iter()
+    .flatten()
+    .next();
+    let Some((key, line)) = first else {
+        return Ok((Rotation::None, None));
+    };
+    if *motion == Motion::Free {
+        return Err(sec.err_at(
+            key,
+            line,
+            "turns a rigid group: not with motion = \"free\" (free particles turn on their own)",
+        ));
+    }
+    for l in [&omega, &centre].into_iter().flatten() {
+        if let Some(a) = (0..3).find(|&a| !l.v[a].is_finite()) {
+            return Err(sec.err_at(
+                &format!("{}[{a}]", l.key),
+                l.line,
+                format!("must be finite, got {}", num(l.v[a])),
+            ));
+        }
+    }
+    let w = v3(omega.as_ref().map_or([0.0; 3], |l| l.v));
+    let rotation = match kind.map(|k| k.v.value) {
+        Some(RotationKind::Free) => Rotation::Free(w),
+        Some(RotationKind::Imposed) | None => match &omega {
+            Some(_) => Rotation::Imposed(w),
+            None => return Err(sec.missing("angular_velocity")),
+        },
+    };
+    Ok((rotation, centre.map(|c| v3(c.v))))
 }
 
 /// `motion` and the keys it takes: `velocity` (velocity, force), `axis` and

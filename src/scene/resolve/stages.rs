@@ -121,6 +121,19 @@ pub(crate) fn stages(
                     ),
                 ));
             }
+            if let Some(l) = [&g.angular_velocity, &g.centre]
+                .into_iter()
+                .flatten()
+                .map(|v| gsec.cx.line_of(v))
+                .chain(g.rotation.as_ref().map(|v| gsec.cx.line_of(v)))
+                .next()
+            {
+                return Err(gsec.err_at(
+                    "rotation",
+                    l,
+                    "a stage changes a group's motion, not its rotation (angular_velocity, rotation, centre are the [[group]]'s for the whole run)",
+                ));
+            }
             let motion = group_motion(gsec, g)?;
             if motion == Motion::Free {
                 return Err(gsec.err(

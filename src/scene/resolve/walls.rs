@@ -174,6 +174,9 @@ fn drive_keys(w: &Wall) -> Group {
         ramp_time: w.ramp_time.clone(),
         ramp_times: w.ramp_times.clone(),
         ramp_factors: w.ramp_factors.clone(),
+        angular_velocity: None,
+        rotation: None,
+        centre: None,
     }
 }
 
