@@ -457,3 +457,47 @@ fn stages_refuse_what_they_cannot_change() {
         stderr(&o)
     );
 }
+
+/// A wall held in the first stage and lowered at 0.1 m/s in the second:
+/// it moves by v × the second stage's duration, and not before.
+#[test]
+fn a_stage_moves_a_wall() {
+    let walls = r#"
+[[wall]]
+name = "lid"
+kind = "plane"
+material = "steel"
+point = [0.0, 0.0, 0.05]
+normal = [0.0, 0.0, -1.0]
+[[stage]]
+name = "hold"
+[stage.stop]
+steps = 100
+[[stage]]
+name = "lower"
+[stage.stop]
+steps = 200
+[[stage.wall]]
+name = "lid"
+motion = "velocity"
+velocity = [0.0, 0.0, -0.1]
+"#;
+    let v = run("wall", &two_spheres(walls));
+    let lid = &v["walls"][0];
+    let dz = lid["displacement"][2].as_f64().unwrap();
+    assert!(rel(dz, -0.1 * 200.0 * 1.0e-5) < 1e-12, "{dz:e}");
+    let stages = v["stages"].as_array().unwrap();
+    assert_eq!(stages[1]["steps"], 200);
+    // a force on a wall without mass is refused, located
+    let bad = walls.replace(
+        "motion = \"velocity\"\nvelocity = [0.0, 0.0, -0.1]",
+        "motion = \"force\"\naxis = \"z\"\nforce = -1.0",
+    );
+    let text = two_spheres(&bad);
+    let e = grit::scene::parse(&text, "s.toml").unwrap_err();
+    assert!(e.to_string().contains("has no mass"), "{e}");
+    assert!(
+        e.to_string().contains("stage \"lower\" wall \"lid\""),
+        "{e}"
+    );
+}

@@ -1,5 +1,5 @@
 //! A stage of a run (`[[stage]]`, docs/scenes.md): what it changes of the
-//! mechanics while it lasts: the driver of a rigid group, loads besides the
+//! mechanics while it lasts: the driver of a rigid group or a wall, loads besides the
 //! scene's own, the background damping. The times of its ramps count from
 //! the stage's start. Everything else (particles, laws, joints, Δt) is the
 //! scene's for the whole run.
@@ -13,6 +13,9 @@ pub struct StageSpec {
     pub name: String,
     /// Rigid groups whose motion the stage sets.
     pub drivers: Vec<StageDriver>,
+    /// Walls whose motion the stage sets (`StageDriver::group`: the wall's index).
+    #[serde(default)]
+    pub walls: Vec<StageDriver>,
     /// Loads acting during the stage, besides the scene's `loads`.
     pub loads: Vec<LoadSpec>,
     /// The background damping rate during the stage; None: the scene's.

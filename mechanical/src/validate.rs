@@ -325,6 +325,31 @@ fn stage(
         }
         motion(&dkey, &d.motion)?;
     }
+    for (k, d) in stage.walls.iter().enumerate() {
+        let dkey = format!("{key}.wall[{k}]");
+        let Some(w) = setup.walls.get(d.group) else {
+            return Err(SetupError::invalid(
+                dkey,
+                format!("wall {} does not exist", d.group),
+            ));
+        };
+        if d.motion == Motion::Free {
+            return Err(SetupError::invalid(
+                format!("{dkey}.motion"),
+                "a wall is never free",
+            ));
+        }
+        if matches!(d.motion, Motion::Force { .. }) && !(w.mass > 0.0) {
+            return Err(SetupError::invalid(
+                format!("{dkey}.motion"),
+                format!(
+                    "wall '{}' has no mass: a stage gives motion = \"force\" to a wall whose scene motion is \"force\" (with its mass)",
+                    w.name
+                ),
+            ));
+        }
+        motion(&dkey, &d.motion)?;
+    }
     for (k, l) in stage.loads.iter().enumerate() {
         load(&format!("{key}.load[{k}]"), l, setup)?;
     }

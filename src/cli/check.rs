@@ -351,6 +351,14 @@ fn stage_line(
             )
         })
         .collect();
+    changes.extend(spec.walls.iter().map(|d| {
+        format!(
+            "wall '{}' {}{}",
+            scene.setup.walls[d.group].name,
+            motion(&d.motion),
+            if d.ramp.is_none() { "" } else { ", ramped" }
+        )
+    }));
     changes.extend(
         spec.loads
             .iter()

@@ -381,7 +381,10 @@ pub(super) fn impact_speed(setup: &MechanicalSetup) -> ImpactSpeed {
         }
     };
     // the scene's drivers and every stage's (one Δt for the whole run)
-    let stage_drivers = setup.stages.iter().flat_map(|s| &s.drivers);
+    let stage_drivers = setup
+        .stages
+        .iter()
+        .flat_map(|s| s.drivers.iter().chain(&s.walls));
     let drivers = setup
         .groups
         .iter()

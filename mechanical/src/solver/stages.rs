@@ -15,6 +15,8 @@ use crate::stage::StageSpec;
 pub(super) struct StagePlan {
     /// Each group's motion and ramp as the scene gives them.
     base_motions: Vec<(Motion, Ramp)>,
+    /// Each wall's.
+    base_walls: Vec<(Motion, Ramp)>,
     base_damping: f64,
     /// The scene's loads come first in the solver's list; then each stage's.
     base_loads: usize,
@@ -37,6 +39,11 @@ impl StagePlan {
                 .groups
                 .iter()
                 .map(|g| (g.motion, g.ramp.clone()))
+                .collect(),
+            base_walls: setup
+                .walls
+                .iter()
+                .map(|w| (w.motion, w.ramp.clone()))
                 .collect(),
             base_damping: setup.background_damping,
             base_loads: setup.loads.len(),
@@ -106,6 +113,20 @@ impl MechanicalSolver {
                     .iter()
                     .map(|&i| -p.mass[i as usize] * self.gravity.dot(&p.position[i as usize]))
                     .sum();
+                g.driver_work += if feels { u } else { -u };
+            }
+        }
+        for (k, (w, (motion, ramp))) in self.walls.iter_mut().zip(&plan.base_walls).enumerate() {
+            let g = &mut w.body;
+            let felt = g.driver.as_ref().is_some_and(|d| d.feels_gravity());
+            match spec.and_then(|s| s.walls.iter().find(|d| d.group == k)) {
+                Some(d) => g.set_motion(d.motion, d.ramp.shifted(start)),
+                None => g.set_motion(*motion, ramp.clone()),
+            }
+            let feels = g.driver.as_ref().is_some_and(|d| d.feels_gravity());
+            if book && felt != feels {
+                // its potential −M g·x enters or leaves the ledger (as a group's)
+                let u = -g.mass * self.gravity.dot(&g.displacement);
                 g.driver_work += if feels { u } else { -u };
             }
         }

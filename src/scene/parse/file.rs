@@ -150,6 +150,9 @@ pub(crate) struct Stage {
     pub stop: Option<Table<Stop>>,
     #[serde(default)]
     pub group: Tables<Group>,
+    /// `[[stage.wall]]`: a wall's motion, with a `[[group]]`'s keys.
+    #[serde(default)]
+    pub wall: Tables<Group>,
     #[serde(default)]
     pub load: Tables<Load>,
     #[serde(default)]

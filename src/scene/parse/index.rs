@@ -264,7 +264,11 @@ fn label(path: &[Seg], t: &DeTable, parent: Option<&DeTable>) -> String {
         ["wall"] => by("name", "wall"),
         ["stage", sub] => {
             let stage = parent.and_then(|p| peek(p, "name")).unwrap_or_default();
-            let key = if *sub == "group" { "name" } else { "group" };
+            let key = if matches!(*sub, "group" | "wall") {
+                "name"
+            } else {
+                "group"
+            };
             match peek(t, key) {
                 Some(n) => format!("stage \"{stage}\" {sub} \"{n}\""),
                 None => format!("stage \"{stage}\" [[stage.{sub}]] #{}", i + 1),

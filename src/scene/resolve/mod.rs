@@ -172,6 +172,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
         domain.two_d,
         thermal.as_ref(),
         stop_sec.as_ref().map(|_| &stop),
+        &walls,
     )?;
     let mut friction_axes = None;
     if let Some((sec, (group, normal, sliding))) = settings::friction_keys(p)? {

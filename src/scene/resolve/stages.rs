@@ -27,6 +27,7 @@ pub(crate) fn stages(
     two_d: bool,
     thermal: Option<&ThermalScene>,
     run_stop: Option<&StopConditions>,
+    walls: &[grit_mechanical::wall::WallSpec],
 ) -> Result<(Vec<Stage>, Vec<StageSpec>), SceneError> {
     let secs = Section::entries(&p.cx, &p.index, "stage");
     let count = secs.len();
@@ -155,6 +156,53 @@ pub(crate) fn stages(
             ));
         }
 
+        let mut wall_drivers: Vec<StageDriver> = Vec::new();
+        let wall_names: Vec<&str> = walls.iter().map(|w| w.name.as_str()).collect();
+        let wall_secs = Section::entries(&p.cx, &p.index, &format!("{path}.wall"));
+        for (wsec, w) in wall_secs.iter().zip(&st.wall.0) {
+            let n = wsec.need(field!(w, name))?;
+            let wall = resolve(wsec, &n, "wall", &wall_names)?;
+            if wall_drivers.iter().any(|d| d.group == wall) {
+                return Err(wsec.err_at(
+                    &n.key,
+                    n.line,
+                    format!("wall \"{}\" is already set in this stage", n.v),
+                ));
+            }
+            if let Some(l) = [&w.angular_velocity, &w.centre]
+                .into_iter()
+                .flatten()
+                .map(|v| wsec.cx.line_of(v))
+                .chain(w.rotation.as_ref().map(|v| wsec.cx.line_of(v)))
+                .next()
+            {
+                return Err(wsec.err_at(
+                    "rotation",
+                    l,
+                    "a wall turns by its [[wall]] spin, not by a stage",
+                ));
+            }
+            let motion = group_motion(wsec, w)?;
+            if motion == Motion::Free {
+                return Err(wsec.err("motion", "a wall is never free"));
+            }
+            if matches!(motion, Motion::Force { .. }) && walls[wall].mass <= 0.0 {
+                return Err(wsec.err(
+                    "motion",
+                    format!(
+                        "wall \"{}\" has no mass: a stage gives motion = \"force\" only to a wall whose [[wall]] motion is \"force\" (with its mass)",
+                        n.v
+                    ),
+                ));
+            }
+            let ramp = group_ramp(wsec, w, &motion)?;
+            wall_drivers.push(StageDriver {
+                group: wall,
+                motion,
+                ramp,
+            });
+        }
+
         let load_secs = Section::entries(&p.cx, &p.index, &format!("{path}.load"));
         let loads = loads_in(&load_secs, &st.load.0, &names.groups(), groups, two_d)?;
         let imposed = values(p, &path, "imposed", &st.imposed.0, names, thermal)?;
@@ -169,6 +217,7 @@ pub(crate) fn stages(
         mechanical.push(StageSpec {
             name: name.v,
             drivers: drivers.into_iter().map(|(d, _)| d).collect(),
+            walls: wall_drivers,
             loads,
             background_damping,
         });
