@@ -339,7 +339,7 @@ fn stage(
                 "a wall is never free",
             ));
         }
-        if matches!(d.motion, Motion::Force { .. }) && !(w.mass > 0.0) {
+        if matches!(d.motion, Motion::Force { .. }) && w.mass <= 0.0 {
             return Err(SetupError::invalid(
                 format!("{dkey}.motion"),
                 format!(
