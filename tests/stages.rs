@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{grit, scratch, stderr, write_scene};
+use common::{grit, scratch, stderr, values, write_scene};
 
 /// A fixed sphere "plate" and a free sphere "ball" (R = 1 mm, ρ = 7800) far
 /// apart in empty space, Δt = 10 µs; `stages` appended.
@@ -166,7 +166,7 @@ fn a_restart_in_a_stage_goes_on_bit_for_bit() {
     assert_eq!(a["groups"], b["groups"]);
     assert_eq!(a["stages"], b["stages"]);
     assert_eq!(a["stop_reason"], b["stop_reason"]);
-    let positions = |f: &str| common::values(&dir.join(f), "coordinates");
+    let positions = |f: &str| values(&dir.join(f), "coordinates");
     assert_eq!(positions("a.nc"), positions("b.nc"));
 }
 
@@ -277,7 +277,7 @@ power = 2.0
         2.0 * t2
     );
     // the frame at the end of the cold stage (frame 1, step 1000): 300 K
-    let t = common::values(&out, "temperature");
+    let t = values(&out, "temperature");
     let n = 20;
     assert!(
         t[n..2 * n].iter().all(|&x| x == 300.0),
@@ -500,4 +500,50 @@ velocity = [0.0, 0.0, -0.1]
         e.to_string().contains("stage \"lower\" wall \"lid\""),
         "{e}"
     );
+}
+
+/// scenarios/bed_settle_heat.toml: the bed settles in its first stage (the
+/// kinetic energy, before the 0.3 s limit), warmed by its own dissipation
+/// only (by mK: the heater is at the initial 293.15 K), then the heater at 400 K warms
+/// it from below in the second; the coupled energy balance carries through
+/// the change of the imposed temperature (the heater's own heat booked from
+/// its reservoir) to 10⁻⁹ of the heat moved.
+#[test]
+fn the_shipped_bed_settles_then_is_heated() {
+    let text = include_str!("../scenarios/bed_settle_heat.toml");
+    let (v, out) = common::run_text("stages", "bed", text);
+    let stages = v["stages"].as_array().unwrap();
+    let (settle, heat) = (&stages[0], &stages[1]);
+    assert!(
+        settle["stop_reason"]
+            .as_str()
+            .unwrap()
+            .contains("kinetic energy"),
+        "{}",
+        settle["stop_reason"]
+    );
+    let t1 = settle["end_time"].as_f64().unwrap();
+    assert!(t1 < 0.3, "{t1}");
+    assert_eq!(heat["stop_reason"], "duration 0.05 reached");
+    let times = values(&out, "time");
+    let settled = times.iter().position(|&t| t == t1).unwrap();
+    let temperatures = values(&out, "temperature");
+    let n = 500;
+    // only the settling's own dissipation warmed it: by a few mK
+    let at_settle = &temperatures[settled * n..(settled + 1) * n];
+    assert!(at_settle.iter().all(|&t| (293.15..293.16).contains(&t)));
+    assert!(at_settle[..100].iter().all(|&t| t == 293.15), "the heater");
+    let last = &temperatures[temperatures.len() - n..];
+    assert!(last[100..].iter().all(|&t| t > 293.15 && t < 400.0));
+    let balance = values(&out, "coupled_energy_balance");
+    let moved = -v["thermal"]["reservoir_heat"]["heater"].as_f64().unwrap();
+    assert!(moved > 0.3, "{moved}");
+    let drift = (balance[balance.len() - 1] - balance[settled]).abs();
+    assert!(
+        drift < 1e-9 * moved,
+        "balance drifted by {drift:e} of {moved:e}"
+    );
+    // the side walls hold the bed
+    assert!(v["walls"][0]["contacts"].as_u64().unwrap() > 0);
+    assert!(v["walls"][0]["force"][0].as_f64().unwrap() < 0.0);
 }

@@ -198,6 +198,20 @@ impl Coupled {
                 .iter()
                 .find(|(i, _)| *i == k)
                 .map_or(g.value, |&(_, v)| v);
+            // the held particles' own heat C_i (T − T_i) comes from their
+            // reservoir: booked as heat it gave (a stage that changes nothing
+            // books nothing, nor does the re-entry of a restored run)
+            let solver = self.thermal.solver();
+            if let Some((particles, old)) = solver.imposed_group(k)
+                && old != v
+            {
+                let (c, t) = (solver.heat_capacities(), solver.temperatures());
+                let given: f64 = particles
+                    .iter()
+                    .map(|&i| c[i as usize] * (v - t[i as usize]))
+                    .sum();
+                self.reservoir_heat[k] -= given;
+            }
             self.thermal.set_imposed_temperature(k, v).map_err(unit)?;
         }
         let mut total = 0.0;

@@ -337,6 +337,13 @@ impl ThermalSolver {
         (self.steps, self.time)
     }
 
+    /// Imposed group `group`: its particles and its temperature now.
+    pub fn imposed_group(&self, group: usize) -> Option<(&[u32], f64)> {
+        self.imposed
+            .get(group)
+            .map(|g| (g.particles.as_slice(), g.value))
+    }
+
     /// Changes the temperature of imposed group `group` (applies at the end of
     /// the next step; the step interpolates from the old value).
     pub fn set_imposed_temperature(
