@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{grit, scratch, stderr, values, write_scene};
+use common::{scratch, stderr, values, write_scene};
 
 /// A fixed sphere "plate" and a free sphere "ball" (R = 1 mm, ρ = 7800) far
 /// apart in empty space, Δt = 10 µs; `stages` appended.
@@ -126,42 +126,11 @@ fn a_stage_moves_a_held_plate_and_loads_a_ball_from_its_own_start() {
 /// as the uninterrupted one, bit for bit, its stages' reports included.
 #[test]
 fn a_restart_in_a_stage_goes_on_bit_for_bit() {
-    let dir = scratch("stages", "restart");
-    let path = write_scene(&dir, &two_spheres(WAIT_THEN_MOVE));
-    let s = |p: &std::path::Path| p.to_str().unwrap().to_string();
-    let (whole, restarted) = (dir.join("whole.json"), dir.join("restarted.json"));
-    let o = grit(&[
-        "run",
-        &s(&path),
-        "--out",
-        &s(&dir.join("a.nc")),
-        "--summary",
-        &s(&whole),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let o = grit(&[
-        "run",
-        &s(&path),
-        "--out",
-        &s(&dir.join("b.nc")),
-        "--checkpoint-every",
-        "250",
-        "--checkpoint",
-        &s(&dir.join("ck-{step}")),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let o = grit(&[
-        "run",
-        "--restart",
-        &s(&dir.join("ck-250")),
-        "--summary",
-        &s(&restarted),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let read = |p: &std::path::Path| -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-    };
-    let (a, b) = (read(&whole), read(&restarted));
+    let dir = common::run_and_restart("stages", "restart", &two_spheres(WAIT_THEN_MOVE), 250);
+    let (a, b) = (
+        common::read_summary(&dir.join("a.json")),
+        common::read_summary(&dir.join("b.json")),
+    );
     assert_eq!(a["energies"], b["energies"]);
     assert_eq!(a["groups"], b["groups"]);
     assert_eq!(a["stages"], b["stages"]);

@@ -192,44 +192,17 @@ group = "bob"
 positions = [[0.001, 0.0, -0.01]]
 radius = 0.001
 "#;
-    let dir = scratch("turning", "restart");
-    let path = write_scene(&dir, &scene("[0.0, 0.0, -9.81]", 3000, 500, rest));
-    let s = |p: &std::path::Path| p.to_str().unwrap().to_string();
-    let o = grit(&[
-        "run",
-        &s(&path),
-        "--out",
-        &s(&dir.join("a.nc")),
-        "--summary",
-        &s(&dir.join("a.json")),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let o = grit(&[
-        "run",
-        &s(&path),
-        "--out",
-        &s(&dir.join("b.nc")),
-        "--checkpoint-every",
-        "1300",
-        "--checkpoint",
-        &s(&dir.join("ck-{step}")),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let o = grit(&[
-        "run",
-        "--restart",
-        &s(&dir.join("ck-1300")),
-        "--summary",
-        &s(&dir.join("b.json")),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let dir = common::run_and_restart(
+        "turning",
+        "restart",
+        &scene("[0.0, 0.0, -9.81]", 3000, 500, rest),
+        1300,
+    );
     assert_eq!(
         values(&dir.join("a.nc"), "coordinates"),
         values(&dir.join("b.nc"), "coordinates")
     );
-    let read = |p: &str| -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(dir.join(p)).unwrap()).unwrap()
-    };
+    let read = |p: &str| common::read_summary(&dir.join(p));
     assert_eq!(read("a.json")["groups"], read("b.json")["groups"]);
 }
 

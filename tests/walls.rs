@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{grit, scratch, stderr, values, write_scene};
+use common::{scratch, values, write_scene};
 
 /// One steel ball (R = 1 mm) moving at `velocity` toward what `target` adds,
 /// 400 steps of 1 µs, friction 0.3.
@@ -234,37 +234,7 @@ spin = 10.0
 /// without one.
 #[test]
 fn a_restart_in_a_wall_contact_goes_on_bit_for_bit() {
-    let dir = scratch("walls", "restart");
-    let path = write_scene(&dir, &ball("[0.1, 0.0, -0.5]", FLOOR));
-    let s = |p: &std::path::Path| p.to_str().unwrap().to_string();
-    let o = grit(&[
-        "run",
-        &s(&path),
-        "--out",
-        &s(&dir.join("a.nc")),
-        "--summary",
-        &s(&dir.join("a.json")),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let o = grit(&[
-        "run",
-        &s(&path),
-        "--out",
-        &s(&dir.join("b.nc")),
-        "--checkpoint-every",
-        "130",
-        "--checkpoint",
-        &s(&dir.join("ck-{step}")),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let o = grit(&[
-        "run",
-        "--restart",
-        &s(&dir.join("ck-130")),
-        "--summary",
-        &s(&dir.join("b.json")),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let dir = common::run_and_restart("walls", "restart", &ball("[0.1, 0.0, -0.5]", FLOOR), 130);
     for name in ["coordinates", "velocities", "spin", "wall_force"] {
         assert_eq!(
             values(&dir.join("a.nc"), name),

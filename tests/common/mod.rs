@@ -164,3 +164,51 @@ pub fn calibration_scene(
          [thermal]\n[[thermal.material]]\nmaterial = \"silica\"\n{thermal}\nspecific_heat = 730.0\n"
     )
 }
+
+/// Runs `text` whole (`a.nc`, `a.json`), then again with a checkpoint every
+/// `step` steps (`b.nc`) restarted from the one at `step` (`b.json`), in
+/// `scratch(suite, name)`; returns the folder. Both must succeed.
+pub fn run_and_restart(suite: &str, name: &str, text: &str, step: u64) -> PathBuf {
+    let dir = scratch(suite, name);
+    let path = write_scene(&dir, text);
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let every = step.to_string();
+    let runs: [Vec<String>; 3] = [
+        vec![
+            "run".into(),
+            s(&path),
+            "--out".into(),
+            s(&dir.join("a.nc")),
+            "--summary".into(),
+            s(&dir.join("a.json")),
+        ],
+        vec![
+            "run".into(),
+            s(&path),
+            "--out".into(),
+            s(&dir.join("b.nc")),
+            "--checkpoint-every".into(),
+            every,
+            "--checkpoint".into(),
+            s(&dir.join("ck-{step}")),
+        ],
+        vec![
+            "run".into(),
+            "--restart".into(),
+            s(&dir.join(format!("ck-{step}"))),
+            "--summary".into(),
+            s(&dir.join("b.json")),
+        ],
+    ];
+    for args in runs {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = grit(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    dir
+}
+
+/// The summary JSON at `path`.
+pub fn read_summary(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
