@@ -192,12 +192,12 @@ impl Coupled {
         stage: &crate::scene::Stage,
     ) -> Result<(), EngineError> {
         let unit = EngineError::StageThermal;
+        // the stage's value of entry k, else the scene's
+        let value = |set: &[(usize, f64)], k: usize, scene: f64| {
+            set.iter().find(|(i, _)| *i == k).map_or(scene, |&(_, v)| v)
+        };
         for (k, g) in t.imposed.iter().enumerate() {
-            let v = stage
-                .imposed
-                .iter()
-                .find(|(i, _)| *i == k)
-                .map_or(g.value, |&(_, v)| v);
+            let v = value(&stage.imposed, k, g.value);
             // the held particles' own heat C_i (T − T_i) comes from their
             // reservoir: booked as heat it gave (a stage that changes nothing
             // books nothing, nor does the re-entry of a restored run)
@@ -216,11 +216,7 @@ impl Coupled {
         }
         let mut total = 0.0;
         for (k, g) in t.flux.iter().enumerate() {
-            let v = stage
-                .flux
-                .iter()
-                .find(|(i, _)| *i == k)
-                .map_or(g.value, |&(_, v)| v);
+            let v = value(&stage.flux, k, g.value);
             self.thermal.set_flux_power(k, v).map_err(unit)?;
             total += v;
         }

@@ -6,6 +6,7 @@
 use super::pipeline::MechanicalSolver;
 use crate::Vec3;
 use crate::error::SetupError;
+use crate::group::Group;
 use crate::ramp::Ramp;
 use crate::setup::{MechanicalSetup, Motion};
 use crate::stage::StageSpec;
@@ -54,6 +55,30 @@ impl StagePlan {
     }
 }
 
+/// Gives `g` the stage's motion `set` (its ramp from `start`), else the
+/// scene's `base`. `book`: when it starts (or stops) feeling gravity, its
+/// potential (`potential`) enters (or leaves) the energies with its new
+/// driver, booked as driver work so that the balance carries on unbroken.
+fn drive(
+    g: &mut Group,
+    set: Option<&crate::stage::StageDriver>,
+    (motion, ramp): &(Motion, Ramp),
+    start: f64,
+    book: bool,
+    potential: impl Fn(&Group) -> f64,
+) {
+    let felt = g.driver.as_ref().is_some_and(|d| d.feels_gravity());
+    match set {
+        Some(d) => g.set_motion(d.motion, d.ramp.shifted(start)),
+        None => g.set_motion(*motion, ramp.clone()),
+    }
+    let feels = g.driver.as_ref().is_some_and(|d| d.feels_gravity());
+    if book && felt != feels {
+        let u = potential(g);
+        g.driver_work += if feels { u } else { -u };
+    }
+}
+
 /// Every load of a run: the scene's, then each stage's in stage order.
 pub(super) fn all_loads(setup: &MechanicalSetup) -> Vec<crate::setup::LoadSpec> {
     let stage_loads = setup.stages.iter().flat_map(|s| s.loads.iter().cloned());
@@ -93,42 +118,28 @@ impl MechanicalSolver {
                 )
             })?),
         };
-        for (k, (g, (motion, ramp))) in self.groups.iter_mut().zip(&plan.base_motions).enumerate() {
-            if !g.is_rigid() {
-                continue;
-            }
-            let felt = g.driver.as_ref().is_some_and(|d| d.feels_gravity());
-            match spec.and_then(|s| s.drivers.iter().find(|d| d.group == k)) {
-                Some(d) => g.set_motion(d.motion, d.ramp.shifted(start)),
-                None => g.set_motion(*motion, ramp.clone()),
-            }
-            let feels = g.driver.as_ref().is_some_and(|d| d.feels_gravity());
-            if book && felt != feels {
-                // the group's potential −Σ m g·x enters (or leaves) the
-                // energies with its new driver: booked as driver work, so
-                // the balance carries on unbroken
-                let p = &self.particles;
-                let u: f64 = g
-                    .members
-                    .iter()
-                    .map(|&i| -p.mass[i as usize] * self.gravity.dot(&p.position[i as usize]))
-                    .sum();
-                g.driver_work += if feels { u } else { -u };
+        let (particles, gravity) = (&self.particles, self.gravity);
+        for (k, (g, base)) in self.groups.iter_mut().zip(&plan.base_motions).enumerate() {
+            if g.is_rigid() {
+                let set = spec.and_then(|s| s.drivers.iter().find(|d| d.group == k));
+                // the potential −Σ m g·x of its members
+                let potential = |g: &Group| -> f64 {
+                    g.members
+                        .iter()
+                        .map(|&i| {
+                            -particles.mass[i as usize]
+                                * gravity.dot(&particles.position[i as usize])
+                        })
+                        .sum()
+                };
+                drive(g, set, base, start, book, potential);
             }
         }
-        for (k, (w, (motion, ramp))) in self.walls.iter_mut().zip(&plan.base_walls).enumerate() {
-            let g = &mut w.body;
-            let felt = g.driver.as_ref().is_some_and(|d| d.feels_gravity());
-            match spec.and_then(|s| s.walls.iter().find(|d| d.group == k)) {
-                Some(d) => g.set_motion(d.motion, d.ramp.shifted(start)),
-                None => g.set_motion(*motion, ramp.clone()),
-            }
-            let feels = g.driver.as_ref().is_some_and(|d| d.feels_gravity());
-            if book && felt != feels {
-                // its potential −M g·x enters or leaves the ledger (as a group's)
-                let u = -g.mass * self.gravity.dot(&g.displacement);
-                g.driver_work += if feels { u } else { -u };
-            }
+        for (k, (w, base)) in self.walls.iter_mut().zip(&plan.base_walls).enumerate() {
+            let set = spec.and_then(|s| s.walls.iter().find(|d| d.group == k));
+            drive(&mut w.body, set, base, start, book, |g| {
+                -g.mass * gravity.dot(&g.displacement)
+            });
         }
         let first = spec.map(|_| plan.first_load[stage.unwrap_or(0)]);
         for (k, active) in self.load_active.iter_mut().enumerate() {

@@ -122,19 +122,11 @@ pub(crate) fn stages(
                     ),
                 ));
             }
-            if let Some(l) = [&g.angular_velocity, &g.centre]
-                .into_iter()
-                .flatten()
-                .map(|v| gsec.cx.line_of(v))
-                .chain(g.rotation.as_ref().map(|v| gsec.cx.line_of(v)))
-                .next()
-            {
-                return Err(gsec.err_at(
-                    "rotation",
-                    l,
-                    "a stage changes a group's motion, not its rotation (angular_velocity, rotation, centre are the [[group]]'s for the whole run)",
-                ));
-            }
+            refuse_rotation(
+                gsec,
+                g,
+                "a stage changes a group's motion, not its rotation (angular_velocity, rotation, centre are the [[group]]'s for the whole run)",
+            )?;
             let motion = group_motion(gsec, g)?;
             if motion == Motion::Free {
                 return Err(gsec.err(
@@ -169,19 +161,7 @@ pub(crate) fn stages(
                     format!("wall \"{}\" is already set in this stage", n.v),
                 ));
             }
-            if let Some(l) = [&w.angular_velocity, &w.centre]
-                .into_iter()
-                .flatten()
-                .map(|v| wsec.cx.line_of(v))
-                .chain(w.rotation.as_ref().map(|v| wsec.cx.line_of(v)))
-                .next()
-            {
-                return Err(wsec.err_at(
-                    "rotation",
-                    l,
-                    "a wall turns by its [[wall]] spin, not by a stage",
-                ));
-            }
+            refuse_rotation(wsec, w, "a wall turns by its [[wall]] spin, not by a stage")?;
             let motion = group_motion(wsec, w)?;
             if motion == Motion::Free {
                 return Err(wsec.err("motion", "a wall is never free"));
@@ -226,6 +206,25 @@ pub(crate) fn stages(
         secs.iter().zip(&named).collect();
     unique("stage", &with_names)?;
     Ok((scene_part, mechanical))
+}
+
+/// Refuses the rotation keys (`angular_velocity`, `rotation`, `centre`) in
+/// a stage's table of motion keys.
+fn refuse_rotation(
+    sec: &Section,
+    g: &crate::scene::parse::file::Group,
+    message: &str,
+) -> Result<(), SceneError> {
+    let given = [&g.angular_velocity, &g.centre]
+        .into_iter()
+        .flatten()
+        .map(|v| sec.cx.line_of(v))
+        .chain(g.rotation.as_ref().map(|v| sec.cx.line_of(v)))
+        .next();
+    match given {
+        Some(line) => Err(sec.err_at("rotation", line, message)),
+        None => Ok(()),
+    }
 }
 
 /// `[[stage.imposed]]` (temperature) or `[[stage.flux]]` (power): the
