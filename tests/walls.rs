@@ -95,6 +95,44 @@ fn a_wall_contact_is_a_contact_with_a_particle_of_infinite_radius() {
     }
 }
 
+/// The same with the Hertz–Mindlin law (R* = R_i on the wall, R_i (1 −
+/// 10⁻⁵) on the sphere of 100 m): the rebound velocities agree to 10⁻⁴.
+#[test]
+fn a_hertz_wall_contact_is_one_with_a_sphere_of_infinite_radius() {
+    let hertz = |text: String| {
+        text.replace(
+            "stiffness = 1.0e5\ndamping = 0.1\nfriction = 0.3\n",
+            "contact_model = \"hertz_mindlin\"\nyoung_modulus = 2.0e11\npoisson_ratio = 0.3\nrestitution = 0.9\nfriction = 0.3\n",
+        )
+        .replace("step = 1.0e-6", "step = 5.0e-8\nimpact_speed = 1.0")
+        .replace("steps = 400", "steps = 3000")
+        // the first touch between two steps, not at one (a contact that
+        // starts a step earlier has a tangential spring a step longer)
+        .replace("0.0010503", "0.00105031")
+    };
+    let (_, wall) = common::run_text(
+        "walls",
+        "hertz_wall",
+        &hertz(ball("[0.1, 0.0, -0.5]", FLOOR)),
+    );
+    let (_, sphere) = common::run_text(
+        "walls",
+        "hertz_sphere",
+        &hertz(ball("[0.1, 0.0, -0.5]", BIG)),
+    );
+    let (a, b) = (values(&wall, "velocities"), values(&sphere, "velocities"));
+    let (a, b) = (&a[a.len() - 3..], &b[b.len() - 6..b.len() - 3]);
+    assert!(a[2] > 0.4, "it rebounded: {}", a[2]);
+    for k in [0, 2] {
+        assert!(
+            (a[k] - b[k]).abs() < 1e-4 * a[k].abs(),
+            "v[{k}] {} against {}",
+            a[k],
+            b[k]
+        );
+    }
+}
+
 /// A ball in a horizontal drum (a cylinder along y, R = 5 mm) settles under
 /// gravity with background damping: the drum carries m g, the ball rests at
 /// its bottom at the linear contact's overlap m g / K.
@@ -151,7 +189,7 @@ step = 1.0e-6
 [stop]
 end_time = 0.1
 [output]
-every = 100000
+every = 500
 [[material]]
 name = "steel"
 density = 7800.0
@@ -179,7 +217,21 @@ force = -1.0
 servo_gain = 1.0e-2
 max_speed = 0.05
 "#;
-    let (v, _) = common::run_text("walls", "servo", text);
+    let (v, out) = common::run_text("walls", "servo", text);
+    // within 5 τ = 10 ms of its first touch the force is within 1 % of 1 N
+    let times = values(&out, "time");
+    let force: Vec<f64> = values(&out, "wall_force").chunks(6).map(|f| f[5]).collect();
+    let touch = force.iter().position(|&f| f > 0.0).unwrap();
+    let settled = times
+        .iter()
+        .position(|&t| t >= times[touch] + 0.010)
+        .unwrap();
+    assert!(
+        (force[settled] - 1.0).abs() < 1e-2,
+        "{} N at {} s",
+        force[settled],
+        times[settled]
+    );
     let lid = &v["walls"][1];
     let f = lid["force"][2].as_f64().unwrap();
     assert!((f - 1.0).abs() < 1e-6, "lid force {f}");
