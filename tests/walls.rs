@@ -438,3 +438,37 @@ fn bad_walls_are_refused_with_their_place() {
         "{e}"
     );
 }
+
+/// The shipped bed without its stages (the heater at 400 K from the start),
+/// 2000 steps coupled: the units through the C ABI (`--units shared`) move
+/// and heat it as the in-process run does, bit for bit, walls included.
+#[test]
+fn walls_run_the_same_through_the_shared_units() {
+    let text = include_str!("../scenarios/bed_settle_heat.toml");
+    let text = text[..text.find("[[stage]]").unwrap()]
+        .replace(
+            "temperature = 293.15\n\n[coupling]",
+            "temperature = 400.0\n\n[coupling]",
+        )
+        .replace("[time]\n", "[stop]\nsteps = 2000\n[time]\n");
+    let dir = scratch("walls", "shared");
+    let path = write_scene(&dir, &text);
+    for units in ["inprocess", "shared"] {
+        common::run_units_with_summary_and_stderr(
+            &path,
+            &dir.join(format!("{units}.nc")),
+            &dir.join(format!("{units}.json")),
+            "1",
+            units,
+        );
+    }
+    for name in ["coordinates", "temperature"] {
+        assert_eq!(
+            values(&dir.join("inprocess.nc"), name),
+            values(&dir.join("shared.nc"), name),
+            "{name}"
+        );
+    }
+    let t = values(&dir.join("shared.nc"), "temperature");
+    assert!(t[t.len() - 400..].iter().any(|&x| x > 293.15));
+}
