@@ -514,8 +514,8 @@ fn the_four_scenes_of_table_1() {
     assert!(loads.iter().all(|&l| l == loads[0] && l < 0.0), "{loads:?}");
 }
 
-/// The ramped DiscreteBig and DiscreteLittle are their scenes with the upper
-/// wall's load ramped over 1 ms, and nothing else.
+/// The four ramped scenes are their scenes with the upper wall's load
+/// ramped over 1 ms, and nothing else.
 #[test]
 fn the_ramped_scenes_differ_by_their_ramp_alone() {
     let ramped_scenes = [
@@ -526,6 +526,14 @@ fn the_ramped_scenes_differ_by_their_ramp_alone() {
         (
             TABLE_1[2].1,
             include_str!("../../scenarios/abrasion_discrete_little_ramped.toml"),
+        ),
+        (
+            TABLE_1[1].1,
+            include_str!("../../scenarios/abrasion_layer_of_little_ramped.toml"),
+        ),
+        (
+            TABLE_1[3].1,
+            include_str!("../../scenarios/abrasion_layer_of_big_ramped.toml"),
         ),
     ];
     for (plain, ramped) in ramped_scenes {
