@@ -127,6 +127,31 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
             if l.ramp.is_none() { "" } else { ", ramped" }
         );
     }
+    for g in scene
+        .setup
+        .groups
+        .iter()
+        .filter(|g| g.rotation != grit_mechanical::setup::Rotation::None)
+    {
+        let (how, w) = match g.rotation {
+            grit_mechanical::setup::Rotation::Imposed(w) => ("at", w),
+            grit_mechanical::setup::Rotation::Free(w) => ("freely from", w),
+            grit_mechanical::setup::Rotation::None => continue,
+        };
+        println!(
+            "turning      group '{}' {how} ω = [{:e}, {:e}, {:e}] rad/{} about {}",
+            g.name,
+            w.x,
+            w.y,
+            w.z,
+            scene.units.time,
+            g.centre
+                .map_or("its centre of mass".to_string(), |c| format!(
+                    "[{:e}, {:e}, {:e}]",
+                    c.x, c.y, c.z
+                ))
+        );
+    }
     for w in &scene.setup.walls {
         let shape = match &w.shape {
             grit_mechanical::wall::WallShape::Plane { normal, .. } => {
