@@ -78,7 +78,8 @@ radius = 0.001
 
 /// A compound pendulum: one sphere 1 cm below a fixed pivot, turning freely
 /// under gravity from 0.05 rad. Its half period between two passes through
-/// the bottom is π √(I/(m g L)) (1 + θ₀²/16), I = m L² + 2/5 m R², to 10⁻³.
+/// the bottom is π √(I/(m g L)) (1 + θ₀²/16), I = m L² + 2/5 m R², to 10⁻⁶
+/// (the series' next term is 2·10⁻⁸; measured: 1.8·10⁻⁸).
 #[test]
 fn a_freely_turning_group_swings_as_a_compound_pendulum() {
     let (l, theta0): (f64, f64) = (0.01, 0.05);
@@ -119,7 +120,7 @@ radius = 0.001
         * (inertia / (MASS * 9.81 * l)).sqrt()
         * (1.0 + theta0 * theta0 / 16.0);
     assert!(
-        (half / expected - 1.0).abs() < 1e-3,
+        (half / expected - 1.0).abs() < 1e-6,
         "half period {half} against {expected}"
     );
     // the ledger: no loss, so the balance stays where it started, to 10⁻⁶
@@ -136,7 +137,7 @@ radius = 0.001
 /// A free rod of two spheres on a fixed pivot at its centre, hit at one
 /// end by a ball: without friction and gravity, the angular momentum about
 /// the pivot, the rod's L plus the ball's r × m v, is the same before and
-/// after the impact to 10⁻⁹.
+/// after the impact to 10⁻¹² (measured: 3·10⁻¹⁴).
 #[test]
 fn a_free_group_shares_its_angular_momentum_with_a_ball_that_hits_it() {
     let rest = r#"[[group]]
@@ -172,7 +173,7 @@ velocity = [0.0, 0.0, -0.2]
         "the rod did not turn: {l_rod:e}"
     );
     assert!(
-        (l_rod + l_ball - before).abs() < 1e-9 * before.abs(),
+        (l_rod + l_ball - before).abs() < 1e-12 * before.abs(),
         "L before {before:e}, after {:e} (rod {l_rod:e}, ball {l_ball:e})",
         l_rod + l_ball
     );
