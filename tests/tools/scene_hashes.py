@@ -28,7 +28,11 @@ STEPS, EVERY = 2000, 400
 
 
 def reduced(text: str) -> str:
-    text = re.sub(r"^\[stop\]\s*$", f"[stop]\nsteps = {STEPS}", text, count=1, flags=re.M)
+    if re.search(r"^\[stop\]\s*$", text, flags=re.M):
+        text = re.sub(r"^\[stop\]\s*$", f"[stop]\nsteps = {STEPS}", text, count=1, flags=re.M)
+    else:
+        # a scene of stages may leave [stop] out: the run-wide limit, at the end
+        text += f"\n[stop]\nsteps = {STEPS}\n"
     if re.search(r"^every\s*=", text, flags=re.M):
         text = re.sub(r"^every\s*=.*$", f"every = {EVERY}", text, count=1, flags=re.M)
     else:
@@ -66,8 +70,10 @@ def main() -> int:
         copy = out / scene.name
         copy.write_text(text)
         runs.append((scene.stem, copy, []))
-        # the shared units have no thermal continuation (grit refuses it)
-        if "[thermal]" in text and "continuation_window" not in text:
+        # the shared units have no thermal continuation and one stage (grit
+        # refuses both)
+        staged = re.search(r"^\[\[stage\]\]", text, flags=re.M)
+        if "[thermal]" in text and "continuation_window" not in text and not staged:
             runs.append((scene.stem + "+shared", copy, ["--units", "shared"]))
     for name, copy, extra in runs:
         nc = out / f"{name}.nc"
