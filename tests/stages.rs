@@ -516,3 +516,68 @@ fn the_shipped_bed_settles_then_is_heated() {
     assert!(v["walls"][0]["contacts"].as_u64().unwrap() > 0);
     assert!(v["walls"][0]["force"][0].as_f64().unwrap() < 0.0);
 }
+
+/// The hot bar's flux stage with its own communication step (500 mechanical
+/// steps against the scene's 1000): 1 + 4 communication steps, the flux heat
+/// still P × the stage's duration, and a restart inside it bit for bit.
+#[test]
+fn a_stage_changes_the_communication_step() {
+    let text = common::hot_bar("backward_euler")
+        .replace(
+            "[[thermal.imposed]]\ngroup = \"hot\"\ntemperature = 400.0",
+            "[[thermal.flux]]\ngroup = \"hot\"\npower = 0.0",
+        )
+        .replace("[stop]\nsteps = 4000\n", "")
+        + r#"
+[[stage]]
+name = "cold"
+[stage.stop]
+steps = 1000
+[[stage]]
+name = "heated"
+[stage.stop]
+steps = 2000
+[stage.coupling]
+ratio = 500
+[[stage.flux]]
+group = "hot"
+power = 2.0
+"#;
+    let dir = common::run_and_restart("stages", "ratio", &text, 2000);
+    let (a, b) = (
+        common::read_summary(&dir.join("a.json")),
+        common::read_summary(&dir.join("b.json")),
+    );
+    assert_eq!(a["thermal"]["communication_steps"], 5);
+    assert_eq!(a["steps"], 3000);
+    let s = &a["stages"][1];
+    let t2 = s["end_time"].as_f64().unwrap() - s["start_time"].as_f64().unwrap();
+    let heat = a["thermal"]["flux_heat"].as_f64().unwrap();
+    assert!(
+        rel(heat, 2.0 * t2) < 1e-12,
+        "{heat:e} against {:e}",
+        2.0 * t2
+    );
+    assert_eq!(a["thermal"], b["thermal"]);
+    assert_eq!(a["stages"], b["stages"]);
+    assert_eq!(
+        values(&dir.join("a.nc"), "temperature"),
+        values(&dir.join("b.nc"), "temperature")
+    );
+    // refused: a ratio that does not divide output.every, and without [thermal]
+    let bad = text.replace("ratio = 500", "ratio = 300");
+    let e = grit::scene::parse(&bad, "s.toml").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("output.every = 1000 is not a multiple of it"),
+        "{e}"
+    );
+    let e = grit::scene::parse(
+        &two_spheres(
+            "[[stage]]\nname = \"a\"\n[stage.stop]\nsteps = 10\n[stage.coupling]\nratio = 10\n",
+        ),
+        "s.toml",
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("needs a [thermal] section"), "{e}");
+}

@@ -185,6 +185,23 @@ impl Master {
         self.steps = steps;
     }
 
+    /// A new communication step h from now on (a stage's): the steps count
+    /// again from the time reached. `resumed`: the progress was restored
+    /// from a state taken under this step, and is kept.
+    pub fn set_step(&mut self, step: f64, resumed: bool) -> Result<(), MasterError> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(MasterError::Invalid(format!(
+                "the communication step must be finite and > 0, got {step}"
+            )));
+        }
+        if step != self.step && !resumed {
+            self.start = self.time();
+            self.steps = 0;
+        }
+        self.step = step;
+        Ok(())
+    }
+
     /// Time at the end of the last communication step: start + steps · h.
     pub fn time(&self) -> f64 {
         self.start + self.steps as f64 * self.step

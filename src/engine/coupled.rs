@@ -27,6 +27,9 @@ pub struct Coupled {
     pub thermal: ThermalUnit,
     master: Master,
     ratio: u64,
+    /// Communication steps before the master's last change of step (a
+    /// stage's coupling).
+    steps_before: u64,
     /// Σ C_i T_i at the start (J).
     initial_heat_content: f64,
     /// Heat conducted into each monitored set since the start.
@@ -59,6 +62,9 @@ pub struct CoupledState {
     mechanics: Vec<u8>,
     thermal: Vec<u8>,
     master: (f64, u64),
+    /// Communication steps before the master's last change of step.
+    #[serde(default)]
+    steps_before: u64,
     initial_heat_content: f64,
     heat_into: Vec<f64>,
     reservoir_heat: Vec<f64>,
@@ -126,6 +132,7 @@ impl Coupled {
             thermal,
             master,
             ratio: n,
+            steps_before: 0,
         };
         let start = run.mechanics.time();
         let mut units: [&mut dyn SendUnit; 2] = [&mut run.mechanics, &mut run.thermal];
@@ -139,6 +146,7 @@ impl Coupled {
             mechanics: self.mechanics.save_state()?,
             thermal: self.thermal.save_state()?,
             master: self.master.progress(),
+            steps_before: self.steps_before,
             initial_heat_content: self.initial_heat_content,
             heat_into: self.heat_into.clone(),
             reservoir_heat: self.reservoir_heat.clone(),
@@ -172,6 +180,7 @@ impl Coupled {
             });
         }
         self.master.restore_progress(state.master);
+        self.steps_before = state.steps_before;
         self.initial_heat_content = state.initial_heat_content;
         self.heat_into = state.heat_into;
         self.reservoir_heat = state.reservoir_heat;
@@ -221,6 +230,18 @@ impl Coupled {
             total += v;
         }
         self.flux_power = total;
+        Ok(())
+    }
+
+    /// n mechanical steps per communication step from now on (a stage's
+    /// coupling); `resumed`: the master's progress was restored under it.
+    pub fn set_ratio(&mut self, n: u64, resumed: bool) -> Result<(), EngineError> {
+        let h = n as f64 * self.mechanics.solver().time_step();
+        if h != self.master.step() && !resumed {
+            self.steps_before += self.master.steps();
+        }
+        self.master.set_step(h, resumed)?;
+        self.ratio = n;
         Ok(())
     }
 
@@ -458,7 +479,7 @@ impl Coupled {
             "scheme": self.master.scheme().name(),
             "ratio": self.ratio,
             "communication_step": self.master.step(),
-            "communication_steps": self.master.steps(),
+            "communication_steps": self.steps_before + self.master.steps(),
             "integrator": t.map(|t| format!("{:?}", t.integrator)),
             "linear_solver": t.map(|t| format!("{:?}", t.solver.kind)),
             "pair_capacity": self.thermal.pair_capacity(),

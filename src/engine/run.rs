@@ -324,19 +324,20 @@ impl<'a> Run<'a> {
             first_step,
         );
         let n = self.engine.solver().particles().len() as f64;
-        let stride = self.engine.stride();
         let every = self.scene.output.every.max(1);
         if first_step == 0 && self.writer.frames_written() == 0 {
             self.write_frame()?;
         }
         let reason = loop {
+            // a stage may change the communication step
+            let stride = self.engine.stride();
             let run_origin = stop::Origin::default();
             if let Some(r) =
                 stop::reason(&self.scene.stop, self.engine.solver(), stride, &run_origin)
             {
                 break r;
             }
-            if let Some(r) = self.turn_stage(stride)? {
+            if let Some(r) = self.turn_stage()? {
                 break r;
             }
             let before = self.engine.solver().steps();
@@ -401,8 +402,9 @@ impl<'a> Run<'a> {
     /// Ends the stage the run is in when its conditions hold (a frame of
     /// the state it leaves written) and begins the next, as many as end at
     /// once; after the last, the run's stop reason.
-    fn turn_stage(&mut self, stride: u64) -> Result<Option<String>, RunError> {
+    fn turn_stage(&mut self) -> Result<Option<String>, RunError> {
         loop {
+            let stride = self.engine.stride();
             let Some(st) = &self.stages else {
                 return Ok(None);
             };

@@ -105,6 +105,9 @@ pub struct Stage {
     pub imposed: Vec<(usize, f64)>,
     /// (index in `ThermalScene::flux`, power) during the stage.
     pub flux: Vec<(usize, f64)>,
+    /// `[stage.coupling] ratio`: the communication step n during the stage
+    /// (None: the scene's).
+    pub ratio: Option<u64>,
 }
 
 /// What the run writes.

@@ -159,6 +159,14 @@ pub(crate) struct Stage {
     pub imposed: Tables<StageValue>,
     #[serde(default)]
     pub flux: Tables<StageValue>,
+    pub coupling: Option<Table<StageCoupling>>,
+}
+
+/// `[stage.coupling]`: the communication step during a stage.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct StageCoupling {
+    pub ratio: V<Int>,
 }
 
 /// A `[[stage.imposed]]` (`temperature`) or `[[stage.flux]]` (`power`): the

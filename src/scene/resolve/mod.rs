@@ -167,12 +167,15 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let coupling = thermal::coupling(p, thermal.is_some())?;
     let (stages, stage_specs) = stages::stages(
         p,
-        &names,
-        &groups,
-        domain.two_d,
-        thermal.as_ref(),
-        stop_sec.as_ref().map(|_| &stop),
-        &walls,
+        &stages::Against {
+            names: &names,
+            groups: &groups,
+            walls: &walls,
+            two_d: domain.two_d,
+            thermal: thermal.as_ref(),
+            run_stop: stop_sec.as_ref().map(|_| &stop),
+            every: output.every,
+        },
     )?;
     let mut friction_axes = None;
     if let Some((sec, (group, normal, sliding))) = settings::friction_keys(p)? {

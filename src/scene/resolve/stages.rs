@@ -17,18 +17,31 @@ use crate::scene::parse::{Parsed, Section, field};
 use crate::scene::thermal::ThermalScene;
 use crate::scene::types::{Stage, StopConditions};
 
+/// What the stages are read against: the scene's names, groups, walls,
+/// dimension, thermal part, its `[stop]` (if it has one: it bounds the whole
+/// run) and `output.every`.
+pub(crate) struct Against<'a> {
+    pub names: &'a Names,
+    pub groups: &'a [GroupSpec],
+    pub walls: &'a [grit_mechanical::wall::WallSpec],
+    pub two_d: bool,
+    pub thermal: Option<&'a ThermalScene>,
+    pub run_stop: Option<&'a StopConditions>,
+    pub every: u64,
+}
+
 /// The stages in file order: the scene's part (stop conditions, thermal
-/// values) and the mechanical part, index for index. `run_stop`: the
-/// scene's `[stop]`, if it has one (it bounds the whole run).
-pub(crate) fn stages(
-    p: &Parsed,
-    names: &Names,
-    groups: &[GroupSpec],
-    two_d: bool,
-    thermal: Option<&ThermalScene>,
-    run_stop: Option<&StopConditions>,
-    walls: &[grit_mechanical::wall::WallSpec],
-) -> Result<(Vec<Stage>, Vec<StageSpec>), SceneError> {
+/// values, communication step) and the mechanical part, index for index.
+pub(crate) fn stages(p: &Parsed, a: &Against) -> Result<(Vec<Stage>, Vec<StageSpec>), SceneError> {
+    let Against {
+        names,
+        groups,
+        walls,
+        two_d,
+        thermal,
+        run_stop,
+        every,
+    } = *a;
     let secs = Section::entries(&p.cx, &p.index, "stage");
     let count = secs.len();
     if let (Some(first), Some(t)) = (secs.first(), thermal)
@@ -187,12 +200,43 @@ pub(crate) fn stages(
         let loads = loads_in(&load_secs, &st.load.0, &names.groups(), groups, two_d)?;
         let imposed = values(p, &path, "imposed", &st.imposed.0, names, thermal)?;
         let flux = values(p, &path, "flux", &st.flux.0, names, thermal)?;
+        let ratio = match (
+            Section::sub(&p.cx, &p.index, &path, "coupling"),
+            &st.coupling,
+        ) {
+            (Some(csec), Some(c)) => {
+                if thermal.is_none() {
+                    return Err(csec.err_at(
+                        "coupling",
+                        csec.line(),
+                        "[stage.coupling] needs a [thermal] section: a mechanics-only scene has no coupling",
+                    ));
+                }
+                let n = csec.need(field!(c.0, ratio))?;
+                if n.v == 0 {
+                    return Err(csec.err_at(&n.key, n.line, "must be ≥ 1, got 0"));
+                }
+                if !every.is_multiple_of(n.v) {
+                    return Err(csec.err_at(
+                        &n.key,
+                        n.line,
+                        format!(
+                            "{} mechanical steps, but output.every = {every} is not a multiple of it (frames are written between communication steps)",
+                            n.v
+                        ),
+                    ));
+                }
+                Some(n.v)
+            }
+            _ => None,
+        };
 
         scene_part.push(Stage {
             name: name.v.clone(),
             stop,
             imposed,
             flux,
+            ratio,
         });
         mechanical.push(StageSpec {
             name: name.v,
