@@ -581,3 +581,41 @@ power = 2.0
     .unwrap_err();
     assert!(e.to_string().contains("needs a [thermal] section"), "{e}");
 }
+
+/// The 2D rules of `check::dimension` (y = 0, axes x or z, rotation about
+/// y) reach the tables this issue added: walls, loads, turning groups and
+/// the motions of stages, each refused at its line.
+#[test]
+fn the_2d_rules_reach_walls_loads_turning_groups_and_stages() {
+    let base = two_spheres("")
+        .replace("dimension = 3", "dimension = 2")
+        .replace("[0.01, 0.0, 0.0]", "[0.01, 0.0, 0.003]")
+        .replace("[output]", "[stop]\nsteps = 10\n[output]");
+    let cases = [
+        (
+            "[[wall]]\nname = \"w\"\nkind = \"plane\"\nmaterial = \"steel\"\npoint = [0.0, 1.0, -0.01]\nnormal = [0.0, 0.0, 1.0]\n",
+            "point = [0.0, 1.0, -0.01]",
+        ),
+        (
+            "[[load]]\ngroup = \"ball\"\nforce = [0.0, 1.0, 0.0]\n",
+            "force = [0.0, 1.0, 0.0]",
+        ),
+        (
+            "[[stage]]\nname = \"a\"\n[stage.stop]\nsteps = 10\n[[stage.group]]\nname = \"plate\"\nmotion = \"velocity\"\nvelocity = [0.0, 1.0, 0.0]\n",
+            "velocity = [0.0, 1.0, 0.0]",
+        ),
+    ];
+    for (extra, at) in cases {
+        let text = format!("{base}{extra}");
+        let e = grit::scene::parse(&text, "s.toml").unwrap_err();
+        let line = text.lines().position(|l| l == at).unwrap() + 1;
+        assert!(e.to_string().contains("y must be 0, got 1"), "{extra}: {e}");
+        assert_eq!(e.line, line, "{extra}: {e}");
+    }
+    let text = base.replace(
+        "name = \"plate\"\nmotion = \"fixed\"\n",
+        "name = \"plate\"\nmotion = \"fixed\"\nangular_velocity = [1.0, 0.0, 0.0]\n",
+    );
+    let e = grit::scene::parse(&text, "s.toml").unwrap_err();
+    assert!(e.to_string().contains("rotate about y only"), "{e}");
+}

@@ -1,7 +1,8 @@
 //! Groups of particles and the drivers of rigid ones (walls, tools).
 //!
-//! A rigid group translates as one body (no rotation): a [`Driver`] sets its
-//! velocity at each half kick from the force the other particles exert on it.
+//! A rigid group moves as one body: a [`Driver`] sets its velocity at each
+//! half kick from the force the other particles exert on it; a group that
+//! turns about its centre is kicked by `solver/turning.rs`.
 //! The work a driver does is booked so that the energy balance closes. A
 //! [`Ramp`] multiplies the imposed velocity or force by f(t).
 
@@ -143,6 +144,21 @@ fn driver_of(motion: Motion) -> Option<Box<dyn Driver>> {
     }
 }
 
+/// The velocity a driven body has at t = 0, so that its kinetic energy is
+/// there from the start (not added unbooked by the first kick): an imposed
+/// velocity × f(0), a force-driven or servo body's imposed components.
+pub fn initial_velocity(motion: &Motion, ramp: &Ramp) -> Vec3 {
+    match *motion {
+        Motion::Velocity(v) => v * ramp.at(0.0),
+        Motion::Force { velocity, axis, .. } | Motion::Servo { velocity, axis, .. } => {
+            let mut v = velocity;
+            v[axis] = 0.0;
+            v
+        }
+        Motion::Free | Motion::Fixed => Vec3::zeros(),
+    }
+}
+
 /// A group's motion and its state.
 #[derive(Debug)]
 pub struct Group {
@@ -162,7 +178,7 @@ pub struct Group {
     pub driver_work: f64,
     /// Displacement since the start.
     pub displacement: Vec3,
-    /// How it turns about `centre` (`crate::rotation`).
+    /// How it turns about `centre` (`solver/turning.rs`).
     pub rotation: crate::setup::Rotation,
     /// The point it turns about, now.
     pub centre: Vec3,
@@ -196,7 +212,7 @@ impl Group {
     }
 
     /// Whether it turns (its members' velocities are then set by
-    /// `crate::rotation`).
+    /// `solver/turning.rs`).
     pub fn turns(&self) -> bool {
         self.rotation != crate::setup::Rotation::None
     }

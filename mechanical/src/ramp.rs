@@ -1,5 +1,5 @@
-//! A driver's ramp: the factor f(t) by which a rigid group's imposed
-//! velocity or force is multiplied, piecewise linear between time–factor
+//! A driver's ramp: the factor f(t) by which a rigid group's (or a wall's,
+//! or a load's) imposed velocity, force or angular velocity is multiplied, piecewise linear between time–factor
 //! points and constant beyond the first and the last. No ramp: f = 1.
 
 /// f(t) through the points `(t_k, f_k)`, times strictly increasing; empty:
@@ -31,6 +31,14 @@ impl Ramp {
                 let ((t0, f0), (t1, f1)) = (p[k - 1], p[k]);
                 f0 + (f1 - f0) * (t - t0) / (t1 - t0)
             }
+        }
+    }
+
+    /// The same ramp with its times moved by `start` (a stage's ramp, whose
+    /// times count from the stage's start).
+    pub fn shifted(&self, start: f64) -> Ramp {
+        Ramp {
+            points: self.points.iter().map(|&(t, f)| (t + start, f)).collect(),
         }
     }
 

@@ -58,7 +58,7 @@ pub enum Motion {
     },
 }
 
-/// How a rigid group turns about its centre (`crate::rotation`).
+/// How a rigid group turns about its centre (`solver/turning.rs`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Rotation {
     /// It translates only.

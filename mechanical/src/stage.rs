@@ -31,13 +31,3 @@ pub struct StageDriver {
     /// f(t − t_stage) multiplying the imposed value.
     pub ramp: Ramp,
 }
-
-impl Ramp {
-    /// The same ramp with its times moved by `start` (a stage's ramp, whose
-    /// times count from the stage's start).
-    pub fn shifted(&self, start: f64) -> Ramp {
-        Ramp {
-            points: self.points.iter().map(|&(t, f)| (t + start, f)).collect(),
-        }
-    }
-}

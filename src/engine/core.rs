@@ -80,12 +80,7 @@ impl Engine {
         }
         .map_err(EngineError::StageMechanics)?;
         if let (Some(c), Some(t)) = (self.coupled_mut(), scene.thermal.as_ref()) {
-            c.set_thermal_values(t, &scene.stages[stage])?;
-            let n = match scene.stages[stage].ratio {
-                Some(n) => n,
-                None => super::units::ratio(scene, c.mechanics.solver().time_step())?,
-            };
-            c.set_ratio(n, resumed)?;
+            c.enter_stage(t, &scene.stages[stage], resumed)?;
         }
         Ok(())
     }

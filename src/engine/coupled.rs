@@ -27,6 +27,8 @@ pub struct Coupled {
     pub thermal: ThermalUnit,
     master: Master,
     ratio: u64,
+    /// The scene's communication step n (a stage may set another).
+    scene_ratio: u64,
     /// Communication steps before the master's last change of step (a
     /// stage's coupling).
     steps_before: u64,
@@ -132,6 +134,7 @@ impl Coupled {
             thermal,
             master,
             ratio: n,
+            scene_ratio: n,
             steps_before: 0,
         };
         let start = run.mechanics.time();
@@ -193,9 +196,21 @@ impl Coupled {
         Ok(())
     }
 
-    /// The imposed temperatures and flux powers during `stage`: its values
-    /// where it sets them, else the scene's `t`.
-    pub fn set_thermal_values(
+    /// The thermal side of `stage`: its imposed temperatures, flux powers
+    /// and communication step where it sets them, else the scene's (`t`);
+    /// `resumed`: the units were restored from a state taken in it.
+    pub fn enter_stage(
+        &mut self,
+        t: &crate::scene::ThermalScene,
+        stage: &crate::scene::Stage,
+        resumed: bool,
+    ) -> Result<(), EngineError> {
+        self.set_thermal_values(t, stage)?;
+        self.set_ratio(stage.ratio.unwrap_or(self.scene_ratio), resumed)
+    }
+
+    /// The imposed temperatures and flux powers during `stage`.
+    fn set_thermal_values(
         &mut self,
         t: &crate::scene::ThermalScene,
         stage: &crate::scene::Stage,
@@ -235,7 +250,7 @@ impl Coupled {
 
     /// n mechanical steps per communication step from now on (a stage's
     /// coupling); `resumed`: the master's progress was restored under it.
-    pub fn set_ratio(&mut self, n: u64, resumed: bool) -> Result<(), EngineError> {
+    fn set_ratio(&mut self, n: u64, resumed: bool) -> Result<(), EngineError> {
         let h = n as f64 * self.mechanics.solver().time_step();
         if h != self.master.step() && !resumed {
             self.steps_before += self.master.steps();

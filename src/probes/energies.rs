@@ -6,7 +6,7 @@
 
 use serde_json::{Value, json};
 
-use super::probe::{Probe, Record, View, spec};
+use super::probe::{Probe, Record, View, spec, xyz_labels};
 use crate::output::trajectory::SeriesSpec;
 use crate::scene::Units;
 
@@ -95,17 +95,7 @@ impl Probe for Ledger {
     }
 
     fn labels(&self) -> Vec<(String, Vec<String>)> {
-        ["group_force", "group_displacement"]
-            .iter()
-            .map(|series| {
-                let labels = self
-                    .group_names
-                    .iter()
-                    .flat_map(|g| ["x", "y", "z"].map(|a| format!("{g}.{a}")))
-                    .collect();
-                (series.to_string(), labels)
-            })
-            .collect()
+        xyz_labels(&["group_force", "group_displacement"], &self.group_names)
     }
 
     fn record(&mut self, view: &View, record: &mut Record) {

@@ -119,6 +119,21 @@ pub fn decode<T: serde::de::DeserializeOwned>(
     postcard::from_bytes(bytes).map_err(|source| ProbeError::Decode { probe, source })
 }
 
+/// The column labels `name.x`, `name.y`, `name.z` per name, for each of
+/// `series` (series of three columns per group or wall).
+pub fn xyz_labels(series: &[&str], names: &[String]) -> Vec<(String, Vec<String>)> {
+    series
+        .iter()
+        .map(|s| {
+            let labels = names
+                .iter()
+                .flat_map(|n| ["x", "y", "z"].map(|a| format!("{n}.{a}")))
+                .collect();
+            (s.to_string(), labels)
+        })
+        .collect()
+}
+
 /// One series spec.
 pub fn spec(name: &str, units: &str, long_name: &str, width: usize) -> SeriesSpec {
     SeriesSpec::new(name, units, long_name, width)

@@ -3,7 +3,7 @@
 
 use serde_json::{Value, json};
 
-use super::probe::{Probe, Record, View, spec};
+use super::probe::{Probe, Record, View, spec, xyz_labels};
 use crate::output::trajectory::SeriesSpec;
 use crate::scene::Units;
 
@@ -42,17 +42,7 @@ impl Probe for Walls {
     }
 
     fn labels(&self) -> Vec<(String, Vec<String>)> {
-        ["wall_force", "wall_displacement"]
-            .iter()
-            .map(|series| {
-                let labels = self
-                    .names
-                    .iter()
-                    .flat_map(|w| ["x", "y", "z"].map(|a| format!("{w}.{a}")))
-                    .collect();
-                (series.to_string(), labels)
-            })
-            .collect()
+        xyz_labels(&["wall_force", "wall_displacement"], &self.names)
     }
 
     fn record(&mut self, view: &View, record: &mut Record) {

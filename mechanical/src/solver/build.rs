@@ -211,51 +211,41 @@ impl MechanicalSolver {
 /// The groups, with the imposed velocity of the driven ones (a force-driven
 /// group is free along its axis).
 fn groups(setup: &MechanicalSetup) -> Vec<Group> {
-    let mut groups: Vec<Group> = setup
+    setup
         .groups
         .iter()
         .map(|g| {
             let mut group = Group::new(g.name.clone(), g.motion, g.ramp.clone());
             group.rotation = g.rotation;
+            group.velocity = crate::group::initial_velocity(&g.motion, &g.ramp);
             group
         })
-        .collect();
-    for (g, spec) in groups.iter_mut().zip(&setup.groups) {
-        if let Motion::Velocity(v) = spec.motion {
-            g.velocity = if spec.ramp.is_none() {
-                v
-            } else {
-                v * spec.ramp.at(0.0)
-            };
-        }
-        if let Motion::Force { velocity, axis, .. } | Motion::Servo { velocity, axis, .. } =
-            spec.motion
-        {
-            g.velocity = velocity;
-            g.velocity[axis] = 0.0;
-        }
-    }
-    groups
+        .collect()
 }
 
-/// The particles in input order, with masses and inertias from the materials'
-/// densities (sphere: m = ρ 4/3 π R³, I = 2/5 m R²; disc: m = ρ π R², I = ½ m R²);
-/// adds each particle's mass to its group's.
+/// A particle's mass and moment of inertia from its material's density
+/// (sphere: m = ρ 4/3 π R³, I = 2/5 m R²; disc: m = ρ π R², I = ½ m R²).
+fn mass_and_inertia(setup: &MechanicalSetup, s: &crate::setup::ParticleSpec) -> (f64, f64) {
+    let rho = setup.materials[s.material].density;
+    match setup.dimension {
+        Dimension::Three => {
+            let m = rho * 4.0 / 3.0 * PI * s.radius.powi(3);
+            (m, 0.4 * m * s.radius * s.radius)
+        }
+        Dimension::Two => {
+            let m = rho * PI * s.radius * s.radius;
+            (m, 0.5 * m * s.radius * s.radius)
+        }
+    }
+}
+
+/// The particles in input order, with masses and inertias
+/// ([`mass_and_inertia`]); adds each particle's mass to its group's.
 fn particle_set(setup: &MechanicalSetup, groups: &mut [Group]) -> ParticleSet {
     let n = setup.particles.len();
     let mut p = ParticleSet::default();
     for (k, s) in setup.particles.iter().enumerate() {
-        let rho = setup.materials[s.material].density;
-        let (mass, inertia) = match setup.dimension {
-            Dimension::Three => {
-                let m = rho * 4.0 / 3.0 * PI * s.radius.powi(3);
-                (m, 0.4 * m * s.radius * s.radius)
-            }
-            Dimension::Two => {
-                let m = rho * PI * s.radius * s.radius;
-                (m, 0.5 * m * s.radius * s.radius)
-            }
-        };
+        let (mass, inertia) = mass_and_inertia(setup, s);
         let free = !groups[s.group].is_rigid();
         p.id.push(k as u32);
         p.position.push(s.position);
@@ -416,12 +406,12 @@ pub(super) fn impact_speed(setup: &MechanicalSetup) -> ImpactSpeed {
             crate::setup::Rotation::Free(w) => w.norm(),
         };
         let members = setup.particles.iter().filter(|s| s.group == k);
-        let mass: f64 = members.clone().map(|s| s.radius.powi(3)).sum();
         let centre = g.centre.unwrap_or_else(|| {
-            members
-                .clone()
-                .fold(Vec3::zeros(), |a, s| a + s.position * s.radius.powi(3))
-                / mass
+            super::turning::centre_of_mass(
+                members
+                    .clone()
+                    .map(|s| (s.position, mass_and_inertia(setup, s).0)),
+            )
         });
         let reach = members
             .map(|s| (s.position - centre).norm() + s.radius)

@@ -244,24 +244,28 @@ impl MechanicalSolver {
     }
 
     /// Each load's F f(t) / n on each of its group's n members, at the time
-    /// of this force computation.
+    /// of this force computation (none for a load its stage does not hold).
     fn apply_loads(&mut self) {
-        for ((l, share), &active) in self
-            .loads
-            .iter()
-            .zip(&mut self.load_share)
-            .zip(&self.load_active)
-        {
-            if !active {
-                *share = Vec3::zeros();
-                continue;
-            }
-            let members = &self.groups[l.group].members;
-            *share = l.force * (l.ramp.at(self.time) / members.len().max(1) as f64);
-            for &m in members {
-                self.particles.force[m as usize] += *share;
+        for k in 0..self.loads.len() {
+            let share = self.load_share_now(k);
+            self.load_share[k] = share;
+            if self.load_active[k] {
+                for &m in &self.groups[self.loads[k].group].members {
+                    self.particles.force[m as usize] += share;
+                }
             }
         }
+    }
+
+    /// Load `k`'s force on each member now: F f(t) / n, or 0 when it does
+    /// not act in the current stage.
+    pub(super) fn load_share_now(&self, k: usize) -> Vec3 {
+        if !self.load_active[k] {
+            return Vec3::zeros();
+        }
+        let l = &self.loads[k];
+        let n = self.groups[l.group].members.len().max(1) as f64;
+        l.force * (l.ramp.at(self.time) / n)
     }
 
     /// The work of the loads over the half kick just taken, J·v̄ per member
@@ -447,23 +451,18 @@ impl MechanicalSolver {
             let slots = &b.slots;
             elastic += parallel::sum(slots.len(), s, |k| slots[k].elastic_energy);
         }
-        let (driver_work, kinetic, gravitational, elastic) = if self.walls.is_empty() {
-            (0.0, kinetic, gravitational, elastic)
-        } else {
-            let (k, g, e) = self.wall_energies();
-            let work: f64 = self.walls.iter().map(|w| w.body.driver_work).sum();
-            (work, kinetic + k, gravitational + g, elastic + e)
-        };
-        Energies {
+        let mut e = Energies {
             kinetic,
             rotational,
             elastic,
             gravitational,
             dissipated: self.dissipated,
-            driver_work: self.groups.iter().map(|g| g.driver_work).sum::<f64>()
-                + self.load_work
-                + driver_work,
+            driver_work: self.groups.iter().map(|g| g.driver_work).sum::<f64>() + self.load_work,
+        };
+        if !self.walls.is_empty() {
+            self.add_wall_energies(&mut e);
         }
+        e
     }
 
     #[cfg(test)]

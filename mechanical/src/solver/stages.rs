@@ -19,20 +19,20 @@ pub(super) struct StagePlan {
     /// Each wall's.
     base_walls: Vec<(Motion, Ramp)>,
     base_damping: f64,
-    /// The scene's loads come first in the solver's list; then each stage's.
+    /// The scene's loads come first in the solver's list (`..base_loads`),
+    /// then each stage's (`stage_loads[k]`).
     base_loads: usize,
-    /// Per stage, the index of its first load in the solver's list.
-    first_load: Vec<usize>,
+    stage_loads: Vec<std::ops::Range<usize>>,
     stages: Vec<StageSpec>,
     current: Option<usize>,
 }
 
 impl StagePlan {
     pub(super) fn new(setup: &MechanicalSetup) -> StagePlan {
-        let mut first_load = Vec::with_capacity(setup.stages.len());
+        let mut stage_loads = Vec::with_capacity(setup.stages.len());
         let mut next = setup.loads.len();
         for s in &setup.stages {
-            first_load.push(next);
+            stage_loads.push(next..next + s.loads.len());
             next += s.loads.len();
         }
         StagePlan {
@@ -48,7 +48,7 @@ impl StagePlan {
                 .collect(),
             base_damping: setup.background_damping,
             base_loads: setup.loads.len(),
-            first_load,
+            stage_loads,
             stages: setup.stages.clone(),
             current: None,
         }
@@ -87,11 +87,11 @@ pub(super) fn all_loads(setup: &MechanicalSetup) -> Vec<crate::setup::LoadSpec> 
 
 impl MechanicalSolver {
     /// Puts the solver in stage `stage` (None: the scene as it is) begun at
-    /// time `start`: each rigid group's driver is the stage's or the scene's,
-    /// the stage's loads act besides the scene's (from the next force
-    /// computation: the half kick that follows uses the forces already
-    /// computed, and books their work), the background damping is the
-    /// stage's or the scene's. The ramps of the stage count from `start`.
+    /// time `start`: each rigid group's and wall's driver is the stage's or
+    /// the scene's, the stage's loads act besides the scene's from `start`
+    /// (their share is put into the forces the next half kick uses), the
+    /// background damping is the stage's or the scene's. The ramps of the
+    /// stage count from `start`.
     pub fn enter_stage(&mut self, stage: Option<usize>, start: f64) -> Result<(), SetupError> {
         self.configure_stage(stage, start, true)
     }
@@ -141,13 +141,12 @@ impl MechanicalSolver {
                 -g.mass * gravity.dot(&g.displacement)
             });
         }
-        let first = spec.map(|_| plan.first_load[stage.unwrap_or(0)]);
+        let own = stage.map_or(0..0, |k| plan.stage_loads[k].clone());
         for (k, active) in self.load_active.iter_mut().enumerate() {
-            *active = k < plan.base_loads
-                || first.is_some_and(|f| k >= f && k < f + spec.map_or(0, |s| s.loads.len()));
+            *active = k < plan.base_loads || own.contains(&k);
         }
-        if let (Some(s), Some(f)) = (spec, first) {
-            for (l, spec) in self.loads[f..].iter_mut().zip(&s.loads) {
+        if let Some(s) = spec {
+            for (l, spec) in self.loads[own].iter_mut().zip(&s.loads) {
                 l.ramp = spec.ramp.shifted(start);
             }
         }
@@ -166,16 +165,10 @@ impl MechanicalSolver {
     /// kick uses, as a load of the scene's is in the forces at t = 0.
     fn share_loads_now(&mut self) {
         for k in 0..self.loads.len() {
-            let l = &self.loads[k];
-            let members = &self.groups[l.group].members;
-            let share = if self.load_active[k] {
-                l.force * (l.ramp.at(self.time) / members.len().max(1) as f64)
-            } else {
-                Vec3::zeros()
-            };
+            let share = self.load_share_now(k);
             let change = share - self.load_share[k];
             if change != Vec3::zeros() {
-                for &m in members {
+                for &m in &self.groups[self.loads[k].group].members {
                     self.particles.force[m as usize] += change;
                 }
                 self.load_share[k] = share;

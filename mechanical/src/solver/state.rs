@@ -7,6 +7,7 @@ use crate::bond::BondSet;
 use crate::energy::Dissipation;
 pub use crate::error::RestoreError;
 use crate::forces::ChunkEnergies;
+use crate::group::Group;
 use crate::neighbour::NeighbourList;
 use crate::orientation::Orientation;
 use crate::particles::ParticleSet;
@@ -68,16 +69,38 @@ pub struct MechanicalState {
     pub(super) walls: Vec<WallState>,
 }
 
-/// What a wall carries between steps.
+/// What a wall carries between steps: its body's motion (as a group's),
+/// its tangential histories, its contacts' count and energy.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(super) struct WallState {
-    velocity: Vec3,
-    force: Vec3,
-    driver_work: f64,
-    displacement: Vec3,
+    body: GroupState,
     history: Vec<Vec3>,
     contacts: usize,
     elastic: f64,
+}
+
+impl GroupState {
+    fn of(g: &Group) -> GroupState {
+        GroupState {
+            members: g.members.clone(),
+            mass: g.mass,
+            velocity: g.velocity,
+            force: g.force,
+            driver_work: g.driver_work,
+            displacement: g.displacement,
+            turning: [g.centre, g.angular_velocity, g.angular_momentum, g.torque],
+        }
+    }
+
+    fn apply(self, g: &mut Group) {
+        g.members = self.members;
+        g.mass = self.mass;
+        g.velocity = self.velocity;
+        g.force = self.force;
+        g.driver_work = self.driver_work;
+        g.displacement = self.displacement;
+        [g.centre, g.angular_velocity, g.angular_momentum, g.torque] = self.turning;
+    }
 }
 
 impl MechanicalSolver {
@@ -87,19 +110,7 @@ impl MechanicalSolver {
             particles: self.particles.clone(),
             neighbours: self.neighbours.clone(),
             bonds: self.bonds.clone(),
-            groups: self
-                .groups
-                .iter()
-                .map(|g| GroupState {
-                    members: g.members.clone(),
-                    mass: g.mass,
-                    velocity: g.velocity,
-                    force: g.force,
-                    driver_work: g.driver_work,
-                    displacement: g.displacement,
-                    turning: [g.centre, g.angular_velocity, g.angular_momentum, g.torque],
-                })
-                .collect(),
+            groups: self.groups.iter().map(GroupState::of).collect(),
             time: self.time,
             steps: self.steps,
             non_finite: self.non_finite,
@@ -119,10 +130,7 @@ impl MechanicalSolver {
                 .walls
                 .iter()
                 .map(|w| WallState {
-                    velocity: w.body.velocity,
-                    force: w.body.force,
-                    driver_work: w.body.driver_work,
-                    displacement: w.body.displacement,
+                    body: GroupState::of(&w.body),
                     history: w.history.clone(),
                     contacts: w.contacts,
                     elastic: w.elastic,
@@ -260,10 +268,7 @@ impl MechanicalSolver {
             return Err(RestoreError::Walls);
         }
         for (w, s) in self.walls.iter_mut().zip(walls) {
-            w.body.velocity = s.velocity;
-            w.body.force = s.force;
-            w.body.driver_work = s.driver_work;
-            w.body.displacement = s.displacement;
+            s.body.apply(&mut w.body);
             w.history = s.history;
             w.contacts = s.contacts;
             w.elastic = s.elastic;
@@ -274,13 +279,7 @@ impl MechanicalSolver {
         self.neighbours = neighbours;
         self.bonds = bonds;
         for (g, s) in self.groups.iter_mut().zip(groups) {
-            g.members = s.members;
-            g.mass = s.mass;
-            g.velocity = s.velocity;
-            g.force = s.force;
-            g.driver_work = s.driver_work;
-            g.displacement = s.displacement;
-            [g.centre, g.angular_velocity, g.angular_momentum, g.torque] = s.turning;
+            s.apply(g);
         }
         self.time = time;
         self.steps = steps;

@@ -40,6 +40,12 @@ pub(crate) fn inertia(p: &ParticleSet, g: &Group) -> Matrix3<f64> {
     i
 }
 
+/// Σ m x / Σ m of (position, mass) pairs.
+pub(crate) fn centre_of_mass(points: impl Iterator<Item = (Vec3, f64)>) -> Vec3 {
+    let (moment, mass) = points.fold((Vec3::zeros(), 0.0), |(a, m), (x, mi)| (a + x * mi, m + mi));
+    moment / mass
+}
+
 /// Whether gravity acts on the group's members in the ledger and in its
 /// torque: its driver feels it, or it turns freely.
 pub(crate) fn feels_gravity(g: &Group) -> bool {
@@ -117,10 +123,11 @@ impl MechanicalSolver {
                 continue;
             }
             g.centre = centre.unwrap_or_else(|| {
-                let mass: f64 = g.members.iter().map(|&m| p.mass[m as usize]).sum();
-                g.members.iter().fold(Vec3::zeros(), |a, &m| {
-                    a + p.position[m as usize] * p.mass[m as usize]
-                }) / mass
+                centre_of_mass(
+                    g.members
+                        .iter()
+                        .map(|&m| (p.position[m as usize], p.mass[m as usize])),
+                )
             });
             g.angular_velocity = match g.rotation {
                 Rotation::Imposed(w) => w * g.ramp.at(0.0),

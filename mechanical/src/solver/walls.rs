@@ -14,6 +14,7 @@ use rayon::prelude::*;
 
 use super::pipeline::MechanicalSolver;
 use crate::Vec3;
+use crate::energy::Energies;
 use crate::group::Group;
 use crate::models::contact::{
     ContactKinematics, ContactModel, ContactVisitor, Friction, Frictionless, PairTable,
@@ -42,9 +43,7 @@ impl Wall {
     pub(super) fn new(spec: &WallSpec, particles: usize) -> Wall {
         let mut body = Group::new(spec.name.clone(), spec.motion, spec.ramp.clone());
         body.mass = spec.mass;
-        if let crate::setup::Motion::Velocity(v) = spec.motion {
-            body.velocity = v * spec.ramp.at(0.0);
-        }
+        body.velocity = crate::group::initial_velocity(&spec.motion, &spec.ramp);
         Wall {
             spec: spec.clone(),
             body,
@@ -246,19 +245,22 @@ impl MechanicalSolver {
         &self.walls
     }
 
-    /// The walls' kinetic and gravitational energy (a force-driven wall's
-    /// mass; the others have none), and their contacts' elastic energy.
-    pub(super) fn wall_energies(&self) -> (f64, f64, f64) {
-        let mut kinetic = 0.0;
-        let mut gravitational = 0.0;
-        let mut elastic = 0.0;
+    /// Adds the walls' kinetic and gravitational energy (a force-driven
+    /// wall's mass; the others have none), their contacts' elastic energy and
+    /// their drivers' work to `e`.
+    pub(super) fn add_wall_energies(&self, e: &mut Energies) {
+        let (mut kinetic, mut gravitational, mut elastic, mut work) = (0.0, 0.0, 0.0, 0.0);
         for w in &self.walls {
             kinetic += 0.5 * w.body.mass * w.body.velocity.norm_squared();
             if w.body.driver.as_ref().is_some_and(|d| d.feels_gravity()) {
                 gravitational -= w.body.mass * self.gravity.dot(&w.body.displacement);
             }
             elastic += w.elastic;
+            work += w.body.driver_work;
         }
-        (kinetic, gravitational, elastic)
+        e.kinetic += kinetic;
+        e.gravitational += gravitational;
+        e.elastic += elastic;
+        e.driver_work += work;
     }
 }

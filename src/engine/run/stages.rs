@@ -3,39 +3,58 @@
 //! stage that ended. A run without stages has none of this.
 
 use grit_mechanical::MechanicalSolver;
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::error::RunError;
 use super::stop::{self, Origin};
 use crate::engine::core::Engine;
 use crate::scene::Scene;
-use crate::stops::Watch;
+use crate::stops::{Combine, Watch};
 
-/// The stage a run is in.
-pub struct Stages {
+/// Where the run is in its stages: the plain part of [`Stages`], kept in
+/// checkpoints as it is.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Clock {
     index: usize,
     origin: Origin,
     /// Driver and load work, and dissipated energy, at the stage's start.
     start_work: f64,
     start_dissipated: f64,
+    /// Why the stage's `[[stage.stop.when]]` stopped it at the last check,
+    /// if they did.
+    pending: Option<String>,
+    /// The reports of the stages that ended.
+    reports: Vec<StageReport>,
+}
+
+/// What the summary's `stages` says of a stage that ended.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+struct StageReport {
+    name: String,
+    stop_reason: String,
+    start_step: u64,
+    end_step: u64,
+    start_time: f64,
+    end_time: f64,
+    steps: u64,
+    broken_bonds: u64,
+    driver_work: f64,
+    dissipated: f64,
+    kinetic_energy: f64,
+}
+
+/// The stage a run is in.
+pub struct Stages {
+    clock: Clock,
     /// The stage's `[[stage.stop.when]]` conditions.
     watch: Watch,
-    /// Why they stopped the stage at the last check, if they did.
-    pending: Option<String>,
-    /// The reports of the stages that ended (JSON text).
-    reports: Vec<String>,
 }
 
 /// What a checkpoint keeps of [`Stages`].
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageProgress {
-    index: usize,
-    origin: Origin,
-    start_work: f64,
-    start_dissipated: f64,
+    clock: Clock,
     stops: Vec<Vec<u8>>,
-    pending: Option<String>,
-    reports: Vec<String>,
 }
 
 /// The watch of stage `k`'s conditions, its times counted from `start`,
@@ -66,17 +85,13 @@ impl Stages {
         if scene.stages.is_empty() {
             return Ok(None);
         }
+        // the first stage's are checked as it begins
         for k in 1..scene.stages.len() {
             watch(scene, k, 0.0, recorded)?;
         }
         let mut stages = Stages {
-            index: 0,
-            origin: Origin::default(),
-            start_work: 0.0,
-            start_dissipated: 0.0,
-            watch: watch(scene, 0, 0.0, recorded)?,
-            pending: None,
-            reports: Vec::new(),
+            clock: Clock::default(),
+            watch: Watch::new(&[], Combine::Any),
         };
         stages.begin(scene, engine, 0, recorded)?;
         Ok(Some(stages))
@@ -91,35 +106,24 @@ impl Stages {
         p: &StageProgress,
         recorded: &[(String, usize)],
     ) -> Result<(), RunError> {
-        if p.index >= scene.stages.len() {
+        let c = &p.clock;
+        if c.index >= scene.stages.len() {
             return Err(RunError::StopState);
         }
-        let mut w = watch(scene, p.index, p.origin.time, recorded)?;
+        let mut w = watch(scene, c.index, c.origin.time, recorded)?;
         if !w.restore(&p.stops) {
             return Err(RunError::StopState);
         }
-        engine.enter_stage(scene, p.index, p.origin.time, true)?;
-        *self = Stages {
-            index: p.index,
-            origin: p.origin,
-            start_work: p.start_work,
-            start_dissipated: p.start_dissipated,
-            watch: w,
-            pending: p.pending.clone(),
-            reports: p.reports.clone(),
-        };
+        engine.enter_stage(scene, c.index, c.origin.time, true)?;
+        self.clock = c.clone();
+        self.watch = w;
         Ok(())
     }
 
     pub fn save(&self) -> StageProgress {
         StageProgress {
-            index: self.index,
-            origin: self.origin,
-            start_work: self.start_work,
-            start_dissipated: self.start_dissipated,
+            clock: self.clock.clone(),
             stops: self.watch.save(),
-            pending: self.pending.clone(),
-            reports: self.reports.clone(),
         }
     }
 
@@ -133,24 +137,25 @@ impl Stages {
     ) -> Result<(), RunError> {
         let e = engine.solver_mut().energies();
         let m = engine.solver();
-        self.index = k;
-        self.origin = Origin {
+        let c = &mut self.clock;
+        c.index = k;
+        c.origin = Origin {
             step: m.steps(),
             time: m.time(),
             broken: m.broken_bonds(),
         };
-        self.start_work = e.driver_work;
-        self.start_dissipated = e.dissipated.total();
+        c.start_work = e.driver_work;
+        c.start_dissipated = e.dissipated.total();
+        c.pending = None;
         self.watch = watch(scene, k, m.time(), recorded)?;
-        self.pending = None;
-        engine.enter_stage(scene, k, self.origin.time, false)?;
+        engine.enter_stage(scene, k, c.origin.time, false)?;
         Ok(())
     }
 
     /// Asks the stage's `[[stage.stop.when]]` conditions after a step.
     pub fn check(&mut self, m: &MechanicalSolver) {
-        if self.pending.is_none() {
-            self.pending = self.watch.check(m);
+        if self.clock.pending.is_none() {
+            self.clock.pending = self.watch.check(m);
         }
     }
 
@@ -161,9 +166,10 @@ impl Stages {
 
     /// Why the stage ends now, if it does.
     pub fn ended(&self, scene: &Scene, m: &MechanicalSolver, stride: u64) -> Option<String> {
-        self.pending
+        let c = &self.clock;
+        c.pending
             .clone()
-            .or_else(|| stop::reason(&scene.stages[self.index].stop, m, stride, &self.origin))
+            .or_else(|| stop::reason(&scene.stages[c.index].stop, m, stride, &c.origin))
     }
 
     /// Ends the stage for `reason` (its report kept) and begins the next;
@@ -176,11 +182,12 @@ impl Stages {
         recorded: &[(String, usize)],
     ) -> Result<Option<String>, RunError> {
         self.close(scene, engine, reason);
-        let name = &scene.stages[self.index].name;
-        if self.index + 1 == scene.stages.len() {
+        let k = self.clock.index;
+        if k + 1 == scene.stages.len() {
+            let name = &scene.stages[k].name;
             return Ok(Some(format!("stage '{name}' (the last): {reason}")));
         }
-        self.begin(scene, engine, self.index + 1, recorded)?;
+        self.begin(scene, engine, k + 1, recorded)?;
         Ok(None)
     }
 
@@ -188,34 +195,29 @@ impl Stages {
     pub fn close(&mut self, scene: &Scene, engine: &mut Engine, reason: &str) {
         let e = engine.solver_mut().energies();
         let m = engine.solver();
-        let report = json!({
-            "name": scene.stages[self.index].name,
-            "stop_reason": reason,
-            "start_step": self.origin.step,
-            "end_step": m.steps(),
-            "start_time": self.origin.time,
-            "end_time": m.time(),
-            "steps": m.steps() - self.origin.step,
-            "broken_bonds": m.broken_bonds() - self.origin.broken,
-            "driver_work": e.driver_work - self.start_work,
-            "dissipated": e.dissipated.total() - self.start_dissipated,
-            "kinetic_energy": e.kinetic + e.rotational,
+        let c = &mut self.clock;
+        c.reports.push(StageReport {
+            name: scene.stages[c.index].name.clone(),
+            stop_reason: reason.to_string(),
+            start_step: c.origin.step,
+            end_step: m.steps(),
+            start_time: c.origin.time,
+            end_time: m.time(),
+            steps: m.steps() - c.origin.step,
+            broken_bonds: m.broken_bonds() - c.origin.broken,
+            driver_work: e.driver_work - c.start_work,
+            dissipated: e.dissipated.total() - c.start_dissipated,
+            kinetic_energy: e.kinetic + e.rotational,
         });
-        self.reports.push(report.to_string());
     }
 
     /// The reports of the stages that ended, in order.
     pub fn reports(&self) -> Value {
-        Value::Array(
-            self.reports
-                .iter()
-                .map(|r| serde_json::from_str(r).unwrap_or(Value::Null))
-                .collect(),
-        )
+        serde_json::to_value(&self.clock.reports).unwrap_or(Value::Null)
     }
 
     /// Whether the stage the run is in has its report.
     pub fn closed(&self) -> bool {
-        self.reports.len() > self.index
+        self.clock.reports.len() > self.clock.index
     }
 }

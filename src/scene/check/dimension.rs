@@ -53,11 +53,41 @@ pub(crate) fn scene_rules(p: &Parsed, r: &Resolved) -> Result<(), SceneError> {
         .iter()
         .zip(&p.file.group.0)
     {
-        if let Some(v) = sec.get(field!(g, velocity)) {
-            y_zero(sec, "velocity[1]", v.line, &v.v)?;
+        drive_rules(sec, g)?;
+    }
+    for (sec, l) in Section::entries(&p.cx, &p.index, "load")
+        .iter()
+        .zip(&p.file.load.0)
+    {
+        load_rules(sec, l)?;
+    }
+    for (sec, w) in Section::entries(&p.cx, &p.index, "wall")
+        .iter()
+        .zip(&p.file.wall.0)
+    {
+        for (key, v) in [
+            ("point", &w.point),
+            ("normal", &w.normal),
+            ("velocity", &w.velocity),
+        ] {
+            if let Some(v) = v {
+                y_zero(sec, &format!("{key}[1]"), sec.cx.line_of(v), &v.get_ref().0)?;
+            }
         }
-        if let Some(a) = sec.get(field!(g, axis)) {
+        if let Some(a) = sec.get(field!(w, axis)) {
             not_y(sec, &a.choice())?;
+        }
+    }
+    for (k, st) in p.file.stage.0.iter().enumerate() {
+        let entries = |what: &str| Section::entries(&p.cx, &p.index, &format!("stage[{k}].{what}"));
+        for (sec, g) in entries("group").iter().zip(&st.group.0) {
+            drive_rules(sec, g)?;
+        }
+        for (sec, g) in entries("wall").iter().zip(&st.wall.0) {
+            drive_rules(sec, g)?;
+        }
+        for (sec, l) in entries("load").iter().zip(&st.load.0) {
+            load_rules(sec, l)?;
         }
     }
     if let (Some(sec), Some((normal, sliding))) =
@@ -70,6 +100,48 @@ pub(crate) fn scene_rules(p: &Parsed, r: &Resolved) -> Result<(), SceneError> {
         && let Some(a) = sec.get(field!(t.0, profile_axis))
     {
         not_y(&sec, &a.choice())?;
+    }
+    Ok(())
+}
+
+/// 2D: a motion's velocity and centre keep y = 0, its axis is not y, its
+/// angular velocity is about y.
+fn drive_rules(sec: &Section, g: &crate::scene::parse::file::Group) -> Result<(), SceneError> {
+    for (key, v) in [("velocity", &g.velocity), ("centre", &g.centre)] {
+        if let Some(v) = v {
+            y_zero(sec, &format!("{key}[1]"), sec.cx.line_of(v), &v.get_ref().0)?;
+        }
+    }
+    if let Some(a) = sec.get(field!(g, axis)) {
+        not_y(sec, &a.choice())?;
+    }
+    if let Some(w) = sec.get(field!(g, angular_velocity)) {
+        about_y(sec, &w.key, w.line, &w.v)?;
+    }
+    Ok(())
+}
+
+/// 2D: a load's force keeps y = 0.
+fn load_rules(sec: &Section, l: &crate::scene::parse::file::Load) -> Result<(), SceneError> {
+    if let Some(f) = sec.get(field!(l, force)) {
+        y_zero(sec, &format!("{}[1]", f.key), f.line, &f.v)?;
+    }
+    Ok(())
+}
+
+/// Refuses an angular velocity not about y.
+fn about_y(sec: &Section, key: &str, line: usize, v: &[f64; 3]) -> Result<(), SceneError> {
+    if v[0] != 0.0 || v[2] != 0.0 {
+        return Err(sec.err_at(
+            key,
+            line,
+            format!(
+                "2D discs rotate about y only: x and z must be 0, got [{}, {}, {}]",
+                num(v[0]),
+                num(v[1]),
+                num(v[2])
+            ),
+        ));
     }
     Ok(())
 }
@@ -176,16 +248,7 @@ fn motions(
         let v = angular.get(i, [0.0; 3]);
         if v[0] != 0.0 || v[2] != 0.0 {
             let (key, line) = angular.at(i).unwrap_or_default();
-            return Err(sec.err_at(
-                &key,
-                line,
-                format!(
-                    "2D discs rotate about y only: x and z must be 0, got [{}, {}, {}]",
-                    num(v[0]),
-                    num(v[1]),
-                    num(v[2])
-                ),
-            ));
+            about_y(sec, &key, line, &v)?;
         }
     }
     Ok(())

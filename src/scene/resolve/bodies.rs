@@ -62,15 +62,14 @@ pub(crate) fn groups(p: &Parsed) -> Result<(Vec<GroupSpec>, Vec<Section<'_>>), S
 }
 
 /// The `[[load]]` entries: each on a `[[group]]` of free particles, its
-/// force finite (y = 0 in 2D), its ramp.
+/// force, its ramp (the 2D rule is `check::dimension`'s).
 pub(crate) fn loads(
     p: &Parsed,
     names: &[&str],
     groups: &[GroupSpec],
-    two_d: bool,
 ) -> Result<Vec<LoadSpec>, SceneError> {
     let secs = Section::entries(&p.cx, &p.index, "load");
-    loads_in(&secs, &p.file.load.0, names, groups, two_d)
+    loads_in(&secs, &p.file.load.0, names, groups)
 }
 
 /// The loads of the tables `loads` (`[[load]]`, `[[stage.load]]`), each
@@ -80,7 +79,6 @@ pub(crate) fn loads_in(
     loads: &[crate::scene::parse::file::Load],
     names: &[&str],
     groups: &[GroupSpec],
-    two_d: bool,
 ) -> Result<Vec<LoadSpec>, SceneError> {
     let mut out = Vec::new();
     for (sec, l) in secs.iter().zip(loads) {
@@ -97,19 +95,6 @@ pub(crate) fn loads_in(
             ));
         }
         let force = sec.need(field!(l, force))?;
-        if !force.v.iter().all(|f| f.is_finite()) {
-            return Err(sec.err_at(&force.key, force.line, "must be finite"));
-        }
-        if two_d && force.v[1] != 0.0 {
-            return Err(sec.err_at(
-                &format!("{}[1]", force.key),
-                force.line,
-                format!(
-                    "y is out of the plane of a 2D scene: give 0, got {}",
-                    num(force.v[1])
-                ),
-            ));
-        }
         let ramp = ramp(
             sec,
             sec.get(field!(l, ramp_time)),
@@ -191,22 +176,15 @@ pub(crate) fn ramp(
                     ),
                 ));
             }
+            // every number is finite already (`parse::values::Num`)
             for i in 0..times.v.len() {
-                let (t, f) = (times.v[i], factors.v[i]);
-                if !(t.is_finite() && t >= 0.0) {
+                let t = times.v[i];
+                if t < 0.0 {
                     let at = times.elem(i);
                     return Err(sec.err_at(
                         &at.key,
                         at.line,
                         format!("must be ≥ 0 and finite, got {}", num(t)),
-                    ));
-                }
-                if !f.is_finite() {
-                    let at = factors.elem(i);
-                    return Err(sec.err_at(
-                        &at.key,
-                        at.line,
-                        format!("must be finite, got {}", num(f)),
                     ));
                 }
                 if i > 0 && t <= times.v[i - 1] {
@@ -260,15 +238,6 @@ pub(crate) fn group_rotation(
             line,
             "turns a rigid group: not with motion = \"free\" (free particles turn on their own)",
         ));
-    }
-    for l in [&omega, &centre].into_iter().flatten() {
-        if let Some(a) = (0..3).find(|&a| !l.v[a].is_finite()) {
-            return Err(sec.err_at(
-                &format!("{}[{a}]", l.key),
-                l.line,
-                format!("must be finite, got {}", num(l.v[a])),
-            ));
-        }
     }
     let w = v3(omega.as_ref().map_or([0.0; 3], |l| l.v));
     let rotation = match kind.map(|k| k.v.value) {

@@ -113,7 +113,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let (interactions, interaction_secs) = materials::interactions(p, &names.materials(), model)?;
     let (groups, group_secs) = bodies::groups(p)?;
     names.groups = groups.iter().map(|g| g.name.clone()).collect();
-    let loads = bodies::loads(p, &names.groups(), &groups, domain.two_d)?;
+    let loads = bodies::loads(p, &names.groups(), &groups)?;
     let walls = walls::walls(p, &names, domain.two_d)?;
     let (solid_plans, solid_secs) = bodies::solids(p)?;
     names.solids = solid_plans.iter().map(|s| s.name.clone()).collect();

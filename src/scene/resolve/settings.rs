@@ -237,14 +237,14 @@ pub(crate) fn stop(p: &Parsed, staged: bool) -> Result<(StopConditions, Detached
             "counts from the start of a stage ([stage.stop]): [stop] takes end_time, the run's clock",
         ));
     }
-    stop_conditions(p, sec, "stop", &t.0)
+    stop_conditions(p, &sec, "stop", &t.0)
 }
 
 /// The conditions of a stop table at `path` (`stop`, `stage[k].stop`), each
 /// within its limits; whether they can end a run is [`refuse_endless`]'s.
 pub(crate) fn stop_conditions<'p>(
     p: &'p Parsed,
-    sec: Section<'p>,
+    sec: &Section<'p>,
     path: &str,
     t: &crate::scene::parse::file::Stop,
 ) -> Result<(StopConditions, Detached<'p>), SceneError> {

@@ -13,7 +13,7 @@ use super::settings::{refuse_endless, stop_conditions};
 use super::stop_when::when_at;
 use crate::scene::error::SceneError;
 use crate::scene::parse::file::StageValue;
-use crate::scene::parse::{Parsed, Section, field};
+use crate::scene::parse::{Loc, Parsed, Section, field};
 use crate::scene::thermal::ThermalScene;
 use crate::scene::types::{Stage, StopConditions};
 
@@ -37,10 +37,9 @@ pub(crate) fn stages(p: &Parsed, a: &Against) -> Result<(Vec<Stage>, Vec<StageSp
         names,
         groups,
         walls,
-        two_d,
         thermal,
-        run_stop,
         every,
+        ..
     } = *a;
     let secs = Section::entries(&p.cx, &p.index, "stage");
     let count = secs.len();
@@ -59,64 +58,35 @@ pub(crate) fn stages(p: &Parsed, a: &Against) -> Result<(Vec<Stage>, Vec<StageSp
     for (k, (sec, st)) in secs.iter().zip(&p.file.stage.0).enumerate() {
         let path = format!("stage[{k}]");
         let name = match sec.get(field!(st, name)) {
-            Some(n) => {
-                if n.v.is_empty() {
-                    return Err(sec.err_at(&n.key, n.line, "must not be empty"));
-                }
-                n
+            Some(n) if n.v.is_empty() => {
+                return Err(sec.err_at(&n.key, n.line, "must not be empty"));
             }
-            None => crate::scene::parse::Loc {
+            Some(n) => n,
+            None => Loc {
                 v: format!("stage {}", k + 1),
                 line: sec.line(),
                 key: "name".into(),
             },
         };
         named.push(name.clone());
-
-        // the stop conditions: the stage's own, else (last stage) the run's
-        let stop_path = format!("{path}.stop");
-        let stop = match (Section::sub(&p.cx, &p.index, &path, "stop"), &st.stop) {
-            (Some(stop_sec), Some(t)) => {
-                let (mut stop, detached) = stop_conditions(p, stop_sec, &stop_path, &t.0)?;
-                (stop.when, stop.combine) = when_at(p, &stop_path, Some(&t.0), names, two_d)?;
-                let sub = Section::sub(&p.cx, &p.index, &path, "stop").expect("found above");
-                if let Some((dsec, solid, n)) = &detached {
-                    stop.detached = Some((resolve(dsec, solid, "solid", &names.solids())?, *n));
-                }
-                let last = k + 1 == count;
-                refuse_endless(
-                    &sub,
-                    &stop,
-                    detached.is_some(),
-                    Some(run_stop.filter(|_| last)),
-                )?;
-                stop
-            }
-            _ if k + 1 == count && run_stop.is_some() => StopConditions::default(),
-            _ => {
-                return Err(sec.err_at(
-                    "stop",
-                    sec.line(),
-                    "a stage needs [stage.stop]: duration, end_time, steps, broken_bonds, detached or [[stage.stop.when]] (only the last stage may leave its end to [stop])",
-                ));
-            }
-        };
-
+        let stop = stage_stop(p, sec, &path, st, a, k + 1 == count)?;
         let background_damping = match sec.get(field!(st, background_damping)) {
             Some(c) => {
-                sec.check(&c, c.v >= 0.0 && c.v.is_finite(), "must be ≥ 0 and finite")?;
+                sec.check(&c, c.v >= 0.0, "must be ≥ 0 and finite")?;
                 Some(c.v)
             }
             None => None,
         };
-
-        let mut drivers: Vec<(StageDriver, usize)> = Vec::new();
-        let group_secs = Section::entries(&p.cx, &p.index, &format!("{path}.group"));
-        for (gsec, g) in group_secs.iter().zip(&st.group.0) {
-            let n = gsec.need(field!(g, name))?;
-            let group = resolve(gsec, &n, "group", &names.groups())?;
-            if groups[group].motion == Motion::Free {
-                return Err(gsec.err_at(
+        let entries = |what: &str| Section::entries(&p.cx, &p.index, &format!("{path}.{what}"));
+        let group_names = names.groups();
+        let drivers = motions(
+            &entries("group"),
+            &st.group.0,
+            "group",
+            &group_names,
+            |sec, n, group, motion| {
+                if groups[group].motion == Motion::Free {
+                    return Err(sec.err_at(
                     &n.key,
                     n.line,
                     format!(
@@ -124,132 +94,181 @@ pub(crate) fn stages(p: &Parsed, a: &Against) -> Result<(Vec<Stage>, Vec<StageSp
                         n.v
                     ),
                 ));
-            }
-            if let Some((_, line)) = drivers.iter().find(|(d, _)| d.group == group) {
-                return Err(gsec.err_at(
-                    &n.key,
-                    n.line,
-                    format!(
-                        "group \"{}\" is already set in this stage at line {line}",
-                        n.v
-                    ),
-                ));
-            }
-            refuse_rotation(
-                gsec,
-                g,
-                "a stage changes a group's motion, not its rotation (angular_velocity, rotation, centre are the [[group]]'s for the whole run)",
-            )?;
-            let motion = group_motion(gsec, g)?;
-            if motion == Motion::Free {
-                return Err(gsec.err(
+                }
+                if *motion == Motion::Free {
+                    return Err(sec.err(
                     "motion",
                     format!(
                         "group \"{}\" is rigid for the whole run: a stage gives it \"fixed\", \"velocity\", \"force\" or \"servo\"",
                         n.v
                     ),
                 ));
-            }
-            let ramp = group_ramp(gsec, g, &motion)?;
-            drivers.push((
-                StageDriver {
-                    group,
-                    motion,
-                    ramp,
-                },
-                gsec.line(),
-            ));
-        }
-
-        let mut wall_drivers: Vec<StageDriver> = Vec::new();
+                }
+                Ok(())
+            },
+        )?;
         let wall_names: Vec<&str> = walls.iter().map(|w| w.name.as_str()).collect();
-        let wall_secs = Section::entries(&p.cx, &p.index, &format!("{path}.wall"));
-        for (wsec, w) in wall_secs.iter().zip(&st.wall.0) {
-            let n = wsec.need(field!(w, name))?;
-            let wall = resolve(wsec, &n, "wall", &wall_names)?;
-            if wall_drivers.iter().any(|d| d.group == wall) {
-                return Err(wsec.err_at(
-                    &n.key,
-                    n.line,
-                    format!("wall \"{}\" is already set in this stage", n.v),
-                ));
-            }
-            refuse_rotation(wsec, w, "a wall turns by its [[wall]] spin, not by a stage")?;
-            let motion = group_motion(wsec, w)?;
-            if motion == Motion::Free {
-                return Err(wsec.err("motion", "a wall is never free"));
-            }
-            if matches!(motion, Motion::Force { .. }) && walls[wall].mass <= 0.0 {
-                return Err(wsec.err(
+        let wall_drivers = motions(
+            &entries("wall"),
+            &st.wall.0,
+            "wall",
+            &wall_names,
+            |sec, n, wall, motion| {
+                if *motion == Motion::Free {
+                    return Err(sec.err("motion", "a wall is never free"));
+                }
+                if matches!(motion, Motion::Force { .. }) && walls[wall].mass <= 0.0 {
+                    return Err(sec.err(
                     "motion",
                     format!(
                         "wall \"{}\" has no mass: a stage gives motion = \"force\" only to a wall whose [[wall]] motion is \"force\" (with its mass)",
                         n.v
                     ),
                 ));
-            }
-            let ramp = group_ramp(wsec, w, &motion)?;
-            wall_drivers.push(StageDriver {
-                group: wall,
-                motion,
-                ramp,
-            });
-        }
-
-        let load_secs = Section::entries(&p.cx, &p.index, &format!("{path}.load"));
-        let loads = loads_in(&load_secs, &st.load.0, &names.groups(), groups, two_d)?;
-        let imposed = values(p, &path, "imposed", &st.imposed.0, names, thermal)?;
-        let flux = values(p, &path, "flux", &st.flux.0, names, thermal)?;
-        let ratio = match (
-            Section::sub(&p.cx, &p.index, &path, "coupling"),
-            &st.coupling,
-        ) {
-            (Some(csec), Some(c)) => {
-                if thermal.is_none() {
-                    return Err(csec.err_at(
-                        "coupling",
-                        csec.line(),
-                        "[stage.coupling] needs a [thermal] section: a mechanics-only scene has no coupling",
-                    ));
                 }
-                let n = csec.need(field!(c.0, ratio))?;
-                if n.v == 0 {
-                    return Err(csec.err_at(&n.key, n.line, "must be ≥ 1, got 0"));
-                }
-                if !every.is_multiple_of(n.v) {
-                    return Err(csec.err_at(
-                        &n.key,
-                        n.line,
-                        format!(
-                            "{} mechanical steps, but output.every = {every} is not a multiple of it (frames are written between communication steps)",
-                            n.v
-                        ),
-                    ));
-                }
-                Some(n.v)
-            }
-            _ => None,
-        };
-
+                Ok(())
+            },
+        )?;
+        let loads = loads_in(&entries("load"), &st.load.0, &group_names, groups)?;
         scene_part.push(Stage {
             name: name.v.clone(),
             stop,
-            imposed,
-            flux,
-            ratio,
+            imposed: values(p, &path, "imposed", &st.imposed.0, names, thermal)?,
+            flux: values(p, &path, "flux", &st.flux.0, names, thermal)?,
+            ratio: stage_ratio(p, &path, st, thermal.is_some(), every)?,
         });
         mechanical.push(StageSpec {
             name: name.v,
-            drivers: drivers.into_iter().map(|(d, _)| d).collect(),
+            drivers,
             walls: wall_drivers,
             loads,
             background_damping,
         });
     }
-    let with_names: Vec<(&Section, &crate::scene::parse::Loc<String>)> =
-        secs.iter().zip(&named).collect();
-    unique("stage", &with_names)?;
+    unique("stage", &secs.iter().zip(&named).collect::<Vec<_>>())?;
     Ok((scene_part, mechanical))
+}
+
+/// `[stage.stop]` of stage `path`: its conditions, `when` and `detached`
+/// resolved; without one, the last stage's end is the run's `[stop]`.
+fn stage_stop(
+    p: &Parsed,
+    sec: &Section,
+    path: &str,
+    st: &crate::scene::parse::file::Stage,
+    a: &Against,
+    last: bool,
+) -> Result<StopConditions, SceneError> {
+    let stop_path = format!("{path}.stop");
+    match (Section::sub(&p.cx, &p.index, path, "stop"), &st.stop) {
+        (Some(stop_sec), Some(t)) => {
+            let (mut stop, detached) = stop_conditions(p, &stop_sec, &stop_path, &t.0)?;
+            (stop.when, stop.combine) = when_at(p, &stop_path, Some(&t.0), a.names, a.two_d)?;
+            if let Some((dsec, solid, n)) = &detached {
+                stop.detached = Some((resolve(dsec, solid, "solid", &a.names.solids())?, *n));
+            }
+            refuse_endless(
+                &stop_sec,
+                &stop,
+                detached.is_some(),
+                Some(a.run_stop.filter(|_| last)),
+            )?;
+            Ok(stop)
+        }
+        _ if last && a.run_stop.is_some() => Ok(StopConditions::default()),
+        _ => Err(sec.err_at(
+            "stop",
+            sec.line(),
+            "a stage needs [stage.stop]: duration, end_time, steps, broken_bonds, detached or [[stage.stop.when]] (only the last stage may leave its end to [stop])",
+        )),
+    }
+}
+
+/// The `[[stage.group]]` or `[[stage.wall]]` entries (`what`): each names
+/// one of `defined`, once, with a `[[group]]`'s motion keys but not its
+/// rotation; `check` adds the rules of the kind (index, motion).
+fn motions(
+    secs: &[Section],
+    tables: &[crate::scene::parse::file::Group],
+    what: &str,
+    defined: &[&str],
+    check: impl Fn(&Section, &Loc<String>, usize, &Motion) -> Result<(), SceneError>,
+) -> Result<Vec<StageDriver>, SceneError> {
+    let mut out: Vec<(StageDriver, usize)> = Vec::new();
+    for (sec, g) in secs.iter().zip(tables) {
+        let n = sec.need(field!(g, name))?;
+        let k = resolve(sec, &n, what, defined)?;
+        if let Some((_, line)) = out.iter().find(|(d, _)| d.group == k) {
+            return Err(sec.err_at(
+                &n.key,
+                n.line,
+                format!(
+                    "{what} \"{}\" is already set in this stage at line {line}",
+                    n.v
+                ),
+            ));
+        }
+        refuse_rotation(
+            sec,
+            g,
+            if what == "wall" {
+                "a wall turns by its [[wall]] spin, not by a stage"
+            } else {
+                "a stage changes a group's motion, not its rotation (angular_velocity, rotation, centre are the [[group]]'s for the whole run)"
+            },
+        )?;
+        let motion = group_motion(sec, g)?;
+        check(sec, &n, k, &motion)?;
+        let ramp = group_ramp(sec, g, &motion)?;
+        out.push((
+            StageDriver {
+                group: k,
+                motion,
+                ramp,
+            },
+            n.line,
+        ));
+    }
+    Ok(out.into_iter().map(|(d, _)| d).collect())
+}
+
+/// `[stage.coupling] ratio`: the communication step n of the stage, a
+/// divisor of `output.every`, with `[thermal]` only.
+fn stage_ratio(
+    p: &Parsed,
+    path: &str,
+    st: &crate::scene::parse::file::Stage,
+    thermal: bool,
+    every: u64,
+) -> Result<Option<u64>, SceneError> {
+    let (Some(csec), Some(c)) = (
+        Section::sub(&p.cx, &p.index, path, "coupling"),
+        &st.coupling,
+    ) else {
+        return Ok(None);
+    };
+    if !thermal {
+        return Err(csec.err_at(
+            "coupling",
+            csec.line(),
+            "[stage.coupling] needs a [thermal] section: a mechanics-only scene has no coupling",
+        ));
+    }
+    let n = csec.need(field!(c.0, ratio))?;
+    if n.v == 0 {
+        return Err(csec.err_at(&n.key, n.line, "must be ≥ 1, got 0"));
+    }
+    if !every.is_multiple_of(n.v) {
+        return Err(csec.err_at(
+            &n.key,
+            n.line,
+            format!(
+                "{} mechanical steps, but output.every = {every} is not a multiple of it (frames are written between communication steps)",
+                n.v
+            ),
+        ));
+    }
+    Ok(Some(n.v))
 }
 
 /// Refuses the rotation keys (`angular_velocity`, `rotation`, `centre`) in

@@ -25,11 +25,8 @@ pub(crate) fn walls(p: &Parsed, names: &Names, two_d: bool) -> Result<Vec<WallSp
         let material = sec.need(field!(w, material))?;
         let material = resolve(sec, &material, "material", &names.materials())?;
         let kind = sec.need(field!(w, kind))?;
+        // y = 0 of a 2D scene's point, normal and velocity: `check::dimension`
         let point = sec.need(field!(w, point))?;
-        finite(sec, &point)?;
-        if two_d && point.v[1] != 0.0 {
-            return Err(out_of_plane(sec, &point));
-        }
         let only = |key: &str, given: bool, of: &str| -> Result<(), SceneError> {
             if given {
                 Err(sec.err(
@@ -46,9 +43,6 @@ pub(crate) fn walls(p: &Parsed, names: &Names, two_d: bool) -> Result<Vec<WallSp
                 only("radius", w.radius.is_some(), "cylinder")?;
                 only("inside", w.inside.is_some(), "cylinder")?;
                 let normal = unit(sec, sec.need(field!(w, normal))?)?;
-                if two_d && normal[1] != 0.0 {
-                    return Err(sec.err("normal", "must lie in the x–z plane of a 2D scene: y = 0"));
-                }
                 WallShape::Plane {
                     point: v3(point.v),
                     normal,
@@ -64,11 +58,7 @@ pub(crate) fn walls(p: &Parsed, names: &Names, two_d: bool) -> Result<Vec<WallSp
                     ));
                 }
                 let radius = sec.need(field!(w, radius))?;
-                sec.check(
-                    &radius,
-                    radius.v > 0.0 && radius.v.is_finite(),
-                    "must be > 0 and finite",
-                )?;
+                sec.check(&radius, radius.v > 0.0, "must be > 0 and finite")?;
                 WallShape::Cylinder {
                     point: v3(point.v),
                     direction,
@@ -80,8 +70,6 @@ pub(crate) fn walls(p: &Parsed, names: &Names, two_d: bool) -> Result<Vec<WallSp
         let bounds = match (sec.get(field!(w, lower)), sec.get(field!(w, upper))) {
             (None, None) => None,
             (Some(lo), Some(hi)) => {
-                finite(sec, &lo)?;
-                finite(sec, &hi)?;
                 if let Some(a) = (0..3).find(|&a| lo.v[a] > hi.v[a]) {
                     return Err(sec.err_at(
                         &format!("{}[{a}]", hi.key),
@@ -116,7 +104,7 @@ pub(crate) fn walls(p: &Parsed, names: &Names, two_d: bool) -> Result<Vec<WallSp
         let ramp = group_ramp(sec, &drive, &motion)?;
         let mass = match (sec.get(field!(w, mass)), &motion) {
             (Some(m), Motion::Force { .. }) => {
-                sec.check(&m, m.v > 0.0 && m.v.is_finite(), "must be > 0 and finite")?;
+                sec.check(&m, m.v > 0.0, "must be > 0 and finite")?;
                 m.v
             }
             (None, Motion::Force { .. }) => {
@@ -133,7 +121,6 @@ pub(crate) fn walls(p: &Parsed, names: &Names, two_d: bool) -> Result<Vec<WallSp
         };
         let spin = match sec.get(field!(w, spin)) {
             Some(s) => {
-                sec.check(&s, s.v.is_finite(), "must be finite")?;
                 if two_d && matches!(shape, WallShape::Plane { .. }) && s.v != 0.0 {
                     return Err(sec.err_at(
                         &s.key,
@@ -180,31 +167,9 @@ fn drive_keys(w: &Wall) -> Group {
     }
 }
 
-fn finite(sec: &Section, l: &Loc<[f64; 3]>) -> Result<(), SceneError> {
-    match (0..3).find(|&a| !l.v[a].is_finite()) {
-        Some(a) => Err(sec.err_at(
-            &format!("{}[{a}]", l.key),
-            l.line,
-            format!("must be finite, got {}", num(l.v[a])),
-        )),
-        None => Ok(()),
-    }
-}
-
-fn out_of_plane(sec: &Section, l: &Loc<[f64; 3]>) -> SceneError {
-    sec.err_at(
-        &format!("{}[1]", l.key),
-        l.line,
-        format!(
-            "y is out of the plane of a 2D scene: give 0, got {}",
-            num(l.v[1])
-        ),
-    )
-}
-
-/// A direction made unit; refused when zero or not finite.
+/// A direction made unit; refused when zero (or so large its norm
+/// overflows).
 fn unit(sec: &Section, l: Loc<[f64; 3]>) -> Result<grit_mechanical::Vec3, SceneError> {
-    finite(sec, &l)?;
     let v = v3(l.v);
     let n = v.norm();
     if !(n > 0.0 && n.is_finite()) {
