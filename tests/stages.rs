@@ -473,10 +473,10 @@ velocity = [0.0, 0.0, -0.1]
 
 /// scenarios/bed_settle_heat.toml: the bed settles in its first stage (the
 /// kinetic energy, before the 0.3 s limit), warmed by its own dissipation
-/// only (by mK: the heater is at the initial 293.15 K), then the heater at 400 K warms
-/// it from below in the second; the coupled energy balance carries through
-/// the change of the imposed temperature (the heater's own heat booked from
-/// its reservoir) to 10⁻⁹ of the heat moved.
+/// only (by mK: the floor is held at the initial 293.15 K), then the floor
+/// at 400 K warms it from below in the second, the spheres next to it the
+/// most; the coupled energy balance carries through the change of the
+/// floor's temperature to 10⁻⁹ of the heat moved.
 #[test]
 fn the_shipped_bed_settles_then_is_heated() {
     let text = include_str!("../scenarios/bed_settle_heat.toml");
@@ -497,24 +497,29 @@ fn the_shipped_bed_settles_then_is_heated() {
     let times = values(&out, "time");
     let settled = times.iter().position(|&t| t == t1).unwrap();
     let temperatures = values(&out, "temperature");
-    let n = 500;
+    let n = 400;
     // only the settling's own dissipation warmed it: by a few mK
     let at_settle = &temperatures[settled * n..(settled + 1) * n];
     assert!(at_settle.iter().all(|&t| (293.15..293.16).contains(&t)));
-    assert!(at_settle[..100].iter().all(|&t| t == 293.15), "the heater");
     let last = &temperatures[temperatures.len() - n..];
-    assert!(last[100..].iter().all(|&t| t > 293.15 && t < 400.0));
+    assert!(last.iter().all(|&t| t > 293.15 && t < 400.0));
+    // the hottest sphere lies on the floor (z < R + 1 %)
+    let z = values(&out, "coordinates");
+    let hottest = (0..n).max_by(|&a, &b| last[a].total_cmp(&last[b])).unwrap();
+    assert!(z[z.len() - 3 * n + 3 * hottest + 2] < 0.000505);
     let balance = values(&out, "coupled_energy_balance");
-    let moved = -v["thermal"]["reservoir_heat"]["heater"].as_f64().unwrap();
-    assert!(moved > 0.3, "{moved}");
+    let moved = -v["thermal"]["reservoir_heat"]["wall floor"]
+        .as_f64()
+        .unwrap();
+    assert!(moved > 0.2, "{moved}");
     let drift = (balance[balance.len() - 1] - balance[settled]).abs();
     assert!(
         drift < 1e-9 * moved,
         "balance drifted by {drift:e} of {moved:e}"
     );
     // the side walls hold the bed
-    assert!(v["walls"][0]["contacts"].as_u64().unwrap() > 0);
-    assert!(v["walls"][0]["force"][0].as_f64().unwrap() < 0.0);
+    assert!(v["walls"][1]["contacts"].as_u64().unwrap() > 0);
+    assert!(v["walls"][1]["force"][0].as_f64().unwrap() < 0.0);
 }
 
 /// The hot bar's flux stage with its own communication step (500 mechanical

@@ -439,17 +439,14 @@ fn bad_walls_are_refused_with_their_place() {
     );
 }
 
-/// The shipped bed without its stages (the heater at 400 K from the start),
+/// The shipped bed without its stages (the floor at 400 K from the start),
 /// 2000 steps coupled: the units through the C ABI (`--units shared`) move
 /// and heat it as the in-process run does, bit for bit, walls included.
 #[test]
 fn walls_run_the_same_through_the_shared_units() {
     let text = include_str!("../scenarios/bed_settle_heat.toml");
     let text = text[..text.find("[[stage]]").unwrap()]
-        .replace(
-            "temperature = 293.15\n\n[coupling]",
-            "temperature = 400.0\n\n[coupling]",
-        )
+        .replace("temperature = 293.15 ", "temperature = 400.0 ")
         .replace("[time]\n", "[stop]\nsteps = 2000\n[time]\n");
     let dir = scratch("walls", "shared");
     let path = write_scene(&dir, &text);

@@ -98,4 +98,26 @@ pub struct WallSpec {
     /// Only particles whose centre lies in this box (lower, upper; moving
     /// with the wall) touch it; None: unbounded.
     pub bounds: Option<[Vec3; 2]>,
+    /// In a coupled scene, the temperature its surface is held at (K): its
+    /// contacts then conduct to the thermal unit's node of it
+    /// (`MechanicalSolver::conduction_pairs`). None: adiabatic.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<f64>,
+}
+
+impl WallSpec {
+    /// [`WallShape::distance`] of a centre `x` inside the bounds (moved by
+    /// `shift`, the wall's displacement); None outside them.
+    #[inline]
+    pub fn gap(&self, x: &Vec3, shift: &Vec3) -> Option<(f64, Vec3)> {
+        let inside = self.bounds.is_none_or(|[lo, hi]| {
+            let y = x - shift;
+            (0..3).all(|a| lo[a] <= y[a] && y[a] <= hi[a])
+        });
+        if inside {
+            self.shape.distance(x, shift)
+        } else {
+            None
+        }
+    }
 }

@@ -301,7 +301,9 @@ impl Continuation {
         dimension: usize,
     ) -> Option<Result<SteadySolution, grit_thermal::ThermalError>> {
         let a = self.steady.as_ref()?;
-        let source: Vec<f64> = a.heat_rate.iter().zip(flux).map(|(q, p)| q + p).collect();
+        // per node: the walls' nodes after the particles have no source
+        let mut source: Vec<f64> = a.heat_rate.iter().zip(flux).map(|(q, p)| q + p).collect();
+        source.resize(imposed.len(), 0.0);
         Some(
             steady_state(&a.pairs, &a.conductance, imposed, &source, dimension).map(|state| {
                 let n = imposed.len();

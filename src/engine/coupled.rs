@@ -44,7 +44,11 @@ pub struct Coupled {
     flux_power: f64,
     pub flux_heat: f64,
     pub monitor_names: Vec<String>,
+    /// The thermal unit's imposed groups: `[[thermal.imposed]]`, then the
+    /// walls held at a temperature ("wall <name>").
     pub imposed_names: Vec<String>,
+    /// Their scene temperatures (K), which a stage may change while it lasts.
+    imposed_values: Vec<f64>,
     /// Largest |balance residual| of a thermal step (J).
     pub worst_residual: f64,
     /// The thermal continuation, when the scene asks for one.
@@ -115,15 +119,24 @@ impl Coupled {
             connections,
         )?;
         let flux_power = t.flux.iter().map(|f| f.value).sum();
+        let imposed_values = (0..thermal.reservoir_heat().len())
+            .filter_map(|k| thermal.solver().imposed_group(k).map(|g| g.1))
+            .collect();
         let mut run = Coupled {
+            imposed_values,
             initial_heat_content: thermal.heat_content(),
             heat_into: vec![0.0; t.monitor.len()],
-            reservoir_heat: vec![0.0; t.imposed.len()],
+            reservoir_heat: vec![0.0; thermal.reservoir_heat().len()],
             heat_handed_over: 0.0,
             flux_power,
             flux_heat: 0.0,
             monitor_names: t.monitor.iter().map(|m| m.name.clone()).collect(),
-            imposed_names: t.imposed.iter().map(|g| g.name.clone()).collect(),
+            imposed_names: t
+                .imposed
+                .iter()
+                .map(|g| g.name.clone())
+                .chain(thermal.wall_names().iter().map(|w| format!("wall {w}")))
+                .collect(),
             worst_residual: 0.0,
             continuation: t
                 .continuation
@@ -220,8 +233,9 @@ impl Coupled {
         let value = |set: &[(usize, f64)], k: usize, scene: f64| {
             set.iter().find(|(i, _)| *i == k).map_or(scene, |&(_, v)| v)
         };
-        for (k, g) in t.imposed.iter().enumerate() {
-            let v = value(&stage.imposed, k, g.value);
+        // the imposed groups, then the walls held at a temperature
+        for (k, &scene) in self.imposed_values.clone().iter().enumerate() {
+            let v = value(&stage.imposed, k, scene);
             // the held particles' own heat C_i (T − T_i) comes from their
             // reservoir: booked as heat it gave (a stage that changes nothing
             // books nothing, nor does the re-entry of a restored run)
@@ -335,7 +349,7 @@ impl Coupled {
             });
         };
         let solver = self.thermal.solver();
-        let n = solver.particle_count();
+        let n = solver.node_count();
         let temps = solver.temperatures();
         let imposed: Vec<Option<f64>> = (0..n)
             .map(|i| solver.is_imposed(i).then(|| temps[i]))
@@ -349,6 +363,7 @@ impl Coupled {
             .imposed
             .iter()
             .map(|g| selection_ids(scene, &crate::scene::ParticleSelection::Group(g.group)))
+            .chain((solver.particle_count()..n).map(|w| vec![w]))
             .collect();
         let flux = solver.flux_powers();
         let Some(solved) = c.solve(&imposed, flux, &monitored, &groups, solver.dimension()) else {
@@ -414,9 +429,10 @@ impl Coupled {
         }
     }
 
-    /// Temperatures in id order (K).
+    /// The particles' temperatures in id order (K; the walls' nodes left out).
     pub fn temperatures(&self) -> &[f64] {
-        self.thermal.solver().temperatures()
+        let s = self.thermal.solver();
+        &s.temperatures()[..s.particle_count()]
     }
 }
 
@@ -427,7 +443,7 @@ impl Coupled {
     pub fn thermal_view(&self, e: &Energies) -> Thermal<'_> {
         Thermal {
             temperatures: self.temperatures(),
-            capacities: self.thermal.solver().heat_capacities(),
+            capacities: &self.thermal.solver().heat_capacities()[..self.temperatures().len()],
             thermal_energy: self.thermal_energy(),
             heat_handed_over: self.heat_handed_over,
             energy_balance: self.energy_balance(e),

@@ -10,7 +10,7 @@ use grit_mechanical::description::MechanicalDescription;
 use grit_mechanical::unit::MechanicalUnit;
 use grit_mechanical::{MechanicalSolver, setup::Dimension};
 use grit_thermal::description::ThermalDescription;
-use grit_thermal::{Capacity, ImposedFlux, ImposedTemperature, ThermalSetup};
+use grit_thermal::{Capacity, ImposedFlux, ImposedTemperature, ThermalSetup, ThermalWall};
 
 use super::error::EngineError;
 use crate::scene::{CommunicationStep, ParticleSelection, Scene, SceneError};
@@ -112,6 +112,17 @@ pub fn descriptions(
             .map(|g| ImposedFlux {
                 particles: group_ids(g.group),
                 power: g.value,
+            })
+            .collect(),
+        walls: scene
+            .setup
+            .walls
+            .iter()
+            .filter_map(|w| {
+                w.temperature.map(|temperature| ThermalWall {
+                    name: w.name.clone(),
+                    temperature,
+                })
             })
             .collect(),
         integrator: t.integrator,

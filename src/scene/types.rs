@@ -100,8 +100,9 @@ pub struct Stage {
     /// `duration`, `steps` and `broken_bonds` count from the stage's start;
     /// `end_time` is the run's clock.
     pub stop: StopConditions,
-    /// (index in `ThermalScene::imposed`, temperature) during the stage;
-    /// the others keep the scene's.
+    /// (index in `ThermalScene::imposed`, or past them the walls held at a
+    /// temperature in order, temperature) during the stage; the others keep
+    /// the scene's.
     pub imposed: Vec<(usize, f64)>,
     /// (index in `ThermalScene::flux`, power) during the stage.
     pub flux: Vec<(usize, f64)>,

@@ -48,7 +48,8 @@ pub use models::conductance::{ConductanceKind, ConductanceModel, ModelError};
 pub use report::{LastStep, OscillationTally, StepReport};
 pub use setup::{
     Capacity, FillOrdering, ImposedFlux, ImposedTemperature, IntegratorKind, LinearSolverKind,
-    LinearSolverSettings, MAX_CHEBYSHEV_DEGREE, Preconditioner, ThermalSetup, WarmStart,
+    LinearSolverSettings, MAX_CHEBYSHEV_DEGREE, Preconditioner, ThermalSetup, ThermalWall,
+    WarmStart,
 };
 pub use solver::ThermalSolver;
 pub use unit::ThermalUnit;

@@ -26,6 +26,20 @@ pub struct ImposedTemperature {
     pub temperature: f64,
 }
 
+/// A wall whose surface is held at a temperature (K): node N + w of the
+/// conductance graph (N the particle count, w its index here), held as an
+/// imposed temperature is, with no heat capacity of its own. A particle
+/// touching it through a contact spot of radius a conducts through its own
+/// constriction alone ([`crate::ConductanceModel::wall_contact`]): the wall's
+/// surface is isothermal. Changeable between steps with
+/// [`crate::ThermalSolver::set_imposed_temperature`] (group G + w, G the
+/// setup's imposed groups).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ThermalWall {
+    pub name: String,
+    pub temperature: f64,
+}
+
 /// A heat flow imposed on a group of particles: `power` (W, negative to cool)
 /// split evenly over the group's particles.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -159,6 +173,9 @@ pub struct ThermalSetup {
     pub positions: Option<Vec<[f64; 3]>>,
     pub imposed_temperature: Vec<ImposedTemperature>,
     pub imposed_flux: Vec<ImposedFlux>,
+    /// Walls held at a temperature, nodes N.. of the graph after the particles.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub walls: Vec<ThermalWall>,
     pub integrator: IntegratorKind,
     pub solver: LinearSolverSettings,
     /// The conductance model of contacts and bonds; `None`: the dimension's
@@ -198,6 +215,7 @@ impl ThermalSetup {
             positions: None,
             imposed_temperature: Vec::new(),
             imposed_flux: Vec::new(),
+            walls: Vec::new(),
             integrator: IntegratorKind::BackwardEuler,
             solver: LinearSolverSettings::default(),
             conductance: None,
@@ -215,6 +233,11 @@ impl ThermalSetup {
     /// The number of particles.
     pub fn particle_count(&self) -> usize {
         self.temperature.len()
+    }
+
+    /// The number of nodes of the graph: the particles, then the walls.
+    pub fn node_count(&self) -> usize {
+        self.temperature.len() + self.walls.len()
     }
 
     /// Checks every entry; the error names the key and the limit.
@@ -433,6 +456,24 @@ impl ThermalSetup {
                 }
                 owner[i] = g;
             }
+        }
+        for (w, wall) in self.walls.iter().enumerate() {
+            if !(wall.temperature.is_finite() && wall.temperature > 0.0) {
+                return Err(SetupError::invalid(
+                    format!("walls[{w}].temperature"),
+                    format!("must be finite and > 0 K, got {}", wall.temperature),
+                ));
+            }
+        }
+        if u32::try_from(self.node_count()).is_err() {
+            return Err(SetupError::invalid(
+                "walls",
+                format!(
+                    "{} nodes is above the limit of {}",
+                    self.node_count(),
+                    u32::MAX
+                ),
+            ));
         }
         for (g, group) in self.imposed_flux.iter().enumerate() {
             if !group.power.is_finite() {

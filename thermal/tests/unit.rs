@@ -221,6 +221,81 @@ fn backward_euler_through_the_unit_is_the_discrete_two_body_solution() {
     }
 }
 
+/// A wall held at 400 K touching one particle (C = 2 J/K, k = 1, 300 K)
+/// through a spot of radius a: node N + 1 of the pair list, H = 4 k a (3D)
+/// or the disc's constriction (2D), its heat reported as the last reservoir's.
+/// Backward Euler: T_w − T multiplied by 1/(1 + HΔt/C) per step.
+#[test]
+fn a_wall_held_at_a_temperature_is_a_reservoir_node_of_the_pair_list() {
+    for dimension in [3, 2] {
+        let (c, a, dt, tw) = (2.0, 0.01, 5.0, 400.0);
+        let mut setup = with_scheme(
+            ThermalSetup::new(vec![c], vec![300.0]),
+            IntegratorKind::BackwardEuler,
+            LinearSolverKind::Direct,
+        );
+        setup.dimension = dimension;
+        setup.walls = vec![grit_thermal::ThermalWall {
+            name: "heater".into(),
+            temperature: tw,
+        }];
+        let mut u = initialised(ThermalUnit::new(setup, 2, vec![], "m", "J").unwrap());
+        assert_eq!(u.particle_count(), 1);
+        assert_eq!(u.wall_names(), ["heater"]);
+        let reservoir = u.reference(Block::ReservoirHeat, 0);
+        let var = &u.variables()[reservoir as usize];
+        assert_eq!(var.name, "reservoir_heat[1]");
+        assert!(
+            var.description.contains("wall 'heater'"),
+            "{}",
+            var.description
+        );
+        let radius = 0.05;
+        u.set_real(&[u.reference(Block::Radius, 0)], &[radius])
+            .unwrap();
+        set_pairs(&mut u, &[(1, 2, a, 0.0)]);
+        let h = if dimension == 3 {
+            4.0 * a
+        } else {
+            1.0 / grit_thermal::conductance::disc_constriction_resistance(1.0, radius, a)
+        };
+        let mut d: f64 = tw - 300.0;
+        for _ in 0..20 {
+            let before = temperatures(&u)[0];
+            step(&mut u, dt);
+            d /= 1.0 + h * dt / c;
+            let t = temperatures(&u)[0];
+            assert!(
+                (t - (tw - d)).abs() < 1e-11,
+                "{dimension}D: {t} vs {}",
+                tw - d
+            );
+            // the heat the wall gave is the particle's gain
+            let q = u.reservoir_heat()[0];
+            assert!(
+                (q + c * (t - before)).abs() < 1e-11,
+                "{q} vs {}",
+                c * (t - before)
+            );
+            assert!((u.heat_content() - c * t).abs() < 1e-10);
+        }
+        // a colder wall from now on (group 0: the setup has no imposed one)
+        u.set_imposed_temperature(0, 250.0).unwrap();
+        step(&mut u, dt);
+        assert!(temperatures(&u)[0] < tw - d);
+        // a pair naming a node past the wall is refused
+        set_pairs(&mut u, &[(1, 3, a, 0.0)]);
+        let e = u.do_step(u.time(), dt).unwrap_err().to_string();
+        assert!(
+            e.contains("pair_j[1] = 3 is not a particle id in 1..=1 or a wall in 2..=2"),
+            "{e}"
+        );
+        set_pairs(&mut u, &[(1, 2, a, 0.1)]);
+        let e = u.do_step(u.time(), dt).unwrap_err().to_string();
+        assert!(e.contains("a wall's pair is a contact"), "{e}");
+    }
+}
+
 #[test]
 fn explicit_euler_sub_steps_match_direct_solver_steps_bit_for_bit() {
     // 2D bond: H = k̄ 2 r_b / L_b = 0.5; limit = min C_i/ΣH = 2 s exactly.

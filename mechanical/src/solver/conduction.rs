@@ -5,6 +5,7 @@ use super::pipeline::MechanicalSolver;
 use crate::Vec3;
 use crate::models::contact::{ContactModel, ContactVisitor, PairTable};
 use crate::particles::ParticleSet;
+use crate::wall::WALL_RADIUS;
 use rayon::prelude::*;
 
 /// The conduction pair list of docs/coupling.md "The pair list": every
@@ -18,6 +19,12 @@ use rayon::prelude::*;
 /// A contact (touching or not): `radius` = the contact model's contact radius
 /// (both models: a = √(R* δ), R* = R_i R_j/(R_i + R_j)), δ = R_i + R_j −
 /// |x_j − x_i| (minimum image), a = 0 when δ ≤ 0; `length` = 0.
+///
+/// Then, for each wall held at a temperature (w-th of them, in the scene's
+/// order), the pairs (id_i, N + w) of the particles within the Verlet skin
+/// of its surface (`walls::WallCandidates`), by id: `radius` the contact
+/// model's contact radius with R_j = [`WALL_RADIUS`] and δ = R_i − s (s the
+/// centre's distance to the surface), 0 when not touching; `length` = 0.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ConductionPairs {
     pub i: Vec<u32>,
@@ -73,6 +80,68 @@ impl MechanicalSolver {
             factor,
             out,
         });
+        self.wall_conduction_pairs(out);
+    }
+
+    /// Appends the pairs of the walls held at a temperature (see
+    /// [`ConductionPairs`]). Cost O(N) per such wall; no allocation between
+    /// neighbour builds.
+    fn wall_conduction_pairs(&mut self, out: &mut ConductionPairs) {
+        if self.walls.iter().all(|w| w.conduction.is_none()) {
+            return;
+        }
+        let contact_radius = self.table.visit(ContactRadius);
+        let (p, builds, skin) = (
+            &self.particles,
+            self.neighbours.builds,
+            self.neighbours.skin,
+        );
+        let n = p.len();
+        let mut node = n as u32;
+        for wall in &mut self.walls {
+            let Some(c) = wall.conduction.as_mut() else {
+                continue;
+            };
+            let (spec, shift) = (&wall.spec, wall.body.displacement);
+            let gap = |i: usize| {
+                spec.gap(&p.position[i], &shift)
+                    .map_or(f64::INFINITY, |g| g.0)
+            };
+            if c.member.len() != n {
+                c.member.clear();
+                c.member.resize(n, false);
+                for &i in &c.members {
+                    c.member[i as usize] = true;
+                }
+            }
+            let stale =
+                c.built != Some(builds) || (0..n).any(|i| !c.member[i] && gap(i) < p.radius[i]);
+            if stale {
+                c.members.clear();
+                c.members.extend(
+                    (0..n as u32).filter(|&i| gap(i as usize) < p.radius[i as usize] + skin),
+                );
+                c.members.sort_unstable_by_key(|&i| p.id[i as usize]);
+                c.member.fill(false);
+                for &i in &c.members {
+                    c.member[i as usize] = true;
+                }
+                c.built = Some(builds);
+            }
+            for &i in &c.members {
+                let i = i as usize;
+                let overlap = p.radius[i] - gap(i);
+                out.i.push(p.id[i]);
+                out.j.push(node);
+                out.radius.push(if overlap > 0.0 {
+                    contact_radius(p.radius[i], WALL_RADIUS, overlap)
+                } else {
+                    0.0
+                });
+                out.length.push(0.0);
+            }
+            node += 1;
+        }
     }
 
     /// Sorts the neighbour pairs, intact joints and rigid links by (id_i,
@@ -130,6 +199,17 @@ impl MechanicalSolver {
         // keys are unique (kind included): the order is the same for any thread count
         keys.par_sort_unstable();
         keys.dedup_by_key(|k| k.ids);
+    }
+}
+
+/// The contact model's contact radius a(R_i, R_j, δ).
+struct ContactRadius;
+
+impl ContactVisitor for ContactRadius {
+    type Output = fn(f64, f64, f64) -> f64;
+
+    fn visit<M: ContactModel>(self, _: &PairTable<M::Pair>) -> Self::Output {
+        M::contact_radius
     }
 }
 

@@ -77,6 +77,8 @@ pub(super) struct WallState {
     history: Vec<Vec3>,
     contacts: usize,
     elastic: f64,
+    #[serde(default)]
+    conduction: Option<super::walls::WallCandidates>,
 }
 
 impl GroupState {
@@ -134,6 +136,7 @@ impl MechanicalSolver {
                     history: w.history.clone(),
                     contacts: w.contacts,
                     elastic: w.elastic,
+                    conduction: w.conduction.clone(),
                 })
                 .collect(),
         }
@@ -272,6 +275,9 @@ impl MechanicalSolver {
             w.history = s.history;
             w.contacts = s.contacts;
             w.elastic = s.elastic;
+            if w.conduction.is_some() {
+                w.conduction = s.conduction;
+            }
         }
         self.load_work = load_work;
         self.load_share = load_share;

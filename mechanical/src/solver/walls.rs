@@ -37,6 +37,30 @@ pub struct Wall {
     pub contacts: usize,
     /// Elastic energy of its contacts then.
     pub(super) elastic: f64,
+    /// A wall held at a temperature: the particles its conduction pairs list.
+    pub(super) conduction: Option<WallCandidates>,
+}
+
+/// The particles (storage order, by id) the conduction pairs of a wall held
+/// at a temperature list: those within the Verlet skin of its surface at
+/// the neighbour build `built`, chosen again at the next build or when a
+/// particle outside them touches it. The pattern then changes at rebuilds
+/// only, not each time a contact opens or closes.
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct WallCandidates {
+    pub(super) built: Option<u64>,
+    pub(super) members: Vec<u32>,
+    /// Whether each particle is a member (storage order), from `members`.
+    #[serde(skip)]
+    pub(super) member: Vec<bool>,
+}
+
+/// Equal when they list the same particles from the same build (`member`
+/// is derived from them).
+impl PartialEq for WallCandidates {
+    fn eq(&self, other: &Self) -> bool {
+        (self.built, &self.members) == (other.built, &other.members)
+    }
 }
 
 impl Wall {
@@ -50,6 +74,7 @@ impl Wall {
             history: vec![Vec3::zeros(); particles],
             contacts: 0,
             elastic: 0.0,
+            conduction: spec.temperature.map(|_| WallCandidates::default()),
         }
     }
 }
@@ -132,7 +157,7 @@ fn wall_forces<M: ContactModel, F: Friction>(
         axis: wall.spec.shape.axis(),
         origin: wall.spec.shape.origin() + shift,
     };
-    let (shape, bounds, wall_material) = (&wall.spec.shape, wall.spec.bounds, wall.spec.material);
+    let (spec, wall_material) = (&wall.spec, wall.spec.material);
     force
         .par_chunks_mut(CHUNK)
         .zip(torque.par_chunks_mut(CHUNK))
@@ -145,17 +170,8 @@ fn wall_forces<M: ContactModel, F: Friction>(
             for k in 0..f.len() {
                 let i = c * CHUNK + k;
                 let x = position[i];
-                let inside = bounds.is_none_or(|[lo, hi]| {
-                    let y = x - shift;
-                    (0..3).all(|a| lo[a] <= y[a] && y[a] <= hi[a])
-                });
-                let touch = if inside {
-                    shape.distance(&x, &shift)
-                } else {
-                    None
-                };
                 let ri = radius[i];
-                let Some((s, n)) = touch.filter(|(s, _)| *s < ri) else {
+                let Some((s, n)) = spec.gap(&x, &shift).filter(|(s, _)| *s < ri) else {
                     if F::ACTIVE {
                         h[k] = Vec3::zeros();
                     }

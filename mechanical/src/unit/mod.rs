@@ -206,14 +206,16 @@ impl MechanicalUnit {
     }
 
     /// P = joints + 8 N in 3D, joints + 4 N in 2D (N particles): room for a
-    /// neighbour list of 16 (3D) or 8 (2D) partners per particle.
+    /// neighbour list of 16 (3D) or 8 (2D) partners per particle; + N more
+    /// with walls held at a temperature (their pairs).
     pub fn default_pair_capacity(solver: &MechanicalSolver) -> usize {
         let n = solver.particles().len();
         let per_particle = match solver.domain().dimension {
             Dimension::Three => 8,
             Dimension::Two => 4,
         };
-        solver.bond_count() + per_particle * n
+        let walls = solver.walls().iter().any(|w| w.spec.temperature.is_some());
+        solver.bond_count() + per_particle * n + if walls { n } else { 0 }
     }
 
     /// Wraps `solver` with pair capacity P = `capacity`.

@@ -86,6 +86,9 @@ pub fn print(scene: &Scene, m: &MechanicalSolver) {
                 String::new()
             }
         );
+        if let Some(t) = w.temperature {
+            println!("             its surface held at {t} K (its contacts conduct)");
+        }
     }
     for (k, (st, spec)) in scene.stages.iter().zip(&scene.setup.stages).enumerate() {
         println!(
@@ -94,6 +97,22 @@ pub fn print(scene: &Scene, m: &MechanicalSolver) {
             st.name,
             stage_line(scene, st, spec)
         );
+    }
+}
+
+/// The name of imposed group `i` of the thermal unit: a
+/// `[[thermal.imposed]]` entry's group, or past them a wall held at a
+/// temperature.
+fn imposed_name<'a>(scene: &'a Scene, t: &'a crate::scene::ThermalScene, i: usize) -> &'a str {
+    match t.imposed.get(i) {
+        Some(g) => &g.name,
+        None => scene
+            .setup
+            .walls
+            .iter()
+            .filter(|w| w.temperature.is_some())
+            .nth(i - t.imposed.len())
+            .map_or("?", |w| w.name.as_str()),
     }
 }
 
@@ -152,7 +171,7 @@ fn stage_line(scene: &Scene, st: &crate::scene::Stage, spec: &StageSpec) -> Stri
         changes.extend(
             st.imposed
                 .iter()
-                .map(|&(i, v)| format!("'{}' held at {v} K", t.imposed[i].name)),
+                .map(|&(i, v)| format!("'{}' held at {v} K", imposed_name(scene, t, i))),
         );
         changes.extend(
             st.flux.iter().map(|&(i, v)| {

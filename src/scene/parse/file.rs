@@ -135,6 +135,7 @@ pub(crate) struct Wall {
     pub max_speed: V<Num>,
     pub mass: V<Num>,
     pub spin: V<Num>,
+    pub temperature: V<Num>,
     pub ramp_time: V<Num>,
     pub ramp_times: V<List<Num>>,
     pub ramp_factors: V<List<Num>>,
@@ -175,6 +176,7 @@ pub(crate) struct StageCoupling {
 #[serde(deny_unknown_fields)]
 pub(crate) struct StageValue {
     pub group: V<Str>,
+    pub wall: V<Str>,
     pub temperature: V<Num>,
     pub power: V<Num>,
 }

@@ -133,8 +133,8 @@ pub(crate) fn stages(p: &Parsed, a: &Against) -> Result<(Vec<Stage>, Vec<StageSp
         scene_part.push(Stage {
             name: name.v.clone(),
             stop,
-            imposed: values(p, &path, "imposed", &st.imposed.0, names, thermal)?,
-            flux: values(p, &path, "flux", &st.flux.0, names, thermal)?,
+            imposed: values(p, &path, "imposed", &st.imposed.0, names, walls, thermal)?,
+            flux: values(p, &path, "flux", &st.flux.0, names, walls, thermal)?,
             ratio: stage_ratio(p, &path, st, thermal.is_some(), every)?,
         });
         mechanical.push(StageSpec {
@@ -292,13 +292,15 @@ fn refuse_rotation(
 
 /// `[[stage.imposed]]` (temperature) or `[[stage.flux]]` (power): the
 /// index of the `[[thermal.imposed]]` / `[[thermal.flux]]` entry of each
-/// group, and its value during the stage.
+/// group (an imposed temperature's: then the walls held at a temperature,
+/// `[[stage.imposed]] wall`), and its value during the stage.
 fn values(
     p: &Parsed,
     path: &str,
     what: &str,
     tables: &[StageValue],
     names: &Names,
+    walls: &[grit_mechanical::wall::WallSpec],
     thermal: Option<&ThermalScene>,
 ) -> Result<Vec<(usize, f64)>, SceneError> {
     let secs = Section::entries(&p.cx, &p.index, &format!("{path}.{what}"));
@@ -331,29 +333,29 @@ fn values(
                 ),
             ));
         }
-        let n = sec.need(field!(v, group))?;
-        let group = resolve(sec, &n, "group", &names.groups())?;
-        let list = if what == "imposed" {
-            &t.imposed
-        } else {
-            &t.flux
-        };
-        let Some(index) = list.iter().position(|g| g.group == group) else {
-            return Err(sec.err_at(
-                &n.key,
-                n.line,
-                format!(
-                    "group \"{}\" has no [[thermal.{what}]] entry: a stage changes the value of an imposed {} (give the group one in [thermal])",
-                    n.v,
-                    if what == "imposed" { "temperature" } else { "flux" }
-                ),
-            ));
+        let index = match (sec.get(field!(v, wall)), sec.get(field!(v, group))) {
+            (Some(w), None) if what == "imposed" => held_wall(sec, &w, walls, t.imposed.len())?,
+            (Some(w), None) => {
+                return Err(sec.err_at(
+                    &w.key,
+                    w.line,
+                    "is a key of [[stage.imposed]]: a wall has a temperature, not a flux",
+                ));
+            }
+            (Some(w), Some(_)) => {
+                return Err(sec.err_at(&w.key, w.line, "give group or wall, not both"));
+            }
+            (None, _) => group_entry(sec, v, what, names, t)?,
         };
         if out.iter().any(|(i, _)| *i == index) {
+            let (what, n) = match sec.get(field!(v, wall)) {
+                Some(w) => ("wall", w),
+                None => ("group", sec.need(field!(v, group))?),
+            };
             return Err(sec.err_at(
                 &n.key,
                 n.line,
-                format!("group \"{}\" is already set in this stage", n.v),
+                format!("{what} \"{}\" is already set in this stage", n.v),
             ));
         }
         let value = if what == "imposed" {
@@ -368,4 +370,61 @@ fn values(
         out.push((index, value));
     }
     Ok(out)
+}
+
+/// The imposed group of `[[stage.imposed]] wall`: after the `imposed`
+/// `[[thermal.imposed]]` entries, the walls held at a temperature in order.
+fn held_wall(
+    sec: &Section,
+    w: &Loc<String>,
+    walls: &[grit_mechanical::wall::WallSpec],
+    imposed: usize,
+) -> Result<usize, SceneError> {
+    let defined: Vec<&str> = walls.iter().map(|w| w.name.as_str()).collect();
+    let k = resolve(sec, w, "wall", &defined)?;
+    if walls[k].temperature.is_none() {
+        return Err(sec.err_at(
+            &w.key,
+            w.line,
+            format!(
+                "wall \"{}\" is adiabatic: a stage changes the temperature of a wall held at one (give the [[wall]] a temperature)",
+                w.v
+            ),
+        ));
+    }
+    Ok(imposed
+        + walls[..k]
+            .iter()
+            .filter(|x| x.temperature.is_some())
+            .count())
+}
+
+/// The index of the `[[thermal.imposed]]` / `[[thermal.flux]]` entry of the
+/// group a `[[stage.imposed]]` / `[[stage.flux]]` names.
+fn group_entry(
+    sec: &Section,
+    v: &StageValue,
+    what: &str,
+    names: &Names,
+    t: &ThermalScene,
+) -> Result<usize, SceneError> {
+    let n = sec.need(field!(v, group))?;
+    let group = resolve(sec, &n, "group", &names.groups())?;
+    let list = if what == "imposed" {
+        &t.imposed
+    } else {
+        &t.flux
+    };
+    let Some(index) = list.iter().position(|g| g.group == group) else {
+        return Err(sec.err_at(
+            &n.key,
+            n.line,
+            format!(
+                "group \"{}\" has no [[thermal.{what}]] entry: a stage changes the value of an imposed {} (give the group one in [thermal])",
+                n.v,
+                if what == "imposed" { "temperature" } else { "flux" }
+            ),
+        ));
+    };
+    Ok(index)
 }

@@ -1,6 +1,7 @@
-//! `[[wall]]`: each plane or cylinder, its material, bounds and motion (the
-//! motion keys of a `[[group]]`, default `"fixed"`), and the refusal of a
-//! wall that starts inside particles.
+//! `[[wall]]`: each plane or cylinder, its material, bounds, motion (the
+//! motion keys of a `[[group]]`, default `"fixed"`) and thermal condition
+//! (`temperature`, or adiabatic), and the refusal of a wall that starts
+//! inside particles.
 
 use grit_mechanical::setup::{MechanicalSetup, Motion};
 use grit_mechanical::wall::{WallShape, WallSpec};
@@ -132,6 +133,20 @@ pub(crate) fn walls(p: &Parsed, names: &Names, two_d: bool) -> Result<Vec<WallSp
             }
             None => 0.0,
         };
+        let temperature = match sec.get(field!(w, temperature)) {
+            Some(t) => {
+                sec.check(&t, t.v > 0.0, "must be > 0 K and finite")?;
+                if p.file.thermal.is_none() {
+                    return Err(sec.err_at(
+                        &t.key,
+                        t.line,
+                        "needs a [thermal] section: it holds the wall's surface at this temperature in a coupled run (without it a wall is adiabatic)",
+                    ));
+                }
+                Some(t.v)
+            }
+            None => None,
+        };
         named.push(n.clone());
         out.push(WallSpec {
             name: n.v,
@@ -142,6 +157,7 @@ pub(crate) fn walls(p: &Parsed, names: &Names, two_d: bool) -> Result<Vec<WallSp
             mass,
             spin,
             bounds,
+            temperature,
         });
     }
     unique("wall", &secs.iter().zip(&named).collect::<Vec<_>>())?;

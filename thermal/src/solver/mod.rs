@@ -30,7 +30,8 @@ use crate::linear::{LinearSolver, LinearTimings, SolverCounters};
 use crate::material::ThermalMaterial;
 use crate::report::LastStep;
 use crate::setup::{
-    Capacity, IntegratorKind, LinearSolverKind, LinearSolverSettings, ThermalSetup,
+    Capacity, ImposedTemperature, IntegratorKind, LinearSolverKind, LinearSolverSettings,
+    ThermalSetup,
 };
 use crate::system::Unknowns;
 
@@ -80,6 +81,8 @@ pub struct ThermalState {
 /// The particle-level heat solver.
 pub struct ThermalSolver {
     dimension: usize,
+    /// N: nodes 0..N are the particles, N.. the walls.
+    particles: usize,
     materials: Vec<ThermalMaterial>,
     material: Vec<u32>,
     temperature_dependent: bool,
@@ -152,14 +155,17 @@ impl ThermalSolver {
         integrator: Box<dyn Integrator>,
     ) -> Result<Self, SetupError> {
         setup.validate()?;
-        let n = setup.particle_count();
-        let material: Vec<u32> = if setup.material.is_empty() {
-            vec![0; n]
+        let particles = setup.particle_count();
+        // the graph's nodes: the particles, then the walls (held, no capacity)
+        let n = setup.node_count();
+        let mut material: Vec<u32> = if setup.material.is_empty() {
+            vec![0; particles]
         } else {
             setup.material.iter().map(|&m| m as u32).collect()
         };
+        material.resize(n, 0);
         let m = setup.acceleration;
-        let base_capacity: Vec<f64> = match &setup.capacity {
+        let mut base_capacity: Vec<f64> = match &setup.capacity {
             Capacity::HeatCapacity(c) => c.iter().map(|c| c / m).collect(),
             Capacity::Mass(mass) => mass
                 .iter()
@@ -167,11 +173,23 @@ impl ThermalSolver {
                 .map(|(x, &k)| x * setup.materials[k as usize].specific_heat.unwrap_or(0.0) / m)
                 .collect(),
         };
+        base_capacity.resize(n, 0.0);
         let mut temperature = setup.temperature.clone();
+        temperature.extend(setup.walls.iter().map(|w| w.temperature));
         let mut imposed_flag = vec![false; n];
+        let walls = setup
+            .walls
+            .iter()
+            .enumerate()
+            .map(|(w, wall)| ImposedTemperature {
+                particles: vec![particles + w],
+                temperature: wall.temperature,
+            });
         let imposed: Vec<Group> = setup
             .imposed_temperature
             .iter()
+            .cloned()
+            .chain(walls)
             .map(|g| {
                 for &i in &g.particles {
                     temperature[i] = g.temperature;
@@ -203,6 +221,7 @@ impl ThermalSolver {
             .collect();
         let mut solver = ThermalSolver {
             dimension: setup.dimension,
+            particles,
             materials: setup.materials,
             material,
             temperature_dependent,
@@ -242,8 +261,15 @@ impl ThermalSolver {
         }
     }
 
-    /// Number of particles.
+    /// Number of particles N.
     pub fn particle_count(&self) -> usize {
+        self.particles
+    }
+
+    /// Number of nodes of the graph: the N particles, then the walls
+    /// ([`crate::setup::ThermalWall`]). The per-node slices (temperatures,
+    /// capacities, flux powers) and the graph are over the nodes.
+    pub fn node_count(&self) -> usize {
         self.temperature.len()
     }
 
@@ -252,7 +278,7 @@ impl ThermalSolver {
         self.dimension
     }
 
-    /// Temperatures T_i (K).
+    /// Temperatures T_i (K) of every node (the particles' first).
     pub fn temperatures(&self) -> &[f64] {
         &self.temperature
     }
@@ -290,7 +316,7 @@ impl ThermalSolver {
     }
 
     /// Sets the temperatures of the particles not held at an imposed one
-    /// (`t` over every particle; the imposed entries are ignored), and the
+    /// (`t` over every node; the imposed entries are ignored), and the
     /// heat capacities at them. For a state solved outside the integrator
     /// (the steady state of a thermal continuation); the next step starts
     /// from it. Refused, with nothing changed, for a wrong length or a
@@ -391,13 +417,13 @@ impl ThermalSolver {
     /// Replaces the positions used by the geometric ordering at the next
     /// pattern change.
     pub fn set_positions(&mut self, positions: &[[f64; 3]]) -> Result<(), ThermalError> {
-        if positions.len() != self.particle_count() {
+        if positions.len() != self.particles {
             return Err(ThermalError::invalid(
                 "positions",
                 format!(
                     "has {} entries for {} particles",
                     positions.len(),
-                    self.particle_count()
+                    self.particles
                 ),
             ));
         }

@@ -45,7 +45,7 @@ impl ThermalSolver {
     /// `pattern_id` is the id the caller's graph now gives the pattern of the
     /// last step. Refuses a state whose sizes do not fit.
     pub fn restore(&mut self, state: ThermalState, pattern_id: u64) -> Result<(), RestoreError> {
-        let n = self.particle_count();
+        let n = self.node_count();
         if [
             state.capacity.len(),
             state.temperature.len(),

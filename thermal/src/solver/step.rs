@@ -31,15 +31,33 @@ impl ThermalSolver {
         ))
     }
 
+    /// "N particles", or "N + W nodes (N particles, W walls)".
+    fn nodes_in_words(&self) -> String {
+        let (n, w) = (self.particles, self.node_count() - self.particles);
+        if w == 0 {
+            format!("{n} particles")
+        } else {
+            format!("{} nodes ({n} particles, {w} walls)", n + w)
+        }
+    }
+
     fn check_graph(&self, graph: &ConductanceGraph) -> Result<(), ThermalError> {
-        if graph.particle_count() != self.particle_count() {
+        if graph.particle_count() != self.node_count() {
             return Err(ThermalError::invalid(
                 "graph",
-                format!(
-                    "is over {} particles, the solver has {}",
-                    graph.particle_count(),
-                    self.particle_count()
-                ),
+                if self.node_count() == self.particles {
+                    format!(
+                        "is over {} particles, the solver has {}",
+                        graph.particle_count(),
+                        self.particles
+                    )
+                } else {
+                    format!(
+                        "is over {} nodes, the solver has {}",
+                        graph.particle_count(),
+                        self.nodes_in_words()
+                    )
+                },
             ));
         }
         graph.check_conductances()
@@ -50,7 +68,8 @@ impl ThermalSolver {
         if !self.temperature_dependent {
             return Ok(());
         }
-        for i in 0..self.particle_count() {
+        // a wall has no capacity and conducts as an isothermal body
+        for i in 0..self.particles {
             let m = self.material[i] as usize;
             let mat = &self.materials[m];
             let t = self.temperature[i];
@@ -79,6 +98,12 @@ impl ThermalSolver {
             .zip(graph.conductances())
         {
             let (i, j) = (i as usize, j as usize);
+            let walls = (i >= self.particles, j >= self.particles);
+            if walls.0 || walls.1 {
+                // H = the particle's own constriction: k_i(T)/k_i
+                *h = h0 * self.k_factor[if walls.0 { j } else { i }];
+                continue;
+            }
             let ki = self.materials[self.material[i] as usize].conductivity;
             let kj = self.materials[self.material[j] as usize].conductivity;
             let (fi, fj) = (self.k_factor[i], self.k_factor[j]);
@@ -89,7 +114,7 @@ impl ThermalSolver {
     }
 
     /// Advances the temperatures by `dt` (s) on `graph`, with `heat[i]` the
-    /// energy (J) released into particle i over the step. On error the state
+    /// energy (J) released into node i over the step (one entry per node). On error the state
     /// is unchanged. Cost: O(pairs + N) plus the linear solve of an implicit
     /// integrator; no allocation unless the graph's pattern changed.
     pub fn step(
@@ -104,11 +129,11 @@ impl ThermalSolver {
                 format!("Δt must be finite and > 0, got {dt}"),
             ));
         }
-        let n = self.particle_count();
+        let n = self.node_count();
         if heat.len() != n {
             return Err(ThermalError::invalid(
                 "heat",
-                format!("has {} entries for {n} particles", heat.len()),
+                format!("has {} entries for {}", heat.len(), self.nodes_in_words()),
             ));
         }
         if let Some(i) = heat.iter().position(|q| !q.is_finite()) {

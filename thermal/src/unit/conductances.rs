@@ -1,7 +1,8 @@
 //! The pair list turned into the graph's conductances: the pattern set when
 //! the list changed, then H of every pair by the unit's conductance model
 //! (contact: `pair_length` = 0, radius a = `pair_radius`; bond: radius r_b =
-//! `pair_radius`, length L_b = `pair_length` > 0), in one loop monomorphised
+//! `pair_radius`, length L_b = `pair_length` > 0; a wall's contact: the
+//! particle's constriction alone), in one loop monomorphised
 //! per model: the model is dispatched once per fill, never per pair.
 
 use super::ThermalUnit;
@@ -17,6 +18,8 @@ struct Fill<'a> {
     pair_length: &'a [f64],
     radius: &'a [f64],
     conductivity: &'a [f64],
+    /// N: a node from N on is a wall.
+    particles: usize,
     /// r of [`crate::setup::ThermalSetup::conduction_acceleration`].
     factor: f64,
 }
@@ -27,8 +30,13 @@ impl ModelVisitor for Fill<'_> {
     fn visit<M: ConductanceModel>(self, model: M) {
         for (k, (h, &[i, j])) in self.h.iter_mut().zip(self.pairs).enumerate() {
             let (i, j) = (i as usize, j as usize);
-            let (ki, kj) = (self.conductivity[i], self.conductivity[j]);
             let (r, l) = (self.pair_radius[k], self.pair_length[k]);
+            if i.max(j) >= self.particles {
+                let p = i.min(j);
+                *h = self.factor * model.wall_contact(r, self.radius[p], self.conductivity[p]);
+                continue;
+            }
+            let (ki, kj) = (self.conductivity[i], self.conductivity[j]);
             *h = self.factor
                 * if l > 0.0 {
                     model.bond(r, l, ki, kj)
@@ -57,6 +65,7 @@ impl ThermalUnit {
             pair_length: &self.pair_length,
             radius: &self.radius,
             conductivity: &self.conductivity,
+            particles: self.layout.n as usize,
             factor: self.conduction_acceleration,
         });
         Ok(())

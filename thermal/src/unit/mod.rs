@@ -1,5 +1,7 @@
 //! The thermal solver as a co-simulation unit (docs/coupling.md, "Thermal
-//! unit"). N particles, pair capacity P, M monitored sets, G imposed groups:
+//! unit"). N particles, pair capacity P, M monitored sets, G imposed groups
+//! (the setup's imposed temperatures, then one per wall held at a
+//! temperature, [`crate::setup::ThermalWall`]):
 //!
 //! | references            | name                   | causality | unit   |
 //! |-----------------------|------------------------|-----------|--------|
@@ -22,6 +24,10 @@
 //! ([`OscillationTally::OUTPUTS`]). The step that first oscillates raises one
 //! warning ([`OscillationTally::warning`], through [`grit_coupling::Unit::take_warnings`]);
 //! later oscillating steps are only counted.
+//!
+//! A pair may name a wall: its `pair_j` is N + w + 1 for wall w (1-based
+//! as the particles), a contact (`pair_length` 0) conducting through the
+//! particle's constriction alone ([`crate::ConductanceModel::wall_contact`]).
 //!
 //! Each step turns the pair list into the conductance graph by the setup's
 //! conductance model ([`crate::models::conductance`]; contact, `pair_length`
@@ -83,12 +89,14 @@ pub struct ThermalUnit {
     /// Sets each particle belongs to, CSR: monitored sets 0..M, then groups M..M+G.
     member_start: Vec<u32>,
     member_of: Vec<u32>,
-    /// Particles of each imposed group.
+    /// Nodes of each imposed group, then of each wall.
     groups: Vec<Vec<u32>>,
     names: Vec<String>,
+    /// The walls held at a temperature: nodes N.., the last reservoirs.
+    wall_names: Vec<String>,
     time: f64,
     stop_time: Option<f64>,
-    // Inputs.
+    // Inputs (per node: a wall's entries stay 0).
     heat: Vec<f64>,
     radius: Vec<f64>,
     pair_count: f64,
@@ -139,9 +147,13 @@ impl ThermalUnit {
     ) -> Result<Self, SetupError> {
         setup.validate()?;
         let n = setup.particle_count();
+        let nodes = setup.node_count();
         let total =
             4 + 3 * n as u128 + 4 * pair_capacity as u128 + MAXIMUM_PRINCIPLE_OUTPUTS as u128;
-        let total = total + monitored.len() as u128 + setup.imposed_temperature.len() as u128;
+        let total = total
+            + monitored.len() as u128
+            + setup.imposed_temperature.len() as u128
+            + setup.walls.len() as u128;
         if total > u32::MAX as u128 {
             return Err(SetupError::invalid(
                 "coupling.pair_capacity",
@@ -189,20 +201,23 @@ impl ThermalUnit {
             sets.push(particles.iter().map(|&i| i as u32).collect());
             names.push(name);
         }
+        // the imposed groups, then each wall's node
         let groups: Vec<Vec<u32>> = setup
             .imposed_temperature
             .iter()
             .map(|g| g.particles.iter().map(|&i| i as u32).collect())
+            .chain((n..nodes).map(|w| vec![w as u32]))
             .collect();
-        // Memberships of each particle, CSR, sets in increasing order.
-        let mut count = vec![0u32; n + 1];
+        let walls: Vec<String> = setup.walls.iter().map(|w| w.name.clone()).collect();
+        // Memberships of each node, CSR, sets in increasing order.
+        let mut count = vec![0u32; nodes + 1];
         for &i in sets.iter().chain(&groups).flatten() {
             count[i as usize + 1] += 1;
         }
-        for i in 0..n {
+        for i in 0..nodes {
             count[i + 1] += count[i];
         }
-        let mut member_of = vec![0u32; count[n] as usize];
+        let mut member_of = vec![0u32; count[nodes] as usize];
         let mut fill = count.clone();
         for (s, set) in sets.iter().chain(&groups).enumerate() {
             for &i in set {
@@ -213,6 +228,7 @@ impl ThermalUnit {
         let conductivity: Vec<f64> = (0..n)
             .map(|i| setup.materials[setup.material.get(i).copied().unwrap_or(0)].conductivity)
             .collect();
+        let wall_names = walls.clone();
         let conductance = setup.conductance_model();
         let conduction_acceleration = setup.conduction_acceleration;
         let explicit = setup.integrator == IntegratorKind::ExplicitEuler;
@@ -223,11 +239,11 @@ impl ThermalUnit {
             g: groups.len() as u32,
         };
         let solver = ThermalSolver::new(setup)?;
-        let variables = variables::describe(&layout, &names, length, energy);
+        let variables = variables::describe(&layout, &names, &walls, length, energy);
         let mut unit = ThermalUnit {
             threads: 1,
             references: ReferenceTable::new(&variables).expect("references 0..len in order"),
-            graph: ConductanceGraph::new(n),
+            graph: ConductanceGraph::new(nodes),
             life: LifeCycle::new(),
             variables,
             layout,
@@ -239,10 +255,11 @@ impl ThermalUnit {
             member_start: count,
             member_of,
             names,
+            wall_names,
             time: 0.0,
             stop_time: None,
-            heat: vec![0.0; n],
-            radius: vec![0.0; n],
+            heat: vec![0.0; nodes],
+            radius: vec![0.0; nodes],
             pair_count: 0.0,
             pair_i: vec![0.0; pair_capacity],
             pair_j: vec![0.0; pair_capacity],
@@ -253,7 +270,7 @@ impl ThermalUnit {
             set_heat_in: vec![0.0; sets.len()],
             reservoir_heat: vec![0.0; groups.len()],
             pairs: Vec::with_capacity(pair_capacity),
-            sub_heat: vec![0.0; n],
+            sub_heat: vec![0.0; nodes],
             flows: vec![0.0; sets.len() + groups.len()],
             checkpoint: Checkpoint::default(),
             pattern_changes: 0,
@@ -319,6 +336,12 @@ impl ThermalUnit {
         self.layout.p as usize
     }
 
+    /// Names of the walls held at a temperature, in the order of their
+    /// nodes N.. and of the last entries of `reservoir_heat`.
+    pub fn wall_names(&self) -> &[String] {
+        &self.wall_names
+    }
+
     /// Names of the monitored sets, in the order of `set_heat_in`.
     pub fn monitored_names(&self) -> &[String] {
         &self.names
@@ -371,7 +394,7 @@ impl ThermalUnit {
         &self.set_heat_in
     }
 
-    /// Heat absorbed by each imposed group over the last step (J).
+    /// Heat absorbed by each imposed group, then by each wall, over the last step (J).
     pub fn reservoir_heat(&self) -> &[f64] {
         &self.reservoir_heat
     }

@@ -60,7 +60,7 @@ impl ThermalUnit {
 
     pub(super) fn restore(&mut self, state: &[u8]) -> Result<(), UnitError> {
         let s: UnitState = grit_coupling::state::decode(state)?;
-        let (n, p) = (self.particle_count(), self.pair_capacity());
+        let (n, p) = (self.heat.len(), self.pair_capacity());
         if [s.heat.len(), s.radius.len()] != [n; 2]
             || [
                 s.pair_i.len(),

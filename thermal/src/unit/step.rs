@@ -148,13 +148,19 @@ impl ThermalUnit {
             )));
         }
         self.pairs.clear();
+        let nodes = self.heat.len();
         for k in 0..count as usize {
             let id = |v: f64, what: &str| -> Result<u32, UnitError> {
-                if v.fract() == 0.0 && v >= 1.0 && v <= n as f64 {
+                if v.fract() == 0.0 && v >= 1.0 && v <= nodes as f64 {
                     Ok(v as u32 - 1)
                 } else {
+                    let walls = if nodes > n {
+                        format!(" or a wall in {}..={nodes}", n + 1)
+                    } else {
+                        String::new()
+                    };
                     Err(step_failed(format!(
-                        "pair {}: {what}[{}] = {v} is not a particle id in 1..={n}",
+                        "pair {}: {what}[{}] = {v} is not a particle id in 1..={n}{walls}",
                         k + 1,
                         k + 1
                     )))
@@ -181,11 +187,28 @@ impl ThermalUnit {
                     )));
                 }
             }
+            let on_wall = [i, j].map(|x| x as usize >= n);
+            if on_wall[0] && on_wall[1] {
+                return Err(step_failed(format!(
+                    "pair {}: joins two walls ({} and {})",
+                    k + 1,
+                    i + 1,
+                    j + 1
+                )));
+            }
+            if (on_wall[0] || on_wall[1]) && self.pair_length[k] > 0.0 {
+                return Err(step_failed(format!(
+                    "pair {}: a wall's pair is a contact, its pair_length[{}] must be 0, got {}",
+                    k + 1,
+                    k + 1,
+                    self.pair_length[k]
+                )));
+            }
             if let Some(law) = self.radii_needed_by
                 && self.pair_length[k] == 0.0
                 && self.pair_radius[k] > 0.0
             {
-                for x in [i, j] {
+                for x in [i, j].into_iter().filter(|&x| (x as usize) < n) {
                     if self.radius[x as usize] <= 0.0 {
                         return Err(step_failed(format!(
                             "pair {}: the {law} needs radius[{}] > 0",

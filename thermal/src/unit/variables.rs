@@ -6,10 +6,12 @@ use crate::report::OscillationTally;
 use grit_coupling::{Causality, Variable};
 
 /// Every variable of a unit of `layout`; `names` are the monitored sets,
-/// `length` and `energy` the unit labels.
+/// `walls` the walls held at a temperature (the last reservoirs), `length`
+/// and `energy` the unit labels.
 pub(super) fn describe(
     layout: &Layout,
     names: &[String],
+    walls: &[String],
     length: &str,
     energy: &str,
 ) -> Vec<Variable> {
@@ -114,10 +116,16 @@ pub(super) fn describe(
     }
     v.extend(sets);
     let mut groups = block(Block::ReservoirHeat, "reservoir_heat", Output, energy, "");
+    let imposed = groups.len() - walls.len();
     for (g, var) in groups.iter_mut().enumerate() {
-        var.description = format!(
-            "heat absorbed by imposed_temperature[{g}] over the last communication step (conducted in, plus heat released into it)"
-        );
+        var.description = match walls.get(g.wrapping_sub(imposed)) {
+            Some(wall) if g >= imposed => {
+                format!("heat conducted into wall '{wall}' over the last communication step")
+            }
+            _ => format!(
+                "heat absorbed by imposed_temperature[{g}] over the last communication step (conducted in, plus heat released into it)"
+            ),
+        };
     }
     v.extend(groups);
     let mut tally = block(Block::MaximumPrinciple, "maximum_principle", Output, "", "");

@@ -4,7 +4,7 @@
 //! (derived in docs/thermal.md from the Fourier series of a disc with two
 //! opposite flux arcs); bonds k̄ 2 r_b / L_b.
 
-use super::laws::disc_contact_conductance;
+use super::laws::{disc_constriction_resistance, disc_contact_conductance};
 use super::model::ConductanceModel;
 
 /// Keyword `"disc_constriction"`, the 2D default.
@@ -23,6 +23,17 @@ impl ConductanceModel for DiscConstriction {
     #[inline]
     fn contact(&self, a: f64, r_i: f64, r_j: f64, k_i: f64, k_j: f64) -> f64 {
         disc_contact_conductance(k_i, r_i, k_j, r_j, a)
+    }
+
+    /// 1/H = R_c(k_i, R_i, a): the disc's constriction alone.
+    #[inline]
+    fn wall_contact(&self, a: f64, r_i: f64, k_i: f64) -> f64 {
+        let r = disc_constriction_resistance(k_i, r_i, a);
+        if r.is_finite() && r > 0.0 {
+            1.0 / r
+        } else {
+            0.0
+        }
     }
 
     /// A_b = 2 r_b (a width, per unit thickness).

@@ -185,6 +185,20 @@ impl ConductanceKind {
         self.visit(Contact([a, r_i, r_j, k_i, k_j]))
     }
 
+    /// H of one contact with an isothermal wall (dispatched per call, as
+    /// [`Self::contact`]).
+    pub fn wall_contact(self, a: f64, r_i: f64, k_i: f64) -> f64 {
+        struct Wall([f64; 3]);
+        impl ModelVisitor for Wall {
+            type Output = f64;
+            fn visit<M: ConductanceModel>(self, m: M) -> f64 {
+                let [a, r_i, k_i] = self.0;
+                m.wall_contact(a, r_i, k_i)
+            }
+        }
+        self.visit(Wall([a, r_i, k_i]))
+    }
+
     /// H of one bond (dispatched per call, as [`Self::contact`]).
     pub fn bond(self, r_b: f64, l_b: f64, k_i: f64, k_j: f64) -> f64 {
         struct Bond([f64; 4]);
@@ -241,6 +255,31 @@ impl<'de> serde::Deserialize<'de> for ConductanceKind {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A wall contact is a particle contact whose other side conducts
+    /// infinitely well: 3D 4 k a, the pair law's k_j → ∞; 2D the disc's own
+    /// constriction, half the resistance of a contact of two equal discs.
+    #[test]
+    fn a_wall_contact_is_the_limit_of_an_infinitely_conducting_partner() {
+        let (a, r, k) = (2e-5, 1e-3, 15.0);
+        let sphere = ConductanceKind::BatchelorOBrien;
+        let limit = sphere.contact(a, r, r, k, 1e12 * k);
+        let wall = sphere.wall_contact(a, r, k);
+        assert!((wall - 4.0 * k * a).abs() <= 1e-15 * wall);
+        assert!((wall - limit).abs() <= 1e-11 * wall, "{wall} vs {limit}");
+        let disc = ConductanceKind::DiscConstriction;
+        let pair = disc.contact(a, r, r, k, k);
+        let wall = disc.wall_contact(a, r, k);
+        assert!(
+            (wall - 2.0 * pair).abs() <= 1e-14 * wall,
+            "{wall} vs 2 × {pair}"
+        );
+        let limit = disc.contact(a, r, r, k, 1e12 * k);
+        assert!((wall - limit).abs() <= 1e-11 * wall);
+        for m in [sphere, disc] {
+            assert_eq!(m.wall_contact(0.0, r, k), 0.0);
+        }
+    }
 
     #[test]
     fn the_table_gives_keywords_defaults_and_refusals() {

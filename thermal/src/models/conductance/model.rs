@@ -25,6 +25,13 @@ pub trait ConductanceModel: Copy + Send + Sync + 'static {
     /// radii R_i, R_j and conductivities k_i, k_j.
     fn contact(&self, a: f64, r_i: f64, r_j: f64, k_i: f64, k_j: f64) -> f64;
 
+    /// H of a contact of radius (2D: half-width) a between a particle of
+    /// radius R_i and conductivity k_i and an isothermal wall
+    /// ([`crate::setup::ThermalWall`]): the particle's own constriction
+    /// resistance alone, the wall's side being at its imposed temperature
+    /// (the limit k_j → ∞ of [`Self::contact`]). 0 for a ≤ 0.
+    fn wall_contact(&self, a: f64, r_i: f64, k_i: f64) -> f64;
+
     /// Cross-section A_b of a bond of radius r_b (2D: a width per unit thickness).
     fn bond_area(&self, r_b: f64) -> f64;
 

@@ -24,6 +24,12 @@ impl ConductanceModel for BatchelorOBrien {
         contact_conductance(mixed_conductivity(k_i, k_j), a)
     }
 
+    /// H = 4 k_i a: the sphere's constriction 1/(4 k_i a) alone (Holm).
+    #[inline]
+    fn wall_contact(&self, a: f64, _: f64, k_i: f64) -> f64 {
+        if a > 0.0 { 4.0 * k_i * a } else { 0.0 }
+    }
+
     /// A_b = π r_b².
     #[inline]
     fn bond_area(&self, r_b: f64) -> f64 {
