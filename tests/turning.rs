@@ -76,6 +76,59 @@ radius = 0.001
     }
 }
 
+/// The rotor at 100 rad/s for 500 steps (0.5 rad), then a stage at
+/// −50 rad/s for 500 (−0.25 rad): it sits at 0.25 rad, to 10⁻¹⁴; the change
+/// of its kinetic energy is booked as driver work (the ledger closes to
+/// 10⁻¹² of it); a restart inside the second stage changes no bit.
+#[test]
+fn a_stage_changes_an_imposed_angular_velocity() {
+    let rest = r#"[[group]]
+name = "rotor"
+motion = "fixed"
+angular_velocity = [0.0, 0.0, 100.0]
+[[particles]]
+material = "steel"
+group = "rotor"
+positions = [[-0.002, 0.0, 0.0], [0.002, 0.0, 0.0]]
+radius = 0.001
+[[stage]]
+name = "fast"
+[stage.stop]
+steps = 500
+[[stage]]
+name = "back"
+[stage.stop]
+steps = 500
+[[stage.group]]
+name = "rotor"
+motion = "fixed"
+angular_velocity = [0.0, 0.0, -50.0]
+"#;
+    let text = scene("[0.0, 0.0, 0.0]", 1000, 100, rest).replace("[stop]\nsteps = 1000\n", "");
+    let dir = common::run_and_restart("turning", "stage", &text, 700);
+    let x = values(&dir.join("a.nc"), "coordinates");
+    let last = &x[x.len() - 6..];
+    let angle: f64 = 0.25;
+    for (k, e) in [0.002 * angle.cos(), 0.002 * angle.sin()]
+        .iter()
+        .enumerate()
+    {
+        assert!(
+            (last[3 + k] - e).abs() < 1e-14,
+            "x[{k}] = {}, expected {e}",
+            last[3 + k]
+        );
+    }
+    assert_eq!(x, values(&dir.join("b.nc"), "coordinates"));
+    let v = common::read_summary(&dir.join("a.json"));
+    let kinetic = v["energies"]["kinetic"].as_f64().unwrap();
+    let expected = 2.0 * 0.5 * MASS * (50.0f64 * 0.002).powi(2);
+    assert!((kinetic - expected).abs() < 1e-12 * expected, "{kinetic:e}");
+    let balance = values(&dir.join("a.nc"), "energy_balance");
+    let drift = (balance[balance.len() - 1] - balance[0]).abs();
+    assert!(drift < 1e-12 * expected, "drift {drift:e}");
+}
+
 /// A compound pendulum: one sphere 1 cm below a fixed pivot, turning freely
 /// under gravity from 0.05 rad. Its half period between two passes through
 /// the bottom is π √(I/(m g L)) (1 + θ₀²/16), I = m L² + 2/5 m R², to 10⁻⁶
@@ -248,10 +301,42 @@ fn bad_rotations_are_refused() {
         "{}",
         stderr(&o)
     );
-    let staged = group("motion = \"fixed\"\n")
-        + "[[stage]]\nname = \"a\"\n[stage.stop]\nsteps = 5\n[[stage.group]]\nname = \"g\"\nmotion = \"fixed\"\nangular_velocity = [0.0, 1.0, 0.0]\n";
-    let e = grit::scene::parse(&staged.replace("[stop]\nsteps = 10\n", ""), "s.toml").unwrap_err();
-    assert!(e.to_string().contains("not its rotation"), "{e}");
+    for (keys, stage_keys, message) in [
+        (
+            "motion = \"fixed\"\n",
+            "angular_velocity = [0.0, 1.0, 0.0]\n",
+            "group \"g\" does not turn at an imposed angular velocity",
+        ),
+        (
+            "motion = \"fixed\"\nrotation = \"free\"\n",
+            "angular_velocity = [0.0, 1.0, 0.0]\n",
+            "does not turn at an imposed angular velocity",
+        ),
+        (
+            "motion = \"fixed\"\nangular_velocity = [0.0, 0.0, 1.0]\n",
+            "centre = [0.0, 0.0, 0.0]\n",
+            "not how it turns",
+        ),
+        (
+            "motion = \"fixed\"\nangular_velocity = [0.0, 0.0, 1.0]\n",
+            "spin = 1.0\n",
+            "is a key of [[stage.wall]]",
+        ),
+    ] {
+        let staged = group(keys)
+            + "[[stage]]\nname = \"a\"\n[stage.stop]\nsteps = 5\n[[stage.group]]\nname = \"g\"\nmotion = \"fixed\"\n"
+            + stage_keys;
+        let e =
+            grit::scene::parse(&staged.replace("[stop]\nsteps = 10\n", ""), "s.toml").unwrap_err();
+        assert!(e.to_string().contains(message), "{stage_keys}: {e}");
+        assert!(e.to_string().contains("s.toml:"), "{e}");
+    }
+    let e = grit::scene::parse(&group("motion = \"fixed\"\nspin = 1.0\n"), "s.toml").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("is a key of [[wall]] and [[stage.wall]]"),
+        "{e}"
+    );
 }
 
 /// The example of docs/scenes.md's turning groups is read as written.

@@ -246,7 +246,16 @@ max_speed = 0.05
 /// axis: friction drags it along ω × r (+y), not across it.
 #[test]
 fn a_spinning_floor_drags_a_ball_along_its_surface_velocity() {
-    let text = r#"[domain]
+    let (_, out) = common::run_text("walls", "spin", SPINNING);
+    let v = last(&out, "velocities", 3);
+    assert!(v[1] > 1.0e-3, "v_y = {:e}", v[1]);
+    assert!(v[0].abs() < 1e-2 * v[1], "v_x = {:e}", v[0]);
+    // it cannot outrun the surface under it: |v| < ω r (2 cm/s)
+    assert!(v[1] < 0.02 + 1e-9, "v_y = {:e}", v[1]);
+}
+
+/// A ball 2 mm off the axis of a table spinning at 10 rad/s.
+const SPINNING: &str = r#"[domain]
 dimension = 3
 gravity = [0.0, 0.0, -9.81]
 [time]
@@ -273,12 +282,60 @@ point = [0.0, 0.0, 0.0]
 normal = [0.0, 0.0, 1.0]
 spin = 10.0
 "#;
-    let (_, out) = common::run_text("walls", "spin", text);
-    let v = last(&out, "velocities", 3);
-    assert!(v[1] > 1.0e-3, "v_y = {:e}", v[1]);
-    assert!(v[0].abs() < 1e-2 * v[1], "v_x = {:e}", v[0]);
-    // it cannot outrun the surface under it: |v| < ω r (2 cm/s)
-    assert!(v[1] < 0.02 + 1e-9, "v_y = {:e}", v[1]);
+
+/// A ball resting on the spinning table (its static overlap m g / k): the
+/// spin's work, Σ f · (ω × r) at the contact, is booked as driver work and
+/// the ledger closes to 10⁻⁶ of it (it goes into the ball's motion and the
+/// friction's slip).
+#[test]
+fn a_spinning_walls_work_is_booked() {
+    let text = SPINNING.replace("0.000999]", "0.0009999967953]");
+    let (v, out) = common::run_text("walls", "spin_work", &text);
+    let work = v["energies"]["driver_work"].as_f64().unwrap();
+    let balance = values(&out, "energy_balance");
+    let drift = (balance[balance.len() - 1] - balance[0]).abs();
+    let kinetic = v["energies"]["kinetic"].as_f64().unwrap();
+    println!("spin work {work:e} J, kinetic {kinetic:e} J, drift {drift:e} J");
+    assert!(work > kinetic && kinetic > 1e-10, "{work:e} {kinetic:e}");
+    assert!(drift < 1e-6 * work, "drift {drift:e} of {work:e}");
+}
+
+/// The table held still in a first stage (`[[stage.wall]] spin = 0`), then
+/// spinning at its `[[wall]]` spin: the ball rests, then is dragged; the
+/// ledger closes through the change to 10⁻³ of the spin's work (the
+/// abrupt start costs the work of about half a step, P Δt/2 ≈ 2·10⁻¹² J).
+#[test]
+fn a_stage_stops_and_starts_a_walls_spin() {
+    let text = SPINNING.replace("0.000999]", "0.0009999967953]")
+        + r#"[[stage]]
+name = "still"
+[stage.stop]
+steps = 500
+[[stage.wall]]
+name = "table"
+motion = "fixed"
+spin = 0.0
+[[stage]]
+name = "spinning"
+"#;
+    let (v, out) = common::run_text("walls", "spin_stage", &text);
+    let times = values(&out, "time");
+    let t1 = v["stages"][0]["end_time"].as_f64().unwrap();
+    let k = times.iter().position(|&t| t == t1).unwrap();
+    let vel = values(&out, "velocities");
+    assert!(
+        vel[3 * k..3 * k + 2].iter().all(|&x| x.abs() < 1e-15),
+        "{:?}",
+        &vel[3 * k..3 * k + 3]
+    );
+    assert!(vel[vel.len() - 2] > 1e-3, "v_y = {:e}", vel[vel.len() - 2]);
+    let work = v["energies"]["driver_work"].as_f64().unwrap();
+    let balance = values(&out, "energy_balance");
+    let drift = (balance[balance.len() - 1] - balance[0]).abs();
+    assert!(
+        work > 0.0 && drift < 1e-3 * work,
+        "drift {drift:e} of {work:e}"
+    );
 }
 
 /// A checkpoint in the middle of the oblique impact (the tangential history

@@ -1,6 +1,7 @@
 //! A stage of a run (`[[stage]]`, docs/scenes.md): what it changes of the
-//! mechanics while it lasts: the driver of a rigid group or a wall, loads besides the
-//! scene's own, the background damping. The times of its ramps count from
+//! mechanics while it lasts: the driver of a rigid group or a wall (and
+//! the imposed angular velocity of a turning group, the spin of a wall),
+//! loads besides the scene's own, the background damping. The times of its ramps count from
 //! the stage's start. Everything else (particles, laws, joints, Δt) is the
 //! scene's for the whole run.
 
@@ -30,4 +31,11 @@ pub struct StageDriver {
     pub motion: Motion,
     /// f(t − t_stage) multiplying the imposed value.
     pub ramp: Ramp,
+    /// A group turning at an imposed angular velocity: ω during the stage
+    /// (times the ramp); None: the scene's.
+    #[serde(default)]
+    pub angular_velocity: Option<crate::Vec3>,
+    /// A wall: its spin during the stage (rad/time); None: the scene's.
+    #[serde(default)]
+    pub spin: Option<f64>,
 }

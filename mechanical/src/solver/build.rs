@@ -129,6 +129,12 @@ impl MechanicalSolver {
             solver.neighbours.mark_joined(&bonds);
             solver.bonds = Some(bonds);
         }
+        if !setup.stages.is_empty() {
+            // the first stage's drivers, spins and loads are those of t = 0:
+            // its forces are the ones the first step starts from (entering
+            // it again at the run's start changes nothing)
+            solver.enter_stage(Some(0), 0.0)?;
+        }
         solver.compute_forces();
         // the forces at t = 0 start the first step; they dissipate nothing yet
         solver.dissipated = Dissipation::default();

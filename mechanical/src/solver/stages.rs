@@ -8,7 +8,7 @@ use crate::Vec3;
 use crate::error::SetupError;
 use crate::group::Group;
 use crate::ramp::Ramp;
-use crate::setup::{MechanicalSetup, Motion};
+use crate::setup::{MechanicalSetup, Motion, Rotation};
 use crate::stage::StageSpec;
 
 /// The scene's own drivers and damping, and the stages' changes.
@@ -18,6 +18,9 @@ pub(super) struct StagePlan {
     base_motions: Vec<(Motion, Ramp)>,
     /// Each wall's.
     base_walls: Vec<(Motion, Ramp)>,
+    /// Each group's rotation and each wall's spin, as the scene gives them.
+    base_rotations: Vec<Rotation>,
+    base_spins: Vec<f64>,
     base_damping: f64,
     /// The scene's loads come first in the solver's list (`..base_loads`),
     /// then each stage's (`stage_loads[k]`).
@@ -46,6 +49,8 @@ impl StagePlan {
                 .iter()
                 .map(|w| (w.motion, w.ramp.clone()))
                 .collect(),
+            base_rotations: setup.groups.iter().map(|g| g.rotation).collect(),
+            base_spins: setup.walls.iter().map(|w| w.spin).collect(),
             base_damping: setup.background_damping,
             base_loads: setup.loads.len(),
             stage_loads,
@@ -87,8 +92,8 @@ pub(super) fn all_loads(setup: &MechanicalSetup) -> Vec<crate::setup::LoadSpec> 
 
 impl MechanicalSolver {
     /// Puts the solver in stage `stage` (None: the scene as it is) begun at
-    /// time `start`: each rigid group's and wall's driver is the stage's or
-    /// the scene's, the stage's loads act besides the scene's from `start`
+    /// time `start`: each rigid group's and wall's driver (a turning group's
+    /// imposed ω, a wall's spin) is the stage's or the scene's, the stage's loads act besides the scene's from `start`
     /// (their share is put into the forces the next half kick uses), the
     /// background damping is the stage's or the scene's. The ramps of the
     /// stage count from `start`.
@@ -133,6 +138,11 @@ impl MechanicalSolver {
                         .sum()
                 };
                 drive(g, set, base, start, book, potential);
+                // an imposed rotation: the stage's ω, else the scene's
+                if let Rotation::Imposed(w) = plan.base_rotations[k] {
+                    g.rotation =
+                        Rotation::Imposed(set.and_then(|d| d.angular_velocity).unwrap_or(w));
+                }
             }
         }
         for (k, (w, base)) in self.walls.iter_mut().zip(&plan.base_walls).enumerate() {
@@ -140,6 +150,7 @@ impl MechanicalSolver {
             drive(&mut w.body, set, base, start, book, |g| {
                 -g.mass * gravity.dot(&g.displacement)
             });
+            w.spec.spin = set.and_then(|d| d.spin).unwrap_or(plan.base_spins[k]);
         }
         let own = stage.map_or(0..0, |k| plan.stage_loads[k].clone());
         for (k, active) in self.load_active.iter_mut().enumerate() {

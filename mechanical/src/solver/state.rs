@@ -78,6 +78,8 @@ pub(super) struct WallState {
     contacts: usize,
     elastic: f64,
     #[serde(default)]
+    spin_power: f64,
+    #[serde(default)]
     conduction: Option<super::walls::WallCandidates>,
 }
 
@@ -136,6 +138,7 @@ impl MechanicalSolver {
                     history: w.history.clone(),
                     contacts: w.contacts,
                     elastic: w.elastic,
+                    spin_power: w.spin_power,
                     conduction: w.conduction.clone(),
                 })
                 .collect(),
@@ -275,6 +278,7 @@ impl MechanicalSolver {
             w.history = s.history;
             w.contacts = s.contacts;
             w.elastic = s.elastic;
+            w.spin_power = s.spin_power;
             if w.conduction.is_some() {
                 w.conduction = s.conduction;
             }

@@ -37,6 +37,10 @@ pub struct Wall {
     pub contacts: usize,
     /// Elastic energy of its contacts then.
     pub(super) elastic: f64,
+    /// Power of its spin then, Σ f_i · (ω × (c_i − o)) over its contacts
+    /// (f_i the force on the particle, c_i the contact point): booked as
+    /// driver work at each half kick, as a driven wall's translation is.
+    pub(super) spin_power: f64,
     /// A wall held at a temperature: the particles its conduction pairs list.
     pub(super) conduction: Option<WallCandidates>,
 }
@@ -74,6 +78,7 @@ impl Wall {
             history: vec![Vec3::zeros(); particles],
             contacts: 0,
             elastic: 0.0,
+            spin_power: 0.0,
             conduction: spec.temperature.map(|_| WallCandidates::default()),
         }
     }
@@ -87,10 +92,12 @@ pub(super) struct WallSum {
     elastic: f64,
     damped: f64,
     slipped: f64,
+    spin_power: f64,
     contacts: usize,
 }
 
-/// What a wall's surface does at a contact: its velocity there.
+/// What a wall's surface does at a contact: its velocity there (a
+/// translation and a spin about its axis through `origin`).
 struct Surface {
     velocity: Vec3,
     spin: f64,
@@ -179,8 +186,8 @@ fn wall_forces<M: ContactModel, F: Friction>(
                 };
                 let overlap = ri - s;
                 let contact = x + n * s;
-                let vw = surface.velocity
-                    + surface.axis.cross(&(contact - surface.origin)) * surface.spin;
+                let turning = surface.axis.cross(&(contact - surface.origin)) * surface.spin;
+                let vw = surface.velocity + turning;
                 let vrel = vw - velocity[i];
                 let vn = vrel.dot(&n);
                 let arm = ri - 0.5 * overlap;
@@ -216,6 +223,7 @@ fn wall_forces<M: ContactModel, F: Friction>(
                 d[k] += lost;
                 total[k] += lost;
                 sum.force += on_i;
+                sum.spin_power += on_i.dot(&turning);
                 sum.contacts += 1;
             }
             sum
@@ -226,6 +234,7 @@ fn wall_forces<M: ContactModel, F: Friction>(
         elastic: a.elastic + b.elastic,
         damped: a.damped + b.damped,
         slipped: a.slipped + b.slipped,
+        spin_power: a.spin_power + b.spin_power,
         contacts: a.contacts + b.contacts,
     })
 }
@@ -244,16 +253,20 @@ impl MechanicalSolver {
             });
             wall.body.force = -sum.force;
             wall.elastic = sum.elastic;
+            wall.spin_power = sum.spin_power;
             wall.contacts = sum.contacts;
             self.dissipated.contact_damping += sum.damped;
             self.dissipated.friction += sum.slipped;
         }
     }
 
-    /// The walls' half kicks (as rigid groups', [`Group::kick`]).
+    /// The walls' half kicks (as rigid groups', [`Group::kick`]), and
+    /// their spins' work over the half step.
     pub(super) fn kick_walls(&mut self, first: bool) {
+        let half_dt = 0.5 * self.dt;
         for w in &mut self.walls {
-            w.body.kick(&self.gravity, 0.5 * self.dt, self.time, first);
+            w.body.kick(&self.gravity, half_dt, self.time, first);
+            w.body.driver_work += w.spin_power * half_dt;
         }
     }
 

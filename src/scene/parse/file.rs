@@ -300,6 +300,8 @@ pub(crate) struct Group {
     pub angular_velocity: V<Triple>,
     pub rotation: V<Choice<RotationKind>>,
     pub centre: V<Triple>,
+    /// `[[stage.wall]]` only: the wall's spin during the stage.
+    pub spin: V<Num>,
 }
 
 /// A `[[load]]`: an external force on a group of free particles.

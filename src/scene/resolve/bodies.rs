@@ -45,6 +45,13 @@ pub(crate) fn groups(p: &Parsed) -> Result<(Vec<GroupSpec>, Vec<Section<'_>>), S
                 "\"free\" is the implicit group of free particles (group 0); leave `group` out of a block to use it",
             ));
         }
+        if let Some(w) = sec.get(field!(g, spin)) {
+            return Err(sec.err_at(
+                &w.key,
+                w.line,
+                "is a key of [[wall]] and [[stage.wall]]: a group turns by angular_velocity",
+            ));
+        }
         let motion = group_motion(sec, g)?;
         let ramp = group_ramp(sec, g, &motion)?;
         let (rotation, centre) = group_rotation(sec, g, &motion)?;

@@ -4,10 +4,11 @@
 //! the background damping, the values of imposed temperatures and fluxes
 //! (`[[stage.imposed]]`, `[[stage.flux]]`).
 
-use grit_mechanical::setup::{GroupSpec, Motion};
+use grit_mechanical::Vec3;
+use grit_mechanical::setup::{GroupSpec, Motion, Rotation};
 use grit_mechanical::stage::{StageDriver, StageSpec};
 
-use super::bodies::{group_motion, group_ramp, loads_in};
+use super::bodies::{group_motion, group_ramp, loads_in, v3};
 use super::names::{Names, resolve, unique};
 use super::settings::{refuse_endless, stop_conditions};
 use super::stop_when::when_at;
@@ -106,6 +107,7 @@ pub(crate) fn stages(p: &Parsed, a: &Against) -> Result<(Vec<Stage>, Vec<StageSp
                 }
                 Ok(())
             },
+            |sec, g, k| group_turning(sec, g, &groups[k]),
         )?;
         let wall_names: Vec<&str> = walls.iter().map(|w| w.name.as_str()).collect();
         let wall_drivers = motions(
@@ -128,6 +130,7 @@ pub(crate) fn stages(p: &Parsed, a: &Against) -> Result<(Vec<Stage>, Vec<StageSp
                 }
                 Ok(())
             },
+            |sec, g, k| wall_turning(sec, g, &walls[k], a.two_d),
         )?;
         let loads = loads_in(&entries("load"), &st.load.0, &group_names, groups)?;
         scene_part.push(Stage {
@@ -185,14 +188,21 @@ fn stage_stop(
 }
 
 /// The `[[stage.group]]` or `[[stage.wall]]` entries (`what`): each names
-/// one of `defined`, once, with a `[[group]]`'s motion keys but not its
-/// rotation; `check` adds the rules of the kind (index, motion).
+/// one of `defined`, once, with a `[[group]]`'s motion keys, and
+/// `turning(sec, table, index)` reads what it may change of the turning:
+/// (ω of a group turning at an imposed one, a wall's spin); `check` adds the
+/// rules of the kind (index, motion).
 fn motions(
     secs: &[Section],
     tables: &[crate::scene::parse::file::Group],
     what: &str,
     defined: &[&str],
     check: impl Fn(&Section, &Loc<String>, usize, &Motion) -> Result<(), SceneError>,
+    turning: impl Fn(
+        &Section,
+        &crate::scene::parse::file::Group,
+        usize,
+    ) -> Result<(Option<Vec3>, Option<f64>), SceneError>,
 ) -> Result<Vec<StageDriver>, SceneError> {
     let mut out: Vec<(StageDriver, usize)> = Vec::new();
     for (sec, g) in secs.iter().zip(tables) {
@@ -208,28 +218,99 @@ fn motions(
                 ),
             ));
         }
-        refuse_rotation(
-            sec,
-            g,
-            if what == "wall" {
-                "a wall turns by its [[wall]] spin, not by a stage"
-            } else {
-                "a stage changes a group's motion, not its rotation (angular_velocity, rotation, centre are the [[group]]'s for the whole run)"
-            },
-        )?;
         let motion = group_motion(sec, g)?;
         check(sec, &n, k, &motion)?;
+        let (angular_velocity, spin) = turning(sec, g, k)?;
         let ramp = group_ramp(sec, g, &motion)?;
         out.push((
             StageDriver {
                 group: k,
                 motion,
                 ramp,
+                angular_velocity,
+                spin,
             },
             n.line,
         ));
     }
     Ok(out.into_iter().map(|(d, _)| d).collect())
+}
+
+/// A `[[stage.group]]`'s turning: `angular_velocity` for a group that turns
+/// at an imposed one; `rotation`, `centre` and `spin` refused.
+fn group_turning(
+    sec: &Section,
+    g: &crate::scene::parse::file::Group,
+    group: &GroupSpec,
+) -> Result<(Option<Vec3>, Option<f64>), SceneError> {
+    let fixed = [&g.centre]
+        .into_iter()
+        .flatten()
+        .map(|v| sec.cx.line_of(v))
+        .chain(g.rotation.as_ref().map(|v| sec.cx.line_of(v)))
+        .next();
+    if let Some(line) = fixed {
+        return Err(sec.err_at(
+            "rotation",
+            line,
+            "a stage changes the angular velocity of a group turning at an imposed one, not how it turns (rotation, centre are the [[group]]'s for the whole run)",
+        ));
+    }
+    if let Some(w) = sec.get(field!(g, spin)) {
+        return Err(sec.err_at(
+            &w.key,
+            w.line,
+            "is a key of [[stage.wall]]: a group turns by angular_velocity",
+        ));
+    }
+    let Some(w) = sec.get(field!(g, angular_velocity)) else {
+        return Ok((None, None));
+    };
+    if !matches!(group.rotation, Rotation::Imposed(_)) {
+        return Err(sec.err_at(
+            &w.key,
+            w.line,
+            format!(
+                "group \"{}\" does not turn at an imposed angular velocity: a stage changes the ω of a [[group]] that has angular_velocity (not rotation = \"free\")",
+                group.name
+            ),
+        ));
+    }
+    Ok((Some(v3(w.v)), None))
+}
+
+/// A `[[stage.wall]]`'s turning: its `spin` (not a plane's in 2D); the
+/// rotation keys of a group refused.
+fn wall_turning(
+    sec: &Section,
+    g: &crate::scene::parse::file::Group,
+    wall: &grit_mechanical::wall::WallSpec,
+    two_d: bool,
+) -> Result<(Option<Vec3>, Option<f64>), SceneError> {
+    let given = [&g.angular_velocity, &g.centre]
+        .into_iter()
+        .flatten()
+        .map(|v| sec.cx.line_of(v))
+        .chain(g.rotation.as_ref().map(|v| sec.cx.line_of(v)))
+        .next();
+    if let Some(line) = given {
+        return Err(sec.err_at(
+            "rotation",
+            line,
+            "a wall turns by its spin: [[stage.wall]] spin",
+        ));
+    }
+    let Some(w) = sec.get(field!(g, spin)) else {
+        return Ok((None, None));
+    };
+    if two_d && matches!(wall.shape, grit_mechanical::wall::WallShape::Plane { .. }) && w.v != 0.0 {
+        return Err(sec.err_at(
+            &w.key,
+            w.line,
+            "a plane of a 2D scene cannot spin (its axis, the normal, lies in the plane)",
+        ));
+    }
+    Ok((None, Some(w.v)))
 }
 
 /// `[stage.coupling] ratio`: the communication step n of the stage, a
@@ -269,25 +350,6 @@ fn stage_ratio(
         ));
     }
     Ok(Some(n.v))
-}
-
-/// Refuses the rotation keys (`angular_velocity`, `rotation`, `centre`) in
-/// a stage's table of motion keys.
-fn refuse_rotation(
-    sec: &Section,
-    g: &crate::scene::parse::file::Group,
-    message: &str,
-) -> Result<(), SceneError> {
-    let given = [&g.angular_velocity, &g.centre]
-        .into_iter()
-        .flatten()
-        .map(|v| sec.cx.line_of(v))
-        .chain(g.rotation.as_ref().map(|v| sec.cx.line_of(v)))
-        .next();
-    match given {
-        Some(line) => Err(sec.err_at("rotation", line, message)),
-        None => Ok(()),
-    }
 }
 
 /// `[[stage.imposed]]` (temperature) or `[[stage.flux]]` (power): the

@@ -180,6 +180,7 @@ fn drive_keys(w: &Wall) -> Group {
         angular_velocity: None,
         rotation: None,
         centre: None,
+        spin: None,
     }
 }
 
