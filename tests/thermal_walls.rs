@@ -226,3 +226,53 @@ fn the_documented_wall_temperature_example_is_read_as_written() {
     assert_eq!(s.setup.walls[0].temperature, Some(293.15));
     assert_eq!(s.stages[0].imposed, [(0, 400.0)]);
 }
+
+/// The 2D disc (R = 1 mm, unit thickness) on the hot floor: H is the
+/// disc's own constriction, 1/H = (ln(R/a) + 3/2)/(π k), a = √(R δ); the
+/// temperatures follow backward Euler with it to 10⁻⁹ K.
+#[test]
+fn a_disc_on_a_hot_floor_warms_by_its_own_constriction() {
+    let text = ball_on_hot_floor("").replace("dimension = 3", "dimension = 2");
+    let (_, out) = common::run_text("thermal_walls", "disc", &text);
+    let (r, delta, k, c) = (1e-3, 1e-6, 50.0, 450.0);
+    // per unit thickness, at the unit's capacities C/m
+    let capacity = 7800.0 * std::f64::consts::PI * r * r * c / 1000.0;
+    let a: f64 = (r * delta).sqrt();
+    let h = std::f64::consts::PI * k / ((r / a).ln() + 1.5);
+    let mut d: f64 = 100.0;
+    for (frame, &t) in values(&out, "temperature").iter().enumerate() {
+        assert!(
+            (t - (400.0 - d)).abs() < 1e-9,
+            "frame {frame}: {t} against {}",
+            400.0 - d
+        );
+        d /= 1.0 + h * 1e-3 / capacity;
+    }
+    assert!(d < 99.0);
+}
+
+/// A floor driven up at 1 m/s toward a fixed ball 2 mm above it (beyond the
+/// Verlet skin at the start, and no neighbour rebuild ever: nothing else
+/// moves): the ball is listed when it touches and takes heat from the floor
+/// (its temperature alone would not tell: the contact damping warms it too).
+#[test]
+fn a_moving_hot_wall_finds_the_particles_it_reaches() {
+    let text = ball_on_hot_floor("")
+        .replace("0.000999]", "0.003]")
+        .replace("steps = 3000", "steps = 2100")
+        .replace("ratio = 1000", "ratio = 10")
+        .replace(
+            "temperature = 400.0\n",
+            "temperature = 400.0\nmotion = \"velocity\"\nvelocity = [0.0, 0.0, 1.0]\n",
+        );
+    let (v, out) = common::run_text("thermal_walls", "moving", &text);
+    let t = values(&out, "temperature");
+    assert_eq!(t[..3], [300.0, 300.0, 300.0], "{t:?}");
+    assert!(t[t.len() - 1] > 300.0, "{t:?}");
+    assert!(
+        v["thermal"]["reservoir_heat"]["wall floor"]
+            .as_f64()
+            .unwrap()
+            < 0.0
+    );
+}
