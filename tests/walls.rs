@@ -526,3 +526,34 @@ fn walls_run_the_same_through_the_shared_units() {
     let t = values(&dir.join("shared.nc"), "temperature");
     assert!(t[t.len() - 400..].iter().any(|&x| x > 293.15));
 }
+
+/// A stage's `spin` on a plane of a 2D scene, and a group's turning keys
+/// under `[[stage.wall]]`: located refusals.
+#[test]
+fn bad_stage_spins_are_refused_with_their_place() {
+    let base = ball("[0.0, 0.0, 0.0]", FLOOR).replace("[stop]\nsteps = 400\n", "");
+    let stage = |keys: &str| {
+        format!(
+            "{base}[[stage]]\n[stage.stop]\nsteps = 10\n[[stage.wall]]\nname = \"floor\"\nmotion = \"fixed\"\n{keys}"
+        )
+    };
+    for (text, message) in [
+        (
+            stage("spin = 1.0\n")
+                .replace("dimension = 3", "dimension = 2")
+                .replace("0.0010503]", "0.0010503]"),
+            "a plane of a 2D scene cannot spin",
+        ),
+        (
+            stage("angular_velocity = [0.0, 0.0, 1.0]\n"),
+            "a wall turns by its spin: [[stage.wall]] spin",
+        ),
+    ] {
+        let e = grit::scene::parse(&text, "s.toml").unwrap_err().to_string();
+        assert!(e.contains(message), "{e}");
+        assert!(
+            e.contains("s.toml:") && e.contains("[[stage]] #1 wall \"floor\""),
+            "{e}"
+        );
+    }
+}

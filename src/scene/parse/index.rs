@@ -263,15 +263,27 @@ fn label(path: &[Seg], t: &DeTable, parent: Option<&DeTable>) -> String {
         ["stage"] => by("name", "stage"),
         ["wall"] => by("name", "wall"),
         ["stage", sub] => {
-            let stage = parent.and_then(|p| peek(p, "name")).unwrap_or_default();
-            let key = if matches!(*sub, "group" | "wall") {
-                "name"
-            } else {
-                "group"
+            let stage = match parent.and_then(|p| peek(p, "name")) {
+                Some(n) => format!("stage \"{n}\""),
+                None => {
+                    let k = path.iter().find_map(|s| match s {
+                        Seg::Index(k) => Some(*k),
+                        Seg::Key(_) => None,
+                    });
+                    format!("[[stage]] #{}", k.unwrap_or(0) + 1)
+                }
             };
-            match peek(t, key) {
-                Some(n) => format!("stage \"{stage}\" {sub} \"{n}\""),
-                None => format!("stage \"{stage}\" [[stage.{sub}]] #{}", i + 1),
+            let named = if matches!(*sub, "group" | "wall") {
+                peek(t, "name").map(|n| format!("{sub} \"{n}\""))
+            } else {
+                // an imposed temperature's entry names a group or a wall
+                peek(t, "group")
+                    .map(|n| format!("{sub} \"{n}\""))
+                    .or_else(|| peek(t, "wall").map(|n| format!("{sub} wall \"{n}\"")))
+            };
+            match named {
+                Some(what) => format!("{stage} {what}"),
+                None => format!("{stage} [[stage.{sub}]] #{}", i + 1),
             }
         }
         ["thermal", "solid"] => by("solid", &array),

@@ -236,6 +236,22 @@ fn motions(
     Ok(out.into_iter().map(|(d, _)| d).collect())
 }
 
+/// The line of the first of `centre`, `rotation` (and `angular_velocity`
+/// when `omega`) given in a stage's table of motion keys.
+fn rotation_line(
+    sec: &Section,
+    g: &crate::scene::parse::file::Group,
+    omega: bool,
+) -> Option<usize> {
+    let omega = g.angular_velocity.as_ref().filter(|_| omega);
+    [omega, g.centre.as_ref()]
+        .into_iter()
+        .flatten()
+        .map(|v| sec.cx.line_of(v))
+        .chain(g.rotation.as_ref().map(|v| sec.cx.line_of(v)))
+        .next()
+}
+
 /// A `[[stage.group]]`'s turning: `angular_velocity` for a group that turns
 /// at an imposed one; `rotation`, `centre` and `spin` refused.
 fn group_turning(
@@ -243,13 +259,7 @@ fn group_turning(
     g: &crate::scene::parse::file::Group,
     group: &GroupSpec,
 ) -> Result<(Option<Vec3>, Option<f64>), SceneError> {
-    let fixed = [&g.centre]
-        .into_iter()
-        .flatten()
-        .map(|v| sec.cx.line_of(v))
-        .chain(g.rotation.as_ref().map(|v| sec.cx.line_of(v)))
-        .next();
-    if let Some(line) = fixed {
+    if let Some(line) = rotation_line(sec, g, false) {
         return Err(sec.err_at(
             "rotation",
             line,
@@ -287,13 +297,7 @@ fn wall_turning(
     wall: &grit_mechanical::wall::WallSpec,
     two_d: bool,
 ) -> Result<(Option<Vec3>, Option<f64>), SceneError> {
-    let given = [&g.angular_velocity, &g.centre]
-        .into_iter()
-        .flatten()
-        .map(|v| sec.cx.line_of(v))
-        .chain(g.rotation.as_ref().map(|v| sec.cx.line_of(v)))
-        .next();
-    if let Some(line) = given {
+    if let Some(line) = rotation_line(sec, g, true) {
         return Err(sec.err_at(
             "rotation",
             line,
@@ -304,11 +308,7 @@ fn wall_turning(
         return Ok((None, None));
     };
     if two_d && matches!(wall.shape, grit_mechanical::wall::WallShape::Plane { .. }) && w.v != 0.0 {
-        return Err(sec.err_at(
-            &w.key,
-            w.line,
-            "a plane of a 2D scene cannot spin (its axis, the normal, lies in the plane)",
-        ));
+        return Err(sec.err_at(&w.key, w.line, super::walls::PLANE_SPIN_2D));
     }
     Ok((None, Some(w.v)))
 }

@@ -13,6 +13,10 @@ use crate::scene::parse::choices::WallKind;
 use crate::scene::parse::file::{Group, Wall};
 use crate::scene::parse::{Loc, Parsed, Section, field};
 
+/// Why a plane of a 2D scene has no spin.
+pub(crate) const PLANE_SPIN_2D: &str =
+    "a plane of a 2D scene cannot spin (its axis, the normal, lies in the plane)";
+
 /// Most overlap of a particle with a wall at set-up, × its radius.
 pub(crate) const MAX_START_OVERLAP: f64 = 0.05;
 
@@ -123,11 +127,7 @@ pub(crate) fn walls(p: &Parsed, names: &Names, two_d: bool) -> Result<Vec<WallSp
         let spin = match sec.get(field!(w, spin)) {
             Some(s) => {
                 if two_d && matches!(shape, WallShape::Plane { .. }) && s.v != 0.0 {
-                    return Err(sec.err_at(
-                        &s.key,
-                        s.line,
-                        "a plane of a 2D scene cannot spin (its axis, the normal, lies in the plane)",
-                    ));
+                    return Err(sec.err_at(&s.key, s.line, PLANE_SPIN_2D));
                 }
                 s.v
             }
