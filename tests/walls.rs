@@ -539,9 +539,7 @@ fn bad_stage_spins_are_refused_with_their_place() {
     };
     for (text, message) in [
         (
-            stage("spin = 1.0\n")
-                .replace("dimension = 3", "dimension = 2")
-                .replace("0.0010503]", "0.0010503]"),
+            stage("spin = 1.0\n").replace("dimension = 3", "dimension = 2"),
             "a plane of a 2D scene cannot spin",
         ),
         (
