@@ -240,6 +240,15 @@ impl ReferenceTable {
         }
     }
 
+    /// [`Self::check_known`] of the `count` references from `first`, in O(1).
+    pub fn check_range(&self, first: u32, count: usize) -> Result<(), UnitError> {
+        let len = self.causality.len() as u64;
+        if count > 0 && first as u64 + count as u64 > len {
+            return Err(UnitError::UnknownReference(first.max(len as u32)));
+        }
+        Ok(())
+    }
+
     /// Refuses the first reference that is unknown or may not be set now
     /// (as [`LifeCycle::check_settable`], whose message it gives).
     pub fn check_settable(
@@ -262,6 +271,16 @@ impl ReferenceTable {
         }
         Ok(())
     }
+}
+
+/// The first of `refs` when they are contiguous and increasing (a block of
+/// variables, as the master's connections are), for a unit's fast path of
+/// get/set: one check at the ends and a copy per segment. None otherwise
+/// (and for an empty list).
+pub fn contiguous(refs: &[u32]) -> Option<u32> {
+    let first = *refs.first()?;
+    u32::try_from(refs.len() - 1).ok()?.checked_add(first)?;
+    refs.windows(2).all(|w| w[1] == w[0] + 1).then_some(first)
 }
 
 /// Refuses `call` when `references` and `values` differ in length.

@@ -789,3 +789,40 @@ fn a_refused_explicit_sub_step_rolls_the_step_back() {
     step(&mut u, 2.0);
     assert_eq!(u.solver().progress().0, 2);
 }
+
+/// Setting a contiguous block of inputs (the master's connections: heat,
+/// radius, the pair list) gives the unit the state setting each value in
+/// turn gives: the same step, bit for bit.
+#[test]
+fn a_contiguous_set_is_the_same_as_one_value_at_a_time() {
+    let make = || {
+        let setup = with_scheme(
+            ThermalSetup::new(vec![1.0, 2.0, 3.0], vec![300.0, 350.0, 400.0]),
+            IntegratorKind::BackwardEuler,
+            LinearSolverKind::Direct,
+        );
+        initialised(ThermalUnit::new(setup, 3, vec![], "m", "J").unwrap())
+    };
+    let (mut a, mut b) = (make(), make());
+    let first = a.reference(Block::Heat, 0);
+    let last = a.reference(Block::PairLength, 2);
+    let refs: Vec<u32> = (first..=last).collect();
+    // heat, radius, pair_count, then the pair blocks i, j, radius, length
+    let mut values = vec![0.5, 0.0, -0.25, 0.1, 0.1, 0.1, 2.0];
+    values.extend([1.0, 2.0, 0.0, 2.0, 3.0, 0.0, 0.01, 0.02, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(values.len(), refs.len());
+    a.set_real(&refs, &values).unwrap();
+    for (&r, &v) in refs.iter().zip(&values) {
+        b.set_real(&[r], &[v]).unwrap();
+    }
+    step(&mut a, 1.0);
+    step(&mut b, 1.0);
+    let bits = |u: &ThermalUnit| {
+        temperatures(u)
+            .iter()
+            .map(|t| t.to_bits())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    assert!(temperatures(&a)[0] != 300.0);
+}

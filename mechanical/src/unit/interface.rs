@@ -34,6 +34,12 @@ impl Unit for MechanicalUnit {
     fn get_real(&self, refs: &[u32], out: &mut [f64]) -> Result<(), UnitError> {
         self.life.check(Call::GetReal)?;
         check_lengths(Call::GetReal, refs.len(), out.len())?;
+        if let Some(first) = grit_coupling::unit::contiguous(refs) {
+            // a block (the master's connections): checked at its ends, copied a segment at a time
+            self.references.check_range(first, refs.len())?;
+            self.fill_range(first, out);
+            return Ok(());
+        }
         self.references.check_known(refs)?;
         for (o, &r) in out.iter_mut().zip(refs) {
             *o = self.value(self.locate(r), &self.index);

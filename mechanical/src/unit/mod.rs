@@ -370,6 +370,51 @@ impl MechanicalUnit {
         }
     }
 
+    /// `out` = the values of the known, contiguous references from `first`,
+    /// the pair blocks and the heat a segment at a time (no dispatch per
+    /// value); the same values as [`Self::value`] of each.
+    fn fill_range(&self, first: u32, out: &mut [f64]) {
+        let (n, p) = (self.particle_count(), self.capacity);
+        let (mut r, mut o) = (first, 0);
+        while o < out.len() {
+            let rest = out.len() - o;
+            let taken = match self.locate(r) {
+                Slot::Pair(block, k) => {
+                    let m = (p - k).min(rest);
+                    let q = &self.pairs;
+                    let live = q.len().saturating_sub(k).min(m);
+                    // slots past the list's end read 0
+                    let k = k.min(q.len());
+                    let dst = &mut out[o..o + m];
+                    let ids = |d: &mut [f64], ids: &[u32]| {
+                        d.iter_mut()
+                            .zip(ids)
+                            .for_each(|(d, &id)| *d = (id + 1) as f64)
+                    };
+                    match block {
+                        PairBlock::I => ids(&mut dst[..live], &q.i[k..k + live]),
+                        PairBlock::J => ids(&mut dst[..live], &q.j[k..k + live]),
+                        PairBlock::Radius => dst[..live].copy_from_slice(&q.radius[k..k + live]),
+                        PairBlock::Length => dst[..live].copy_from_slice(&q.length[k..k + live]),
+                    }
+                    dst[live..].fill(0.0);
+                    m
+                }
+                Slot::Particle(Block::Heat, id) => {
+                    let m = (n - id).min(rest);
+                    out[o..o + m].copy_from_slice(&self.heat[id..id + m]);
+                    m
+                }
+                slot => {
+                    out[o] = self.value(slot, &self.index);
+                    1
+                }
+            };
+            o += taken;
+            r += taken as u32;
+        }
+    }
+
     fn value(&self, slot: Slot, index: &[u32]) -> f64 {
         match slot {
             Slot::Time => self.time(),

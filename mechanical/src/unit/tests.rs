@@ -327,3 +327,46 @@ fn out_of_order_calls_are_refused() {
     u.get_real(&[0], &mut out).unwrap();
     assert_eq!(u.solver().steps(), 0);
 }
+
+/// A contiguous block of references (the master's connections) is read a
+/// segment at a time: the same values as one reference at a time, for
+/// every block and for ranges that start and end inside blocks; an unknown
+/// end is refused with the first unknown reference.
+#[test]
+fn a_contiguous_read_gives_the_values_one_at_a_time_gives() {
+    // a row of overlapping spheres: a pair list to read
+    let mut setup = spaced_spheres(6);
+    for (k, p) in setup.particles.iter_mut().enumerate() {
+        p.position = crate::Vec3::new(1.9 * k as f64, 0.0, 0.0);
+    }
+    let mut u = MechanicalUnit::new(MechanicalSolver::new(&setup).unwrap(), "m", "J");
+    u.setup_experiment(0.0, None).unwrap();
+    u.enter_initialization_mode().unwrap();
+    u.exit_initialization_mode().unwrap();
+    for _ in 0..3 {
+        u.do_step(u.time(), 10.0 * u.solver().time_step()).unwrap();
+    }
+    assert!(u.pairs().len() >= 5, "{} pairs", u.pairs().len());
+    let len = u.variables().len() as u32;
+    let p = u.pair_capacity() as u32;
+    for (first, count) in [(0, len), (5, len - 9), (1 + 6 * 6, 1 + 4 * p), (40, 3)] {
+        let refs: Vec<u32> = (first..first + count).collect();
+        let mut block = vec![f64::NAN; refs.len()];
+        u.get_real(&refs, &mut block).unwrap();
+        let mut single = vec![f64::NAN; refs.len()];
+        for (k, &r) in refs.iter().enumerate() {
+            u.get_real(&[r], &mut single[k..k + 1]).unwrap();
+        }
+        assert_eq!(
+            block.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            single.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            "from {first}, {count} values"
+        );
+    }
+    let refs: Vec<u32> = (len - 2..len + 3).collect();
+    let mut out = vec![0.0; refs.len()];
+    assert_eq!(
+        u.get_real(&refs, &mut out).unwrap_err().to_string(),
+        UnitError::UnknownReference(len).to_string()
+    );
+}

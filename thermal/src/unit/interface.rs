@@ -51,6 +51,10 @@ impl Unit for ThermalUnit {
         // every reference is checked before any value is written
         self.references
             .check_settable(&self.life, &self.variables, refs)?;
+        if let Some(first) = grit_coupling::unit::contiguous(refs) {
+            self.set_range(first, values);
+            return Ok(());
+        }
         for (&r, &v) in refs.iter().zip(values) {
             match self.layout.locate(r) {
                 Some(Slot::Scalar(Scalar::PairCount)) => self.pair_count = v,

@@ -399,6 +399,45 @@ impl ThermalUnit {
         &self.reservoir_heat
     }
 
+    /// Sets the settable, contiguous references from `first` to `values`,
+    /// a block segment at a time (the master's connections): the same as
+    /// setting each in turn, with no dispatch per value.
+    fn set_range(&mut self, first: u32, values: &[f64]) {
+        let (mut r, mut o) = (first, 0);
+        while o < values.len() {
+            let rest = values.len() - o;
+            let taken = match self.layout.locate(r) {
+                Some(Slot::Scalar(Scalar::PairCount)) => {
+                    self.pair_count = values[o];
+                    1
+                }
+                Some(Slot::Block(b, k)) => {
+                    let m = (self.layout.first(b).1 as usize - k).min(rest);
+                    let target = match b {
+                        Block::Heat => Some(&mut self.heat),
+                        Block::Radius => Some(&mut self.radius),
+                        Block::PairI => Some(&mut self.pair_i),
+                        Block::PairJ => Some(&mut self.pair_j),
+                        Block::PairRadius => Some(&mut self.pair_radius),
+                        Block::PairLength => Some(&mut self.pair_length),
+                        // outputs: refused by check_settable
+                        Block::Temperature
+                        | Block::SetHeatIn
+                        | Block::ReservoirHeat
+                        | Block::MaximumPrinciple => None,
+                    };
+                    if let Some(t) = target {
+                        t[k..k + m].copy_from_slice(&values[o..o + m]);
+                    }
+                    m
+                }
+                Some(Slot::Scalar(_)) | None => 1,
+            };
+            o += taken;
+            r += taken as u32;
+        }
+    }
+
     fn value(&self, slot: Slot) -> f64 {
         match slot {
             Slot::Scalar(Scalar::Time) => self.time,
