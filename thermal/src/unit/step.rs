@@ -151,7 +151,8 @@ impl ThermalUnit {
         let nodes = self.heat.len();
         for k in 0..count as usize {
             let id = |v: f64, what: &str| -> Result<u32, UnitError> {
-                if v.fract() == 0.0 && v >= 1.0 && v <= nodes as f64 {
+                // in range first, then whole (a cast, not a call to trunc)
+                if v >= 1.0 && v <= nodes as f64 && (v as u32) as f64 == v {
                     Ok(v as u32 - 1)
                 } else {
                     let walls = if nodes > n {
