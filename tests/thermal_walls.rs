@@ -276,3 +276,22 @@ fn a_moving_hot_wall_finds_the_particles_it_reaches() {
             < 0.0
     );
 }
+
+/// `grit check` says which walls are held at a temperature, and a stage's
+/// change of one by the wall's name.
+#[test]
+fn grit_check_names_the_held_wall_and_its_stage() {
+    let text = ball_on_hot_floor(
+        "[[stage]]\nname = \"hot\"\n[stage.stop]\nsteps = 10\n[[stage.imposed]]\nwall = \"floor\"\ntemperature = 350.0\n",
+    );
+    let dir = common::scratch("thermal_walls", "check");
+    let path = write_scene(&dir, &text);
+    let out = common::grit(&["check", path.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", common::stderr(&out));
+    assert!(
+        text.contains("its surface held at 400 K (its contacts conduct)"),
+        "{text}"
+    );
+    assert!(text.contains("'floor' held at 350 K"), "{text}");
+}
