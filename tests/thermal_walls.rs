@@ -295,3 +295,21 @@ fn grit_check_names_the_held_wall_and_its_stage() {
     );
     assert!(text.contains("'floor' held at 350 K"), "{text}");
 }
+
+/// A thermal continuation with the hot floor as its only reservoir: the
+/// steady state of the ball with no heat source is the floor's 400 K.
+#[test]
+fn a_hot_floor_is_the_reservoir_of_a_steady_solve() {
+    let text = ball_on_hot_floor("").replace(
+        "acceleration = 1000.0\n",
+        "acceleration = 1000.0\ncontinuation_window = 1.0e-3\ncontinuation_tolerance = 0.1\n",
+    );
+    let (v, out) = common::run_text("thermal_walls", "steady", &text);
+    let t = values(&out, "temperature");
+    assert!((t[t.len() - 1] - 400.0).abs() < 1e-9, "{t:?}");
+    assert_eq!(v["thermal"]["continuation"]["steady"], true);
+    assert_eq!(
+        v["thermal"]["continuation"]["solution"]["floating_particles"],
+        0
+    );
+}

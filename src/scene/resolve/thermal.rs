@@ -150,7 +150,9 @@ pub(crate) fn thermal(
         }
         None => 1.0,
     };
-    let continuation = continuation(&sec, t, !imposed.is_empty())?;
+    // a wall held at a temperature is a reservoir too
+    let held_wall = p.file.wall.0.iter().any(|w| w.temperature.is_some());
+    let continuation = continuation(&sec, t, !imposed.is_empty() || held_wall)?;
     if continuation.is_some() {
         let at = sec
             .get(field!(t, continuation_window))
@@ -209,7 +211,7 @@ fn continuation(
         return Err(sec.err_at(
             &w.key,
             w.line,
-            "a steady solve needs a [[thermal.imposed]] group: without one the steady problem is singular (the heat has nowhere to go and the temperatures are fixed only up to a constant)",
+            "a steady solve needs a [[thermal.imposed]] group or a [[wall]] with a temperature: without one the steady problem is singular (the heat has nowhere to go and the temperatures are fixed only up to a constant)",
         ));
     }
     Ok(Some(ContinuationSettings {
