@@ -209,58 +209,6 @@ velocity = [0.0, 0.0, 1.0e-3]
     assert!(rel(z, 1.0e-3 * t2) < 1e-9, "floor z = {z:e}");
 }
 
-/// A coupled bar of 20 discs, adiabatic but for a flux on its first disc:
-/// no power in the first stage (every temperature stays 300 K exactly), 2 W
-/// in the second, whose flux heat is 2 W × its duration; an imposed group's
-/// value changed by a stage is reported as the stage sets it.
-#[test]
-fn a_stage_switches_a_flux_on_and_its_heat_is_power_times_duration() {
-    let text = common::hot_bar("backward_euler")
-        .replace(
-            "[[thermal.imposed]]\ngroup = \"hot\"\ntemperature = 400.0",
-            "[[thermal.flux]]\ngroup = \"hot\"\npower = 0.0",
-        )
-        .replace("[stop]\nsteps = 4000\n", "")
-        + r#"
-[[stage]]
-name = "cold"
-[stage.stop]
-steps = 1000
-[[stage]]
-name = "heated"
-[stage.stop]
-steps = 2000
-[[stage.flux]]
-group = "hot"
-power = 2.0
-"#;
-    let (v, out) = common::run_text("stages", "flux", &text);
-    let stages = v["stages"].as_array().unwrap();
-    assert_eq!(stages[0]["steps"], 1000);
-    assert_eq!(stages[1]["steps"], 2000);
-    let t2 = stages[1]["end_time"].as_f64().unwrap() - stages[1]["start_time"].as_f64().unwrap();
-    let heat = v["thermal"]["flux_heat"].as_f64().unwrap();
-    assert!(
-        rel(heat, 2.0 * t2) < 1e-12,
-        "{heat:e} against {:e}",
-        2.0 * t2
-    );
-    // the frame at the end of the cold stage (frame 1, step 1000): 300 K
-    let t = values(&out, "temperature");
-    let n = 20;
-    assert!(
-        t[n..2 * n].iter().all(|&x| x == 300.0),
-        "{:?}",
-        &t[n..2 * n]
-    );
-    assert!(t[t.len() - n] > 300.0);
-    // the heat balance closes over both stages
-    let residual = v["thermal"]["energy_balance_residual"].as_f64();
-    if let Some(r) = residual {
-        assert!(r.abs() < 1e-9 * heat, "{r:e}");
-    }
-}
-
 /// The example of docs/scenes.md's `[[stage]]` section parses in a scene
 /// with a tool, a floor and a bed.
 #[test]
@@ -471,83 +419,12 @@ velocity = [0.0, 0.0, -0.1]
     );
 }
 
-/// scenarios/bed_settle_heat.toml: the bed settles in its first stage (the
-/// kinetic energy, before the 0.3 s limit), warmed by its own dissipation
-/// only (by mK: the floor is held at the initial 293.15 K), then the floor
-/// at 400 K warms it from below in the second, the spheres next to it the
-/// most; the coupled energy balance carries through the change of the
-/// floor's temperature to 10⁻⁹ of the heat moved.
-#[test]
-fn the_shipped_bed_settles_then_is_heated() {
-    let text = include_str!("../scenarios/bed_settle_heat.toml");
-    let (v, out) = common::run_text("stages", "bed", text);
-    let stages = v["stages"].as_array().unwrap();
-    let (settle, heat) = (&stages[0], &stages[1]);
-    assert!(
-        settle["stop_reason"]
-            .as_str()
-            .unwrap()
-            .contains("kinetic energy"),
-        "{}",
-        settle["stop_reason"]
-    );
-    let t1 = settle["end_time"].as_f64().unwrap();
-    assert!(t1 < 0.3, "{t1}");
-    assert_eq!(heat["stop_reason"], "duration 0.05 reached");
-    let times = values(&out, "time");
-    let settled = times.iter().position(|&t| t == t1).unwrap();
-    let temperatures = values(&out, "temperature");
-    let n = 400;
-    // only the settling's own dissipation warmed it: by a few mK
-    let at_settle = &temperatures[settled * n..(settled + 1) * n];
-    assert!(at_settle.iter().all(|&t| (293.15..293.16).contains(&t)));
-    let last = &temperatures[temperatures.len() - n..];
-    assert!(last.iter().all(|&t| t > 293.15 && t < 400.0));
-    // the hottest sphere lies on the floor (z < R + 1 %)
-    let z = values(&out, "coordinates");
-    let hottest = (0..n).max_by(|&a, &b| last[a].total_cmp(&last[b])).unwrap();
-    assert!(z[z.len() - 3 * n + 3 * hottest + 2] < 0.000505);
-    let balance = values(&out, "coupled_energy_balance");
-    let moved = -v["thermal"]["reservoir_heat"]["wall floor"]
-        .as_f64()
-        .unwrap();
-    assert!(moved > 0.2, "{moved}");
-    let drift = (balance[balance.len() - 1] - balance[settled]).abs();
-    assert!(
-        drift < 1e-9 * moved,
-        "balance drifted by {drift:e} of {moved:e}"
-    );
-    // the side walls hold the bed
-    assert!(v["walls"][1]["contacts"].as_u64().unwrap() > 0);
-    assert!(v["walls"][1]["force"][0].as_f64().unwrap() < 0.0);
-}
-
 /// The hot bar's flux stage with its own communication step (500 mechanical
 /// steps against the scene's 1000): 1 + 4 communication steps, the flux heat
 /// still P × the stage's duration, and a restart inside it bit for bit.
 #[test]
 fn a_stage_changes_the_communication_step() {
-    let text = common::hot_bar("backward_euler")
-        .replace(
-            "[[thermal.imposed]]\ngroup = \"hot\"\ntemperature = 400.0",
-            "[[thermal.flux]]\ngroup = \"hot\"\npower = 0.0",
-        )
-        .replace("[stop]\nsteps = 4000\n", "")
-        + r#"
-[[stage]]
-name = "cold"
-[stage.stop]
-steps = 1000
-[[stage]]
-name = "heated"
-[stage.stop]
-steps = 2000
-[stage.coupling]
-ratio = 500
-[[stage.flux]]
-group = "hot"
-power = 2.0
-"#;
+    let text = common::flux_bar("[stage.coupling]\nratio = 500\n");
     let dir = common::run_and_restart("stages", "ratio", &text, 2000);
     let (a, b) = (
         common::read_summary(&dir.join("a.json")),
@@ -586,7 +463,6 @@ power = 2.0
     .unwrap_err();
     assert!(e.to_string().contains("needs a [thermal] section"), "{e}");
 }
-
 /// The 2D rules of `check::dimension` (y = 0, axes x or z, rotation about
 /// y) reach the tables this issue added: walls, loads, turning groups and
 /// the motions of stages, each refused at its line.

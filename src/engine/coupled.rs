@@ -234,8 +234,8 @@ impl Coupled {
             set.iter().find(|(i, _)| *i == k).map_or(scene, |&(_, v)| v)
         };
         // the imposed groups, then the walls held at a temperature
-        for (k, &scene) in self.imposed_values.clone().iter().enumerate() {
-            let v = value(&stage.imposed, k, scene);
+        for k in 0..self.imposed_values.len() {
+            let v = value(&stage.imposed, k, self.imposed_values[k]);
             // the held particles' own heat C_i (T − T_i) comes from their
             // reservoir: booked as heat it gave (a stage that changes nothing
             // books nothing, nor does the re-entry of a restored run)

@@ -113,6 +113,33 @@ pub fn run_units_with_summary_and_stderr(
     (json, stderr(&o))
 }
 
+/// The hot bar of tests/data/hot_bar.toml, its imposed end turned into a
+/// flux of 0 W: a "cold" stage of 1000 steps, then a "heated" one of 2000
+/// with the flux at 2 W and `heated` (more keys of that stage).
+pub fn flux_bar(heated: &str) -> String {
+    hot_bar("backward_euler")
+        .replace(
+            "[[thermal.imposed]]\ngroup = \"hot\"\ntemperature = 400.0",
+            "[[thermal.flux]]\ngroup = \"hot\"\npower = 0.0",
+        )
+        .replace("[stop]\nsteps = 4000\n", "")
+        + &format!(
+            r#"
+[[stage]]
+name = "cold"
+[stage.stop]
+steps = 1000
+[[stage]]
+name = "heated"
+[stage.stop]
+steps = 2000
+{heated}[[stage.flux]]
+group = "hot"
+power = 2.0
+"#
+        )
+}
+
 /// The hot bar of tests/data/hot_bar.toml (a bonded bar held at 400 K at one
 /// end, n = 1000, 4000 steps) under `integrator`: "crank_nicolson" (the file
 /// as it is) oscillates, "backward_euler" does not.

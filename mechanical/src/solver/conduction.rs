@@ -107,25 +107,18 @@ impl MechanicalSolver {
                 spec.gap(&p.position[i], &shift)
                     .map_or(f64::INFINITY, |g| g.0)
             };
-            if c.member.len() != n {
-                c.member.clear();
-                c.member.resize(n, false);
-                for &i in &c.members {
-                    c.member[i as usize] = true;
-                }
-            }
-            let stale =
-                c.built != Some(builds) || (0..n).any(|i| !c.member[i] && gap(i) < p.radius[i]);
+            // a particle outside the members touches it: more touch in all
+            // than among the members
+            let touching = |i: &u32| gap(*i as usize) < p.radius[*i as usize];
+            let stale = c.built != Some(builds)
+                || (0..n as u32).filter(touching).count()
+                    > c.members.iter().filter(|i| touching(i)).count();
             if stale {
                 c.members.clear();
                 c.members.extend(
                     (0..n as u32).filter(|&i| gap(i as usize) < p.radius[i as usize] + skin),
                 );
                 c.members.sort_unstable_by_key(|&i| p.id[i as usize]);
-                c.member.fill(false);
-                for &i in &c.members {
-                    c.member[i as usize] = true;
-                }
                 c.built = Some(builds);
             }
             for &i in &c.members {

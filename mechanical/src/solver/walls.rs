@@ -50,21 +50,10 @@ pub struct Wall {
 /// the neighbour build `built`, chosen again at the next build or when a
 /// particle outside them touches it. The pattern then changes at rebuilds
 /// only, not each time a contact opens or closes.
-#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WallCandidates {
     pub(super) built: Option<u64>,
     pub(super) members: Vec<u32>,
-    /// Whether each particle is a member (storage order), from `members`.
-    #[serde(skip)]
-    pub(super) member: Vec<bool>,
-}
-
-/// Equal when they list the same particles from the same build (`member`
-/// is derived from them).
-impl PartialEq for WallCandidates {
-    fn eq(&self, other: &Self) -> bool {
-        (self.built, &self.members) == (other.built, &other.members)
-    }
 }
 
 impl Wall {

@@ -43,21 +43,18 @@ impl ThermalSolver {
 
     fn check_graph(&self, graph: &ConductanceGraph) -> Result<(), ThermalError> {
         if graph.particle_count() != self.node_count() {
+            let over = if self.node_count() == self.particles {
+                "particles"
+            } else {
+                "nodes"
+            };
             return Err(ThermalError::invalid(
                 "graph",
-                if self.node_count() == self.particles {
-                    format!(
-                        "is over {} particles, the solver has {}",
-                        graph.particle_count(),
-                        self.particles
-                    )
-                } else {
-                    format!(
-                        "is over {} nodes, the solver has {}",
-                        graph.particle_count(),
-                        self.nodes_in_words()
-                    )
-                },
+                format!(
+                    "is over {} {over}, the solver has {}",
+                    graph.particle_count(),
+                    self.nodes_in_words()
+                ),
             ));
         }
         graph.check_conductances()

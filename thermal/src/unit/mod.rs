@@ -208,7 +208,7 @@ impl ThermalUnit {
             .map(|g| g.particles.iter().map(|&i| i as u32).collect())
             .chain((n..nodes).map(|w| vec![w as u32]))
             .collect();
-        let walls: Vec<String> = setup.walls.iter().map(|w| w.name.clone()).collect();
+        let wall_names: Vec<String> = setup.walls.iter().map(|w| w.name.clone()).collect();
         // Memberships of each node, CSR, sets in increasing order.
         let mut count = vec![0u32; nodes + 1];
         for &i in sets.iter().chain(&groups).flatten() {
@@ -228,7 +228,6 @@ impl ThermalUnit {
         let conductivity: Vec<f64> = (0..n)
             .map(|i| setup.materials[setup.material.get(i).copied().unwrap_or(0)].conductivity)
             .collect();
-        let wall_names = walls.clone();
         let conductance = setup.conductance_model();
         let conduction_acceleration = setup.conduction_acceleration;
         let explicit = setup.integrator == IntegratorKind::ExplicitEuler;
@@ -239,7 +238,7 @@ impl ThermalUnit {
             g: groups.len() as u32,
         };
         let solver = ThermalSolver::new(setup)?;
-        let variables = variables::describe(&layout, &names, &walls, length, energy);
+        let variables = variables::describe(&layout, &names, &wall_names, length, energy);
         let mut unit = ThermalUnit {
             threads: 1,
             references: ReferenceTable::new(&variables).expect("references 0..len in order"),
