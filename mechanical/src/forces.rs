@@ -1,16 +1,21 @@
 //! Narrow phase: contact forces over the half neighbour list, in parallel
-//! over chunks of particles fixed by the data. A pair whose second particle
-//! lies in the same chunk adds to both particles at once; a pair that crosses
-//! into a later chunk leaves the second particle's share in a slot, which a
-//! gather adds afterwards. Every particle therefore sums its contributions in
-//! an order fixed by the data (pairs of earlier particles of its chunk, its own
-//! pairs, slots of crossing pairs, its joints), whatever the thread count.
+//! over chunks of particles fixed by the data, in two phases. The chunks are
+//! cut so that a pair of chunk c reaches no further than chunk c + 1
+//! ([`NeighbourList::chunks`]); phase 0 computes the pairs of the even
+//! chunks, phase 1 those of the odd ones, each adding to both its particles
+//! at once (chunks c and c + 1 belong to one task). The rare far pair
+//! (through a periodic image, or beyond [`crate::neighbour::MAX_CHUNK`])
+//! leaves its second particle's share in a slot, which a gather adds
+//! afterwards. Every particle therefore sums its contributions in an order
+//! fixed by the data (its chunk's pairs and the previous chunk's, in a phase
+//! order fixed by the chunk's parity, then slots of far pairs, then its
+//! joints), whatever the thread count.
 
 use crate::Vec3;
 use crate::bond::BondSet;
 use crate::models::contact::{ContactKinematics, ContactModel, Friction, PairTable};
 use crate::neighbour::{NeighbourList, PairEntry, PairSlot, PairState};
-use crate::parallel::{Split, for_each_chunk};
+use crate::parallel::{Cut, Split, for_each_chunk};
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
@@ -25,23 +30,21 @@ struct ContactState<'a> {
     energies: &'a mut [ChunkEnergies],
     pairs: &'a mut [PairEntry],
     slots: &'a mut [PairSlot],
-    pair_dissipated: &'a mut [f64],
     history: &'a mut [Vec3],
 }
 
 impl Split for ContactState<'_> {
-    fn split(self, chunk: usize, particle: usize, pair: usize) -> (Self, Self) {
-        let (f0, f1) = self.force.split_at_mut(particle);
-        let (t0, t1) = self.torque.split_at_mut(particle);
-        let (d0, d1) = self.dissipated.split_at_mut(particle);
-        let (e0, e1) = self.energies.split_at_mut(chunk);
-        let (s0, s1) = self.slots.split_at_mut(pair);
-        let (q0, q1) = self.pairs.split_at_mut(pair);
-        let (w0, w1) = self.pair_dissipated.split_at_mut(pair);
+    fn split(self, at: Cut) -> (Self, Self) {
+        let (f0, f1) = self.force.split_at_mut(at.particle);
+        let (t0, t1) = self.torque.split_at_mut(at.particle);
+        let (d0, d1) = self.dissipated.split_at_mut(at.particle);
+        let (e0, e1) = self.energies.split_at_mut(at.chunk);
+        let (s0, s1) = self.slots.split_at_mut(at.far);
+        let (q0, q1) = self.pairs.split_at_mut(at.pair);
         let (h0, h1) = if self.history.is_empty() {
             (Default::default(), Default::default())
         } else {
-            self.history.split_at_mut(pair)
+            self.history.split_at_mut(at.pair)
         };
         (
             ContactState {
@@ -51,7 +54,6 @@ impl Split for ContactState<'_> {
                 energies: e0,
                 pairs: q0,
                 slots: s0,
-                pair_dissipated: w0,
                 history: h0,
             },
             ContactState {
@@ -61,7 +63,6 @@ impl Split for ContactState<'_> {
                 energies: e1,
                 pairs: q1,
                 slots: s1,
-                pair_dissipated: w1,
                 history: h1,
             },
         )
@@ -78,10 +79,11 @@ pub struct ContactContext<'a, P> {
 }
 
 /// Contact forces of every neighbour pair not joined ([`PairState::Joined`]:
-/// no contact while its joint lives): the first member's share goes
-/// straight into `particles.force`/`torque`/`dissipated`, the second
-/// member's into the pair's slot, with the contact model `M` and friction
-/// on or off (`F`), both fixed for the whole loop. Cost: O(pairs).
+/// no contact while its joint lives), added straight into
+/// `particles.force`/`torque`/`dissipated` of both members (the second
+/// member's share of a far pair into its slot), with the contact model `M`
+/// and friction on or off (`F`), both fixed for the whole loop. Cost:
+/// O(pairs).
 pub fn contact_forces<M: ContactModel, F: Friction>(
     cx: &ContactContext<M::Pair>,
     particles: &mut ParticleSet,
@@ -105,36 +107,38 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
         start,
         pairs,
         slots,
-        dissipated: pair_dissipated,
         history,
-        chunk_particles,
-        chunk_pairs,
+        chunks,
+        phases,
         ..
     } = list;
-    let state = ContactState {
-        force,
-        torque,
-        dissipated,
-        energies,
-        pairs,
-        slots,
-        pair_dissipated,
-        history,
-    };
-    let start = &*start;
-    for_each_chunk(
-        chunk_particles,
-        chunk_pairs,
-        state,
-        &|c, s: ContactState| {
-            let i0 = chunk_particles[c];
-            let i1 = chunk_particles[c + 1];
-            let p0 = chunk_pairs[c];
+    let (start, chunks) = (&*start, &*chunks);
+    for (phase, bounds) in phases.iter().enumerate() {
+        let state = ContactState {
+            force: &mut force[..],
+            torque: &mut torque[..],
+            dissipated: &mut dissipated[..],
+            energies: &mut energies[..],
+            pairs: &mut pairs[..],
+            slots: &mut slots[..],
+            history: &mut history[..],
+        };
+        for_each_chunk(bounds, state, &|k, s: ContactState| {
+            let c = bounds.chunk[k];
+            if phase == 0 {
+                s.force.fill(Vec3::zeros());
+                s.torque.fill(Vec3::zeros());
+                s.dissipated.fill(0.0);
+            }
+            if c % 2 != phase {
+                return;
+            }
+            let i0 = chunks.particle[c];
+            let far_bound = i0 + s.force.len();
+            let p0 = chunks.pair[c];
+            let mut far = 0;
             let mut chunk_energy = Vec3::zeros();
-            s.force.fill(Vec3::zeros());
-            s.torque.fill(Vec3::zeros());
-            s.dissipated.fill(0.0);
-            for (k, i) in (i0..chunk_particles[c + 1]).enumerate() {
+            for (k, i) in (i0..chunks.particle[c + 1]).enumerate() {
                 let xi = position[i];
                 let vi = velocity[i];
                 let wi = angular_velocity[i];
@@ -145,11 +149,15 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
                 let mut damped = 0.0;
                 let mut slipped = 0.0;
                 let row = start[i] as usize - p0..start[i + 1] as usize - p0;
-                let rows = s.pairs[row.clone()]
-                    .iter_mut()
-                    .zip(&mut s.slots[row.clone()]);
-                for (q, (e, slot)) in row.zip(rows) {
+                for (q, e) in row.clone().zip(&mut s.pairs[row]) {
                     let j = e.j as usize;
+                    // a far pair's slot: the far pairs of the chunk in order
+                    let slot = if j >= far_bound {
+                        far += 1;
+                        far - 1
+                    } else {
+                        usize::MAX
+                    };
                     let d = position[j] + shifts[e.shift as usize] - xi;
                     let r2 = d.norm_squared();
                     let rj = radius[j];
@@ -158,9 +166,8 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
                         // most separated pairs stay separated: clear only on separation
                         if e.state == PairState::Touching {
                             e.state = PairState::Apart;
-                            s.pair_dissipated[q] = 0.0;
-                            if j >= i1 {
-                                *slot = PairSlot::default();
+                            if slot != usize::MAX {
+                                s.slots[slot] = PairSlot::default();
                             }
                             if F::ACTIVE {
                                 s.history[q] = Vec3::zeros();
@@ -170,10 +177,12 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
                     }
                     // a pair held by a joint feels the joint alone (one
                     // predictable branch; never taken in a scene without joints)
-                    if e.state == PairState::Joined {
-                        continue;
+                    match e.state {
+                        PairState::Joined => continue,
+                        // written on change only: a touching pair's entry stays clean
+                        PairState::Apart => e.state = PairState::Touching,
+                        PairState::Touching => {}
                     }
-                    e.state = PairState::Touching;
                     let dist = r2.sqrt();
                     let n = d * (1.0 / dist);
                     let overlap = reach - dist;
@@ -212,15 +221,15 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
                         torque_j = nxf * arm_j;
                     }
                     f += pair_force;
-                    s.pair_dissipated[q] = pair_lost;
-                    if j < i1 {
+                    if slot == usize::MAX {
                         s.force[j - i0] -= pair_force;
                         s.torque[j - i0] += torque_j;
                         s.dissipated[j - i0] += 0.5 * pair_lost;
                     } else {
-                        *slot = PairSlot {
+                        s.slots[slot] = PairSlot {
                             force_j: -pair_force,
                             torque_j,
+                            dissipated_j: 0.5 * pair_lost,
                         };
                     }
                 }
@@ -230,11 +239,11 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
                 chunk_energy += Vec3::new(elastic, damped, slipped);
             }
             s.energies[0] = chunk_energy;
-        },
-    );
+        });
+    }
 }
 
-/// Adds to every particle the shares of the crossing pairs it is the second
+/// Adds to every particle the shares of the far pairs it is the second
 /// member of, and of its joints, and counts its intact joints.
 pub fn gather(particles: &mut ParticleSet, list: &NeighbourList, bonds: Option<&mut BondSet>) {
     let ParticleSet {
@@ -247,13 +256,12 @@ pub fn gather(particles: &mut ParticleSet, list: &NeighbourList, bonds: Option<&
     let incoming_start = &list.incoming_start;
     let incoming = &list.incoming;
     let slots = &list.slots;
-    let pair_dissipated = &list.dissipated;
     let contacts = |i: usize, f: &mut Vec3, t: &mut Vec3, d: &mut f64| {
-        for &p in &incoming[incoming_start[i] as usize..incoming_start[i + 1] as usize] {
-            let s = &slots[p as usize];
+        for &k in &incoming[incoming_start[i] as usize..incoming_start[i + 1] as usize] {
+            let s = &slots[k as usize];
             *f += s.force_j;
             *t += s.torque_j;
-            *d += 0.5 * pair_dissipated[p as usize];
+            *d += s.dissipated_j;
         }
     };
     match bonds {

@@ -14,7 +14,7 @@ use crate::cells::CellGrid;
 use crate::domain::{Dimension, Domain};
 use crate::error::SetupError;
 use crate::models::contact::{ContactModel, PairTable};
-use crate::parallel::CHUNK;
+use crate::parallel::{Bounds, CHUNK};
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
@@ -29,8 +29,8 @@ pub enum PairState {
     Touching,
     /// Held by an intact joint that excludes contact (DESIGN.md §2: a joined
     /// pair feels its joint alone): the contact law gives it no force, no
-    /// damping, no friction history and no energy (its slot, dissipation and
-    /// history stay zero) until the joint breaks ([`NeighbourList::mark_joined`],
+    /// damping, no friction history and no energy (its slot and history stay
+    /// zero) until the joint breaks ([`NeighbourList::mark_joined`],
     /// [`NeighbourList::release_broken`]).
     Joined,
 }
@@ -76,12 +76,22 @@ impl PairRule for GeometryOnly {
     }
 }
 
-/// What a pair crossing into a later chunk hands to its second particle j.
+/// What a far pair (one whose second particle lies beyond the next chunk)
+/// hands to its second particle j.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairSlot {
     pub force_j: Vec3,
     pub torque_j: Vec3,
+    /// j's half of the energy the contact dissipated over the last step.
+    pub dissipated_j: f64,
 }
+
+/// Image code of no periodic shift (see [`Domain::image_shifts`]).
+const NO_SHIFT: u8 = 13;
+
+/// Most particles in one chunk of the force loop: pairs reaching further
+/// than the next chunk go through slots ([`PairSlot`]).
+pub const MAX_CHUNK: usize = 1 << 16;
 
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList {
@@ -89,18 +99,27 @@ pub struct NeighbourList {
     /// CSR row starts: pairs of particle i are `start[i]..start[i + 1]`.
     pub start: Vec<u32>,
     pub pairs: Vec<PairEntry>,
-    /// Per pair: the second particle's share, for pairs that cross chunks.
-    pub slots: Vec<PairSlot>,
-    /// Per pair: energy dissipated in the contact over the last step.
-    pub dissipated: Vec<f64>,
     /// Tangential spring elongations per pair; empty when no pair has friction.
     pub history: Vec<Vec3>,
-    /// Transposed CSR: crossing pairs in which particle j is the second member.
+    /// The chunks of the force loop, fixed by the data: at least [`CHUNK`]
+    /// particles each (but the last), and long enough that the pairs of
+    /// chunk c without an image shift reach no further than chunk c + 1
+    /// (up to [`MAX_CHUNK`] particles). `far[c]` counts the far pairs before
+    /// chunk c.
+    pub chunks: Bounds,
+    /// The two phases of the force loop: phase 0 is chunks (0, 1), (2, 3), …,
+    /// phase 1 chunks (0), (1, 2), (3, 4), …; in each piece the first chunk's
+    /// pairs are computed and add to both chunks' particles.
+    pub phases: [Bounds; 2],
+    /// The far pairs, ascending: pairs whose second particle lies beyond the
+    /// chunk after its first's.
+    pub far_pairs: Vec<u32>,
+    /// One per far pair: its second particle's share.
+    pub slots: Vec<PairSlot>,
+    /// Transposed far pairs: the slots in which particle j is the second
+    /// member, ascending.
     pub incoming_start: Vec<u32>,
     pub incoming: Vec<u32>,
-    /// Particle and pair bounds of the fixed work chunks of the force loop.
-    pub chunk_particles: Vec<usize>,
-    pub chunk_pairs: Vec<usize>,
     reference: Vec<Vec3>,
     grid: CellGrid,
     cell_start: Vec<u32>,
@@ -232,7 +251,8 @@ impl NeighbourList {
         self.fill_cells(particles);
         let chunks = self.find_pairs(domain, particles, rule);
         self.assemble(&chunks);
-        self.transpose_crossing(particles.len());
+        self.cut_chunks(particles.len());
+        self.transpose_far(particles.len());
         self.carry_in_history(particles, carried, with_history);
         self.reference.clear();
         self.reference.extend_from_slice(&particles.position);
@@ -330,43 +350,79 @@ impl NeighbourList {
             .collect()
     }
 
-    /// The chunks' pairs concatenated in order into the CSR rows, the chunk
-    /// bounds, and per-pair slots and dissipation cleared.
+    /// The chunks' pairs concatenated in order into the CSR rows.
     fn assemble(&mut self, chunks: &[(Vec<u32>, Vec<PairEntry>)]) {
         self.start.clear();
         self.start.push(0);
         self.pairs.clear();
-        self.chunk_particles.clear();
-        self.chunk_pairs.clear();
-        self.chunk_particles.push(0);
-        self.chunk_pairs.push(0);
         for (counts, list) in chunks {
             for &k in counts {
                 let last = *self.start.last().unwrap_or(&0);
                 self.start.push(last + k);
             }
             self.pairs.extend_from_slice(list);
-            self.chunk_particles.push(self.start.len() - 1);
-            self.chunk_pairs.push(self.pairs.len());
         }
-        let np = self.pairs.len();
-        self.slots.clear();
-        self.slots.resize(np, PairSlot::default());
-        self.dissipated.clear();
-        self.dissipated.resize(np, 0.0);
     }
 
-    /// Transposed list of the pairs that cross chunks, ascending per particle.
-    fn transpose_crossing(&mut self, n: usize) {
-        let chunk_end = |i: usize| self.chunk_particles[i / CHUNK + 1];
-        self.incoming_start.clear();
-        self.incoming_start.resize(n + 1, 0);
-        for i in 0..n {
-            for e in &self.pairs[self.start[i] as usize..self.start[i + 1] as usize] {
-                if e.j as usize >= chunk_end(i) {
-                    self.incoming_start[e.j as usize + 1] += 1;
+    /// The chunks of the force loop ([`Self::chunks`]), cut greedily: chunk
+    /// c + 1 ends at the furthest unshifted partner of chunk c, or [`CHUNK`]
+    /// particles on, whichever is further (at most [`MAX_CHUNK`]); then the far
+    /// pairs and the two phases. O(pairs), serial.
+    fn cut_chunks(&mut self, n: usize) {
+        let mut bounds = vec![0];
+        if n > 0 {
+            let reach = |i0: usize, i1: usize| {
+                self.pairs[self.start[i0] as usize..self.start[i1] as usize]
+                    .iter()
+                    .filter(|e| e.shift == NO_SHIFT)
+                    .map(|e| e.j as usize + 1)
+                    .max()
+                    .unwrap_or(0)
+            };
+            let (mut b0, mut b1) = (0, n.min(CHUNK));
+            bounds.push(b1);
+            while b1 < n {
+                let b2 = reach(b0, b1).max(b1 + CHUNK).min(b1 + MAX_CHUNK).min(n);
+                bounds.push(b2);
+                (b0, b1) = (b1, b2);
+            }
+        }
+        let count = bounds.len() - 1;
+        self.far_pairs.clear();
+        let mut far = vec![0];
+        for c in 0..count {
+            let limit = bounds[(c + 2).min(count)] as u32;
+            for p in self.start[bounds[c]]..self.start[bounds[c + 1]] {
+                if self.pairs[p as usize].j >= limit {
+                    self.far_pairs.push(p);
                 }
             }
+            far.push(self.far_pairs.len());
+        }
+        self.slots.clear();
+        self.slots.resize(self.far_pairs.len(), PairSlot::default());
+        self.chunks = Bounds {
+            chunk: (0..=count).collect(),
+            pair: bounds.iter().map(|&b| self.start[b] as usize).collect(),
+            particle: bounds,
+            far,
+        };
+        let leads = |first: usize| {
+            let mut at = vec![0];
+            at.extend((first..count).step_by(2));
+            at.push(count);
+            at.dedup();
+            self.chunks.merged(&at)
+        };
+        self.phases = [leads(2), leads(1)];
+    }
+
+    /// The slots of the far pairs by second particle ([`Self::incoming`]).
+    fn transpose_far(&mut self, n: usize) {
+        self.incoming_start.clear();
+        self.incoming_start.resize(n + 1, 0);
+        for &p in &self.far_pairs {
+            self.incoming_start[self.pairs[p as usize].j as usize + 1] += 1;
         }
         for k in 0..n {
             self.incoming_start[k + 1] += self.incoming_start[k];
@@ -374,15 +430,35 @@ impl NeighbourList {
         self.incoming.clear();
         self.incoming.resize(self.incoming_start[n] as usize, 0);
         let mut fill: Vec<u32> = self.incoming_start[..n].to_vec();
-        for i in 0..n {
-            for p in self.start[i]..self.start[i + 1] {
-                let j = self.pairs[p as usize].j as usize;
-                if j >= chunk_end(i) {
-                    self.incoming[fill[j] as usize] = p;
-                    fill[j] += 1;
-                }
-            }
+        for (slot, &p) in self.far_pairs.iter().enumerate() {
+            let j = self.pairs[p as usize].j as usize;
+            self.incoming[fill[j] as usize] = slot as u32;
+            fill[j] += 1;
         }
+    }
+
+    /// Whether the chunks, phases, far pairs and their transpose are those
+    /// the pairs give (as a build makes them), and the slots one per far
+    /// pair: the check of a restored list. O(pairs).
+    pub fn chunks_consistent(&self, n: usize) -> bool {
+        let mut derived = NeighbourList {
+            start: self.start.clone(),
+            pairs: self.pairs.clone(),
+            ..Default::default()
+        };
+        derived.cut_chunks(n);
+        derived.transpose_far(n);
+        derived.chunks == self.chunks
+            && derived.phases == self.phases
+            && derived.far_pairs == self.far_pairs
+            && derived.incoming_start == self.incoming_start
+            && derived.incoming == self.incoming
+            && self.slots.len() == self.far_pairs.len()
+    }
+
+    /// The slot of pair `p`, if it is a far pair. O(log far pairs).
+    pub fn slot_of(&self, p: usize) -> Option<usize> {
+        self.far_pairs.binary_search(&(p as u32)).ok()
     }
 
     /// Tangential spring history per pair (when friction is on), with the
@@ -438,7 +514,7 @@ impl NeighbourList {
     }
 
     /// Marks the pair of particles `a` and `b` (indices, either order)
-    /// joined (its slot, dissipation and history cleared) or, if it was
+    /// joined (its slot and history cleared) or, if it was
     /// joined, apart. Nothing if the pair is not in the list (a gap beyond the
     /// skin). O(row length): a periodic pair is in the list through one image
     /// only (`check_domain`).
@@ -451,8 +527,9 @@ impl NeighbourList {
         let e = &mut self.pairs[p];
         if joined {
             e.state = PairState::Joined;
-            self.slots[p] = PairSlot::default();
-            self.dissipated[p] = 0.0;
+            if let Some(k) = self.slot_of(p) {
+                self.slots[k] = PairSlot::default();
+            }
             if let Some(h) = self.history.get_mut(p) {
                 *h = Vec3::zeros();
             }

@@ -38,42 +38,91 @@ where
     scratch.iter().fold(Vec3::zeros(), |a, b| a + b)
 }
 
-/// Mutable state that can be cut in two at a chunk, a particle and a pair index.
-pub trait Split: Sized + Send {
-    fn split(self, chunk: usize, particle: usize, pair: usize) -> (Self, Self);
+/// Where a piece of work is cut, as offsets into each of its arrays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Cut {
+    /// Per-chunk entries (one per chunk of the force loop).
+    pub chunk: usize,
+    pub particle: usize,
+    pub pair: usize,
+    /// Slots of the pairs that reach beyond the next chunk.
+    pub far: usize,
 }
 
-/// Runs `f(chunk, state)` for every chunk `c` of particles
-/// `particle_bounds[c]..particle_bounds[c + 1]` whose pairs are
-/// `pair_bounds[c]..pair_bounds[c + 1]`, with `state` cut to that chunk,
-/// in parallel by recursive halving (no allocation).
-pub fn for_each_chunk<S, F>(particle_bounds: &[usize], pair_bounds: &[usize], state: S, f: &F)
+/// Mutable state that can be cut in two at a [`Cut`].
+pub trait Split: Sized + Send {
+    fn split(self, at: Cut) -> (Self, Self);
+}
+
+/// Bounds of a sequence of pieces of work: piece k spans
+/// `chunk[k]..chunk[k + 1]`, `particle[k]..particle[k + 1]`, and so on.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Bounds {
+    pub chunk: Vec<usize>,
+    pub particle: Vec<usize>,
+    pub pair: Vec<usize>,
+    pub far: Vec<usize>,
+}
+
+impl Bounds {
+    /// Number of pieces.
+    pub fn len(&self) -> usize {
+        self.particle.len().saturating_sub(1)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The pieces made of the pieces `at[0]..at[1]`, `at[1]..at[2]`, … of
+    /// `self` (`at` ascending, from 0 to `self.len()`).
+    pub fn merged(&self, at: &[usize]) -> Bounds {
+        let pick = |v: &[usize]| at.iter().map(|&k| v[k]).collect();
+        Bounds {
+            chunk: pick(&self.chunk),
+            particle: pick(&self.particle),
+            pair: pick(&self.pair),
+            far: pick(&self.far),
+        }
+    }
+
+    fn cut(&self, k0: usize, k: usize) -> Cut {
+        Cut {
+            chunk: self.chunk[k] - self.chunk[k0],
+            particle: self.particle[k] - self.particle[k0],
+            pair: self.pair[k] - self.pair[k0],
+            far: self.far[k] - self.far[k0],
+        }
+    }
+}
+
+/// Runs `f(k, state)` for every piece `k` of `bounds` with `state` cut to
+/// that piece, in parallel by recursive halving (no allocation).
+pub fn for_each_chunk<S, F>(bounds: &Bounds, state: S, f: &F)
 where
     S: Split,
     F: Fn(usize, S) + Sync,
 {
     fn recurse<S: Split, F: Fn(usize, S) + Sync>(
-        c0: usize,
-        c1: usize,
-        pb: &[usize],
-        qb: &[usize],
+        k0: usize,
+        k1: usize,
+        bounds: &Bounds,
         state: S,
         f: &F,
     ) {
-        if c1 - c0 == 1 {
-            f(c0, state);
+        if k1 - k0 == 1 {
+            f(k0, state);
             return;
         }
-        let mid = (c0 + c1) / 2;
-        let (left, right) = state.split(mid - c0, pb[mid] - pb[c0], qb[mid] - qb[c0]);
+        let mid = (k0 + k1) / 2;
+        let (left, right) = state.split(bounds.cut(k0, mid));
         rayon::join(
-            || recurse(c0, mid, pb, qb, left, f),
-            || recurse(mid, c1, pb, qb, right, f),
+            || recurse(k0, mid, bounds, left, f),
+            || recurse(mid, k1, bounds, right, f),
         );
     }
-    let chunks = particle_bounds.len().saturating_sub(1);
-    if chunks > 0 {
-        recurse(0, chunks, particle_bounds, pair_bounds, state, f);
+    if !bounds.is_empty() {
+        recurse(0, bounds.len(), bounds, state, f);
     }
 }
 
@@ -98,22 +147,25 @@ mod tests {
 
     struct Pieces<'a>(&'a mut [usize], &'a mut [usize]);
     impl Split for Pieces<'_> {
-        fn split(self, _: usize, p: usize, q: usize) -> (Self, Self) {
-            let (a, b) = self.0.split_at_mut(p);
-            let (c, d) = self.1.split_at_mut(q);
+        fn split(self, at: Cut) -> (Self, Self) {
+            let (a, b) = self.0.split_at_mut(at.particle);
+            let (c, d) = self.1.split_at_mut(at.pair);
             (Pieces(a, c), Pieces(b, d))
         }
     }
 
     #[test]
     fn chunks_see_their_own_ranges() {
-        let pb = [0, 2, 5, 6];
-        let qb = [0, 1, 1, 4];
+        let bounds = Bounds {
+            chunk: vec![0, 1, 2, 3],
+            particle: vec![0, 2, 5, 6],
+            pair: vec![0, 1, 1, 4],
+            far: vec![0; 4],
+        };
         let mut particles = vec![0; 6];
         let mut pairs = vec![0; 4];
         for_each_chunk(
-            &pb,
-            &qb,
+            &bounds,
             Pieces(&mut particles, &mut pairs),
             &|c, s: Pieces| {
                 s.0.iter_mut().for_each(|x| *x = c + 1);

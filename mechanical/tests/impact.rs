@@ -33,7 +33,7 @@ fn impact(alpha: f64, dimension: Dimension) -> (f64, f64) {
     let mut previous = (0.0, gap(&m));
     while end.is_none() {
         m.step();
-        contact_losses += m.contacts().map(|c| c.dissipated).sum::<f64>();
+        contact_losses += m.particles().dissipated.iter().sum::<f64>();
         let g = gap(&m);
         // contact begins and ends where the gap crosses 0, interpolated in time
         let crossing = previous.0 + (m.time() - previous.0) * previous.1 / (previous.1 - g);

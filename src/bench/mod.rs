@@ -136,6 +136,31 @@ pub fn read_lammps_data(path: &Path) -> Result<LammpsBed, BenchError> {
     })
 }
 
+impl LammpsBed {
+    /// The bed repeated `rx` × `ry` times along x and y, as LAMMPS's
+    /// `replicate rx ry 1` makes it: image (ix, iy) is the bed shifted by
+    /// (ix L_x, iy L_y), its atoms numbered after those of the images before
+    /// it (x fastest).
+    pub fn replicate(&self, rx: usize, ry: usize) -> LammpsBed {
+        let length = self.upper - self.lower;
+        let mut atoms = Vec::with_capacity(self.atoms.len() * rx * ry);
+        for iy in 0..ry {
+            for ix in 0..rx {
+                let shift = Vec3::new(ix as f64 * length.x, iy as f64 * length.y, 0.0);
+                atoms.extend(self.atoms.iter().map(|&(t, d, r, x)| (t, d, r, x + shift)));
+            }
+        }
+        let mut upper = self.upper;
+        upper.x = self.lower.x + rx as f64 * length.x;
+        upper.y = self.lower.y + ry as f64 * length.y;
+        LammpsBed {
+            lower: self.lower,
+            upper,
+            atoms,
+        }
+    }
+}
+
 /// The LAMMPS workload as a grit scene. LAMMPS damps with m_eff γn v_n; the
 /// paper's law damps with 2α√(K M_ij) δ̇, so α = γn √(m_eff) / (2√kn) for two
 /// moving spheres (m_eff = m/2).
@@ -377,6 +402,36 @@ pub fn check_time_step(time_step: Option<f64>) -> Result<(), BenchError> {
         Some(dt) if !(dt.is_finite() && dt > 0.0) => Err(BenchError::TimeStep(dt)),
         _ => Ok(()),
     }
+}
+
+/// Memory bandwidth of this machine as the copy kernel of STREAM measures
+/// it (McCalpin 1995): `b[i] = a[i]` over two arrays of `bytes` each, far
+/// larger than the caches, on `threads` threads in fixed halves; bytes moved
+/// counted as STREAM does (16 per element: one read, one write; the
+/// write-allocate read of `b` is not counted). The median of `repeats`
+/// passes, in bytes per second.
+pub fn copy_bandwidth(bytes: usize, threads: usize, repeats: usize) -> Result<f64, BenchError> {
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let n = bytes / 8;
+    pool.install(|| {
+        let a: Vec<f64> = (0..n).into_par_iter().map(|k| k as f64).collect();
+        let mut b = vec![0.0f64; n];
+        let piece = n.div_ceil(threads.max(1)).max(1);
+        let mut rates = Vec::with_capacity(repeats);
+        for _ in 0..repeats.max(1) {
+            let t0 = Instant::now();
+            b.par_chunks_mut(piece)
+                .zip(a.par_chunks(piece))
+                .for_each(|(b, a)| b.copy_from_slice(a));
+            rates.push(16.0 * n as f64 / t0.elapsed().as_secs_f64());
+            std::hint::black_box(&b);
+        }
+        rates.sort_by(f64::total_cmp);
+        Ok(rates[rates.len() / 2])
+    })
 }
 
 /// One line of `grit bench`: a variant on one path at one thread count.

@@ -61,11 +61,36 @@ pub struct Args {
     /// same contacts.
     #[arg(long)]
     time_step: Option<f64>,
+    /// Repeat the bed RX × RY times along x and y (LAMMPS `replicate RX RY 1`,
+    /// as `bench/in.bed.lmp -var rx RX -var ry RY`): 4,2 gives 256,000 spheres.
+    #[arg(long, value_delimiter = ',', value_name = "RX,RY")]
+    replicate: Option<Vec<usize>>,
+    /// Measure the memory bandwidth with STREAM's copy kernel (two arrays of
+    /// 512 MB, median of 5 passes) at each thread count instead of timing the
+    /// bed: the roofline of docs/benchmark.md.
+    #[arg(long)]
+    bandwidth: bool,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if a.bandwidth {
+        for &t in &a.threads {
+            let rate = bench::copy_bandwidth(512 << 20, t, 5)?;
+            println!(
+                "copy kernel (STREAM), {t} thread(s): {:.2} GB/s (median of 5)",
+                rate / 1e9
+            );
+        }
+        return Ok(());
+    }
     bench::check_time_step(a.time_step)?;
-    let bed = bench::read_lammps_data(&a.data)?;
+    let mut bed = bench::read_lammps_data(&a.data)?;
+    if let Some(r) = &a.replicate {
+        if r.len() != 2 || r.contains(&0) {
+            anyhow::bail!("--replicate takes two counts of at least 1, as 4,2; got {r:?}");
+        }
+        bed = bed.replicate(r[0], r[1]);
+    }
     println!(
         "bed: {} spheres from {}, {} warm-up + {} × {} timed steps",
         bed.atoms.len(),

@@ -10,7 +10,6 @@ pub struct ContactRecord {
     pub i: usize,
     pub j: usize,
     pub overlap: f64,
-    pub dissipated: f64,
 }
 
 /// One pair of the conduction list: particle indices, image shift, kind.

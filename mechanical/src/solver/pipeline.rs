@@ -109,7 +109,7 @@ impl MechanicalSolver {
             self.neighbours.mark_joined(b);
         }
         self.energies
-            .resize(self.neighbours.chunk_particles.len() - 1, Vec3::zeros());
+            .resize(self.neighbours.chunks.len(), Vec3::zeros());
         if let Some(t) = &mut self.thermal {
             for (&id, &r) in self.particles.id.iter().zip(&self.particles.radius) {
                 t.built_radius[id as usize] = r;
@@ -397,8 +397,7 @@ impl MechanicalSolver {
     }
 
     /// Every touching pair of the last force computation: particle indices
-    /// (current order), overlap δ, and the energy the contact dissipated
-    /// over the last step.
+    /// (current order) and overlap δ.
     pub fn contacts(&self) -> impl Iterator<Item = ContactRecord> + '_ {
         let p = &self.particles;
         let nl = &self.neighbours;
@@ -408,11 +407,10 @@ impl MechanicalSolver {
                 let j = e.j as usize;
                 let d = p.position[j] + self.shifts[e.shift as usize] - p.position[i];
                 let overlap = p.radius[i] + p.radius[j] - d.norm();
-                (e.state == PairState::Touching && overlap > 0.0).then(|| ContactRecord {
+                (e.state == PairState::Touching && overlap > 0.0).then_some(ContactRecord {
                     i,
                     j,
                     overlap,
-                    dissipated: nl.dissipated[k],
                 })
             })
         })
@@ -478,9 +476,6 @@ impl MechanicalSolver {
         let per_particle = 7 * size_of::<Vec3>() + 6 * size_of::<f64>() + 5;
         let nl = &self.neighbours;
         let per_pair = size_of::<crate::neighbour::PairEntry>()
-            + size_of::<crate::neighbour::PairSlot>()
-            + size_of::<f64>()
-            + size_of::<u32>()
             + if nl.history.is_empty() {
                 0
             } else {
@@ -505,6 +500,8 @@ impl MechanicalSolver {
         });
         n * per_particle
             + nl.pairs.capacity() * per_pair
+            + nl.slots.capacity() * (size_of::<crate::neighbour::PairSlot>() + 2 * size_of::<u32>())
+            + (n + 1) * size_of::<u32>()
             + bonds
             + thermal
             + self.pair_order.keys.capacity() * size_of::<PairKey>()

@@ -203,11 +203,14 @@ impl MechanicalSolver {
                     || e.shift >= 27
                     || e.params as usize >= self.table.materials().pow(2)
             })
-            || nl.slots.len() != pairs
-            || nl.dissipated.len() != pairs
+            || (0..n).any(|i| {
+                nl.pairs[nl.start[i] as usize..nl.start[i + 1] as usize]
+                    .iter()
+                    .any(|e| e.j as usize <= i)
+            })
             || !(nl.history.is_empty() || nl.history.len() == pairs)
-            || nl.chunk_particles.len() < 2
-            || state.energies.len() != nl.chunk_particles.len() - 1
+            || !nl.chunks_consistent(n)
+            || state.energies.len() != nl.chunks.len()
             || nl.skin.to_bits() != self.neighbours.skin.to_bits()
         {
             return Err(RestoreError::Neighbours);
