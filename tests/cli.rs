@@ -157,21 +157,46 @@ fn check_prints_the_derived_figures() {
 
 /// The trajectory and the summary of a run with a given thread count.
 fn run_column(threads: &str, dir: &Path) -> (Vec<u8>, serde_json::Value) {
-    let out = dir.join(format!("column-{threads}.nc"));
-    let summary = dir.join(format!("column-{threads}.json"));
-    let o = grit(&[
+    run_column_on(Some(threads), dir)
+}
+
+/// [`run_column`], or without `--threads` when `threads` is None.
+fn run_column_on(threads: Option<&str>, dir: &Path) -> (Vec<u8>, serde_json::Value) {
+    let name = threads.unwrap_or("default");
+    let out = dir.join(format!("column-{name}.nc"));
+    let summary = dir.join(format!("column-{name}.json"));
+    let mut args = vec![
         "run",
         "tests/data/small_column.toml",
         "--out",
         out.to_str().unwrap(),
         "--summary",
         summary.to_str().unwrap(),
-        "--threads",
-        threads,
-    ]);
+    ];
+    if let Some(t) = threads {
+        args.extend(["--threads", t]);
+    }
+    let o = grit(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let json = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     (std::fs::read(&out).unwrap(), json)
+}
+
+/// Without `--threads` a scene far below 8192 particles per thread runs on
+/// one thread (more would only add their synchronisation), with the same
+/// bits as any other count.
+#[test]
+fn a_small_scene_runs_on_one_thread_by_default() {
+    let dir = scratch("default-threads");
+    let (default, s) = run_column_on(None, &dir);
+    let (two, _) = run_column("2", &dir);
+    assert!(
+        s["particles"].as_u64().unwrap() < 8192,
+        "{}",
+        s["particles"]
+    );
+    assert_eq!(s["threads"], 1);
+    assert!(default == two, "trajectories differ");
 }
 
 #[test]

@@ -30,7 +30,8 @@ pub struct Args {
     /// Summary JSON file.
     #[arg(long)]
     summary: Option<PathBuf>,
-    /// Worker threads (default: one per core). Results do not depend on it.
+    /// Worker threads (default: one per 8192 particles, at least one, at most
+    /// one per core). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
     /// Where the units run: in this process, or as FMI 2.0 shared

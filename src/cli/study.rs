@@ -21,7 +21,8 @@ pub struct Args {
     /// Folder of the runs, study.csv and study.png (default: study_<scene stem>).
     #[arg(long)]
     out_dir: Option<PathBuf>,
-    /// Worker threads of every run (default: one per core).
+    /// Worker threads of every run (default: one per 8192 particles, at most
+    /// one per core).
     #[arg(long)]
     threads: Option<usize>,
     /// Runs of each setting; the wall time reported is their median, and

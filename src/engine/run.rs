@@ -66,21 +66,54 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError
     b.build().map_err(RunError::ThreadPool)
 }
 
+/// Particles per worker thread below which another thread does not pay:
+/// the force loop runs in two phases over chunks of at least
+/// `grit_mechanical::parallel::CHUNK` (2048) particles, so a thread needs two
+/// chunks (one per phase) to have work of its own in each; with fewer
+/// particles the threads only add their synchronisation (measured in
+/// docs/benchmark.md, "Threads").
+pub const PARTICLES_PER_THREAD: usize = 4 * grit_mechanical::parallel::CHUNK;
+
+/// The thread count of a run of `particles` particles on `cores` cores when
+/// the user gives none: one per [`PARTICLES_PER_THREAD`] particles, at least
+/// one, at most one per core. Results do not depend on it.
+pub fn default_threads(particles: usize, cores: usize) -> usize {
+    (particles / PARTICLES_PER_THREAD).clamp(1, cores.max(1))
+}
+
 /// Runs the scene at `scene_path`; returns the summary (also written to
-/// `options.summary`).
+/// `options.summary`). The scene is read and set up on one thread per
+/// core; it runs on `options.threads`, or on [`default_threads`].
 pub fn run(
     scene_path: &Path,
     options: &RunOptions,
     monitor: &mut dyn Monitor,
 ) -> Result<Value, RunError> {
     let pool = thread_pool(options.threads)?;
-    pool.install(|| run_in_pool(scene_path, options, pool.current_num_threads(), monitor))
+    pool.install(|| run_in_pool(scene_path, options, monitor))
+}
+
+/// The pool a scene of `particles` particles runs in: the current one when
+/// the user gave a count or the default equals it, else a smaller one.
+fn sized_pool(
+    options: &RunOptions,
+    particles: usize,
+) -> Result<Option<rayon::ThreadPool>, RunError> {
+    let current = rayon::current_num_threads();
+    if options.threads.is_some() {
+        return Ok(None);
+    }
+    let t = default_threads(particles, current);
+    if t == current {
+        Ok(None)
+    } else {
+        thread_pool(Some(t)).map(Some)
+    }
 }
 
 fn run_in_pool(
     scene_path: &Path,
     options: &RunOptions,
-    threads: usize,
     monitor: &mut dyn Monitor,
 ) -> Result<Value, RunError> {
     let restart = options
@@ -95,6 +128,10 @@ fn run_in_pool(
         let scene = scene::load(scene_path)?;
         let out = output_path(&scene, scene_path, options);
         let summary = options.summary.as_deref();
+        let threads = match sized_pool(options, scene.setup.particles.len())? {
+            Some(p) => p.current_num_threads(),
+            None => rayon::current_num_threads(),
+        };
         return Ok(shared::run(scene_path, summary, &out, threads, monitor)?);
     }
     if options.checkpoint_every == Some(0) {
@@ -110,6 +147,24 @@ fn run_in_pool(
         }
     }
     let (scene, engine) = prepare(scene_path)?;
+    match sized_pool(options, engine.solver().particles().len())? {
+        Some(pool) => {
+            pool.install(|| run_prepared(scene_path, options, monitor, scene, engine, restart))
+        }
+        None => run_prepared(scene_path, options, monitor, scene, engine, restart),
+    }
+}
+
+/// The run of a prepared scene, on the current pool.
+fn run_prepared(
+    scene_path: &Path,
+    options: &RunOptions,
+    monitor: &mut dyn Monitor,
+    scene: Scene,
+    engine: Engine,
+    restart: Option<Checkpoint>,
+) -> Result<Value, RunError> {
+    let threads = rayon::current_num_threads();
     let files = Files::new(&scene, scene_path, options, restart.as_ref())?;
     let (mut run, summary_file) = Run::start(scene_path, scene, engine, files, options, restart)?;
     let signal = if options.catch_signals {

@@ -181,3 +181,16 @@ fn a_run_tells_its_monitor_the_steps() {
     assert_eq!((heard.warnings, heard.finished), (0, 1));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_default_thread_count_gives_each_thread_two_chunks_and_stays_within_the_cores() {
+    use super::{PARTICLES_PER_THREAD, default_threads};
+    assert_eq!(PARTICLES_PER_THREAD, 8192);
+    assert_eq!(default_threads(0, 2), 1);
+    assert_eq!(default_threads(586, 2), 1);
+    assert_eq!(default_threads(8191, 2), 1);
+    assert_eq!(default_threads(16_384, 2), 2);
+    assert_eq!(default_threads(32_000, 2), 2);
+    assert_eq!(default_threads(32_000, 16), 3);
+    assert_eq!(default_threads(256_000, 0), 1);
+}
