@@ -110,9 +110,10 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
         history,
         chunks,
         phases,
+        far_pairs,
         ..
     } = list;
-    let (start, chunks) = (&*start, &*chunks);
+    let (start, chunks, far_pairs) = (&*start, &*chunks, &*far_pairs);
     for (phase, bounds) in phases.iter().enumerate() {
         let state = ContactState {
             force: &mut force[..],
@@ -136,7 +137,13 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
             let i0 = chunks.particle[c];
             let far_bound = i0 + s.force.len();
             let p0 = chunks.pair[c];
-            let mut far = 0;
+            // a far pair's slot (rare): its place among the chunk's far pairs
+            let chunk_far = &far_pairs[chunks.far[c]..chunks.far[c + 1]];
+            let slot_of = |q: usize| {
+                chunk_far
+                    .binary_search(&((p0 + q) as u32))
+                    .expect("a far pair has a slot")
+            };
             let mut chunk_energy = Vec3::zeros();
             for (k, i) in (i0..chunks.particle[c + 1]).enumerate() {
                 let xi = position[i];
@@ -151,13 +158,6 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
                 let row = start[i] as usize - p0..start[i + 1] as usize - p0;
                 for (q, e) in row.clone().zip(&mut s.pairs[row]) {
                     let j = e.j as usize;
-                    // a far pair's slot: the far pairs of the chunk in order
-                    let slot = if j >= far_bound {
-                        far += 1;
-                        far - 1
-                    } else {
-                        usize::MAX
-                    };
                     let d = position[j] + shifts[e.shift as usize] - xi;
                     let r2 = d.norm_squared();
                     let rj = radius[j];
@@ -166,8 +166,8 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
                         // most separated pairs stay separated: clear only on separation
                         if e.state == PairState::Touching {
                             e.state = PairState::Apart;
-                            if slot != usize::MAX {
-                                s.slots[slot] = PairSlot::default();
+                            if j >= far_bound {
+                                s.slots[slot_of(q)] = PairSlot::default();
                             }
                             if F::ACTIVE {
                                 s.history[q] = Vec3::zeros();
@@ -221,12 +221,12 @@ pub fn contact_forces<M: ContactModel, F: Friction>(
                         torque_j = nxf * arm_j;
                     }
                     f += pair_force;
-                    if slot == usize::MAX {
+                    if j < far_bound {
                         s.force[j - i0] -= pair_force;
                         s.torque[j - i0] += torque_j;
                         s.dissipated[j - i0] += 0.5 * pair_lost;
                     } else {
-                        s.slots[slot] = PairSlot {
+                        s.slots[slot_of(q)] = PairSlot {
                             force_j: -pair_force,
                             torque_j,
                             dissipated_j: 0.5 * pair_lost,
