@@ -454,11 +454,12 @@ fn flag<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
 fn parse_precond(name: &str) -> Preconditioner {
     match name {
         "jacobi" => Preconditioner::Jacobi,
+        "multigrid" | "amg" => Preconditioner::Multigrid,
         _ => Preconditioner::Chebyshev {
             degree: name
                 .strip_prefix("cheb")
                 .and_then(|d| d.parse().ok())
-                .expect("--pre: jacobi or chebM"),
+                .expect("--pre: jacobi, chebM or multigrid"),
         },
     }
 }

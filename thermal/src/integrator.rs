@@ -66,6 +66,11 @@ pub trait Integrator: Send {
         0
     }
 
+    /// The multigrid hierarchy of the last solve, if any.
+    fn multigrid_stats(&self) -> crate::MultigridStats {
+        crate::MultigridStats::default()
+    }
+
     /// What the integrator carries from one step to the next
     /// ([`IntegratorState`]); nothing for explicit Euler.
     fn save_state(&self) -> IntegratorState {
@@ -350,6 +355,10 @@ impl Integrator for ThetaMethod {
 
     fn factor_len(&self) -> usize {
         self.linear.factor_len()
+    }
+
+    fn multigrid_stats(&self) -> crate::MultigridStats {
+        self.linear.multigrid_stats()
     }
 
     fn save_state(&self) -> IntegratorState {

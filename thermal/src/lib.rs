@@ -39,7 +39,7 @@ pub use graph::ConductanceGraph;
 pub use integrator::{ExplicitEuler, Integrator, ThetaMethod};
 pub use linear::auto::{AutoRule, AutoSolver};
 pub use linear::direct::DirectSolver;
-pub use linear::iterative::IterativeSolver;
+pub use linear::iterative::{IterativeSolver, MultigridStats};
 pub use linear::{
     LinearSolver, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
 };

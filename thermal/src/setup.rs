@@ -114,6 +114,14 @@ pub enum Preconditioner {
     /// about m + 1 times fewer iterations (and so fewer of faer's vector
     /// updates). `degree` in 1..=16.
     Chebyshev { degree: usize },
+    /// Smoothed aggregation algebraic multigrid (Vaněk, Mandel & Brezina
+    /// 1996): one symmetric V-cycle per CG iteration, Chebyshev smoothing,
+    /// a dense Cholesky solve at the coarsest level; the hierarchy's values
+    /// are recomputed every solve, its structure kept while the strong
+    /// connections stay the same ([`crate::linear::iterative`]'s
+    /// `multigrid` module). Iterations nearly independent of the step and
+    /// of N, at a setup cost per step.
+    Multigrid,
 }
 
 impl Default for Preconditioner {

@@ -126,6 +126,7 @@ impl AutoRule {
                 let m = degree as f64;
                 (1.0 + self.chebyshev_product_cost * m) / (m + 1.0).powf(0.9)
             }
+            Preconditioner::Multigrid => 1.0,
         }
     }
 
@@ -281,5 +282,9 @@ impl LinearSolver for AutoSolver {
 
     fn factor_len(&self) -> usize {
         self.direct.factor_len()
+    }
+
+    fn multigrid_stats(&self) -> crate::MultigridStats {
+        self.iterative.multigrid_stats()
     }
 }

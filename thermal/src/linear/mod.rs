@@ -194,6 +194,11 @@ pub trait LinearSolver: Send {
         0
     }
 
+    /// The multigrid hierarchy of the last solve (empty if none).
+    fn multigrid_stats(&self) -> iterative::MultigridStats {
+        iterative::MultigridStats::default()
+    }
+
     /// The state to carry over a checkpoint ([`LinearState`]).
     fn save_state(&self) -> LinearState {
         LinearState {

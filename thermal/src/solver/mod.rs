@@ -454,4 +454,9 @@ impl ThermalSolver {
     pub fn factor_len(&self) -> usize {
         self.integrator.factor_len()
     }
+
+    /// The multigrid hierarchy of the last step's solve (empty if none).
+    pub fn multigrid_stats(&self) -> crate::MultigridStats {
+        self.integrator.multigrid_stats()
+    }
 }

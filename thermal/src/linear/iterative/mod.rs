@@ -37,9 +37,12 @@
 //! (Jacobi and Chebyshev, as faer preconditioners), `structure.rs` (the CSR
 //! built per pattern and refilled per step), this file (the solver).
 
+mod multigrid;
 mod operator;
 mod precondition;
 mod structure;
+
+pub use multigrid::MultigridStats;
 
 use crate::error::{RestoreError, ThermalError};
 use crate::linear::{
@@ -67,6 +70,7 @@ pub struct IterativeSolver {
     counters: SolverCounters,
     last_solve: Duration,
     last_setup: Duration,
+    last_hierarchy: Duration,
 }
 
 impl IterativeSolver {
@@ -81,6 +85,7 @@ impl IterativeSolver {
             counters: SolverCounters::default(),
             last_solve: Duration::ZERO,
             last_setup: Duration::ZERO,
+            last_hierarchy: Duration::ZERO,
         }
     }
 
@@ -100,6 +105,15 @@ impl IterativeSolver {
     /// Entries of the stored operator (off-diagonal, both triangles).
     pub fn operator_len(&self) -> usize {
         self.structure.as_ref().map_or(0, |s| s.col.len())
+    }
+
+    /// The multigrid hierarchy of the last solve (empty for the other
+    /// preconditioners).
+    pub fn multigrid_stats(&self) -> MultigridStats {
+        match (&self.structure, self.preconditioner) {
+            (Some(s), Preconditioner::Multigrid) => s.multigrid.stats(s.col.len()),
+            _ => MultigridStats::default(),
+        }
     }
 
     /// Gershgorin radius ρ = max_i Σ_j |a_ij| / a_ii of the last system
@@ -142,8 +156,17 @@ impl IterativeSolver {
             return Err(ThermalError::Backend("no CG structure".into()));
         };
         self.radius = s.refill(system, self.preconditioner);
-        if let Preconditioner::Chebyshev { degree } = self.preconditioner {
-            s.chebyshev = ChebyshevCoefficients::new(degree, self.radius);
+        self.last_hierarchy = Duration::ZERO;
+        match self.preconditioner {
+            Preconditioner::Chebyshev { degree } => {
+                s.chebyshev = ChebyshevCoefficients::new(degree, self.radius);
+            }
+            Preconditioner::Multigrid => {
+                let start = Instant::now();
+                s.refresh_multigrid(system.diag);
+                self.last_hierarchy = start.elapsed();
+            }
+            Preconditioner::Jacobi => {}
         }
         Ok(())
     }
@@ -192,6 +215,7 @@ impl IterativeSolver {
                 Vec::new()
             }),
             stack: MemBuffer::new(StackReq::EMPTY),
+            multigrid: Default::default(),
         };
         let req = {
             let diag = vec![1.0; n];
@@ -290,7 +314,7 @@ impl LinearSolver for IterativeSolver {
             ))),
         };
         s.stack = stack;
-        self.last_solve = start.elapsed();
+        self.last_solve = start.elapsed().saturating_sub(self.last_hierarchy);
         outcome
     }
 
@@ -310,10 +334,14 @@ impl LinearSolver for IterativeSolver {
         self.counters
     }
 
+    fn multigrid_stats(&self) -> MultigridStats {
+        IterativeSolver::multigrid_stats(self)
+    }
+
     fn timings(&self) -> LinearTimings {
         LinearTimings {
             symbolic: self.last_setup,
-            numeric: Duration::ZERO,
+            numeric: self.last_hierarchy,
             solve: self.last_solve,
         }
     }

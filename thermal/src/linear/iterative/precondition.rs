@@ -1,7 +1,8 @@
 //! The preconditioners of the conjugate gradient, as faer `Precond`s:
-//! Jacobi (z = D⁻¹ r) and the Chebyshev polynomial of the module docs of
-//! [`super`].
+//! Jacobi (z = D⁻¹ r), the Chebyshev polynomial of the module docs of
+//! [`super`], and the multigrid V-cycle of [`super::multigrid`].
 
+use super::multigrid::Hierarchy;
 use super::operator::{CsrRows, for_rows};
 use faer::dyn_stack::{MemStack, StackReq};
 use faer::matrix_free::{LinOp, Precond};
@@ -35,9 +36,9 @@ const LOWER_RATIO: f64 = 30.0;
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(super) struct ChebyshevCoefficients {
     /// θ = (α + β)/2.
-    theta: f64,
+    pub(super) theta: f64,
     /// (c1_j, c2_j, θ c2_j), j = 1..m; empty for a diagonal matrix.
-    steps: Vec<(f64, f64, f64)>,
+    pub(super) steps: Vec<(f64, f64, f64)>,
 }
 
 impl ChebyshevCoefficients {
@@ -99,6 +100,11 @@ pub(super) enum CgPrecond<'a> {
         /// Three vectors of the system's size: r̂ and two iterates.
         work: &'a Mutex<Vec<f64>>,
     },
+    Multigrid {
+        /// The off-diagonal part of the fine matrix.
+        fine: CsrRows<'a, f64>,
+        hierarchy: &'a Hierarchy,
+    },
 }
 
 impl CgPrecond<'_> {
@@ -106,12 +112,14 @@ impl CgPrecond<'_> {
         match self {
             CgPrecond::Jacobi { inv_diag } => inv_diag.len(),
             CgPrecond::Chebyshev { matrix, .. } => matrix.scale.len(),
+            CgPrecond::Multigrid { fine, .. } => fine.row_ptr.len() - 1,
         }
     }
 
     /// out = P r.
     pub(super) fn apply_slices(&self, r: &[f64], out: &mut [f64]) {
         match *self {
+            CgPrecond::Multigrid { fine, hierarchy } => hierarchy.apply(fine, r, out),
             CgPrecond::Jacobi { inv_diag } => {
                 for_rows(out, |start, z| {
                     for (k, z) in z.iter_mut().enumerate() {

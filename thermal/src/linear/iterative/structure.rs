@@ -1,6 +1,7 @@
 //! The CSR structure of the operator and of the Chebyshev matrix Â, built
 //! once per pattern; each step refills only the values.
 
+use super::multigrid::Hierarchy;
 use super::operator::{CsrRows, Operator, ROW_CHUNK, for_rows, row_chunks};
 use super::precondition::{CgPrecond, ChebyshevCoefficients, ScaledMatrix};
 use crate::linear::SparseSystem;
@@ -24,9 +25,21 @@ pub(super) struct Structure {
     pub(super) chebyshev: ChebyshevCoefficients,
     pub(super) work: Mutex<Vec<f64>>,
     pub(super) stack: MemBuffer,
+    /// Multigrid only: the hierarchy for the current values.
+    pub(super) multigrid: Hierarchy,
 }
 
 impl Structure {
+    /// Recomputes the multigrid hierarchy for the values last refilled.
+    pub(super) fn refresh_multigrid(&mut self, diag: &[f64]) {
+        let fine = CsrRows {
+            row_ptr: &self.row_ptr,
+            col: &self.col,
+            val: &self.val,
+        };
+        self.multigrid.refresh(fine, diag);
+    }
+
     pub(super) fn operator<'a>(&'a self, diag: &'a [f64]) -> Operator<'a> {
         Operator {
             off: self.off(&self.val),
@@ -55,6 +68,10 @@ impl Structure {
                 },
                 coefficients: &self.chebyshev,
                 work: &self.work,
+            },
+            Preconditioner::Multigrid => CgPrecond::Multigrid {
+                fine: self.off(&self.val),
+                hierarchy: &self.multigrid,
             },
         }
     }
