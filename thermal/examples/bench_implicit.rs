@@ -16,7 +16,9 @@
 //! (direct vs CG over sizes and steps, for the automatic rule, ~1 min),
 //! `--ordering` (AMD vs nested dissection), `--fields [--large]` (CG
 //! iterations for three temperature fields), `--sequence [--large]` (ten
-//! steps, both warm starts), `--first` (the first factorisations of 2D 10⁶).
+//! steps, both warm starts), `--first` (the first factorisations of 2D 10⁶),
+//! `--multigrid` (three consecutive steps with the multigrid preconditioner;
+//! options in [`multigrid`]).
 
 use grit_thermal::{
     AutoRule, ConductanceGraph, FillOrdering, IntegratorKind, LinearSolverKind, Preconditioner,
@@ -208,6 +210,10 @@ fn main() {
     }
     if args.iter().any(|a| a == "--precond") {
         precond(&args);
+        return;
+    }
+    if args.iter().any(|a| a == "--multigrid") {
+        multigrid(&args);
         return;
     }
     if args.iter().any(|a| a == "--fields") {
@@ -567,6 +573,84 @@ fn precond(args: &[String]) {
                 line += &format!(" {:.1e} | {worst:.1e} |", (err / change).sqrt());
             }
             println!("{line}");
+        }
+    }
+}
+
+/// Three consecutive backward Euler steps with the multigrid preconditioner
+/// per size and step multiple: the first (CSR and hierarchy built), the
+/// second on the same graph (aggregates and patterns kept, values
+/// recomputed), the third with every conductance changed by up to ±5 %.
+///
+/// --multigrid [--dim 3] [--sides 22,46,100] [--multiples 1,100,1e4] [--pre multigrid]
+fn multigrid(args: &[String]) {
+    let dim: usize = flag(args, "--dim").map_or(3, |d| d.parse().expect("--dim"));
+    let default_sides = if dim == 3 {
+        "22,46,100"
+    } else {
+        "100,316,1000"
+    };
+    let sides: Vec<usize> = flag(args, "--sides")
+        .unwrap_or(default_sides)
+        .split(',')
+        .map(|s| s.parse().expect("--sides"))
+        .collect();
+    let multiples: Vec<f64> = flag(args, "--multiples")
+        .unwrap_or("1,100,1e4")
+        .split(',')
+        .map(|m| m.parse().expect("--multiples"))
+        .collect();
+    let pre = parse_precond(flag(args, "--pre").unwrap_or("multigrid"));
+    println!(
+        "{dim}D, {pre:?}, {} rayon threads",
+        rayon::current_num_threads()
+    );
+    println!(
+        "| N | Δt/Δt_e | step | CG iter | CSR build ms | hierarchy ms | solve ms | step ms | levels | entries/level | rebuilds | hierarchy MB |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for &side in &sides {
+        let p = problem(dim, side, 42);
+        let n = p.capacity.len();
+        for &m in &multiples {
+            let (mut solver, mut graph) = {
+                let mut setup = ThermalSetup::new(p.capacity.clone(), p.temperature.clone());
+                setup.dimension = dim;
+                setup.positions = Some(p.positions.clone());
+                setup.solver.kind = LinearSolverKind::Iterative;
+                setup.solver.tolerance = 1e-8;
+                setup.solver.preconditioner = pre;
+                let solver = ThermalSolver::new(setup).expect("setup");
+                let mut graph =
+                    ConductanceGraph::with_pairs(n, p.pairs.iter().copied()).expect("graph");
+                graph.conductances_mut().copy_from_slice(&p.conductance);
+                (solver, graph)
+            };
+            let dt = m * solver.explicit_limit(&graph).expect("limit").0;
+            let mut jitter = Rng(17);
+            for (k, label) in ["first", "same H", "H ±5 %"].iter().enumerate() {
+                if k == 2 {
+                    for (h, h0) in graph.conductances_mut().iter_mut().zip(&p.conductance) {
+                        *h = h0 * (1.0 + 0.05 * (2.0 * jitter.next() - 1.0));
+                    }
+                }
+                let start = Instant::now();
+                let r = solver.step(dt, &graph, &vec![0.0; n]).expect("step");
+                let total = ms(start.elapsed());
+                let t = solver.timings();
+                let stats = solver.multigrid_stats();
+                println!(
+                    "| {n} | {m:e} | {label} | {} | {:.0} | {:.0} | {:.0} | {total:.0} | {:?} | {:?} | {} | {:.0} |",
+                    r.cg_iterations,
+                    if k == 0 { ms(t.symbolic) } else { 0.0 },
+                    ms(t.numeric),
+                    ms(t.solve),
+                    stats.sizes,
+                    stats.entries,
+                    stats.rebuilds,
+                    stats.bytes as f64 / 1e6,
+                );
+            }
         }
     }
 }

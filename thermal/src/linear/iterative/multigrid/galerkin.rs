@@ -36,24 +36,40 @@ impl Pattern {
     }
 
     /// The rows' unions of the columns `push` gives (sorted, deduplicated;
-    /// `skip_diagonal` leaves column i out of row i).
-    fn union(rows: usize, skip_diagonal: bool, mut push: impl FnMut(usize, &mut Vec<u32>)) -> Self {
+    /// `skip_diagonal` leaves column i out of row i). Rows in parallel over
+    /// fixed chunks, concatenated in order.
+    fn union(rows: usize, skip_diagonal: bool, push: impl Fn(usize, &mut Vec<u32>) + Sync) -> Self {
+        let chunks: Vec<(Vec<usize>, Vec<u32>)> = (0..rows.div_ceil(ROW_CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut lens = Vec::with_capacity(ROW_CHUNK);
+                let mut col = Vec::new();
+                let mut buffer = Vec::new();
+                for i in c * ROW_CHUNK..((c + 1) * ROW_CHUNK).min(rows) {
+                    buffer.clear();
+                    push(i, &mut buffer);
+                    buffer.sort_unstable();
+                    buffer.dedup();
+                    let before = col.len();
+                    col.extend(
+                        buffer
+                            .iter()
+                            .copied()
+                            .filter(|&c| !(skip_diagonal && c as usize == i)),
+                    );
+                    lens.push(col.len() - before);
+                }
+                (lens, col)
+            })
+            .collect();
         let mut row_ptr = Vec::with_capacity(rows + 1);
         row_ptr.push(0);
-        let mut col = Vec::new();
-        let mut buffer = Vec::new();
-        for i in 0..rows {
-            buffer.clear();
-            push(i, &mut buffer);
-            buffer.sort_unstable();
-            buffer.dedup();
-            col.extend(
-                buffer
-                    .iter()
-                    .copied()
-                    .filter(|&c| !(skip_diagonal && c as usize == i)),
-            );
-            row_ptr.push(col.len());
+        let mut col = Vec::with_capacity(chunks.iter().map(|c| c.1.len()).sum());
+        for (lens, cols) in chunks {
+            for len in lens {
+                row_ptr.push(row_ptr[row_ptr.len() - 1] + len);
+            }
+            col.extend_from_slice(&cols);
         }
         Pattern { row_ptr, col }
     }
@@ -132,9 +148,10 @@ impl Transfer {
             if agg[i] != NONE {
                 cols.push(agg[i]);
             }
-            for &k in &off.col[off.row_ptr[i]..off.row_ptr[i + 1]] {
-                if agg[k as usize] != NONE {
-                    cols.push(agg[k as usize]);
+            for e in off.row_ptr[i]..off.row_ptr[i + 1] {
+                let k = off.col[e] as usize;
+                if strong[e] && agg[k] != NONE {
+                    cols.push(agg[k]);
                 }
             }
         });
@@ -193,13 +210,43 @@ impl Transfer {
         (transfer, matrix)
     }
 
-    /// P, R, Q and A_c's values for `op`'s current values, with the
-    /// prolongator smoothing weight ω.
-    pub(super) fn numeric(&mut self, op: Operator<'_>, omega: f64, coarse: &mut CoarseMatrix) {
+    /// P, R, Q and A_c's values for `op`'s current values.
+    ///
+    /// P is smoothed with the filtered matrix A^F (Vaněk et al. §3: the weak
+    /// entries dropped and added to the diagonal, a^F_ii = a_ii + Σ_weak a_ij,
+    /// so that A^F 1 = A 1): P = (I − ω D_F⁻¹ A^F) T, ω = (4/3)/β_F, β_F =
+    /// 1 + max_i Σ_strong |a_ij| / a^F_ii (Gershgorin). Q = A P and
+    /// A_c = R Q use A itself (the Galerkin product).
+    pub(super) fn numeric(&mut self, op: Operator<'_>, coarse: &mut CoarseMatrix) {
         let off = op.off;
         let n = op.diag.len();
-        let agg = &self.agg;
-        // P_iJ = (1 − ω)[agg_i = J] − ω/a_ii Σ_{k ≠ i, agg_k = J} a_ik.
+        let (agg, strong) = (&self.agg, &self.strong);
+        let filtered_diag = |i: usize| {
+            let mut d = op.diag[i];
+            for e in off.row_ptr[i]..off.row_ptr[i + 1] {
+                if !strong[e] {
+                    d += off.val[e];
+                }
+            }
+            if d > 0.0 { d } else { op.diag[i] }
+        };
+        let radius = (0..n.div_ceil(ROW_CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut worst = 0.0f64;
+                for i in c * ROW_CHUNK..((c + 1) * ROW_CHUNK).min(n) {
+                    let s: f64 = (off.row_ptr[i]..off.row_ptr[i + 1])
+                        .filter(|&e| strong[e])
+                        .map(|e| off.val[e].abs())
+                        .sum();
+                    worst = worst.max(s / filtered_diag(i));
+                }
+                worst
+            })
+            .reduce(|| 0.0, f64::max);
+        let omega = 4.0 / 3.0 / (1.0 + radius);
+        let nc = self.coarse_len;
+        // P_iJ = (1 − ω)[agg_i = J] − ω/a^F_ii Σ_{k ≠ i strong, agg_k = J} a_ik.
         let p = &self.p;
         row_chunks(&mut self.p_val, &p.row_ptr)
             .into_par_iter()
@@ -212,10 +259,10 @@ impl Transfer {
                     if agg[i] != NONE {
                         vals[p.find(i, agg[i]) - base] += 1.0 - omega;
                     }
-                    let scale = omega / op.diag[i];
+                    let scale = omega / filtered_diag(i);
                     for e in off.row_ptr[i]..off.row_ptr[i + 1] {
                         let k = off.col[e] as usize;
-                        if agg[k] != NONE {
+                        if strong[e] && agg[k] != NONE {
                             vals[p.find(i, agg[k]) - base] -= scale * off.val[e];
                         }
                     }
@@ -230,56 +277,70 @@ impl Transfer {
                     *v = p_val[s as usize];
                 }
             });
-        // Q = A P, row by row: a_ii P_i + Σ_k a_ik P_k.
+        // Q = A P, row by row: a_ii P_i + Σ_k a_ik P_k; `pos` maps a column
+        // to its entry in the current row (one map per rayon task).
         let q = &self.q;
         let pr = self.p.values(&self.p_val);
         row_chunks(&mut self.q_val, &q.row_ptr)
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, vals)| {
-                let first = c * ROW_CHUNK;
-                let base = q.row_ptr[first];
-                for i in first..(first + ROW_CHUNK).min(n) {
-                    vals[q.row_ptr[i] - base..q.row_ptr[i + 1] - base].fill(0.0);
-                    let mut add_row = |k: usize, a: f64| {
-                        for e in pr.row_ptr[k]..pr.row_ptr[k + 1] {
-                            vals[q.find(i, pr.col[e]) - base] += a * pr.val[e];
+            .for_each_init(
+                || vec![0usize; nc],
+                |pos, (c, vals)| {
+                    let first = c * ROW_CHUNK;
+                    let base = q.row_ptr[first];
+                    for i in first..(first + ROW_CHUNK).min(n) {
+                        let (lo, hi) = (q.row_ptr[i], q.row_ptr[i + 1]);
+                        for e in lo..hi {
+                            pos[q.col[e] as usize] = e - base;
                         }
-                    };
-                    add_row(i, op.diag[i]);
-                    for e in off.row_ptr[i]..off.row_ptr[i + 1] {
-                        add_row(off.col[e] as usize, off.val[e]);
+                        vals[lo - base..hi - base].fill(0.0);
+                        let mut add_row = |k: usize, a: f64| {
+                            for e in pr.row_ptr[k]..pr.row_ptr[k + 1] {
+                                vals[pos[pr.col[e] as usize]] += a * pr.val[e];
+                            }
+                        };
+                        add_row(i, op.diag[i]);
+                        for e in off.row_ptr[i]..off.row_ptr[i + 1] {
+                            add_row(off.col[e] as usize, off.val[e]);
+                        }
                     }
-                }
-            });
+                },
+            );
         // A_c = R Q, row by row; the diagonal apart.
         let rr = self.r.values(&self.r_val);
         let qr = self.q.values(&self.q_val);
         let cp = &coarse.pattern;
-        let nc = self.coarse_len;
         row_chunks(&mut coarse.val, &cp.row_ptr)
             .into_par_iter()
             .zip(coarse.diag.par_chunks_mut(ROW_CHUNK))
             .enumerate()
-            .for_each(|(c, (vals, diag))| {
-                let first = c * ROW_CHUNK;
-                let base = cp.row_ptr[first];
-                for j in first..(first + ROW_CHUNK).min(nc) {
-                    vals[cp.row_ptr[j] - base..cp.row_ptr[j + 1] - base].fill(0.0);
-                    let mut d = 0.0;
-                    for e in rr.row_ptr[j]..rr.row_ptr[j + 1] {
-                        let (i, rv) = (rr.col[e] as usize, rr.val[e]);
-                        for f in qr.row_ptr[i]..qr.row_ptr[i + 1] {
-                            let col = qr.col[f];
-                            if col as usize == j {
-                                d += rv * qr.val[f];
-                            } else {
-                                vals[cp.find(j, col) - base] += rv * qr.val[f];
+            .for_each_init(
+                || vec![0usize; nc],
+                |pos, (c, (vals, diag))| {
+                    let first = c * ROW_CHUNK;
+                    let base = cp.row_ptr[first];
+                    for j in first..(first + ROW_CHUNK).min(nc) {
+                        let (lo, hi) = (cp.row_ptr[j], cp.row_ptr[j + 1]);
+                        for e in lo..hi {
+                            pos[cp.col[e] as usize] = e - base;
+                        }
+                        vals[lo - base..hi - base].fill(0.0);
+                        let mut d = 0.0;
+                        for e in rr.row_ptr[j]..rr.row_ptr[j + 1] {
+                            let (i, rv) = (rr.col[e] as usize, rr.val[e]);
+                            for f in qr.row_ptr[i]..qr.row_ptr[i + 1] {
+                                let col = qr.col[f] as usize;
+                                if col == j {
+                                    d += rv * qr.val[f];
+                                } else {
+                                    vals[pos[col]] += rv * qr.val[f];
+                                }
                             }
                         }
+                        diag[j - first] = d;
                     }
-                    diag[j - first] = d;
-                }
-            });
+                },
+            );
     }
 }

@@ -71,8 +71,10 @@ pub(crate) const MAX_LEVELS: usize = 12;
 /// A coarse level must have at most this fraction of the unknowns of the
 /// level above, else coarsening stops.
 pub(crate) const MIN_COARSENING: f64 = 0.6;
-/// Degree of the Chebyshev smoother.
-pub(crate) const SMOOTHER_DEGREE: usize = 2;
+/// Degree of the Chebyshev smoother on the fine level.
+pub(crate) const SMOOTHER_DEGREE: usize = 3;
+/// Degree of the Chebyshev smoother on the coarse levels.
+pub(crate) const COARSE_SMOOTHER_DEGREE: usize = 2;
 /// Strength threshold ε at level 0, halved per level.
 pub(crate) const STRENGTH: f64 = 0.08;
 
@@ -165,10 +167,7 @@ impl Hierarchy {
             }
             let (upper, lower) = self.levels.split_at_mut(l + 1);
             let Level {
-                matrix,
-                transfer,
-                radius,
-                ..
+                matrix, transfer, ..
             } = &mut upper[l];
             let Some(transfer) = transfer.as_mut() else {
                 break false;
@@ -178,7 +177,7 @@ impl Hierarchy {
                 break false;
             }
             let op = Self::operator(matrix, fine, l);
-            transfer.numeric(op, 4.0 / 3.0 / (1.0 + *radius), &mut lower[0].matrix);
+            transfer.numeric(op, &mut lower[0].matrix);
             l += 1;
         };
         self.depth = l + 1;
@@ -217,7 +216,12 @@ impl Hierarchy {
             radius = radius.max(s * inv);
         }
         level.radius = radius;
-        level.smoother = ChebyshevCoefficients::new(SMOOTHER_DEGREE, radius);
+        let degree = if l == 0 {
+            SMOOTHER_DEGREE
+        } else {
+            COARSE_SMOOTHER_DEGREE
+        };
+        level.smoother = ChebyshevCoefficients::new(degree, radius);
     }
 
     /// Computes level l's strong connections; true if they differ from
