@@ -159,6 +159,21 @@ fn defaults_and_a_mechanics_only_scene() {
     let t = parse(&minimal, "c.toml").unwrap().thermal.unwrap();
     assert_eq!(t.integrator, IntegratorKind::BackwardEuler);
     assert_eq!(t.solver.kind, LinearSolverKind::Auto);
+    assert_eq!(t.solver.preconditioner, Preconditioner::default());
+}
+
+#[test]
+fn the_multigrid_preconditioner_is_read() {
+    let src = edit("\"chebyshev4\"", "\"multigrid\"");
+    let t = parse(&src, "c.toml").unwrap().thermal.unwrap();
+    assert_eq!(t.solver.preconditioner, Preconditioner::Multigrid);
+    let src = edit("\"chebyshev4\"", "\"amg\"");
+    refused(
+        &src,
+        line_of(&src, "\"amg\""),
+        "preconditioner",
+        "must be \"jacobi\", \"multigrid\", \"chebyshev\" or \"chebyshevM\"",
+    );
 }
 
 #[test]

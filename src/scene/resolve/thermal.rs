@@ -282,6 +282,7 @@ fn solver(
         });
         solver.preconditioner = match (l.v.as_str(), degree) {
             ("jacobi", _) => Preconditioner::Jacobi,
+            ("multigrid", _) => Preconditioner::Multigrid,
             (_, Some(Ok(degree))) if (1..=grit_thermal::MAX_CHEBYSHEV_DEGREE).contains(&degree) => {
                 Preconditioner::Chebyshev { degree }
             }
@@ -290,7 +291,7 @@ fn solver(
                     &l.key,
                     l.line,
                     format!(
-                        "must be \"jacobi\", \"chebyshev\" or \"chebyshevM\" with M in 1..={}, got \"{}\"",
+                        "must be \"jacobi\", \"multigrid\", \"chebyshev\" or \"chebyshevM\" with M in 1..={}, got \"{}\"",
                         grit_thermal::MAX_CHEBYSHEV_DEGREE,
                         l.v
                     ),

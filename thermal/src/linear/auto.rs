@@ -235,6 +235,7 @@ impl LinearSolver for AutoSolver {
         LinearState {
             counters: vec![d.counters[0], self.iterative.counters()],
             factored: d.factored,
+            multigrid: self.iterative.save_state().multigrid,
         }
     }
 
@@ -248,6 +249,7 @@ impl LinearSolver for AutoSolver {
             &LinearState {
                 counters: vec![*d],
                 factored: state.factored.clone(),
+                multigrid: None,
             },
             pattern_id,
         )?;
@@ -255,6 +257,7 @@ impl LinearSolver for AutoSolver {
             &LinearState {
                 counters: vec![*i],
                 factored: None,
+                multigrid: state.multigrid.clone(),
             },
             pattern_id,
         )

@@ -332,6 +332,7 @@ impl LinearSolver for DirectSolver {
                 .as_ref()
                 .filter(|a| a.factor_valid)
                 .map(|a| a.matrix.val().to_vec()),
+            multigrid: None,
         }
     }
 

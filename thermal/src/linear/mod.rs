@@ -164,10 +164,30 @@ pub struct LinearTimings {
 /// the factor decides which solver the automatic rule picks). The factor
 /// itself is a cache: it is computed again, to the same bits, from these
 /// values.
+///
+/// For the multigrid preconditioner, the matrix its hierarchy was built
+/// from and the counts of the rebuild rule ([`MultigridLag`]): the hierarchy
+/// is rebuilt from them, to the same bits, at the first solve after a
+/// restore.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LinearState {
     pub counters: Vec<SolverCounters>,
     pub factored: Option<Vec<f64>>,
+    pub multigrid: Option<MultigridLag>,
+}
+
+/// The multigrid hierarchy in use and its rebuild rule's counts: it was
+/// built from the matrix diag(`diag`) + `off` (one value per pair) at
+/// dominance `dominance`, and has served `solves` solves, the first with
+/// `first_iterations` CG iterations, the last with `last_iterations`.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MultigridLag {
+    pub diag: Vec<f64>,
+    pub off: Vec<f64>,
+    pub dominance: f64,
+    pub solves: usize,
+    pub first_iterations: usize,
+    pub last_iterations: usize,
 }
 
 /// A linear solver of the SPD systems of the implicit integrators.
@@ -203,7 +223,7 @@ pub trait LinearSolver: Send {
     fn save_state(&self) -> LinearState {
         LinearState {
             counters: vec![self.counters()],
-            factored: None,
+            ..Default::default()
         }
     }
 
@@ -211,7 +231,7 @@ pub trait LinearSolver: Send {
     /// `pattern_id` is the pattern the saved factor belongs to, renamed.
     fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), RestoreError> {
         let _ = pattern_id;
-        if state.counters.is_empty() && state.factored.is_none() {
+        if state.counters.is_empty() && state.factored.is_none() && state.multigrid.is_none() {
             return Ok(());
         }
         Err(RestoreError::LinearSolverCannotRestore)

@@ -46,7 +46,8 @@ pub use multigrid::MultigridStats;
 
 use crate::error::{RestoreError, ThermalError};
 use crate::linear::{
-    LinearSolver, LinearState, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
+    LinearSolver, LinearState, LinearTimings, MultigridLag, SolveInfo, SolverCounters, SolverUsed,
+    SparseSystem,
 };
 use crate::setup::Preconditioner;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
@@ -71,6 +72,34 @@ pub struct IterativeSolver {
     last_solve: Duration,
     last_setup: Duration,
     last_hierarchy: Duration,
+    /// Multigrid: the hierarchy's origin and rule counts (none before the
+    /// first build of a pattern).
+    lag: Option<MultigridLag>,
+    /// Multigrid: a restored hierarchy origin, for the pattern id given,
+    /// to rebuild from at the next solve.
+    restored: Option<(u64, MultigridLag)>,
+}
+
+/// The multigrid hierarchy is rebuilt after this many solves with it.
+pub const MULTIGRID_MAX_SOLVES: usize = 10;
+
+/// Whether the multigrid hierarchy built as `lag` says is to be rebuilt
+/// for `system` (a deterministic rule on counts, never timings): after
+/// [`MULTIGRID_MAX_SOLVES`] solves; when the last solve needed more than
+/// max(first + 2, 1.5 × first) iterations (the hierarchy no longer fits the
+/// matrix); when the dominance left [½, 2] × its value at the build (a new
+/// step size). The coarse levels of a lagged hierarchy are those of an
+/// earlier matrix, its fine level the current one: still SPD (the module
+/// docs of `multigrid`), only less accurate.
+pub fn multigrid_needs_rebuild(lag: &MultigridLag, system: &SparseSystem<'_>) -> bool {
+    let ratio = system.dominance / lag.dominance;
+    lag.diag.len() != system.len()
+        || lag.off.len() != system.off.len()
+        || lag.solves >= MULTIGRID_MAX_SOLVES
+        || lag.last_iterations
+            > (lag.first_iterations.saturating_add(2))
+                .max(lag.first_iterations.saturating_mul(3) / 2)
+        || !(0.5..=2.0).contains(&ratio)
 }
 
 impl IterativeSolver {
@@ -86,6 +115,8 @@ impl IterativeSolver {
             last_solve: Duration::ZERO,
             last_setup: Duration::ZERO,
             last_hierarchy: Duration::ZERO,
+            lag: None,
+            restored: None,
         }
     }
 
@@ -163,7 +194,41 @@ impl IterativeSolver {
             }
             Preconditioner::Multigrid => {
                 let start = Instant::now();
-                s.refresh_multigrid(system.diag);
+                let restored = self
+                    .restored
+                    .take()
+                    .filter(|(id, lag)| {
+                        *id == system.pattern_id
+                            && lag.diag.len() == system.len()
+                            && lag.off.len() == system.off.len()
+                    })
+                    .map(|(_, lag)| lag);
+                if let Some(lag) = restored {
+                    let origin = SparseSystem {
+                        diag: &lag.diag,
+                        off: &lag.off,
+                        ..*system
+                    };
+                    s.refill(&origin, self.preconditioner);
+                    s.refresh_multigrid(&lag.diag);
+                    s.refill(system, self.preconditioner);
+                    s.refresh_fine_level(system.diag);
+                    self.lag = Some(lag);
+                } else if self
+                    .lag
+                    .as_ref()
+                    .is_none_or(|lag| multigrid_needs_rebuild(lag, system))
+                {
+                    s.refresh_multigrid(system.diag);
+                    self.lag = Some(MultigridLag {
+                        diag: system.diag.to_vec(),
+                        off: system.off.to_vec(),
+                        dominance: system.dominance,
+                        ..Default::default()
+                    });
+                } else {
+                    s.refresh_fine_level(system.diag);
+                }
                 self.last_hierarchy = start.elapsed();
             }
             Preconditioner::Jacobi => {}
@@ -174,6 +239,7 @@ impl IterativeSolver {
     fn build(&mut self, system: &SparseSystem<'_>) -> Result<(), ThermalError> {
         let start = Instant::now();
         self.structure = None;
+        self.lag = None;
         system.check_pattern()?;
         let n = system.len();
         let mut row_ptr = vec![0usize; n + 1];
@@ -234,6 +300,19 @@ impl IterativeSolver {
     }
 }
 
+impl IterativeSolver {
+    /// Counts a solve with the multigrid hierarchy for its rebuild rule.
+    fn count_solve(lag: &mut Option<MultigridLag>, kind: Preconditioner, iterations: usize) {
+        if let (Preconditioner::Multigrid, Some(lag)) = (kind, lag.as_mut()) {
+            if lag.solves == 0 {
+                lag.first_iterations = iterations;
+            }
+            lag.solves += 1;
+            lag.last_iterations = iterations;
+        }
+    }
+}
+
 impl LinearSolver for IterativeSolver {
     fn solve(
         &mut self,
@@ -285,12 +364,14 @@ impl LinearSolver for IterativeSolver {
         let outcome = match result {
             Ok(cg) => {
                 info.iterations = cg.iter_count;
+                Self::count_solve(&mut self.lag, kind, cg.iter_count);
                 info.relative_residual = cg.rel_residual;
                 self.counters.iterative_solves += 1;
                 self.counters.cg_iterations += cg.iter_count;
                 Ok(info)
             }
             Err(CgError::NoConvergence { .. }) => {
+                Self::count_solve(&mut self.lag, kind, usize::MAX);
                 // faer 0.24.4 reports the *initial* residual here; measure the
                 // final one: ‖b − A x‖ / ‖b‖.
                 let mut worst = 0.0;
@@ -318,10 +399,22 @@ impl LinearSolver for IterativeSolver {
         outcome
     }
 
-    fn restore_state(&mut self, state: &LinearState, _: u64) -> Result<(), RestoreError> {
+    fn save_state(&self) -> LinearState {
+        LinearState {
+            counters: vec![self.counters],
+            factored: None,
+            multigrid: match self.preconditioner {
+                Preconditioner::Multigrid => self.lag.clone(),
+                _ => None,
+            },
+        }
+    }
+
+    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), RestoreError> {
         match (&state.counters[..], &state.factored) {
             ([c], None) => {
                 self.counters = *c;
+                self.restored = state.multigrid.clone().map(|lag| (pattern_id, lag));
                 Ok(())
             }
             _ => Err(RestoreError::OtherLinearSolver {

@@ -40,6 +40,17 @@ impl Structure {
         self.multigrid.refresh(fine, diag);
     }
 
+    /// Multigrid with a kept hierarchy: only the fine level's diagonal and
+    /// smoother follow the values last refilled.
+    pub(super) fn refresh_fine_level(&mut self, diag: &[f64]) {
+        let fine = CsrRows {
+            row_ptr: &self.row_ptr,
+            col: &self.col,
+            val: &self.val,
+        };
+        self.multigrid.refresh_fine_level(fine, diag);
+    }
+
     pub(super) fn operator<'a>(&'a self, diag: &'a [f64]) -> Operator<'a> {
         Operator {
             off: self.off(&self.val),

@@ -201,6 +201,19 @@ impl Hierarchy {
         }
     }
 
+    /// Keeps the coarse levels and transfers, and brings level 0 (its
+    /// diagonal, D⁻¹, smoother) to the matrix diag + `fine`; a hierarchy of
+    /// one level (nothing coarse to keep) is recomputed whole.
+    pub(super) fn refresh_fine_level(&mut self, fine: CsrRows<'_, f64>, diag: &[f64]) {
+        if self.depth <= 1 || self.levels[0].matrix.diag.len() != diag.len() {
+            self.refresh(fine, diag);
+            return;
+        }
+        self.levels[0].matrix.diag.clear();
+        self.levels[0].matrix.diag.extend_from_slice(diag);
+        Self::smoother(&mut self.levels[0], fine, 0);
+    }
+
     /// D⁻¹, the Gershgorin radius ρ = max_i Σ_j |a_ij|/a_ii and the
     /// Chebyshev coefficients of level l. O(nnz), sequential.
     fn smoother(level: &mut Level, fine: CsrRows<'_, f64>, l: usize) {
