@@ -122,15 +122,28 @@ pub enum Preconditioner {
     /// `multigrid` module). Iterations nearly independent of the step and
     /// of N, at a setup cost per step.
     Multigrid,
+    /// Per solve, by the automatic rule's cost model ([`crate::AutoRule`]:
+    /// counts and the dominance, never timings): `Multigrid` where its
+    /// estimate is below Chebyshev's (large systems at large steps),
+    /// else `Chebyshev { degree: 8 }`. An [`crate::IterativeSolver`] built
+    /// with it on its own uses Chebyshev 8; the choice is the
+    /// [`crate::AutoSolver`]'s.
+    Auto,
+}
+
+impl Preconditioner {
+    /// The polynomial preconditioner `Auto` falls back to: Chebyshev of
+    /// degree 8, among the fastest measured on the 3D benchmark graphs at 10⁵
+    /// and 10⁶ unknowns, 1–10⁴ × the explicit limit (degrees 4–12 within
+    /// ~15 % of each other; the solve 2–3 × faster than with Jacobi at 100 ×
+    /// and 10⁴ ×, no gain at 1 ×; docs/thermal.md).
+    pub const POLYNOMIAL: Preconditioner = Preconditioner::Chebyshev { degree: 8 };
 }
 
 impl Default for Preconditioner {
-    /// Chebyshev of degree 8: among the fastest measured on the 3D benchmark
-    /// graphs at 10⁵ and 10⁶ unknowns, 1–10⁴ × the explicit limit (degrees
-    /// 4–12 within ~15 % of each other; the solve 2–3 × faster than with
-    /// Jacobi at 100 × and 10⁴ ×, no gain at 1 ×; docs/thermal.md).
+    /// `Auto`: Chebyshev 8, or multigrid where the cost model says it pays.
     fn default() -> Self {
-        Preconditioner::Chebyshev { degree: 8 }
+        Preconditioner::Auto
     }
 }
 

@@ -9,8 +9,8 @@
 mod common;
 use common::*;
 use grit_thermal::{
-    FillOrdering, IntegratorKind, IterativeSolver, LinearSolverKind, Preconditioner, SparseSystem,
-    ThermalSetup, ThermalSolver,
+    AutoRule, FillOrdering, IntegratorKind, IterativeSolver, LinearSolverKind, Preconditioner,
+    SolverUsed, SparseSystem, ThermalSetup, ThermalSolver,
 };
 
 const MG: Preconditioner = Preconditioner::Multigrid;
@@ -366,4 +366,69 @@ fn a_restored_multigrid_solver_steps_on_bit_for_bit() {
     assert_eq!(later, again);
     assert_eq!(a.counters(), b.counters());
     assert_eq!(differing, 0);
+}
+
+#[test]
+fn the_automatic_rule_picks_multigrid_only_where_it_was_measured_faster() {
+    // Against `bench_implicit --multigrid` (docs/thermal.md, following steps,
+    // ms): 6-neighbour graphs, ≈ 3N pairs; the default preconditioner `Auto`.
+    let rule = AutoRule::default();
+    assert_eq!(rule.preconditioner, Preconditioner::default());
+    assert_eq!(Preconditioner::default(), Preconditioner::Auto);
+    let pick = |n: usize, dimension: usize, dominance: f64| {
+        let diag = vec![1.0; n];
+        let pairs = vec![[0u32, 1u32]; 3 * n];
+        let off = vec![0.0; 3 * n];
+        let s = SparseSystem {
+            pattern_id: 1,
+            pairs: &pairs,
+            diag: &diag,
+            off: &off,
+            dimension,
+            positions: None,
+            dominance,
+        };
+        match rule.choose(&s, false) {
+            SolverUsed::Direct => "direct",
+            _ if rule.choose_preconditioner(&s) == MG => "multigrid",
+            _ => "chebyshev",
+        }
+    };
+    let cases = [
+        // (N, dim, dominance, expected: measured multigrid / Chebyshev 8 / direct)
+        (1_000_000, 3, 1e4, "multigrid"), // 2.5–2.7 s / 6.5–10.5 s / –
+        (1_000_000, 3, 100.0, "chebyshev"), // 1.8 s / 0.9–1.1 s / –
+        (1_000_000, 3, 1.0, "chebyshev"), // 0.34 s / 0.39 s / – (a tie)
+        (97_336, 3, 1e4, "multigrid"),    // 124–137 / 363–405 / 1562
+        (97_336, 3, 100.0, "chebyshev"),  // 85–88 / 57–72 / 1492
+        (10_648, 3, 100.0, "chebyshev"),  // 9 / 7–9 / 30
+        (99_856, 2, 1e4, "direct"),       // 159–180 / 675–747 / 113
+        (10_000, 2, 1e4, "direct"),       // 11–12 / 53–55 / 13 (a tie)
+    ];
+    for (n, dim, d, expected) in cases {
+        assert_eq!(pick(n, dim, d), expected, "N = {n}, {dim}D, d = {d}");
+    }
+    // Through the solver with the default settings: 40³ at 10⁴ × the limit
+    // goes to multigrid, at 100 × to Chebyshev.
+    let (pairs, pos) = lattice3d(40);
+    let n = pos.len();
+    for (multiple, multigrid) in [(1e4, true), (100.0, false)] {
+        let mut rng = Rng::new(4);
+        let mut solver = ThermalSolver::new(with_scheme(
+            random_setup(&mut rng, &pos, 3),
+            IntegratorKind::BackwardEuler,
+            LinearSolverKind::Auto,
+        ))
+        .unwrap();
+        let graph = random_graph(&mut rng, n, &pairs);
+        let dt = multiple * solver.explicit_limit(&graph).unwrap().0;
+        let r = solver.step(dt, &graph, &vec![0.0; n]).unwrap();
+        let levels = solver.multigrid_stats().sizes.len();
+        println!(
+            "40³ at {multiple:e} ×: {:?}, {} CG iterations, {levels} multigrid levels",
+            r.solver, r.cg_iterations
+        );
+        assert_eq!(r.solver, SolverUsed::Iterative);
+        assert_eq!(levels > 0, multigrid, "{multiple:e} ×");
+    }
 }

@@ -271,8 +271,12 @@ fn the_automatic_rule_with_chebyshev() {
     // Against the faster solver measured by `bench_implicit --crossover` with
     // the default preconditioner (Chebyshev, degree 8; docs/thermal.md), on
     // 6-neighbour graphs (≈ 3N pairs); near-ties left out.
-    let rule = AutoRule::default();
-    assert_eq!(rule.preconditioner, Preconditioner::default());
+    // The default is now `Auto` (Chebyshev 8 or multigrid); this table is
+    // Chebyshev 8's (the `Auto` rule's: `multigrid::the_automatic_rule_…`).
+    let rule = AutoRule {
+        preconditioner: Preconditioner::Chebyshev { degree: 8 },
+        ..AutoRule::default()
+    };
     let pick = |n: usize, dimension: usize, dominance: f64| {
         let diag = vec![1.0; n];
         let pairs = vec![[0u32, 1u32]; 3 * n];

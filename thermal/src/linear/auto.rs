@@ -1,28 +1,37 @@
-//! The automatic choice between the direct and the iterative solver, per step.
+//! The automatic choice between the direct and the iterative solver, and of
+//! the iterative solver's preconditioner, per step.
 //!
 //! A cost model, deterministic (it uses counts, never timings, so a run does
 //! not depend on the machine's load), with constants measured on this
-//! project's 2-core machine by `bench_implicit --crossover` (docs/thermal.md):
+//! project's 2-core machine by `bench_implicit --crossover` and
+//! `bench_implicit --multigrid` (docs/thermal.md), in units of one
+//! Jacobi-CG iteration, c_cg (N + 2 pairs) seconds:
 //!
-//! * CG: t = c_cg (N + 2 pairs) · it(d) · f, with d = max_i θ Σ_j H_ij Δt / C_i
-//!   the dominance (the Jacobi-scaled condition number is at most 1 + 2d),
-//!   it(d) the fitted Jacobi-CG iteration count ([`AutoRule::cg_iterations`],
-//!   capped by 8.5 N^{1/dim}, [`AutoRule::cg_iterations_for`])
-//!   and f the cost of the preconditioner against Jacobi: 1 for Jacobi,
-//!   (1 + q m)/(m + 1)^0.9 for Chebyshev of degree m (its m products cost q
-//!   of a Jacobi-CG iteration each, and it cuts the iterations by
-//!   ~(m + 1)^0.9; [`AutoRule::preconditioner_factor`]).
+//! * CG with a polynomial preconditioner: it(d) · f, with d = max_i θ Σ_j
+//!   H_ij Δt / C_i the dominance (the Jacobi-scaled condition number is at
+//!   most 1 + 2d), it(d) the fitted Jacobi-CG iteration count
+//!   ([`AutoRule::cg_iterations`], capped by 8.5 N^{1/dim},
+//!   [`AutoRule::cg_iterations_for`]) and f the cost of the preconditioner
+//!   against Jacobi: 1 for Jacobi, (1 + q m)/(m + 1)^0.9 for Chebyshev of
+//!   degree m (its m products cost q of a Jacobi-CG iteration each, and it
+//!   cuts the iterations by ~(m + 1)^0.9; [`AutoRule::preconditioner_factor`]).
+//! * CG with multigrid: it_mg(d) · q_mg + s_mg · b, it_mg(d) = 2 + 2.5
+//!   log₁₀ max(d, 1) the measured iterations (nearly independent of N),
+//!   q_mg the cost of one of them, s_mg that of a hierarchy build and b the
+//!   builds per solve ([`AutoRule::multigrid_units`]).
 //! * Cholesky (numeric + solve, nested-dissection ordering, 6-neighbour
 //!   graphs): t = a N^p, factor bytes = b N^q, with (a, p, b, q) per dimension;
 //!   when the factor of this very matrix is already held, only the solve,
 //!   t = s · factor bytes.
 //! * A factor estimated above `max_factor_bytes` rules the direct solver out.
 //!
-//! The solver with the smaller estimate is used. In practice, with the
-//! default Chebyshev preconditioner: CG for every step up to ~100 × the
-//! explicit limit at any size, and for 3D above ~3·10³ unknowns at any step
-//! up to 10⁴ × the limit; the direct solver for 2D at ≳ 10³ × the limit and
-//! for tiny 3D systems at large steps. (With Jacobi the CG region is
+//! With `Preconditioner::Auto` (the default) CG uses the cheaper of Chebyshev
+//! 8 and multigrid; the solver with the smaller estimate is used. In
+//! practice: CG with Chebyshev for every step up to ~100 × the explicit
+//! limit at any size, and for 3D above ~3·10³ unknowns at any step up to
+//! ~5·10³ × the limit; CG with multigrid for large 3D systems (N ≳ 4·10⁴)
+//! above ~5·10³ × the limit; the direct solver for 2D at ≳ 10³ × the limit
+//! and for tiny 3D systems at large steps. (With Jacobi the CG region is
 //! smaller: a few tens of times the limit, 3D above ~2·10⁴ unknowns.)
 
 use crate::error::{RestoreError, ThermalError};
@@ -60,6 +69,14 @@ pub struct AutoRule {
     /// Cost of one product of the Chebyshev preconditioner, as a fraction of
     /// one Jacobi-CG iteration (q).
     pub chebyshev_product_cost: f64,
+    /// Cost of one multigrid-CG iteration, in Jacobi-CG iterations (q_mg).
+    pub multigrid_iteration_cost: f64,
+    /// Cost of a multigrid hierarchy build, in Jacobi-CG iterations (s_mg).
+    pub multigrid_build_cost: f64,
+    /// Hierarchy builds per solve assumed (b; at most one per
+    /// [`crate::linear::iterative::MULTIGRID_MAX_SOLVES`] solves, more when
+    /// the step or the contacts change).
+    pub multigrid_builds_per_solve: f64,
     /// Cholesky numeric factorisation + solve, seconds, in 2D and 3D.
     pub direct_seconds_2d: PowerLaw,
     pub direct_seconds_3d: PowerLaw,
@@ -79,6 +96,9 @@ impl Default for AutoRule {
             cg_iterations_per_side: 8.5,
             preconditioner: Preconditioner::default(),
             chebyshev_product_cost: 0.25,
+            multigrid_iteration_cost: 8.0,
+            multigrid_build_cost: 100.0,
+            multigrid_builds_per_solve: 0.2,
             direct_seconds_2d: PowerLaw {
                 coefficient: 3.9e-7,
                 exponent: 1.097,
@@ -114,19 +134,63 @@ impl AutoRule {
         }
     }
 
-    /// CG time with `self.preconditioner` over Jacobi-CG time: 1 for
-    /// Jacobi, (1 + q m)/(m + 1)^0.9 for Chebyshev of degree m (measured:
-    /// the iterations fall as (m + 1)^-0.9, e.g. 53 → 12, 9, 7 for m = 4, 6,
-    /// 8 at 3D 10⁶ and 100 ×; one product costs q ≈ 0.2–0.35 of a Jacobi
-    /// iteration, most of which is faer's vector updates).
-    pub fn preconditioner_factor(&self) -> f64 {
-        match self.preconditioner {
+    /// CG time with the polynomial preconditioner `preconditioner` over
+    /// Jacobi-CG time: 1 for Jacobi, (1 + q m)/(m + 1)^0.9 for Chebyshev of
+    /// degree m (measured: the iterations fall as (m + 1)^-0.9, e.g. 53 →
+    /// 12, 9, 7 for m = 4, 6, 8 at 3D 10⁶ and 100 ×; one product costs q ≈
+    /// 0.2–0.35 of a Jacobi iteration, most of which is faer's vector
+    /// updates). Multigrid and `Auto` are not polynomial: NaN (see
+    /// [`Self::cg_units`]).
+    pub fn preconditioner_factor(&self, preconditioner: Preconditioner) -> f64 {
+        match preconditioner {
             Preconditioner::Jacobi => 1.0,
             Preconditioner::Chebyshev { degree } => {
                 let m = degree as f64;
                 (1.0 + self.chebyshev_product_cost * m) / (m + 1.0).powf(0.9)
             }
-            Preconditioner::Multigrid => 1.0,
+            Preconditioner::Multigrid | Preconditioner::Auto => f64::NAN,
+        }
+    }
+
+    /// Estimated multigrid-CG iterations at dominance d: 2 + 2.5 log₁₀
+    /// max(d, 1) (measured on the 3D and 2D benchmark graphs, 10⁴–10⁶
+    /// unknowns, tolerance 1e-8: 2, 7, 8–12 at d = 1, 10², 10⁴, the same at
+    /// every N within ±2).
+    pub fn multigrid_iterations(dominance: f64) -> f64 {
+        2.0 + 2.5 * dominance.max(1.0).log10()
+    }
+
+    /// Estimated multigrid-CG cost for `system`, in Jacobi-CG iterations:
+    /// it_mg(d) q_mg + s_mg b.
+    pub fn multigrid_units(&self, system: &SparseSystem<'_>) -> f64 {
+        Self::multigrid_iterations(system.dominance) * self.multigrid_iteration_cost
+            + self.multigrid_build_cost * self.multigrid_builds_per_solve
+    }
+
+    /// The preconditioner CG uses for `system`: `self.preconditioner`, or
+    /// for `Auto` the cheaper estimate of multigrid and Chebyshev 8
+    /// (Chebyshev on a tie).
+    pub fn choose_preconditioner(&self, system: &SparseSystem<'_>) -> Preconditioner {
+        match self.preconditioner {
+            Preconditioner::Auto => {
+                let polynomial = self.cg_iterations_for(system)
+                    * self.preconditioner_factor(Preconditioner::POLYNOMIAL);
+                if self.multigrid_units(system) < polynomial {
+                    Preconditioner::Multigrid
+                } else {
+                    Preconditioner::POLYNOMIAL
+                }
+            }
+            p => p,
+        }
+    }
+
+    /// Estimated CG cost for `system` with the preconditioner
+    /// [`Self::choose_preconditioner`] picks, in Jacobi-CG iterations.
+    pub fn cg_units(&self, system: &SparseSystem<'_>) -> f64 {
+        match self.choose_preconditioner(system) {
+            Preconditioner::Multigrid => self.multigrid_units(system),
+            p => self.cg_iterations_for(system) * self.preconditioner_factor(p),
         }
     }
 
@@ -140,10 +204,7 @@ impl AutoRule {
     /// Estimated CG time (s) for `system`.
     pub fn cg_seconds(&self, system: &SparseSystem<'_>) -> f64 {
         let entries = (system.len() + 2 * system.pairs.len()) as f64;
-        self.cg_entry_seconds
-            * entries
-            * self.cg_iterations_for(system)
-            * self.preconditioner_factor()
+        self.cg_entry_seconds * entries * self.cg_units(system)
     }
 
     /// Estimated Cholesky factor size (bytes) for `system`.
@@ -181,12 +242,19 @@ impl AutoRule {
     }
 }
 
-/// Holds both solvers; the direct one is analysed only when first chosen.
+/// Holds the solvers: direct, CG with the polynomial (or the set)
+/// preconditioner, and, with `Preconditioner::Auto`, CG with multigrid;
+/// each builds its structures only when first chosen.
 pub struct AutoSolver {
     pub rule: AutoRule,
     direct: DirectSolver,
     iterative: IterativeSolver,
+    multigrid: IterativeSolver,
+    /// The direct solver may be chosen (false for `LinearSolverKind::Iterative`
+    /// with `Preconditioner::Auto`: only the preconditioner is chosen).
+    allow_direct: bool,
     last: SolverUsed,
+    last_multigrid: bool,
 }
 
 impl AutoSolver {
@@ -200,8 +268,26 @@ impl AutoSolver {
             direct: DirectSolver::new(settings.ordering, settings.max_factor_bytes),
             iterative: IterativeSolver::new(settings.tolerance, settings.max_iterations)
                 .with_preconditioner(settings.preconditioner),
+            multigrid: IterativeSolver::new(settings.tolerance, settings.max_iterations)
+                .with_preconditioner(Preconditioner::Multigrid),
+            allow_direct: true,
             last: SolverUsed::None,
+            last_multigrid: false,
         }
+    }
+
+    /// CG only, with the preconditioner chosen per solve
+    /// (`LinearSolverKind::Iterative` with `Preconditioner::Auto`).
+    pub fn iterative_only(settings: &LinearSolverSettings) -> Self {
+        AutoSolver {
+            allow_direct: false,
+            ..Self::new(settings)
+        }
+    }
+
+    /// CG with multigrid, used when the rule picks it.
+    pub fn multigrid(&self) -> &IterativeSolver {
+        &self.multigrid
     }
 
     pub fn direct(&self) -> &DirectSolver {
@@ -223,24 +309,37 @@ impl LinearSolver for AutoSolver {
         // A factor of an old pattern is of no further use: free its memory.
         self.direct.release_if_stale(system.pattern_id);
         let factored = self.direct.factor_reusable(system);
-        self.last = self.rule.choose(system, factored);
-        match self.last {
-            SolverUsed::Direct => self.direct.solve(system, b, x),
+        self.last = if self.allow_direct {
+            self.rule.choose(system, factored)
+        } else {
+            SolverUsed::Iterative
+        };
+        self.last_multigrid = self.last == SolverUsed::Iterative
+            && self.rule.choose_preconditioner(system) == Preconditioner::Multigrid;
+        match (self.last, self.last_multigrid) {
+            (SolverUsed::Direct, _) => self.direct.solve(system, b, x),
+            (_, true) => self.multigrid.solve(system, b, x),
             _ => self.iterative.solve(system, b, x),
         }
     }
 
+    /// Counters [direct, CG, CG with multigrid]; the multigrid hierarchy's
+    /// origin.
     fn save_state(&self) -> LinearState {
         let d = self.direct.save_state();
         LinearState {
-            counters: vec![d.counters[0], self.iterative.counters()],
+            counters: vec![
+                d.counters[0],
+                self.iterative.counters(),
+                self.multigrid.counters(),
+            ],
             factored: d.factored,
-            multigrid: self.iterative.save_state().multigrid,
+            multigrid: self.multigrid.save_state().multigrid,
         }
     }
 
     fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), RestoreError> {
-        let [d, i] = &state.counters[..] else {
+        let [d, i, m] = &state.counters[..] else {
             return Err(RestoreError::OtherLinearSolver {
                 solver: "an automatic",
             });
@@ -256,6 +355,13 @@ impl LinearSolver for AutoSolver {
         self.iterative.restore_state(
             &LinearState {
                 counters: vec![*i],
+                ..Default::default()
+            },
+            pattern_id,
+        )?;
+        self.multigrid.restore_state(
+            &LinearState {
+                counters: vec![*m],
                 factored: None,
                 multigrid: state.multigrid.clone(),
             },
@@ -266,19 +372,21 @@ impl LinearSolver for AutoSolver {
     fn counters(&self) -> SolverCounters {
         let d = self.direct.counters();
         let i = self.iterative.counters();
+        let m = self.multigrid.counters();
         SolverCounters {
             symbolic_factorisations: d.symbolic_factorisations,
             numeric_factorisations: d.numeric_factorisations,
             direct_solves: d.direct_solves,
-            iterative_solves: i.iterative_solves,
-            cg_iterations: i.cg_iterations,
+            iterative_solves: i.iterative_solves + m.iterative_solves,
+            cg_iterations: i.cg_iterations + m.cg_iterations,
         }
     }
 
     /// The timings of the solver that ran last.
     fn timings(&self) -> LinearTimings {
-        match self.last {
-            SolverUsed::Direct => self.direct.timings(),
+        match (self.last, self.last_multigrid) {
+            (SolverUsed::Direct, _) => self.direct.timings(),
+            (_, true) => self.multigrid.timings(),
             _ => self.iterative.timings(),
         }
     }
@@ -288,6 +396,6 @@ impl LinearSolver for AutoSolver {
     }
 
     fn multigrid_stats(&self) -> crate::MultigridStats {
-        self.iterative.multigrid_stats()
+        self.multigrid.multigrid_stats()
     }
 }

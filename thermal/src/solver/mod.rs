@@ -31,7 +31,7 @@ use crate::material::ThermalMaterial;
 use crate::report::LastStep;
 use crate::setup::{
     Capacity, ImposedTemperature, IntegratorKind, LinearSolverKind, LinearSolverSettings,
-    ThermalSetup,
+    Preconditioner, ThermalSetup,
 };
 use crate::system::Unknowns;
 
@@ -118,6 +118,9 @@ pub fn linear_solver(settings: &LinearSolverSettings) -> Box<dyn LinearSolver> {
             settings.ordering,
             settings.max_factor_bytes,
         )),
+        LinearSolverKind::Iterative if settings.preconditioner == Preconditioner::Auto => {
+            Box::new(AutoSolver::iterative_only(settings))
+        }
         LinearSolverKind::Iterative => Box::new(
             IterativeSolver::new(settings.tolerance, settings.max_iterations)
                 .with_preconditioner(settings.preconditioner),

@@ -103,12 +103,12 @@ pub fn multigrid_needs_rebuild(lag: &MultigridLag, system: &SparseSystem<'_>) ->
 }
 
 impl IterativeSolver {
-    /// With the default preconditioner ([`Preconditioner::default`]).
+    /// With Chebyshev 8 ([`Preconditioner::POLYNOMIAL`]).
     pub fn new(tolerance: f64, max_iterations: usize) -> Self {
         IterativeSolver {
             tolerance,
             max_iterations,
-            preconditioner: Preconditioner::default(),
+            preconditioner: Preconditioner::POLYNOMIAL,
             structure: None,
             radius: 0.0,
             counters: SolverCounters::default(),
@@ -120,8 +120,13 @@ impl IterativeSolver {
         }
     }
 
-    /// The same solver with `preconditioner`.
+    /// The same solver with `preconditioner` (`Auto`: Chebyshev 8, the
+    /// per-solve choice being the [`crate::AutoSolver`]'s).
     pub fn with_preconditioner(mut self, preconditioner: Preconditioner) -> Self {
+        let preconditioner = match preconditioner {
+            Preconditioner::Auto => Preconditioner::POLYNOMIAL,
+            p => p,
+        };
         if preconditioner != self.preconditioner {
             self.structure = None;
         }
@@ -231,7 +236,7 @@ impl IterativeSolver {
                 }
                 self.last_hierarchy = start.elapsed();
             }
-            Preconditioner::Jacobi => {}
+            Preconditioner::Jacobi | Preconditioner::Auto => {}
         }
         Ok(())
     }

@@ -69,7 +69,8 @@ impl Structure {
 
     pub(super) fn precond(&self, kind: Preconditioner) -> CgPrecond<'_> {
         match kind {
-            Preconditioner::Jacobi => CgPrecond::Jacobi {
+            // `Auto` is resolved when the solver is made; not reached.
+            Preconditioner::Jacobi | Preconditioner::Auto => CgPrecond::Jacobi {
                 inv_diag: &self.inv_diag,
             },
             Preconditioner::Chebyshev { .. } => CgPrecond::Chebyshev {
