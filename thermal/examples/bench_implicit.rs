@@ -129,6 +129,9 @@ fn solver_for(
     setup.solver.ordering = ordering;
     setup.solver.tolerance = 1e-8;
     setup.solver.max_factor_bytes = 12 << 30;
+    // The tables of these modes are Chebyshev 8's (the default `Auto` would
+    // switch to multigrid at large steps; `--multigrid` measures that).
+    setup.solver.preconditioner = Preconditioner::POLYNOMIAL;
     let solver = ThermalSolver::new(setup).expect("setup");
     let mut graph =
         ConductanceGraph::with_pairs(p.capacity.len(), p.pairs.iter().copied()).expect("graph");
@@ -430,6 +433,7 @@ fn sequence(large: bool) {
         setup.solver.kind = LinearSolverKind::Iterative;
         setup.solver.tolerance = 1e-8;
         setup.solver.warm_start = warm;
+        setup.solver.preconditioner = Preconditioner::POLYNOMIAL;
         let mut solver = ThermalSolver::new(setup).expect("setup");
         let mut graph = ConductanceGraph::with_pairs(n, p.pairs.iter().copied()).expect("graph");
         graph.conductances_mut().copy_from_slice(&p.conductance);
@@ -461,6 +465,7 @@ fn parse_precond(name: &str) -> Preconditioner {
     match name {
         "jacobi" => Preconditioner::Jacobi,
         "multigrid" | "amg" => Preconditioner::Multigrid,
+        "auto" => Preconditioner::Auto,
         _ => Preconditioner::Chebyshev {
             degree: name
                 .strip_prefix("cheb")
