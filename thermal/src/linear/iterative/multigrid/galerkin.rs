@@ -148,10 +148,10 @@ impl Transfer {
             if agg[i] != NONE {
                 cols.push(agg[i]);
             }
-            for e in off.row_ptr[i]..off.row_ptr[i + 1] {
-                let k = off.col[e] as usize;
-                if strong[e] && agg[k] != NONE {
-                    cols.push(agg[k]);
+            let (lo, hi) = (off.row_ptr[i], off.row_ptr[i + 1]);
+            for (&k, &s) in off.col[lo..hi].iter().zip(&strong[lo..hi]) {
+                if s && agg[k as usize] != NONE {
+                    cols.push(agg[k as usize]);
                 }
             }
         });
@@ -222,10 +222,11 @@ impl Transfer {
         let n = op.diag.len();
         let (agg, strong) = (&self.agg, &self.strong);
         let filtered_diag = |i: usize| {
+            let (lo, hi) = (off.row_ptr[i], off.row_ptr[i + 1]);
             let mut d = op.diag[i];
-            for e in off.row_ptr[i]..off.row_ptr[i + 1] {
-                if !strong[e] {
-                    d += off.val[e];
+            for (&v, &s) in off.val[lo..hi].iter().zip(&strong[lo..hi]) {
+                if !s {
+                    d += v;
                 }
             }
             if d > 0.0 { d } else { op.diag[i] }
@@ -260,10 +261,11 @@ impl Transfer {
                         vals[p.find(i, agg[i]) - base] += 1.0 - omega;
                     }
                     let scale = omega / filtered_diag(i);
-                    for e in off.row_ptr[i]..off.row_ptr[i + 1] {
-                        let k = off.col[e] as usize;
-                        if strong[e] && agg[k] != NONE {
-                            vals[p.find(i, agg[k]) - base] -= scale * off.val[e];
+                    let (lo, hi) = (off.row_ptr[i], off.row_ptr[i + 1]);
+                    let row = off.col[lo..hi].iter().zip(&off.val[lo..hi]);
+                    for ((&k, &v), &s) in row.zip(&strong[lo..hi]) {
+                        if s && agg[k as usize] != NONE {
+                            vals[p.find(i, agg[k as usize]) - base] -= scale * v;
                         }
                     }
                 }
