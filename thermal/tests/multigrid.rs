@@ -396,14 +396,13 @@ fn the_automatic_rule_picks_multigrid_only_where_it_was_measured_faster() {
     };
     let cases = [
         // (N, dim, dominance, expected: measured multigrid / Chebyshev 8 / direct)
-        (1_000_000, 3, 1e4, "multigrid"), // 2.5–2.7 s / 6.5–10.5 s / –
-        (1_000_000, 3, 100.0, "chebyshev"), // 1.8 s / 0.9–1.1 s / –
-        (1_000_000, 3, 1.0, "chebyshev"), // 0.34 s / 0.39 s / – (a tie)
-        (97_336, 3, 1e4, "multigrid"),    // 124–137 / 363–405 / 1562
-        (97_336, 3, 100.0, "chebyshev"),  // 85–88 / 57–72 / 1492
-        (10_648, 3, 100.0, "chebyshev"),  // 9 / 7–9 / 30
-        (99_856, 2, 1e4, "direct"),       // 159–180 / 675–747 / 113
-        (10_000, 2, 1e4, "direct"),       // 11–12 / 53–55 / 13 (a tie)
+        (1_000_000, 3, 1e4, "multigrid"), // 1.7–2.2 s / 4.2–5.7 s / –
+        (1_000_000, 3, 100.0, "chebyshev"), // 1.04–1.06 s / 0.59–0.69 s / –
+        (97_336, 3, 1e4, "multigrid"),    // 91–134 / 450–697 / 1562
+        (97_336, 3, 100.0, "chebyshev"),  // 106–118 / 71–105 / 1492
+        (10_648, 3, 100.0, "chebyshev"),  // 16–17 / 8–9 / 30
+        (1_000_000, 2, 1e4, "multigrid"), // 0.72–0.78 s / 7.5–9.9 s / 1.5 s
+        (10_000, 2, 1e4, "direct"),       // 14–20 / 42–45 / 13
     ];
     for (n, dim, d, expected) in cases {
         assert_eq!(pick(n, dim, d), expected, "N = {n}, {dim}D, d = {d}");

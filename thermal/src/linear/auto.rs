@@ -17,8 +17,9 @@
 //!   cuts the iterations by ~(m + 1)^0.9; [`AutoRule::preconditioner_factor`]).
 //! * CG with multigrid: it_mg(d) · q_mg + s_mg · b, it_mg(d) = 2 + 2.5
 //!   log₁₀ max(d, 1) the measured iterations (nearly independent of N),
-//!   q_mg the cost of one of them, s_mg that of a hierarchy build and b the
-//!   builds per solve ([`AutoRule::multigrid_units`]).
+//!   q_mg the cost of one of them (3 in 2D, 7 in 3D), s_mg that of a
+//!   hierarchy build (60, 100) and b = 0.2 the builds per solve
+//!   ([`AutoRule::multigrid_units`]).
 //! * Cholesky (numeric + solve, nested-dissection ordering, 6-neighbour
 //!   graphs): t = a N^p, factor bytes = b N^q, with (a, p, b, q) per dimension;
 //!   when the factor of this very matrix is already held, only the solve,
@@ -29,9 +30,10 @@
 //! 8 and multigrid; the solver with the smaller estimate is used. In
 //! practice: CG with Chebyshev for every step up to ~100 × the explicit
 //! limit at any size, and for 3D above ~3·10³ unknowns at any step up to
-//! ~5·10³ × the limit; CG with multigrid for large 3D systems (N ≳ 4·10⁴)
-//! above ~5·10³ × the limit; the direct solver for 2D at ≳ 10³ × the limit
-//! and for tiny 3D systems at large steps. (With Jacobi the CG region is
+//! ~3·10³ × the limit; CG with multigrid for large 3D systems (N ≳ 3·10⁴)
+//! above ~3·10³ × the limit and for 2D systems of ~10⁶ unknowns above ~10³
+//! × the limit; the direct solver for smaller 2D systems at ≳ 10³ × the
+//! limit and for tiny 3D systems at large steps. (With Jacobi the CG region is
 //! smaller: a few tens of times the limit, 3D above ~2·10⁴ unknowns.)
 
 use crate::error::{RestoreError, ThermalError};
@@ -69,10 +71,16 @@ pub struct AutoRule {
     /// Cost of one product of the Chebyshev preconditioner, as a fraction of
     /// one Jacobi-CG iteration (q).
     pub chebyshev_product_cost: f64,
-    /// Cost of one multigrid-CG iteration, in Jacobi-CG iterations (q_mg).
-    pub multigrid_iteration_cost: f64,
-    /// Cost of a multigrid hierarchy build, in Jacobi-CG iterations (s_mg).
-    pub multigrid_build_cost: f64,
+    /// Cost of one multigrid-CG iteration, in Jacobi-CG iterations (q_mg),
+    /// in 2D and 3D (the 3D coarse matrices are denser: ~34 entries per row
+    /// on the first coarse level against ~15).
+    pub multigrid_iteration_cost: [f64; 2],
+    /// Cost of a multigrid hierarchy build, in Jacobi-CG iterations (s_mg),
+    /// in 2D and 3D.
+    pub multigrid_build_cost: [f64; 2],
+    /// `Auto` considers multigrid only from this many unknowns on (below,
+    /// the measured gains were nil or within the noise: 3D and 2D 10⁴).
+    pub multigrid_min_unknowns: usize,
     /// Hierarchy builds per solve assumed (b; at most one per
     /// [`crate::linear::iterative::MULTIGRID_MAX_SOLVES`] solves, more when
     /// the step or the contacts change).
@@ -96,9 +104,10 @@ impl Default for AutoRule {
             cg_iterations_per_side: 8.5,
             preconditioner: Preconditioner::default(),
             chebyshev_product_cost: 0.25,
-            multigrid_iteration_cost: 8.0,
-            multigrid_build_cost: 100.0,
+            multigrid_iteration_cost: [3.0, 7.0],
+            multigrid_build_cost: [60.0, 100.0],
             multigrid_builds_per_solve: 0.2,
+            multigrid_min_unknowns: 20_000,
             direct_seconds_2d: PowerLaw {
                 coefficient: 3.9e-7,
                 exponent: 1.097,
@@ -163,15 +172,19 @@ impl AutoRule {
     /// Estimated multigrid-CG cost for `system`, in Jacobi-CG iterations:
     /// it_mg(d) q_mg + s_mg b.
     pub fn multigrid_units(&self, system: &SparseSystem<'_>) -> f64 {
-        Self::multigrid_iterations(system.dominance) * self.multigrid_iteration_cost
-            + self.multigrid_build_cost * self.multigrid_builds_per_solve
+        let k = usize::from(system.dimension != 2);
+        Self::multigrid_iterations(system.dominance) * self.multigrid_iteration_cost[k]
+            + self.multigrid_build_cost[k] * self.multigrid_builds_per_solve
     }
 
     /// The preconditioner CG uses for `system`: `self.preconditioner`, or
     /// for `Auto` the cheaper estimate of multigrid and Chebyshev 8
-    /// (Chebyshev on a tie).
+    /// (Chebyshev on a tie, and below `multigrid_min_unknowns`).
     pub fn choose_preconditioner(&self, system: &SparseSystem<'_>) -> Preconditioner {
         match self.preconditioner {
+            Preconditioner::Auto if system.len() < self.multigrid_min_unknowns => {
+                Preconditioner::POLYNOMIAL
+            }
             Preconditioner::Auto => {
                 let polynomial = self.cg_iterations_for(system)
                     * self.preconditioner_factor(Preconditioner::POLYNOMIAL);
