@@ -116,11 +116,11 @@ pub enum Preconditioner {
     Chebyshev { degree: usize },
     /// Smoothed aggregation algebraic multigrid (Vaněk, Mandel & Brezina
     /// 1996): one symmetric V-cycle per CG iteration, Chebyshev smoothing,
-    /// a dense Cholesky solve at the coarsest level; the hierarchy's values
-    /// are recomputed every solve, its structure kept while the strong
-    /// connections stay the same ([`crate::linear::iterative`]'s
-    /// `multigrid` module). Iterations nearly independent of the step and
-    /// of N, at a setup cost per step.
+    /// a dense Cholesky solve at the coarsest level; the hierarchy is built
+    /// from one step's matrix and reused (its coarse levels lagged) by a rule
+    /// on counts ([`crate::linear::iterative::multigrid_needs_rebuild`]).
+    /// Iterations nearly independent of N and growing slowly with the step,
+    /// at a build cost every few steps.
     Multigrid,
     /// Per solve, by the automatic rule's cost model ([`crate::AutoRule`]:
     /// counts and the dominance, never timings): `Multigrid` where its

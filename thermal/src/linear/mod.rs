@@ -6,8 +6,10 @@
 //!
 //! * [`direct::DirectSolver`]: faer's supernodal/simplicial sparse Cholesky.
 //! * [`iterative::IterativeSolver`]: faer's conjugate gradient with a
-//!   Chebyshev-polynomial (default) or Jacobi preconditioner.
-//! * [`auto::AutoSolver`]: picks one of the two per step.
+//!   Jacobi, Chebyshev-polynomial or smoothed aggregation multigrid
+//!   preconditioner.
+//! * [`auto::AutoSolver`]: picks the solver (and, with
+//!   `Preconditioner::Auto`, the preconditioner) per step.
 
 pub mod auto;
 pub mod direct;
@@ -152,7 +154,8 @@ pub struct LinearTimings {
     /// Pattern analysis: structure, ordering, symbolic factorisation (direct)
     /// or CSR build (iterative).
     pub symbolic: std::time::Duration,
-    /// Numeric factorisation (direct).
+    /// Numeric factorisation (direct), or the multigrid hierarchy's build or
+    /// fine-level refresh (iterative with multigrid).
     pub numeric: std::time::Duration,
     /// Solve: triangular solves (direct) or value refill + CG (iterative).
     pub solve: std::time::Duration,

@@ -1,6 +1,7 @@
 //! Iterative solver: faer's preconditioned conjugate gradient
 //! (`faer::matrix_free::conjugate_gradient`; Hestenes & Stiefel 1952) with a
-//! Jacobi or a Chebyshev-polynomial preconditioner ([`Preconditioner`]),
+//! Jacobi, a Chebyshev-polynomial or a smoothed aggregation multigrid
+//! preconditioner ([`Preconditioner`]; multigrid: the `multigrid` module),
 //! warm-started from the guess handed in (the increment δ = 0, i.e. T⁽ⁿ⁾, for
 //! the implicit integrators).
 //!
@@ -34,8 +35,10 @@
 //! the thread count.
 //!
 //! Files: `operator.rs` (A · x over fixed row chunks), `precondition.rs`
-//! (Jacobi and Chebyshev, as faer preconditioners), `structure.rs` (the CSR
-//! built per pattern and refilled per step), this file (the solver).
+//! (Jacobi, Chebyshev and multigrid, as faer preconditioners), `structure.rs`
+//! (the CSR built per pattern and refilled per step), `multigrid/` (the
+//! hierarchy and its V-cycle), this file (the solver and the multigrid
+//! rebuild rule).
 
 mod multigrid;
 mod operator;
@@ -61,7 +64,8 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 use structure::Structure;
 
-/// Preconditioned conjugate gradient (faer's), Jacobi or Chebyshev.
+/// Preconditioned conjugate gradient (faer's), Jacobi, Chebyshev or
+/// multigrid.
 pub struct IterativeSolver {
     tolerance: f64,
     max_iterations: usize,

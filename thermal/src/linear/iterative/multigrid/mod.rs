@@ -39,17 +39,20 @@
 //! holds for any coarse matrix, so it does not depend on the quality of the
 //! aggregates. In rounding, B is symmetric to ~10⁻¹⁵ (the tests measure it).
 //!
-//! **Reuse.** The hierarchy is a function of the current matrix alone (so a
-//! checkpoint needs no state of it, and a restored run repeats the bits):
-//! every solve recomputes the strong connections and all values (P, R, A P,
-//! the coarse matrices, the coarsest factor); the aggregates and every
-//! sparsity pattern are kept, level by level, while the strong connections
-//! are exactly those they were built from (at a new pattern, a new step size
-//! or a contact that opens or closes they are rebuilt from that level down).
+//! **Reuse.** [`Hierarchy::refresh`] builds the hierarchy from one matrix:
+//! the strong connections and all values (P, R, A P, the coarse matrices,
+//! the coarsest factor) are recomputed; the aggregates and sparsity patterns
+//! of a level are kept while its strong connections are exactly those they
+//! were built from (so a build is a function of its matrix alone).
+//! [`Hierarchy::refresh_fine_level`] keeps the coarse levels of an earlier
+//! build and brings only level 0 (diagonal, D⁻¹, smoother; the off-diagonal
+//! values are the operator's) to the current matrix: a lagged preconditioner,
+//! still SPD by the argument above. When to build is the iterative solver's
+//! rule on counts (`super::multigrid_needs_rebuild`).
 //!
-//! **Cost.** Setup per solve: O(nnz(A) · row(P) + nnz(P) · row(AP)) on
-//! rayon; plus, when the strong graph changed, the sequential aggregation and
-//! pattern unions. Per CG iteration: on each level 2m + 2 products with
+//! **Cost.** A build: O(nnz(A) · row(P) + nnz(P) · row(AP)) on rayon; plus,
+//! where the strong graph changed, the sequential aggregation and the
+//! pattern unions (rows on rayon). A fine-level refresh: O(nnz(A)). Per CG iteration: on each level 2m + 2 products with
 //! A_l (m per smoothing, two residuals) and one with P and R each; the
 //! coarse levels add their operator complexity Σ nnz(A_l)/nnz(A_0).
 //! Work vectors are kept: no allocation per cycle.
