@@ -328,6 +328,9 @@ fn multigrid_results_do_not_depend_on_the_thread_count() {
 
 #[test]
 fn a_restored_multigrid_solver_steps_on_bit_for_bit() {
+    // At 10³ × the limit, new H each step: the hierarchy built at the first
+    // step serves the next five (the rule's 10-solve limit not reached), so
+    // the restored solver must rebuild it from the saved first matrix.
     let (pairs, pos) = lattice3d(14);
     let n = pos.len();
     let mut rng = Rng::new(21);
@@ -352,9 +355,14 @@ fn a_restored_multigrid_solver_steps_on_bit_for_bit() {
     }
     let saved = a.state();
     let later: Vec<usize> = (3..6).map(|k| step(&mut a, &mut graph, k)).collect();
-    let mut b = ThermalSolver::new(setup).unwrap();
+    // Restored, saved again before any step, restored once more: the
+    // hierarchy's origin passes through.
     let mut graph_b = random_graph(&mut Rng::new(99), n, &pairs);
-    b.restore(saved, graph_b.pattern_id()).unwrap();
+    let mut relay = ThermalSolver::new(setup.clone()).unwrap();
+    relay.restore(saved, graph_b.pattern_id()).unwrap();
+    let resaved = relay.state();
+    let mut b = ThermalSolver::new(setup).unwrap();
+    b.restore(resaved, graph_b.pattern_id()).unwrap();
     let again: Vec<usize> = (3..6).map(|k| step(&mut b, &mut graph_b, k)).collect();
     let differing = a
         .temperatures()

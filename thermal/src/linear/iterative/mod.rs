@@ -412,8 +412,13 @@ impl LinearSolver for IterativeSolver {
         LinearState {
             counters: vec![self.counters],
             factored: None,
+            // A restored origin not yet rebuilt from is still the state.
             multigrid: match self.preconditioner {
-                Preconditioner::Multigrid => self.lag.clone(),
+                Preconditioner::Multigrid => self
+                    .restored
+                    .as_ref()
+                    .map(|(_, lag)| lag.clone())
+                    .or_else(|| self.lag.clone()),
                 _ => None,
             },
         }
