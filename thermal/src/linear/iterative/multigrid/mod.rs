@@ -13,8 +13,10 @@
 //!   the smoother);
 //! * tentative prolongator T: the constant on each aggregate (the
 //!   near-null space of L; of A only when Δt is large, which is when a
-//!   coarse correction is needed), smoothed P = (I − ω D⁻¹A) T with
-//!   ω = (4/3)/β, β = 1 + max_i Σ_j |a_ij|/a_ii ≥ λ_max(D⁻¹A) (Gershgorin);
+//!   coarse correction is needed), smoothed with the filtered matrix A^F
+//!   (weak entries dropped and added to the diagonal, so A^F 1 = A 1):
+//!   P = (I − ω D_F⁻¹A^F) T, ω = (4/3)/β_F, β_F = 1 + max_i Σ_strong
+//!   |a_ij|/a^F_ii ≥ λ_max(D_F⁻¹A^F) (Gershgorin);
 //! * Galerkin coarse matrix A_{l+1} = Pᵀ A_l P (`galerkin.rs`), SPD when A_l
 //!   is and P has full column rank.
 //!
@@ -24,8 +26,9 @@
 //! level then has no exact solve: its cycle is the smoothing alone).
 //!
 //! **Cycle.** On each level: pre-smoothing x = S b with S = p_m(D⁻¹A)D⁻¹,
-//! the Chebyshev polynomial of degree m = [`SMOOTHER_DEGREE`] on
-//! [β/30, β] of `precondition.rs`; r = b − Ax; the coarse correction
+//! the Chebyshev polynomial of degree m = [`SMOOTHER_DEGREE`] (fine level)
+//! or [`COARSE_SMOOTHER_DEGREE`] on [β/30, β] of `precondition.rs`, β =
+//! 1 + max_i Σ_j |a_ij|/a_ii ≥ λ_max(D⁻¹A_l); r = b − Ax; the coarse correction
 //! x += P B_{l+1} Pᵀ r; post-smoothing x += S(b − Ax).
 //!
 //! **Why B is symmetric positive definite.** With the same S before and
@@ -37,7 +40,7 @@
 //! positive semidefinite when B_{l+1} is SPD — by induction, down to the
 //! Cholesky solve (or the smoothing alone) of the coarsest level. This
 //! holds for any coarse matrix, so it does not depend on the quality of the
-//! aggregates. In rounding, B is symmetric to ~10⁻¹⁵ (the tests measure it).
+//! aggregates. In rounding, B is symmetric to ~10⁻¹⁴ (the tests measure it).
 //!
 //! **Reuse.** [`Hierarchy::refresh`] builds the hierarchy from one matrix:
 //! the strong connections and all values (P, R, A P, the coarse matrices,
@@ -52,10 +55,12 @@
 //!
 //! **Cost.** A build: O(nnz(A) · row(P) + nnz(P) · row(AP)) on rayon; plus,
 //! where the strong graph changed, the sequential aggregation and the
-//! pattern unions (rows on rayon). A fine-level refresh: O(nnz(A)). Per CG iteration: on each level 2m + 2 products with
-//! A_l (m per smoothing, two residuals) and one with P and R each; the
-//! coarse levels add their operator complexity Σ nnz(A_l)/nnz(A_0).
-//! Work vectors are kept: no allocation per cycle.
+//! pattern unions (rows on rayon); a build allocates (per-task column maps,
+//! new patterns). A fine-level refresh: O(nnz(A)), no allocation. Per CG
+//! iteration: on each level 2m + 2 products with A_l (m per smoothing, two
+//! residuals) and one with P and R each; the coarse levels add their
+//! operator complexity Σ nnz(A_l)/nnz(A_0) (1.8 on the 3D benchmark graph
+//! at large steps). Work vectors are kept: no allocation per cycle.
 
 mod aggregate;
 mod cycle;
