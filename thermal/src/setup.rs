@@ -114,15 +114,36 @@ pub enum Preconditioner {
     /// about m + 1 times fewer iterations (and so fewer of faer's vector
     /// updates). `degree` in 1..=16.
     Chebyshev { degree: usize },
+    /// Smoothed aggregation algebraic multigrid (Vaněk, Mandel & Brezina
+    /// 1996): one symmetric V-cycle per CG iteration, Chebyshev smoothing,
+    /// a dense Cholesky solve at the coarsest level; the hierarchy is built
+    /// from one step's matrix and reused (its coarse levels lagged) by a rule
+    /// on counts ([`crate::linear::iterative::multigrid_needs_rebuild`]).
+    /// Iterations nearly independent of N and growing slowly with the step,
+    /// at a build cost every few steps.
+    Multigrid,
+    /// Per solve, by the automatic rule's cost model ([`crate::AutoRule`]:
+    /// counts and the dominance, never timings): `Multigrid` where its
+    /// estimate is below Chebyshev's (large systems at large steps),
+    /// else `Chebyshev { degree: 8 }`. An [`crate::IterativeSolver`] built
+    /// with it on its own uses Chebyshev 8; the choice is the
+    /// [`crate::AutoSolver`]'s.
+    Auto,
+}
+
+impl Preconditioner {
+    /// The polynomial preconditioner `Auto` falls back to: Chebyshev of
+    /// degree 8, among the fastest measured on the 3D benchmark graphs at 10⁵
+    /// and 10⁶ unknowns, 1–10⁴ × the explicit limit (degrees 4–12 within
+    /// ~15 % of each other; the solve 2–3 × faster than with Jacobi at 100 ×
+    /// and 10⁴ ×, no gain at 1 ×; docs/thermal.md).
+    pub const POLYNOMIAL: Preconditioner = Preconditioner::Chebyshev { degree: 8 };
 }
 
 impl Default for Preconditioner {
-    /// Chebyshev of degree 8: among the fastest measured on the 3D benchmark
-    /// graphs at 10⁵ and 10⁶ unknowns, 1–10⁴ × the explicit limit (degrees
-    /// 4–12 within ~15 % of each other; the solve 2–3 × faster than with
-    /// Jacobi at 100 × and 10⁴ ×, no gain at 1 ×; docs/thermal.md).
+    /// `Auto`: Chebyshev 8, or multigrid where the cost model says it pays.
     fn default() -> Self {
-        Preconditioner::Chebyshev { degree: 8 }
+        Preconditioner::Auto
     }
 }
 

@@ -6,8 +6,10 @@
 //!
 //! * [`direct::DirectSolver`]: faer's supernodal/simplicial sparse Cholesky.
 //! * [`iterative::IterativeSolver`]: faer's conjugate gradient with a
-//!   Chebyshev-polynomial (default) or Jacobi preconditioner.
-//! * [`auto::AutoSolver`]: picks one of the two per step.
+//!   Jacobi, Chebyshev-polynomial or smoothed aggregation multigrid
+//!   preconditioner.
+//! * [`auto::AutoSolver`]: picks the solver (and, with
+//!   `Preconditioner::Auto`, the preconditioner) per step.
 
 pub mod auto;
 pub mod direct;
@@ -152,7 +154,8 @@ pub struct LinearTimings {
     /// Pattern analysis: structure, ordering, symbolic factorisation (direct)
     /// or CSR build (iterative).
     pub symbolic: std::time::Duration,
-    /// Numeric factorisation (direct).
+    /// Numeric factorisation (direct), or the multigrid hierarchy's build or
+    /// fine-level refresh (iterative with multigrid).
     pub numeric: std::time::Duration,
     /// Solve: triangular solves (direct) or value refill + CG (iterative).
     pub solve: std::time::Duration,
@@ -164,10 +167,30 @@ pub struct LinearTimings {
 /// the factor decides which solver the automatic rule picks). The factor
 /// itself is a cache: it is computed again, to the same bits, from these
 /// values.
+///
+/// For the multigrid preconditioner, the matrix its hierarchy was built
+/// from and the counts of the rebuild rule ([`MultigridLag`]): the hierarchy
+/// is rebuilt from them, to the same bits, at the first solve after a
+/// restore.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LinearState {
     pub counters: Vec<SolverCounters>,
     pub factored: Option<Vec<f64>>,
+    pub multigrid: Option<MultigridLag>,
+}
+
+/// The multigrid hierarchy in use and its rebuild rule's counts: it was
+/// built from the matrix diag(`diag`) + `off` (one value per pair) at
+/// dominance `dominance`, and has served `solves` solves, the first with
+/// `first_iterations` CG iterations, the last with `last_iterations`.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MultigridLag {
+    pub diag: Vec<f64>,
+    pub off: Vec<f64>,
+    pub dominance: f64,
+    pub solves: usize,
+    pub first_iterations: usize,
+    pub last_iterations: usize,
 }
 
 /// A linear solver of the SPD systems of the implicit integrators.
@@ -194,11 +217,16 @@ pub trait LinearSolver: Send {
         0
     }
 
+    /// The multigrid hierarchy of the last solve (empty if none).
+    fn multigrid_stats(&self) -> iterative::MultigridStats {
+        iterative::MultigridStats::default()
+    }
+
     /// The state to carry over a checkpoint ([`LinearState`]).
     fn save_state(&self) -> LinearState {
         LinearState {
             counters: vec![self.counters()],
-            factored: None,
+            ..Default::default()
         }
     }
 
@@ -206,7 +234,7 @@ pub trait LinearSolver: Send {
     /// `pattern_id` is the pattern the saved factor belongs to, renamed.
     fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), RestoreError> {
         let _ = pattern_id;
-        if state.counters.is_empty() && state.factored.is_none() {
+        if state.counters.is_empty() && state.factored.is_none() && state.multigrid.is_none() {
             return Ok(());
         }
         Err(RestoreError::LinearSolverCannotRestore)

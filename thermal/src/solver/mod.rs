@@ -31,7 +31,7 @@ use crate::material::ThermalMaterial;
 use crate::report::LastStep;
 use crate::setup::{
     Capacity, ImposedTemperature, IntegratorKind, LinearSolverKind, LinearSolverSettings,
-    ThermalSetup,
+    Preconditioner, ThermalSetup,
 };
 use crate::system::Unknowns;
 
@@ -118,6 +118,9 @@ pub fn linear_solver(settings: &LinearSolverSettings) -> Box<dyn LinearSolver> {
             settings.ordering,
             settings.max_factor_bytes,
         )),
+        LinearSolverKind::Iterative if settings.preconditioner == Preconditioner::Auto => {
+            Box::new(AutoSolver::iterative_only(settings))
+        }
         LinearSolverKind::Iterative => Box::new(
             IterativeSolver::new(settings.tolerance, settings.max_iterations)
                 .with_preconditioner(settings.preconditioner),
@@ -453,5 +456,10 @@ impl ThermalSolver {
     /// Entries of the Cholesky factor held (8 bytes each), 0 if none.
     pub fn factor_len(&self) -> usize {
         self.integrator.factor_len()
+    }
+
+    /// The multigrid hierarchy of the last step's solve (empty if none).
+    pub fn multigrid_stats(&self) -> crate::MultigridStats {
+        self.integrator.multigrid_stats()
     }
 }

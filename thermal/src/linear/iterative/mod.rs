@@ -1,6 +1,7 @@
 //! Iterative solver: faer's preconditioned conjugate gradient
 //! (`faer::matrix_free::conjugate_gradient`; Hestenes & Stiefel 1952) with a
-//! Jacobi or a Chebyshev-polynomial preconditioner ([`Preconditioner`]),
+//! Jacobi, a Chebyshev-polynomial or a smoothed aggregation multigrid
+//! preconditioner ([`Preconditioner`]; multigrid: the `multigrid` module),
 //! warm-started from the guess handed in (the increment δ = 0, i.e. T⁽ⁿ⁾, for
 //! the implicit integrators).
 //!
@@ -34,16 +35,22 @@
 //! the thread count.
 //!
 //! Files: `operator.rs` (A · x over fixed row chunks), `precondition.rs`
-//! (Jacobi and Chebyshev, as faer preconditioners), `structure.rs` (the CSR
-//! built per pattern and refilled per step), this file (the solver).
+//! (Jacobi, Chebyshev and multigrid, as faer preconditioners), `structure.rs`
+//! (the CSR built per pattern and refilled per step), `multigrid/` (the
+//! hierarchy and its V-cycle), this file (the solver and the multigrid
+//! rebuild rule).
 
+mod multigrid;
 mod operator;
 mod precondition;
 mod structure;
 
+pub use multigrid::MultigridStats;
+
 use crate::error::{RestoreError, ThermalError};
 use crate::linear::{
-    LinearSolver, LinearState, LinearTimings, SolveInfo, SolverCounters, SolverUsed, SparseSystem,
+    LinearSolver, LinearState, LinearTimings, MultigridLag, SolveInfo, SolverCounters, SolverUsed,
+    SparseSystem,
 };
 use crate::setup::Preconditioner;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
@@ -57,7 +64,8 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 use structure::Structure;
 
-/// Preconditioned conjugate gradient (faer's), Jacobi or Chebyshev.
+/// Preconditioned conjugate gradient (faer's), Jacobi, Chebyshev or
+/// multigrid.
 pub struct IterativeSolver {
     tolerance: f64,
     max_iterations: usize,
@@ -67,25 +75,62 @@ pub struct IterativeSolver {
     counters: SolverCounters,
     last_solve: Duration,
     last_setup: Duration,
+    last_hierarchy: Duration,
+    /// Multigrid: the hierarchy's origin and rule counts (none before the
+    /// first build of a pattern).
+    lag: Option<MultigridLag>,
+    /// Multigrid: a restored hierarchy origin, for the pattern id given,
+    /// to rebuild from at the next solve.
+    restored: Option<(u64, MultigridLag)>,
+}
+
+/// The multigrid hierarchy is rebuilt after this many solves with it.
+pub const MULTIGRID_MAX_SOLVES: usize = 10;
+
+/// Whether the multigrid hierarchy built as `lag` says is to be rebuilt
+/// for `system` (a deterministic rule on counts, never timings): after
+/// [`MULTIGRID_MAX_SOLVES`] solves; when the last solve needed more than
+/// max(first + 2, 1.5 × first) iterations (the hierarchy no longer fits the
+/// matrix); when the dominance left [½, 2] × its value at the build (a new
+/// step size). The coarse levels of a lagged hierarchy are those of an
+/// earlier matrix, its fine level the current one: still SPD (the module
+/// docs of `multigrid`), only less accurate.
+pub fn multigrid_needs_rebuild(lag: &MultigridLag, system: &SparseSystem<'_>) -> bool {
+    let ratio = system.dominance / lag.dominance;
+    lag.diag.len() != system.len()
+        || lag.off.len() != system.off.len()
+        || lag.solves >= MULTIGRID_MAX_SOLVES
+        || lag.last_iterations
+            > (lag.first_iterations.saturating_add(2))
+                .max(lag.first_iterations.saturating_mul(3) / 2)
+        || !(0.5..=2.0).contains(&ratio)
 }
 
 impl IterativeSolver {
-    /// With the default preconditioner ([`Preconditioner::default`]).
+    /// With Chebyshev 8 ([`Preconditioner::POLYNOMIAL`]).
     pub fn new(tolerance: f64, max_iterations: usize) -> Self {
         IterativeSolver {
             tolerance,
             max_iterations,
-            preconditioner: Preconditioner::default(),
+            preconditioner: Preconditioner::POLYNOMIAL,
             structure: None,
             radius: 0.0,
             counters: SolverCounters::default(),
             last_solve: Duration::ZERO,
             last_setup: Duration::ZERO,
+            last_hierarchy: Duration::ZERO,
+            lag: None,
+            restored: None,
         }
     }
 
-    /// The same solver with `preconditioner`.
+    /// The same solver with `preconditioner` (`Auto`: Chebyshev 8, the
+    /// per-solve choice being the [`crate::AutoSolver`]'s).
     pub fn with_preconditioner(mut self, preconditioner: Preconditioner) -> Self {
+        let preconditioner = match preconditioner {
+            Preconditioner::Auto => Preconditioner::POLYNOMIAL,
+            p => p,
+        };
         if preconditioner != self.preconditioner {
             self.structure = None;
         }
@@ -100,6 +145,15 @@ impl IterativeSolver {
     /// Entries of the stored operator (off-diagonal, both triangles).
     pub fn operator_len(&self) -> usize {
         self.structure.as_ref().map_or(0, |s| s.col.len())
+    }
+
+    /// The multigrid hierarchy of the last solve (empty for the other
+    /// preconditioners).
+    pub fn multigrid_stats(&self) -> MultigridStats {
+        match (&self.structure, self.preconditioner) {
+            (Some(s), Preconditioner::Multigrid) => s.multigrid.stats(s.col.len()),
+            _ => MultigridStats::default(),
+        }
     }
 
     /// Gershgorin radius ρ = max_i Σ_j |a_ij| / a_ii of the last system
@@ -142,8 +196,51 @@ impl IterativeSolver {
             return Err(ThermalError::Backend("no CG structure".into()));
         };
         self.radius = s.refill(system, self.preconditioner);
-        if let Preconditioner::Chebyshev { degree } = self.preconditioner {
-            s.chebyshev = ChebyshevCoefficients::new(degree, self.radius);
+        self.last_hierarchy = Duration::ZERO;
+        match self.preconditioner {
+            Preconditioner::Chebyshev { degree } => {
+                s.chebyshev = ChebyshevCoefficients::new(degree, self.radius);
+            }
+            Preconditioner::Multigrid => {
+                let start = Instant::now();
+                let restored = self
+                    .restored
+                    .take()
+                    .filter(|(id, lag)| {
+                        *id == system.pattern_id
+                            && lag.diag.len() == system.len()
+                            && lag.off.len() == system.off.len()
+                    })
+                    .map(|(_, lag)| lag);
+                if let Some(lag) = restored {
+                    let origin = SparseSystem {
+                        diag: &lag.diag,
+                        off: &lag.off,
+                        ..*system
+                    };
+                    s.refill(&origin, self.preconditioner);
+                    s.refresh_multigrid(&lag.diag);
+                    s.refill(system, self.preconditioner);
+                    s.refresh_fine_level(system.diag);
+                    self.lag = Some(lag);
+                } else if self
+                    .lag
+                    .as_ref()
+                    .is_none_or(|lag| multigrid_needs_rebuild(lag, system))
+                {
+                    s.refresh_multigrid(system.diag);
+                    self.lag = Some(MultigridLag {
+                        diag: system.diag.to_vec(),
+                        off: system.off.to_vec(),
+                        dominance: system.dominance,
+                        ..Default::default()
+                    });
+                } else {
+                    s.refresh_fine_level(system.diag);
+                }
+                self.last_hierarchy = start.elapsed();
+            }
+            Preconditioner::Jacobi | Preconditioner::Auto => {}
         }
         Ok(())
     }
@@ -151,6 +248,7 @@ impl IterativeSolver {
     fn build(&mut self, system: &SparseSystem<'_>) -> Result<(), ThermalError> {
         let start = Instant::now();
         self.structure = None;
+        self.lag = None;
         system.check_pattern()?;
         let n = system.len();
         let mut row_ptr = vec![0usize; n + 1];
@@ -192,6 +290,7 @@ impl IterativeSolver {
                 Vec::new()
             }),
             stack: MemBuffer::new(StackReq::EMPTY),
+            multigrid: Default::default(),
         };
         let req = {
             let diag = vec![1.0; n];
@@ -207,6 +306,19 @@ impl IterativeSolver {
         self.structure = Some(s);
         self.last_setup = start.elapsed();
         Ok(())
+    }
+}
+
+impl IterativeSolver {
+    /// Counts a solve with the multigrid hierarchy for its rebuild rule.
+    fn count_solve(lag: &mut Option<MultigridLag>, kind: Preconditioner, iterations: usize) {
+        if let (Preconditioner::Multigrid, Some(lag)) = (kind, lag.as_mut()) {
+            if lag.solves == 0 {
+                lag.first_iterations = iterations;
+            }
+            lag.solves += 1;
+            lag.last_iterations = iterations;
+        }
     }
 }
 
@@ -261,12 +373,14 @@ impl LinearSolver for IterativeSolver {
         let outcome = match result {
             Ok(cg) => {
                 info.iterations = cg.iter_count;
+                Self::count_solve(&mut self.lag, kind, cg.iter_count);
                 info.relative_residual = cg.rel_residual;
                 self.counters.iterative_solves += 1;
                 self.counters.cg_iterations += cg.iter_count;
                 Ok(info)
             }
             Err(CgError::NoConvergence { .. }) => {
+                Self::count_solve(&mut self.lag, kind, usize::MAX);
                 // faer 0.24.4 reports the *initial* residual here; measure the
                 // final one: ‖b − A x‖ / ‖b‖.
                 let mut worst = 0.0;
@@ -290,14 +404,31 @@ impl LinearSolver for IterativeSolver {
             ))),
         };
         s.stack = stack;
-        self.last_solve = start.elapsed();
+        self.last_solve = start.elapsed().saturating_sub(self.last_hierarchy);
         outcome
     }
 
-    fn restore_state(&mut self, state: &LinearState, _: u64) -> Result<(), RestoreError> {
+    fn save_state(&self) -> LinearState {
+        LinearState {
+            counters: vec![self.counters],
+            factored: None,
+            // A restored origin not yet rebuilt from is still the state.
+            multigrid: match self.preconditioner {
+                Preconditioner::Multigrid => self
+                    .restored
+                    .as_ref()
+                    .map(|(_, lag)| lag.clone())
+                    .or_else(|| self.lag.clone()),
+                _ => None,
+            },
+        }
+    }
+
+    fn restore_state(&mut self, state: &LinearState, pattern_id: u64) -> Result<(), RestoreError> {
         match (&state.counters[..], &state.factored) {
             ([c], None) => {
                 self.counters = *c;
+                self.restored = state.multigrid.clone().map(|lag| (pattern_id, lag));
                 Ok(())
             }
             _ => Err(RestoreError::OtherLinearSolver {
@@ -310,10 +441,14 @@ impl LinearSolver for IterativeSolver {
         self.counters
     }
 
+    fn multigrid_stats(&self) -> MultigridStats {
+        IterativeSolver::multigrid_stats(self)
+    }
+
     fn timings(&self) -> LinearTimings {
         LinearTimings {
             symbolic: self.last_setup,
-            numeric: Duration::ZERO,
+            numeric: self.last_hierarchy,
             solve: self.last_solve,
         }
     }
