@@ -71,7 +71,7 @@ test: deps venv lint build
 	$(CARGO) test --workspace --release
 	GRIT=$(GRIT) $(VENV)/bin/python -m pytest -q -p no:cacheprovider tests/python
 
-# grit against LAMMPS on the reference bed (installs LAMMPS through apt if missing).
+# grit against LAMMPS and LIGGGHTS on the reference bed (installs both through apt if missing).
 bench: deps build
 	bench/run.sh ../shared/bench/bed32k.data 2000
 
