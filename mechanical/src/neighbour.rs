@@ -106,19 +106,26 @@ pub struct NeighbourList {
     /// chunk c without an image shift reach no further than chunk c + 1
     /// (up to [`MAX_CHUNK`] particles). `far[c]` counts the far pairs before
     /// chunk c.
+    #[serde(skip)]
     pub chunks: Bounds,
     /// The two phases of the force loop: phase 0 is chunks (0, 1), (2, 3), …,
     /// phase 1 chunks (0), (1, 2), (3, 4), …; in each piece the first chunk's
     /// pairs are computed and add to both chunks' particles.
+    #[serde(skip)]
     pub phases: [Bounds; 2],
     /// The far pairs, ascending: pairs whose second particle lies beyond the
     /// chunk after its first's.
+    #[serde(skip)]
     pub far_pairs: Vec<u32>,
-    /// One per far pair: its second particle's share.
+    /// One per far pair: its second particle's share. Unlike the chunks,
+    /// phases, far pairs and their transpose (derived from the pairs by
+    /// [`Self::derive_chunks`], not saved), saved in a checkpoint.
     pub slots: Vec<PairSlot>,
     /// Transposed far pairs: the slots in which particle j is the second
     /// member, ascending.
+    #[serde(skip)]
     pub incoming_start: Vec<u32>,
+    #[serde(skip)]
     pub incoming: Vec<u32>,
     reference: Vec<Vec3>,
     grid: CellGrid,
@@ -251,8 +258,9 @@ impl NeighbourList {
         self.fill_cells(particles);
         let chunks = self.find_pairs(domain, particles, rule);
         self.assemble(&chunks);
-        self.cut_chunks(particles.len());
-        self.transpose_far(particles.len());
+        self.derive_chunks(particles.len());
+        self.slots.clear();
+        self.slots.resize(self.far_pairs.len(), PairSlot::default());
         self.carry_in_history(particles, carried, with_history);
         self.reference.clear();
         self.reference.extend_from_slice(&particles.position);
@@ -399,8 +407,6 @@ impl NeighbourList {
             }
             far.push(self.far_pairs.len());
         }
-        self.slots.clear();
-        self.slots.resize(self.far_pairs.len(), PairSlot::default());
         self.chunks = Bounds {
             chunk: (0..=count).collect(),
             pair: bounds.iter().map(|&b| self.start[b] as usize).collect(),
@@ -437,23 +443,13 @@ impl NeighbourList {
         }
     }
 
-    /// Whether the chunks, phases, far pairs and their transpose are those
-    /// the pairs give (as a build makes them), and the slots one per far
-    /// pair: the check of a restored list. O(pairs).
-    pub fn chunks_consistent(&self, n: usize) -> bool {
-        let mut derived = NeighbourList {
-            start: self.start.clone(),
-            pairs: self.pairs.clone(),
-            ..Default::default()
-        };
-        derived.cut_chunks(n);
-        derived.transpose_far(n);
-        derived.chunks == self.chunks
-            && derived.phases == self.phases
-            && derived.far_pairs == self.far_pairs
-            && derived.incoming_start == self.incoming_start
-            && derived.incoming == self.incoming
-            && self.slots.len() == self.far_pairs.len()
+    /// The chunks, phases, far pairs and their transpose from the pairs, as a
+    /// build makes them (the slots are left as they are): at a build, and
+    /// for a list restored from a checkpoint, which does not hold them.
+    /// O(pairs).
+    pub fn derive_chunks(&mut self, n: usize) {
+        self.cut_chunks(n);
+        self.transpose_far(n);
     }
 
     /// The slot of pair `p`, if it is a far pair. O(log far pairs).

@@ -12,6 +12,7 @@ mod files;
 mod frame;
 mod stages;
 mod stop;
+mod threads;
 
 #[cfg(test)]
 mod tests;
@@ -28,6 +29,8 @@ use error::io;
 use files::{Files, SummaryFile, output_path};
 pub use stages::StageProgress;
 use stages::Stages;
+pub use threads::{PARTICLES_PER_THREAD, default_threads, thread_pool};
+use threads::{run_threads, sized_pool};
 
 use super::checkpoint::{self, Checkpoint, LoopState};
 use super::core::{Engine, prepare};
@@ -54,33 +57,6 @@ pub fn scene_of(scene: Option<&Path>, restart: Option<&Path>) -> Result<PathBuf,
     }
 }
 
-/// A pool of `threads` workers (default: one per core).
-pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError> {
-    let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
-        if t == 0 {
-            return Err(RunError::ZeroThreads);
-        }
-        b = b.num_threads(t);
-    }
-    b.build().map_err(RunError::ThreadPool)
-}
-
-/// Particles per worker thread below which another thread does not pay:
-/// the force loop runs in two phases over chunks of at least
-/// `grit_mechanical::parallel::CHUNK` (2048) particles, so a thread needs two
-/// chunks (one per phase) to have work of its own in each; with fewer
-/// particles the threads only add their synchronisation (measured in
-/// docs/benchmark.md, "Threads").
-pub const PARTICLES_PER_THREAD: usize = 4 * grit_mechanical::parallel::CHUNK;
-
-/// The thread count of a run of `particles` particles on `cores` cores when
-/// the user gives none: one per [`PARTICLES_PER_THREAD`] particles, at least
-/// one, at most one per core. Results do not depend on it.
-pub fn default_threads(particles: usize, cores: usize) -> usize {
-    (particles / PARTICLES_PER_THREAD).clamp(1, cores.max(1))
-}
-
 /// Runs the scene at `scene_path`; returns the summary (also written to
 /// `options.summary`). The scene is read and set up on one thread per
 /// core; it runs on `options.threads`, or on [`default_threads`].
@@ -91,24 +67,6 @@ pub fn run(
 ) -> Result<Value, RunError> {
     let pool = thread_pool(options.threads)?;
     pool.install(|| run_in_pool(scene_path, options, monitor))
-}
-
-/// The pool a scene of `particles` particles runs in: the current one when
-/// the user gave a count or the default equals it, else a smaller one.
-fn sized_pool(
-    options: &RunOptions,
-    particles: usize,
-) -> Result<Option<rayon::ThreadPool>, RunError> {
-    let current = rayon::current_num_threads();
-    if options.threads.is_some() {
-        return Ok(None);
-    }
-    let t = default_threads(particles, current);
-    if t == current {
-        Ok(None)
-    } else {
-        thread_pool(Some(t)).map(Some)
-    }
 }
 
 fn run_in_pool(
@@ -128,10 +86,7 @@ fn run_in_pool(
         let scene = scene::load(scene_path)?;
         let out = output_path(&scene, scene_path, options);
         let summary = options.summary.as_deref();
-        let threads = match sized_pool(options, scene.setup.particles.len())? {
-            Some(p) => p.current_num_threads(),
-            None => rayon::current_num_threads(),
-        };
+        let threads = run_threads(options, scene.setup.particles.len());
         return Ok(shared::run(scene_path, summary, &out, threads, monitor)?);
     }
     if options.checkpoint_every == Some(0) {

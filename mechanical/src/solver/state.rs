@@ -148,7 +148,7 @@ impl MechanicalSolver {
     /// Returns to `state`, taken from a solver built from the same setup.
     /// Refuses, changing nothing, a state whose sizes do not fit this solver
     /// (particles, joints, groups, thermal coupling, neighbour arrays).
-    pub fn restore(&mut self, state: MechanicalState) -> Result<(), RestoreError> {
+    pub fn restore(&mut self, mut state: MechanicalState) -> Result<(), RestoreError> {
         let n = self.particles.len();
         let p = &state.particles;
         let lengths = [
@@ -209,10 +209,13 @@ impl MechanicalSolver {
                     .any(|e| e.j as usize <= i)
             })
             || !(nl.history.is_empty() || nl.history.len() == pairs)
-            || !nl.chunks_consistent(n)
-            || state.energies.len() != nl.chunks.len()
             || nl.skin.to_bits() != self.neighbours.skin.to_bits()
         {
+            return Err(RestoreError::Neighbours);
+        }
+        state.neighbours.derive_chunks(n);
+        let nl = &state.neighbours;
+        if nl.slots.len() != nl.far_pairs.len() || state.energies.len() != nl.chunks.len() {
             return Err(RestoreError::Neighbours);
         }
         let bonds_ok = match (&self.bonds, &state.bonds) {
