@@ -16,7 +16,7 @@
 //! Cost per communication step: the units' steps plus O(Σ connection widths)
 //! copies; no allocation.
 
-use crate::unit::{Unit, UnitError};
+use crate::unit::{ReferenceBlock, Unit, UnitError, contiguous};
 use rayon::prelude::*;
 use thiserror::Error;
 
@@ -100,6 +100,9 @@ pub struct Master {
     start: f64,
     steps: u64,
     connections: Vec<Connection>,
+    /// Per connection, the first output and input when both are contiguous
+    /// blocks (the usual case): exchanged by [`Unit::get_real_block`].
+    blocks: Vec<Option<(u32, u32)>>,
     buffers: Vec<Vec<f64>>,
     /// Warnings of the units not yet taken, in step and unit order.
     warnings: Vec<UnitWarning>,
@@ -146,6 +149,10 @@ impl Master {
             .iter()
             .map(|c| vec![0.0; c.outputs.len()])
             .collect();
+        let blocks = connections
+            .iter()
+            .map(|c| Some((contiguous(&c.outputs)?, contiguous(&c.inputs)?)))
+            .collect();
         Ok(Master {
             names,
             scheme,
@@ -153,6 +160,7 @@ impl Master {
             start: 0.0,
             steps: 0,
             connections,
+            blocks,
             buffers,
             warnings: Vec::new(),
         })
@@ -225,18 +233,30 @@ impl Master {
         }
     }
 
-    /// Copies connection `k`: get from its source, set on its target.
+    /// Copies connection `k`: get from its source, set on its target (as
+    /// blocks when both ends are contiguous).
     fn transfer(&mut self, units: &mut [&mut dyn SendUnit], k: usize) -> Result<(), MasterError> {
-        let (from, to) = (self.connections[k].from, self.connections[k].to);
+        let c = &self.connections[k];
+        let (from, to) = (c.from, c.to);
         let mut buffer = std::mem::take(&mut self.buffers[k]);
-        let result = units[from]
-            .get_real(&self.connections[k].outputs, &mut buffer)
-            .map_err(self.unit_error(from))
-            .and_then(|()| {
-                units[to]
-                    .set_real(&self.connections[k].inputs, &buffer)
-                    .map_err(self.unit_error(to))
-            });
+        let result = match self.blocks[k] {
+            Some((output, input)) => units[from]
+                .get_real_block(ReferenceBlock::known(output, &c.outputs), &mut buffer)
+                .map_err(self.unit_error(from))
+                .and_then(|()| {
+                    units[to]
+                        .set_real_block(ReferenceBlock::known(input, &c.inputs), &buffer)
+                        .map_err(self.unit_error(to))
+                }),
+            None => units[from]
+                .get_real(&c.outputs, &mut buffer)
+                .map_err(self.unit_error(from))
+                .and_then(|()| {
+                    units[to]
+                        .set_real(&c.inputs, &buffer)
+                        .map_err(self.unit_error(to))
+                }),
+        };
         self.buffers[k] = buffer;
         result
     }
@@ -358,6 +378,8 @@ mod tests {
         steps: Vec<(f64, f64, f64)>,
         /// Raised by a step whose input is above 3.5.
         warnings: Vec<String>,
+        /// get/set calls that came as blocks.
+        block_calls: std::cell::Cell<u32>,
     }
 
     impl Toy {
@@ -380,6 +402,7 @@ mod tests {
                 rate,
                 steps: Vec::new(),
                 warnings: Vec::new(),
+                block_calls: Default::default(),
             }
         }
     }
@@ -414,6 +437,22 @@ mod tests {
                 self.input = v;
             }
             Ok(())
+        }
+        fn get_real_block(
+            &self,
+            block: ReferenceBlock<'_>,
+            out: &mut [f64],
+        ) -> Result<(), UnitError> {
+            self.block_calls.set(self.block_calls.get() + 1);
+            self.get_real(block.refs(), out)
+        }
+        fn set_real_block(
+            &mut self,
+            block: ReferenceBlock<'_>,
+            values: &[f64],
+        ) -> Result<(), UnitError> {
+            self.block_calls.set(self.block_calls.get() + 1);
+            self.set_real(block.refs(), values)
         }
         fn do_step(&mut self, t: f64, h: f64) -> Result<(), UnitError> {
             self.life.advance(Call::DoStep)?;
@@ -464,6 +503,34 @@ mod tests {
         let inputs: Vec<f64> = sink.steps.iter().map(|s| s.2).collect();
         assert_eq!(inputs, [3.0, 4.0, 5.0]);
         assert_eq!(sink.store, 12.0);
+    }
+
+    #[test]
+    fn contiguous_connections_go_as_blocks_and_others_as_lists() {
+        let (source, sink, _) = run(Scheme::Sequential, 3);
+        // initialisation and 3 steps: a get and a set each
+        assert_eq!((source.block_calls.get(), sink.block_calls.get()), (4, 4));
+        // y twice into u twice: not contiguous, the same values
+        let (mut a, mut b) = (Toy::new(Some(2.0)), Toy::new(None));
+        let twice = Connection {
+            from: 0,
+            outputs: vec![0, 0],
+            to: 1,
+            inputs: vec![1, 1],
+        };
+        let mut m = Master::new(
+            vec!["source".into(), "sink".into()],
+            Scheme::Sequential,
+            0.5,
+            vec![twice],
+        )
+        .unwrap();
+        m.initialise(&mut [&mut a, &mut b], 1.0, None).unwrap();
+        for _ in 0..3 {
+            m.do_step(&mut [&mut a, &mut b]).unwrap();
+        }
+        assert_eq!((a.block_calls.get(), b.block_calls.get()), (0, 0));
+        assert_eq!(b.steps, sink.steps);
     }
 
     #[test]

@@ -218,6 +218,9 @@ pub fn lookup(variables: &[Variable], reference: u32) -> Result<&Variable, UnitE
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ReferenceTable {
     causality: Vec<Causality>,
+    /// The maximal runs of references of one causality: (first, causality),
+    /// a run ending where the next begins.
+    runs: Vec<(u32, Causality)>,
 }
 
 impl ReferenceTable {
@@ -227,8 +230,15 @@ impl ReferenceTable {
             .iter()
             .enumerate()
             .all(|(k, v)| v.value_reference as usize == k)
-            .then(|| ReferenceTable {
-                causality: variables.iter().map(|v| v.causality).collect(),
+            .then(|| {
+                let causality: Vec<Causality> = variables.iter().map(|v| v.causality).collect();
+                let runs = causality
+                    .iter()
+                    .enumerate()
+                    .filter(|&(k, c)| k == 0 || causality[k - 1] != *c)
+                    .map(|(k, &c)| (k as u32, c))
+                    .collect();
+                ReferenceTable { causality, runs }
             })
     }
 
@@ -247,6 +257,42 @@ impl ReferenceTable {
             return Err(UnitError::UnknownReference(first.max(len as u32)));
         }
         Ok(())
+    }
+
+    /// [`Self::check_settable`] of a block: O(log runs) when the block lies
+    /// in one run of settable references (the master's connections), the
+    /// list's check otherwise.
+    pub fn check_settable_block(
+        &self,
+        life: &LifeCycle,
+        variables: &[Variable],
+        block: ReferenceBlock<'_>,
+    ) -> Result<(), UnitError> {
+        if block.is_empty() {
+            return Ok(());
+        }
+        if self.check_range(block.first, block.len()).is_err() {
+            // the first reference refused in order, as the list's check
+            return self.check_settable(life, variables, block.refs);
+        }
+        let run = self
+            .runs
+            .partition_point(|&(first, _)| first <= block.first)
+            - 1;
+        let end = self
+            .runs
+            .get(run + 1)
+            .map_or(self.causality.len() as u64, |&(first, _)| first as u64);
+        let settable = match self.runs[run].1 {
+            Causality::Input => true,
+            Causality::Parameter => life.state() != State::StepMode,
+            Causality::Output | Causality::Local => false,
+        };
+        if settable && block.first as u64 + block.len() as u64 <= end {
+            Ok(())
+        } else {
+            self.check_settable(life, variables, block.refs)
+        }
     }
 
     /// Refuses the first reference that is unknown or may not be set now
@@ -270,6 +316,47 @@ impl ReferenceTable {
             }
         }
         Ok(())
+    }
+}
+
+/// A block of value references `first, first + 1, …, first + len − 1` (a
+/// connection of the master): a unit checks it once and copies whole
+/// segments ([`Unit::get_real_block`]); `refs` lists the same references for
+/// the units that take them one by one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ReferenceBlock<'a> {
+    first: u32,
+    refs: &'a [u32],
+}
+
+impl<'a> ReferenceBlock<'a> {
+    /// The block of `refs`, when they are contiguous and increasing and not
+    /// empty. Cost O(len).
+    pub fn new(refs: &'a [u32]) -> Option<Self> {
+        contiguous(refs).map(|first| ReferenceBlock { first, refs })
+    }
+
+    /// A block already known to be contiguous from `first` (the master checks
+    /// its connections once).
+    pub(crate) fn known(first: u32, refs: &'a [u32]) -> Self {
+        debug_assert_eq!(contiguous(refs), Some(first));
+        ReferenceBlock { first, refs }
+    }
+
+    pub fn first(&self) -> u32 {
+        self.first
+    }
+
+    pub fn len(&self) -> usize {
+        self.refs.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.refs.is_empty()
+    }
+
+    pub fn refs(&self) -> &'a [u32] {
+        self.refs
     }
 }
 
@@ -368,6 +455,22 @@ pub trait Unit {
 
     /// fmi2SetReal: the variable `refs[k]` takes `values[k]`.
     fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), UnitError>;
+
+    /// [`Self::get_real`] of a contiguous block (the master's connections).
+    /// Default: `get_real(block.refs(), out)`; a unit overrides it to check
+    /// the block once and copy whole segments.
+    fn get_real_block(&self, block: ReferenceBlock<'_>, out: &mut [f64]) -> Result<(), UnitError> {
+        self.get_real(block.refs(), out)
+    }
+
+    /// [`Self::set_real`] of a contiguous block. Default: `set_real(block.refs(), values)`.
+    fn set_real_block(
+        &mut self,
+        block: ReferenceBlock<'_>,
+        values: &[f64],
+    ) -> Result<(), UnitError> {
+        self.set_real(block.refs(), values)
+    }
 
     /// fmi2DoStep: advances the communication step [current_time, current_time + step].
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), UnitError>;
@@ -562,5 +665,57 @@ mod tests {
             UnitError::StepFailed("boom".into()).to_string(),
             "step failed: boom"
         );
+    }
+
+    #[test]
+    fn a_block_is_checked_as_its_list_is() {
+        // y[1..2] output, u[1..3] input, k parameter, z output
+        let mut vars = Variable::block("y", 0, 2, Causality::Output, "m");
+        vars.extend(Variable::block("u", 2, 3, Causality::Input, "m"));
+        vars.extend(Variable::block("k", 5, 1, Causality::Parameter, "m"));
+        vars.extend(Variable::block("z", 6, 1, Causality::Output, "m"));
+        let table = ReferenceTable::new(&vars).unwrap();
+        let list = |first: u32, len: u32| (first..first + len).collect::<Vec<u32>>();
+        for state in STATES {
+            let life = in_state(state);
+            for (first, len) in [
+                (2, 3),
+                (3, 2),
+                (2, 4),
+                (5, 1),
+                (1, 2),
+                (6, 1),
+                (4, 3),
+                (0, 7),
+                (6, 2),
+                (7, 1),
+            ] {
+                let refs = list(first, len);
+                let block = ReferenceBlock::new(&refs).unwrap();
+                assert_eq!(block.first(), first);
+                assert_eq!(
+                    table.check_settable_block(&life, &vars, block),
+                    table.check_settable(&life, &vars, &refs),
+                    "{state:?}: {first}..{}",
+                    first + len
+                );
+            }
+        }
+        let life = in_state(State::StepMode);
+        let refs = list(2, 4);
+        assert_eq!(
+            table
+                .check_settable_block(&life, &vars, ReferenceBlock::new(&refs).unwrap())
+                .unwrap_err()
+                .to_string(),
+            "k[1] (value reference 5) is parameter and cannot be set after initialisation"
+        );
+        let refs = list(7, 2);
+        assert_eq!(
+            table.check_settable_block(&life, &vars, ReferenceBlock::new(&refs).unwrap()),
+            Err(UnitError::UnknownReference(7))
+        );
+        assert!(ReferenceBlock::new(&[3, 5]).is_none());
+        assert!(ReferenceBlock::new(&[]).is_none());
     }
 }

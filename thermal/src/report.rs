@@ -253,18 +253,28 @@ pub fn fill_balance(report: &mut StepReport, b: &BalanceInput<'_>, scratch: &mut
             hi = hi.max(b.old[i]).max(b.new[i]);
         }
     }
+    // The heat across the boundary to imposed nodes; for the reversals, S_i
+    // and Σ_j H_ij T_j^θ per particle.
     let mut boundary = 0.0;
     let theta = b.theta;
+    let n = free.len();
+    scratch.clear();
+    scratch.resize(2 * n, 0.0);
+    let (sum_h, sum_ht) = scratch.split_at_mut(n);
+    let weighted = |k: usize| theta * b.new[k] + (1.0 - theta) * b.old[k];
     for (&[i, j], &h) in b.pairs.iter().zip(b.conductance) {
         let (i, j) = (i as usize, j as usize);
+        let (ti, tj) = (weighted(i), weighted(j));
         let (fi, fj) = (free[i] != NONE, free[j] != NONE);
         if fi != fj {
-            let (f, g) = if fi { (i, j) } else { (j, i) };
-            let tf = theta * b.new[f] + (1.0 - theta) * b.old[f];
-            let tg = theta * b.new[g] + (1.0 - theta) * b.old[g];
+            let (tf, tg) = if fi { (ti, tj) } else { (tj, ti) };
             boundary += b.dt * h * (tg - tf);
             scale += b.dt * h * (tg.abs() + tf.abs());
         }
+        sum_h[i] += h;
+        sum_h[j] += h;
+        sum_ht[i] += h * tj;
+        sum_ht[j] += h * ti;
     }
     let range = hi - lo;
     let magnitude = hi.abs().max(lo.abs()).max(1.0);
@@ -277,19 +287,6 @@ pub fn fill_balance(report: &mut StepReport, b: &BalanceInput<'_>, scratch: &mut
             excess = excess.max(e);
             violations += (e > threshold) as usize;
         }
-    }
-    // Reversals: S_i and Σ_j H_ij T_j^θ per particle.
-    let n = free.len();
-    scratch.clear();
-    scratch.resize(2 * n, 0.0);
-    let (sum_h, sum_ht) = scratch.split_at_mut(n);
-    let weighted = |k: usize| theta * b.new[k] + (1.0 - theta) * b.old[k];
-    for (&[i, j], &h) in b.pairs.iter().zip(b.conductance) {
-        let (i, j) = (i as usize, j as usize);
-        sum_h[i] += h;
-        sum_h[j] += h;
-        sum_ht[i] += h * weighted(j);
-        sum_ht[j] += h * weighted(i);
     }
     let mut reversal: f64 = 0.0;
     let mut reversals = 0;

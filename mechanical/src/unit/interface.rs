@@ -32,14 +32,11 @@ impl Unit for MechanicalUnit {
     }
 
     fn get_real(&self, refs: &[u32], out: &mut [f64]) -> Result<(), UnitError> {
+        if let Some(block) = ReferenceBlock::new(refs) {
+            return self.get_real_block(block, out);
+        }
         self.life.check(Call::GetReal)?;
         check_lengths(Call::GetReal, refs.len(), out.len())?;
-        if let Some(first) = grit_coupling::unit::contiguous(refs) {
-            // a block (the master's connections): checked at its ends, copied a segment at a time
-            self.references.check_range(first, refs.len())?;
-            self.fill_range(first, out);
-            return Ok(());
-        }
         self.references.check_known(refs)?;
         for (o, &r) in out.iter_mut().zip(refs) {
             *o = self.value(self.locate(r), &self.index);
@@ -58,6 +55,34 @@ impl Unit for MechanicalUnit {
             if let Slot::Particle(Block::Temperature, id) = self.locate(r) {
                 self.temperature[id] = v;
             }
+        }
+        Ok(())
+    }
+
+    /// Checked at its ends, copied a segment at a time.
+    fn get_real_block(&self, block: ReferenceBlock<'_>, out: &mut [f64]) -> Result<(), UnitError> {
+        self.life.check(Call::GetReal)?;
+        check_lengths(Call::GetReal, block.len(), out.len())?;
+        self.references.check_range(block.first(), block.len())?;
+        self.fill_range(block.first(), out);
+        Ok(())
+    }
+
+    /// Checked once; only the T block is settable, and is copied whole.
+    fn set_real_block(
+        &mut self,
+        block: ReferenceBlock<'_>,
+        values: &[f64],
+    ) -> Result<(), UnitError> {
+        self.life.check(Call::SetReal)?;
+        check_lengths(Call::SetReal, block.len(), values.len())?;
+        self.references
+            .check_settable_block(&self.life, &self.variables, block)?;
+        if !values.is_empty()
+            && let Slot::Particle(Block::Temperature, id) = self.locate(block.first())
+        {
+            let m = values.len().min(self.temperature.len() - id);
+            self.temperature[id..id + m].copy_from_slice(&values[..m]);
         }
         Ok(())
     }

@@ -38,8 +38,8 @@ use crate::setup::Dimension;
 use crate::solver::{ConductionPairs, MechanicalSolver, MechanicalState};
 use grit_coupling::Variable;
 use grit_coupling::unit::{
-    Call, LifeCycle, ReferenceTable, STEP_TOLERANCE, Unit, UnitError, check_interval,
-    check_lengths, check_step,
+    Call, LifeCycle, ReferenceBlock, ReferenceTable, STEP_TOLERANCE, Unit, UnitError,
+    check_interval, check_lengths, check_step,
 };
 
 mod interface;
@@ -403,6 +403,28 @@ impl MechanicalUnit {
                 Slot::Particle(Block::Heat, id) => {
                     let m = (n - id).min(rest);
                     out[o..o + m].copy_from_slice(&self.heat[id..id + m]);
+                    m
+                }
+                Slot::Particle(Block::Temperature, id) => {
+                    let m = (n - id).min(rest);
+                    out[o..o + m].copy_from_slice(&self.temperature[id..id + m]);
+                    m
+                }
+                Slot::Particle(block, id) => {
+                    let m = (n - id).min(rest);
+                    let p = self.solver.particles();
+                    let ids = &self.index[id..id + m];
+                    let dst = &mut out[o..o + m];
+                    let gather = |d: &mut [f64], f: &dyn Fn(usize) -> f64| {
+                        d.iter_mut().zip(ids).for_each(|(d, &i)| *d = f(i as usize))
+                    };
+                    match block {
+                        Block::X => gather(dst, &|i| p.position[i].x),
+                        Block::Y => gather(dst, &|i| p.position[i].y),
+                        Block::Z => gather(dst, &|i| p.position[i].z),
+                        Block::Radius => gather(dst, &|i| p.radius[i]),
+                        Block::Heat | Block::Temperature => unreachable!("copied above"),
+                    }
                     m
                 }
                 slot => {

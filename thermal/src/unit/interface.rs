@@ -2,9 +2,9 @@
 //! get/set of values here, the step in `step.rs`, the state in `state.rs`.
 
 use super::ThermalUnit;
-use super::layout::{Block, Scalar, Slot};
+use super::layout::{Scalar, Slot};
 use grit_coupling::Variable;
-use grit_coupling::unit::{Call, Unit, UnitError, check_interval, check_lengths};
+use grit_coupling::unit::{Call, ReferenceBlock, Unit, UnitError, check_interval, check_lengths};
 
 impl Unit for ThermalUnit {
     fn variables(&self) -> &[Variable] {
@@ -32,6 +32,9 @@ impl Unit for ThermalUnit {
     }
 
     fn get_real(&self, refs: &[u32], out: &mut [f64]) -> Result<(), UnitError> {
+        if let Some(block) = ReferenceBlock::new(refs) {
+            return self.get_real_block(block, out);
+        }
         self.life.check(Call::GetReal)?;
         check_lengths(Call::GetReal, refs.len(), out.len())?;
         self.references.check_known(refs)?;
@@ -46,34 +49,49 @@ impl Unit for ThermalUnit {
     }
 
     fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), UnitError> {
+        if let Some(block) = ReferenceBlock::new(refs) {
+            return self.set_real_block(block, values);
+        }
         self.life.check(Call::SetReal)?;
         check_lengths(Call::SetReal, refs.len(), values.len())?;
         // every reference is checked before any value is written
         self.references
             .check_settable(&self.life, &self.variables, refs)?;
-        if let Some(first) = grit_coupling::unit::contiguous(refs) {
-            self.set_range(first, values);
-            return Ok(());
-        }
         for (&r, &v) in refs.iter().zip(values) {
             match self.layout.locate(r) {
                 Some(Slot::Scalar(Scalar::PairCount)) => self.pair_count = v,
-                Some(Slot::Block(b, k)) => match b {
-                    Block::Heat => self.heat[k] = v,
-                    Block::Radius => self.radius[k] = v,
-                    Block::PairI => self.pair_i[k] = v,
-                    Block::PairJ => self.pair_j[k] = v,
-                    Block::PairRadius => self.pair_radius[k] = v,
-                    Block::PairLength => self.pair_length[k] = v,
-                    // outputs: refused by check_settable
-                    Block::Temperature
-                    | Block::SetHeatIn
-                    | Block::ReservoirHeat
-                    | Block::MaximumPrinciple => {}
-                },
+                Some(Slot::Block(b, k)) => {
+                    if let Some(t) = self.input_block(b) {
+                        t[k] = v;
+                    }
+                }
                 Some(Slot::Scalar(_)) | None => {}
             }
         }
+        Ok(())
+    }
+
+    /// Checked at its ends, copied a segment at a time.
+    fn get_real_block(&self, block: ReferenceBlock<'_>, out: &mut [f64]) -> Result<(), UnitError> {
+        self.life.check(Call::GetReal)?;
+        check_lengths(Call::GetReal, block.len(), out.len())?;
+        self.references.check_range(block.first(), block.len())?;
+        self.fill_range(block.first(), out);
+        Ok(())
+    }
+
+    /// Checked once (every reference before any value is written), copied a
+    /// segment at a time.
+    fn set_real_block(
+        &mut self,
+        block: ReferenceBlock<'_>,
+        values: &[f64],
+    ) -> Result<(), UnitError> {
+        self.life.check(Call::SetReal)?;
+        check_lengths(Call::SetReal, block.len(), values.len())?;
+        self.references
+            .check_settable_block(&self.life, &self.variables, block)?;
+        self.set_range(block.first(), values);
         Ok(())
     }
 

@@ -89,6 +89,9 @@ pub struct ThermalUnit {
     /// Sets each particle belongs to, CSR: monitored sets 0..M, then groups M..M+G.
     member_start: Vec<u32>,
     member_of: Vec<u32>,
+    /// Per node, a class shared by the nodes of the same sets: a pair within
+    /// one class crosses no set's boundary.
+    membership: Vec<u32>,
     /// Nodes of each imposed group, then of each wall.
     groups: Vec<Vec<u32>>,
     names: Vec<String>,
@@ -225,6 +228,15 @@ impl ThermalUnit {
                 fill[i as usize] += 1;
             }
         }
+        let mut classes: std::collections::HashMap<&[u32], u32> = Default::default();
+        let membership: Vec<u32> = (0..nodes)
+            .map(|i| {
+                let sets = &member_of[count[i] as usize..count[i + 1] as usize];
+                let next = classes.len() as u32;
+                *classes.entry(sets).or_insert(next)
+            })
+            .collect();
+        drop(classes);
         let conductivity: Vec<f64> = (0..n)
             .map(|i| setup.materials[setup.material.get(i).copied().unwrap_or(0)].conductivity)
             .collect();
@@ -253,6 +265,7 @@ impl ThermalUnit {
             conductivity,
             member_start: count,
             member_of,
+            membership,
             names,
             wall_names,
             time: 0.0,
@@ -398,6 +411,40 @@ impl ThermalUnit {
         &self.reservoir_heat
     }
 
+    /// The storage of an input block; None for the outputs (refused by the
+    /// settable check before any value is written).
+    fn input_block(&mut self, block: Block) -> Option<&mut Vec<f64>> {
+        match block {
+            Block::Heat => Some(&mut self.heat),
+            Block::Radius => Some(&mut self.radius),
+            Block::PairI => Some(&mut self.pair_i),
+            Block::PairJ => Some(&mut self.pair_j),
+            Block::PairRadius => Some(&mut self.pair_radius),
+            Block::PairLength => Some(&mut self.pair_length),
+            Block::Temperature
+            | Block::SetHeatIn
+            | Block::ReservoirHeat
+            | Block::MaximumPrinciple => None,
+        }
+    }
+
+    /// The storage of a block, for reading; None for the maximum-principle
+    /// outputs, which are computed.
+    fn block_values(&self, block: Block) -> Option<&[f64]> {
+        Some(match block {
+            Block::Temperature => self.solver.temperatures(),
+            Block::Heat => &self.heat,
+            Block::Radius => &self.radius,
+            Block::PairI => &self.pair_i,
+            Block::PairJ => &self.pair_j,
+            Block::PairRadius => &self.pair_radius,
+            Block::PairLength => &self.pair_length,
+            Block::SetHeatIn => &self.set_heat_in,
+            Block::ReservoirHeat => &self.reservoir_heat,
+            Block::MaximumPrinciple => return None,
+        })
+    }
+
     /// Sets the settable, contiguous references from `first` to `values`,
     /// a block segment at a time (the master's connections): the same as
     /// setting each in turn, with no dispatch per value.
@@ -412,25 +459,35 @@ impl ThermalUnit {
                 }
                 Some(Slot::Block(b, k)) => {
                     let m = (self.layout.first(b).1 as usize - k).min(rest);
-                    let target = match b {
-                        Block::Heat => Some(&mut self.heat),
-                        Block::Radius => Some(&mut self.radius),
-                        Block::PairI => Some(&mut self.pair_i),
-                        Block::PairJ => Some(&mut self.pair_j),
-                        Block::PairRadius => Some(&mut self.pair_radius),
-                        Block::PairLength => Some(&mut self.pair_length),
-                        // outputs: refused by check_settable
-                        Block::Temperature
-                        | Block::SetHeatIn
-                        | Block::ReservoirHeat
-                        | Block::MaximumPrinciple => None,
-                    };
-                    if let Some(t) = target {
+                    if let Some(t) = self.input_block(b) {
                         t[k..k + m].copy_from_slice(&values[o..o + m]);
                     }
                     m
                 }
                 Some(Slot::Scalar(_)) | None => 1,
+            };
+            o += taken;
+            r += taken as u32;
+        }
+    }
+
+    /// `out` = the values of the known, contiguous references from `first`,
+    /// a block segment at a time; the same values as [`Self::value`] of each.
+    fn fill_range(&self, first: u32, out: &mut [f64]) {
+        let (mut r, mut o) = (first, 0);
+        while o < out.len() {
+            let rest = out.len() - o;
+            let taken = match self.layout.locate(r) {
+                Some(Slot::Block(b, k)) if let Some(values) = self.block_values(b) => {
+                    let m = (self.layout.first(b).1 as usize - k).min(rest);
+                    out[o..o + m].copy_from_slice(&values[k..k + m]);
+                    m
+                }
+                Some(slot) => {
+                    out[o] = self.value(slot);
+                    1
+                }
+                None => 1,
             };
             o += taken;
             r += taken as u32;
@@ -443,18 +500,8 @@ impl ThermalUnit {
             Slot::Scalar(Scalar::PairCount) => self.pair_count,
             Slot::Scalar(Scalar::HeatContent) => self.heat_content,
             Slot::Scalar(Scalar::BalanceResidual) => self.balance_residual,
-            Slot::Block(b, k) => match b {
-                Block::Temperature => self.solver.temperatures()[k],
-                Block::Heat => self.heat[k],
-                Block::Radius => self.radius[k],
-                Block::PairI => self.pair_i[k],
-                Block::PairJ => self.pair_j[k],
-                Block::PairRadius => self.pair_radius[k],
-                Block::PairLength => self.pair_length[k],
-                Block::SetHeatIn => self.set_heat_in[k],
-                Block::ReservoirHeat => self.reservoir_heat[k],
-                Block::MaximumPrinciple => self.oscillation.outputs()[k],
-            },
+            Slot::Block(Block::MaximumPrinciple, k) => self.oscillation.outputs()[k],
+            Slot::Block(b, k) => self.block_values(b).map_or(0.0, |v| v[k]),
         }
     }
 }

@@ -12,6 +12,14 @@ pub(super) fn step_failed(message: impl Into<String>) -> UnitError {
     UnitError::StepFailed(message.into())
 }
 
+/// The sets of each node, CSR, and its class ([`ThermalUnit`]'s `membership`).
+#[derive(Clone, Copy)]
+struct SetMembers<'a> {
+    start: &'a [u32],
+    member_of: &'a [u32],
+    membership: &'a [u32],
+}
+
 impl ThermalUnit {
     /// [`grit_coupling::Unit::do_step`]: advances from `current_time` by `step`.
     pub(super) fn advance(&mut self, current_time: f64, step: f64) -> Result<(), UnitError> {
@@ -147,99 +155,146 @@ impl ThermalUnit {
                 "pair_count = {count} is above the pair capacity P = {p}; raise coupling.pair_capacity"
             )));
         }
-        self.pairs.clear();
         let nodes = self.heat.len();
-        for k in 0..count as usize {
-            let id = |v: f64, what: &str| -> Result<u32, UnitError> {
-                // in range first, then whole (a cast, not a call to trunc)
-                if v >= 1.0 && v <= nodes as f64 && (v as u32) as f64 == v {
-                    Ok(v as u32 - 1)
-                } else {
-                    let walls = if nodes > n {
-                        format!(" or a wall in {}..={nodes}", n + 1)
-                    } else {
-                        String::new()
-                    };
-                    Err(step_failed(format!(
-                        "pair {}: {what}[{}] = {v} is not a particle id in 1..={n}{walls}",
-                        k + 1,
-                        k + 1
-                    )))
-                }
-            };
-            let i = id(self.pair_i[k], "pair_i")?;
-            let j = id(self.pair_j[k], "pair_j")?;
-            if i == j {
-                return Err(step_failed(format!(
-                    "pair {}: joins particle {} to itself",
-                    k + 1,
-                    i + 1
-                )));
+        let count = count as usize;
+        self.pairs.clear();
+        self.pairs.reserve(count);
+        let needs_radii = self.radii_needed_by.is_some();
+        let radius = &self.radius;
+        let id = |v: f64| {
+            (v >= 1.0 && v <= nodes as f64 && (v as u32) as f64 == v).then(|| v as u32 - 1)
+        };
+        // The checks of `pair_error`, without its messages: both ids particles
+        // or walls in 1..=nodes, distinct, not two walls; radius and length
+        // finite and ≥ 0, a wall's length 0; radii > 0 where the conductance
+        // law needs them.
+        let valid = |vi: f64, vj: f64, r: f64, l: f64| -> Option<[u32; 2]> {
+            let (i, j) = (id(vi)?, id(vj)?);
+            let (wi, wj) = (i as usize >= n, j as usize >= n);
+            let ok = i != j
+                && r.is_finite()
+                && r >= 0.0
+                && l.is_finite()
+                && l >= 0.0
+                && !(wi && wj)
+                && !((wi || wj) && l > 0.0)
+                && !(needs_radii
+                    && l == 0.0
+                    && r > 0.0
+                    && ((!wi && radius[i as usize] <= 0.0) || (!wj && radius[j as usize] <= 0.0)));
+            ok.then_some([i, j])
+        };
+        let columns = self.pair_i[..count]
+            .iter()
+            .zip(&self.pair_j[..count])
+            .zip(&self.pair_radius[..count])
+            .zip(&self.pair_length[..count]);
+        for (k, (((&vi, &vj), &r), &l)) in columns.enumerate() {
+            match valid(vi, vj, r, l) {
+                Some(pair) => self.pairs.push(pair),
+                None => return Err(self.pair_error(k, n, nodes)),
             }
-            for (what, v) in [
-                ("pair_radius", self.pair_radius[k]),
-                ("pair_length", self.pair_length[k]),
-            ] {
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(step_failed(format!(
-                        "pair {}: {what}[{}] = {v} must be finite and ≥ 0",
-                        k + 1,
-                        k + 1
-                    )));
-                }
-            }
-            let on_wall = [i, j].map(|x| x as usize >= n);
-            if on_wall[0] && on_wall[1] {
-                return Err(step_failed(format!(
-                    "pair {}: joins two walls ({} and {})",
-                    k + 1,
-                    i + 1,
-                    j + 1
-                )));
-            }
-            if (on_wall[0] || on_wall[1]) && self.pair_length[k] > 0.0 {
-                return Err(step_failed(format!(
-                    "pair {}: a wall's pair is a contact, its pair_length[{}] must be 0, got {}",
-                    k + 1,
-                    k + 1,
-                    self.pair_length[k]
-                )));
-            }
-            if let Some(law) = self.radii_needed_by
-                && self.pair_length[k] == 0.0
-                && self.pair_radius[k] > 0.0
-            {
-                for x in [i, j].into_iter().filter(|&x| (x as usize) < n) {
-                    if self.radius[x as usize] <= 0.0 {
-                        return Err(step_failed(format!(
-                            "pair {}: the {law} needs radius[{}] > 0",
-                            k + 1,
-                            x + 1
-                        )));
-                    }
-                }
-            }
-            self.pairs.push([i, j]);
         }
         Ok(())
+    }
+
+    /// Why pair k is not valid (`read_pairs` refused it).
+    #[cold]
+    fn pair_error(&self, k: usize, n: usize, nodes: usize) -> UnitError {
+        let id = |v: f64, what: &str| -> Result<u32, UnitError> {
+            // in range first, then whole (a cast, not a call to trunc)
+            if v >= 1.0 && v <= nodes as f64 && (v as u32) as f64 == v {
+                Ok(v as u32 - 1)
+            } else {
+                let walls = if nodes > n {
+                    format!(" or a wall in {}..={nodes}", n + 1)
+                } else {
+                    String::new()
+                };
+                Err(step_failed(format!(
+                    "pair {}: {what}[{}] = {v} is not a particle id in 1..={n}{walls}",
+                    k + 1,
+                    k + 1
+                )))
+            }
+        };
+        let (i, j) = match (id(self.pair_i[k], "pair_i"), id(self.pair_j[k], "pair_j")) {
+            (Ok(i), Ok(j)) => (i, j),
+            (Err(e), _) | (_, Err(e)) => return e,
+        };
+        if i == j {
+            return step_failed(format!(
+                "pair {}: joins particle {} to itself",
+                k + 1,
+                i + 1
+            ));
+        }
+        for (what, v) in [
+            ("pair_radius", self.pair_radius[k]),
+            ("pair_length", self.pair_length[k]),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return step_failed(format!(
+                    "pair {}: {what}[{}] = {v} must be finite and ≥ 0",
+                    k + 1,
+                    k + 1
+                ));
+            }
+        }
+        let on_wall = [i, j].map(|x| x as usize >= n);
+        if on_wall[0] && on_wall[1] {
+            return step_failed(format!(
+                "pair {}: joins two walls ({} and {})",
+                k + 1,
+                i + 1,
+                j + 1
+            ));
+        }
+        if (on_wall[0] || on_wall[1]) && self.pair_length[k] > 0.0 {
+            return step_failed(format!(
+                "pair {}: a wall's pair is a contact, its pair_length[{}] must be 0, got {}",
+                k + 1,
+                k + 1,
+                self.pair_length[k]
+            ));
+        }
+        if let Some(law) = self.radii_needed_by
+            && self.pair_length[k] == 0.0
+            && self.pair_radius[k] > 0.0
+        {
+            for x in [i, j].into_iter().filter(|&x| (x as usize) < n) {
+                if self.radius[x as usize] <= 0.0 {
+                    return step_failed(format!(
+                        "pair {}: the {law} needs radius[{}] > 0",
+                        k + 1,
+                        x + 1
+                    ));
+                }
+            }
+        }
+        step_failed(format!("pair {} is not valid", k + 1))
     }
 
     /// Adds the last solver step's conduction across each set's boundary to
     /// `flows`. Cost O(pairs × memberships per particle).
     fn add_flows(
         flows: &mut [f64],
-        start: &[u32],
-        member_of: &[u32],
+        sets: &SetMembers<'_>,
         pairs: &[[u32; 2]],
         last: &LastStep<'_>,
     ) {
+        let SetMembers {
+            start,
+            member_of,
+            membership,
+        } = *sets;
         let sets = |i: usize| &member_of[start[i] as usize..start[i + 1] as usize];
         for (k, &[i, j]) in pairs.iter().enumerate() {
             let (i, j) = (i as usize, j as usize);
-            let (si, sj) = (sets(i), sets(j));
-            if si.is_empty() && sj.is_empty() {
+            if membership[i] == membership[j] {
                 continue;
             }
+            let (si, sj) = (sets(i), sets(j));
             let q = last.pair_flow(k, i, j);
             for s in si.iter().filter(|s| !sj.contains(s)) {
                 flows[*s as usize] += q;
@@ -258,13 +313,12 @@ impl ThermalUnit {
             .step(dt, &self.graph, heat)
             .map_err(|e| step_failed(format!("thermal solver: {e}")))?;
         if let Some(last) = self.solver.last_step() {
-            Self::add_flows(
-                &mut self.flows,
-                &self.member_start,
-                &self.member_of,
-                self.graph.pairs(),
-                &last,
-            );
+            let sets = SetMembers {
+                start: &self.member_start,
+                member_of: &self.member_of,
+                membership: &self.membership,
+            };
+            Self::add_flows(&mut self.flows, &sets, self.graph.pairs(), &last);
         }
         Ok(report)
     }
