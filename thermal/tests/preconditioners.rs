@@ -312,3 +312,49 @@ fn the_automatic_rule_with_chebyshev() {
         assert_eq!(pick(n, dim, d), expected, "N = {n}, {dim}D, d = {d}");
     }
 }
+
+/// `Auto` fits the Chebyshev degree to the step (`fitted_degree`): at small
+/// steps a low degree reaches the tolerance in one or two iterations, with
+/// the answer of Chebyshev 8 to the tolerance; wide spectra keep degree 8.
+#[test]
+fn auto_fits_the_chebyshev_degree_to_the_step() {
+    use grit_thermal::LinearSolver;
+    let tol = 1e-10;
+    for (multiple, degrees, max_iterations) in [
+        (1e-6, 1..=1, 1),
+        (1e-4, 1..=2, 1),
+        (1e-2, 2..=4, 2),
+        (1e4, 8..=8, 60),
+    ] {
+        let (pairs, diag, off, dominance) = lattice_system(multiple);
+        let n = diag.len();
+        let system = SparseSystem {
+            pattern_id: 1,
+            pairs: &pairs,
+            diag: &diag,
+            off: &off,
+            dimension: 3,
+            positions: None,
+            dominance,
+        };
+        let mut rng = Rng::new(7);
+        let b: Vec<f64> = (0..n).map(|_| rng.range(0.5, 1.5)).collect();
+        let solve = |pre: Preconditioner| {
+            let mut solver = IterativeSolver::new(tol, 200).with_preconditioner(pre);
+            let mut x = vec![0.0; n];
+            let info = solver.solve(&system, &b, &mut x).unwrap();
+            (x, info.iterations, solver.chebyshev_degree())
+        };
+        let (fitted, iterations, degree) = solve(Preconditioner::Auto);
+        let (eight, _, _) = solve(Preconditioner::POLYNOMIAL);
+        println!("{multiple:e} × limit: degree {degree}, {iterations} iterations");
+        assert!(degrees.contains(&degree), "{multiple:e}: degree {degree}");
+        assert!(iterations <= max_iterations, "{multiple:e}: {iterations}");
+        let worst = fitted
+            .iter()
+            .zip(&eight)
+            .map(|(a, b)| ((a - b) / b).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 10.0 * tol, "{multiple:e}: {worst:e}");
+    }
+}

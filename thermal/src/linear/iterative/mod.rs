@@ -70,6 +70,11 @@ pub struct IterativeSolver {
     tolerance: f64,
     max_iterations: usize,
     preconditioner: Preconditioner,
+    /// `Preconditioner::Auto`: the Chebyshev degree fitted per solve
+    /// ([`precondition::fitted_degree`]), up to the preconditioner's.
+    fit_degree: bool,
+    /// The Chebyshev degree of the last solve.
+    degree: usize,
     structure: Option<Structure>,
     radius: f64,
     counters: SolverCounters,
@@ -113,6 +118,8 @@ impl IterativeSolver {
             tolerance,
             max_iterations,
             preconditioner: Preconditioner::POLYNOMIAL,
+            fit_degree: false,
+            degree: 0,
             structure: None,
             radius: 0.0,
             counters: SolverCounters::default(),
@@ -124,9 +131,11 @@ impl IterativeSolver {
         }
     }
 
-    /// The same solver with `preconditioner` (`Auto`: Chebyshev 8, the
-    /// per-solve choice being the [`crate::AutoSolver`]'s).
+    /// The same solver with `preconditioner` (`Auto`: Chebyshev of the
+    /// fitted degree up to 8, the choice of multigrid being the
+    /// [`crate::AutoSolver`]'s).
     pub fn with_preconditioner(mut self, preconditioner: Preconditioner) -> Self {
+        self.fit_degree = preconditioner == Preconditioner::Auto;
         let preconditioner = match preconditioner {
             Preconditioner::Auto => Preconditioner::POLYNOMIAL,
             p => p,
@@ -154,6 +163,12 @@ impl IterativeSolver {
             (Some(s), Preconditioner::Multigrid) => s.multigrid.stats(s.col.len()),
             _ => MultigridStats::default(),
         }
+    }
+
+    /// The Chebyshev degree of the last solve (0 for the other
+    /// preconditioners).
+    pub fn chebyshev_degree(&self) -> usize {
+        self.degree
     }
 
     /// Gershgorin radius ρ = max_i Σ_j |a_ij| / a_ii of the last system
@@ -199,7 +214,12 @@ impl IterativeSolver {
         self.last_hierarchy = Duration::ZERO;
         match self.preconditioner {
             Preconditioner::Chebyshev { degree } => {
-                s.chebyshev = ChebyshevCoefficients::new(degree, self.radius);
+                self.degree = if self.fit_degree {
+                    precondition::fitted_degree(degree, self.radius, self.tolerance)
+                } else {
+                    degree
+                };
+                s.chebyshev = ChebyshevCoefficients::new(self.degree, self.radius);
             }
             Preconditioner::Multigrid => {
                 let start = Instant::now();

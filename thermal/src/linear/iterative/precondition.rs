@@ -25,6 +25,47 @@ const DIAGONAL_RADIUS: f64 = 1e-12;
 /// 1 − ρ 2.2–4.6 × more.
 const LOWER_RATIO: f64 = 30.0;
 
+/// One product of the Chebyshev preconditioner against one CG iteration
+/// (the cost model's q, [`crate::AutoRule::chebyshev_product_cost`]).
+const PRODUCT_COST: f64 = 0.25;
+
+/// The Chebyshev degree m ≤ `max` of least estimated cost k(m) (1 + q m),
+/// for a system of Gershgorin radius ρ solved to the relative tolerance tol
+/// (`Preconditioner::Auto`). While the interval is Gershgorin's own
+/// [1 − ρ, 1 + ρ] (ρ ≤ (L − 1)/(L + 1), L = `LOWER_RATIO`), the
+/// preconditioned spectrum lies in [1 − ε, 1 + ε], ε = 1/T_{m+1}(1/ρ), and
+/// CG needs at most k(m) = ⌈ln(2/tol) / ln(1/r)⌉ iterations, r = (√κ − 1)/
+/// (√κ + 1), κ = (1 + ε)/(1 − ε) (the usual bound). Small steps (ρ ≪ 1)
+/// get degree 1–3, where 8 costs 2–4 × more for the same single
+/// iteration; wider spectra get `max`. A diagonal gets 0 (Jacobi).
+pub(super) fn fitted_degree(max: usize, radius: f64, tolerance: f64) -> usize {
+    if radius.is_nan() || !(tolerance > 0.0 && tolerance < 1.0) {
+        return max;
+    }
+    if radius <= DIAGONAL_RADIUS {
+        return 0;
+    }
+    if radius > (LOWER_RATIO - 1.0) / (LOWER_RATIO + 1.0) {
+        return max;
+    }
+    let reduction = (2.0 / tolerance).ln();
+    let width = (1.0 / radius).acosh();
+    let cost = |m: usize| {
+        let eps = 1.0 / ((m as f64 + 1.0) * width).cosh();
+        let kappa = (1.0 + eps) / (1.0 - eps);
+        let r = (kappa.sqrt() - 1.0) / (kappa.sqrt() + 1.0);
+        let iterations = (reduction / (1.0 / r).ln()).ceil().max(1.0);
+        iterations * (1.0 + PRODUCT_COST * m as f64)
+    };
+    // the first of equal costs: the lowest degree
+    (0..=max)
+        .fold((max, f64::INFINITY), |(best, c), m| {
+            let cm = cost(m);
+            if cm < c { (m, cm) } else { (best, c) }
+        })
+        .0
+}
+
 /// The coefficients of the Chebyshev preconditioner, in the form used by
 /// [`CgPrecond::apply_slices`]: with Â = D^{-½} A D^{-½} (unit diagonal),
 /// r̂ = D^{-½} r and w = θ ẑ (the iterates scaled by θ, so that w₁ = r̂),
