@@ -416,8 +416,17 @@ impl BondSet {
     /// Computes every intact joint's force into its slot and breaks joints
     /// that meet their rupture criterion (their force is then not applied);
     /// counts those broken in compression into [`Self::crushed`].
-    pub fn compute(&mut self, particles: &ParticleSet, shifts: &[Vec3; 27], dt: f64) {
+    /// `sin_cos` is a reused buffer for the particles' planar rotations.
+    pub fn compute(
+        &mut self,
+        particles: &ParticleSet,
+        shifts: &[Vec3; 27],
+        dt: f64,
+        sin_cos: &mut Vec<(f64, f64)>,
+    ) {
+        particles.orientation.planar_sin_cos(sin_cos);
         self.crushed += self.laws.visit(JointLoop {
+            sin_cos,
             i: &self.i,
             j: &self.j,
             law: &self.law,
@@ -463,6 +472,7 @@ struct JointLoop<'a> {
     slots: &'a mut [BondSlot],
     softening: Option<&'a [f64]>,
     particles: &'a ParticleSet,
+    sin_cos: &'a [(f64, f64)],
     shifts: &'a [Vec3; 27],
     dt: f64,
 }
@@ -485,6 +495,7 @@ impl BondVisitor for JointLoop<'_> {
             slots,
             softening,
             particles,
+            sin_cos,
             shifts,
             dt,
         } = self;
@@ -503,8 +514,8 @@ impl BondVisitor for JointLoop<'_> {
                     particles.position[pj] + shifts[shift[b] as usize] - particles.position[pi];
                 let dist = centres.norm();
                 let n = centres / dist;
-                let ai = orientation.rotate(pi, &grip_i[b]);
-                let aj = orientation.rotate(pj, &grip_j[b]);
+                let ai = orientation.rotate_with(sin_cos, pi, &grip_i[b]);
+                let aj = orientation.rotate_with(sin_cos, pj, &grip_j[b]);
                 let d = centres + aj - ai;
                 let gap = d.dot(&n);
                 let centre_gap = dist - grip_i[b].norm() - grip_j[b].norm();

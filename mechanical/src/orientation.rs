@@ -45,6 +45,27 @@ impl Orientation {
         }
     }
 
+    /// (sin θ_i, cos θ_i) of every planar orientation into `out` (emptied
+    /// for the others): computed once per step for [`Self::rotate_with`],
+    /// not once per joint end. Cost O(N), in parallel.
+    pub fn planar_sin_cos(&self, out: &mut Vec<(f64, f64)>) {
+        use rayon::prelude::*;
+        out.clear();
+        if let Orientation::Planar(theta) = self {
+            theta.par_iter().map(|t| t.sin_cos()).collect_into_vec(out);
+        }
+    }
+
+    /// [`Self::rotate`] with the table of [`Self::planar_sin_cos`]: the same
+    /// bits.
+    #[inline]
+    pub fn rotate_with(&self, sin_cos: &[(f64, f64)], i: usize, v: &Vec3) -> Vec3 {
+        match self {
+            Orientation::Planar(_) => rotate_sin_cos(sin_cos[i], v),
+            _ => self.rotate(i, v),
+        }
+    }
+
     /// Rotates the lab-frame vector `v` into the body frame of particle `i`.
     pub fn rotate_inverse(&self, i: usize, v: &Vec3) -> Vec3 {
         match self {
@@ -67,7 +88,11 @@ impl Orientation {
 /// Rotation by θ about +y: ω × r with ω = (0, ω, 0) moves (x, z) by (ω z, −ω x).
 #[inline]
 fn rotate_about_y(theta: f64, v: &Vec3) -> Vec3 {
-    let (s, c) = theta.sin_cos();
+    rotate_sin_cos(theta.sin_cos(), v)
+}
+
+#[inline]
+fn rotate_sin_cos((s, c): (f64, f64), v: &Vec3) -> Vec3 {
     Vec3::new(c * v.x + s * v.z, v.y, -s * v.x + c * v.z)
 }
 
@@ -92,5 +117,34 @@ mod tests {
         let small = rotate_about_y(1e-6, &Vec3::new(0.0, 0.0, 1.0));
         assert!(small.x > 0.0);
         assert!((planar.rotate_inverse(0, &a) - v).norm() < 1e-12);
+    }
+
+    #[test]
+    fn the_rotation_table_gives_the_bits_of_rotate() {
+        let theta: Vec<f64> = (0..50).map(|k| -7.0 + 0.29 * k as f64).collect();
+        let v = Vec3::new(0.3, -0.2, 1.7);
+        for o in [
+            Orientation::Planar(theta),
+            Orientation::Spatial(vec![UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3); 50]),
+            Orientation::Untracked,
+        ] {
+            let mut table = vec![(9.0, 9.0)];
+            o.planar_sin_cos(&mut table);
+            assert_eq!(
+                table.len(),
+                if matches!(o, Orientation::Planar(_)) {
+                    50
+                } else {
+                    0
+                }
+            );
+            for i in 0..50 {
+                let (a, b) = (o.rotate(i, &v), o.rotate_with(&table, i, &v));
+                assert_eq!(
+                    [a.x, a.y, a.z].map(f64::to_bits),
+                    [b.x, b.y, b.z].map(f64::to_bits)
+                );
+            }
+        }
     }
 }

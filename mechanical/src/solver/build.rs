@@ -67,6 +67,7 @@ impl MechanicalSolver {
             energies: Vec::new(),
             scratch: Vec::new(),
             scratch_vec: Vec::new(),
+            sin_cos: Vec::new(),
             background_damping: setup.background_damping,
             load_share: vec![Vec3::zeros(); loads.len()],
             load_active: (0..loads.len()).map(|k| k < setup.loads.len()).collect(),

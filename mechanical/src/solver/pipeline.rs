@@ -45,6 +45,8 @@ pub struct MechanicalSolver {
     pub(super) shifts: [Vec3; 27],
     pub(super) scratch: Vec<f64>,
     pub(super) scratch_vec: Vec<Vec3>,
+    /// The particles' planar rotations of this step (the joint loop's).
+    pub(super) sin_cos: Vec<(f64, f64)>,
     /// Background viscous damping rate (1/time; 0: none).
     pub(super) background_damping: f64,
     /// External loads, and the force on each member of each at the last
@@ -128,7 +130,7 @@ impl MechanicalSolver {
             friction: self.friction,
         });
         if let Some(b) = &mut self.bonds {
-            b.compute(&self.particles, &self.shifts, self.dt);
+            b.compute(&self.particles, &self.shifts, self.dt, &mut self.sin_cos);
         }
         gather(&mut self.particles, &self.neighbours, self.bonds.as_mut());
         if !self.walls.is_empty() {
