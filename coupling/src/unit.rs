@@ -259,6 +259,33 @@ impl ReferenceTable {
         Ok(())
     }
 
+    /// Everything a get of `block` into `len` values checks before reading:
+    /// the call allowed now, the lengths, the block known (O(1)).
+    pub fn check_get_block(
+        &self,
+        life: &LifeCycle,
+        block: ReferenceBlock<'_>,
+        len: usize,
+    ) -> Result<(), UnitError> {
+        life.check(Call::GetReal)?;
+        check_lengths(Call::GetReal, block.len(), len)?;
+        self.check_range(block.first, block.len())
+    }
+
+    /// Everything a set of `block` from `len` values checks before writing
+    /// any: the call allowed now, the lengths, every reference settable.
+    pub fn check_set_block(
+        &self,
+        life: &LifeCycle,
+        variables: &[Variable],
+        block: ReferenceBlock<'_>,
+        len: usize,
+    ) -> Result<(), UnitError> {
+        life.check(Call::SetReal)?;
+        check_lengths(Call::SetReal, block.len(), len)?;
+        self.check_settable_block(life, variables, block)
+    }
+
     /// [`Self::check_settable`] of a block: O(log runs) when the block lies
     /// in one run of settable references (the master's connections), the
     /// list's check otherwise.

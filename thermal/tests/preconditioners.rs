@@ -152,20 +152,30 @@ fn lattice_system(multiple: f64) -> (Vec<[u32; 2]>, Vec<f64>, Vec<f64>, f64) {
     (pairs, diag, off, dominance)
 }
 
+/// The [`SparseSystem`] of [`lattice_system`]'s parts.
+fn lattice_sparse<'a>(
+    pairs: &'a [[u32; 2]],
+    diag: &'a [f64],
+    off: &'a [f64],
+    dominance: f64,
+) -> SparseSystem<'a> {
+    SparseSystem {
+        pattern_id: 1,
+        pairs,
+        diag,
+        off,
+        dimension: 3,
+        positions: None,
+        dominance,
+    }
+}
+
 #[test]
 fn chebyshev_preconditioner_is_symmetric_and_positive_definite() {
     for multiple in [1.0, 100.0, 1e4, 1e8] {
         let (pairs, diag, off, dominance) = lattice_system(multiple);
         let n = diag.len();
-        let system = SparseSystem {
-            pattern_id: 1,
-            pairs: &pairs,
-            diag: &diag,
-            off: &off,
-            dimension: 3,
-            positions: None,
-            dominance,
-        };
+        let system = lattice_sparse(&pairs, &diag, &off, dominance);
         for degree in [1, 2, 3, 4, 6, 8, MAX_CHEBYSHEV_DEGREE] {
             let mut solver = IterativeSolver::new(1e-10, 100)
                 .with_preconditioner(Preconditioner::Chebyshev { degree });
@@ -328,15 +338,7 @@ fn auto_fits_the_chebyshev_degree_to_the_step() {
     ] {
         let (pairs, diag, off, dominance) = lattice_system(multiple);
         let n = diag.len();
-        let system = SparseSystem {
-            pattern_id: 1,
-            pairs: &pairs,
-            diag: &diag,
-            off: &off,
-            dimension: 3,
-            positions: None,
-            dominance,
-        };
+        let system = lattice_sparse(&pairs, &diag, &off, dominance);
         let mut rng = Rng::new(7);
         let b: Vec<f64> = (0..n).map(|_| rng.range(0.5, 1.5)).collect();
         let solve = |pre: Preconditioner| {

@@ -73,9 +73,8 @@ impl Unit for ThermalUnit {
 
     /// Checked at its ends, copied a segment at a time.
     fn get_real_block(&self, block: ReferenceBlock<'_>, out: &mut [f64]) -> Result<(), UnitError> {
-        self.life.check(Call::GetReal)?;
-        check_lengths(Call::GetReal, block.len(), out.len())?;
-        self.references.check_range(block.first(), block.len())?;
+        self.references
+            .check_get_block(&self.life, block, out.len())?;
         self.fill_range(block.first(), out);
         Ok(())
     }
@@ -87,10 +86,8 @@ impl Unit for ThermalUnit {
         block: ReferenceBlock<'_>,
         values: &[f64],
     ) -> Result<(), UnitError> {
-        self.life.check(Call::SetReal)?;
-        check_lengths(Call::SetReal, block.len(), values.len())?;
         self.references
-            .check_settable_block(&self.life, &self.variables, block)?;
+            .check_set_block(&self.life, &self.variables, block, values.len())?;
         self.set_range(block.first(), values);
         Ok(())
     }
