@@ -86,6 +86,24 @@ impl Bounds {
         }
     }
 
+    /// The piece k0 < mid < k1 (k1 − k0 ≥ 2) that splits the pairs of
+    /// pieces k0..k1 most evenly; the middle piece when they have none.
+    fn balanced_mid(&self, k0: usize, k1: usize) -> usize {
+        let (lo, hi) = (self.pair[k0], self.pair[k1]);
+        if hi == lo {
+            return (k0 + k1) / 2;
+        }
+        let target = lo + (hi - lo) / 2;
+        // the first piece starting at or after the target, then the nearer of it and the one before
+        let k = k0 + 1 + self.pair[k0 + 1..k1].partition_point(|&p| p < target);
+        let k = if k > k0 + 1 && target - self.pair[k - 1] < self.pair[k.min(k1)] - target {
+            k - 1
+        } else {
+            k
+        };
+        k.clamp(k0 + 1, k1 - 1)
+    }
+
     fn cut(&self, k0: usize, k: usize) -> Cut {
         Cut {
             chunk: self.chunk[k] - self.chunk[k0],
@@ -97,7 +115,9 @@ impl Bounds {
 }
 
 /// Runs `f(k, state)` for every piece `k` of `bounds` with `state` cut to
-/// that piece, in parallel by recursive halving (no allocation).
+/// that piece, in parallel by recursive halving (no allocation): each half
+/// holds about half the pairs (the pieces' work), not half the pieces.
+/// Which thread runs a piece does not change what the piece computes.
 pub fn for_each_chunk<S, F>(bounds: &Bounds, state: S, f: &F)
 where
     S: Split,
@@ -114,7 +134,7 @@ where
             f(k0, state);
             return;
         }
-        let mid = (k0 + k1) / 2;
+        let mid = bounds.balanced_mid(k0, k1);
         let (left, right) = state.split(bounds.cut(k0, mid));
         rayon::join(
             || recurse(k0, mid, bounds, left, f),
@@ -174,5 +194,23 @@ mod tests {
         );
         assert_eq!(particles, [1, 1, 2, 2, 2, 3]);
         assert_eq!(pairs, [10, 30, 30, 30]);
+    }
+
+    #[test]
+    fn halves_split_the_pairs_as_evenly_as_the_pieces_allow() {
+        let bounds = |pair: Vec<usize>| Bounds {
+            chunk: (0..pair.len()).collect(),
+            particle: (0..pair.len()).collect(),
+            far: vec![0; pair.len()],
+            pair,
+        };
+        // 100 | 10 10 10 ; 10 10 10 | 70 ; no pairs: the middle piece
+        assert_eq!(bounds(vec![0, 100, 110, 120, 130]).balanced_mid(0, 4), 1);
+        assert_eq!(bounds(vec![0, 10, 20, 30, 100]).balanced_mid(0, 4), 3);
+        assert_eq!(bounds(vec![0, 0, 0, 0]).balanced_mid(0, 3), 1);
+        // equal pieces: the middle; a sub-range: inside it
+        assert_eq!(bounds(vec![0, 5, 10, 15, 20]).balanced_mid(0, 4), 2);
+        assert_eq!(bounds(vec![0, 5, 10, 15, 20]).balanced_mid(1, 3), 2);
+        assert_eq!(bounds(vec![0, 1, 2, 90, 91]).balanced_mid(2, 4), 3);
     }
 }
