@@ -239,24 +239,21 @@ impl Master {
         let c = &self.connections[k];
         let (from, to) = (c.from, c.to);
         let mut buffer = std::mem::take(&mut self.buffers[k]);
-        let result = match self.blocks[k] {
-            Some((output, input)) => units[from]
-                .get_real_block(ReferenceBlock::known(output, &c.outputs), &mut buffer)
-                .map_err(self.unit_error(from))
-                .and_then(|()| {
-                    units[to]
-                        .set_real_block(ReferenceBlock::known(input, &c.inputs), &buffer)
-                        .map_err(self.unit_error(to))
-                }),
-            None => units[from]
-                .get_real(&c.outputs, &mut buffer)
-                .map_err(self.unit_error(from))
-                .and_then(|()| {
-                    units[to]
-                        .set_real(&c.inputs, &buffer)
-                        .map_err(self.unit_error(to))
-                }),
+        let get = match self.blocks[k] {
+            Some((output, _)) => {
+                units[from].get_real_block(ReferenceBlock::known(output, &c.outputs), &mut buffer)
+            }
+            None => units[from].get_real(&c.outputs, &mut buffer),
         };
+        let result = get.map_err(self.unit_error(from)).and_then(|()| {
+            match self.blocks[k] {
+                Some((_, input)) => {
+                    units[to].set_real_block(ReferenceBlock::known(input, &c.inputs), &buffer)
+                }
+                None => units[to].set_real(&c.inputs, &buffer),
+            }
+            .map_err(self.unit_error(to))
+        });
         self.buffers[k] = buffer;
         result
     }

@@ -96,7 +96,7 @@ impl Bounds {
         let target = lo + (hi - lo) / 2;
         // the first piece starting at or after the target, then the nearer of it and the one before
         let k = k0 + 1 + self.pair[k0 + 1..k1].partition_point(|&p| p < target);
-        let k = if k > k0 + 1 && target - self.pair[k - 1] < self.pair[k.min(k1)] - target {
+        let k = if k > k0 + 1 && target - self.pair[k - 1] < self.pair[k] - target {
             k - 1
         } else {
             k

@@ -405,25 +405,10 @@ impl MechanicalUnit {
                     out[o..o + m].copy_from_slice(&self.heat[id..id + m]);
                     m
                 }
-                Slot::Particle(Block::Temperature, id) => {
-                    let m = (n - id).min(rest);
-                    out[o..o + m].copy_from_slice(&self.temperature[id..id + m]);
-                    m
-                }
                 Slot::Particle(block, id) => {
                     let m = (n - id).min(rest);
-                    let p = self.solver.particles();
-                    let ids = &self.index[id..id + m];
-                    let dst = &mut out[o..o + m];
-                    let gather = |d: &mut [f64], f: &dyn Fn(usize) -> f64| {
-                        d.iter_mut().zip(ids).for_each(|(d, &i)| *d = f(i as usize))
-                    };
-                    match block {
-                        Block::X => gather(dst, &|i| p.position[i].x),
-                        Block::Y => gather(dst, &|i| p.position[i].y),
-                        Block::Z => gather(dst, &|i| p.position[i].z),
-                        Block::Radius => gather(dst, &|i| p.radius[i]),
-                        Block::Heat | Block::Temperature => unreachable!("copied above"),
+                    for (k, d) in out[o..o + m].iter_mut().enumerate() {
+                        *d = self.value(Slot::Particle(block, id + k), &self.index);
                     }
                     m
                 }

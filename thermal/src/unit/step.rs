@@ -12,12 +12,96 @@ pub(super) fn step_failed(message: impl Into<String>) -> UnitError {
     UnitError::StepFailed(message.into())
 }
 
-/// The sets of each node, CSR, and its class ([`ThermalUnit`]'s `membership`).
+/// What makes a pair of the input list valid: both ids particles (1..=n) or
+/// walls (n+1..=nodes), distinct, not two walls; radius and length finite
+/// and ≥ 0, a wall's length 0; the radii of its particles > 0 where the
+/// conductance law reads them (for a touching contact).
+struct PairRules<'a> {
+    n: usize,
+    nodes: usize,
+    radii_needed_by: Option<&'static str>,
+    radius: &'a [f64],
+}
+
+/// The first rule a pair breaks, in the order [`PairRules::check`] tests them.
 #[derive(Clone, Copy)]
-struct SetMembers<'a> {
-    start: &'a [u32],
-    member_of: &'a [u32],
-    membership: &'a [u32],
+enum PairFault {
+    Id(&'static str, f64),
+    ToItself(u32),
+    Negative(&'static str, f64),
+    TwoWalls(u32, u32),
+    WallLength(f64),
+    Radius(&'static str, u32),
+}
+
+impl PairRules<'_> {
+    /// The pair's 0-based ids, or the first rule it breaks. No formatting:
+    /// this runs for every pair of every step.
+    #[inline]
+    fn check(&self, vi: f64, vj: f64, r: f64, l: f64) -> Result<[u32; 2], PairFault> {
+        // in range first, then whole (a cast, not a call to trunc)
+        let id = |v: f64, what| {
+            if v >= 1.0 && v <= self.nodes as f64 && (v as u32) as f64 == v {
+                Ok(v as u32 - 1)
+            } else {
+                Err(PairFault::Id(what, v))
+            }
+        };
+        let (i, j) = (id(vi, "pair_i")?, id(vj, "pair_j")?);
+        if i == j {
+            return Err(PairFault::ToItself(i));
+        }
+        for (what, v) in [("pair_radius", r), ("pair_length", l)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(PairFault::Negative(what, v));
+            }
+        }
+        let (wi, wj) = (i as usize >= self.n, j as usize >= self.n);
+        if wi && wj {
+            return Err(PairFault::TwoWalls(i, j));
+        }
+        if (wi || wj) && l > 0.0 {
+            return Err(PairFault::WallLength(l));
+        }
+        if let Some(law) = self.radii_needed_by
+            && l == 0.0
+            && r > 0.0
+        {
+            for (x, wall) in [(i, wi), (j, wj)] {
+                if !wall && self.radius[x as usize] <= 0.0 {
+                    return Err(PairFault::Radius(law, x));
+                }
+            }
+        }
+        Ok([i, j])
+    }
+
+    /// The message of pair k's fault.
+    #[cold]
+    fn message(&self, k: usize, fault: PairFault) -> String {
+        let (n, nodes, k) = (self.n, self.nodes, k + 1);
+        match fault {
+            PairFault::Id(what, v) => {
+                let walls = if nodes > n {
+                    format!(" or a wall in {}..={nodes}", n + 1)
+                } else {
+                    String::new()
+                };
+                format!("pair {k}: {what}[{k}] = {v} is not a particle id in 1..={n}{walls}")
+            }
+            PairFault::ToItself(i) => format!("pair {k}: joins particle {} to itself", i + 1),
+            PairFault::Negative(what, v) => {
+                format!("pair {k}: {what}[{k}] = {v} must be finite and ≥ 0")
+            }
+            PairFault::TwoWalls(i, j) => {
+                format!("pair {k}: joins two walls ({} and {})", i + 1, j + 1)
+            }
+            PairFault::WallLength(l) => format!(
+                "pair {k}: a wall's pair is a contact, its pair_length[{k}] must be 0, got {l}"
+            ),
+            PairFault::Radius(law, x) => format!("pair {k}: the {law} needs radius[{}] > 0", x + 1),
+        }
+    }
 }
 
 impl ThermalUnit {
@@ -159,30 +243,11 @@ impl ThermalUnit {
         let count = count as usize;
         self.pairs.clear();
         self.pairs.reserve(count);
-        let needs_radii = self.radii_needed_by.is_some();
-        let radius = &self.radius;
-        let id = |v: f64| {
-            (v >= 1.0 && v <= nodes as f64 && (v as u32) as f64 == v).then(|| v as u32 - 1)
-        };
-        // The checks of `pair_error`, without its messages: both ids particles
-        // or walls in 1..=nodes, distinct, not two walls; radius and length
-        // finite and ≥ 0, a wall's length 0; radii > 0 where the conductance
-        // law needs them.
-        let valid = |vi: f64, vj: f64, r: f64, l: f64| -> Option<[u32; 2]> {
-            let (i, j) = (id(vi)?, id(vj)?);
-            let (wi, wj) = (i as usize >= n, j as usize >= n);
-            let ok = i != j
-                && r.is_finite()
-                && r >= 0.0
-                && l.is_finite()
-                && l >= 0.0
-                && !(wi && wj)
-                && !((wi || wj) && l > 0.0)
-                && !(needs_radii
-                    && l == 0.0
-                    && r > 0.0
-                    && ((!wi && radius[i as usize] <= 0.0) || (!wj && radius[j as usize] <= 0.0)));
-            ok.then_some([i, j])
+        let rules = PairRules {
+            n,
+            nodes,
+            radii_needed_by: self.radii_needed_by,
+            radius: &self.radius,
         };
         let columns = self.pair_i[..count]
             .iter()
@@ -190,104 +255,23 @@ impl ThermalUnit {
             .zip(&self.pair_radius[..count])
             .zip(&self.pair_length[..count]);
         for (k, (((&vi, &vj), &r), &l)) in columns.enumerate() {
-            match valid(vi, vj, r, l) {
-                Some(pair) => self.pairs.push(pair),
-                None => return Err(self.pair_error(k, n, nodes)),
+            match rules.check(vi, vj, r, l) {
+                Ok(pair) => self.pairs.push(pair),
+                Err(fault) => return Err(step_failed(rules.message(k, fault))),
             }
         }
         Ok(())
-    }
-
-    /// Why pair k is not valid (`read_pairs` refused it).
-    #[cold]
-    fn pair_error(&self, k: usize, n: usize, nodes: usize) -> UnitError {
-        let id = |v: f64, what: &str| -> Result<u32, UnitError> {
-            // in range first, then whole (a cast, not a call to trunc)
-            if v >= 1.0 && v <= nodes as f64 && (v as u32) as f64 == v {
-                Ok(v as u32 - 1)
-            } else {
-                let walls = if nodes > n {
-                    format!(" or a wall in {}..={nodes}", n + 1)
-                } else {
-                    String::new()
-                };
-                Err(step_failed(format!(
-                    "pair {}: {what}[{}] = {v} is not a particle id in 1..={n}{walls}",
-                    k + 1,
-                    k + 1
-                )))
-            }
-        };
-        let (i, j) = match (id(self.pair_i[k], "pair_i"), id(self.pair_j[k], "pair_j")) {
-            (Ok(i), Ok(j)) => (i, j),
-            (Err(e), _) | (_, Err(e)) => return e,
-        };
-        if i == j {
-            return step_failed(format!(
-                "pair {}: joins particle {} to itself",
-                k + 1,
-                i + 1
-            ));
-        }
-        for (what, v) in [
-            ("pair_radius", self.pair_radius[k]),
-            ("pair_length", self.pair_length[k]),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return step_failed(format!(
-                    "pair {}: {what}[{}] = {v} must be finite and ≥ 0",
-                    k + 1,
-                    k + 1
-                ));
-            }
-        }
-        let on_wall = [i, j].map(|x| x as usize >= n);
-        if on_wall[0] && on_wall[1] {
-            return step_failed(format!(
-                "pair {}: joins two walls ({} and {})",
-                k + 1,
-                i + 1,
-                j + 1
-            ));
-        }
-        if (on_wall[0] || on_wall[1]) && self.pair_length[k] > 0.0 {
-            return step_failed(format!(
-                "pair {}: a wall's pair is a contact, its pair_length[{}] must be 0, got {}",
-                k + 1,
-                k + 1,
-                self.pair_length[k]
-            ));
-        }
-        if let Some(law) = self.radii_needed_by
-            && self.pair_length[k] == 0.0
-            && self.pair_radius[k] > 0.0
-        {
-            for x in [i, j].into_iter().filter(|&x| (x as usize) < n) {
-                if self.radius[x as usize] <= 0.0 {
-                    return step_failed(format!(
-                        "pair {}: the {law} needs radius[{}] > 0",
-                        k + 1,
-                        x + 1
-                    ));
-                }
-            }
-        }
-        step_failed(format!("pair {} is not valid", k + 1))
     }
 
     /// Adds the last solver step's conduction across each set's boundary to
     /// `flows`. Cost O(pairs × memberships per particle).
     fn add_flows(
         flows: &mut [f64],
-        sets: &SetMembers<'_>,
+        (start, member_of): (&[u32], &[u32]),
+        membership: &[u32],
         pairs: &[[u32; 2]],
         last: &LastStep<'_>,
     ) {
-        let SetMembers {
-            start,
-            member_of,
-            membership,
-        } = *sets;
         let sets = |i: usize| &member_of[start[i] as usize..start[i + 1] as usize];
         for (k, &[i, j]) in pairs.iter().enumerate() {
             let (i, j) = (i as usize, j as usize);
@@ -313,12 +297,13 @@ impl ThermalUnit {
             .step(dt, &self.graph, heat)
             .map_err(|e| step_failed(format!("thermal solver: {e}")))?;
         if let Some(last) = self.solver.last_step() {
-            let sets = SetMembers {
-                start: &self.member_start,
-                member_of: &self.member_of,
-                membership: &self.membership,
-            };
-            Self::add_flows(&mut self.flows, &sets, self.graph.pairs(), &last);
+            Self::add_flows(
+                &mut self.flows,
+                (&self.member_start, &self.member_of),
+                &self.membership,
+                self.graph.pairs(),
+                &last,
+            );
         }
         Ok(report)
     }

@@ -32,23 +32,25 @@ pub(super) struct Structure {
 impl Structure {
     /// Recomputes the multigrid hierarchy for the values last refilled.
     pub(super) fn refresh_multigrid(&mut self, diag: &[f64]) {
-        let fine = CsrRows {
-            row_ptr: &self.row_ptr,
-            col: &self.col,
-            val: &self.val,
-        };
-        self.multigrid.refresh(fine, diag);
+        let (fine, hierarchy) = self.fine_and_hierarchy();
+        hierarchy.refresh(fine, diag);
     }
 
     /// Multigrid with a kept hierarchy: only the fine level's diagonal and
     /// smoother follow the values last refilled.
     pub(super) fn refresh_fine_level(&mut self, diag: &[f64]) {
+        let (fine, hierarchy) = self.fine_and_hierarchy();
+        hierarchy.refresh_fine_level(fine, diag);
+    }
+
+    /// The operator's off-diagonal values and the hierarchy, borrowed apart.
+    fn fine_and_hierarchy(&mut self) -> (CsrRows<'_, f64>, &mut Hierarchy) {
         let fine = CsrRows {
             row_ptr: &self.row_ptr,
             col: &self.col,
             val: &self.val,
         };
-        self.multigrid.refresh_fine_level(fine, diag);
+        (fine, &mut self.multigrid)
     }
 
     pub(super) fn operator<'a>(&'a self, diag: &'a [f64]) -> Operator<'a> {

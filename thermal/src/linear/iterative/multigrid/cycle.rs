@@ -5,6 +5,9 @@
 
 use super::super::operator::{CsrRows, Operator, for_rows};
 use super::super::precondition::ChebyshevCoefficients;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt;
+use faer::{MatMut, MatRef, Par};
 
 /// out = S r (or out += S r with `add`), S = p_m(D⁻¹A) D⁻¹ the Chebyshev
 /// polynomial of [`ChebyshevCoefficients`] (the iteration of
@@ -93,8 +96,9 @@ pub(super) fn multiply(m: CsrRows<'_, f64>, v: &[f64], out: &mut [f64], add: boo
     });
 }
 
-/// The dense Cholesky factor L (A = L Lᵀ) of a small SPD matrix, lower
-/// triangle column-major. Factor O(n³/3), solve O(n²), sequential.
+/// The dense Cholesky factor L (A = L Lᵀ) of the coarsest level's small SPD
+/// matrix, lower triangle column-major: faer's dense LLT, sequential
+/// (`Par::Seq`: the same bits on any pool). Factor O(n³/3), solve O(n²).
 #[derive(Debug, Default)]
 pub(super) struct DenseCholesky {
     n: usize,
@@ -102,40 +106,36 @@ pub(super) struct DenseCholesky {
 }
 
 impl DenseCholesky {
-    /// Factors `op`; `None` if a pivot is not positive (rounding on a
-    /// nearly singular matrix), so that the caller falls back to smoothing.
+    /// Factors `op` in the buffer `l` (reused); `None` if a pivot is not
+    /// positive (rounding on a nearly singular matrix), so that the caller
+    /// falls back to smoothing.
     pub(super) fn new(op: Operator<'_>, mut l: Vec<f64>) -> Option<Self> {
         let n = op.diag.len();
         l.clear();
         l.resize(n * n, 0.0);
+        // the lower triangle, which is all the factorisation reads
         for i in 0..n {
             l[i * n + i] = op.diag[i];
             for e in op.off.row_ptr[i]..op.off.row_ptr[i + 1] {
                 let j = op.off.col[e] as usize;
-                // Lower triangle: entry (max, min) at column min.
                 if j < i {
                     l[j * n + i] += op.off.val[e];
                 }
             }
         }
-        for k in 0..n {
-            let mut d = l[k * n + k];
-            for p in 0..k {
-                d -= l[p * n + k] * l[p * n + k];
-            }
-            if !(d > 0.0 && d.is_finite()) {
-                return None;
-            }
-            let d = d.sqrt();
-            l[k * n + k] = d;
-            for i in k + 1..n {
-                let mut s = l[k * n + i];
-                for p in 0..k {
-                    s -= l[p * n + i] * l[p * n + k];
-                }
-                l[k * n + i] = s / d;
-            }
-        }
+        let mut stack = MemBuffer::new(llt::factor::cholesky_in_place_scratch::<f64>(
+            n,
+            Par::Seq,
+            Default::default(),
+        ));
+        llt::factor::cholesky_in_place(
+            MatMut::from_column_major_slice_mut(&mut l, n, n),
+            Default::default(),
+            Par::Seq,
+            MemStack::new(&mut stack),
+            Default::default(),
+        )
+        .ok()?;
         Some(DenseCholesky { n, l })
     }
 
@@ -146,21 +146,13 @@ impl DenseCholesky {
 
     /// x = A⁻¹ b.
     pub(super) fn solve(&self, b: &[f64], x: &mut [f64]) {
-        let (n, l) = (self.n, &self.l);
+        let n = self.n;
         x.copy_from_slice(b);
-        for k in 0..n {
-            x[k] /= l[k * n + k];
-            let xk = x[k];
-            for i in k + 1..n {
-                x[i] -= l[k * n + i] * xk;
-            }
-        }
-        for k in (0..n).rev() {
-            let mut s = x[k];
-            for i in k + 1..n {
-                s -= l[k * n + i] * x[i];
-            }
-            x[k] = s / l[k * n + k];
-        }
+        llt::solve::solve_in_place(
+            MatRef::from_column_major_slice(&self.l, n, n),
+            MatMut::from_column_major_slice_mut(x, n, 1),
+            Par::Seq,
+            MemStack::new(&mut []),
+        );
     }
 }
