@@ -7,6 +7,7 @@
 
 pub mod fmi2;
 pub mod master;
+pub mod references;
 pub mod state;
 pub mod unit;
 pub mod variable;
