@@ -341,3 +341,51 @@ radius = 0.0005
         assert_eq!(bonds, expected, "periodic = {periodic}");
     }
 }
+
+/// `grit check scene.toml | head`: a closed standard output ends grit
+/// quietly with success, for a command that prints many lines (check) and
+/// one that prints as it goes (bench, which then stops).
+#[test]
+fn a_closed_standard_output_ends_grit_quietly() {
+    let dir = scratch("closed-pipe");
+    let scene = write_scene(&dir, TWO_SPHERES);
+    let closed = || {
+        let (reader, writer) = std::io::pipe().expect("a pipe");
+        drop(reader); // every write now fails with EPIPE
+        std::process::Stdio::from(writer)
+    };
+    // a bed of 4 × 4 × 4 touching unit spheres (LAMMPS data, granular style)
+    let mut bed = String::from("tiny bed\n\n64 atoms\n1 atom types\n\n");
+    bed += "0 4 xlo xhi\n0 4 ylo yhi\n0 4 zlo zhi\n\nAtoms\n\n";
+    for k in 0..64 {
+        let (x, y, z) = (k % 4, k / 4 % 4, k / 16);
+        bed += &format!("{} 1 1 1 {}.5 {}.5 {}.5 0 0 0\n", k + 1, x, y, z);
+    }
+    let data = dir.join("bed.data");
+    std::fs::write(&data, bed).unwrap();
+    let bench = [
+        "bench",
+        "--data",
+        data.to_str().unwrap(),
+        "--threads",
+        "1,1,1",
+        "--steps",
+        "2",
+        "--warmup",
+        "0",
+        "--repeats",
+        "1",
+    ];
+    let runs: [&[&str]; 2] = [&["check", scene.to_str().unwrap()], &bench];
+    for args in runs {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_grit"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(closed())
+            .output()
+            .expect("grit runs");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{args:?}: {:?} {err}", o.status);
+        assert!(err.is_empty(), "{args:?}: {err}");
+    }
+}

@@ -445,7 +445,8 @@ pub struct Line {
 
 /// `grit bench`: the bed for each variant, thread count and path (the bare
 /// solver; with `unit_ratio`, also the unit under the master); `line` is
-/// called with each timing as it is done.
+/// called with each timing as it is done, and stops the bench by returning
+/// `ControlFlow::Break`.
 pub fn run(
     bed: &LammpsBed,
     threads: &[usize],
@@ -453,7 +454,7 @@ pub fn run(
     unit_ratio: Option<u64>,
     variants: &[Variant],
     time_step: Option<f64>,
-    line: &mut dyn FnMut(Line),
+    line: &mut dyn FnMut(Line) -> std::ops::ControlFlow<()>,
 ) -> Result<(), BenchError> {
     let &Blocks {
         steps,
@@ -472,12 +473,16 @@ pub fn run(
         }
         for &t in threads {
             for (label, ratio) in &paths {
-                line(Line {
+                let timing = time_bed(&setup, t, warmup, steps, repeats, *ratio)?;
+                let done = Line {
                     variant,
                     path: label.clone(),
                     threads: t,
-                    timing: time_bed(&setup, t, warmup, steps, repeats, *ratio)?,
-                });
+                    timing,
+                };
+                if line(done).is_break() {
+                    return Ok(());
+                }
             }
         }
     }

@@ -1,5 +1,6 @@
 //! `grit bench`: the timings of the reference bed, one line each.
 
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -76,7 +77,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.bandwidth {
         for &t in &a.threads {
             let rate = bench::copy_bandwidth(512 << 20, t, 5)?;
-            println!(
+            outln!(
                 "copy kernel (STREAM), {t} thread(s): {:.2} GB/s (median of 5)",
                 rate / 1e9
             );
@@ -91,7 +92,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         bed = bed.replicate(r[0], r[1]);
     }
-    println!(
+    outln!(
         "bed: {} spheres from {}, {} warm-up + {} × {} timed steps",
         bed.atoms.len(),
         a.data.display(),
@@ -99,7 +100,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.repeats,
         a.steps
     );
-    println!(
+    outln!(
         "variant       path                 threads  particle-steps/s (median)  per thread  contacts/sphere  rebuilds  joints  memory (MB)"
     );
     let variants: Vec<Variant> = a.variant.iter().map(|&v| v.into()).collect();
@@ -108,6 +109,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         warmup: a.warmup,
         repeats: a.repeats,
     };
+    let mut failed = None;
     bench::run(
         &bed,
         &a.threads,
@@ -117,7 +119,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.time_step,
         &mut |line| {
             let m = line.timing.median();
-            println!(
+            let printed = crate::cli::stdout::line(format_args!(
                 "{:<13} {:<20} {:>7}  {:>26.3e}  {:>10.3e}  {:>15.2}  {:>8}  {:>6}  {:>11.1}",
                 format!("{:?}", line.variant).to_lowercase(),
                 line.path,
@@ -128,8 +130,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 line.timing.rebuilds,
                 line.timing.joints,
                 line.timing.memory_bytes as f64 / 1e6
-            );
+            ));
+            match printed {
+                Ok(()) => ControlFlow::Continue(()),
+                Err(e) => {
+                    failed = Some(e);
+                    ControlFlow::Break(())
+                }
+            }
         },
     )
-    .with_context(|| format!("cannot time the bed of {}", a.data.display()))
+    .with_context(|| format!("cannot time the bed of {}", a.data.display()))?;
+    failed.map_or(Ok(()), Err)
 }

@@ -76,7 +76,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let c =
         result.with_context(|| format!("calibrating solid '{solid}' of {}", scene.display()))?;
-    print_table(&c, started.elapsed().as_secs_f64());
+    print_table(&c, started.elapsed().as_secs_f64())?;
     if let Some(path) = &a.json {
         let text = serde_json::to_string_pretty(&c.to_json())?;
         write_whole(path, &(text + "\n"))?;
@@ -110,7 +110,7 @@ fn write_whole(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
     let tmp = path.with_extension("part");
     std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
     std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
-    println!("wrote {}", path.display());
+    outln!("wrote {}", path.display());
     Ok(())
 }
 
@@ -129,7 +129,7 @@ fn relations(out: &std::path::Path) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let table = table.context("measuring the micro–macro relations")?;
     for p in &table.packing {
-        println!(
+        outln!(
             "{:<26} {} particles, z = {:.2}, φ = {:.3}, k/k_p = {:.4}",
             p.packing.describe(),
             p.particles,
@@ -138,7 +138,7 @@ fn relations(out: &std::path::Path) -> anyhow::Result<()> {
             p.conductivity_factor
         );
         for q in &p.point {
-            println!(
+            outln!(
                 "  k_s/k_n {:<5} E d^(D-2)/K {:.4} ({:.1}%)  ν {:.4} ({:.1}%)  σ d^(D-1)/F_y {:.4} ({:.1}%)",
                 q.stiffness_ratio,
                 q.modulus_factor,
@@ -150,14 +150,14 @@ fn relations(out: &std::path::Path) -> anyhow::Result<()> {
             );
         }
     }
-    println!("time         {:.1} s", started.elapsed().as_secs_f64());
+    outln!("time         {:.1} s", started.elapsed().as_secs_f64());
     write_whole(out, &crate::calibrate::relations::to_toml(&table)?)
 }
 
-fn print_table(c: &Calibration, seconds: f64) {
+fn print_table(c: &Calibration, seconds: f64) -> anyhow::Result<()> {
     let p0 = &c.packings[0];
-    println!("solid        {} of {}", c.solid, c.scene);
-    println!(
+    outln!("solid        {} of {}", c.solid, c.scene);
+    outln!(
         "sample       {} particles, {} joints, {}D, loaded along {}, section {:.4e} {}, {:.4e} {} between the grips, φ = {:.3}",
         p0.particles,
         p0.joints,
@@ -170,20 +170,20 @@ fn print_table(c: &Calibration, seconds: f64) {
         p0.volume_fraction,
     );
     if c.dimension == 2 {
-        println!("             2D: in-plane moduli of a plate of unit thickness in plane stress");
+        outln!("             2D: in-plane moduli of a plate of unit thickness in plane stress");
     }
-    println!("{:<18} {:>14} {:>10}  unit", "measure", "value", "spread");
+    outln!("{:<18} {:>14} {:>10}  unit", "measure", "value", "spread");
     for (key, unit, v) in c.summary() {
         match v {
-            Some((m, s)) => println!("{key:<18} {m:>14.5e} {:>9.2}%  {unit}", 100.0 * s),
-            None => println!("{key:<18} {:>14} {:>10}  {unit}", "–", ""),
+            Some((m, s)) => outln!("{key:<18} {m:>14.5e} {:>9.2}%  {unit}", 100.0 * s),
+            None => outln!("{key:<18} {:>14} {:>10}  {unit}", "–", ""),
         }
     }
     for (k, p) in c.packings.iter().enumerate() {
         let seed = p
             .seed
             .map_or("lattice".to_string(), |s| format!("seed {s}"));
-        println!(
+        outln!(
             "packing {} ({seed}): E tension {:.5e}, compression {:.5e} {} (converged in {} and {} steps); ν {:.4}{}{}{}{}",
             k + 1,
             p.tension.young_modulus,
@@ -208,9 +208,10 @@ fn print_table(c: &Calibration, seconds: f64) {
         );
     }
     for n in &c.notes {
-        println!("note         {n}");
+        outln!("note         {n}");
     }
-    println!("time         {seconds:.1} s");
+    outln!("time         {seconds:.1} s");
+    Ok(())
 }
 
 /// A strength test's line: the peak, where, and why it stopped.

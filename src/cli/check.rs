@@ -22,14 +22,14 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
     let m = engine.solver();
     let p = m.particles();
     let free = p.free.iter().filter(|f| **f).count();
-    println!("scene        {} ({})", path.display(), scene.title);
-    println!(
+    outln!("scene        {} ({})", path.display(), scene.title);
+    outln!(
         "dimension    {:?}, periodic {:?}",
         m.domain().dimension,
         m.domain().periodic
     );
-    println!("particles    {} ({} free)", p.len(), free);
-    println!("bonds        {}", m.bond_count());
+    outln!("particles    {} ({} free)", p.len(), free);
+    outln!("bonds        {}", m.bond_count());
     if let Some(b) = m.bonds().filter(|b| b.law_names.len() > 1) {
         let mut per_law = vec![0usize; b.law_names.len()];
         b.law.iter().for_each(|&l| per_law[l as usize] += 1);
@@ -39,19 +39,19 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
             .zip(&per_law)
             .map(|(n, k)| format!("{n} {k}"))
             .collect();
-        println!("joint laws   {}", list.join(", "));
+        outln!("joint laws   {}", list.join(", "));
     }
     let links = m.rigid_links().count();
     if links > 0 {
-        println!(
+        outln!(
             "rigid links  {links} (pairs of a solid inside one rigid group: no joint; they conduct as one)"
         );
     }
     for d in &scene.derived {
-        print_derived(d, &scene.units);
+        print_derived(d, &scene.units)?;
     }
     for g in m.groups() {
-        println!(
+        outln!(
             "group        {:<12} {:>8} particles, mass {:e}, rigid {}",
             g.name,
             g.members.len(),
@@ -59,30 +59,32 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
             g.is_rigid()
         );
     }
-    println!(
+    outln!(
         "contacts     {} at t = 0, {} neighbour pairs",
         m.contact_count(),
         m.neighbours().pairs.len()
     );
     let c = m.critical_step();
-    println!(
+    outln!(
         "critical Δt  {:e} {} ({})",
-        c.step, scene.units.time, c.reason
+        c.step,
+        scene.units.time,
+        c.reason
     );
-    println!(
+    outln!(
         "time step    {:e} {} = {:.4} Δt_c",
         m.time_step(),
         scene.units.time,
         m.time_step() / c.step
     );
     if c.damping_rate > 0.0 {
-        println!(
+        outln!(
             "damping      α ω Δt = {:.2e}: the ledger books about this fraction of the damped energy too much (first order in Δt; docs/mechanics.md)",
             c.damping_rate * m.time_step()
         );
     }
     if let Some(t) = scene.stop.end_time {
-        println!(
+        outln!(
             "steps        {} to end_time {t}",
             (t / m.time_step()).round() as u64
         );
@@ -92,7 +94,7 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
             crate::stops::Combine::Any => "any",
             crate::stops::Combine::All => "all",
         };
-        println!(
+        outln!(
             "stop when    #{} {}{} (combined: {combine})",
             k + 1,
             w.kind,
@@ -103,14 +105,14 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
             }
         );
     }
-    drivers::print(&scene, m);
-    println!(
+    drivers::print(&scene, m)?;
+    outln!(
         "memory       {:.1} MiB (particle, pair and bond arrays)",
         m.memory_bytes() as f64 / (1 << 20) as f64
     );
     match (engine.coupled(), &scene.thermal) {
         (Some(c), Some(t)) => {
-            println!(
+            outln!(
                 "coupling     {} scheme, n = {} steps, h = {:e} {}; pair capacity {}",
                 scene
                     .coupling
@@ -121,7 +123,7 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
                 scene.units.time,
                 c.thermal.pair_capacity()
             );
-            println!(
+            outln!(
                 "thermal      {:?}, linear solver {:?}, T0 = {} K, {} imposed group(s), {} flux group(s), two-way: {}",
                 t.integrator,
                 t.solver.kind,
@@ -131,23 +133,26 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
                 t.two_way()
             );
         }
-        _ => println!("thermal      none (mechanics only)"),
+        _ => outln!("thermal      none (mechanics only)"),
     }
     if let Some(s) = &scales {
-        print_time_scales(s, &scene);
+        print_time_scales(s, &scene)?;
     }
     Ok(())
 }
 
 /// The thermal explicit limit, each solid's diffusion time and its cost in
 /// mechanical steps, and the knob that bridges it when the run falls short.
-fn print_time_scales(s: &crate::engine::time_scales::TimeScales, scene: &crate::scene::Scene) {
+fn print_time_scales(
+    s: &crate::engine::time_scales::TimeScales,
+    scene: &crate::scene::Scene,
+) -> anyhow::Result<()> {
     let u = &scene.units;
     let axis = ["x", "y", "z"];
     let at = s
         .limit_particle
         .map_or(String::new(), |p| format!(", set by particle id {}", p + 1));
-    println!(
+    outln!(
         "heat         explicit limit min C_i/ΣH_ij {:.3e} {} ({:.3e} mechanical steps{at}); acceleration m = {}, conduction acceleration r = {}",
         s.explicit_limit,
         u.time,
@@ -161,7 +166,7 @@ fn print_time_scales(s: &crate::engine::time_scales::TimeScales, scene: &crate::
         } else {
             "its material's, without the packing's conduction factor"
         };
-        println!(
+        outln!(
             "  solid      \"{}\": L {:.3e} {} along {}, diffusion time L²ρc/k = {:.3e} {} (ρ {:.4e}, c {:.4e}, k {:.4e}: {k}) = {:.3e} mechanical steps at m = {}, r = {}",
             d.solid,
             d.length,
@@ -182,15 +187,17 @@ fn print_time_scales(s: &crate::engine::time_scales::TimeScales, scene: &crate::
         .end_time
         .or(scene.stop.steps.map(|n| n as f64 * s.time_step))
     else {
-        return;
+        return Ok(());
     };
     let thermal_end = end * s.acceleration * s.conduction_acceleration;
     if let Some(c) = scene.thermal.as_ref().and_then(|t| t.continuation) {
-        println!(
+        outln!(
             "  note       continuation_window = {:e} {}: the run solves the thermal steady state once the mean dissipated power of two windows agrees within {} (docs/coupling.md, \"Bridging the time scales\")",
-            c.window, u.time, c.tolerance
+            c.window,
+            u.time,
+            c.tolerance
         );
-        return;
+        return Ok(());
     }
     if let Some(m) = s.acceleration_for(end)
         && let Some(slowest) = s
@@ -199,7 +206,7 @@ fn print_time_scales(s: &crate::engine::time_scales::TimeScales, scene: &crate::
             .max_by(|a, b| a.diffusion_time.total_cmp(&b.diffusion_time))
         && slowest.diffusion_time > thermal_end
     {
-        println!(
+        outln!(
             "  note       the run ({end:e} {t}) is {:.1e} {t} of thermal time (× m r), {:.1} % of solid \"{}\"'s diffusion time: heat will not cross it. [thermal] acceleration = {:.3e} (or more) makes the thermal time reach it (docs/coupling.md, \"Bridging the time scales\")",
             thermal_end,
             100.0 * thermal_end / slowest.diffusion_time,
@@ -208,11 +215,12 @@ fn print_time_scales(s: &crate::engine::time_scales::TimeScales, scene: &crate::
             t = u.time
         );
     }
+    Ok(())
 }
 
 /// The micro parameters a solid's `bulk` targets derived, and what the
 /// table predicts the solid gives.
-fn print_derived(d: &crate::scene::DerivedSolid, u: &crate::scene::Units) {
+fn print_derived(d: &crate::scene::DerivedSolid, u: &crate::scene::Units) -> anyhow::Result<()> {
     let v = &d.derived;
     let t = &d.targets;
     let f = if u.si {
@@ -223,34 +231,39 @@ fn print_derived(d: &crate::scene::DerivedSolid, u: &crate::scene::Units) {
     let l = &u.length;
     let k_unit = crate::calibrate::MeasureUnits::of(u, d.packing.dimension()).conductivity;
     let target = |x: Option<f64>| x.map_or("(not a target)".to_string(), |x| format!("{x:.4e}"));
-    println!(
+    outln!(
         "bulk         solid \"{}\", a {} of mean diameter {:.4e} {l} (table: src/bulk/relations.toml)",
         d.solid,
         d.packing.describe(),
         v.mean_diameter
     );
-    println!(
+    outln!(
         "  targets    E {}, ν {}, tensile strength {}, k {}",
         target(t.young_modulus),
         target(t.poisson_ratio),
         target(t.tensile_strength),
         target(t.conductivity)
     );
-    println!(
+    outln!(
         "  derived    stiffness {:.4e} {f}/{l}, tangential_stiffness {:.4e} {f}/{l} (k_s/k_n = {:.4})",
-        v.stiffness, v.tangential_stiffness, v.stiffness_ratio
+        v.stiffness,
+        v.tangential_stiffness,
+        v.stiffness_ratio
     );
     if let Some(y) = v.yield_force {
-        println!("  derived    yield_force {y:.4e} {f} (eq. 6)");
+        outln!("  derived    yield_force {y:.4e} {f} (eq. 6)");
     }
     if let (Some(k), Some(m)) = (v.particle_conductivity, &d.material) {
-        println!("  derived    conductivity of material \"{m}\" {k:.4e} {k_unit} (the particles')");
+        outln!("  derived    conductivity of material \"{m}\" {k:.4e} {k_unit} (the particles')");
     }
-    println!(
+    outln!(
         "  predicted  E {:.4e}, ν {:.4} (the table at k_s/k_n = {:.4})",
-        v.young_modulus, v.poisson_ratio, v.stiffness_ratio
+        v.young_modulus,
+        v.poisson_ratio,
+        v.stiffness_ratio
     );
     for n in &d.notes {
-        println!("  note       {n}");
+        outln!("  note       {n}");
     }
+    Ok(())
 }

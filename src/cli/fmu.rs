@@ -20,7 +20,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let written =
         crate::engine::fmu::export(&a.scene, &a.out_dir, a.library_dir.as_deref(), a.threads)?;
     for path in written {
-        println!("{}", path.display());
+        outln!("{}", path.display());
     }
     Ok(())
 }

@@ -1,12 +1,22 @@
 //! The command line: the clap types and one file per command. The only
 //! place that prints for the user; errors carry `anyhow` context here.
 
+/// `println!` for the commands: returns from the enclosing function with an
+/// error when standard output cannot be written (a closed pipe ends grit
+/// quietly: [`stdout::ClosedStdout`]).
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::stdout::line(format_args!($($arg)*))?
+    };
+}
+
 mod bench;
 mod calibrate;
 mod check;
 mod fmu;
 mod plot;
 mod run;
+pub mod stdout;
 mod study;
 
 use clap::{Parser, Subcommand};

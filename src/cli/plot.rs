@@ -34,12 +34,12 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(png) = &a.relations {
         plot::relations::draw(crate::bulk::Relations::shipped(), png)?;
-        println!("{}", png.display());
+        outln!("{}", png.display());
         return Ok(());
     }
     if !a.compare.is_empty() {
         let png = damage::run(&a.compare, a.out.as_deref())?;
-        println!("{}", png.display());
+        outln!("{}", png.display());
         return Ok(());
     }
     match &a.side_by_side {
@@ -49,11 +49,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             }
             let files: Vec<&Path> = a.files.iter().map(PathBuf::as_path).collect();
             cutting::side_by_side(&files, png)?;
-            println!("{}", png.display());
+            outln!("{}", png.display());
             if cutting_heat::all_coupled(&files) {
                 let maps = cutting_heat::temperature_png(png);
                 cutting_heat::side_by_side_temperature(&files, &maps)?;
-                println!("{}", maps.display());
+                outln!("{}", maps.display());
             }
             Ok(())
         }
@@ -71,7 +71,7 @@ fn figures(file: &Path, out: Option<&Path>) -> anyhow::Result<()> {
         eprintln!("grit plot: {note}");
     }
     for path in &report.written {
-        println!("{}", path.display());
+        outln!("{}", path.display());
     }
     if report.errors.is_empty() {
         return Ok(());

@@ -68,7 +68,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         catch_signals: true,
     };
     let s = run::run(&scene, &options, &mut Bar::default())?;
-    println!(
+    outln!(
         "{}: {} steps, t = {:e}, {} frames -> {} ({:.3e} particle-steps/s, {})",
         scene.display(),
         s["steps"],

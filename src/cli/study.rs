@@ -40,10 +40,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         repeat: a.repeat,
     };
     let report = study::run(&a.scene, &options, &mut super::run::Bar::default())?;
-    println!("{}", report.table);
+    outln!("{}", report.table);
     for note in &report.notes {
-        println!("{note}");
+        outln!("{note}");
     }
-    println!("{}\n{}", report.csv.display(), report.png.display());
+    outln!("{}\n{}", report.csv.display(), report.png.display());
     Ok(())
 }

@@ -3,6 +3,7 @@ use grit_mechanical::setup::{RuptureSpec, TimeStep};
 
 use super::tests::{BASE, edit, line_of, refused};
 use super::*;
+use crate::scene::parse::homes;
 
 // ---------------------------------------------------------------- refusals
 
@@ -24,6 +25,107 @@ fn refuses_unknown_keys() {
         "end_time = 1.0\ndetached = { solid = \"piece\", cout = 3 }\n",
     );
     refused(&src, line_of(&src, "cout"), "detached.cout", "unknown key");
+}
+
+/// A key that another table takes is answered with that table, in every
+/// kind of table: an array of tables, a table, a nested one, the top level.
+#[test]
+fn a_key_in_the_wrong_table_is_told_where_it_belongs() {
+    let cases = [
+        // (after this text, insert, the key, where it belongs)
+        (
+            "damping = 0.1\n",
+            "expansion = 1e-5\n",
+            "expansion",
+            "[[thermal.material]]",
+        ),
+        (
+            "damping = 0.1\n",
+            "specific_heat = 486.0\n",
+            "specific_heat",
+            "[[thermal.material]]",
+        ),
+        (
+            "step_fraction = 0.1\n",
+            "end_time = 2.0\n",
+            "end_time",
+            "[stop] or [stage.stop]",
+        ),
+        ("end_time = 1.0\n", "skin = 0.4\n", "skin", "[neighbour]"),
+        (
+            "motion = \"fixed\"\n",
+            "density = 1.0\n",
+            "density",
+            "[[material]]",
+        ),
+        (
+            "title = \"base\"\n",
+            "step_fraction = 0.1\n",
+            "step_fraction",
+            "[time]",
+        ),
+        (
+            "yield_force = 10.0\n",
+            "title = \"x\"\n",
+            "title",
+            homes::TOP_LEVEL,
+        ),
+    ];
+    for (after, insert, key, home) in cases {
+        let src = edit(after, &format!("{after}{insert}"));
+        let e = refused(&src, line_of(&src, insert.trim()), key, "unknown key here");
+        assert!(
+            e.message.contains(&format!("it belongs in {home};")),
+            "{key}: {e}"
+        );
+        // and the table's own keys are still listed
+        assert!(e.message.contains("expected one of"), "{e}");
+    }
+    // a typo of the table's own key keeps its hint and names no other table
+    let src = edit("damping = 0.1\n", "damping = 0.1\ndensty = 3.0\n");
+    let e = refused(
+        &src,
+        line_of(&src, "densty"),
+        "densty",
+        "did you mean 'density'",
+    );
+    assert!(!e.message.contains("belongs"), "{e}");
+}
+
+/// Every table of the file's shape is in the table of homes, under the key
+/// its parent takes it by.
+#[test]
+fn the_table_of_homes_covers_the_scene_file() {
+    use crate::scene::parse::homes::{SECTIONS, TOP_LEVEL};
+    // a table by its path, written as [path] or [[path]]
+    let keys_of = |path: &str| {
+        SECTIONS
+            .iter()
+            .find(|(l, _)| l.trim_matches(|c| c == '[' || c == ']') == path)
+            .map(|(_, k)| *k)
+            .unwrap_or_else(|| panic!("{path} is not in the table"))
+    };
+    let top = SECTIONS[0].1;
+    for (label, keys) in SECTIONS.iter().filter(|(l, _)| *l != TOP_LEVEL) {
+        assert!(!keys.is_empty(), "{label} has no keys");
+        let path = label.trim_matches(|c| c == '[' || c == ']');
+        let (parent, key) = match path.rsplit_once('.') {
+            Some((p, k)) => (keys_of(p), k),
+            None => (top, path),
+        };
+        assert!(
+            parent.contains(&key),
+            "{label}: its parent takes no '{key}'"
+        );
+    }
+    for key in top.iter().filter(|k| **k != "title") {
+        assert!(
+            SECTIONS
+                .iter()
+                .any(|(l, _)| *l == format!("[{key}]") || *l == format!("[[{key}]]")),
+            "the top-level table '{key}' is not in the table of homes"
+        );
+    }
 }
 
 #[test]

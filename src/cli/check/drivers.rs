@@ -9,10 +9,10 @@ use grit_mechanical::wall::WallShape;
 use crate::scene::Scene;
 
 /// Prints one line per damping, load, turning group, wall and stage.
-pub fn print(scene: &Scene, m: &MechanicalSolver) {
+pub fn print(scene: &Scene, m: &MechanicalSolver) -> anyhow::Result<()> {
     if m.background_damping() > 0.0 {
         let c = m.background_damping();
-        println!(
+        outln!(
             "damping      background c = {c:e} 1/{}: the free particles' velocities × {:.6} per step, the energy taken booked as background_damping (lost, not heat)",
             scene.units.time,
             (-c * m.time_step()).exp()
@@ -26,7 +26,7 @@ pub fn print(scene: &Scene, m: &MechanicalSolver) {
             .iter()
             .filter(|p| p.group == l.group)
             .count();
-        println!(
+        outln!(
             "load         [{:e}, {:e}, {:e}] {} on group '{}' ({members} particles){}",
             l.force.x,
             l.force.y,
@@ -47,7 +47,7 @@ pub fn print(scene: &Scene, m: &MechanicalSolver) {
             Rotation::Free(w) => ("freely from", w),
             Rotation::None => continue,
         };
-        println!(
+        outln!(
             "turning      group '{}' {how} ω = [{:e}, {:e}, {:e}] rad/{} about {}",
             g.name,
             w.x,
@@ -75,7 +75,7 @@ pub fn print(scene: &Scene, m: &MechanicalSolver) {
                 if *inside { "inside" } else { "outside" }
             ),
         };
-        println!(
+        outln!(
             "wall         '{}': {shape}, material '{}', {}{}",
             w.name,
             scene.setup.materials[w.material].name,
@@ -87,17 +87,18 @@ pub fn print(scene: &Scene, m: &MechanicalSolver) {
             }
         );
         if let Some(t) = w.temperature {
-            println!("             its surface held at {t} K (its contacts conduct)");
+            outln!("             its surface held at {t} K (its contacts conduct)");
         }
     }
     for (k, (st, spec)) in scene.stages.iter().zip(&scene.setup.stages).enumerate() {
-        println!(
+        outln!(
             "stage        #{} '{}': {}",
             k + 1,
             st.name,
             stage_line(scene, st, spec)
         );
     }
+    Ok(())
 }
 
 /// The name of imposed group `i` of the thermal unit: a

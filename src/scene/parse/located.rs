@@ -6,6 +6,7 @@
 use toml::de::DeTable;
 
 use super::hints::expected_one_of;
+use super::homes::elsewhere;
 use super::index::{Cx, Index, Node, Seg, is_header_item, node_at, path_name, type_name};
 use super::values::Expected;
 use crate::scene::error::SceneError;
@@ -68,7 +69,13 @@ pub(crate) fn refusal(
             line,
             context,
             key,
-            format!("unknown key; {}", expected_one_of(&last, &allowed)),
+            match elsewhere(&last, &allowed) {
+                Some(homes) => format!(
+                    "unknown key here: it belongs in {homes}; {}",
+                    expected_one_of(&last, &allowed)
+                ),
+                None => format!("unknown key; {}", expected_one_of(&last, &allowed)),
+            },
         );
     }
     let Some(expected) = Expected::of_message(message) else {

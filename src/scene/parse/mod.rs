@@ -14,6 +14,7 @@ pub(crate) mod fields;
 pub(crate) mod file;
 pub(crate) mod file_thermal;
 pub(crate) mod hints;
+pub(crate) mod homes;
 mod index;
 mod located;
 pub(crate) mod model;
