@@ -389,3 +389,55 @@ fn a_closed_standard_output_ends_grit_quietly() {
         assert!(err.is_empty(), "{args:?}: {err}");
     }
 }
+
+/// `--threads` beyond 8 per core is refused before anything is written,
+/// with the limit; so is 0. Each command that takes a count checks it.
+#[test]
+fn a_thread_count_far_above_the_cores_is_refused() {
+    let dir = scratch("threads");
+    let scene = write_scene(&dir, TWO_SPHERES);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let limit = 8 * cores;
+    let out = dir.join("run.nc");
+    let (s, o) = (scene.to_str().unwrap(), out.to_str().unwrap());
+    let fmu_dir = dir.join("fmu");
+    let too_many = (limit + 1).to_string();
+    let runs: [Vec<&str>; 4] = [
+        vec!["run", s, "--out", o, "--threads", "100000"],
+        vec!["run", s, "--out", o, "--threads", &too_many],
+        vec![
+            "study",
+            s,
+            "--vary",
+            "step_fraction=0.1",
+            "--threads",
+            &too_many,
+        ],
+        vec![
+            "fmu",
+            s,
+            "--out-dir",
+            fmu_dir.to_str().unwrap(),
+            "--threads",
+            &too_many,
+        ],
+    ];
+    for args in &runs {
+        let r = grit(args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{args:?} ran");
+        assert!(
+            err.contains(&format!(
+                "is more than 8 per core ({limit} on the {cores} cores here)"
+            )),
+            "{args:?}: {err}"
+        );
+    }
+    let r = grit(&["run", s, "--out", o, "--threads", "0"]);
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--threads must be at least 1"));
+    assert!(!out.exists(), "a refused run wrote its trajectory");
+    assert!(!fmu_dir.exists(), "a refused export wrote its folder");
+    // the limit itself runs
+    let r = grit(&["run", s, "--out", o, "--threads", &limit.to_string()]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}

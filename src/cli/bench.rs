@@ -74,6 +74,9 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    for &t in &a.threads {
+        crate::engine::run::check_thread_count(t)?;
+    }
     if a.bandwidth {
         for &t in &a.threads {
             let rate = bench::copy_bandwidth(512 << 20, t, 5)?;

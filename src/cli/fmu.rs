@@ -17,6 +17,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    crate::engine::run::check_thread_count(a.threads)?;
     let written =
         crate::engine::fmu::export(&a.scene, &a.out_dir, a.library_dir.as_deref(), a.threads)?;
     for path in written {

@@ -31,7 +31,7 @@ pub struct Args {
     #[arg(long)]
     summary: Option<PathBuf>,
     /// Worker threads (default: one per 8192 particles, at least one, at most
-    /// one per core). Results do not depend on it.
+    /// one per core; at most 8 per core when given). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
     /// Where the units run: in this process, or as FMI 2.0 shared

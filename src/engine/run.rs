@@ -29,7 +29,10 @@ use error::io;
 use files::{Files, SummaryFile, output_path};
 pub use stages::StageProgress;
 use stages::Stages;
-pub use threads::{PARTICLES_PER_THREAD, default_threads, thread_pool};
+pub use threads::{
+    MAX_THREADS_PER_CORE, PARTICLES_PER_THREAD, ThreadCountError, check_thread_count,
+    default_threads, thread_pool,
+};
 use threads::{run_threads, sized_pool};
 
 use super::checkpoint::{self, Checkpoint, LoopState};

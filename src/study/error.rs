@@ -14,8 +14,8 @@ use crate::scene::SceneError;
 pub enum StudyError {
     #[error("give at least one --vary KNOB=V1,V2,...")]
     NoKnob,
-    #[error("--threads must be at least 1")]
-    ZeroThreads,
+    #[error(transparent)]
+    Threads(#[from] crate::engine::run::ThreadCountError),
     #[error("--repeat must be at least 1")]
     ZeroRepeat,
     #[error(transparent)]

@@ -103,8 +103,8 @@ fn plan(scene_path: &Path, o: &StudyOptions) -> Result<Plan, StudyError> {
     if o.vary.is_empty() {
         return Err(StudyError::NoKnob);
     }
-    if o.threads == Some(0) {
-        return Err(StudyError::ZeroThreads);
+    if let Some(t) = o.threads {
+        crate::engine::run::check_thread_count(t)?;
     }
     if o.repeat == 0 {
         return Err(StudyError::ZeroRepeat);

@@ -27,8 +27,8 @@ pub enum RunError {
     Probe(#[from] ProbeError),
     #[error(transparent)]
     Signals(#[from] CatchError),
-    #[error("--threads must be at least 1")]
-    ZeroThreads,
+    #[error(transparent)]
+    Threads(#[from] super::threads::ThreadCountError),
     #[error("cannot start the thread pool")]
     ThreadPool(#[source] rayon::ThreadPoolBuildError),
     #[error("grit run needs a scene file (or --restart CHECKPOINT)")]

@@ -4,14 +4,50 @@
 use super::RunError;
 use crate::engine::options::RunOptions;
 
-/// A pool of `threads` workers (default: one per core).
+/// Threads per core above which a thread count is refused: beyond a few per
+/// core more threads only add their switching (and results do not depend on
+/// the count), and tens of thousands of them exhaust the system.
+pub const MAX_THREADS_PER_CORE: usize = 8;
+
+/// A thread count the user gave that grit does not start.
+#[derive(Debug, thiserror::Error)]
+pub enum ThreadCountError {
+    #[error("--threads must be at least 1")]
+    Zero,
+    #[error(
+        "--threads {threads} is more than {MAX_THREADS_PER_CORE} per core ({limit} on the \
+         {cores} cores here): more threads only add their switching, and results do not \
+         depend on the count"
+    )]
+    TooMany {
+        threads: usize,
+        cores: usize,
+        limit: usize,
+    },
+}
+
+/// `threads` when it is 1 to [`MAX_THREADS_PER_CORE`] × the cores of this
+/// machine.
+pub fn check_thread_count(threads: usize) -> Result<usize, ThreadCountError> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let limit = MAX_THREADS_PER_CORE * cores;
+    match threads {
+        0 => Err(ThreadCountError::Zero),
+        t if t > limit => Err(ThreadCountError::TooMany {
+            threads: t,
+            cores,
+            limit,
+        }),
+        t => Ok(t),
+    }
+}
+
+/// A pool of `threads` workers (default: one per core), checked by
+/// [`check_thread_count`].
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
-        if t == 0 {
-            return Err(RunError::ZeroThreads);
-        }
-        b = b.num_threads(t);
+        b = b.num_threads(check_thread_count(t)?);
     }
     b.build().map_err(RunError::ThreadPool)
 }
