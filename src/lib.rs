@@ -34,6 +34,7 @@ pub mod cli;
 pub mod engine;
 pub mod graph;
 pub mod output;
+pub mod paths;
 pub mod plot;
 pub mod probes;
 pub mod scene;

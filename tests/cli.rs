@@ -441,3 +441,65 @@ fn a_thread_count_far_above_the_cores_is_refused() {
     let r = grit(&["run", s, "--out", o, "--threads", &limit.to_string()]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
 }
+
+/// Every output path is checked before the run: a folder where a file goes,
+/// a file where a folder goes, each answered with what grit was doing, the
+/// path and the part in the way, never a bare OS error; nothing is written.
+#[test]
+fn output_paths_in_the_way_are_refused_in_words() {
+    let dir = scratch("paths");
+    let scene = write_scene(&dir, TWO_SPHERES);
+    let s = scene.to_str().unwrap();
+    let file = dir.join("afile");
+    std::fs::write(&file, "x").unwrap();
+    let folder = dir.join("adir");
+    std::fs::create_dir(&folder).unwrap();
+    let (f, d) = (file.to_str().unwrap(), folder.to_str().unwrap());
+    let ok = dir.join("ok.nc");
+    let o = ok.to_str().unwrap();
+    let under = format!("{f}/x");
+    let cases: [(Vec<&str>, String); 8] = [
+        (
+            vec!["run", s, "--out", &under],
+            format!("cannot write the trajectory {under}: {f} is a file, not a folder"),
+        ),
+        (
+            vec!["run", s, "--out", d],
+            format!("cannot write the trajectory {d}: it is a folder"),
+        ),
+        (
+            vec!["run", s, "--out", o, "--summary", d],
+            format!("cannot write the summary {d}: it is a folder"),
+        ),
+        (
+            vec!["run", s, "--out", o, "--summary", &under],
+            format!("cannot write the summary {under}: {f} is a file"),
+        ),
+        (
+            vec!["run", s, "--out", o, "--checkpoint", &under],
+            format!("cannot write the checkpoint {under}: {f} is a file"),
+        ),
+        (
+            vec!["fmu", s, "--out-dir", f],
+            format!("cannot create the folder {f}: a file of that name exists"),
+        ),
+        (
+            vec!["fmu", s, "--out-dir", &under],
+            format!("cannot create the folder {under}: {f} is a file, not a folder"),
+        ),
+        (
+            vec!["study", s, "--vary", "step_fraction=0.1", "--out-dir", f],
+            format!("cannot create the folder {f}: a file of that name exists"),
+        ),
+    ];
+    for (args, message) in &cases {
+        let r = grit(args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{args:?} ran");
+        assert!(err.contains(message.as_str()), "{args:?}: {err}");
+        assert!(!err.contains("os error"), "{args:?}: {err}");
+    }
+    assert!(!ok.exists(), "a refused run wrote its trajectory");
+    assert_eq!(std::fs::read_dir(&folder).unwrap().count(), 0);
+    assert_eq!(std::fs::read(&file).unwrap(), b"x");
+}

@@ -55,12 +55,8 @@ pub enum FmuError {
         path.display()
     )]
     MissingLibrary { path: PathBuf, unit: &'static str },
-    #[error("{}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Path(#[from] crate::paths::PathError),
     #[error("{}: {entry}", path.display())]
     ZipEntry {
         path: PathBuf,
@@ -84,11 +80,8 @@ pub enum FmuError {
 }
 
 /// An I/O error about the file at `path`.
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> FmuError + '_ {
-    move |source| FmuError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
+fn io<'a>(doing: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> FmuError + 'a {
+    move |e| FmuError::Path(crate::paths::PathError::new(doing, path, &e))
 }
 
 /// One unit to package.
@@ -267,7 +260,7 @@ fn files(
     scene_text: &str,
     library: &Path,
 ) -> Result<Vec<(String, Vec<u8>)>, FmuError> {
-    let so = std::fs::read(library).map_err(io(library))?;
+    let so = std::fs::read(library).map_err(io("read the unit's library", library))?;
     Ok(vec![
         (
             "modelDescription.xml".into(),
@@ -301,14 +294,14 @@ pub fn write_folder(
 ) -> Result<(), FmuError> {
     let library = library_path(library_dir, package)?;
     if dir.exists() {
-        std::fs::remove_dir_all(dir).map_err(io(dir))?;
+        std::fs::remove_dir_all(dir).map_err(io("replace the folder", dir))?;
     }
     for (name, bytes) in files(package, scene_text, &library)? {
         let path = dir.join(&name);
         if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).map_err(io(parent))?;
+            crate::paths::create_dir(parent)?;
         }
-        std::fs::write(&path, bytes).map_err(io(&path))?;
+        std::fs::write(&path, bytes).map_err(io("write the file", &path))?;
     }
     Ok(())
 }
@@ -322,7 +315,7 @@ pub fn write_fmu(
     library_dir: &Path,
 ) -> Result<PathBuf, FmuError> {
     let library = library_path(library_dir, package)?;
-    std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
+    crate::paths::create_dir(out_dir)?;
     let target = out_dir.join(format!("{}.fmu", package.name));
     let partial = out_dir.join(format!(".{}.fmu.partial", package.name));
     let entry = |name: &str| {
@@ -334,7 +327,7 @@ pub fn write_fmu(
         }
     };
     let result = (|| -> Result<(), FmuError> {
-        let file = std::fs::File::create(&partial).map_err(io(&partial))?;
+        let file = std::fs::File::create(&partial).map_err(io("create the FMU", &partial))?;
         let mut zip = zip::ZipWriter::new(file);
         let options = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated)
@@ -352,7 +345,7 @@ pub fn write_fmu(
             path: partial.clone(),
             source,
         })?;
-        std::fs::rename(&partial, &target).map_err(io(&target))
+        std::fs::rename(&partial, &target).map_err(io("write the FMU", &target))
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&partial);
@@ -367,8 +360,9 @@ pub fn export(
     library_dir_arg: Option<&Path>,
     threads: usize,
 ) -> Result<Vec<PathBuf>, FmuError> {
+    crate::paths::check_dir(out_dir)?;
     let (scene, engine) = super::core::prepare(scene_path)?;
-    let text = std::fs::read_to_string(scene_path).map_err(io(scene_path))?;
+    let text = std::fs::read_to_string(scene_path).map_err(io("read the scene", scene_path))?;
     let libraries = library_dir(library_dir_arg)?;
     let mut written = Vec::new();
     for p in packages(&scene, engine.solver(), threads)? {

@@ -82,6 +82,11 @@ fn run_in_pool(
         .as_deref()
         .map(checkpoint::read)
         .transpose()?;
+    check_output_paths(
+        options.out.as_deref(),
+        options.summary.as_deref(),
+        options.checkpoint.as_deref(),
+    )?;
     if options.units == UnitsMode::Shared {
         if options.restart.is_some() || options.checkpoint_every.is_some() {
             return Err(RunError::SharedCheckpoint);
@@ -96,7 +101,7 @@ fn run_in_pool(
         return Err(RunError::ZeroCheckpointEvery);
     }
     if let Some(c) = &restart {
-        let text = std::fs::read_to_string(scene_path).map_err(io(scene_path))?;
+        let text = std::fs::read_to_string(scene_path).map_err(io("read the scene", scene_path))?;
         if text != c.scene_text {
             return Err(RunError::SceneChanged {
                 scene: scene_path.to_path_buf(),
@@ -113,6 +118,26 @@ fn run_in_pool(
     }
 }
 
+/// Refuses, before any work, output files that cannot be written: a path
+/// that is a folder, or one under a file ([`crate::paths::check_file`]).
+fn check_output_paths(
+    out: Option<&Path>,
+    summary: Option<&Path>,
+    checkpoint: Option<&Path>,
+) -> Result<(), RunError> {
+    let files = [
+        ("write the trajectory", out),
+        ("write the summary", summary),
+        ("write the checkpoint", checkpoint),
+    ];
+    for (doing, path) in files {
+        if let Some(path) = path {
+            crate::paths::check_file(doing, path)?;
+        }
+    }
+    Ok(())
+}
+
 /// The run of a prepared scene, on the current pool.
 fn run_prepared(
     scene_path: &Path,
@@ -124,6 +149,7 @@ fn run_prepared(
 ) -> Result<Value, RunError> {
     let threads = rayon::current_num_threads();
     let files = Files::new(&scene, scene_path, options, restart.as_ref())?;
+    check_output_paths(Some(&files.out), None, Some(&files.checkpoint_path))?;
     let (mut run, summary_file) = Run::start(scene_path, scene, engine, files, options, restart)?;
     let signal = if options.catch_signals {
         Some(signals::catch()?)
@@ -275,7 +301,7 @@ impl<'a> Run<'a> {
         let mut probes = Probes::new(&view(&scene, &engine, &e));
         let header = frame::header(&scene, &engine, &probes);
         if let Some(dir) = files.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(io(dir))?;
+            crate::paths::create_dir(dir)?;
         }
         let summary_file = SummaryFile::open(options.summary.as_deref())?;
         let mut watch = Watch::new(&scene.stop.when, scene.stop.combine);

@@ -57,12 +57,8 @@ pub enum SharedError {
         path.display()
     )]
     Continuation { path: PathBuf },
-    #[error("{}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Path(#[from] crate::paths::PathError),
     /// A unit's library could not be loaded.
     #[error(transparent)]
     Load(grit_coupling::fmi2::import::LoadError),
@@ -84,11 +80,8 @@ pub enum SharedError {
     SummaryJson(#[from] serde_json::Error),
 }
 
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SharedError + '_ {
-    move |source| SharedError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
+fn io<'a>(doing: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> SharedError + 'a {
+    move |e| SharedError::Path(crate::paths::PathError::new(doing, path, &e))
 }
 
 /// Value references of `name[1..=count]`, found by name.
@@ -202,7 +195,7 @@ fn load(
             path: scene_path.to_path_buf(),
         });
     }
-    let text = std::fs::read_to_string(scene_path).map_err(io(scene_path))?;
+    let text = std::fs::read_to_string(scene_path).map_err(io("read the scene", scene_path))?;
     let solver = engine.solver();
     let dt = solver.time_step();
     let plan = Plan {
@@ -408,7 +401,7 @@ pub fn run(
     let refs = Refs::find(&units, plan.n_particles)?;
     let header = header(&scene, &plan, &refs);
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        crate::paths::create_dir(dir)?;
     }
     let mut frames = Frames {
         writer: TrajectoryWriter::create(out, header)?,

@@ -103,10 +103,7 @@ pub fn write(files: &[PathBuf], out: &Path) -> Result<(), PlotError> {
         .parent()
         .filter(|d| !d.as_os_str().is_empty() && !d.is_dir())
     {
-        std::fs::create_dir_all(dir).map_err(|source| PlotError::Folder {
-            path: dir.to_path_buf(),
-            source,
-        })?;
+        crate::paths::create_dir(dir)?;
     }
     register_font()?;
     render_with(SIZE, out, |area| draw(&profiles, area)).map_err(|e| e.at(out))

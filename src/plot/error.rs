@@ -19,12 +19,8 @@ pub enum PlotError {
     NothingToPlot { path: PathBuf },
     #[error("the bundled font (assets/fonts/DejaVuSans.ttf) cannot be read")]
     Font,
-    #[error("{}: cannot create the output folder", path.display())]
-    Folder {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Folder(#[from] crate::paths::PathError),
     /// plotters failed (its error rendered: its type is generic over the backend).
     #[error("drawing failed: {0}")]
     Drawing(String),

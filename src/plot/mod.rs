@@ -85,10 +85,7 @@ pub fn plot(file: &Path, out: Option<&Path>) -> Result<Report, PlotError> {
         },
     };
     if !dir.is_dir() {
-        std::fs::create_dir_all(&dir).map_err(|source| PlotError::Folder {
-            path: dir.clone(),
-            source,
-        })?;
+        crate::paths::create_dir(&dir)?;
     }
     let stem = file
         .file_stem()

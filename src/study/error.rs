@@ -48,12 +48,8 @@ pub enum StudyError {
         path: String,
         other: String,
     },
-    #[error("{}: cannot create the folder", path.display())]
-    Folder {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Folder(#[from] crate::paths::PathError),
     #[error("{}: cannot write the scene", path.display())]
     WriteScene {
         path: PathBuf,

@@ -140,10 +140,7 @@ fn plan(scene_path: &Path, o: &StudyOptions) -> Result<Plan, StudyError> {
             .map_or("scene".into(), |s| s.to_string_lossy());
         PathBuf::from(format!("study_{stem}"))
     });
-    std::fs::create_dir_all(&dir).map_err(|source| StudyError::Folder {
-        path: dir.clone(),
-        source,
-    })?;
+    crate::paths::create_dir(&dir)?;
     let end_time = common_end_time(&base, scene_path, &knobs)?;
     let digits = settings.len().to_string().len();
     let mut planned: Vec<Planned> = settings

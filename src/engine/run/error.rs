@@ -51,12 +51,8 @@ pub enum RunError {
     },
     #[error("--checkpoint-every must be at least 1 step")]
     ZeroCheckpointEvery,
-    #[error("{}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Path(#[from] crate::paths::PathError),
     #[error(
         "{}: the scene changed since the checkpoint {} was written; a run continues only on the scene it started from",
         scene.display(),
@@ -69,12 +65,6 @@ pub enum RunError {
         continues.display()
     )]
     OtherOutput { given: PathBuf, continues: PathBuf },
-    #[error("{}: cannot write the summary", path.display())]
-    Summary {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
     #[error("cannot write the summary")]
     SummaryJson(#[from] serde_json::Error),
     #[error(
@@ -124,9 +114,6 @@ impl RunError {
 }
 
 /// An I/O error about the file at `path`.
-pub fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
-    move |source| RunError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
+pub fn io<'a>(doing: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> RunError + 'a {
+    move |e| RunError::Path(crate::paths::PathError::new(doing, path, &e))
 }

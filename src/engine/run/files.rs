@@ -93,10 +93,7 @@ impl SummaryFile {
         let Some(path) = path else {
             return Ok(SummaryFile(None));
         };
-        let file = File::create(path).map_err(|source| RunError::Summary {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let file = File::create(path).map_err(io("write the summary", path))?;
         Ok(SummaryFile(Some((path.to_path_buf(), file))))
     }
 
@@ -111,7 +108,7 @@ impl SummaryFile {
         use std::io::Write;
         if let Some((path, mut file)) = self.0 {
             let text = serde_json::to_string_pretty(value)?;
-            writeln!(file, "{text}").map_err(io(&path))?;
+            writeln!(file, "{text}").map_err(io("write the summary", &path))?;
         }
         Ok(())
     }
