@@ -2,6 +2,7 @@
 
 mod drivers;
 
+use crate::scene::Keyword;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -115,16 +116,16 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
                 scene
                     .coupling
                     .as_ref()
-                    .map_or("sequential", |c| c.scheme.name()),
+                    .map_or("sequential", |c| c.scheme.keyword()),
                 c.ratio(),
                 c.ratio() as f64 * m.time_step(),
                 scene.units.time,
                 c.thermal.pair_capacity()
             );
             println!(
-                "thermal      {:?}, linear solver {:?}, T0 = {} K, {} imposed group(s), {} flux group(s), two-way: {}",
-                t.integrator,
-                t.solver.kind,
+                "thermal      {}, linear solver {}, T0 = {} K, {} imposed group(s), {} flux group(s), two-way: {}",
+                t.integrator.keyword(),
+                t.solver.kind.keyword(),
                 t.initial_temperature,
                 t.imposed.len(),
                 t.flux.len(),

@@ -19,7 +19,7 @@ use super::continuation::{Continuation, SteadySolution};
 use super::error::EngineError;
 use super::units::{descriptions, ratio, selection_ids, take_warnings, wiring};
 use crate::probes::Thermal;
-use crate::scene::Scene;
+use crate::scene::{Keyword, Scene};
 
 /// The two units, the master, and the running totals the output reports.
 pub struct Coupled {
@@ -507,15 +507,15 @@ impl Coupled {
             "mechanical_time": time,
             "thermal_time": m * time,
             "process_time": m * r * time,
-            "scheme": self.master.scheme().name(),
+            "scheme": self.master.scheme().keyword(),
             "ratio": self.ratio,
             "communication_step": self.master.step(),
             "communication_steps": self.steps_before + self.master.steps(),
-            "integrator": t.map(|t| format!("{:?}", t.integrator)),
-            "linear_solver": t.map(|t| format!("{:?}", t.solver.kind)),
+            "integrator": t.map(|t| t.integrator.keyword()),
+            "linear_solver": t.map(|t| t.solver.kind.keyword()),
             "pair_capacity": self.thermal.pair_capacity(),
             "pattern_changes": self.thermal.pattern_changes(),
-            "solver_counters": format!("{counters:?}"),
+            "solver_counters": counters,
             "temperature": { "min": lo, "max": hi },
             "heat_handed_over": self.heat_handed_over,
             "heat_in_transit": self.heat_in_transit(),

@@ -115,3 +115,99 @@ pub(crate) enum SofteningName {
     Tanh,
     Table,
 }
+
+/// A value that the scene file names by a keyword: the keyword it is read
+/// from, for the outputs (the summary, `grit check`) to spell it the same way.
+pub trait Keyword {
+    fn keyword(self) -> &'static str;
+}
+
+/// A choice that the solver keeps as its own enum of the same variants: the
+/// two conversions and the solver enum's keyword, which is the choice's
+/// serde name (`snake_case`, the one the scene file takes). The
+/// correspondence is written once, here; the spelling once, in the derive.
+macro_rules! solver_choice {
+    ($name:ident <=> $kind:ty { $($variant:ident),+ $(,)? }) => {
+        impl From<$name> for $kind {
+            fn from(name: $name) -> Self {
+                match name {
+                    $($name::$variant => <$kind>::$variant,)+
+                }
+            }
+        }
+
+        impl From<$kind> for $name {
+            fn from(kind: $kind) -> Self {
+                match kind {
+                    $(<$kind>::$variant => $name::$variant,)+
+                }
+            }
+        }
+
+        impl Keyword for $name {
+            fn keyword(self) -> &'static str {
+                // the variants in declaration order, the order of `as usize`
+                super::fields::variants::<$name>()[self as usize]
+            }
+        }
+
+        impl Keyword for $kind {
+            fn keyword(self) -> &'static str {
+                $name::from(self).keyword()
+            }
+        }
+    };
+}
+
+solver_choice!(IntegratorName <=> grit_thermal::IntegratorKind {
+    ExplicitEuler,
+    BackwardEuler,
+    CrankNicolson,
+});
+solver_choice!(SolverName <=> grit_thermal::LinearSolverKind {
+    Auto,
+    Direct,
+    Iterative,
+});
+solver_choice!(SchemeName <=> grit_coupling::Scheme {
+    Sequential,
+    Parallel,
+});
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grit_coupling::Scheme;
+    use grit_thermal::{IntegratorKind, LinearSolverKind};
+
+    /// Every solver value's keyword is the name the scene file reads it from.
+    #[test]
+    fn keywords_are_the_names_the_scene_takes() {
+        fn back<C: serde::de::DeserializeOwned>(k: &str) -> C {
+            use serde::de::IntoDeserializer;
+            let d: serde::de::value::StrDeserializer<serde::de::value::Error> =
+                k.into_deserializer();
+            C::deserialize(d).unwrap()
+        }
+        for k in [
+            IntegratorKind::ExplicitEuler,
+            IntegratorKind::BackwardEuler,
+            IntegratorKind::CrankNicolson,
+        ] {
+            assert_eq!(IntegratorKind::from(back::<IntegratorName>(k.keyword())), k);
+        }
+        for k in [
+            LinearSolverKind::Auto,
+            LinearSolverKind::Direct,
+            LinearSolverKind::Iterative,
+        ] {
+            assert_eq!(LinearSolverKind::from(back::<SolverName>(k.keyword())), k);
+        }
+        for k in [Scheme::Sequential, Scheme::Parallel] {
+            assert_eq!(Scheme::from(back::<SchemeName>(k.keyword())), k);
+            assert_eq!(k.keyword(), k.name());
+        }
+        assert_eq!(IntegratorKind::BackwardEuler.keyword(), "backward_euler");
+        assert_eq!(LinearSolverKind::Auto.keyword(), "auto");
+    }
+}

@@ -3,14 +3,13 @@
 
 use grit_coupling::Scheme;
 use grit_thermal::{
-    ConductanceKind, IntegratorKind, LinearSolverKind, LinearSolverSettings, Preconditioner,
-    TemperatureDependence, ThermalMaterial,
+    ConductanceKind, IntegratorKind, LinearSolverSettings, Preconditioner, TemperatureDependence,
+    ThermalMaterial,
 };
 
 use super::joint_thermal::{LawInfo, joint_laws};
 use super::names::{Names, resolve};
 use crate::scene::error::{SceneError, num};
-use crate::scene::parse::choices::{IntegratorName, SchemeName, SolverName};
 use crate::scene::parse::file_thermal::Thermal;
 use crate::scene::parse::{Loc, Parsed, Section, field};
 use crate::scene::thermal::{
@@ -56,11 +55,9 @@ pub(crate) fn thermal(
     let t = &t.0;
     let initial_temperature = temperature(&sec, sec.get(field!(t, initial_temperature)))?
         .map_or(DEFAULT_TEMPERATURE, |l| l.v);
-    let integrator = match sec.get(field!(t, integrator)).map(|l| l.v.value) {
-        Some(IntegratorName::ExplicitEuler) => IntegratorKind::ExplicitEuler,
-        Some(IntegratorName::CrankNicolson) => IntegratorKind::CrankNicolson,
-        _ => IntegratorKind::BackwardEuler,
-    };
+    let integrator = sec
+        .get(field!(t, integrator))
+        .map_or(IntegratorKind::BackwardEuler, |l| l.v.value.into());
     let solver = solver(&sec, t, integrator)?;
     let (materials, expansion) =
         materials(p, &sec, names, initial_temperature, derived_conductivity)?;
@@ -262,11 +259,7 @@ fn solver(
                 "is only used by the implicit integrators (backward_euler, crank_nicolson), not by integrator = \"explicit_euler\"",
             ));
         }
-        solver.kind = match l.v.value {
-            SolverName::Direct => LinearSolverKind::Direct,
-            SolverName::Iterative => LinearSolverKind::Iterative,
-            SolverName::Auto => LinearSolverKind::Auto,
-        };
+        solver.kind = l.v.value.into();
     }
     if let Some(l) = sec.get(field!(t, tolerance)) {
         sec.check(&l, l.v > 0.0 && l.v < 1.0, "must lie in (0, 1)")?;
@@ -523,10 +516,9 @@ pub(crate) fn coupling(
             "[coupling] needs a [thermal] section: a scene without one runs the mechanics alone",
         ));
     }
-    let scheme = match sec.get(field!(t, scheme)).map(|l| l.v.value) {
-        Some(SchemeName::Parallel) => Scheme::Parallel,
-        _ => Scheme::Sequential,
-    };
+    let scheme = sec
+        .get(field!(t, scheme))
+        .map_or(Scheme::Sequential, |l| l.v.value.into());
     let step = match (sec.get(field!(t, ratio)), sec.get(field!(t, step))) {
         (Some(_), Some(s)) => {
             return Err(sec.err_at(&s.key, s.line, "give ratio or step, not both"));
