@@ -7,7 +7,7 @@ use std::path::Path;
 use grit_mechanical::MechanicalSolver;
 use serde_json::{Value, json};
 
-use crate::scene::Scene;
+use crate::scene::{Scene, Units};
 
 /// What the run loop knows of a finished run.
 pub struct Facts<'a> {
@@ -49,14 +49,26 @@ pub fn run(scene: &Scene, m: &MechanicalSolver, f: &Facts) -> Value {
         "broken_bonds": m.broken_bonds(),
         "crushed_bonds": m.crushed_bonds(),
         "detached": detached,
-        "units": {
-            "length": scene.units.length,
-            "mass": scene.units.mass,
-            "time": scene.units.time,
-            "force": scene.units.force,
-            "energy": scene.units.energy,
-            "velocity": scene.units.velocity,
-            "power": scene.units.power,
-        },
+        "units_mode": "inprocess",
+        "units": units(&scene.units),
+    })
+}
+
+/// The summary's `units`: the label of every kind of quantity the summary
+/// holds (docs/output.md, "Summary (JSON)"); in 2D the extensive ones are per
+/// unit of thickness (J/m, N/m, W/m).
+pub fn units(u: &Units) -> Value {
+    json!({
+        "length": u.length,
+        "mass": u.mass,
+        "time": u.time,
+        "force": u.force,
+        "energy": u.energy,
+        "velocity": u.velocity,
+        "power": u.power,
+        "angular_velocity": u.angular_velocity,
+        "torque": u.torque,
+        "angular_momentum": u.angular_momentum,
+        "temperature": "K",
     })
 }

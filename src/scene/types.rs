@@ -20,6 +20,13 @@ pub struct Units {
     pub velocity: String,
     /// Derived: `W`, else `{energy}/{time}` (a heat flow rate).
     pub power: String,
+    /// Derived: `rad/{time}`.
+    pub angular_velocity: String,
+    /// Derived: `N*m`, else `{mass}*{length}^2/{time}^2`; with a given
+    /// force label, `{force}*{length}`.
+    pub torque: String,
+    /// Derived: `kg*m^2/s`, else `{mass}*{length}^2/{time}`.
+    pub angular_momentum: String,
     /// Whether the base labels are SI's m, kg, s.
     pub si: bool,
     /// The mass label as given (`mass` is per unit of thickness in 2D).
@@ -33,19 +40,32 @@ impl Default for Units {
 }
 
 impl Units {
+    /// A given force label times the length label: the torque's.
+    pub fn set_force(&mut self, force: String) {
+        let compound = force.contains(['*', '/', '^', '(', ' ']);
+        self.torque = if compound {
+            format!("({force})*{}", self.length)
+        } else {
+            format!("{force}*{}", self.length)
+        };
+        self.force = force;
+    }
+
     /// The labels derived from a length, a mass and a time label; `two_d`:
     /// the extensive ones per `length` of thickness.
     pub fn derived(length: &str, mass: &str, time: &str, two_d: bool) -> Self {
         let si = length == "m" && mass == "kg" && time == "s";
-        let (force, energy, power) = if si {
-            ("N".to_string(), "J".to_string(), "W".to_string())
+        let (force, energy, power, torque) = if si {
+            ("N".into(), "J".into(), "W".into(), "N*m".into())
         } else {
             (
                 format!("{mass}*{length}/{time}^2"),
                 format!("{mass}*{length}^2/{time}^2"),
                 format!("{mass}*{length}^2/{time}^3"),
+                format!("{mass}*{length}^2/{time}^2"),
             )
         };
+        let angular_momentum = format!("{mass}*{length}^2/{time}");
         let per = |x: String| {
             if two_d {
                 if si {
@@ -65,6 +85,9 @@ impl Units {
             energy: per(energy),
             velocity: format!("{length}/{time}"),
             power: per(power),
+            angular_velocity: format!("rad/{time}"),
+            torque: per(torque),
+            angular_momentum: per(angular_momentum),
             si,
             base_mass: mass.to_string(),
         }

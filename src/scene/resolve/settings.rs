@@ -58,7 +58,7 @@ pub(crate) fn units(p: &Parsed, two_d: bool) -> Result<Units, SceneError> {
     let time = label(sec.get(field!(t, time)))?.unwrap_or_else(|| "s".into());
     let mut u = Units::derived(&length, &mass, &time, two_d);
     if let Some(f) = label(sec.get(field!(t, force)))? {
-        u.force = f;
+        u.set_force(f);
     }
     if let Some(e) = label(sec.get(field!(t, energy)))? {
         u.energy = e;
