@@ -132,14 +132,25 @@ fn looks_like_debug(s: &str) -> bool {
         || (t.starts_with('{') && t.ends_with('}'))
 }
 
-/// What is wrong with `summary` against `rows`, for a run that is
-/// `coupled` or not (in-process).
-fn check(rows: &[Row], summary: &Value, coupled: bool) -> Vec<String> {
+/// How a summary was made: which presence marks make a key required.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Run {
+    Mechanics,
+    Coupled,
+    Shared,
+}
+
+/// What is wrong with `summary` against `rows`, for a run of kind `run`.
+fn check(rows: &[Row], summary: &Value, run: Run) -> Vec<String> {
     let mut errors = Vec::new();
     let mut seen = BTreeSet::new();
     walk(rows, "", summary, &mut seen, &mut errors);
     // every key documented as present, under each instance of its parent
-    let required = |p: &str| p == "always" || p == "inprocess" || (coupled && p == "coupled");
+    let required = |p: &str| match run {
+        Run::Mechanics => p == "always" || p == "inprocess",
+        Run::Coupled => p == "always" || p == "inprocess" || p == "coupled",
+        Run::Shared => p == "always" || p == "coupled" || p == "shared",
+    };
     for r in rows.iter().filter(|r| required(&r.present)) {
         let (parent, last) = match r.key.rfind(['.', '[']) {
             Some(i) if r.key[i..].starts_with('.') => (&r.key[..i], &r.key[i + 1..]),
@@ -289,7 +300,12 @@ fn summary_of(name: &str, file: &str, steps: Option<u64>) -> Value {
 }
 
 fn assert_schema(name: &str, summary: &Value, coupled: bool) {
-    let errors = check(&schema(), summary, coupled);
+    let run = if coupled {
+        Run::Coupled
+    } else {
+        Run::Mechanics
+    };
+    let errors = check(&schema(), summary, run);
     assert!(
         errors.is_empty(),
         "{name}: the summary does not follow docs/output.md:\n{}",
@@ -367,16 +383,108 @@ fn coupled_scenes_with_walls_stages_continuation_and_cutting_follow_the_schema()
     }
 }
 
+#[test]
+fn a_turning_group_and_a_solved_continuation_follow_the_schema() {
+    // a group turning freely about a fixed pivot: its centre, angular
+    // velocity and momentum, torque
+    let turning = r#"[domain]
+dimension = 3
+gravity = [0.0, 0.0, -9.81]
+[time]
+step = 1.0e-5
+[stop]
+steps = 200
+[output]
+every = 100
+[[material]]
+name = "steel"
+density = 7800.0
+stiffness = 1.0e5
+damping = 0.1
+[[group]]
+name = "bob"
+motion = "fixed"
+rotation = "free"
+centre = [0.0, 0.0, 0.0]
+[[particles]]
+material = "steel"
+group = "bob"
+positions = [[0.0005, 0.0, -0.01]]
+radius = 0.001
+"#;
+    let dir = scratch("summary-schema", "turning");
+    let s = run_with_summary(
+        &write_scene(&dir, turning),
+        &dir.join("o.nc"),
+        &dir.join("s.json"),
+        "1",
+    );
+    assert_schema("turning", &s, false);
+    assert!(
+        s["groups"][1]["angular_momentum"].is_array(),
+        "{}",
+        s["groups"]
+    );
+    assert_eq!(s["units"]["angular_velocity"], "rad/s");
+    assert_eq!(s["units"]["angular_momentum"], "kg*m^2/s");
+    // the small sliding contact's continuation, solved (tests/heat_time_scale.rs)
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/small_sliding.toml"),
+    )
+    .expect("the scene reads");
+    let key = "monitor = [\"lower\", \"upper\"]\n";
+    assert_eq!(
+        text.matches(key).count(),
+        1,
+        "the sliding scene's monitor moved"
+    );
+    let text = text
+        .replace(
+            key,
+            &format!("{key}continuation_window = 2.0e-4\ncontinuation_tolerance = 0.05\n"),
+        )
+        .replace("steps = 6000", "steps = 60000");
+    let dir = scratch("summary-schema", "continuation");
+    let s = run_with_summary(
+        &write_scene(&dir, &text),
+        &dir.join("o.nc"),
+        &dir.join("s.json"),
+        "1",
+    );
+    assert_schema("continuation", &s, true);
+    assert!(
+        s["thermal"]["continuation"]["solution"].is_object(),
+        "{}",
+        s["thermal"]
+    );
+}
+
+#[test]
+fn a_shared_units_summary_follows_the_schema() {
+    let dir = scratch("summary-schema", "shared");
+    let (s, _) = common::run_hot_bar(&dir, "backward_euler", "shared");
+    let errors = check(&schema(), &s, Run::Shared);
+    assert!(errors.is_empty(), "--units shared:\n{}", errors.join("\n"));
+    assert_eq!(s["units_mode"], "shared");
+    assert_eq!(s["units"]["energy"], "J/m");
+    let thermal: Vec<&String> = s["thermal"]
+        .as_object()
+        .expect("an object")
+        .keys()
+        .collect();
+    assert_eq!(thermal, ["maximum_principle"]);
+}
+
 /// The checker finds what it is there to find.
 #[test]
 fn the_check_refuses_debug_text_camel_case_undocumented_and_missing_keys() {
     let rows = schema();
     let s = summary_of("refusals", "tests/data/hot_bar.toml", None);
-    assert!(check(&rows, &s, true).is_empty());
+    assert!(check(&rows, &s, Run::Coupled).is_empty());
     let refused = |edit: &dyn Fn(&mut Value), what: &str| {
         let mut bad = s.clone();
         edit(&mut bad);
-        let errors = check(&rows, &bad, true);
+        let errors = check(&rows, &bad, Run::Coupled);
         assert!(
             errors.iter().any(|e| e.contains(what)),
             "expected an error with {what:?}, got {errors:?}"
@@ -421,8 +529,8 @@ fn the_check_refuses_debug_text_camel_case_undocumented_and_missing_keys() {
     // a mechanics-only summary need not have the coupled keys, a coupled one must
     let mut no_thermal = s.clone();
     no_thermal.as_object_mut().unwrap().remove("thermal");
-    assert!(check(&rows, &no_thermal, false).is_empty());
-    assert!(!check(&rows, &no_thermal, true).is_empty());
+    assert!(check(&rows, &no_thermal, Run::Mechanics).is_empty());
+    assert!(!check(&rows, &no_thermal, Run::Coupled).is_empty());
     assert!(looks_like_debug("LinearSolverKind"));
     assert!(!looks_like_debug("backward_euler"));
     assert!(!looks_like_debug("end_time 0.2 reached"));
