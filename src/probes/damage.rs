@@ -16,7 +16,7 @@ use serde_json::{Value, json};
 
 use super::probe::{Probe, Record, View};
 use crate::output::trajectory::SeriesSpec;
-use crate::scene::{DamageSettings, Surface, Units};
+use crate::scene::{DamageSettings, Keyword, Surface, Units, axis_keyword};
 
 pub fn make(view: &View) -> Option<Box<dyn Probe>> {
     let d = view.scene.damage.as_ref()?;
@@ -291,15 +291,10 @@ impl Probe for DamageProfile {
         let (counts, beyond) = self.histogram(m);
         let depths = self.depths();
         let (fit, failure) = fit_json(&depths, &counts);
-        let axis = ["x", "y", "z"][self.axis];
-        let surface = match self.surface {
-            Surface::Min => "min",
-            Surface::Max => "max",
-        };
         summary["damage"] = json!({
             "solid": self.solid_name,
-            "axis": axis,
-            "surface": surface,
+            "axis": axis_keyword(self.axis),
+            "surface": self.surface.keyword(),
             "surface_position": self.surface_position,
             "mean_radius": self.mean_radius,
             "bin_width": self.bin_width,

@@ -73,7 +73,7 @@ pub use bulk::DerivedSolid;
 pub use cutting::CuttingSettings;
 pub use damage::{DamageSettings, Surface};
 pub use error::SceneError;
-pub use parse::choices::Keyword;
+pub use parse::choices::{Keyword, axis_keyword};
 #[allow(unused_imports)]
 pub use source::{ParticleOrigin, SceneSource};
 pub use study::StudyResult;

@@ -159,6 +159,24 @@ macro_rules! solver_choice {
     };
 }
 
+/// The keyword of a choice the resolved scene keeps as it is.
+macro_rules! scene_choice {
+    ($($name:ty),+) => {
+        $(impl Keyword for $name {
+            fn keyword(self) -> &'static str {
+                super::fields::variants::<$name>()[self as usize]
+            }
+        })+
+    };
+}
+
+scene_choice!(Axis, crate::scene::Surface);
+
+/// The keyword of axis `index` (0, 1, 2: `"x"`, `"y"`, `"z"`).
+pub fn axis_keyword(index: usize) -> &'static str {
+    super::fields::variants::<Axis>()[index]
+}
+
 solver_choice!(IntegratorName <=> grit_thermal::IntegratorKind {
     ExplicitEuler,
     BackwardEuler,
@@ -209,5 +227,7 @@ mod tests {
         }
         assert_eq!(IntegratorKind::BackwardEuler.keyword(), "backward_euler");
         assert_eq!(LinearSolverKind::Auto.keyword(), "auto");
+        assert_eq!(crate::scene::Surface::Max.keyword(), "max");
+        assert_eq!([0, 1, 2].map(axis_keyword), ["x", "y", "z"]);
     }
 }
