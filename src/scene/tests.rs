@@ -122,6 +122,24 @@ fn units_in_2d_are_per_metre_of_thickness() {
     assert!(!u.si);
 }
 
+/// The rotational labels: rad/s, N*m (N*m/m in 2D), kg*m^2/s; a given force
+/// label gives the torque's.
+#[test]
+fn rotational_units_and_a_given_force_label() {
+    let u = Units::derived("m", "kg", "s", false);
+    assert_eq!(
+        [&u.angular_velocity, &u.torque, &u.angular_momentum],
+        ["rad/s", "N*m", "kg*m^2/s"]
+    );
+    let u = Units::derived("m", "kg", "s", true);
+    assert_eq!([&u.torque, &u.angular_momentum], ["N*m/m", "kg*m^2/s/m"]);
+    let mut u = Units::derived("in", "lb", "s", false);
+    u.set_force("lbf".into());
+    assert_eq!((u.force.as_str(), u.torque.as_str()), ("lbf", "lbf*in"));
+    u.set_force("kN/m".into());
+    assert_eq!(u.torque, "(kN/m)*in");
+}
+
 #[test]
 fn base_scene_parses() {
     let s = parse(BASE, "dir/base.toml").unwrap();
