@@ -230,6 +230,31 @@ pub fn check_lengths(call: Call, references: usize, values: usize) -> Result<(),
 /// communication step being a whole number of a unit's own steps).
 pub const STEP_TOLERANCE: f64 = 1e-9;
 
+/// The least number k of sub-steps of h/k that keeps each at most `limit`:
+/// k = ⌈h / limit⌉, corrected for round-off to the least k with h/k ≤ limit
+/// in floating point (1 when h ≤ limit or the limit is infinite; `u64::MAX`
+/// when h / limit ≥ 2⁵²). The rule of both of grit's units: the thermal
+/// unit's explicit Euler sub-steps under its explicit limit, and the
+/// mechanical unit's sub-steps of a communication step that is not a whole
+/// multiple of its step Δt.
+pub fn least_sub_steps(step: f64, limit: f64) -> u64 {
+    let ratio = step / limit;
+    if ratio.is_nan() || ratio <= 1.0 {
+        return 1;
+    }
+    if ratio >= (1u64 << 52) as f64 {
+        return u64::MAX;
+    }
+    let mut k = ratio.ceil() as u64;
+    while k > 1 && step / (k - 1) as f64 <= limit {
+        k -= 1;
+    }
+    while step / k as f64 > limit {
+        k += 1;
+    }
+    k
+}
+
 /// Refuses a start and stop time that are not an interval (fmi2SetupExperiment).
 pub fn check_interval(start_time: f64, stop_time: Option<f64>) -> Result<(), UnitError> {
     if !start_time.is_finite() || stop_time.is_some_and(|s| s.is_nan() || s < start_time) {
