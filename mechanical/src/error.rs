@@ -57,3 +57,13 @@ pub enum RestoreError {
     #[error("the state's walls do not fit this scene")]
     Walls,
 }
+
+/// A step size [`crate::MechanicalSolver::set_time_step`] refuses; the
+/// solver keeps its step.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum TimeStepError {
+    #[error("the time step Δt = {0:e} must be finite and > 0")]
+    NotPositive(f64),
+    #[error("the time step Δt = {step:e} is above the critical step Δt_c = {critical:e}")]
+    AboveCritical { step: f64, critical: f64 },
+}

@@ -45,7 +45,7 @@ pub mod wall;
 /// Three-component vector of the particle state (2D scenes keep y = 0).
 pub type Vec3 = nalgebra::Vector3<f64>;
 
-pub use error::{RestoreError, SetupError};
+pub use error::{RestoreError, SetupError, TimeStepError};
 pub use setup::MechanicalSetup;
 pub use solver::MechanicalSolver;
 pub use unit::MechanicalUnit;

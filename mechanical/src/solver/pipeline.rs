@@ -330,6 +330,27 @@ impl MechanicalSolver {
     pub fn time_step(&self) -> f64 {
         self.dt
     }
+
+    /// Sets the step Δt of the following steps (velocity Verlet with a
+    /// changed step: each step's two half kicks and its drift use the step
+    /// it is taken with). Refused, and the step left as it is, unless
+    /// 0 < Δt ≤ the critical step. For a unit's sub-steps of a communication
+    /// step (Δt' = h/k ≤ the scene's Δt), which sets the scene's step back
+    /// after them; a saved state does not hold the step.
+    pub fn set_time_step(&mut self, dt: f64) -> Result<(), crate::error::TimeStepError> {
+        use crate::error::TimeStepError;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(TimeStepError::NotPositive(dt));
+        }
+        if dt > self.critical.step {
+            return Err(TimeStepError::AboveCritical {
+                step: dt,
+                critical: self.critical.step,
+            });
+        }
+        self.dt = dt;
+        Ok(())
+    }
     pub fn critical_step(&self) -> &CriticalStep {
         &self.critical
     }

@@ -1,6 +1,7 @@
 //! [`MechanicalUnit`] behind the co-simulation [`Unit`] interface (FMI 2.0 life cycle).
 
 use super::*;
+use sub_steps::SubSteps;
 
 impl Unit for MechanicalUnit {
     fn variables(&self) -> &[Variable] {
@@ -86,15 +87,8 @@ impl Unit for MechanicalUnit {
 
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), UnitError> {
         self.life.check(Call::DoStep)?;
-        let dt = self.solver.time_step();
         check_step(current_time, step, self.time(), self.stop_time)?;
-        let ratio = step / dt;
-        let sub_steps = ratio.round();
-        if !(sub_steps >= 1.0 && (ratio - sub_steps).abs() <= STEP_TOLERANCE * sub_steps) {
-            return Err(UnitError::StepFailed(format!(
-                "the communication step h = {step:e} is not a whole multiple of the mechanical step Δt = {dt:e} (h / Δt = {ratio})"
-            )));
-        }
+        let plan = SubSteps::plan(step, self.solver.time_step())?;
         if self.solver.thermal().is_some() {
             // temperatures set before the step act over the whole step
             self.solver
@@ -102,21 +96,31 @@ impl Unit for MechanicalUnit {
                 .map_err(|e| UnitError::StepFailed(format!("temperatures refused: {e}")))?;
         }
         self.heat.iter_mut().for_each(|h| *h = 0.0);
-        for _ in 0..sub_steps as u64 {
-            self.solver.step();
-            let p = self.solver.particles();
-            for (&id, &d) in p.id.iter().zip(&p.dissipated) {
-                self.heat[id as usize] += d;
+        let taken = match plan {
+            SubSteps::Whole(n) => self.sub_steps(n),
+            SubSteps::Reduced {
+                count,
+                step: reduced,
+            } => {
+                let dt = self.solver.time_step();
+                self.solver
+                    .set_time_step(reduced)
+                    .map_err(|e| UnitError::StepFailed(format!("sub-step refused: {e}")))?;
+                let taken = self.sub_steps(count);
+                // the scene's step, accepted when the solver was built
+                self.solver
+                    .set_time_step(dt)
+                    .map_err(|e| UnitError::StepFailed(format!("the scene's step refused: {e}")))?;
+                if taken.is_ok() {
+                    // k sub-steps of h/k add up to h only to rounding: the
+                    // unit's clock is put on the communication point
+                    self.offset = current_time + step - self.solver.time();
+                }
+                taken
             }
-            if self.solver.went_non_finite() {
-                self.refresh_index();
-                return Err(UnitError::StepFailed(format!(
-                    "a particle position went non-finite at t = {:e}",
-                    self.time()
-                )));
-            }
-        }
+        };
         self.refresh_index();
+        taken?;
         self.solver.conduction_pairs(&mut self.pairs);
         self.check_capacity();
         if let Some(m) = self.overflow {

@@ -38,14 +38,17 @@ use crate::setup::Dimension;
 use crate::solver::{ConductionPairs, MechanicalSolver, MechanicalState};
 use grit_coupling::Variable;
 use grit_coupling::unit::{
-    Call, LifeCycle, ReferenceBlock, ReferenceTable, STEP_TOLERANCE, Unit, UnitError,
-    check_interval, check_lengths, check_step,
+    Call, LifeCycle, ReferenceBlock, ReferenceTable, Unit, UnitError, check_interval,
+    check_lengths, check_step,
 };
 
 mod interface;
+mod sub_steps;
 #[cfg(test)]
 mod tests;
 mod variables;
+
+pub use sub_steps::{MAX_SUB_STEPS, SubSteps};
 
 use variables::variables;
 

@@ -1,5 +1,6 @@
 use super::*;
 use crate::setup::spaced_spheres;
+use crate::unit::SubSteps;
 use grit_coupling::Causality;
 use grit_coupling::State;
 
@@ -278,10 +279,21 @@ fn setup_experiment_shifts_the_time_and_sets_the_stop_time() {
 fn bad_steps_are_refused_and_leave_the_unit_unchanged() {
     let mut u = initialised(2);
     let dt = u.solver().time_step();
-    let e = u.do_step(0.0, 2.5 * dt).unwrap_err();
-    assert!(e.to_string().contains("not a whole multiple"), "{e}");
-    for h in [0.0, -dt, 0.4 * dt, f64::NAN] {
-        assert!(u.do_step(0.0, h).is_err(), "h = {h}");
+    for h in [0.0, -dt, f64::NAN, f64::INFINITY] {
+        let e = u.do_step(0.0, h).unwrap_err();
+        assert!(
+            e.to_string().contains("must be finite and > 0"),
+            "h = {h}: {e}"
+        );
+    }
+    // more than MAX_SUB_STEPS steps, whole multiple or not
+    for m in [2e9, 2.5e9, 1e300] {
+        let e = u.do_step(0.0, m * dt).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("needs more than 1000000000 mechanical steps"),
+            "h = {m} Δt: {e}"
+        );
     }
     let e = u.do_step(dt, dt).unwrap_err();
     assert!(e.to_string().contains("but the unit is at"), "{e}");
@@ -369,4 +381,194 @@ fn a_contiguous_read_gives_the_values_one_at_a_time_gives() {
         u.get_real(&refs, &mut out).unwrap_err().to_string(),
         UnitError::UnknownReference(len).to_string()
     );
+}
+
+/// Two unit spheres on the x axis, 2.2 apart, closing at 2 (±1 each),
+/// frictionless and undamped: an elastic collision, over well before t = 3.
+fn elastic_pair() -> MechanicalUnit {
+    let mut setup = spaced_spheres(2);
+    setup.materials[0].contact = crate::setup::ContactParams {
+        stiffness: 1.0e3,
+        damping: 0.0,
+        adhesion: 0.0,
+        friction: 0.0,
+        tangential_stiffness: 1.0,
+    }
+    .into();
+    for (k, p) in setup.particles.iter_mut().enumerate() {
+        let s = if k == 0 { -1.0 } else { 1.0 };
+        p.position = crate::Vec3::new(1.1 * s, 0.0, 0.0);
+        p.velocity = crate::Vec3::new(-s, 0.0, 0.0);
+    }
+    let mut u = MechanicalUnit::new(MechanicalSolver::new(&setup).unwrap(), "m", "J");
+    u.setup_experiment(0.0, None).unwrap();
+    u.enter_initialization_mode().unwrap();
+    u.exit_initialization_mode().unwrap();
+    u
+}
+
+/// One free sphere under gravity, thrown: velocity Verlet is exact for a
+/// constant force, whatever the step.
+fn thrown_sphere() -> (MechanicalUnit, crate::Vec3, crate::Vec3, crate::Vec3) {
+    let mut setup = spaced_spheres(1);
+    let (x0, v0, g) = (
+        crate::Vec3::new(0.25, -0.5, 1.0),
+        crate::Vec3::new(0.75, 0.5, 2.0),
+        crate::Vec3::new(0.0, -0.5, -9.81),
+    );
+    setup.gravity = g;
+    setup.particles[0].position = x0;
+    setup.particles[0].velocity = v0;
+    let mut u = MechanicalUnit::new(MechanicalSolver::new(&setup).unwrap(), "m", "J");
+    u.setup_experiment(0.0, None).unwrap();
+    u.enter_initialization_mode().unwrap();
+    u.exit_initialization_mode().unwrap();
+    (u, x0, v0, g)
+}
+
+fn bits(v: &[crate::Vec3]) -> Vec<u64> {
+    v.iter()
+        .flat_map(|x| x.iter().map(|c| c.to_bits()))
+        .collect()
+}
+
+/// A communication step h that is not a whole multiple of Δt is taken as
+/// k = ⌈h / Δt⌉ sub-steps of h / k: the solver counts k steps per
+/// communication step, the unit's clock is on the master's communication
+/// points exactly, and the solver's step is Δt again afterwards.
+#[test]
+fn a_step_that_is_not_a_multiple_takes_ceil_sub_steps_and_ends_on_t_plus_h() {
+    for (m, k, start) in [
+        (2.5, 3, 0.0),
+        (0.3, 1, 0.0),
+        (7.01, 8, 0.0),
+        (1.0 + 1e-6, 2, 0.0),
+        (2.5, 3, 5.0),
+        (7.01, 8, 1.0 / 3.0),
+    ] {
+        let mut u = unit(2);
+        u.setup_experiment(start, None).unwrap();
+        u.enter_initialization_mode().unwrap();
+        u.exit_initialization_mode().unwrap();
+        let dt = u.solver().time_step();
+        let h = m * dt;
+        assert_eq!(
+            SubSteps::plan(h, dt).unwrap(),
+            SubSteps::Reduced {
+                count: k,
+                step: h / k as f64
+            },
+            "h = {m} Δt"
+        );
+        let mut t = start;
+        for c in 1..=5u64 {
+            u.do_step(t, h).unwrap();
+            t += h;
+            assert_eq!(u.solver().steps(), c * k, "h = {m} Δt");
+            assert_eq!(u.time(), t, "h = {m} Δt, communication step {c}");
+            let mut out = [0.0];
+            u.get_real(&[TIME_REFERENCE], &mut out).unwrap();
+            assert_eq!(out[0], t);
+            assert_eq!(u.solver().time_step().to_bits(), dt.to_bits());
+        }
+    }
+}
+
+/// A whole multiple (to 1e-9 relative) takes n steps of Δt itself: the
+/// same bits as the solver stepped n times directly.
+#[test]
+fn a_whole_multiple_gives_the_bits_of_stepping_by_dt() {
+    let mut setup = spaced_spheres(6);
+    for (k, p) in setup.particles.iter_mut().enumerate() {
+        p.position = crate::Vec3::new(1.9 * k as f64, 0.1 * k as f64, 0.0);
+        p.velocity = crate::Vec3::new(if k % 2 == 0 { 0.5 } else { -0.5 }, 0.0, 0.1);
+    }
+    let mut u = MechanicalUnit::new(MechanicalSolver::new(&setup).unwrap(), "m", "J");
+    u.setup_experiment(0.0, None).unwrap();
+    u.enter_initialization_mode().unwrap();
+    u.exit_initialization_mode().unwrap();
+    let mut direct = MechanicalSolver::new(&setup).unwrap();
+    let dt = direct.time_step();
+    for (n, fuzz) in [(10u64, 1.0), (1, 1.0), (4, 1.0 + 1e-12), (7, 1.0 - 1e-12)] {
+        let h = n as f64 * dt * fuzz;
+        assert_eq!(SubSteps::plan(h, dt).unwrap(), SubSteps::Whole(n));
+        u.do_step(u.time(), h).unwrap();
+        for _ in 0..n {
+            direct.step();
+        }
+        let (a, b) = (u.solver().particles(), direct.particles());
+        assert_eq!(bits(&a.position), bits(&b.position), "{n} steps");
+        assert_eq!(bits(&a.velocity), bits(&b.velocity), "{n} steps");
+        assert_eq!(u.solver().time().to_bits(), direct.time().to_bits());
+    }
+    assert!(!u.pairs().is_empty(), "the spheres touched");
+}
+
+/// Free flight under gravity: x0 + v0 t + ½ g t² to rounding at every
+/// communication point, for steps that are not multiples of Δt.
+#[test]
+fn a_free_flight_is_exact_to_rounding_at_any_step() {
+    for m in [2.5, 0.3, 7.01] {
+        let (mut u, x0, v0, g) = thrown_sphere();
+        let h = m * u.solver().time_step();
+        let mut t = 0.0;
+        let mut worst = 0.0f64;
+        for _ in 0..40 {
+            u.do_step(t, h).unwrap();
+            t += h;
+            let exact = x0 + v0 * t + g * (0.5 * t * t);
+            let p = u.solver().particles();
+            worst = worst.max((p.position[0] - exact).norm() / exact.norm());
+        }
+        println!("h = {m} Δt: free flight, max |x − x_exact| / |x| = {worst:.2e}");
+        assert!(worst <= 1e-13, "h = {m} Δt: {worst:e}");
+    }
+}
+
+/// An elastic head-on collision stepped with h = 2.5, 0.3 and 7.01 Δt
+/// (Δt = 0.1 of the critical step, ω Δt = 0.2): the kinetic energy after
+/// the rebound equals the initial one to 1e-2 relative, the bound
+/// (ω Δt)²/4 of velocity Verlet's energy error, which the run stepped by Δt
+/// itself meets too (6.9e-3 measured; the smaller sub-steps 1.1e-3,
+/// 2.4e-4, 4.8e-4); the velocities differ from that run's by less than
+/// 1e-2 of the speed (3.5–4.0e-3 measured: both are within the
+/// integrator's O(Δt²) error of the exact rebound).
+#[test]
+fn an_elastic_collision_keeps_its_energy_at_any_step() {
+    let mut reference = elastic_pair();
+    let dt = reference.solver().time_step();
+    let end = 3.0;
+    let n = (end / dt).ceil() as u64;
+    reference.do_step(0.0, n as f64 * dt).unwrap();
+    let t_end = reference.time();
+    let e0 = 2.0 * 0.5 * reference.solver().particles().mass[0];
+    let v_ref = reference.solver().particles().velocity.clone();
+    assert!(
+        v_ref[0].x < -0.9 && v_ref[1].x > 0.9,
+        "rebounded: {v_ref:?}"
+    );
+    let e_ref = reference.solver_mut().energies();
+    let energy_ref = (e_ref.kinetic + e_ref.elastic - e0).abs() / e0;
+    println!("h = Δt: |E − E0| / E0 = {energy_ref:.2e}");
+    assert!(energy_ref <= 1e-2, "{energy_ref:e}");
+    for m in [2.5, 0.3, 7.01] {
+        let mut u = elastic_pair();
+        let h = m * dt;
+        let steps = (t_end / h).floor() as u64;
+        let mut t = 0.0;
+        for _ in 0..steps {
+            u.do_step(t, h).unwrap();
+            t += h;
+        }
+        // the rest in one step that is not a multiple either
+        u.do_step(t, t_end - t).unwrap();
+        assert_eq!(u.time(), t_end);
+        let e = u.solver_mut().energies();
+        let v = &u.solver().particles().velocity;
+        let energy = (e.kinetic + e.elastic - e0).abs() / e0;
+        let dv = (v[0] - v_ref[0]).norm().max((v[1] - v_ref[1]).norm());
+        println!("h = {m} Δt: |E − E0| / E0 = {energy:.2e}, |v − v(Δt run)| = {dv:.2e}");
+        assert!(energy <= 1e-2, "h = {m} Δt: {energy:e}");
+        assert!(dv <= 1e-2, "h = {m} Δt: {dv:e}");
+    }
 }

@@ -1,0 +1,82 @@
+//! How the mechanical unit covers a communication step h with its step Δt:
+//! n steps of Δt when h is a whole multiple n Δt (to [`STEP_TOLERANCE`]),
+//! else k = ⌈h / Δt⌉ sub-steps of Δt' = h / k ≤ Δt ([`least_sub_steps`], the
+//! thermal unit's rule for its explicit sub-steps).
+
+use super::MechanicalUnit;
+use grit_coupling::unit::{STEP_TOLERANCE, UnitError, least_sub_steps};
+
+/// The most mechanical steps one communication step may take. A guard
+/// against an h that would run for hours or overflow the count, not a
+/// stability rule: 10⁹ steps of the smallest scene take longer than a
+/// master waits for one fmi2DoStep.
+pub const MAX_SUB_STEPS: u64 = 1_000_000_000;
+
+/// The steps of one communication step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SubSteps {
+    /// h = n Δt to [`STEP_TOLERANCE`] relative: n steps of the scene's Δt
+    /// itself, as the in-process engine takes them (bit-identical).
+    Whole(u64),
+    /// Any other h: `count` = ⌈h / Δt⌉ steps of `step` = h / count ≤ Δt.
+    Reduced { count: u64, step: f64 },
+}
+
+impl SubSteps {
+    /// The steps of a communication step `step` (finite and > 0, checked by
+    /// `check_step`) under the scene's step `dt`; refused above
+    /// [`MAX_SUB_STEPS`].
+    pub fn plan(step: f64, dt: f64) -> Result<SubSteps, UnitError> {
+        let ratio = step / dt;
+        let whole = ratio.round();
+        let plan = if whole >= 1.0 && (ratio - whole).abs() <= STEP_TOLERANCE * whole {
+            SubSteps::Whole(if whole >= MAX_SUB_STEPS as f64 {
+                u64::MAX
+            } else {
+                whole as u64
+            })
+        } else {
+            let count = least_sub_steps(step, dt);
+            SubSteps::Reduced {
+                count,
+                step: step / count as f64,
+            }
+        };
+        let count = plan.count();
+        if !(ratio <= MAX_SUB_STEPS as f64 && count <= MAX_SUB_STEPS) {
+            return Err(UnitError::StepFailed(format!(
+                "the communication step h = {step:e} needs more than {MAX_SUB_STEPS} mechanical steps of Δt = {dt:e} (h / Δt = {ratio:e})"
+            )));
+        }
+        Ok(plan)
+    }
+
+    /// How many steps.
+    pub fn count(self) -> u64 {
+        match self {
+            SubSteps::Whole(n) => n,
+            SubSteps::Reduced { count, .. } => count,
+        }
+    }
+}
+
+impl MechanicalUnit {
+    /// `count` solver steps of its current Δt, the heat of each added to
+    /// `heat`; a position that goes non-finite stops them with an error.
+    pub(super) fn sub_steps(&mut self, count: u64) -> Result<(), UnitError> {
+        for _ in 0..count {
+            self.solver.step();
+            let p = self.solver.particles();
+            for (&id, &d) in p.id.iter().zip(&p.dissipated) {
+                self.heat[id as usize] += d;
+            }
+            if self.solver.went_non_finite() {
+                return Err(UnitError::StepFailed(format!(
+                    "a particle position went non-finite at t = {:e}",
+                    self.time()
+                )));
+            }
+        }
+        Ok(())
+    }
+}
