@@ -200,3 +200,91 @@ fn the_oscillation_warning_crosses_the_c_abi_once_with_the_in_process_text() {
         }
     }
 }
+
+type InstantiateFn = unsafe extern "C" fn(
+    grit_coupling::fmi2::types::Fmi2String,
+    std::ffi::c_int,
+    grit_coupling::fmi2::types::Fmi2String,
+    grit_coupling::fmi2::types::Fmi2String,
+    *const grit_coupling::fmi2::types::Fmi2CallbackFunctions,
+    grit_coupling::fmi2::types::Fmi2Boolean,
+    grit_coupling::fmi2::types::Fmi2Boolean,
+) -> grit_coupling::fmi2::types::Fmi2Component;
+type FreeFn = unsafe extern "C" fn(grit_coupling::fmi2::types::Fmi2Component);
+
+#[test]
+fn fmi2_instantiate_with_null_functions_gives_null_in_both_units() {
+    // FMI 2.0: the callback functions are a required argument. Through the
+    // C ABI of each packed library (libloading), a NULL `functions` gives
+    // NULL, where the same arguments with a callbacks struct (all members
+    // NULL) give an instance.
+    use grit_coupling::fmi2::types::{FMI2_FALSE, Fmi2CallbackFunctions};
+    use std::ffi::CString;
+    let dir = scratch("null_functions");
+    let scene = sliding_contact(&dir, 100);
+    let out = common::grit_fmu(&scene, &dir.join("fmus"));
+    for (name, id) in [
+        ("mechanical", "grit_mechanical"),
+        ("thermal", "grit_thermal"),
+    ] {
+        let unpacked = dir.join(name);
+        for (file, bytes) in unzip(&out.join(format!("{name}.fmu"))) {
+            let path = unpacked.join(file);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(path, bytes).unwrap();
+        }
+        let xml = std::fs::read_to_string(unpacked.join("modelDescription.xml")).unwrap();
+        let description = grit_coupling::fmi2::import::read_model_description(&xml).unwrap();
+        let uri = grit_coupling::fmi2::import::file_uri(&unpacked.join("resources"));
+        let (instance, guid, uri) = (
+            CString::new("unit").unwrap(),
+            CString::new(description.guid).unwrap(),
+            CString::new(uri).unwrap(),
+        );
+        let library = unpacked.join(format!("binaries/linux64/{id}.so"));
+        // SAFETY: grit's own FMU library; loading it runs no initialiser
+        // beyond Rust's, and the symbols are the standard FMI 2.0 signatures.
+        let lib = unsafe { libloading::Library::new(&library) }.unwrap();
+        // SAFETY: fmi2Instantiate and fmi2FreeInstance have these types
+        // (coupling/include/grit_fmi2.h); `lib` outlives both.
+        let (instantiate, free) = unsafe {
+            (
+                *lib.get::<InstantiateFn>(c"fmi2Instantiate").unwrap(),
+                *lib.get::<FreeFn>(c"fmi2FreeInstance").unwrap(),
+            )
+        };
+        let callbacks = Fmi2CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        };
+        // SAFETY: NUL-terminated strings and a callbacks struct that outlive
+        // the calls; the instance is freed once, then not used.
+        unsafe {
+            let refused = instantiate(
+                instance.as_ptr(),
+                1,
+                guid.as_ptr(),
+                uri.as_ptr(),
+                std::ptr::null(),
+                FMI2_FALSE,
+                FMI2_FALSE,
+            );
+            assert!(refused.is_null(), "{name}: NULL functions accepted");
+            let c = instantiate(
+                instance.as_ptr(),
+                1,
+                guid.as_ptr(),
+                uri.as_ptr(),
+                &callbacks,
+                FMI2_FALSE,
+                FMI2_FALSE,
+            );
+            assert!(!c.is_null(), "{name}: the same call with callbacks refused");
+            free(c);
+        }
+        drop(lib);
+    }
+}

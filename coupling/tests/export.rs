@@ -993,11 +993,12 @@ fn instantiate_refuses_with_null_and_a_message() {
         assert!(fmi2Instantiate(null(), 1, guid.as_ptr(), uri_c.as_ptr(), cb, f, f).is_null());
         assert!(fmi2Instantiate(name.as_ptr(), 1, null(), uri_c.as_ptr(), cb, f, f).is_null());
         assert!(fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), null(), cb, f, f).is_null());
-        // no callbacks, or callbacks without a logger: NULL, and no crash
+        // no callbacks: NULL even with every other argument right, and no
+        // crash; callbacks without a logger and a refused argument: NULL
         assert!(
             fmi2Instantiate(
                 name.as_ptr(),
-                0,
+                1,
                 guid.as_ptr(),
                 uri_c.as_ptr(),
                 null(),

@@ -82,13 +82,16 @@ pub unsafe fn set_debug_logging<U: ExportedUnit>(
 /// [`ExportedUnit::instantiate`] from the resources folder, or NULL (with a
 /// message through the logger, if any) for a null instanceName, fmuGUID or
 /// fmuResourceLocation, fmuType ModelExchange, a bad URI, a unit that refuses
-/// or panics.
+/// or panics. A null `functions` gives NULL at once, with no message (there
+/// is no logger to give it to): FMI 2.0 gives the callbacks as a required
+/// argument. Null members of the callbacks (no logger) are allowed.
 ///
 /// `fmu_type` is the fmi2Type enum as its C `int`, so that any value is safe.
 ///
 /// # Safety
 /// See the [module contract](crate::fmi2::export#safety-contract-of-the-entry-points);
-/// `functions` is null or points to an fmi2CallbackFunctions, copied here.
+/// `functions` is null (refused) or points to an fmi2CallbackFunctions,
+/// copied here.
 pub unsafe fn instantiate<U: ExportedUnit>(
     instance_name: Fmi2String,
     fmu_type: c_int,
@@ -98,10 +101,13 @@ pub unsafe fn instantiate<U: ExportedUnit>(
     _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
 ) -> Fmi2Component {
+    if functions.is_null() {
+        return std::ptr::null_mut();
+    }
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `functions` is null or points to a valid
+        // SAFETY: `functions` is not null, so it points to a valid
         // fmi2CallbackFunctions (module contract); it is copied out.
-        let callbacks = (!functions.is_null()).then(|| unsafe { *functions });
+        let callbacks = Some(unsafe { *functions });
         // SAFETY: the strings are null or NUL-terminated (module contract).
         let name = unsafe { c_string(instance_name, "instanceName") };
         let mut logger = Logger::new(
