@@ -351,6 +351,82 @@ def test_mechanical_fmu_under_simulate_fmu_matches_grit_run(impact):
     np.testing.assert_allclose(x_fmu, x_nc, rtol=RTOL, atol=RTOL * np.max(np.abs(x_nc)))
 
 
+# Output intervals that are not multiples of the mechanical step Δt: the unit
+# takes ⌈h / Δt⌉ sub-steps of h / ⌈h / Δt⌉ per communication step.
+ARBITRARY_INTERVALS = [2.5, 0.3, 7.01]
+
+
+def test_mechanical_fmu_takes_any_communication_step(impact):
+    """`simulate_fmu` of the two colliding spheres with output intervals of
+    2.5, 0.3 and 7.01 Δt (FMPy's steps: (n + 1) i − n i, the last one cut to
+    the stop time) reaches the end time and ends within velocity Verlet's
+    error of `grit run` (step Δt). The scale of that error is measured here:
+    the same FMU at 0.5 Δt (sub-steps of Δt/2) against `grit run`. A step
+    Δt' ≤ Δt has an error below the Δt run's, which is ≈ 4/3 of the
+    Δt-against-Δt/2 difference for a second-order scheme (≈ 2 of it if the
+    contact's onset, a force discontinuity, makes it first order), so each
+    run must differ from `grit run` by at most 3 × that difference."""
+    fmu = impact.fmus["mechanical"]
+    md = fmpy.read_model_description(str(fmu))
+    dt = step_size(md)  # the FMU's default step is Δt
+    stop = IMPACT_STEPS * dt
+    names = ["x[1]", "x[2]", "vx[1]", "vx[2]"]
+    x_nc = impact.last_frame("coordinates")[:, 0]
+    v_nc = impact.last_frame("velocities")[:, 0]
+    with netCDF4.Dataset(impact.nc) as ds:
+        assert float(ds["time"][-1]) == pytest.approx(stop, rel=RTOL)
+    assert v_nc[0] < -0.5 and v_nc[1] > 0.5, "the spheres collided and rebounded"
+
+    def run(interval: float):
+        result = fmpy.simulate_fmu(
+            str(fmu), stop_time=stop, output_interval=interval * dt, output=names
+        )
+        t = float(result["time"][-1])
+        assert t == pytest.approx(stop, rel=RTOL), f"{interval} Δt: FMPy ends at {t}"
+        x = np.array([result["x[1]"][-1], result["x[2]"][-1]])
+        v = np.array([result["vx[1]"][-1], result["vx[2]"][-1]])
+        return len(result), x, v
+
+    def unit_clock(interval: float) -> float:
+        """The unit's own `time` after FMPy's steps for `interval`, taken
+        here through FMU2Slave (simulate_fmu records its own clock)."""
+        slave = Slave(fmu, "clock")
+        try:
+            slave.fmu.setupExperiment(startTime=0.0, stopTime=stop)
+            slave.fmu.enterInitializationMode()
+            slave.fmu.exitInitializationMode()
+            t, n = 0.0, 0
+            while t < stop and not np.isclose(t, stop, rtol=1e-5, atol=1e-8 * stop):
+                target = min((n + 1) * interval * dt, stop)
+                slave.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=target - t)
+                t, n = target, n + 1
+            (clock,) = slave.fmu.getReal(slave.refs(["time"]))
+            slave.close()
+        finally:
+            slave.close(quiet=True)
+        return clock
+
+    _, x_half, v_half = run(0.5)
+    scale_x = float(np.max(np.abs(x_half - x_nc)))
+    scale_v = float(np.max(np.abs(v_half - v_nc)))
+    print(f"\nΔt/2 against grit run (Verlet error scale): |Δx| = {scale_x:.3e}, |Δv| = {scale_v:.3e}")
+    assert scale_x > 0.0 and scale_v > 0.0, "a smaller step changes the result"
+    for interval in ARBITRARY_INTERVALS:
+        frames, x, v = run(interval)
+        assert frames == int(np.ceil(IMPACT_STEPS / interval - 1e-9)) + 1, interval
+        clock = unit_clock(interval)
+        assert clock == pytest.approx(stop, rel=RTOL), f"{interval} Δt: the unit ends at {clock}"
+        print(f"{interval} Δt: {frames - 1} communication steps; the unit's time − stop = {clock - stop:.1e}")
+        dx = float(np.max(np.abs(x - x_nc)))
+        dv = float(np.max(np.abs(v - v_nc)))
+        print(
+            f"{interval} Δt: |Δx| = {dx:.3e} ({dx / scale_x:.2f} of the scale), "
+            f"|Δv| = {dv:.3e} ({dv / scale_v:.2f} of the scale)"
+        )
+        assert dx <= 3.0 * scale_x, f"{interval} Δt: |Δx| = {dx:e}"
+        assert dv <= 3.0 * scale_v, f"{interval} Δt: |Δv| = {dv:e}"
+
+
 # ---------------------------------------------------------------- 3. thermal alone
 
 
