@@ -155,3 +155,28 @@ fn kinetic_damping_relaxes_a_pulled_joint_to_its_static_elongation() {
     assert!((gap(&m) - 1.0e-3).abs() < 1.0e-9, "gap {:e}", gap(&m));
     assert!(m.kinetic_energy() < 1e-20, "{:e}", m.kinetic_energy());
 }
+
+#[test]
+fn set_time_step_takes_a_step_up_to_the_critical_one_and_refuses_others() {
+    use crate::error::TimeStepError;
+    let mut m = MechanicalSolver::new(&spaced_spheres(2)).unwrap();
+    let (dt, critical) = (m.time_step(), m.critical_step().step);
+    for bad in [0.0, -dt, f64::NAN, f64::INFINITY] {
+        assert!(
+            matches!(m.set_time_step(bad), Err(TimeStepError::NotPositive(_))),
+            "{bad}"
+        );
+    }
+    let above = m.set_time_step(critical * (1.0 + 1e-12)).unwrap_err();
+    assert!(matches!(above, TimeStepError::AboveCritical { .. }));
+    assert!(
+        above.to_string().contains("above the critical step"),
+        "{above}"
+    );
+    assert_eq!(m.time_step(), dt, "a refused step leaves Δt as it was");
+    m.set_time_step(critical).unwrap();
+    assert_eq!(m.time_step(), critical);
+    m.set_time_step(0.5 * dt).unwrap();
+    m.step();
+    assert_eq!(m.time(), 0.5 * dt);
+}
