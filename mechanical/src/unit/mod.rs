@@ -33,6 +33,11 @@
 //! stored otherwise. The pair blocks hold the conduction pair list
 //! ([`MechanicalSolver::conduction_pairs`]) of the end of the last step, ids
 //! 1-based, slots past `pair_count` 0; a list longer than P fails the step.
+//!
+//! A communication step h is n steps of the scene's Δt when h = n Δt (to
+//! 1e-9 relative), else ⌈h / Δt⌉ steps of h / ⌈h / Δt⌉ with the unit's time
+//! put on t + h ([`SubSteps`], `sub_steps.rs`; docs/fmi.md, "Communication
+//! steps").
 
 use crate::setup::Dimension;
 use crate::solver::{ConductionPairs, MechanicalSolver, MechanicalState};
