@@ -54,6 +54,7 @@
 mod define;
 pub mod error;
 pub mod header;
+pub mod integrity;
 mod nc;
 pub mod reader;
 pub mod writer;

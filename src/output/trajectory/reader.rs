@@ -29,6 +29,15 @@ pub enum ReadError {
         path: PathBuf,
         missing: &'static str,
     },
+    /// The file is cut short or its header is damaged
+    /// ([`super::integrity::check`]).
+    #[error("{}: the trajectory is damaged: {why}", path.display())]
+    Damaged {
+        path: PathBuf,
+        why: String,
+        /// Frames that are whole (0 when the header itself is damaged).
+        readable: u64,
+    },
     #[error("{}: the trajectory has no frames yet", path.display())]
     NoFrames { path: PathBuf },
     #[error("{}: no variable `{name}`", path.display())]
@@ -116,6 +125,41 @@ pub struct Particles {
     pub time: f64,
 }
 
+/// Refuses a trajectory whose file is cut short or whose header is
+/// damaged, saying how many frames are whole.
+pub fn damage(path: &Path) -> Result<(), ReadError> {
+    use super::integrity::{Integrity, check};
+    let damaged = |why: String, readable: u64| ReadError::Damaged {
+        path: path.to_path_buf(),
+        why,
+        readable,
+    };
+    match check(path).map_err(|source| ReadError::Io {
+        path: path.to_path_buf(),
+        source,
+    })? {
+        Integrity::CutShort {
+            records,
+            readable,
+            size,
+            needed,
+        } => Err(damaged(
+            format!(
+                "it is cut short ({size} bytes of the {needed} its header promises): \
+                 {readable} of its {records} frames can be read"
+            ),
+            readable,
+        )),
+        Integrity::BadHeader { size, why } => Err(damaged(
+            format!(
+                "its NetCDF header is damaged ({why}; the file has {size} bytes): no frame can be read"
+            ),
+            0,
+        )),
+        Integrity::Whole { .. } | Integrity::NotClassic => Ok(()),
+    }
+}
+
 impl Trajectory {
     /// Opens `path`; refuses anything that is not a readable NetCDF file with a
     /// `frame` dimension, a `time` variable and at least one frame.
@@ -129,6 +173,7 @@ impl Trajectory {
             Ok(m) if m.is_dir() => return Err(ReadError::Folder { path: at() }),
             Ok(_) => {}
         }
+        damage(path)?;
         let file =
             netcdf::open(path).map_err(|source| ReadError::NotNetcdf { path: at(), source })?;
         let frames = file.dimension_len("frame").ok_or(ReadError::NotGrit {

@@ -385,3 +385,62 @@ fn fails_on_an_unwritable_path() {
     let err = TrajectoryWriter::create(&path, header(1)).unwrap_err();
     assert!(err.to_string().contains("inner.nc"), "{err}");
 }
+
+/// A file cut at any byte says how many of its frames are whole: the count
+/// falls by one at each record's end, every cut inside the header is a
+/// damaged header, and the reader and a restart refuse the file with it.
+#[test]
+fn a_cut_file_says_how_many_frames_are_whole() {
+    use super::integrity::{Integrity, check_bytes};
+    let tmp = TempPath::new("cut");
+    let mut w = TrajectoryWriter::create(&tmp.0, header(3)).unwrap();
+    for k in 0..4 {
+        write(&mut w, k as f64, &data(k)).unwrap();
+    }
+    w.finish().unwrap();
+    let bytes = std::fs::read(&tmp.0).unwrap();
+    assert_eq!(check_bytes(&bytes), Integrity::Whole { records: 4 });
+    let mut last = 0;
+    let mut header_cuts = 0;
+    for cut in 0..bytes.len() {
+        match check_bytes(&bytes[..cut]) {
+            Integrity::CutShort {
+                records, readable, ..
+            } => {
+                assert_eq!(records, 4);
+                assert!(readable >= last && readable < 4, "cut {cut}: {readable}");
+                last = readable;
+            }
+            Integrity::BadHeader { .. } => {
+                assert_eq!(last, 0, "cut {cut}: a damaged header after data");
+                header_cuts += 1;
+            }
+            other => panic!("cut {cut} of {}: {other:?}", bytes.len()),
+        }
+    }
+    assert_eq!(last, 3, "one byte short leaves 3 whole frames");
+    assert!(header_cuts > 100, "{header_cuts}");
+    // a classic file that is not grit's, and not NetCDF at all
+    assert_eq!(check_bytes(b"\x89HDF\r\n\x1a\n...."), Integrity::NotClassic);
+
+    // the reader and a restart refuse the cut file with the count
+    std::fs::write(&tmp.0, &bytes[..bytes.len() - 1]).unwrap();
+    let e = reader::Trajectory::open(&tmp.0).err().unwrap();
+    let text = e.to_string();
+    assert!(
+        text.contains("the trajectory is damaged: it is cut short"),
+        "{text}"
+    );
+    assert!(text.contains("3 of its 4 frames can be read"), "{text}");
+    let e = TrajectoryWriter::reopen(&tmp.0, header(3), 2)
+        .err()
+        .unwrap();
+    assert!(e.to_string().contains("the trajectory is damaged"), "{e}");
+    std::fs::write(&tmp.0, &bytes[..100]).unwrap();
+    let e = reader::Trajectory::open(&tmp.0).err().unwrap();
+    assert!(
+        e.to_string().contains("its NetCDF header is damaged")
+            && e.to_string().contains("no frame can be read"),
+        "{e}"
+    );
+}

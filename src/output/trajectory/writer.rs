@@ -81,6 +81,11 @@ impl TrajectoryWriter {
             path: path.to_path_buf(),
             action,
         };
+        if let Err(super::reader::ReadError::Damaged { why, .. }) = super::reader::damage(path) {
+            return Err(fail(format!(
+                "the trajectory is damaged: {why}; the checkpoint continues after frame {frames}"
+            )));
+        }
         let mut file = netcdf::append(path).map_err(|source| OutputError::Netcdf {
             path: path.to_path_buf(),
             action: "cannot reopen the file to continue the run".into(),
