@@ -170,9 +170,11 @@ fn check_prefix(bytes: &[u8], size: u64) -> Integrity {
     }
 }
 
-/// The records the header counts, where the fixed data ends, each record
-/// variable's (begin, vsize), and the size of one record.
-fn layout(r: &mut Reader<'_>) -> Result<(u64, u64, Vec<(u64, u64)>, u64), Cut> {
+/// Where the data lies: the records the header counts, where the fixed
+/// data ends, each record variable's (begin, vsize), the size of one record.
+type Layout = (u64, u64, Vec<(u64, u64)>, u64);
+
+fn layout(r: &mut Reader<'_>) -> Result<Layout, Cut> {
     let records = u64::from(r.u32()?);
     let mut record_dim = None;
     for d in 0..r.list(0x0A)? {
