@@ -503,3 +503,73 @@ fn output_paths_in_the_way_are_refused_in_words() {
     assert_eq!(std::fs::read_dir(&folder).unwrap().count(), 0);
     assert_eq!(std::fs::read(&file).unwrap(), b"x");
 }
+
+/// A scene whose numbers are each in range but whose derived quantities
+/// are not (a mass that underflows, a critical step of 0, a kinetic energy
+/// that overflows, a run the clock would never finish) is refused at set-up
+/// by `check` and `run`, at the key that leads there; `check` prints no
+/// NaN, inf or zero step for the scenes it accepts.
+#[test]
+fn derived_quantities_out_of_range_are_refused_at_their_keys() {
+    let cases = [
+        // (key = value, the line refused, the key refused, words of the message)
+        (
+            "density = 7800.0",
+            "density = 1.0e-300",
+            "density",
+            "density",
+            "mass is",
+        ),
+        (
+            "stiffness = 1.0e5",
+            "stiffness = 1.0e300",
+            "[time]",
+            "step_fraction",
+            "critical step Δt_c is 0e0",
+        ),
+        (
+            "end_time = 2.0e-4",
+            "end_time = 1.0e300",
+            "end_time",
+            "end_time",
+            "more than 2⁵³",
+        ),
+        (
+            "step_fraction = 0.05",
+            "step_fraction = 1.0e-300",
+            "end_time",
+            "end_time",
+            "more than 2⁵³",
+        ),
+        (
+            "[[1.0, 0.0, 0.0], [-1.0",
+            "[[1.0e200, 0.0, 0.0], [-1.0",
+            "velocities",
+            "velocities[0]",
+            "kinetic energy",
+        ),
+    ];
+    for (from, to, at, key, words) in cases {
+        let text = TWO_SPHERES.replace(from, to);
+        let err = refused(&format!("derived-{key}"), &text);
+        let line = line_of(&text, at);
+        assert!(err.contains(&format!("scene.toml:{line}:")), "{to}: {err}");
+        assert!(err.contains(&format!("key '{key}'")), "{to}: {err}");
+        assert!(err.contains(words), "{to}: {err}");
+        let dir = scratch(&format!("derived-check-{key}"));
+        let o = grit(&["check", write_scene(&dir, &text).to_str().unwrap()]);
+        assert!(!o.status.success(), "check accepted {to}");
+    }
+    // an accepted scene at the edges of its ranges prints finite figures
+    let text = TWO_SPHERES
+        .replace("density = 7800.0", "density = 1.0e-100")
+        .replace("stiffness = 1.0e5", "stiffness = 1.0e100")
+        .replace("end_time = 2.0e-4", "end_time = 1.0e-104");
+    let dir = scratch("derived-finite");
+    let o = grit(&["check", write_scene(&dir, &text).to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for bad in ["NaN", "inf", " 0e0 "] {
+        assert!(!out.contains(bad), "{bad} in:\n{out}");
+    }
+}

@@ -95,10 +95,60 @@ impl Engine {
     }
 }
 
+/// Steps past which a run's clock stops: once t / Δt passes 2⁵³,
+/// t + Δt rounds to t in double precision.
+pub const MAX_STEPS: f64 = 9_007_199_254_740_992.0;
+
+/// Refuses a stop that the clock would never reach: an `end_time`,
+/// `duration` or `steps` of more than [`MAX_STEPS`] steps of `dt`.
+fn check_run_length(scene: &Scene, dt: f64) -> Result<(), grit_mechanical::SetupError> {
+    let check = |key: String, steps: f64, what: String| {
+        if steps > MAX_STEPS || !steps.is_finite() {
+            return Err(grit_mechanical::SetupError::invalid(
+                key,
+                format!(
+                    "{what} needs {steps:.3e} steps of Δt = {dt:e}, more than 2⁵³ = 9.0e15, \
+                     past which the clock no longer advances (t + Δt rounds to t); shorten the \
+                     run or raise the step"
+                ),
+            ));
+        }
+        Ok(())
+    };
+    let stops = std::iter::once(("stop".to_string(), &scene.stop)).chain(
+        scene
+            .stages
+            .iter()
+            .enumerate()
+            .map(|(k, s)| (format!("stage[{k}].stop"), &s.stop)),
+    );
+    for (at, stop) in stops {
+        if let Some(t) = stop.end_time {
+            check(
+                format!("{at}.end_time"),
+                t / dt,
+                format!("end_time = {t:e}"),
+            )?;
+        }
+        if let Some(t) = stop.duration {
+            check(
+                format!("{at}.duration"),
+                t / dt,
+                format!("duration = {t:e}"),
+            )?;
+        }
+        if let Some(n) = stop.steps {
+            check(format!("{at}.steps"), n as f64, format!("steps = {n}"))?;
+        }
+    }
+    Ok(())
+}
+
 /// Loads a scene and builds its solver(s), with every refusal located in the file.
 pub fn prepare(path: &Path) -> Result<(Scene, Engine), EngineError> {
     let scene = scene::load(path)?;
     let solver = MechanicalSolver::new(&scene.setup).map_err(|e| scene.source.locate(&e))?;
+    check_run_length(&scene, solver.time_step()).map_err(|e| scene.source.locate(&e))?;
     let engine = if scene.thermal.is_some() {
         Engine::Coupled(Box::new(Coupled::new(&scene, solver)?))
     } else {

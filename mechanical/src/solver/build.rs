@@ -43,8 +43,10 @@ impl MechanicalSolver {
         } else {
             BondLaws::default()
         };
+        super::derived::check_particles(setup)?;
         let critical = critical_step(setup, &p, &table, &bond_laws)?;
         let dt = time_step(setup.time_step, &critical)?;
+        super::derived::check_steps(&critical, dt)?;
         let friction = table.any_friction();
         let loads = super::stages::all_loads(setup);
         let mut solver = MechanicalSolver {
@@ -232,7 +234,10 @@ fn groups(setup: &MechanicalSetup) -> Vec<Group> {
 
 /// A particle's mass and moment of inertia from its material's density
 /// (sphere: m = ρ 4/3 π R³, I = 2/5 m R²; disc: m = ρ π R², I = ½ m R²).
-fn mass_and_inertia(setup: &MechanicalSetup, s: &crate::setup::ParticleSpec) -> (f64, f64) {
+pub(super) fn mass_and_inertia(
+    setup: &MechanicalSetup,
+    s: &crate::setup::ParticleSpec,
+) -> (f64, f64) {
     let rho = setup.materials[s.material].density;
     match setup.dimension {
         Dimension::Three => {

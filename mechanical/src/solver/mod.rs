@@ -14,6 +14,7 @@
 
 mod build;
 mod conduction;
+mod derived;
 mod parts;
 mod pipeline;
 mod relax;
