@@ -13,6 +13,7 @@ macro_rules! outln {
 mod bench;
 mod calibrate;
 mod check;
+mod export;
 mod fmu;
 mod plot;
 mod run;
@@ -61,6 +62,9 @@ enum Command {
     /// particles, forces and damage of a cutting run) from trajectories, or,
     /// with --compare, the broken-joint profiles of several runs on one figure.
     Plot(plot::Args),
+    /// Write a trajectory in another format: `grit export vtk RUN.nc --out
+    /// DIR` for ParaView (a .pvd collection of .vtu files).
+    Export(export::Args),
 }
 
 /// Runs the command `cli` names.
@@ -73,6 +77,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Calibrate(a) => calibrate::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Export(a) => export::run(a),
     }
 }
 

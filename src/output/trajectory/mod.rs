@@ -66,5 +66,5 @@ pub use header::{
     FieldSpec, Frame, STATUS_ATTRIBUTE, STATUS_COMPLETE, STATUS_FAILED, STATUS_RUNNING, SeriesSpec,
     TrajectoryHeader, Units,
 };
-pub use reader::{Particles, ReadError, Series, Trajectory};
+pub use reader::{AtomVariable, Particles, ReadError, Series, Trajectory};
 pub use writer::TrajectoryWriter;

@@ -116,6 +116,20 @@ pub struct Particles {
     pub time: f64,
 }
 
+/// A per-particle variable of the file: dimensions `(frame, atom)` (one
+/// component) or `(frame, atom, spatial)` (three).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AtomVariable {
+    pub name: String,
+    /// The `units` attribute (empty when there is none).
+    pub units: String,
+    /// 1 or 3 values per particle.
+    pub components: usize,
+    /// Stored as an integer type (read with [`Trajectory::atom_ints`]), else
+    /// as floating point ([`Trajectory::atom_floats`]).
+    pub integer: bool,
+}
+
 impl Trajectory {
     /// Opens `path`; refuses anything that is not a readable NetCDF file with a
     /// `frame` dimension, a `time` variable and at least one frame.
@@ -265,6 +279,78 @@ impl Trajectory {
             });
         }
         Ok((ids, values))
+    }
+
+    /// Every per-particle variable (`(frame, atom)` or `(frame, atom,
+    /// spatial)`, numeric), in file order.
+    pub fn atom_variables(&self) -> Vec<AtomVariable> {
+        use netcdf::types::NcVariableType;
+        self.file
+            .variables()
+            .filter_map(|var| {
+                let dims: Vec<String> = var.dimensions().iter().map(|d| d.name()).collect();
+                let components = match dims.iter().map(String::as_str).collect::<Vec<_>>()[..] {
+                    ["frame", "atom"] => 1,
+                    ["frame", "atom", "spatial"] => 3,
+                    _ => return None,
+                };
+                let integer = match var.vartype() {
+                    NcVariableType::Int(_) => true,
+                    NcVariableType::Float(_) => false,
+                    _ => return None,
+                };
+                let units = match var.attribute_value("units") {
+                    Some(Ok(netcdf::AttributeValue::Str(s))) => s.trim().to_string(),
+                    _ => String::new(),
+                };
+                Some(AtomVariable {
+                    name: var.name(),
+                    units,
+                    components,
+                    integer,
+                })
+            })
+            .collect()
+    }
+
+    /// The number of particles (the `atom` dimension; 0 when absent).
+    pub fn atoms(&self) -> usize {
+        self.file.dimension_len("atom").unwrap_or(0)
+    }
+
+    /// The values of `var` at `frame` as floating point, `var.components`
+    /// per particle, checked against the particle count.
+    pub fn atom_floats(&self, var: &AtomVariable, frame: usize) -> Result<Vec<f64>, ReadError> {
+        self.atom_read(var, frame)
+    }
+
+    /// The values of the integer variable `var` at `frame`, `var.components`
+    /// per particle, checked against the particle count.
+    pub fn atom_ints(&self, var: &AtomVariable, frame: usize) -> Result<Vec<i32>, ReadError> {
+        self.atom_read(var, frame)
+    }
+
+    fn atom_read<T: netcdf::NcTypeDescriptor + Copy>(
+        &self,
+        var: &AtomVariable,
+        frame: usize,
+    ) -> Result<Vec<T>, ReadError> {
+        let v = self.variable(&var.name)?;
+        let values: Vec<T> = match var.components {
+            1 => v.get_values((frame, ..)),
+            _ => v.get_values((frame, .., ..)),
+        }
+        .map_err(self.read_failed(&var.name))?;
+        let particles = self.atoms();
+        if values.len() != particles * var.components {
+            return Err(ReadError::ParticleCount {
+                path: self.path.clone(),
+                name: var.name.clone(),
+                found: values.len(),
+                particles,
+            });
+        }
+        Ok(values)
     }
 
     /// The particles of `frame` for the disc figures (`type` 0 when absent).
