@@ -90,7 +90,7 @@ pub fn export(traj: &Trajectory, dir: &Path) -> Result<Export, VtkError> {
     let digits = (traj.frames() - 1).to_string().len().max(4);
     let n = traj.atoms();
     let mut frames = Vec::with_capacity(traj.frames());
-    for frame in 0..traj.frames() {
+    for (frame, &time) in times.iter().enumerate() {
         let points = traj.atom_floats(coords, frame)?;
         let mut point = Vec::with_capacity(fields.len());
         for var in &fields {
@@ -107,7 +107,7 @@ pub fn export(traj: &Trajectory, dir: &Path) -> Result<Export, VtkError> {
         }
         let vtk = Vtk {
             version: Version::new((1, 0)),
-            title: format!("{stem} frame {frame} t = {}", times[frame]),
+            title: format!("{stem} frame {frame} t = {time}"),
             byte_order: ByteOrder::LittleEndian,
             file_path: None,
             data: DataSet::inline(UnstructuredGridPiece {
@@ -144,12 +144,11 @@ pub fn export(traj: &Trajectory, dir: &Path) -> Result<Export, VtkError> {
          <VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n\
          \x20 <Collection>\n",
     );
-    for (frame, path) in frames.iter().enumerate() {
+    for (path, time) in frames.iter().zip(&times) {
         let file = path.file_name().unwrap_or_default().to_string_lossy();
         let _ = writeln!(
             xml,
-            "    <DataSet timestep=\"{:?}\" group=\"\" part=\"0\" file=\"{}\"/>",
-            times[frame],
+            "    <DataSet timestep=\"{time:?}\" group=\"\" part=\"0\" file=\"{}\"/>",
             escape(&file)
         );
     }
