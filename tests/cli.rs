@@ -573,3 +573,27 @@ fn derived_quantities_out_of_range_are_refused_at_their_keys() {
         assert!(!out.contains(bad), "{bad} in:\n{out}");
     }
 }
+
+/// A heat capacity m c that underflows is refused at set-up, naming the
+/// specific heat that leads there.
+#[test]
+fn a_heat_capacity_that_underflows_is_refused() {
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/small_sliding.toml"),
+    )
+    .unwrap();
+    let line = base
+        .lines()
+        .find(|l| l.trim_start().starts_with("specific_heat"))
+        .unwrap();
+    let text = base.replace(line, "specific_heat = 1.0e-310");
+    let dir = scratch("heat-capacity");
+    let o = grit(&["check", write_scene(&dir, &text).to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "accepted");
+    assert!(err.contains("specific_heat"), "{err}");
+    assert!(
+        err.contains("heat capacity m c") && err.contains("underflows"),
+        "{err}"
+    );
+}

@@ -399,6 +399,26 @@ impl ThermalSetup {
                     format!("is needed: particle {i} has its heat capacity given as a mass"),
                 ));
             }
+            if let (Capacity::Mass(_), Some(c)) = (
+                &self.capacity,
+                self.materials[material_of(i)].specific_heat.as_ref(),
+            ) {
+                let heat_capacity = v * c;
+                if !(heat_capacity.is_finite() && heat_capacity >= f64::MIN_POSITIVE) {
+                    return Err(SetupError::invalid(
+                        format!("material[{}].specific_heat", material_of(i)),
+                        format!(
+                            "particle {i}'s heat capacity m c = {heat_capacity:e} (m = {v:e}) is \
+                             not a finite number > 0: it {}",
+                            if heat_capacity.is_finite() {
+                                "underflows"
+                            } else {
+                                "overflows"
+                            }
+                        ),
+                    ));
+                }
+            }
         }
         // Temperature-dependent properties must stay positive at the start.
         for i in 0..n {
