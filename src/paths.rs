@@ -26,64 +26,62 @@ impl PathError {
     }
 }
 
-/// Creates the folder `dir` and its parents (nothing when it exists).
+/// Creates the folder `dir` and its parents (nothing when it exists),
+/// after [`check_dir`].
 pub fn create_dir(dir: &Path) -> Result<(), PathError> {
-    if dir.is_file() {
-        return Err(PathError {
-            doing: "create the folder",
-            path: dir.to_path_buf(),
-            why: "a file of that name exists".into(),
-        });
-    }
+    check_dir(dir)?;
     std::fs::create_dir_all(dir).map_err(|e| PathError::new("create the folder", dir, &e))
 }
 
 /// Checks, without writing anything, that the folder `dir` exists or can be
 /// made: neither it nor a part of its path is a file.
 pub fn check_dir(dir: &Path) -> Result<(), PathError> {
-    let refuse = |why: String| PathError {
+    let why = if dir.is_file() {
+        "a file of that name exists".to_string()
+    } else {
+        match file_in_the_way(dir) {
+            Some(why) => why,
+            None => return Ok(()),
+        }
+    };
+    Err(PathError {
         doing: "create the folder",
         path: dir.to_path_buf(),
         why,
-    };
-    if dir.is_file() {
-        return Err(refuse("a file of that name exists".into()));
-    }
-    match dir.ancestors().skip(1).find(|a| a.is_file()) {
-        Some(file) => Err(refuse(format!(
-            "{} is a file, not a folder",
-            file.display()
-        ))),
-        None => Ok(()),
-    }
+    })
 }
 
 /// Checks, without writing anything, that the file `path` can be created
 /// or replaced: it is not a folder, and no part of its folder's path is a
 /// file. A missing folder is fine (the run creates it).
 pub fn check_file(doing: &'static str, path: &Path) -> Result<(), PathError> {
-    let refuse = |why: String| PathError {
+    let why = if path.is_dir() {
+        "it is a folder".to_string()
+    } else {
+        match file_in_the_way(path) {
+            Some(why) => why,
+            None => return Ok(()),
+        }
+    };
+    Err(PathError {
         doing,
         path: path.to_path_buf(),
         why,
-    };
-    if path.is_dir() {
-        return Err(refuse("it is a folder".into()));
-    }
-    if let Some(file) = path.ancestors().skip(1).find(|a| a.is_file()) {
-        return Err(refuse(format!(
-            "{} is a file, not a folder",
-            file.display()
-        )));
-    }
-    Ok(())
+    })
+}
+
+/// "F is a file, not a folder" for the first part F of `path`'s folders
+/// that is a file.
+fn file_in_the_way(path: &Path) -> Option<String> {
+    let file = path.ancestors().skip(1).find(|a| a.is_file())?;
+    Some(format!("{} is a file, not a folder", file.display()))
 }
 
 /// The reason of `error` on `path` in words: which part of the path is in
 /// the way, or the OS's reason without its number.
 pub fn explain(path: &Path, error: &std::io::Error) -> String {
-    if let Some(file) = path.ancestors().skip(1).find(|a| a.is_file()) {
-        return format!("{} is a file, not a folder", file.display());
+    if let Some(why) = file_in_the_way(path) {
+        return why;
     }
     match error.kind() {
         ErrorKind::AlreadyExists if path.is_file() => "a file of that name exists".into(),

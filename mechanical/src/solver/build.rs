@@ -43,7 +43,7 @@ impl MechanicalSolver {
         } else {
             BondLaws::default()
         };
-        super::derived::check_particles(setup)?;
+        super::derived::check_particles(setup, &p)?;
         let critical = critical_step(setup, &p, &table, &bond_laws)?;
         let dt = time_step(setup.time_step, &critical)?;
         super::derived::check_steps(&critical, dt)?;

@@ -4,17 +4,17 @@
 //! kinetic energy that overflows). Each refusal names the keys that lead
 //! there.
 
-use super::build::mass_and_inertia;
 use crate::critical::CriticalStep;
 use crate::error::SetupError;
+use crate::particles::ParticleSet;
 use crate::setup::MechanicalSetup;
 
-/// Each particle's mass and moment of inertia finite and > 0, and its
-/// kinetic energy finite. The error's key is the material's density or
-/// the particle's radius or velocity.
-pub(super) fn check_particles(setup: &MechanicalSetup) -> Result<(), SetupError> {
+/// Each particle's mass and moment of inertia (as `p`, built in input order
+/// from `setup`, holds them) finite and > 0, and its kinetic energy finite.
+/// The error's key is the material's density or the particle's velocity.
+pub(super) fn check_particles(setup: &MechanicalSetup, p: &ParticleSet) -> Result<(), SetupError> {
     for (k, s) in setup.particles.iter().enumerate() {
-        let (mass, inertia) = mass_and_inertia(setup, s);
+        let (mass, inertia) = (p.mass[k], 1.0 / p.inv_inertia[k]);
         let material = &setup.materials[s.material];
         let (rho, r) = (material.density, s.radius);
         for (what, value) in [("mass", mass), ("moment of inertia", inertia)] {

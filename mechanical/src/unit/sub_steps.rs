@@ -28,27 +28,21 @@ impl SubSteps {
     /// [`MAX_SUB_STEPS`].
     pub fn plan(step: f64, dt: f64) -> Result<SubSteps, UnitError> {
         let ratio = step / dt;
-        let whole = ratio.round();
-        let plan = if whole >= 1.0 && (ratio - whole).abs() <= STEP_TOLERANCE * whole {
-            SubSteps::Whole(if whole >= MAX_SUB_STEPS as f64 {
-                u64::MAX
-            } else {
-                whole as u64
-            })
-        } else {
-            let count = least_sub_steps(step, dt);
-            SubSteps::Reduced {
-                count,
-                step: step / count as f64,
-            }
-        };
-        let count = plan.count();
-        if !(ratio <= MAX_SUB_STEPS as f64 && count <= MAX_SUB_STEPS) {
+        // ⌈h / Δt⌉ ≤ MAX_SUB_STEPS then bounds either plan's count
+        if ratio.is_nan() || ratio > MAX_SUB_STEPS as f64 {
             return Err(UnitError::StepFailed(format!(
                 "the communication step h = {step:e} needs more than {MAX_SUB_STEPS} mechanical steps of Δt = {dt:e} (h / Δt = {ratio:e})"
             )));
         }
-        Ok(plan)
+        let whole = ratio.round();
+        if whole >= 1.0 && (ratio - whole).abs() <= STEP_TOLERANCE * whole {
+            return Ok(SubSteps::Whole(whole as u64));
+        }
+        let count = least_sub_steps(step, dt);
+        Ok(SubSteps::Reduced {
+            count,
+            step: step / count as f64,
+        })
     }
 
     /// How many steps.
