@@ -33,6 +33,7 @@ pub mod calibrate;
 pub mod cli;
 pub mod engine;
 pub mod graph;
+pub mod memory;
 pub mod output;
 pub mod paths;
 pub mod plot;

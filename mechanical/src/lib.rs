@@ -24,6 +24,7 @@ pub mod description;
 pub mod domain;
 pub mod energy;
 pub mod error;
+pub mod footprint;
 pub mod forces;
 pub mod group;
 pub mod integrator;

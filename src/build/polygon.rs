@@ -179,6 +179,24 @@ fn distance_to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (p[0] - a[0] - t * ex).hypot(p[1] - a[1] - t * ez)
 }
 
+/// About how many discs [`fill_polygon`] makes: the polygon's area over the
+/// lattice's area per node (2√3 R² hexagonal, 4 R² square).
+pub fn expected_count(v: &[[f64; 2]], radius: f64, kind: LatticeKind) -> f64 {
+    let n = v.len();
+    let twice_area: f64 = (0..n)
+        .map(|a| {
+            let (p, q) = (v[a], v[(a + 1) % n]);
+            p[0] * q[1] - q[0] * p[1]
+        })
+        .sum();
+    let per_node = match kind {
+        LatticeKind::Hexagonal => 2.0 * 3f64.sqrt(),
+        _ => 4.0,
+    } * radius
+        * radius;
+    0.5 * twice_area.abs() / per_node.max(f64::MIN_POSITIVE)
+}
+
 /// Centres of discs of radius `radius` filling a polygon: first along its
 /// edges (centres on the polygon inset by the radius, one at every inset
 /// vertex and evenly spaced, at least 2R apart, in between), then the nodes of

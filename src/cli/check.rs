@@ -107,10 +107,7 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
         );
     }
     drivers::print(&scene, m)?;
-    outln!(
-        "memory       {:.1} MiB (particle, pair and bond arrays)",
-        m.memory_bytes() as f64 / (1 << 20) as f64
-    );
+    memory(&scene, m)?;
     match (engine.coupled(), &scene.thermal) {
         (Some(c), Some(t)) => {
             outln!(
@@ -267,4 +264,49 @@ fn print_derived(d: &crate::scene::DerivedSolid, u: &crate::scene::Units) -> any
         outln!("  note       {n}");
     }
     Ok(())
+}
+
+/// The memory estimate, part by part, against what is available; then what
+/// the mechanical solver's arrays hold now that they are made.
+fn memory(scene: &crate::scene::Scene, m: &grit_mechanical::MechanicalSolver) -> anyhow::Result<()> {
+    use crate::memory::human;
+    let plan = &scene.memory;
+    let total = plan.estimate.total();
+    match &plan.available {
+        Some(a) => outln!(
+            "memory       about {} needed, {} available ({}): {:.0} % of it",
+            human(total),
+            human(a.bytes as f64),
+            a.source,
+            100.0 * total / a.bytes as f64
+        ),
+        None => outln!(
+            "memory       about {} needed; what is available is not known (no /proc/meminfo, no {})",
+            human(total),
+            crate::memory::available::LIMIT_VARIABLE
+        ),
+    }
+    for part in &plan.estimate.parts {
+        outln!(
+            "  {:<22} {:>12} × {:>9} = {}",
+            part.what,
+            count(part.count),
+            human(part.bytes_each),
+            human(part.bytes())
+        );
+    }
+    outln!(
+        "  solver arrays made     {} (particle, pair and joint arrays, measured)",
+        human(m.memory_bytes() as f64)
+    );
+    Ok(())
+}
+
+/// A count for people: `864000`, `5.10e6`.
+fn count(x: f64) -> String {
+    if x < 1e6 {
+        format!("{:.0}", x)
+    } else {
+        format!("{x:.2e}")
+    }
 }

@@ -460,6 +460,7 @@ pub fn run(
         "wall_seconds": wall,
         "particle_steps_per_second": n as f64 * steps as f64 / wall,
     });
+    crate::output::summary::memory(&mut value, &scene);
     if let Some(tally) = tally {
         // what crosses the ABI of the in-process summary's thermal section
         value["thermal"] = json!({ "maximum_principle": tally });

@@ -29,7 +29,7 @@ pub fn run(scene: &Scene, m: &MechanicalSolver, f: &Facts) -> Value {
         .map(|(s, name)| (name.clone(), json!(m.detached(s))))
         .collect();
     let n = m.particles().len();
-    json!({
+    let mut value = json!({
         "scene": f.scene_path.display().to_string(),
         "title": scene.title,
         "output": f.out.display().to_string(),
@@ -51,7 +51,18 @@ pub fn run(scene: &Scene, m: &MechanicalSolver, f: &Facts) -> Value {
         "detached": detached,
         "units_mode": "inprocess",
         "units": units(&scene.units),
-    })
+    });
+    memory(&mut value, scene);
+    value
+}
+
+/// The summary's `memory_estimate_bytes` and, where the kernel says,
+/// `peak_memory_bytes` (docs/memory.md).
+pub fn memory(value: &mut Value, scene: &Scene) {
+    value["memory_estimate_bytes"] = json!(scene.memory.estimate.total().round());
+    if let Some(peak) = crate::memory::peak_resident() {
+        value["peak_memory_bytes"] = json!(peak);
+    }
 }
 
 /// The summary's `units`: the label of every kind of quantity the summary

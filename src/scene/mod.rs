@@ -35,6 +35,7 @@ mod check;
 mod cutting;
 mod damage;
 mod error;
+mod memory;
 mod parse;
 mod resolve;
 mod source;
@@ -73,6 +74,7 @@ pub use bulk::DerivedSolid;
 pub use cutting::CuttingSettings;
 pub use damage::{DamageSettings, Surface};
 pub use error::SceneError;
+pub use memory::{Budget, MemoryPlan, breakdown};
 pub use parse::choices::{Keyword, axis_keyword};
 #[allow(unused_imports)]
 pub use source::{ParticleOrigin, SceneSource};
@@ -108,6 +110,8 @@ pub struct Scene {
     pub study: Vec<StudyResult>,
     /// The micro parameters derived from `bulk` targets, per solid that has them.
     pub derived: Vec<DerivedSolid>,
+    /// What the run needs in memory, and what it was checked against.
+    pub memory: MemoryPlan,
 }
 
 /// Reads and checks the scene file at `path`; messages name the file as `path`
@@ -123,11 +127,19 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
 /// Parses and checks a scene given as text; `file_name` is used in messages,
 /// for the default title and to resolve `output.file`.
 pub fn parse(source: &str, file_name: &str) -> Result<Scene, SceneError> {
+    parse_within(source, file_name, Budget::Machine)
+}
+
+/// [`parse`], the scene's memory estimate checked against `budget` before
+/// its particles are made and again before the solvers are.
+pub fn parse_within(source: &str, file_name: &str, budget: Budget) -> Result<Scene, SceneError> {
     let parsed = parse::parse(source, file_name)?;
     let mut resolved = resolve::resolve(&parsed, file_name)?;
+    memory::before_build(&parsed, &resolved, budget)?;
     let fixed = build::fixed(&resolved)?;
     check::placed(&parsed, &resolved, &fixed)?;
     let mut built = build::random(&parsed, source, &resolved, fixed)?;
+    let memory = memory::after_build(&parsed, &resolved, &built.setup, budget)?;
     let (derived, conductivity) =
         bulk::apply(&parsed, &resolved.bulk, &resolved.blocks, &mut built.setup)?;
     let checked = check::built(&resolved, &built)?;
@@ -159,5 +171,6 @@ pub fn parse(source: &str, file_name: &str) -> Result<Scene, SceneError> {
         cutting: checked.cutting,
         study: checked.study,
         derived,
+        memory,
     })
 }

@@ -18,6 +18,7 @@
 
 pub mod description;
 pub mod error;
+pub mod footprint;
 pub mod graph;
 pub mod integrator;
 pub mod linear;

@@ -28,6 +28,7 @@ mod walls;
 
 pub use conduction::ConductionPairs;
 pub use parts::ContactRecord;
+pub(crate) use parts::PAIR_KEY_BYTES;
 pub use pipeline::MechanicalSolver;
 pub use state::{MechanicalState, RestoreError};
 pub use walls::Wall;

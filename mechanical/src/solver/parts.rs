@@ -12,6 +12,9 @@ pub struct ContactRecord {
     pub overlap: f64,
 }
 
+/// Bytes of one [`PairKey`] (for `crate::footprint`).
+pub(crate) const PAIR_KEY_BYTES: usize = std::mem::size_of::<PairKey>();
+
 /// One pair of the conduction list: particle indices, image shift, kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub(super) struct PairKey {

@@ -1,7 +1,7 @@
 //! The solver and its step: kicks, drift, neighbour rebuilds, the force
 //! loops of the scene's contact and bond models, and what a run reads back.
 
-use super::parts::{ContactRecord, PairKey, PairOrder, ThermalState};
+use super::parts::{ContactRecord, PairOrder, ThermalState};
 use crate::Vec3;
 use crate::bond::BondSet;
 use crate::critical::CriticalStep;
@@ -494,41 +494,17 @@ impl MechanicalSolver {
     /// Bytes held by the particle, pair and bond arrays (and the walls'
     /// tangential histories).
     pub fn memory_bytes(&self) -> usize {
-        use std::mem::size_of;
-        let n = self.particles.len();
-        let per_particle = 7 * size_of::<Vec3>() + 6 * size_of::<f64>() + 5;
         let nl = &self.neighbours;
-        let per_pair = size_of::<crate::neighbour::PairEntry>()
-            + if nl.history.is_empty() {
-                0
-            } else {
-                size_of::<Vec3>()
-            };
-        let bonds = self.bonds.as_ref().map_or(0, |b| {
-            b.len()
-                * (2 * 4
-                    + 2
-                    + 2 * size_of::<Vec3>()
-                    + 2 * 8
-                    + 2
-                    + size_of::<crate::bond::BondSlot>()
-                    + 8)
-                + n * 10
-        });
-        let thermal = self.thermal.as_ref().map_or(0, |_| {
-            4 * n * size_of::<f64>()
-                + self.bonds.as_ref().map_or(0, |b| {
-                    b.len() * (2 * size_of::<Vec3>() + 3 * size_of::<f64>())
-                })
-        });
-        n * per_particle
-            + nl.pairs.capacity() * per_pair
-            + nl.slots.capacity() * (size_of::<crate::neighbour::PairSlot>() + 2 * size_of::<u32>())
-            + (n + 1) * size_of::<u32>()
-            + bonds
-            + thermal
-            + self.pair_order.keys.capacity() * size_of::<PairKey>()
-            + self.walls.len() * n * size_of::<Vec3>()
+        crate::footprint::array_bytes(&crate::footprint::Lengths {
+            particles: self.particles.len(),
+            pairs: nl.pairs.capacity(),
+            pair_history: !nl.history.is_empty(),
+            slots: nl.slots.capacity(),
+            joints: self.bonds.as_ref().map_or(0, |b| b.len()),
+            pair_keys: self.pair_order.keys.capacity(),
+            walls: self.walls.len(),
+            thermal: self.thermal.is_some(),
+        })
     }
 
     /// Particle ids in index order → index; use to write arrays in id order.

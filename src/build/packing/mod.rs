@@ -62,6 +62,24 @@ pub struct PackingPlan {
     pub tolerance: f64,
 }
 
+impl PackingPlan {
+    /// How many particles the target asks for, about (before the box is
+    /// checked).
+    pub fn expected_count(&self) -> f64 {
+        PackingSpec {
+            two_d: self.two_d,
+            lower: self.lower,
+            upper: self.upper,
+            wrap: [false; 3],
+            radius: self.radius,
+            target: self.target,
+            seed: self.seed,
+            max_attempts: 0,
+        }
+        .expected_count()
+    }
+}
+
 /// Checks a packing against the domain and makes it around `existing`
 /// (centre, radius: fixed); returns the new centres and radii.
 pub fn place_packing(

@@ -145,6 +145,35 @@ impl BlockPlan<'_> {
             Body::Packing { .. } | Body::Polygon { .. } => 0.0,
         }
     }
+
+    /// Particles the block makes, about, the packings and polygons included
+    /// (for the memory estimate).
+    pub fn estimated(&self) -> f64 {
+        match &self.body {
+            Body::Packing { plan, .. } => plan.expected_count(),
+            Body::Polygon {
+                vertices,
+                radius,
+                kind,
+            } => {
+                let xz: Vec<[f64; 2]> = vertices.v.iter().map(|p| [p[0], p[2]]).collect();
+                crate::build::polygon::expected_count(&xz, radius.v, *kind)
+            }
+            _ => self.expected(),
+        }
+    }
+
+    /// The key (and its line) that sets how many particles the block makes.
+    pub fn size_key(&self) -> (String, usize) {
+        match &self.body {
+            Body::Explicit { positions, .. } => (positions.key.clone(), positions.line),
+            Body::Lattice { count, .. } => (count.key.clone(), count.line),
+            Body::Packing { target, .. } => target.clone(),
+            Body::Clusters { count, .. } => (count.key.clone(), count.line),
+            Body::Laminate { upper, .. } => (upper.key.clone(), upper.line),
+            Body::Polygon { vertices, .. } => (vertices.key.clone(), vertices.line),
+        }
+    }
 }
 
 /// `material`, `group` and `solid` of a block, resolved.
