@@ -146,7 +146,11 @@ fn check_run_length(scene: &Scene, dt: f64) -> Result<(), grit_mechanical::Setup
 
 /// Loads a scene and builds its solver(s), with every refusal located in the file.
 pub fn prepare(path: &Path) -> Result<(Scene, Engine), EngineError> {
-    let scene = scene::load(path)?;
+    prepare_scene(scene::load(path)?)
+}
+
+/// [`prepare`] of a scene already read (`scene::parse_within`).
+pub fn prepare_scene(scene: Scene) -> Result<(Scene, Engine), EngineError> {
     let solver = MechanicalSolver::new(&scene.setup).map_err(|e| scene.source.locate(&e))?;
     check_run_length(&scene, solver.time_step()).map_err(|e| scene.source.locate(&e))?;
     let engine = if scene.thermal.is_some() {

@@ -23,7 +23,7 @@ pub mod signals;
 pub mod time_scales;
 pub mod units;
 
-pub use core::{Engine, prepare};
+pub use core::{Engine, prepare, prepare_scene};
 pub use error::EngineError;
 pub use monitor::{Monitor, Silent};
 pub use options::{RunOptions, UnitsMode};
