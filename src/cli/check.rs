@@ -150,11 +150,18 @@ fn print_time_scales(
     let at = s
         .limit_particle
         .map_or(String::new(), |p| format!(", set by particle id {}", p + 1));
+    let limit = if s.explicit_limit.is_finite() {
+        format!(
+            "min C_i/ΣH_ij {:.3e} {} ({:.3e} mechanical steps{at})",
+            s.explicit_limit,
+            u.time,
+            s.explicit_limit / s.time_step
+        )
+    } else {
+        "none: no particle conducts at the start".to_string()
+    };
     outln!(
-        "heat         explicit limit min C_i/ΣH_ij {:.3e} {} ({:.3e} mechanical steps{at}); acceleration m = {}, conduction acceleration r = {}",
-        s.explicit_limit,
-        u.time,
-        s.explicit_limit / s.time_step,
+        "heat         explicit limit {limit}; acceleration m = {}, conduction acceleration r = {}",
         s.acceleration,
         s.conduction_acceleration
     );

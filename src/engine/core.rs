@@ -154,7 +154,9 @@ pub fn prepare_scene(scene: Scene) -> Result<(Scene, Engine), EngineError> {
     let solver = MechanicalSolver::new(&scene.setup).map_err(|e| scene.source.locate(&e))?;
     check_run_length(&scene, solver.time_step()).map_err(|e| scene.source.locate(&e))?;
     let engine = if scene.thermal.is_some() {
-        Engine::Coupled(Box::new(Coupled::new(&scene, solver)?))
+        let mut coupled = Coupled::new(&scene, solver)?;
+        super::conductance_check::check_conductances(&scene, &mut coupled)?;
+        Engine::Coupled(Box::new(coupled))
     } else {
         Engine::Mechanics(Box::new(solver))
     };

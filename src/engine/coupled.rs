@@ -100,10 +100,7 @@ impl Coupled {
             &mech.energy,
             mech.pair_capacity,
         );
-        let thermal = therm.unit().map_err(|message| EngineError::ThermalUnit {
-            file: scene.source.file_name.clone(),
-            message: message.to_string(),
-        })?;
+        let thermal = therm.unit().map_err(|e| scene.source.locate_thermal(&e))?;
         let connections = wiring(
             mechanics.variables(),
             thermal.variables(),

@@ -10,6 +10,7 @@
 //! `monitor`, `options`. This file only declares and re-exports.
 
 pub mod checkpoint;
+mod conductance_check;
 pub mod continuation;
 pub mod core;
 pub mod coupled;

@@ -136,6 +136,7 @@ fn assemble<'r, 'p>(
         interactions: r.infos.interactions.clone(),
         groups: r.infos.groups.clone(),
         solids: r.infos.solids.clone(),
+        thermal_materials: r.infos.thermal_materials.clone(),
         blocks: infos,
     };
     let setup = setup(r, particles);

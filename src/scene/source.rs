@@ -105,6 +105,8 @@ pub struct SceneSource {
     /// `[[group]]` entries; setup group `i` is entry `i - 1` (group 0 is "free").
     pub(crate) groups: Vec<SectionInfo>,
     pub(crate) solids: Vec<SectionInfo>,
+    /// The `[[thermal.material]]` entry of each material, if any.
+    pub(crate) thermal_materials: Vec<Option<SectionInfo>>,
     /// In particle order.
     pub(crate) blocks: Vec<BlockInfo>,
 }
@@ -153,6 +155,32 @@ impl SceneSource {
 
     fn error(&self, line: usize, context: &str, key: &str, message: &str) -> SceneError {
         SceneError::new(&self.file_name, line, context, key, message)
+    }
+
+    /// An error about `key` of material `material`'s `[[thermal.material]]`
+    /// entry, on the key's line (the entry's line when the key is not
+    /// written, the file when there is no entry).
+    pub fn thermal_material_error(&self, material: usize, key: &str, message: &str) -> SceneError {
+        match self.thermal_materials.get(material).and_then(Option::as_ref) {
+            Some(info) => {
+                let line = info.key_line(key).unwrap_or(info.line);
+                self.error(line, &info.label, key, message)
+            }
+            None => self.error(0, "[thermal]", key, message),
+        }
+    }
+
+    /// Maps an error of the heat solver's set-up keyed `material[i].key` to
+    /// that material's `[[thermal.material]]` entry; other keys to `[thermal]`.
+    pub fn locate_thermal(&self, err: &grit_thermal::SetupError) -> SceneError {
+        let grit_thermal::SetupError::Invalid { key, message } = err;
+        let segs = split_key(key);
+        match segs.as_slice() {
+            [("material", Some(i)), .., (last, None)] => {
+                self.thermal_material_error(*i, last, message)
+            }
+            _ => self.error(0, "[thermal]", key, message),
+        }
     }
 
     /// Maps an error of the solver's set-up (keyed in `MechanicalSetup` terms,

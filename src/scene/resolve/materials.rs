@@ -17,6 +17,11 @@ use crate::scene::parse::{Loc, Parsed, Section, field};
 pub(crate) fn positive(sec: &Section, v: Option<Loc<f64>>) -> Result<Option<Loc<f64>>, SceneError> {
     if let Some(l) = &v {
         sec.check(l, l.v > 0.0, "must be > 0")?;
+        sec.check(
+            l,
+            l.v >= f64::MIN_POSITIVE,
+            "must be at least 2.2e-308: a subnormal number loses its digits, and what is derived from it overflows",
+        )?;
     }
     Ok(v)
 }

@@ -87,6 +87,8 @@ pub(crate) struct Infos {
     pub interactions: Vec<SectionInfo>,
     pub groups: Vec<SectionInfo>,
     pub solids: Vec<SectionInfo>,
+    /// The `[[thermal.material]]` entry of each material, if it has one.
+    pub thermal_materials: Vec<Option<SectionInfo>>,
 }
 
 fn infos(secs: &[Section]) -> Vec<SectionInfo> {
@@ -244,6 +246,7 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
             interactions: infos(&interaction_secs),
             groups: infos(&group_secs),
             solids: infos(&solid_secs),
+            thermal_materials: thermal::material_infos(p, &names.materials),
         },
     })
 }

@@ -12,17 +12,18 @@ use super::names::{Names, resolve};
 use crate::scene::error::{SceneError, num};
 use crate::scene::parse::file_thermal::Thermal;
 use crate::scene::parse::{Loc, Parsed, Section, field};
+use crate::scene::source::SectionInfo;
 use crate::scene::thermal::{
     CommunicationStep, ContinuationSettings, CouplingSettings, DEFAULT_RATIO, DEFAULT_TEMPERATURE,
     GroupValue, MAX_PROFILE_BINS, Monitor, ParticleSelection, ThermalScene,
 };
 
-/// A value finite and > 0, if given.
+/// A value finite and > 0 (not subnormal), if given.
 pub(super) fn positive(sec: &Section, v: Option<Loc<f64>>) -> Result<Option<Loc<f64>>, SceneError> {
     if let Some(l) = &v {
-        sec.check(l, l.v > 0.0 && l.v.is_finite(), "must be finite and > 0")?;
+        sec.check(l, l.v.is_finite(), "must be finite and > 0")?;
     }
-    Ok(v)
+    super::materials::positive(sec, v)
 }
 
 /// An absolute temperature, if given.
@@ -293,6 +294,29 @@ fn solver(
         };
     }
     Ok(solver)
+}
+
+/// The `[[thermal.material]]` entry of each mechanical material (by its
+/// `material` key), None where it has none: for errors found later.
+pub(crate) fn material_infos(p: &Parsed, materials: &[String]) -> Vec<Option<SectionInfo>> {
+    let tables = p
+        .file
+        .thermal
+        .as_ref()
+        .map_or(&[][..], |t| &t.0.material.0[..]);
+    let mut out = vec![None; materials.len()];
+    for (m, t) in Section::entries(&p.cx, &p.index, "thermal.material")
+        .iter()
+        .zip(tables)
+    {
+        if let Some(name) = m.get(field!(t, material))
+            && let Some(k) = materials.iter().position(|n| *n == name.v)
+            && out[k].is_none()
+        {
+            out[k] = Some(m.info.clone());
+        }
+    }
+    out
 }
 
 /// One `[[thermal.material]]` per mechanical material, in its order, and the
