@@ -24,10 +24,22 @@ fn check(path: &std::path::Path) -> anyhow::Result<()> {
     let p = m.particles();
     let free = p.free.iter().filter(|f| **f).count();
     outln!("scene        {} ({})", path.display(), scene.title);
+    let periodic: Vec<&str> = ["x", "y", "z"]
+        .into_iter()
+        .zip(m.domain().periodic)
+        .filter_map(|(axis, p)| p.then_some(axis))
+        .collect();
     outln!(
-        "dimension    {:?}, periodic {:?}",
-        m.domain().dimension,
-        m.domain().periodic
+        "dimension    {}, periodic {}",
+        match m.domain().dimension {
+            grit_mechanical::setup::Dimension::Two => "2 (the x–z plane)",
+            grit_mechanical::setup::Dimension::Three => "3",
+        },
+        if periodic.is_empty() {
+            "along no axis".to_string()
+        } else {
+            format!("along {}", periodic.join(", "))
+        }
     );
     outln!("particles    {} ({} free)", p.len(), free);
     outln!("bonds        {}", m.bond_count());
