@@ -93,6 +93,10 @@ fn write_file(path: &Path, with: &[&str]) {
             vec!["lower_body".to_string(), "upper_body".to_string()],
         ));
     }
+    if has("heat_into_one") {
+        series.push(spec("heat_into", "J", 1));
+        labels.push(("heat_into".to_string(), vec!["lower_body".to_string()]));
+    }
     if has("reservoir_heat") {
         series.push(spec("reservoir_heat", "J", 2));
         labels.push((
@@ -142,7 +146,7 @@ fn write_file(path: &Path, with: &[&str]) {
                     })
                     .collect(),
                 "profile_position" => (0..BINS).map(|b| -2.5 + b as f64).collect(),
-                "heat_into" => heat(f).to_vec(),
+                "heat_into" => heat(f)[..sp.width].to_vec(),
                 "reservoir_heat" => vec![-0.5 * s, -0.25 * s],
                 "friction_coefficient" => vec![0.3 + 0.01 * s],
                 other => panic!("{other}"),
@@ -394,4 +398,24 @@ fn formats_numbers_and_labels() {
     );
     assert_eq!(default_labels("mu", 1), ["mu"]);
     assert_eq!(default_labels("q", 2), ["q[0]", "q[1]"]);
+}
+
+#[test]
+fn a_single_monitored_set_is_labelled_by_its_name() {
+    let dir = TempDir::new("one-set");
+    let file = dir.0.join("one.nc");
+    write_file(&file, &["heat_into_one"]);
+    let traj = Trajectory::open(&file).unwrap();
+    let heat = traj.series("heat_into").unwrap();
+    assert_eq!(heat.width(), 1);
+    assert_eq!(heat.labels, ["lower_body"]);
+    // a series of width 1 without a label (and files before the attribute)
+    assert_eq!(traj.series("kinetic_energy").unwrap().labels, ["kinetic_energy"]);
+    // the figure draws its one line
+    let report = plot(&file, None).unwrap();
+    assert!(
+        report.written.contains(&dir.0.join("one_heat_partition.png")),
+        "{:?}",
+        report.written
+    );
 }

@@ -67,10 +67,10 @@ impl Probe for Heat {
 
     fn labels(&self) -> Vec<(String, Vec<String>)> {
         let mut out = Vec::new();
-        if self.monitor_names.len() > 1 {
+        if !self.monitor_names.is_empty() {
             out.push(("heat_into".to_string(), self.monitor_names.clone()));
         }
-        if self.imposed_names.len() > 1 {
+        if !self.imposed_names.is_empty() {
             out.push(("reservoir_heat".to_string(), self.imposed_names.clone()));
         }
         out
@@ -99,4 +99,24 @@ fn values(t: &Thermal, monitors: &[String], imposed: &[String]) -> Vec<Vec<f64>>
         out.push(t.reservoir_heat.to_vec());
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_monitored_set_and_one_imposed_group_are_named() {
+        let heat = Heat {
+            monitor_names: vec!["lower".into()],
+            imposed_names: vec!["wall floor".into()],
+        };
+        assert_eq!(
+            heat.labels(),
+            [
+                ("heat_into".to_string(), vec!["lower".to_string()]),
+                ("reservoir_heat".to_string(), vec!["wall floor".to_string()]),
+            ]
+        );
+    }
 }

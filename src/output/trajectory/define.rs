@@ -66,9 +66,7 @@ fn dimensions(
             file.add_dimension(&dim, s.width),
         )?;
     }
-    let label_width = h
-        .series_labels
-        .iter()
+    let label_width = column_labels(h)
         .flat_map(|(_, labels)| labels.iter().map(String::len))
         .max();
     if let Some(width) = label_width {
@@ -100,7 +98,7 @@ fn label_variables(file: &mut netcdf::FileMut, h: &TrajectoryHeader) -> Result<(
             var.put_attribute("long_name", long_name),
         )?;
     }
-    for (name, _) in &h.series_labels {
+    for (name, _) in column_labels(h) {
         let var_name = format!("{name}_labels");
         let dim = format!("{name}_dim");
         let mut var = at(
@@ -113,6 +111,14 @@ fn label_variables(file: &mut netcdf::FileMut, h: &TrajectoryHeader) -> Result<(
         )?;
     }
     Ok(())
+}
+
+/// The column labels of the series of width > 1 (those of a series of
+/// width 1 are its attribute `label`).
+fn column_labels(h: &TrajectoryHeader) -> impl Iterator<Item = &(String, Vec<String>)> {
+    h.series_labels
+        .iter()
+        .filter(|(name, _)| h.series.iter().any(|s| &s.name == name && s.width > 1))
 }
 
 /// One per-frame variable with its `units` and `long_name`.
@@ -169,6 +175,20 @@ fn data_variables(file: &mut netcdf::FileMut, h: &TrajectoryHeader) -> Result<()
     for s in &h.series {
         if s.width == 1 {
             data_var::<f64>(file, &s.name, &["frame"], &s.units, &s.long_name)?;
+            // a series of one column has no `<name>_dim` to label: its one
+            // name is the attribute `label`
+            if let Some((_, labels)) = h.series_labels.iter().find(|(n, _)| n == &s.name) {
+                let mut var = file.variable_mut(&s.name).ok_or_else(|| {
+                    (
+                        format!("attributes of `{}`", s.name),
+                        netcdf::Error::NotFound(s.name.clone()),
+                    )
+                })?;
+                at(
+                    format!("attributes of `{}`", s.name),
+                    var.put_attribute("label", labels[0].as_str()),
+                )?;
+            }
         } else {
             let dim = format!("{}_dim", s.name);
             data_var::<f64>(file, &s.name, &["frame", &dim], &s.units, &s.long_name)?;
@@ -200,7 +220,7 @@ fn label_values(
         put(file, "cell_angular", &angular, (.., ..)),
     )?;
     if let Some(width) = label_width {
-        for (name, labels) in &h.series_labels {
+        for (name, labels) in column_labels(h) {
             let var_name = format!("{name}_labels");
             let data: Vec<NcChar> = labels.iter().flat_map(|l| chars(l, width, 0)).collect();
             at(

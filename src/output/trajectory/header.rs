@@ -104,8 +104,9 @@ pub struct TrajectoryHeader {
     pub int_fields: Vec<FieldSpec>,
     /// Per-frame scene series.
     pub series: Vec<SeriesSpec>,
-    /// Column names for series of width > 1: `(series name, one label per column)`.
-    /// Written as a char variable `<name>_labels(<name>_dim, series_label)`.
+    /// Column names: `(series name, one label per column)`. Written as a
+    /// char variable `<name>_labels(<name>_dim, series_label)`; for a series
+    /// of width 1, as its attribute `label`.
     pub series_labels: Vec<(String, Vec<String>)>,
 }
 
@@ -230,9 +231,6 @@ pub(super) fn validate_header(path: &Path, h: &TrajectoryHeader) -> Result<(), O
         let Some(s) = h.series.iter().find(|s| &s.name == name) else {
             return bad(format!("labels given for `{name}`, which is not a series"));
         };
-        if s.width == 1 {
-            return bad(format!("labels given for `{name}`, a series of width 1"));
-        }
         if labels.len() != s.width {
             return bad(format!(
                 "series `{name}` has width {} but {} labels",

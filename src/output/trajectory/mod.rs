@@ -21,7 +21,7 @@
 //!     double coordinates(frame, atom, spatial) ;   // also velocities, forces
 //!     double <scalar>(frame, atom) ;               // radius first, then the others
 //!     int <int field>(frame, atom) ;               // e.g. id, group, type
-//!     double <series>(frame) or (frame, <series>_dim) ;
+//!     double <series>(frame) or (frame, <series>_dim) ;  // width 1: attribute `label` if named
 //!     char <series>_labels(<series>_dim, series_label) ;  // NUL-padded column names
 //! global attributes:
 //!     Conventions = "AMBER" ; ConventionVersion = "1.0" ; program = "grit" ;

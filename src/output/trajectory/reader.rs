@@ -95,8 +95,8 @@ pub struct Series {
     pub name: String,
     /// The `units` attribute (empty when there is none).
     pub units: String,
-    /// One name per column: the `<name>_labels` variable, else `name` (width 1)
-    /// or `name[k]`.
+    /// One name per column: the `<name>_labels` variable (width 1: the
+    /// variable's attribute `label`), else `name` (width 1) or `name[k]`.
     pub labels: Vec<String>,
     pub rows: Vec<Vec<f64>>,
 }
@@ -284,9 +284,17 @@ impl Trajectory {
             Some(Ok(netcdf::AttributeValue::Str(s))) => s.trim().to_string(),
             _ => String::new(),
         };
-        let labels = self
-            .labels(name, width)
-            .unwrap_or_else(|| default_labels(name, width));
+        let labels = if width == 1 {
+            match var.attribute_value("label") {
+                Some(Ok(netcdf::AttributeValue::Str(s))) if !s.trim().is_empty() => {
+                    vec![s.trim().to_string()]
+                }
+                _ => default_labels(name, 1),
+            }
+        } else {
+            self.labels(name, width)
+                .unwrap_or_else(|| default_labels(name, width))
+        };
         Ok(Series {
             name: name.to_string(),
             units,
@@ -474,7 +482,8 @@ impl Trajectory {
     }
 }
 
-/// Column names of a series without a `<name>_labels` variable.
+/// Column names of a series without a `<name>_labels` variable (or, of
+/// width 1, without a `label` attribute: files before 2026-12).
 pub fn default_labels(name: &str, width: usize) -> Vec<String> {
     if width == 1 {
         vec![name.to_string()]
