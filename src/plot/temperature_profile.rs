@@ -1,5 +1,5 @@
-//! `<stem>_temperature_profile.png`: the temperature across the contact at
-//! about five frames.
+//! `<stem>_temperature_profile.png`: the temperature profile along the
+//! scene's profile axis at about five frames, titled from the file.
 
 use super::chart::{Line, axis_label, color, draw_lines, number, pick_frames};
 use super::error::PlotError;
@@ -9,8 +9,41 @@ use crate::output::trajectory::Trajectory;
 /// Number of frames drawn in the temperature-profile figure.
 pub const PROFILE_FRAMES: usize = 5;
 
+/// The title of the profile panel, from what the file says: the axis of the
+/// profile (the end of the `long_name` of `temperature_profile`, "… along
+/// z") and the run's `title` (the scene's). "Temperature along z: a bed
+/// settled, then heated from below"; "Temperature profile" when the file
+/// names no axis.
+pub fn profile_title(long_name: Option<&str>, title: Option<&str>) -> String {
+    let axis = long_name
+        .and_then(|l| l.rsplit_once(" along "))
+        .map(|(_, a)| a.trim())
+        .filter(|a| ["x", "y", "z"].contains(a));
+    let what = match axis {
+        Some(a) => format!("Temperature along {a}"),
+        None => "Temperature profile".to_string(),
+    };
+    match title.map(str::trim) {
+        Some(t) if !t.is_empty() => {
+            // a caption of 24 px fits about 70 characters in 1000 px
+            let room = TITLE_CHARS.saturating_sub(what.chars().count() + 2);
+            let t: String = if t.chars().count() > room {
+                let cut: String = t.chars().take(room.saturating_sub(1)).collect();
+                format!("{}…", cut.trim_end())
+            } else {
+                t.to_string()
+            };
+            format!("{what}: {t}")
+        }
+        _ => what,
+    }
+}
+
+/// Characters of the longest profile title.
+const TITLE_CHARS: usize = 70;
+
 /// `<stem>_temperature_profile.png`: mean particle temperature in the bins
-/// across the contact against the bins' position, at about five frames; below
+/// along the profile axis against the bins' position, at about five frames; below
 /// it (when the file has it) the mean dissipated power per bin since the start.
 pub struct TemperatureProfile;
 
@@ -63,9 +96,13 @@ impl Figure for TemperatureProfile {
             None
         };
         let panels = area.split_evenly((if heat.is_some() { 2 } else { 1 }, 1));
+        let title = profile_title(
+            traj.long_name("temperature_profile").as_deref(),
+            traj.title().as_deref(),
+        );
         draw_lines(
             &panels[0],
-            "Temperature across the contact",
+            &title,
             &position,
             &axis_label("temperature", &temp.units),
             &lines(false, &|f, b| temp.rows[f][b]),

@@ -9,7 +9,7 @@ use super::chart::{axis_label, color, number, pick_frames};
 use super::friction::Friction;
 use super::heat_partition::{HeatPartition, heat_fluxes, heat_fractions};
 use super::render::FONT_FAMILY;
-use super::temperature_profile::{PROFILE_FRAMES, TemperatureProfile};
+use super::temperature_profile::{PROFILE_FRAMES, TemperatureProfile, profile_title};
 use super::*;
 use crate::output::trajectory::reader::default_labels;
 use crate::output::trajectory::{
@@ -418,4 +418,36 @@ fn a_single_monitored_set_is_labelled_by_its_name() {
         "{:?}",
         report.written
     );
+}
+
+#[test]
+fn the_profile_is_titled_from_the_file() {
+    // what the probe writes for a heated bed (scenarios/bed_settle_heat.toml)
+    let bed = profile_title(
+        Some("mean particle temperature per bin along z"),
+        Some("a bed settled, then heated from below"),
+    );
+    assert_eq!(bed, "Temperature along z: a bed settled, then heated from below");
+    assert!(!bed.contains("contact"), "{bed}");
+    assert_eq!(
+        profile_title(Some("mean particle temperature per bin along x"), None),
+        "Temperature along x"
+    );
+    assert_eq!(profile_title(None, Some(" ")), "Temperature profile");
+    let long = profile_title(
+        Some("… along z"),
+        Some("Richard (c): a third body that dissipates by friction mostly"),
+    );
+    assert_eq!(long.chars().count(), 70, "{long}");
+    assert!(long.starts_with("Temperature along z: Richard (c)") && long.ends_with('…'));
+    // read from a file
+    let dir = TempDir::new("title");
+    let file = dir.0.join("t.nc");
+    write_file(&file, &["temperature_profile"]);
+    let traj = Trajectory::open(&file).unwrap();
+    assert_eq!(
+        traj.long_name("temperature_profile").as_deref(),
+        Some("temperature profile")
+    );
+    assert_eq!(traj.title().as_deref(), Some("plot test"));
 }

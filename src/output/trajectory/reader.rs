@@ -226,6 +226,14 @@ impl Trajectory {
         }
     }
 
+    /// The `long_name` attribute of the variable `name`, trimmed, if it has one.
+    pub fn long_name(&self, name: &str) -> Option<String> {
+        match self.file.variable(name)?.attribute_value("long_name")? {
+            Ok(netcdf::AttributeValue::Str(s)) => Some(s.trim().to_string()),
+            _ => None,
+        }
+    }
+
     /// Whether the file has a variable `name`.
     pub fn has(&self, name: &str) -> bool {
         self.file.variable(name).is_some()
