@@ -29,6 +29,10 @@ pub struct Args {
     /// the binary, src/bulk/relations.toml) in this PNG file.
     #[arg(long, value_name = "PNG", conflicts_with_all = ["files", "compare", "side_by_side", "out"])]
     relations: Option<PathBuf>,
+    /// The field the particle frames (<stem>_particles.png) are coloured
+    /// by (default: temperature in a coupled run, else group).
+    #[arg(long, value_enum, value_name = "FIELD", conflicts_with_all = ["compare", "side_by_side", "relations"])]
+    color_by: Option<plot::ColorBy>,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -57,16 +61,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        None => a
-            .files
-            .iter()
-            .try_for_each(|f| figures(f, a.out.as_deref())),
+        None => {
+            let options = plot::Options {
+                color_by: a.color_by,
+            };
+            a.files
+                .iter()
+                .try_for_each(|f| figures(f, a.out.as_deref(), &options))
+        }
     }
 }
 
 /// The figures of one file: the notes on stderr, the paths on stdout.
-fn figures(file: &Path, out: Option<&Path>) -> anyhow::Result<()> {
-    let report = plot::plot(file, out)?;
+fn figures(file: &Path, out: Option<&Path>, options: &plot::Options) -> anyhow::Result<()> {
+    let report = plot::plot(file, out, options)?;
     for note in &report.skipped {
         eprintln!("grit plot: {note}");
     }

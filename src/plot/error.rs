@@ -9,14 +9,19 @@ use crate::output::trajectory::ReadError;
 pub enum PlotError {
     #[error(transparent)]
     Read(#[from] ReadError),
+    /// Every figure was skipped: `why` holds their notes.
+    #[error("{}: nothing to plot: {why}", path.display())]
+    NothingToPlot { path: PathBuf, why: String },
     #[error(
-        "{}: nothing to plot: the file has neither `temperature_profile` nor `heat_into` \
-         (coupled runs) nor `state` (cutting runs). The figures of `grit plot` come from \
-         coupled (thermo-mechanical) runs and from scenes with [cutting]; \
-         a mechanics-only run without [cutting] writes none of these",
+        "{}: cannot colour by {field}: the file has no `{variable}`; its per-particle variables: {available}",
         path.display()
     )]
-    NothingToPlot { path: PathBuf },
+    NoField {
+        path: PathBuf,
+        field: &'static str,
+        variable: &'static str,
+        available: String,
+    },
     #[error("the bundled font (assets/fonts/DejaVuSans.ttf) cannot be read")]
     Font,
     #[error(transparent)]

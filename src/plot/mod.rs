@@ -23,7 +23,9 @@ pub mod damage;
 pub mod error;
 pub mod figure;
 pub mod friction;
+pub mod groups;
 pub mod heat_partition;
+pub mod particles;
 pub mod relations;
 pub mod render;
 pub mod temperature_profile;
@@ -36,12 +38,10 @@ use std::path::{Path, PathBuf};
 use crate::output::trajectory::Trajectory;
 
 pub use error::PlotError;
-pub use figure::{Area, Figure};
+pub use figure::{Area, Figure, Options};
+pub use particles::ColorBy;
 pub use render::{register_font, render_with, write_atomically};
 
-/// A file that has none of these variables is neither a coupled run nor a
-/// cutting run: nothing to plot.
-const PLOTTABLE: &[&str] = &["temperature_profile", "heat_into", "state"];
 /// Every figure `grit plot` knows, in the order they are written.
 pub const FIGURES: &[&dyn Figure] = &[
     &temperature_profile::TemperatureProfile,
@@ -51,6 +51,8 @@ pub const FIGURES: &[&dyn Figure] = &[
     &cutting::CuttingForces,
     &cutting_heat::CuttingTemperature,
     &cutting_heat::CuttingHeat,
+    &particles::ParticleFrames,
+    &groups::GroupForces,
 ];
 
 /// What [`plot`] did.
@@ -66,14 +68,46 @@ pub struct Report {
 }
 
 /// Writes every figure whose variables `file` has into `out` (default: the folder
-/// of `file`). Refuses a file that is not a coupled-run trajectory. A figure that
-/// fails to draw does not stop the others: its error goes into
+/// of `file`), as `options` ask. Refuses a `--color-by` field the file lacks,
+/// and a file none of whose figures can be drawn (nothing is written then).
+/// A figure that fails to draw does not stop the others: its error goes into
 /// [`Report::errors`].
-pub fn plot(file: &Path, out: Option<&Path>) -> Result<Report, PlotError> {
+pub fn plot(file: &Path, out: Option<&Path>, options: &Options) -> Result<Report, PlotError> {
     let traj = Trajectory::open(file)?;
-    if !PLOTTABLE.iter().any(|name| traj.has(name)) {
+    if let Some(by) = options.color_by {
+        check_field(&traj, by)?;
+    }
+    let drawable: Vec<&dyn Figure> = FIGURES
+        .iter()
+        .copied()
+        .filter(|f| f.applies(&traj))
+        .collect();
+    let mut report = Report::default();
+    let mut figures = Vec::new();
+    for fig in drawable {
+        let name = format!("{}_{}.png", stem(file), fig.name());
+        let missing: Vec<String> = fig
+            .requires()
+            .iter()
+            .filter(|v| !traj.has(v))
+            .map(|v| format!("`{v}`"))
+            .collect();
+        if !missing.is_empty() {
+            report.skipped.push(format!(
+                "no {name}: {} has no {}",
+                file.display(),
+                missing.join(", ")
+            ));
+        } else if let Some(why) = fig.skip(&traj) {
+            report.skipped.push(format!("no {name}: {why}"));
+        } else {
+            figures.push((fig, name));
+        }
+    }
+    if figures.is_empty() {
         return Err(PlotError::NothingToPlot {
             path: file.to_path_buf(),
+            why: report.skipped.join("; "),
         });
     }
     register_font()?;
@@ -87,33 +121,38 @@ pub fn plot(file: &Path, out: Option<&Path>) -> Result<Report, PlotError> {
     if !dir.is_dir() {
         crate::paths::create_dir(&dir)?;
     }
-    let stem = file
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "trajectory".into());
-
-    let mut report = Report::default();
-    for fig in FIGURES.iter().filter(|f| f.applies(&traj)) {
-        let name = format!("{stem}_{}.png", fig.name());
-        let missing: Vec<String> = fig
-            .requires()
-            .iter()
-            .filter(|v| !traj.has(v))
-            .map(|v| format!("`{v}`"))
-            .collect();
-        if !missing.is_empty() {
-            report.skipped.push(format!(
-                "no {name}: {} has no {}",
-                file.display(),
-                missing.join(", ")
-            ));
-            continue;
-        }
+    for (fig, name) in figures {
         let path = dir.join(&name);
-        match render_with(fig.size(), &path, |area| fig.draw(&traj, area)) {
+        match render_with(fig.size(), &path, |area| fig.draw_with(&traj, options, area)) {
             Ok(()) => report.written.push(path),
             Err(e) => report.errors.push(e.at(&path)),
         }
     }
     Ok(report)
+}
+
+/// The figures' file names start with the trajectory's stem.
+fn stem(file: &Path) -> String {
+    file.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "trajectory".into())
+}
+
+/// Refuses `--color-by` a field whose variable the file lacks, naming the
+/// per-particle variables it has.
+pub fn check_field(traj: &Trajectory, by: ColorBy) -> Result<(), PlotError> {
+    if traj.has(by.variable()) {
+        return Ok(());
+    }
+    Err(PlotError::NoField {
+        path: traj.path().to_path_buf(),
+        field: by.name(),
+        variable: by.variable(),
+        available: traj
+            .atom_variables()
+            .into_iter()
+            .map(|v| v.name)
+            .collect::<Vec<_>>()
+            .join(", "),
+    })
 }

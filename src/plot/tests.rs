@@ -7,6 +7,8 @@ use plotters::prelude::*;
 
 use super::chart::{axis_label, color, number, pick_frames};
 use super::friction::Friction;
+use super::groups::GroupForces;
+use super::particles::{ParticleFrames, class_color, scale_color, scale_range, scale_tick};
 use super::heat_partition::{HeatPartition, heat_fluxes, heat_fractions};
 use super::render::FONT_FAMILY;
 use super::temperature_profile::{PROFILE_FRAMES, TemperatureProfile, profile_title};
@@ -107,6 +109,17 @@ fn write_file(path: &Path, with: &[&str]) {
     if has("friction_coefficient") {
         series.push(spec("friction_coefficient", "1", 1));
     }
+    if has("groups") {
+        series.push(spec("group_force", "N", 6));
+        series.push(spec("group_displacement", "mm", 6));
+        for name in ["group_force", "group_displacement"] {
+            let l = ["free", "piston"]
+                .iter()
+                .flat_map(|g| ["x", "y", "z"].map(|a| format!("{g}.{a}")))
+                .collect();
+            labels.push((name.to_string(), l));
+        }
+    }
     let mut scalar_fields = vec![field("radius", "mm")];
     if has("temperature_profile") {
         scalar_fields.push(field("temperature", "K"));
@@ -127,13 +140,19 @@ fn write_file(path: &Path, with: &[&str]) {
         cell_origin: [0.0; 3],
         cell_lengths: [0.0; 3],
         scalar_fields,
-        int_fields: vec![],
+        int_fields: if has("groups") {
+            vec![field("group", "1")]
+        } else {
+            vec![]
+        },
         series: series.clone(),
         series_labels: labels,
     };
     let mut w = TrajectoryWriter::create(path, header).unwrap();
-    let x = [[0.0; 3]; 2];
+    let still = [[0.0; 3]; 2];
     for f in 0..FRAMES {
+        // two discs side by side along x, the second moving up
+        let x = [[0.0, 0.0, 0.0], [1.5, 0.0, 0.2 * f as f64]];
         let s = f as f64;
         let mut columns: Vec<Vec<f64>> = Vec::new();
         for sp in &series {
@@ -149,12 +168,15 @@ fn write_file(path: &Path, with: &[&str]) {
                 "heat_into" => heat(f)[..sp.width].to_vec(),
                 "reservoir_heat" => vec![-0.5 * s, -0.25 * s],
                 "friction_coefficient" => vec![0.3 + 0.01 * s],
+                "group_force" => vec![0.0, 0.0, 0.0, 0.0, 0.0, -2.0 * s],
+                "group_displacement" => vec![0.0, 0.0, 0.0, 0.1 * s, 0.0, 0.0],
                 other => panic!("{other}"),
             });
         }
         let col_refs: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
         let radius = [0.5, 0.5];
         let temperature = [300.0 + s, 300.0];
+        let groups: [&[i32]; 1] = [&[0, 1]];
         let scalars: Vec<&[f64]> = if has("temperature_profile") {
             vec![&radius, &temperature]
         } else {
@@ -163,10 +185,10 @@ fn write_file(path: &Path, with: &[&str]) {
         w.write_frame(&Frame {
             time: DT * s,
             coordinates: &x,
-            velocities: &x,
-            forces: &x,
+            velocities: &still,
+            forces: &still,
             scalars: &scalars,
-            ints: &[],
+            ints: if has("groups") { &groups } else { &[] },
             series: &col_refs,
         })
         .unwrap();
@@ -190,17 +212,20 @@ fn writes_the_figures_with_their_size_and_lines() {
     let dir = TempDir::new("all");
     let file = dir.0.join("run.nc");
     write_file(&file, ALL);
-    let report = plot(&file, None).unwrap();
+    let report = plot(&file, None, &Options::default()).unwrap();
     let expected: Vec<PathBuf> = [
         "run_temperature_profile.png",
         "run_heat_partition.png",
         "run_friction.png",
+        "run_particles.png",
     ]
     .iter()
     .map(|n| dir.0.join(n))
     .collect();
     assert_eq!(report.written, expected);
-    assert!(report.skipped.is_empty(), "{:?}", report.skipped);
+    // the file has no group series: that figure is a note
+    assert_eq!(report.skipped.len(), 1, "{:?}", report.skipped);
+    assert!(report.skipped[0].contains("run_groups.png"), "{:?}", report.skipped);
     assert!(report.errors.is_empty(), "{:?}", report.errors);
     // Nothing else, and no temporary file, left in the folder.
     assert_eq!(
@@ -209,6 +234,7 @@ fn writes_the_figures_with_their_size_and_lines() {
             "run.nc",
             "run_friction.png",
             "run_heat_partition.png",
+            "run_particles.png",
             "run_temperature_profile.png"
         ]
     );
@@ -232,6 +258,92 @@ fn writes_the_figures_with_their_size_and_lines() {
         let dark = img.pixels().filter(|p| p.0.iter().all(|&c| c < 80)).count();
         assert!(dark > 2000, "{}: {dark} dark pixels", path.display());
     }
+    // a coupled run's particles are coloured by temperature by default:
+    // the hottest (the heated disc at the last frame) at the top of viridis,
+    // the coldest at its bottom
+    let img = image::open(&expected[3]).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), ParticleFrames.size());
+    for end in [0.0, 1.0] {
+        let c = scale_color(end, (0.0, 1.0));
+        assert!(count_color(&img, c) > 1000, "viridis {end}: {c:?}");
+    }
+}
+
+#[test]
+fn a_mechanics_only_run_gets_its_particles_and_its_groups() {
+    let dir = TempDir::new("mech");
+    let file = dir.0.join("mech.nc");
+    write_file(&file, &["groups"]);
+    let report = plot(&file, None, &Options::default()).unwrap();
+    let frames = dir.0.join("mech_particles.png");
+    let groups = dir.0.join("mech_groups.png");
+    assert_eq!(report.written, [frames.clone(), groups.clone()]);
+    assert!(report.errors.is_empty(), "{:?}", report.errors);
+    // the coupled figures are not considered: no note about them
+    assert!(report.skipped.is_empty(), "{:?}", report.skipped);
+
+    // by group (the default without temperatures): the free disc and the
+    // piston in the first two palette colours, each drawn in four panels
+    let img = image::open(&frames).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (1600, 1160));
+    let (free, piston) = (count_color(&img, color(0)), count_color(&img, color(1)));
+    assert!(free > 2000 && piston > 2000, "{free} {piston}");
+    assert_eq!(count_color(&img, color(2)), 0);
+
+    // forces and displacements: the piston's z force (its third column)
+    // and its x displacement (its first), the zero columns left out
+    let img = image::open(&groups).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), GroupForces.size());
+    assert!(count_color(&img, color(2)) > 300, "force line");
+    assert!(count_color(&img, color(0)) > 300, "displacement line");
+    assert_eq!(count_color(&img, color(1)), 0, "the y columns are 0: not drawn");
+}
+
+#[test]
+fn a_field_the_file_lacks_is_refused() {
+    let dir = TempDir::new("field");
+    let file = dir.0.join("f.nc");
+    write_file(&file, &["friction_coefficient"]);
+    for (by, variable) in [
+        (ColorBy::Broken, "`bonds`"),
+        (ColorBy::Temperature, "`temperature`"),
+        (ColorBy::Group, "`group`"),
+        (ColorBy::State, "`state`"),
+    ] {
+        let options = Options { color_by: Some(by) };
+        let msg = plot(&file, None, &options).unwrap_err().to_string();
+        assert!(msg.contains("f.nc"), "{msg}");
+        assert!(msg.contains(&format!("colour by {}", by.name())), "{msg}");
+        assert!(msg.contains(variable), "{msg}");
+        // the per-particle variables it has
+        assert!(msg.contains("coordinates, velocities, forces, radius"), "{msg}");
+    }
+    assert_eq!(dir.files(), ["f.nc"], "nothing written");
+    // one it has: drawn
+    let options = Options {
+        color_by: Some(ColorBy::Velocity),
+    };
+    let report = plot(&file, None, &options).unwrap();
+    assert!(report.written.contains(&dir.0.join("f_particles.png")));
+}
+
+#[test]
+fn colours_of_classes_and_of_a_scale() {
+    let classes = [-1, 0, 2];
+    let c: Vec<RGBColor> = classes.iter().map(|&v| class_color(v, &classes)).collect();
+    assert!(c[0] != c[1] && c[1] != c[2] && c[0] != c[2], "{c:?}");
+    assert_eq!(c[0], color(0));
+    assert_eq!(class_color(5, &classes), RGBColor(160, 160, 160));
+    let range = (300.0, 400.0);
+    let (cold, hot) = (scale_color(300.0, range), scale_color(400.0, range));
+    assert_ne!(cold, hot);
+    assert_eq!(scale_color(250.0, range), cold, "clamped");
+    assert_eq!(scale_color(f64::NAN, range), RGBColor(160, 160, 160));
+    assert_eq!(scale_range([2.0, f64::NAN, -1.0].into_iter()), (-1.0, 2.0));
+    assert_eq!(scale_range([3.0, 3.0].into_iter()), (3.0, 4.0));
+    assert_eq!(scale_range(std::iter::empty()), (0.0, 1.0));
+    assert_eq!(scale_tick(293.125, 0.05), "293.125");
+    assert_eq!(scale_tick(2.0, 4.0), "2");
 }
 
 #[test]
@@ -259,13 +371,21 @@ fn out_folder_is_created_and_used() {
     let file = dir.0.join("coupled.nc");
     write_file(&file, &["heat_into"]);
     let out = dir.0.join("figures/sub");
-    let report = plot(&file, Some(&out)).unwrap();
-    assert_eq!(report.written, [out.join("coupled_heat_partition.png")]);
+    let report = plot(&file, Some(&out), &Options::default()).unwrap();
+    assert_eq!(
+        report.written,
+        [
+            out.join("coupled_heat_partition.png"),
+            out.join("coupled_particles.png")
+        ]
+    );
     assert!(report.written[0].is_file());
-    // The missing temperature profile and friction are reported as skipped.
-    assert_eq!(report.skipped.len(), 2, "{:?}", report.skipped);
+    // The missing temperature profile, friction and group series are
+    // reported as skipped.
+    assert_eq!(report.skipped.len(), 3, "{:?}", report.skipped);
     assert!(report.skipped[0].contains("`temperature_profile`"));
     assert!(report.skipped[1].contains("`friction_coefficient`"));
+    assert!(report.skipped[2].contains("`group_force`"));
 }
 
 #[test]
@@ -338,24 +458,10 @@ fn picks_about_five_frames_including_the_last() {
 }
 
 #[test]
-fn refuses_a_mechanics_only_file() {
-    let dir = TempDir::new("mech");
-    let file = dir.0.join("mech.nc");
-    write_file(&file, &["friction_coefficient"]);
-    let msg = plot(&file, None).unwrap_err().to_string();
-    assert!(msg.contains(&file.display().to_string()), "{msg}");
-    assert!(msg.contains("`temperature_profile`"), "{msg}");
-    assert!(msg.contains("`heat_into`"), "{msg}");
-    assert!(msg.contains("coupled"), "{msg}");
-    assert!(msg.contains("mechanics-only"), "{msg}");
-    assert_eq!(dir.files(), ["mech.nc"], "nothing written");
-}
-
-#[test]
 fn refuses_missing_and_unreadable_files() {
     let dir = TempDir::new("missing");
     let file = dir.0.join("absent.nc");
-    let msg = plot(&file, None).unwrap_err().to_string();
+    let msg = plot(&file, None, &Options::default()).unwrap_err().to_string();
     assert!(
         msg.contains("absent.nc") && msg.contains("no such file"),
         "{msg}"
@@ -363,10 +469,10 @@ fn refuses_missing_and_unreadable_files() {
 
     let junk = dir.0.join("junk.nc");
     std::fs::write(&junk, b"not a netcdf file").unwrap();
-    let msg = plot(&junk, None).unwrap_err().to_string();
+    let msg = plot(&junk, None, &Options::default()).unwrap_err().to_string();
     assert!(msg.contains("junk.nc") && msg.contains("NetCDF"), "{msg}");
 
-    let msg = plot(&dir.0, None).unwrap_err().to_string();
+    let msg = plot(&dir.0, None, &Options::default()).unwrap_err().to_string();
     assert!(msg.contains("folder"), "{msg}");
     assert_eq!(dir.files(), ["junk.nc"]);
 }
@@ -412,7 +518,7 @@ fn a_single_monitored_set_is_labelled_by_its_name() {
     // a series of width 1 without a label (and files before the attribute)
     assert_eq!(traj.series("kinetic_energy").unwrap().labels, ["kinetic_energy"]);
     // the figure draws its one line
-    let report = plot(&file, None).unwrap();
+    let report = plot(&file, None, &Options::default()).unwrap();
     assert!(
         report.written.contains(&dir.0.join("one_heat_partition.png")),
         "{:?}",
