@@ -101,7 +101,10 @@ fn plot_draws_a_mechanics_only_run() {
     let out = grit(&["plot", traj.to_str().unwrap(), "--color-by", "broken"]);
     let msg = stderr(&out);
     assert_eq!(out.status.code(), Some(1), "{msg}");
-    assert!(msg.contains("mech.nc") && msg.contains("colour by broken"), "{msg}");
+    assert!(
+        msg.contains("mech.nc") && msg.contains("colour by broken"),
+        "{msg}"
+    );
     assert!(msg.contains("`bonds`") && msg.contains("group"), "{msg}");
     assert!(!msg.contains("panicked"), "{msg}");
     assert!(out.stdout.is_empty());
@@ -110,7 +113,10 @@ fn plot_draws_a_mechanics_only_run() {
     let out = grit(&["plot", traj.to_str().unwrap(), "--color-by", "colour"]);
     let msg = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{msg}");
-    assert!(msg.contains("velocity") && msg.contains("temperature"), "{msg}");
+    assert!(
+        msg.contains("velocity") && msg.contains("temperature"),
+        "{msg}"
+    );
     // by speed: drawn
     let out = grit(&["plot", traj.to_str().unwrap(), "--color-by", "velocity"]);
     assert!(out.status.success(), "{}", stderr(&out));

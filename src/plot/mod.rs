@@ -123,7 +123,9 @@ pub fn plot(file: &Path, out: Option<&Path>, options: &Options) -> Result<Report
     }
     for (fig, name) in figures {
         let path = dir.join(&name);
-        match render_with(fig.size(), &path, |area| fig.draw_with(&traj, options, area)) {
+        match render_with(fig.size(), &path, |area| {
+            fig.draw_with(&traj, options, area)
+        }) {
             Ok(()) => report.written.push(path),
             Err(e) => report.errors.push(e.at(&path)),
         }

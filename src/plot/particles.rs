@@ -365,8 +365,7 @@ impl Key {
                     }
                     area.draw(&Circle::new((x, 28), 8, c.filled()))
                         .map_err(drawing)?;
-                    area.draw_text(name, &text, (x + 14, 18))
-                        .map_err(drawing)?;
+                    area.draw_text(name, &text, (x + 14, 18)).map_err(drawing)?;
                 }
                 Ok(())
             }
@@ -374,11 +373,8 @@ impl Key {
                 let (x0, x1, y0, y1) = (220i32, w as i32 - 120, 6i32, 26i32);
                 let span = (x1 - x0).max(1);
                 for x in x0..x1 {
-                    let c = ViridisRGB.get_color_normalized(
-                        f64::from(x - x0),
-                        0.0,
-                        f64::from(span),
-                    );
+                    let c =
+                        ViridisRGB.get_color_normalized(f64::from(x - x0), 0.0, f64::from(span));
                     area.draw(&Rectangle::new([(x, y0), (x + 1, y1)], c.filled()))
                         .map_err(drawing)?;
                 }

@@ -8,8 +8,8 @@ use plotters::prelude::*;
 use super::chart::{axis_label, color, number, pick_frames};
 use super::friction::Friction;
 use super::groups::GroupForces;
-use super::particles::{ParticleFrames, class_color, scale_color, scale_range, scale_tick};
 use super::heat_partition::{HeatPartition, heat_fluxes, heat_fractions};
+use super::particles::{ParticleFrames, class_color, scale_color, scale_range, scale_tick};
 use super::render::FONT_FAMILY;
 use super::temperature_profile::{PROFILE_FRAMES, TemperatureProfile, profile_title};
 use super::*;
@@ -225,7 +225,11 @@ fn writes_the_figures_with_their_size_and_lines() {
     assert_eq!(report.written, expected);
     // the file has no group series: that figure is a note
     assert_eq!(report.skipped.len(), 1, "{:?}", report.skipped);
-    assert!(report.skipped[0].contains("run_groups.png"), "{:?}", report.skipped);
+    assert!(
+        report.skipped[0].contains("run_groups.png"),
+        "{:?}",
+        report.skipped
+    );
     assert!(report.errors.is_empty(), "{:?}", report.errors);
     // Nothing else, and no temporary file, left in the folder.
     assert_eq!(
@@ -296,7 +300,11 @@ fn a_mechanics_only_run_gets_its_particles_and_its_groups() {
     assert_eq!(img.dimensions(), GroupForces.size());
     assert!(count_color(&img, color(2)) > 300, "force line");
     assert!(count_color(&img, color(0)) > 300, "displacement line");
-    assert_eq!(count_color(&img, color(1)), 0, "the y columns are 0: not drawn");
+    assert_eq!(
+        count_color(&img, color(1)),
+        0,
+        "the y columns are 0: not drawn"
+    );
 }
 
 #[test]
@@ -316,7 +324,10 @@ fn a_field_the_file_lacks_is_refused() {
         assert!(msg.contains(&format!("colour by {}", by.name())), "{msg}");
         assert!(msg.contains(variable), "{msg}");
         // the per-particle variables it has
-        assert!(msg.contains("coordinates, velocities, forces, radius"), "{msg}");
+        assert!(
+            msg.contains("coordinates, velocities, forces, radius"),
+            "{msg}"
+        );
     }
     assert_eq!(dir.files(), ["f.nc"], "nothing written");
     // one it has: drawn
@@ -461,7 +472,9 @@ fn picks_about_five_frames_including_the_last() {
 fn refuses_missing_and_unreadable_files() {
     let dir = TempDir::new("missing");
     let file = dir.0.join("absent.nc");
-    let msg = plot(&file, None, &Options::default()).unwrap_err().to_string();
+    let msg = plot(&file, None, &Options::default())
+        .unwrap_err()
+        .to_string();
     assert!(
         msg.contains("absent.nc") && msg.contains("no such file"),
         "{msg}"
@@ -469,10 +482,14 @@ fn refuses_missing_and_unreadable_files() {
 
     let junk = dir.0.join("junk.nc");
     std::fs::write(&junk, b"not a netcdf file").unwrap();
-    let msg = plot(&junk, None, &Options::default()).unwrap_err().to_string();
+    let msg = plot(&junk, None, &Options::default())
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("junk.nc") && msg.contains("NetCDF"), "{msg}");
 
-    let msg = plot(&dir.0, None, &Options::default()).unwrap_err().to_string();
+    let msg = plot(&dir.0, None, &Options::default())
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("folder"), "{msg}");
     assert_eq!(dir.files(), ["junk.nc"]);
 }
@@ -516,11 +533,16 @@ fn a_single_monitored_set_is_labelled_by_its_name() {
     assert_eq!(heat.width(), 1);
     assert_eq!(heat.labels, ["lower_body"]);
     // a series of width 1 without a label (and files before the attribute)
-    assert_eq!(traj.series("kinetic_energy").unwrap().labels, ["kinetic_energy"]);
+    assert_eq!(
+        traj.series("kinetic_energy").unwrap().labels,
+        ["kinetic_energy"]
+    );
     // the figure draws its one line
     let report = plot(&file, None, &Options::default()).unwrap();
     assert!(
-        report.written.contains(&dir.0.join("one_heat_partition.png")),
+        report
+            .written
+            .contains(&dir.0.join("one_heat_partition.png")),
         "{:?}",
         report.written
     );
@@ -533,7 +555,10 @@ fn the_profile_is_titled_from_the_file() {
         Some("mean particle temperature per bin along z"),
         Some("a bed settled, then heated from below"),
     );
-    assert_eq!(bed, "Temperature along z: a bed settled, then heated from below");
+    assert_eq!(
+        bed,
+        "Temperature along z: a bed settled, then heated from below"
+    );
     assert!(!bed.contains("contact"), "{bed}");
     assert_eq!(
         profile_title(Some("mean particle temperature per bin along x"), None),

@@ -95,9 +95,7 @@ pub fn binned(bins: usize, particles: &[Binned]) -> Vec<Vec<f64>> {
         .zip(&count)
         .map(|(s, &c)| if c > 0 { s / c as f64 } else { f64::NAN })
         .collect();
-    let centres = (0..bins)
-        .map(|k| lo + (k as f64 + 0.5) * width)
-        .collect();
+    let centres = (0..bins).map(|k| lo + (k as f64 + 0.5) * width).collect();
     vec![mean, centres, dissipated]
 }
 
@@ -218,7 +216,12 @@ mod tests {
     fn profile_of(p: &Profile, z: [f64; 4]) -> Vec<Vec<f64>> {
         let position: Vec<Vec3> = z.iter().map(|&z| Vec3::new(0.0, 0.0, z)).collect();
         let temperature = [300.0, 301.0, 302.0, 303.0];
-        p.values_of(&position, &[0, 1, 2, 3], &[1.0, 2.0, 4.0, 8.0], &temperature)
+        p.values_of(
+            &position,
+            &[0, 1, 2, 3],
+            &[1.0, 2.0, 4.0, 8.0],
+            &temperature,
+        )
     }
 
     #[test]
