@@ -346,8 +346,8 @@ fn a_continuation_through_the_shared_units_is_refused() {
 }
 
 /// The dissipation profile (Richard et al.'s "where the heat is generated"):
-/// its bins hold every particle's dissipated energy, so they sum to the
-/// heat the mechanics handed over.
+/// its bins and the particles they leave out hold every particle's
+/// dissipated energy, so they sum to the heat the mechanics handed over.
 #[test]
 fn the_dissipation_profile_holds_all_the_heat_handed_over() {
     let dir = scratch("dissipation_profile");
@@ -365,8 +365,10 @@ fn the_dissipation_profile_holds_all_the_heat_handed_over() {
         .collect();
     let handed = json["thermal"]["heat_handed_over"].as_f64().unwrap();
     let sum: f64 = bins.iter().sum();
-    eprintln!("bins {bins:?}: Σ {sum} J/m, handed over {handed} J/m");
-    assert!(handed > 0.0 && (sum - handed).abs() <= 1e-9 * handed);
+    // the particles held at a temperature are left out of the bins
+    let outside = p["dissipated_outside"].as_f64().unwrap();
+    eprintln!("bins {bins:?}: Σ {sum} J/m + {outside} J/m outside, handed over {handed} J/m");
+    assert!(handed > 0.0 && (sum + outside - handed).abs() <= 1e-9 * handed);
     // the heat is released in the gap, not in the first bodies' far rows
     assert!(bins[0] < 0.05 * sum && bins[7] < 0.05 * sum);
     let t = json["time"].as_f64().unwrap();

@@ -190,10 +190,19 @@ impl Probe for Profile {
             .iter()
             .map(|t| if t.is_finite() { json!(t) } else { Value::Null })
             .collect();
+        let particles = view.solver.particles();
+        let outside: f64 = particles
+            .id
+            .iter()
+            .zip(&particles.dissipated_total)
+            .filter(|&(&id, _)| self.excluded.get(id as usize).copied().unwrap_or(false))
+            .map(|(_, q)| q)
+            .sum();
         summary["thermal"]["profile"] = json!({
             "position": p[1],
             "temperature": temperature,
             "dissipated": p[2],
+            "dissipated_outside": outside,
             "mean_dissipated_power": power,
         });
     }
