@@ -35,10 +35,9 @@ fn unpacked_units(dir: &Path) -> (PathBuf, PathBuf) {
 
 fn reference(unit: &SharedUnit, name: &str) -> u32 {
     unit.variables()
-        .iter()
-        .find(|v| v.name == name)
+        .find(name)
         .unwrap_or_else(|| panic!("no variable {name}"))
-        .value_reference
+        .value_reference()
 }
 
 /// Mechanics heat, radius, pair count + pairs → thermal; thermal T → mechanics.
@@ -68,7 +67,7 @@ fn snapshot(units: &[SharedUnit; 2]) -> Vec<Vec<u64>> {
     units
         .iter()
         .map(|u| {
-            let refs: Vec<u32> = u.variables().iter().map(|v| v.value_reference).collect();
+            let refs: Vec<u32> = u.variables().iter().map(|v| v.value_reference()).collect();
             let mut out = vec![0.0; refs.len()];
             u.get_real(&refs, &mut out).unwrap();
             out.iter().map(|x| x.to_bits()).collect()

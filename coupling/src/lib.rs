@@ -14,4 +14,4 @@ pub mod variable;
 
 pub use master::{Connection, Master, MasterError, Scheme, SendUnit, UnitWarning};
 pub use unit::{Call, LifeCycle, State, Unit, UnitError};
-pub use variable::{Causality, Variable};
+pub use variable::{Causality, Variable, VariableBlock, Variables};

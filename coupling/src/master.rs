@@ -362,13 +362,13 @@ impl Master {
 mod tests {
     use super::*;
     use crate::unit::{Call, LifeCycle, check_lengths, lookup};
-    use crate::variable::{Causality, Variable};
+    use crate::variable::{Causality, VariableBlock, Variables};
 
     /// A unit with one input u and one output y: each step adds u · h to a
     /// store s (y = s), or with `rate` it emits y = rate · h (a source).
     struct Toy {
         life: LifeCycle,
-        variables: Vec<Variable>,
+        variables: Variables,
         input: f64,
         store: f64,
         rate: Option<f64>,
@@ -381,19 +381,15 @@ mod tests {
 
     impl Toy {
         fn new(rate: Option<f64>) -> Self {
-            let var = |name: &str, r, causality| Variable {
-                name: name.into(),
-                value_reference: r,
-                causality,
-                unit: "J".into(),
-                description: String::new(),
-            };
+            let var = |name: &str, r, causality| VariableBlock::scalar(name, r, causality, "J", "");
             Toy {
                 life: LifeCycle::new(),
-                variables: vec![
+                variables: [
                     var("y", 0, Causality::Output),
                     var("u", 1, Causality::Input),
-                ],
+                ]
+                .into_iter()
+                .collect(),
                 input: 0.0,
                 store: 0.0,
                 rate,
@@ -405,7 +401,7 @@ mod tests {
     }
 
     impl Unit for Toy {
-        fn variables(&self) -> &[Variable] {
+        fn variables(&self) -> &Variables {
             &self.variables
         }
         fn setup_experiment(&mut self, _: f64, _: Option<f64>) -> Result<(), UnitError> {

@@ -3,41 +3,51 @@
 //! the master's connections) and their checks before a get or a set.
 
 use crate::unit::{Call, LifeCycle, State, UnitError, check_lengths};
-use crate::variable::{Causality, Variable};
+use crate::variable::{Causality, Variables};
 
 /// The causality of every value reference of a unit whose references are
-/// 0, 1, …, len − 1 in the order of its variables: checks a list of references
-/// reading one byte per reference instead of the [`Variable`] structs.
+/// 0, 1, …, len − 1 in the order of its variables, as the maximal runs of
+/// references of one causality (a few per unit, not one entry per reference):
+/// checks a list of references with a binary search over the runs.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ReferenceTable {
-    causality: Vec<Causality>,
+    /// The number of references.
+    len: u32,
     /// The maximal runs of references of one causality: (first, causality),
     /// a run ending where the next begins.
     runs: Vec<(u32, Causality)>,
 }
 
 impl ReferenceTable {
-    /// The table of `variables`; `None` unless `variables[k]` has reference k.
-    pub fn new(variables: &[Variable]) -> Option<Self> {
-        variables
-            .iter()
-            .enumerate()
-            .all(|(k, v)| v.value_reference as usize == k)
-            .then(|| {
-                let causality: Vec<Causality> = variables.iter().map(|v| v.causality).collect();
-                let runs = causality
-                    .iter()
-                    .enumerate()
-                    .filter(|&(k, c)| k == 0 || causality[k - 1] != *c)
-                    .map(|(k, &c)| (k as u32, c))
-                    .collect();
-                ReferenceTable { causality, runs }
-            })
+    /// The table of `variables`; `None` unless their blocks hold the
+    /// references 0, 1, … in declaration order.
+    pub fn new(variables: &Variables) -> Option<Self> {
+        let mut len = 0u32;
+        let mut runs: Vec<(u32, Causality)> = Vec::new();
+        for b in variables.blocks() {
+            if b.first_reference != len {
+                return None;
+            }
+            if runs.last().is_none_or(|&(_, c)| c != b.causality) {
+                runs.push((len, b.causality));
+            }
+            len = len.checked_add(b.count)?;
+        }
+        Some(ReferenceTable { len, runs })
+    }
+
+    /// The causality of reference `r`, O(log runs); `None` when unknown.
+    fn causality(&self, r: u32) -> Option<Causality> {
+        if r >= self.len {
+            return None;
+        }
+        let run = self.runs.partition_point(|&(first, _)| first <= r) - 1;
+        Some(self.runs[run].1)
     }
 
     /// Refuses the first reference that is not one of the unit's.
     pub fn check_known(&self, refs: &[u32]) -> Result<(), UnitError> {
-        match refs.iter().find(|&&r| r as usize >= self.causality.len()) {
+        match refs.iter().find(|&&r| r >= self.len) {
             Some(&r) => Err(UnitError::UnknownReference(r)),
             None => Ok(()),
         }
@@ -45,9 +55,9 @@ impl ReferenceTable {
 
     /// [`Self::check_known`] of the `count` references from `first`, in O(1).
     pub fn check_range(&self, first: u32, count: usize) -> Result<(), UnitError> {
-        let len = self.causality.len() as u64;
+        let len = self.len as u64;
         if count > 0 && first as u64 + count as u64 > len {
-            return Err(UnitError::UnknownReference(first.max(len as u32)));
+            return Err(UnitError::UnknownReference(first.max(self.len)));
         }
         Ok(())
     }
@@ -70,7 +80,7 @@ impl ReferenceTable {
     pub fn check_set_block(
         &self,
         life: &LifeCycle,
-        variables: &[Variable],
+        variables: &Variables,
         block: ReferenceBlock<'_>,
         len: usize,
     ) -> Result<(), UnitError> {
@@ -85,7 +95,7 @@ impl ReferenceTable {
     pub fn check_settable_block(
         &self,
         life: &LifeCycle,
-        variables: &[Variable],
+        variables: &Variables,
         block: ReferenceBlock<'_>,
     ) -> Result<(), UnitError> {
         if block.is_empty() {
@@ -102,13 +112,8 @@ impl ReferenceTable {
         let end = self
             .runs
             .get(run + 1)
-            .map_or(self.causality.len() as u64, |&(first, _)| first as u64);
-        let settable = match self.runs[run].1 {
-            Causality::Input => true,
-            Causality::Parameter => life.state() != State::StepMode,
-            Causality::Output | Causality::Local => false,
-        };
-        if settable && block.first as u64 + block.len() as u64 <= end {
+            .map_or(self.len as u64, |&(first, _)| first as u64);
+        if settable(life, self.runs[run].1) && block.first as u64 + block.len() as u64 <= end {
             Ok(())
         } else {
             self.check_settable(life, variables, block.refs)
@@ -116,26 +121,35 @@ impl ReferenceTable {
     }
 
     /// Refuses the first reference that is unknown or may not be set now
-    /// (as [`LifeCycle::check_settable`], whose message it gives).
+    /// (as [`LifeCycle::check_settable`], whose message it gives): O(log runs)
+    /// per reference.
     pub fn check_settable(
         &self,
         life: &LifeCycle,
-        variables: &[Variable],
+        variables: &Variables,
         refs: &[u32],
     ) -> Result<(), UnitError> {
-        let step_mode = life.state() == State::StepMode;
         for &r in refs {
-            let allowed = match self.causality.get(r as usize) {
+            match self.causality(r) {
                 None => return Err(UnitError::UnknownReference(r)),
-                Some(Causality::Input) => true,
-                Some(Causality::Parameter) => !step_mode,
-                Some(_) => false,
-            };
-            if !allowed {
-                life.check_settable(&variables[r as usize])?;
+                Some(c) if settable(life, c) => {}
+                Some(_) => {
+                    let variable = variables.get(r).ok_or(UnitError::UnknownReference(r))?;
+                    life.check_settable(variable)?;
+                }
             }
         }
         Ok(())
+    }
+}
+
+/// Whether a variable of `causality` may be set now (as
+/// [`LifeCycle::check_settable`]).
+fn settable(life: &LifeCycle, causality: Causality) -> bool {
+    match causality {
+        Causality::Input => true,
+        Causality::Parameter => life.state() != State::StepMode,
+        Causality::Output | Causality::Local => false,
     }
 }
 
@@ -194,14 +208,19 @@ pub fn contiguous(refs: &[u32]) -> Option<u32> {
 mod tests {
     use super::*;
     use crate::unit::test_states::*;
+    use crate::variable::VariableBlock;
 
     #[test]
     fn a_block_is_checked_as_its_list_is() {
         // y[1..2] output, u[1..3] input, k parameter, z output
-        let mut vars = Variable::block("y", 0, 2, Causality::Output, "m");
-        vars.extend(Variable::block("u", 2, 3, Causality::Input, "m"));
-        vars.extend(Variable::block("k", 5, 1, Causality::Parameter, "m"));
-        vars.extend(Variable::block("z", 6, 1, Causality::Output, "m"));
+        let vars: Variables = [
+            VariableBlock::array("y", 0, 2, Causality::Output, "m", ""),
+            VariableBlock::array("u", 2, 3, Causality::Input, "m", ""),
+            VariableBlock::array("k", 5, 1, Causality::Parameter, "m", ""),
+            VariableBlock::array("z", 6, 1, Causality::Output, "m", ""),
+        ]
+        .into_iter()
+        .collect();
         let table = ReferenceTable::new(&vars).unwrap();
         let list = |first: u32, len: u32| (first..first + len).collect::<Vec<u32>>();
         for state in STATES {

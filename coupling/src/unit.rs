@@ -8,7 +8,7 @@
 //! error states and asynchronous steps are not modelled here.
 
 pub use crate::references::{ReferenceBlock, ReferenceTable, contiguous};
-use crate::variable::{Causality, Variable};
+use crate::variable::{Causality, Variable, Variables};
 use std::fmt;
 use thiserror::Error;
 
@@ -182,8 +182,8 @@ impl LifeCycle {
     /// Checks that `variable` may be set now: inputs always (where set_real is
     /// allowed), parameters before step mode only (they are fixed parameters),
     /// outputs and locals never.
-    pub fn check_settable(&self, variable: &Variable) -> Result<(), UnitError> {
-        let allowed = match variable.causality {
+    pub fn check_settable(&self, variable: Variable<'_>) -> Result<(), UnitError> {
+        let allowed = match variable.causality() {
             Causality::Input => true,
             Causality::Parameter => self.state != State::StepMode,
             Causality::Output | Causality::Local => false,
@@ -192,25 +192,20 @@ impl LifeCycle {
             Ok(())
         } else {
             Err(UnitError::NotSettable {
-                name: variable.name.clone(),
-                reference: variable.value_reference,
-                causality: variable.causality,
+                name: variable.name().into_owned(),
+                reference: variable.value_reference(),
+                causality: variable.causality(),
             })
         }
     }
 }
 
-/// The variable with value reference `reference`: direct when `variables[r]`
-/// has reference `r` (the usual layout of contiguous blocks from 0), a search
-/// otherwise.
-pub fn lookup(variables: &[Variable], reference: u32) -> Result<&Variable, UnitError> {
-    match variables.get(reference as usize) {
-        Some(v) if v.value_reference == reference => Ok(v),
-        _ => variables
-            .iter()
-            .find(|v| v.value_reference == reference)
-            .ok_or(UnitError::UnknownReference(reference)),
-    }
+/// The variable with value reference `reference` ([`Variables::get`], O(log
+/// blocks)), or the error naming an unknown one.
+pub fn lookup(variables: &Variables, reference: u32) -> Result<Variable<'_>, UnitError> {
+    variables
+        .get(reference)
+        .ok_or(UnitError::UnknownReference(reference))
 }
 
 /// Refuses `call` when `references` and `values` differ in length.
@@ -301,8 +296,9 @@ pub fn check_step(
 /// order of calls with a [`LifeCycle`].
 pub trait Unit {
     /// Every variable of the unit, per-particle fields as contiguous blocks of
-    /// value references (see [`Variable::block`]).
-    fn variables(&self) -> &[Variable];
+    /// value references: a table of [`crate::VariableBlock`]s, O(blocks) in
+    /// size.
+    fn variables(&self) -> &Variables;
 
     /// fmi2SetupExperiment: the start time and, when defined, the stop time the
     /// master will not step past.
@@ -407,6 +403,7 @@ pub(crate) mod test_states {
 mod tests {
     use super::test_states::*;
     use super::*;
+    use crate::VariableBlock;
 
     #[test]
     fn the_normal_life_cycle_is_accepted() {
@@ -484,12 +481,21 @@ mod tests {
 
     #[test]
     fn only_inputs_and_early_parameters_are_settable() {
-        let var = |causality| Variable {
-            name: "v".into(),
-            value_reference: 7,
-            causality,
-            unit: String::new(),
-            description: String::new(),
+        let table = |causality| -> Variables {
+            std::iter::once(crate::VariableBlock::scalar("v", 7, causality, "", "")).collect()
+        };
+        let tables = [
+            Causality::Input,
+            Causality::Output,
+            Causality::Local,
+            Causality::Parameter,
+        ]
+        .map(table);
+        let var = |causality| {
+            tables
+                .iter()
+                .find_map(|t| t.get(7).filter(|v| v.causality() == causality))
+                .unwrap()
         };
         for state in [
             State::Instantiated,
@@ -497,19 +503,19 @@ mod tests {
             State::StepMode,
         ] {
             let l = in_state(state);
-            l.check_settable(&var(Causality::Input)).unwrap();
-            let e = l.check_settable(&var(Causality::Output)).unwrap_err();
+            l.check_settable(var(Causality::Input)).unwrap();
+            let e = l.check_settable(var(Causality::Output)).unwrap_err();
             assert_eq!(
                 e.to_string(),
                 "v (value reference 7) is output and cannot be set"
             );
-            assert!(l.check_settable(&var(Causality::Local)).is_err());
-            let parameter = l.check_settable(&var(Causality::Parameter));
+            assert!(l.check_settable(var(Causality::Local)).is_err());
+            let parameter = l.check_settable(var(Causality::Parameter));
             assert_eq!(parameter.is_ok(), state != State::StepMode);
         }
         assert_eq!(
             in_state(State::StepMode)
-                .check_settable(&var(Causality::Parameter))
+                .check_settable(var(Causality::Parameter))
                 .unwrap_err()
                 .to_string(),
             "v (value reference 7) is parameter and cannot be set after initialisation"
@@ -518,11 +524,12 @@ mod tests {
 
     #[test]
     fn lookup_finds_by_reference_and_names_unknown_ones() {
-        let mut vars = Variable::block("x", 0, 3, Causality::Output, "m");
-        assert_eq!(lookup(&vars, 2).unwrap().name, "x[3]");
-        // not laid out from 0: found by search
-        vars.extend(Variable::block("T", 10, 2, Causality::Input, "K"));
-        assert_eq!(lookup(&vars, 11).unwrap().name, "T[2]");
+        let mut vars = Variables::new();
+        vars.push(VariableBlock::array("x", 0, 3, Causality::Output, "m", ""));
+        assert_eq!(lookup(&vars, 2).unwrap().name(), "x[3]");
+        // a gap in the references
+        vars.push(VariableBlock::array("T", 10, 2, Causality::Input, "K", ""));
+        assert_eq!(lookup(&vars, 11).unwrap().name(), "T[2]");
         let e = lookup(&vars, 5).unwrap_err();
         assert_eq!(e, UnitError::UnknownReference(5));
         assert_eq!(e.to_string(), "unknown value reference 5");

@@ -9,7 +9,7 @@ use grit_coupling::fmi2::description::{ModelInfo, model_description};
 use grit_coupling::fmi2::export::{ExportedUnit, file_uri_to_path};
 use grit_coupling::fmi2::types::*;
 use grit_coupling::unit::{check_interval, check_lengths, check_step, lookup};
-use grit_coupling::{Call, Causality, LifeCycle, Unit, UnitError, Variable};
+use grit_coupling::{Call, Causality, LifeCycle, Unit, UnitError, VariableBlock, Variables};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::path::{Path, PathBuf};
 use std::ptr::{null, null_mut};
@@ -38,7 +38,7 @@ const POOL: u32 = 3;
 /// (`key = value` lines: y0, gain, threads, panic_on_build).
 struct Toy {
     life: LifeCycle,
-    variables: Vec<Variable>,
+    variables: Variables,
     u: f64,
     y: f64,
     gain: f64,
@@ -50,14 +50,12 @@ struct Toy {
     warnings: Vec<String>,
 }
 
-fn toy_variables() -> Vec<Variable> {
-    let var = |name: &str, vr, causality, unit: &str, description: &str| Variable {
-        name: name.into(),
-        value_reference: vr,
-        causality,
-        unit: unit.into(),
-        description: description.into(),
-    };
+fn toy_variables() -> Variables {
+    toy_blocks().into_iter().collect()
+}
+
+fn toy_blocks() -> Vec<VariableBlock> {
+    let var = VariableBlock::scalar;
     vec![
         var("u", U, Causality::Input, "m/s", "speed & <rate> \"in\" 'x'"),
         var("y", Y, Causality::Output, "m", "position"),
@@ -124,7 +122,7 @@ impl ExportedUnit for Toy {
 }
 
 impl Unit for Toy {
-    fn variables(&self) -> &[Variable] {
+    fn variables(&self) -> &Variables {
         &self.variables
     }
 
@@ -149,7 +147,7 @@ impl Unit for Toy {
         self.life.check(Call::GetReal)?;
         check_lengths(Call::GetReal, refs.len(), out.len())?;
         for (r, o) in refs.iter().zip(out) {
-            *o = match lookup(&self.variables, *r)?.value_reference {
+            *o = match lookup(&self.variables, *r)?.value_reference() {
                 U => self.u,
                 Y => self.y,
                 GAIN => self.gain,
@@ -165,7 +163,7 @@ impl Unit for Toy {
         for (r, v) in refs.iter().zip(values) {
             let var = lookup(&self.variables, *r)?;
             self.life.check_settable(var)?;
-            match var.value_reference {
+            match var.value_reference() {
                 U => self.u = *v,
                 _ => self.gain = *v,
             }
@@ -1659,39 +1657,80 @@ fn the_model_description_refuses_what_fmpy_validate_would() {
         "guid is empty"
     );
 
-    let mut twice = vars.clone();
+    let mut twice = toy_blocks();
     twice[3].name = "y".into();
     assert_eq!(
-        model_description(&toy_info(), &twice, &toy_start)
+        model_description(&toy_info(), &twice.into_iter().collect(), &toy_start)
             .unwrap_err()
             .to_string(),
         "variable name 'y' appears twice"
     );
-    let mut illegal = vars.clone();
+    let mut illegal = toy_blocks();
     illegal[1].name = "y position".into();
     assert!(
-        model_description(&toy_info(), &illegal, &toy_start)
+        model_description(&toy_info(), &illegal.into_iter().collect(), &toy_start)
             .unwrap_err()
             .to_string()
             .contains("'y position' (value reference 1) is not a legal structured name")
     );
-    assert!(model_description(&toy_info(), &[], &toy_start).is_err());
+    assert!(model_description(&toy_info(), &Variables::new(), &toy_start).is_err());
+    // repeats within arrays: the first repeated element in declaration order
+    let outputs = |blocks: Vec<VariableBlock>| {
+        model_description(&toy_info(), &blocks.into_iter().collect(), &|_| None)
+            .unwrap_err()
+            .to_string()
+    };
+    let array = |name: &str, first, count| {
+        VariableBlock::array(name, first, count, Causality::Output, "", "")
+    };
+    let scalar = |name: &str, r| VariableBlock::scalar(name, r, Causality::Output, "", "");
+    for (blocks, repeated) in [
+        (
+            vec![array("T", 0, 5), array("T", 5, 3).from_index(4)],
+            "T[4]",
+        ),
+        (
+            vec![array("T", 0, 5).from_index(3), array("T", 5, 5)],
+            "T[3]",
+        ),
+        (vec![array("T", 0, 5), scalar("T[5]", 5)], "T[5]"),
+        (vec![scalar("T[2]", 0), array("T", 5, 5)], "T[2]"),
+        (vec![scalar("T", 0), scalar("T", 1)], "T"),
+    ] {
+        assert_eq!(
+            outputs(blocks),
+            format!("variable name '{repeated}' appears twice")
+        );
+    }
+    // disjoint ranges, and a plain name that is not an element
+    model_description(
+        &toy_info(),
+        &[
+            array("T", 0, 5).from_index(6),
+            array("T", 5, 5),
+            scalar("T", 10),
+            scalar("T[01]", 11),
+            array("U", 12, 5),
+        ]
+        .into_iter()
+        .collect(),
+        &|_| None,
+    )
+    .unwrap();
 }
 
 #[test]
 fn the_model_description_of_a_large_unit() {
     // 3 blocks of 40 000 per-particle variables and one parameter
     let n = 40_000;
-    let mut vars = Variable::block("T", 0, n, Causality::Output, "K");
-    vars.extend(Variable::block("Q", n as u32, n, Causality::Input, "W"));
-    vars.extend(Variable::block("x", 2 * n as u32, n, Causality::Local, "m"));
-    vars.push(Variable {
-        name: "k".into(),
-        value_reference: 3 * n as u32,
-        causality: Causality::Parameter,
-        unit: "W/(m.K)".into(),
-        description: String::new(),
-    });
+    let vars: Variables = [
+        VariableBlock::array("T", 0, n, Causality::Output, "K", ""),
+        VariableBlock::array("Q", n as u32, n, Causality::Input, "W", ""),
+        VariableBlock::array("x", 2 * n as u32, n, Causality::Local, "m", ""),
+        VariableBlock::scalar("k", 3 * n as u32, Causality::Parameter, "W/(m.K)", ""),
+    ]
+    .into_iter()
+    .collect();
     let start = |vr: u32| Some(vr as f64 * 0.5);
     let mut info = toy_info();
     info.default_step = None;

@@ -858,7 +858,7 @@ fn the_unit_layout_is_the_one_of_docs_coupling() {
     let u = MechanicalUnit::with_pair_capacity(MechanicalSolver::new(&s).unwrap(), "m", "J", p);
     let rows = doc_rows();
     assert_eq!(rows.len(), 18, "{rows:?}");
-    let vars = u.variables();
+    let vars: Vec<grit_coupling::Variable> = u.variables().iter().collect();
     let mut k = 0;
     for DocRow {
         first: (a, b, c),
@@ -888,15 +888,15 @@ fn the_unit_layout_is_the_one_of_docs_coupling() {
             other => panic!("causality {other}"),
         };
         for slot in 0..count {
-            let v = &vars[k];
+            let v = vars[k];
             let expected = match block {
                 Some(_) => format!("{name}[{}]", slot + 1),
                 None => name.clone(),
             };
-            assert_eq!(v.name, expected);
-            assert_eq!(v.value_reference, k as u32, "{expected}");
-            assert_eq!(v.causality, causality, "{expected}");
-            assert_eq!(v.unit, unit, "{expected}");
+            assert_eq!(v.name(), expected);
+            assert_eq!(v.value_reference(), k as u32, "{expected}");
+            assert_eq!(v.causality(), causality, "{expected}");
+            assert_eq!(v.unit(), unit, "{expected}");
             k += 1;
         }
     }

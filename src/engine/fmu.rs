@@ -14,7 +14,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use grit_coupling::fmi2::description::{ModelInfo, model_description};
-use grit_coupling::{Unit, UnitError, Variable};
+use grit_coupling::{Unit, UnitError};
 use grit_mechanical::MechanicalSolver;
 use grit_mechanical::description::MechanicalDescription;
 use grit_thermal::description::ThermalDescription;
@@ -120,8 +120,11 @@ pub fn guid(text: &str) -> String {
 fn start_values(unit: &mut dyn Unit) -> Result<Vec<Option<f64>>, UnitError> {
     unit.setup_experiment(0.0, None)?;
     unit.enter_initialization_mode()?;
-    let vars: Vec<Variable> = unit.variables().to_vec();
-    let refs: Vec<u32> = vars.iter().map(|v| v.value_reference).collect();
+    let refs: Vec<u32> = unit
+        .variables()
+        .iter()
+        .map(|v| v.value_reference())
+        .collect();
     let mut values = vec![0.0; refs.len()];
     unit.get_real(&refs, &mut values)?;
     let max = refs.iter().copied().max().unwrap_or(0) as usize;

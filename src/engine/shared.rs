@@ -86,17 +86,17 @@ fn io<'a>(doing: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) ->
 
 /// Value references of `name[1..=count]`, found by name.
 fn block(unit: &SharedUnit, name: &str, count: usize) -> Result<Vec<u32>, SharedError> {
-    let first = format!("{name}[1]");
-    let vars = unit.variables();
-    let start = vars
-        .iter()
-        .position(|v| v.name == first)
-        .ok_or(SharedError::NoVariable { name: first })?;
-    let refs: Vec<u32> = vars[start..]
-        .iter()
+    let refs: Vec<u32> = unit
+        .variables()
+        .array(name)
         .take(count)
-        .map(|v| v.value_reference)
+        .map(|v| v.value_reference())
         .collect();
+    if refs.is_empty() && count > 0 {
+        return Err(SharedError::NoVariable {
+            name: format!("{name}[1]"),
+        });
+    }
     if refs.len() != count {
         return Err(SharedError::ShortBlock {
             count,
@@ -108,9 +108,8 @@ fn block(unit: &SharedUnit, name: &str, count: usize) -> Result<Vec<u32>, Shared
 
 fn scalar(unit: &SharedUnit, name: &str) -> Result<u32, SharedError> {
     unit.variables()
-        .iter()
-        .find(|v| v.name == name)
-        .map(|v| v.value_reference)
+        .find(name)
+        .map(|v| v.value_reference())
         .ok_or_else(|| SharedError::NoVariable {
             name: name.to_string(),
         })
@@ -138,11 +137,7 @@ fn lend(units: &mut [SharedUnit]) -> Vec<&mut dyn SendUnit> {
 
 /// P of the mechanical unit: the length of its `pair_i` block.
 fn packages_capacity(mech: &SharedUnit) -> Result<usize, SharedError> {
-    let count = mech
-        .variables()
-        .iter()
-        .filter(|v| v.name.starts_with("pair_i["))
-        .count();
+    let count = mech.variables().array("pair_i").count();
     if count == 0 {
         return Err(SharedError::NoPairList);
     }

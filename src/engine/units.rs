@@ -3,9 +3,7 @@
 //! in-process units, the exported FMUs and `--units shared`) and the wiring
 //! between them, found by variable name.
 
-use std::collections::HashMap;
-
-use grit_coupling::{Connection, Master, Variable};
+use grit_coupling::{Connection, Master, Variables};
 use grit_mechanical::description::MechanicalDescription;
 use grit_mechanical::unit::MechanicalUnit;
 use grit_mechanical::{MechanicalSolver, setup::Dimension};
@@ -182,66 +180,42 @@ pub fn take_warnings(master: &mut Master) -> Vec<String> {
 }
 
 /// The connections of a coupled run, found by variable name in the two units'
-/// variable lists (so they hold for in-process and loaded units alike):
+/// variable tables (so they hold for in-process and loaded units alike):
 /// mechanics `heat`, `radius`, `pair_count` + the pair blocks → thermal;
 /// thermal `T` → mechanics when `two_way`.
 pub fn wiring(
-    mechanics: &[Variable],
-    thermal: &[Variable],
+    mechanics: &Variables,
+    thermal: &Variables,
     count: usize,
     capacity: usize,
     two_way: bool,
 ) -> Result<Vec<Connection>, EngineError> {
-    let index = |vars: &[Variable]| -> HashMap<String, u32> {
-        vars.iter()
-            .map(|v| (v.name.clone(), v.value_reference))
-            .collect()
-    };
-    let (mi, ti) = (index(mechanics), index(thermal));
-    // the reference of `first` and a check that `len` names follow it contiguously
-    let block = |map: &HashMap<String, u32>,
-                 names: &[String],
-                 unit: &'static str|
-     -> Result<u32, EngineError> {
-        let first = *map.get(&names[0]).ok_or_else(|| EngineError::NoVariable {
-            unit,
-            name: names[0].clone(),
-        })?;
-        for (k, name) in names.iter().enumerate() {
-            if map.get(name) != Some(&(first + k as u32)) {
-                return Err(EngineError::NotContiguous {
-                    unit,
-                    name: name.clone(),
-                    reference: first + k as u32,
-                    first: names[0].clone(),
-                });
-            }
-        }
-        Ok(first)
-    };
-    let per_particle =
-        |name: &str| -> Vec<String> { (1..=count).map(|k| format!("{name}[{k}]")).collect() };
-    let pairs: Vec<String> = std::iter::once("pair_count".to_string())
-        .chain(
-            ["pair_i", "pair_j", "pair_radius", "pair_length"]
-                .iter()
-                .flat_map(|b| (1..=capacity).map(move |k| format!("{b}[{k}]"))),
-        )
-        .collect();
-    let link = |from: usize, to: usize, names: &[String]| -> Result<Connection, EngineError> {
-        let (fm, tm, fu, tu) = if from == 0 {
-            (&mi, &ti, "mechanical", "thermal")
+    let pairs: [(&str, Option<usize>); 5] = [
+        ("pair_count", None),
+        ("pair_i", Some(capacity)),
+        ("pair_j", Some(capacity)),
+        ("pair_radius", Some(capacity)),
+        ("pair_length", Some(capacity)),
+    ];
+    let link = |from: usize,
+                to: usize,
+                segments: &[(&str, Option<usize>)]|
+     -> Result<Connection, EngineError> {
+        let (fv, tv, fu, tu) = if from == 0 {
+            (mechanics, thermal, "mechanical", "thermal")
         } else {
-            (&ti, &mi, "thermal", "mechanical")
+            (thermal, mechanics, "thermal", "mechanical")
         };
+        let len = segments.iter().map(|&(_, c)| c.unwrap_or(1)).sum();
         Ok(Connection::block(
             from,
-            block(fm, names, fu)?,
+            contiguous_block(fv, segments, fu)?,
             to,
-            block(tm, names, tu)?,
-            names.len(),
+            contiguous_block(tv, segments, tu)?,
+            len,
         ))
     };
+    let per_particle = |name| [(name, Some(count))];
     let mut connections = vec![
         link(0, 1, &per_particle("heat"))?,
         link(0, 1, &per_particle("radius"))?,
@@ -251,4 +225,57 @@ pub fn wiring(
         connections.push(link(1, 0, &per_particle("T"))?);
     }
     Ok(connections)
+}
+
+/// The value reference of the first variable of `segments` (each the scalar
+/// `name` for `(name, None)`, or `name[1]`…`name[c]` for `(name, Some(c))`),
+/// after checking that they follow it contiguously: O(blocks) per block
+/// met, O(1) per variable.
+fn contiguous_block(
+    vars: &Variables,
+    segments: &[(&str, Option<usize>)],
+    unit: &'static str,
+) -> Result<u32, EngineError> {
+    let name_of = |name: &str, count: Option<usize>, k: usize| match count {
+        None => name.to_string(),
+        Some(_) => format!("{name}[{k}]"),
+    };
+    let (first_name, first_count) = segments.first().copied().unwrap_or(("", None));
+    let no_variable = || EngineError::NoVariable {
+        unit,
+        name: name_of(first_name, first_count, 1),
+    };
+    let mut first: Option<u32> = None;
+    let mut offset = 0u32;
+    for &(name, count) in segments {
+        let found: Box<dyn Iterator<Item = Option<u32>>> = match count {
+            None => Box::new(std::iter::once(
+                vars.find(name).map(|v| v.value_reference()),
+            )),
+            Some(c) => Box::new(
+                vars.array(name)
+                    .map(|v| Some(v.value_reference()))
+                    .chain(std::iter::repeat(None))
+                    .take(c),
+            ),
+        };
+        for (k, reference) in found.enumerate() {
+            match first {
+                None => first = Some(reference.ok_or_else(no_variable)?),
+                Some(f) => {
+                    let expected = f.saturating_add(offset);
+                    if reference != Some(expected) {
+                        return Err(EngineError::NotContiguous {
+                            unit,
+                            name: name_of(name, count, k + 1),
+                            reference: expected,
+                            first: name_of(first_name, first_count, 1),
+                        });
+                    }
+                }
+            }
+            offset += 1;
+        }
+    }
+    first.ok_or_else(no_variable)
 }

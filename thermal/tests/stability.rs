@@ -434,11 +434,13 @@ fn the_unit_reports_crank_nicolson_oscillation_over_the_run() {
     assert_eq!(outputs, o.outputs());
     assert_eq!(outputs[..3], [6.0, o.oscillating_steps as f64, 3.0]);
     assert_eq!(grit_thermal::OscillationTally::from_outputs(o.outputs()), o);
-    let names: Vec<&str> = (0..7)
+    let names: Vec<String> = (0..7)
         .map(|k| {
-            u.variables()[u.reference(Block::MaximumPrinciple, k) as usize]
-                .name
-                .as_str()
+            u.variables()
+                .get(u.reference(Block::MaximumPrinciple, k))
+                .unwrap()
+                .name()
+                .into_owned()
         })
         .collect();
     assert_eq!(names[1], "maximum_principle.oscillating_steps");

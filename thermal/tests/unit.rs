@@ -34,12 +34,16 @@ fn layout_matches_docs_coupling() {
         ("all".to_string(), vec![0, 1, 2]),
     ];
     let mut u = ThermalUnit::new(setup, p, monitored, "mm", "mJ").unwrap();
-    let vars = u.variables();
+    let vars: Vec<grit_coupling::Variable> = u.variables().iter().collect();
     // 4 + 3N + 4P + M + G + 7
     assert_eq!(vars.len(), 4 + 3 * n + 4 * p + 2 + 1 + 7);
     for (k, v) in vars.iter().enumerate() {
-        assert_eq!(v.value_reference, k as u32, "{}", v.name);
-        assert!(!v.description.is_empty(), "{} has no description", v.name);
+        assert_eq!(v.value_reference(), k as u32, "{}", v.name());
+        assert!(
+            !v.description().is_empty(),
+            "{} has no description",
+            v.name()
+        );
     }
     use Causality::{Input, Output};
     let expected: Vec<(&str, Causality, &str)> = vec![
@@ -75,12 +79,16 @@ fn layout_matches_docs_coupling() {
         ("maximum_principle.worst_reversals", Output, "1"),
         ("maximum_principle.worst_reversal", Output, "K"),
     ];
-    let got: Vec<(&str, Causality, &str)> = vars
+    let got: Vec<(String, Causality, &str)> = vars
         .iter()
-        .map(|v| (v.name.as_str(), v.causality, v.unit.as_str()))
+        .map(|v| (v.name().into_owned(), v.causality(), v.unit()))
+        .collect();
+    let expected: Vec<(String, Causality, &str)> = expected
+        .into_iter()
+        .map(|(name, c, unit)| (name.to_string(), c, unit))
         .collect();
     assert_eq!(got, expected);
-    assert!(vars[21].description.contains("'left'"));
+    assert!(vars[21].description().contains("'left'"));
     // The formulas of docs/coupling.md.
     let (n, p, m) = (n as u32, p as u32, 2);
     assert_eq!(u.scalar_reference(Scalar::Time), 0);
@@ -243,12 +251,12 @@ fn a_wall_held_at_a_temperature_is_a_reservoir_node_of_the_pair_list() {
         assert_eq!(u.particle_count(), 1);
         assert_eq!(u.wall_names(), ["heater"]);
         let reservoir = u.reference(Block::ReservoirHeat, 0);
-        let var = &u.variables()[reservoir as usize];
-        assert_eq!(var.name, "reservoir_heat[1]");
+        let var = u.variables().get(reservoir).unwrap();
+        assert_eq!(var.name(), "reservoir_heat[1]");
         assert!(
-            var.description.contains("wall 'heater'"),
+            var.description().contains("wall 'heater'"),
             "{}",
-            var.description
+            var.description()
         );
         let radius = 0.05;
         u.set_real(&[u.reference(Block::Radius, 0)], &[radius])

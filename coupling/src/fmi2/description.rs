@@ -1,5 +1,6 @@
 //! The modelDescription.xml (FMI 2.0 §2.2) of a unit exported as a
-//! co-simulation FMU, generated from the unit's [`Variable`]s.
+//! co-simulation FMU, generated from the unit's [`Variables`] (one
+//! `ScalarVariable` per scalar of each block).
 //!
 //! Every variable is a `Real` scalar. Causality and variability follow the
 //! life cycle of [`crate::LifeCycle`]: parameters are `fixed` (settable before
@@ -11,10 +12,11 @@
 //! in `UnitDefinitions`: what `fmpy validate` checks.
 //!
 //! One pass over the variables appends to a single pre-sized `String`
-//! (units can have 10⁵ variables).
+//! (units can have 10⁵ variables); names, repeats and units are checked per
+//! block.
 
-use crate::variable::{Causality, Variable};
-use std::collections::{BTreeSet, HashSet};
+use crate::variable::{Causality, Variables, split_index};
+use std::collections::{BTreeMap, BTreeSet, HashSet};
 use std::fmt::Write;
 use thiserror::Error;
 
@@ -102,7 +104,7 @@ pub const LOG_CATEGORIES: [(&str, &str); 4] = [
 /// finite start value.
 pub fn model_description(
     info: &ModelInfo,
-    variables: &[Variable],
+    variables: &Variables,
     start: &dyn Fn(u32) -> Option<f64>,
 ) -> Result<String, ModelDescriptionError> {
     check_info(info, variables)?;
@@ -115,7 +117,7 @@ pub fn model_description(
 }
 
 /// The model-level refusals: names, identifier, no variables, the default experiment.
-fn check_info(info: &ModelInfo, variables: &[Variable]) -> Result<(), ModelDescriptionError> {
+fn check_info(info: &ModelInfo, variables: &Variables) -> Result<(), ModelDescriptionError> {
     if info.model_name.is_empty() {
         return Err(ModelDescriptionError::NoModelName);
     }
@@ -144,28 +146,61 @@ fn check_info(info: &ModelInfo, variables: &[Variable]) -> Result<(), ModelDescr
 }
 
 /// The units the variables use (each once), after refusing an illegal or
-/// repeated name.
-fn declared_units(variables: &[Variable]) -> Result<BTreeSet<&str>, ModelDescriptionError> {
-    let mut names = HashSet::with_capacity(variables.len());
+/// repeated name (the first in declaration order). Per block: `name[k]` is
+/// legal when `name[1]` is, and the index ranges of one name must not overlap.
+fn declared_units(variables: &Variables) -> Result<BTreeSet<&str>, ModelDescriptionError> {
+    let mut seen = SeenNames::default();
     let mut units = BTreeSet::new();
-    let mut last_unit: Option<&str> = None;
-    for v in variables {
-        if !is_structured_name(&v.name) {
+    for b in variables.blocks() {
+        let first = b.scalar_name(0);
+        if !is_structured_name(&first) {
             return Err(ModelDescriptionError::IllegalName {
-                name: v.name.clone(),
-                reference: v.value_reference,
+                name: first.into_owned(),
+                reference: b.first_reference,
             });
         }
-        if !names.insert(v.name.as_str()) {
-            return Err(ModelDescriptionError::Repeated(v.name.clone()));
+        let repeated = match (b.first_index, split_index(&b.name)) {
+            (Some(i), _) => seen
+                .range(&b.name, i, i + (b.count - 1))
+                .map(|k| format!("{}[{k}]", b.name)),
+            (None, Some((base, k))) => seen.range(base, k, k).map(|_| b.name.clone()),
+            (None, None) => (!seen.plain.insert(&b.name)).then(|| b.name.clone()),
+        };
+        if let Some(name) = repeated {
+            return Err(ModelDescriptionError::Repeated(name));
         }
-        // blocks share their unit: skip the set look-up for a repeat
-        if !v.unit.is_empty() && last_unit != Some(v.unit.as_str()) {
-            units.insert(v.unit.as_str());
-            last_unit = Some(v.unit.as_str());
+        if !b.unit.is_empty() {
+            units.insert(b.unit.as_str());
         }
     }
     Ok(units)
+}
+
+/// The names declared so far: plain names, and the index ranges of each
+/// array name (disjoint).
+#[derive(Default)]
+struct SeenNames<'a> {
+    plain: HashSet<&'a str>,
+    /// (name, first index) → last index.
+    ranges: BTreeMap<(&'a str, u32), u32>,
+}
+
+impl<'a> SeenNames<'a> {
+    /// The first index of `name[lo..=hi]` declared already; records the range
+    /// when there is none.
+    fn range(&mut self, name: &'a str, lo: u32, hi: u32) -> Option<u32> {
+        if let Some((&(n, _), &last)) = self.ranges.range(..=(name, lo)).next_back()
+            && n == name
+            && last >= lo
+        {
+            return Some(lo);
+        }
+        if let Some((&(_, first), _)) = self.ranges.range((name, lo)..=(name, hi)).next() {
+            return Some(first);
+        }
+        self.ranges.insert((name, lo), hi);
+        None
+    }
 }
 
 /// From the XML declaration to `DefaultExperiment`.
@@ -237,62 +272,76 @@ fn push_header(xml: &mut String, info: &ModelInfo, units: &BTreeSet<&str>) {
 /// `ModelVariables`; returns the 1-based indices of the outputs.
 fn push_variables(
     xml: &mut String,
-    variables: &[Variable],
+    variables: &Variables,
     start: &dyn Fn(u32) -> Option<f64>,
 ) -> Result<Vec<usize>, ModelDescriptionError> {
     xml.push_str("  <ModelVariables>\n");
     let mut outputs = Vec::new();
-    for (k, v) in variables.iter().enumerate() {
-        let (variability, initial) = match v.causality {
+    let mut k = 0;
+    for b in variables.blocks() {
+        let (variability, initial) = match b.causality {
             Causality::Parameter => ("fixed", Some("exact")),
             Causality::Input | Causality::Output | Causality::Local => ("continuous", None),
         };
-        xml.push_str("    <ScalarVariable name=\"");
-        escape_into(xml, &v.name);
-        let _ = write!(
-            xml,
-            "\" valueReference=\"{}\" causality=\"{}\" variability=\"{variability}\"",
-            v.value_reference,
-            v.causality.as_fmi(),
-        );
-        if let Some(initial) = initial {
-            let _ = write!(xml, " initial=\"{initial}\"");
-        }
-        if !v.description.is_empty() {
-            xml.push_str(" description=\"");
-            escape_into(xml, &v.description);
-            xml.push('"');
-        }
-        xml.push_str(">\n      <Real");
-        if !v.unit.is_empty() {
-            xml.push_str(" unit=\"");
-            escape_into(xml, &v.unit);
-            xml.push('"');
-        }
-        match v.causality {
-            Causality::Input | Causality::Parameter => {
-                let value =
-                    start(v.value_reference).ok_or_else(|| ModelDescriptionError::NoStart {
-                        causality: v.causality.as_fmi(),
-                        name: v.name.clone(),
-                        reference: v.value_reference,
-                    })?;
-                if !value.is_finite() {
-                    return Err(ModelDescriptionError::StartNotFinite {
-                        causality: v.causality.as_fmi(),
-                        name: v.name.clone(),
-                        reference: v.value_reference,
-                        value,
-                    });
-                }
-                xml.push_str(" start=\"");
-                push_double(xml, value);
+        // what every scalar of the block shares, escaped once
+        let mut name = String::new();
+        escape_into(&mut name, &b.name);
+        let mut description = String::new();
+        escape_into(&mut description, &b.description);
+        let mut unit = String::new();
+        escape_into(&mut unit, &b.unit);
+        for offset in 0..b.count {
+            let reference = b.first_reference + offset;
+            k += 1;
+            xml.push_str("    <ScalarVariable name=\"");
+            xml.push_str(&name);
+            if let Some(first) = b.first_index {
+                let _ = write!(xml, "[{}]", first + offset);
+            }
+            let _ = write!(
+                xml,
+                "\" valueReference=\"{reference}\" causality=\"{}\" variability=\"{variability}\"",
+                b.causality.as_fmi(),
+            );
+            if let Some(initial) = initial {
+                let _ = write!(xml, " initial=\"{initial}\"");
+            }
+            if !description.is_empty() {
+                xml.push_str(" description=\"");
+                xml.push_str(&description);
                 xml.push('"');
             }
-            Causality::Output => outputs.push(k + 1),
-            Causality::Local => {}
+            xml.push_str(">\n      <Real");
+            if !unit.is_empty() {
+                xml.push_str(" unit=\"");
+                xml.push_str(&unit);
+                xml.push('"');
+            }
+            match b.causality {
+                Causality::Input | Causality::Parameter => {
+                    let name = || b.scalar_name(offset).into_owned();
+                    let value = start(reference).ok_or_else(|| ModelDescriptionError::NoStart {
+                        causality: b.causality.as_fmi(),
+                        name: name(),
+                        reference,
+                    })?;
+                    if !value.is_finite() {
+                        return Err(ModelDescriptionError::StartNotFinite {
+                            causality: b.causality.as_fmi(),
+                            name: name(),
+                            reference,
+                            value,
+                        });
+                    }
+                    xml.push_str(" start=\"");
+                    push_double(xml, value);
+                    xml.push('"');
+                }
+                Causality::Output => outputs.push(k),
+                Causality::Local => {}
+            }
+            xml.push_str("/>\n    </ScalarVariable>\n");
         }
-        xml.push_str("/>\n    </ScalarVariable>\n");
     }
     xml.push_str("  </ModelVariables>\n");
     Ok(outputs)

@@ -4,7 +4,7 @@ use super::*;
 use sub_steps::SubSteps;
 
 impl Unit for MechanicalUnit {
-    fn variables(&self) -> &[Variable] {
+    fn variables(&self) -> &Variables {
         &self.variables
     }
 

@@ -41,7 +41,7 @@
 
 use crate::setup::Dimension;
 use crate::solver::{ConductionPairs, MechanicalSolver, MechanicalState};
-use grit_coupling::Variable;
+use grit_coupling::Variables;
 use grit_coupling::unit::{
     Call, LifeCycle, ReferenceBlock, ReferenceTable, Unit, UnitError, check_interval,
     check_lengths, check_step,
@@ -175,7 +175,7 @@ pub struct MechanicalUnit {
     life: LifeCycle,
     /// Threads of the pool an exported instance runs in (1 unless set).
     threads: usize,
-    variables: Vec<Variable>,
+    variables: Variables,
     /// Unit time minus solver time, set by `setup_experiment`.
     offset: f64,
     stop_time: Option<f64>,

@@ -1,8 +1,8 @@
 use super::*;
 use crate::setup::spaced_spheres;
 use crate::unit::SubSteps;
-use grit_coupling::Causality;
 use grit_coupling::State;
+use grit_coupling::{Causality, Variable};
 
 impl MechanicalUnit {
     /// Inverse of `locate`, for the layout test.
@@ -34,14 +34,14 @@ fn variables_are_contiguous_blocks_in_id_order() {
     let n = 3;
     let solver = MechanicalSolver::new(&spaced_spheres(n)).unwrap();
     let u = MechanicalUnit::with_pair_capacity(solver, "m", "J", 2);
-    let vars = u.variables();
+    let vars: Vec<Variable> = u.variables().iter().collect();
     assert_eq!(vars.len(), 2 + 12 * n + 4 * 2);
     for (k, v) in vars.iter().enumerate() {
-        assert_eq!(v.value_reference, k as u32, "{}", v.name);
+        assert_eq!(v.value_reference(), k as u32, "{}", v.name());
     }
-    assert_eq!(vars[0].name, "time");
-    assert_eq!(vars[0].unit, "s");
-    let names: Vec<&str> = vars.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(vars[0].name(), "time");
+    assert_eq!(vars[0].unit(), "s");
+    let names: Vec<String> = vars.iter().map(|v| v.name().into_owned()).collect();
     assert_eq!(
         names,
         [
@@ -100,24 +100,28 @@ fn variables_are_contiguous_blocks_in_id_order() {
         } else {
             Causality::Output
         };
-        assert_eq!(v.causality, expected, "{}", v.name);
+        assert_eq!(v.causality(), expected, "{}", v.name());
     }
-    assert!(vars[1 + 4 * n..1 + 5 * n].iter().all(|v| v.unit == "K"));
-    assert!(vars[1..1 + 3 * n].iter().all(|v| v.unit == "m"));
-    assert!(vars[1 + 3 * n..1 + 4 * n].iter().all(|v| v.unit == "J"));
-    assert!(vars[1 + 5 * n..1 + 6 * n].iter().all(|v| v.unit == "m"));
-    assert!(vars[1 + 6 * n..2 + 6 * n + 4].iter().all(|v| v.unit == "1"));
+    assert!(vars[1 + 4 * n..1 + 5 * n].iter().all(|v| v.unit() == "K"));
+    assert!(vars[1..1 + 3 * n].iter().all(|v| v.unit() == "m"));
+    assert!(vars[1 + 3 * n..1 + 4 * n].iter().all(|v| v.unit() == "J"));
+    assert!(vars[1 + 5 * n..1 + 6 * n].iter().all(|v| v.unit() == "m"));
+    assert!(
+        vars[1 + 6 * n..2 + 6 * n + 4]
+            .iter()
+            .all(|v| v.unit() == "1")
+    );
     assert!(
         vars[2 + 6 * n + 4..2 + 6 * n + 8]
             .iter()
-            .all(|v| v.unit == "m")
+            .all(|v| v.unit() == "m")
     );
     assert!(
         vars[2 + 6 * n + 8..2 + 9 * n + 8]
             .iter()
-            .all(|v| v.unit == "m/s")
+            .all(|v| v.unit() == "m/s")
     );
-    assert!(vars[2 + 9 * n + 8..].iter().all(|v| v.unit == "J/m"));
+    assert!(vars[2 + 9 * n + 8..].iter().all(|v| v.unit() == "J/m"));
     assert_eq!(u.motion_reference(MotionBlock::Vx, 0), 2 + 6 * 3 + 8);
     assert_eq!(u.motion_reference(MotionBlock::Fz, 2), 2 + 12 * 3 + 8 - 1);
     assert_eq!(u.reference(Block::Y, 1), 5);
@@ -126,15 +130,37 @@ fn variables_are_contiguous_blocks_in_id_order() {
     assert_eq!(u.pair_count_reference(), 19);
     assert_eq!(u.pair_reference(PairBlock::I, 1), 21);
     assert_eq!(u.pair_reference(PairBlock::Length, 1), 27);
-    assert_eq!(vars[u.reference(Block::Heat, 0) as usize].name, "heat[1]");
+    assert_eq!(vars[u.reference(Block::Heat, 0) as usize].name(), "heat[1]");
     for (k, v) in vars.iter().enumerate() {
         assert_eq!(
             u.value_reference_of_slot(u.locate(k as u32)),
             k as u32,
             "{}",
-            v.name
+            v.name()
         );
     }
+}
+
+/// The variable table is one block per field, not one entry per scalar: its
+/// blocks and heap size do not grow with the particles or the pair capacity.
+#[test]
+fn the_variable_table_does_not_grow_with_the_particles() {
+    let table = |n: usize, p: usize| {
+        let solver = MechanicalSolver::new(&spaced_spheres(n)).unwrap();
+        let u = MechanicalUnit::with_pair_capacity(solver, "m", "J", p);
+        (
+            u.variables().len(),
+            u.variables().blocks().len(),
+            u.variables().heap_bytes(),
+        )
+    };
+    let (small, large) = (table(2, 3), table(2000, 16_000));
+    assert_eq!(small.0, 2 + 12 * 2 + 4 * 3);
+    assert_eq!(large.0, 2 + 12 * 2000 + 4 * 16_000);
+    assert_eq!(small.1, 18);
+    assert_eq!(large.1, 18);
+    assert_eq!(small.2, large.2);
+    assert!(large.2 < 8 * 1024, "{} bytes", large.2);
 }
 
 #[test]

@@ -1,33 +1,38 @@
 //! The variables of a [`MechanicalUnit`](super::MechanicalUnit): contiguous blocks of value
-//! references in the layout of the table in the module doc of `unit`.
+//! references in the layout of the table in the module doc of `unit`, one
+//! [`VariableBlock`] per field (18 blocks whatever the number of particles).
 
 use super::{Block, MotionBlock, PairBlock, TIME_REFERENCE};
-use grit_coupling::{Causality, Variable};
+use grit_coupling::{Causality, VariableBlock, Variables};
 
 /// The variables of a unit of `n` particles and pair capacity `capacity`; `length` and
 /// `energy` are the unit labels of lengths and of heat.
-pub(super) fn variables(n: usize, capacity: usize, length: &str, energy: &str) -> Vec<Variable> {
+pub(super) fn variables(n: usize, capacity: usize, length: &str, energy: &str) -> Variables {
     let first = |b: Block| 1 + b.index() * n as u32;
     let pair_first = |b: PairBlock| 2 + 6 * n as u32 + b.index() * capacity as u32;
-    let mut variables = vec![Variable {
-        name: "time".into(),
-        value_reference: TIME_REFERENCE,
-        causality: Causality::Output,
-        unit: "s".into(),
-        description: "time of the mechanical unit".into(),
-    }];
+    let mut variables = Variables::new();
+    variables.push(VariableBlock::scalar(
+        "time",
+        TIME_REFERENCE,
+        Causality::Output,
+        "s",
+        "time of the mechanical unit",
+    ));
     fn push_block(
-        variables: &mut Vec<Variable>,
+        variables: &mut Variables,
         (name, first, count): (&str, u32, usize),
         causality: Causality,
         unit: &str,
         description: &str,
     ) {
-        let mut vars = Variable::block(name, first, count, causality, unit);
-        for v in &mut vars {
-            v.description = description.into();
-        }
-        variables.extend(vars);
+        variables.push(VariableBlock::array(
+            name,
+            first,
+            count,
+            causality,
+            unit,
+            description,
+        ));
     }
     for (name, block, causality, unit, description) in [
         ("x", Block::X, Causality::Output, length, "position x"),
@@ -63,13 +68,13 @@ pub(super) fn variables(n: usize, capacity: usize, length: &str, energy: &str) -
             description,
         );
     }
-    variables.push(Variable {
-        name: "pair_count".into(),
-        value_reference: 1 + 6 * n as u32,
-        causality: Causality::Output,
-        unit: "1".into(),
-        description: "number of conduction pairs (≤ P)".into(),
-    });
+    variables.push(VariableBlock::scalar(
+        "pair_count",
+        1 + 6 * n as u32,
+        Causality::Output,
+        "1",
+        "number of conduction pairs (≤ P)",
+    ));
     for (name, block, unit, description) in [
         (
             "pair_i",

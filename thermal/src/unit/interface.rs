@@ -3,11 +3,11 @@
 
 use super::ThermalUnit;
 use super::layout::{Scalar, Slot};
-use grit_coupling::Variable;
+use grit_coupling::Variables;
 use grit_coupling::unit::{Call, ReferenceBlock, Unit, UnitError, check_interval, check_lengths};
 
 impl Unit for ThermalUnit {
-    fn variables(&self) -> &[Variable] {
+    fn variables(&self) -> &Variables {
         &self.variables
     }
 

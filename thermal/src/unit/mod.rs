@@ -60,7 +60,7 @@ use crate::models::conductance::ConductanceKind;
 use crate::report::OscillationTally;
 use crate::setup::{IntegratorKind, ThermalSetup};
 use crate::solver::{Checkpoint, ThermalSolver};
-use grit_coupling::Variable;
+use grit_coupling::Variables;
 use grit_coupling::unit::{LifeCycle, ReferenceTable};
 use layout::{Layout, MAXIMUM_PRINCIPLE_OUTPUTS, Slot};
 
@@ -74,7 +74,7 @@ pub struct ThermalUnit {
     /// Threads of the pool an exported instance runs in (1 unless set).
     threads: usize,
     life: LifeCycle,
-    variables: Vec<Variable>,
+    variables: Variables,
     layout: Layout,
     /// The conductance model of every pair (dispatched once per fill).
     conductance: ConductanceKind,

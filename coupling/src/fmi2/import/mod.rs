@@ -25,7 +25,7 @@ pub use model::{ModelDescription, ReadError, file_uri, read_model_description};
 
 use super::types::*;
 use crate::unit::{Unit, UnitError};
-use crate::variable::Variable;
+use crate::variable::Variables;
 use libloading::Library;
 use library::Functions;
 use std::ffi::{CStr, CString};
@@ -238,7 +238,7 @@ fn as_char(b: bool) -> Fmi2Boolean {
 }
 
 impl Unit for SharedUnit {
-    fn variables(&self) -> &[Variable] {
+    fn variables(&self) -> &Variables {
         &self.description.variables
     }
 

@@ -1,7 +1,7 @@
 //! The parts of a modelDescription.xml the loader needs, and the file://
 //! URI of a resources folder.
 
-use crate::variable::{Causality, Variable};
+use crate::variable::{Causality, Variables};
 use std::path::Path;
 use thiserror::Error;
 
@@ -35,7 +35,9 @@ pub struct ModelDescription {
     pub model_name: String,
     pub model_identifier: String,
     pub guid: String,
-    pub variables: Vec<Variable>,
+    /// The variables, consecutive elements `name[k]` with contiguous
+    /// references merged into blocks ([`Variables::push_scalar`]).
+    pub variables: Variables,
 }
 
 /// Reads the parts of a modelDescription.xml the loader needs.
@@ -63,7 +65,7 @@ pub fn read_model_description(text: &str) -> Result<ModelDescription, ReadError>
         .children()
         .find(|n| n.has_tag_name("CoSimulation"))
         .ok_or(ReadError::NotCoSimulation)?;
-    let mut variables = Vec::new();
+    let mut variables = Variables::new();
     if let Some(list) = root.children().find(|n| n.has_tag_name("ModelVariables")) {
         for v in list.children().filter(|n| n.has_tag_name("ScalarVariable")) {
             let reference: u32 =
@@ -80,16 +82,13 @@ pub fn read_model_description(text: &str) -> Result<ModelDescription, ReadError>
                 _ => Causality::Local,
             };
             let real = v.children().find(|n| n.has_tag_name("Real"));
-            variables.push(Variable {
-                name: attr(v, "name")?,
-                value_reference: reference,
+            variables.push_scalar(
+                &attr(v, "name")?,
+                reference,
                 causality,
-                unit: real
-                    .and_then(|r| r.attribute("unit"))
-                    .unwrap_or("")
-                    .to_string(),
-                description: v.attribute("description").unwrap_or("").to_string(),
-            });
+                real.and_then(|r| r.attribute("unit")).unwrap_or(""),
+                v.attribute("description").unwrap_or(""),
+            );
         }
     }
     Ok(ModelDescription {
@@ -138,8 +137,9 @@ mod tests {
         assert_eq!(d.model_identifier, "grit_m");
         assert_eq!(d.guid, "{g}");
         assert_eq!(d.variables.len(), 2);
-        assert_eq!(d.variables[1].causality, Causality::Input);
-        assert_eq!(d.variables[1].unit, "K");
+        let t = d.variables.get(1).unwrap();
+        assert_eq!((t.name(), t.causality()), ("T[1]".into(), Causality::Input));
+        assert_eq!((t.unit(), t.description()), ("K", "t"));
         let e = read_model_description(&xml.replace("2.0", "3.0"))
             .unwrap_err()
             .to_string();
