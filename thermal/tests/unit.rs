@@ -126,6 +126,26 @@ fn layout_matches_docs_coupling() {
     assert_eq!(out[24..], [0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0]);
 }
 
+/// The variable table is one block per field (and per monitored set,
+/// reservoir and tally output), not one entry per scalar: its blocks and heap
+/// size do not grow with the particles or the pair capacity.
+#[test]
+fn the_variable_table_does_not_grow_with_the_particles() {
+    let table = |n: usize, p: usize| {
+        let setup = ThermalSetup::new(vec![1.0; n], vec![300.0; n]);
+        let monitored = vec![("left".to_string(), vec![0])];
+        let u = ThermalUnit::new(setup, p, monitored, "m", "J").unwrap();
+        let v = u.variables();
+        (v.len(), v.blocks().len(), v.heap_bytes())
+    };
+    let (small, large) = (table(2, 3), table(20_000, 160_000));
+    assert_eq!(small.0, 4 + 3 * 2 + 4 * 3 + 1 + 7);
+    assert_eq!(large.0, 4 + 3 * 20_000 + 4 * 160_000 + 1 + 7);
+    assert_eq!((small.1, large.1), (19, 19));
+    assert_eq!(small.2, large.2);
+    assert!(large.2 < 8 * 1024, "{} bytes", large.2);
+}
+
 fn vars_len(u: &ThermalUnit) -> u32 {
     u.variables().len() as u32
 }
