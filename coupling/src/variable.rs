@@ -167,7 +167,7 @@ impl<'a> Variable<'a> {
 /// and a scan of the blocks otherwise; [`Variables::find`] by name is a scan of
 /// the blocks, O(blocks); [`Variables::iter`] yields the scalars in
 /// declaration order, O(1) each.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Variables {
     blocks: Vec<VariableBlock>,
     /// The number of scalars.
@@ -344,6 +344,12 @@ impl Variables {
     }
 }
 
+impl Default for Variables {
+    fn default() -> Self {
+        Variables::new()
+    }
+}
+
 impl FromIterator<VariableBlock> for Variables {
     fn from_iter<I: IntoIterator<Item = VariableBlock>>(blocks: I) -> Self {
         let mut v = Variables::new();
@@ -493,6 +499,7 @@ mod tests {
             .collect()
         };
         let (small, large) = (build(10), build(1_000_000));
+        assert_eq!(Variables::default(), Variables::new());
         assert_eq!(large.len(), 2_000_001);
         assert_eq!(large.blocks().len(), 3);
         assert_eq!(small.heap_bytes(), large.heap_bytes());
