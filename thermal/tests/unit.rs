@@ -34,12 +34,16 @@ fn layout_matches_docs_coupling() {
         ("all".to_string(), vec![0, 1, 2]),
     ];
     let mut u = ThermalUnit::new(setup, p, monitored, "mm", "mJ").unwrap();
-    let vars = u.variables();
+    let vars: Vec<grit_coupling::Variable> = u.variables().iter().collect();
     // 4 + 3N + 4P + M + G + 7
     assert_eq!(vars.len(), 4 + 3 * n + 4 * p + 2 + 1 + 7);
     for (k, v) in vars.iter().enumerate() {
-        assert_eq!(v.value_reference, k as u32, "{}", v.name);
-        assert!(!v.description.is_empty(), "{} has no description", v.name);
+        assert_eq!(v.value_reference(), k as u32, "{}", v.name());
+        assert!(
+            !v.description().is_empty(),
+            "{} has no description",
+            v.name()
+        );
     }
     use Causality::{Input, Output};
     let expected: Vec<(&str, Causality, &str)> = vec![
@@ -75,12 +79,16 @@ fn layout_matches_docs_coupling() {
         ("maximum_principle.worst_reversals", Output, "1"),
         ("maximum_principle.worst_reversal", Output, "K"),
     ];
-    let got: Vec<(&str, Causality, &str)> = vars
+    let got: Vec<(String, Causality, &str)> = vars
         .iter()
-        .map(|v| (v.name.as_str(), v.causality, v.unit.as_str()))
+        .map(|v| (v.name().into_owned(), v.causality(), v.unit()))
+        .collect();
+    let expected: Vec<(String, Causality, &str)> = expected
+        .into_iter()
+        .map(|(name, c, unit)| (name.to_string(), c, unit))
         .collect();
     assert_eq!(got, expected);
-    assert!(vars[21].description.contains("'left'"));
+    assert!(vars[21].description().contains("'left'"));
     // The formulas of docs/coupling.md.
     let (n, p, m) = (n as u32, p as u32, 2);
     assert_eq!(u.scalar_reference(Scalar::Time), 0);
@@ -116,6 +124,26 @@ fn layout_matches_docs_coupling() {
     // no step yet: first_oscillating_step −1, everything else 0
     assert!(out[20..24].iter().all(|&v| v == 0.0));
     assert_eq!(out[24..], [0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0]);
+}
+
+/// The variable table is one block per field (and per monitored set,
+/// reservoir and tally output), not one entry per scalar: its blocks and heap
+/// size do not grow with the particles or the pair capacity.
+#[test]
+fn the_variable_table_does_not_grow_with_the_particles() {
+    let table = |n: usize, p: usize| {
+        let setup = ThermalSetup::new(vec![1.0; n], vec![300.0; n]);
+        let monitored = vec![("left".to_string(), vec![0])];
+        let u = ThermalUnit::new(setup, p, monitored, "m", "J").unwrap();
+        let v = u.variables();
+        (v.len(), v.blocks().len(), v.heap_bytes())
+    };
+    let (small, large) = (table(2, 3), table(20_000, 160_000));
+    assert_eq!(small.0, 4 + 3 * 2 + 4 * 3 + 1 + 7);
+    assert_eq!(large.0, 4 + 3 * 20_000 + 4 * 160_000 + 1 + 7);
+    assert_eq!((small.1, large.1), (19, 19));
+    assert_eq!(small.2, large.2);
+    assert!(large.2 < 8 * 1024, "{} bytes", large.2);
 }
 
 fn vars_len(u: &ThermalUnit) -> u32 {
@@ -243,12 +271,12 @@ fn a_wall_held_at_a_temperature_is_a_reservoir_node_of_the_pair_list() {
         assert_eq!(u.particle_count(), 1);
         assert_eq!(u.wall_names(), ["heater"]);
         let reservoir = u.reference(Block::ReservoirHeat, 0);
-        let var = &u.variables()[reservoir as usize];
-        assert_eq!(var.name, "reservoir_heat[1]");
+        let var = u.variables().get(reservoir).unwrap();
+        assert_eq!(var.name(), "reservoir_heat[1]");
         assert!(
-            var.description.contains("wall 'heater'"),
+            var.description().contains("wall 'heater'"),
             "{}",
-            var.description
+            var.description()
         );
         let radius = 0.05;
         u.set_real(&[u.reference(Block::Radius, 0)], &[radius])
