@@ -647,3 +647,24 @@ fn a_conductance_out_of_range_is_refused_at_the_conductivity_key() {
         }
     }
 }
+
+#[test]
+fn a_pair_capacity_too_small_at_the_start_is_refused_at_its_key() {
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/small_sliding.toml"),
+    )
+    .unwrap();
+    let text = base.replace("[coupling]\n", "[coupling]\npair_capacity = 10\n");
+    assert_ne!(text, base);
+    let dir = scratch("pair-capacity");
+    let scene = write_scene(&dir, &text);
+    let o = grit(&["check", scene.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "accepted");
+    let at = format!(
+        "{}:{}: [coupling] key 'pair_capacity': the conduction pair list holds ",
+        scene.display(),
+        line_of(&text, "pair_capacity")
+    );
+    assert!(err.contains(&at) && err.contains("more than pair_capacity = 10"), "{err}");
+}

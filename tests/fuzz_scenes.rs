@@ -15,6 +15,8 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use grit::scene::{self, Budget};
@@ -421,11 +423,15 @@ struct Tally {
     slowest: (Duration, String),
 }
 
-fn run(range: std::ops::Range<usize>, scenes: &[(String, String)]) -> Tally {
+/// The case a thread is checking, and since when (for the watchdog).
+type Current = Mutex<Option<(usize, Instant)>>;
+
+fn run(range: std::ops::Range<usize>, scenes: &[(String, String)], current: &Current) -> Tally {
     let mut t = Tally::default();
     for k in range {
         let c = case(k, scenes);
         let started = Instant::now();
+        *current.lock().unwrap() = Some((k, started));
         let outcome = catch_unwind(AssertUnwindSafe(|| check(&c.text)));
         let took = started.elapsed();
         if took > t.slowest.0 {
@@ -466,6 +472,31 @@ fn write_failures(failures: &[(Case, String)]) -> PathBuf {
     dir
 }
 
+/// A case that takes longer than this is a hang (the slowest case of 10⁴
+/// takes under a second).
+const HANG: Duration = Duration::from_secs(60);
+
+/// Ends the test process when a case hangs (a thread cannot be stopped),
+/// after writing the case to `target/fuzz-failures/`.
+fn watchdog(current: &[Current; 2], done: &AtomicBool, scenes: &[(String, String)]) {
+    while !done.load(Ordering::Relaxed) {
+        std::thread::sleep(Duration::from_millis(200));
+        for slot in current {
+            if let Some((k, since)) = *slot.lock().unwrap()
+                && since.elapsed() > HANG
+            {
+                let c = case(k, scenes);
+                let dir = write_failures(&[(c, format!("hangs: more than {HANG:?}"))]);
+                eprintln!(
+                    "case {k} has run for more than {HANG:?}: a hang; written to {}",
+                    dir.display()
+                );
+                std::process::exit(101);
+            }
+        }
+    }
+}
+
 #[test]
 fn mutated_scenes_are_refused_with_a_location_or_have_finite_derived_quantities() {
     let scenes = shipped_scenes();
@@ -473,10 +504,15 @@ fn mutated_scenes_are_refused_with_a_location_or_have_finite_derived_quantities(
     let n = mutations();
     let started = Instant::now();
     let half = n / 2;
+    let current: [Current; 2] = [Mutex::new(None), Mutex::new(None)];
+    let done = AtomicBool::new(false);
     let (a, b) = std::thread::scope(|s| {
-        let first = s.spawn(|| run(0..half, &scenes));
-        let second = s.spawn(|| run(half..n, &scenes));
-        (first.join().unwrap(), second.join().unwrap())
+        s.spawn(|| watchdog(&current, &done, &scenes));
+        let first = s.spawn(|| run(0..half, &scenes, &current[0]));
+        let second = s.spawn(|| run(half..n, &scenes, &current[1]));
+        let tallies = (first.join().unwrap(), second.join().unwrap());
+        done.store(true, Ordering::Relaxed);
+        tallies
     });
     let refused = a.refused + b.refused;
     let accepted = a.accepted + b.accepted;

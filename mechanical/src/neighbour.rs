@@ -221,15 +221,25 @@ impl NeighbourList {
                 cutoff
             };
         }
-        // Keep the cell count bounded when a few particles fly far away.
+        // Keep the cell count bounded when a few particles fly far away (or
+        // a periodic box is far larger than the particles): halve the
+        // longest open axis, then the longest periodic one (its cells still
+        // tile the period).
         let limit = (8 * n).max(27);
-        while grid.count.iter().product::<usize>() > limit {
-            let a = (0..3)
-                .filter(|&a| !domain.periodic[a] && grid.count[a] > 1)
-                .max_by_key(|&a| grid.count[a])
-                .unwrap_or(0);
+        let cells = |g: &CellGrid| g.count.iter().fold(1usize, |p, &c| p.saturating_mul(c));
+        while cells(&grid) > limit {
+            let Some(a) = (0..3)
+                .filter(|&a| grid.count[a] > 1)
+                .max_by_key(|&a| (!domain.periodic[a], grid.count[a]))
+            else {
+                break;
+            };
             grid.count[a] = grid.count[a].div_ceil(2);
-            grid.size[a] *= 2.0;
+            grid.size[a] = if domain.periodic[a] {
+                domain.length(a) / grid.count[a] as f64
+            } else {
+                grid.size[a] * 2.0
+            };
         }
         self.grid = grid;
         let mut keyed: Vec<(u32, u32, u32)> = (0..n)

@@ -100,6 +100,17 @@ impl Coupled {
             &mech.energy,
             mech.pair_capacity,
         );
+        if let (Some(pairs), Some(given)) = (mechanics.pair_overflow(), c.pair_capacity) {
+            return Err(scene
+                .source
+                .coupling_error(
+                    "pair_capacity",
+                    &format!(
+                        "the conduction pair list holds {pairs} pairs at the start, more than pair_capacity = {given}: raise it (or leave it out: the default makes room)"
+                    ),
+                )
+                .into());
+        }
         let thermal = therm.unit().map_err(|e| scene.source.locate_thermal(&e))?;
         let connections = wiring(
             mechanics.variables(),

@@ -174,7 +174,9 @@ impl Estimate {
                 bytes_each: thermal::EDGE_BYTES,
             });
             if let Factor::UpTo(cap) = h.factor {
-                let bytes = thermal::factor_bytes(c.dimension, n as usize).min(cap);
+                // the factor's values, and half as much again for its
+                // structure and the numeric factorisation's workspace
+                let bytes = 1.5 * thermal::factor_bytes(c.dimension, n as usize).min(cap);
                 parts.push(Part {
                     what: "heat: Cholesky factor",
                     count: 1.0,

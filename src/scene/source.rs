@@ -170,6 +170,17 @@ impl SceneSource {
         }
     }
 
+    /// An error about `key` of `[coupling]`, on its line.
+    pub fn coupling_error(&self, key: &str, message: &str) -> SceneError {
+        match self.section("coupling") {
+            Some(info) => {
+                let line = info.key_line(key).unwrap_or(info.line);
+                self.error(line, &info.label, key, message)
+            }
+            None => self.error(0, "[coupling]", key, message),
+        }
+    }
+
     /// Maps an error of the heat solver's set-up keyed `material[i].key` to
     /// that material's `[[thermal.material]]` entry; other keys to `[thermal]`.
     pub fn locate_thermal(&self, err: &grit_thermal::SetupError) -> SceneError {

@@ -12,7 +12,7 @@ pub const NODE_BYTES: f64 = 320.0;
 /// Bytes per conductance (a contact or a joint that conducts): the graph's
 /// edge, its two entries in L and in the system matrix (value and index),
 /// the pair blocks of the hand-over.
-pub const EDGE_BYTES: f64 = 200.0;
+pub const EDGE_BYTES: f64 = 240.0;
 
 /// Bytes per solid joint beyond its conductance.
 pub const JOINT_BYTES: f64 = 0.0;

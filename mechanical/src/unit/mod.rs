@@ -215,15 +215,32 @@ impl MechanicalUnit {
 
     /// P = joints + 8 N in 3D, joints + 4 N in 2D (N particles): room for a
     /// neighbour list of 16 (3D) or 8 (2D) partners per particle; + N more
-    /// with walls held at a temperature (their pairs).
+    /// with walls held at a temperature (their pairs). A start whose
+    /// neighbour list already holds more (small particles crowding large
+    /// ones) gets twice its joints, neighbour pairs and rigid links.
     pub fn default_pair_capacity(solver: &MechanicalSolver) -> usize {
         let n = solver.particles().len();
         let per_particle = match solver.domain().dimension {
             Dimension::Three => 8,
             Dimension::Two => 4,
         };
-        let walls = solver.walls().iter().any(|w| w.spec.temperature.is_some());
-        solver.bond_count() + per_particle * n + if walls { n } else { 0 }
+        let walls = if solver.walls().iter().any(|w| w.spec.temperature.is_some()) {
+            n
+        } else {
+            0
+        };
+        let room = solver.bond_count() + per_particle * n + walls;
+        let at_start = solver.bond_count()
+            + solver.neighbours().pairs.len()
+            + solver.rigid_links().count()
+            + walls;
+        if at_start > room { 2 * at_start } else { room }
+    }
+
+    /// The length of the conduction pair list when it exceeds the capacity
+    /// P (the list is then empty and the next step refused).
+    pub fn pair_overflow(&self) -> Option<usize> {
+        self.overflow
     }
 
     /// Wraps `solver` with pair capacity P = `capacity`.
