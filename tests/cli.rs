@@ -607,7 +607,10 @@ fn a_heat_capacity_that_underflows_is_refused() {
     let text = base.replace(line, "specific_heat = 1.0e-310");
     let o = grit(&["check", write_scene(&dir, &text).to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("key 'specific_heat': must be at least 2.2e-308"), "{err}");
+    assert!(
+        err.contains("key 'specific_heat': must be at least 2.2e-308"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -642,7 +645,10 @@ fn a_conductance_out_of_range_is_refused_at_the_conductivity_key() {
                 scene.display(),
                 line_of(&text, "conductivity")
             );
-            assert!(err.contains(&at) && err.contains(says), "{command} {k}: {err}");
+            assert!(
+                err.contains(&at) && err.contains(says),
+                "{command} {k}: {err}"
+            );
             assert!(!out.exists(), "{command} left {}", out.display());
         }
     }
@@ -666,5 +672,8 @@ fn a_pair_capacity_too_small_at_the_start_is_refused_at_its_key() {
         scene.display(),
         line_of(&text, "pair_capacity")
     );
-    assert!(err.contains(&at) && err.contains("more than pair_capacity = 10"), "{err}");
+    assert!(
+        err.contains(&at) && err.contains("more than pair_capacity = 10"),
+        "{err}"
+    );
 }

@@ -87,14 +87,13 @@ fn shipped_scenes() -> Vec<(String, String)> {
         .collect()
 }
 
+/// A table's path: each key, with its index in an array of tables.
+type TablePath = Vec<(String, Option<usize>)>;
+
 /// Every (table path, key) of a document that holds a value, arrays of
 /// tables included (`material[1]`).
-fn keys(doc: &DocumentMut) -> Vec<(Vec<(String, Option<usize>)>, String)> {
-    fn walk(
-        t: &toml_edit::Table,
-        path: &mut Vec<(String, Option<usize>)>,
-        out: &mut Vec<(Vec<(String, Option<usize>)>, String)>,
-    ) {
+fn keys(doc: &DocumentMut) -> Vec<(TablePath, String)> {
+    fn walk(t: &toml_edit::Table, path: &mut TablePath, out: &mut Vec<(TablePath, String)>) {
         for (k, item) in t.iter() {
             match item {
                 Item::Value(_) => out.push((path.clone(), k.to_string())),
@@ -194,7 +193,14 @@ fn negated(v: &Value) -> Option<Value> {
 
 /// A value of another type, or a non-finite number.
 fn swapped(v: &Value, rng: &mut ChaCha8Rng) -> Value {
-    let special = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, f64::MIN_POSITIVE];
+    let special = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        0.0,
+        -0.0,
+        f64::MIN_POSITIVE,
+    ];
     match rng.random_range(0..6) {
         0 => Value::from(special[rng.random_range(0..special.len())]),
         1 => Value::from(v.to_string().trim().to_string()),
@@ -206,7 +212,9 @@ fn swapped(v: &Value, rng: &mut ChaCha8Rng) -> Value {
             Value::Array(a)
         }
         _ => match v {
-            Value::Array(a) if !a.is_empty() => a.get(rng.random_range(0..a.len())).unwrap().clone(),
+            Value::Array(a) if !a.is_empty() => {
+                a.get(rng.random_range(0..a.len())).unwrap().clone()
+            }
             _ => Value::from("nonsense"),
         },
     }
@@ -255,7 +263,7 @@ fn mutate(text: &mut String, rng: &mut ChaCha8Rng) -> String {
             table.remove(&key);
             format!("{at} deleted")
         }
-        3 | 4 | 5 => match scaled(&value, rng, &key) {
+        3..=5 => match scaled(&value, rng, &key) {
             Some(v) => {
                 let w = format!("{at} = {v} (scaled)");
                 table.insert(&key, Item::Value(v));
@@ -271,7 +279,7 @@ fn mutate(text: &mut String, rng: &mut ChaCha8Rng) -> String {
             }
             None => format!("{at} not a number"),
         },
-        7 | 8 => {
+        7..=8 => {
             let v = swapped(&value, rng);
             let w = format!("{at} = {v} (swapped)");
             table.insert(&key, Item::Value(v));
@@ -367,7 +375,10 @@ fn check(text: &str) -> Result<Outcome, String> {
                     return Err(format!("explicit limit {:e}", s.explicit_limit));
                 }
                 if let Some(t) = s.solids.iter().find(|t| !t.diffusion_time.is_finite()) {
-                    return Err(format!("solid {}: diffusion time {:e}", t.solid, t.diffusion_time));
+                    return Err(format!(
+                        "solid {}: diffusion time {:e}",
+                        t.solid, t.diffusion_time
+                    ));
                 }
             }
         }
@@ -435,13 +446,16 @@ fn run(range: std::ops::Range<usize>, scenes: &[(String, String)], current: &Cur
         let outcome = catch_unwind(AssertUnwindSafe(|| check(&c.text)));
         let took = started.elapsed();
         if took > t.slowest.0 {
-            t.slowest = (took, format!("case {k} ({}: {})", c.base, c.mutations.join("; ")));
+            t.slowest = (
+                took,
+                format!("case {k} ({}: {})", c.base, c.mutations.join("; ")),
+            );
         }
         match outcome {
             Ok(Ok(Outcome::Refused(message))) if located(&message) => t.refused += 1,
-            Ok(Ok(Outcome::Refused(message))) => {
-                t.failures.push((c, format!("refused without a location: {message}")))
-            }
+            Ok(Ok(Outcome::Refused(message))) => t
+                .failures
+                .push((c, format!("refused without a location: {message}"))),
             Ok(Ok(Outcome::Accepted)) => t.accepted += 1,
             Ok(Err(what)) => t.failures.push((c, format!("accepted with {what}"))),
             Err(panic) => {
@@ -516,7 +530,11 @@ fn mutated_scenes_are_refused_with_a_location_or_have_finite_derived_quantities(
     });
     let refused = a.refused + b.refused;
     let accepted = a.accepted + b.accepted;
-    let slowest = if a.slowest.0 > b.slowest.0 { a.slowest } else { b.slowest };
+    let slowest = if a.slowest.0 > b.slowest.0 {
+        a.slowest
+    } else {
+        b.slowest
+    };
     let mut failures = a.failures;
     failures.extend(b.failures);
     eprintln!(

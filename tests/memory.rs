@@ -23,7 +23,13 @@ fn grit_within(limit: Option<&str>, args: &[&str]) -> Output {
 
 /// A scene of one lattice of `count` cells (`kind`, 2D or 3D), `steps`
 /// steps; `solid`: its particles joined; `thermal`: heat with `solver`.
-fn lattice(count: [u64; 3], dimension: u32, solid: bool, thermal: Option<&str>, steps: u64) -> String {
+fn lattice(
+    count: [u64; 3],
+    dimension: u32,
+    solid: bool,
+    thermal: Option<&str>,
+    steps: u64,
+) -> String {
     let kind = if dimension == 2 { "hexagonal" } else { "fcc" };
     let mut s = format!(
         "title = \"memory\"\n[domain]\ndimension = {dimension}\n[time]\nstep_fraction = 0.1\n\
@@ -70,13 +76,25 @@ fn a_scene_larger_than_the_memory_is_refused_at_its_size_key_before_it_is_built(
         assert!(!r.status.success(), "{args:?} ran: {err}");
         // refused before the 16 million particles were made (that alone takes
         // seconds and gigabytes)
-        assert!(started.elapsed().as_secs_f64() < 5.0, "{args:?}: took {:?}", started.elapsed());
         assert!(
-            err.contains(&format!("{s}:21: [[lattice]] #1 key 'count': the scene needs about")),
+            started.elapsed().as_secs_f64() < 5.0,
+            "{args:?}: took {:?}",
+            started.elapsed()
+        );
+        assert!(
+            err.contains(&format!(
+                "{s}:21: [[lattice]] #1 key 'count': the scene needs about"
+            )),
             "{args:?}: {err}"
         );
-        assert!(err.contains("and 1.0 GiB is available (GRIT_MEMORY_LIMIT)"), "{err}");
-        assert!(err.contains("particles ") && err.contains("neighbour pairs "), "{err}");
+        assert!(
+            err.contains("and 1.0 GiB is available (GRIT_MEMORY_LIMIT)"),
+            "{err}"
+        );
+        assert!(
+            err.contains("particles ") && err.contains("neighbour pairs "),
+            "{err}"
+        );
         assert!(!out.exists(), "{args:?} left an output file");
     }
 }
@@ -90,10 +108,16 @@ fn a_cholesky_factor_too_large_is_refused_at_the_solver_key() {
     let r = grit_within(Some("150M"), &["check", scene.to_str().unwrap()]);
     let err = text(&r);
     assert!(!r.status.success(), "{err}");
-    assert!(err.contains("[thermal] key 'solver': the scene needs about"), "{err}");
+    assert!(
+        err.contains("[thermal] key 'solver': the scene needs about"),
+        "{err}"
+    );
     assert!(err.contains("heat: Cholesky factor"), "{err}");
     // the iterative solver holds no factor: the same scene fits
-    let cg = write_scene(&dir, &lattice([20, 20, 20], 3, false, Some("iterative"), 10));
+    let cg = write_scene(
+        &dir,
+        &lattice([20, 20, 20], 3, false, Some("iterative"), 10),
+    );
     let r = grit_within(Some("150M"), &["check", cg.to_str().unwrap()]);
     assert!(r.status.success(), "{}", text(&r));
 }
@@ -105,7 +129,10 @@ fn a_limit_that_is_not_a_size_is_refused_in_words() {
     let r = grit_within(Some("lots"), &["check", scene.to_str().unwrap()]);
     let err = text(&r);
     assert!(!r.status.success());
-    assert!(err.contains("GRIT_MEMORY_LIMIT = \"lots\" is not a size"), "{err}");
+    assert!(
+        err.contains("GRIT_MEMORY_LIMIT = \"lots\" is not a size"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -164,13 +191,22 @@ fn the_estimate_holds_against_the_measured_peak() {
         ("mechanics_3d", lattice([30, 30, 30], 3, false, None, 10)),
         ("joints_3d", lattice([30, 30, 30], 3, true, None, 10)),
         ("joints_2d", lattice([400, 1, 400], 2, true, None, 10)),
-        ("coupled_3d_cg", lattice([20, 20, 20], 3, false, Some("iterative"), 10)),
-        ("coupled_2d_direct", lattice([200, 1, 200], 2, false, Some("direct"), 10)),
+        (
+            "coupled_3d_cg",
+            lattice([20, 20, 20], 3, false, Some("iterative"), 10),
+        ),
+        (
+            "coupled_2d_direct",
+            lattice([200, 1, 200], 2, false, Some("direct"), 10),
+        ),
     ];
     let mut report = Vec::new();
     for (name, scene) in &cases {
         let (ratio, peak) = estimate_over_peak(&dir, name, scene);
-        report.push(format!("{name}: estimate / peak = {ratio:.2} (peak {:.0} MiB)", peak / 1048576.0));
+        report.push(format!(
+            "{name}: estimate / peak = {ratio:.2} (peak {:.0} MiB)",
+            peak / 1048576.0
+        ));
         assert!(
             (1.0..=2.0).contains(&ratio),
             "{name}: the estimate is {ratio:.2} × the measured peak ({:.0} MiB); it must lie in [1, 2]\n{}",

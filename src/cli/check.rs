@@ -287,7 +287,10 @@ fn print_derived(d: &crate::scene::DerivedSolid, u: &crate::scene::Units) -> any
 
 /// The memory estimate, part by part, against what is available; then what
 /// the mechanical solver's arrays hold now that they are made.
-fn memory(scene: &crate::scene::Scene, m: &grit_mechanical::MechanicalSolver) -> anyhow::Result<()> {
+fn memory(
+    scene: &crate::scene::Scene,
+    m: &grit_mechanical::MechanicalSolver,
+) -> anyhow::Result<()> {
     use crate::memory::human;
     let plan = &scene.memory;
     let total = plan.estimate.total();

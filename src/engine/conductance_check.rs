@@ -42,7 +42,11 @@ pub fn check_conductances(scene: &Scene, c: &mut Coupled) -> Result<(), EngineEr
         let Some(m) = m else { continue };
         let message = format!(
             "the conductance of pair {k} (nodes {i} and {j}) is {h:e}: it {}; conductivity {:e} is too {} for particles of this size (conductivities {ki:e} and {kj:e})",
-            if overflows { "overflows" } else { "underflows (subnormal)" },
+            if overflows {
+                "overflows"
+            } else {
+                "underflows (subnormal)"
+            },
             conductivity(Some(m)),
             if overflows { "large" } else { "small" },
         );

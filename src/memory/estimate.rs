@@ -117,10 +117,11 @@ impl Estimate {
         // rebuild fills before the old ones are dropped, its slot if it
         // crosses a chunk (a few do), its key in the conduction hand-over
         let pair = 1.5 * mechanical::pair_bytes(true) as f64
-            + 0.1 * one(mechanical::Lengths {
-                slots: 1,
-                ..Default::default()
-            })
+            + 0.1
+                * one(mechanical::Lengths {
+                    slots: 1,
+                    ..Default::default()
+                })
             + if coupled {
                 one(mechanical::Lengths {
                     pair_keys: 1,

@@ -161,7 +161,11 @@ impl SceneSource {
     /// entry, on the key's line (the entry's line when the key is not
     /// written, the file when there is no entry).
     pub fn thermal_material_error(&self, material: usize, key: &str, message: &str) -> SceneError {
-        match self.thermal_materials.get(material).and_then(Option::as_ref) {
+        match self
+            .thermal_materials
+            .get(material)
+            .and_then(Option::as_ref)
+        {
             Some(info) => {
                 let line = info.key_line(key).unwrap_or(info.line);
                 self.error(line, &info.label, key, message)

@@ -209,7 +209,15 @@ pub(crate) fn resolve<'p>(p: &'p Parsed, file_name: &str) -> Result<Resolved<'p>
     let study = extras::study(p)?;
 
     let mut sections = Vec::new();
-    for name in ["units", "domain", "time", "neighbour", "stop", "output", "coupling"] {
+    for name in [
+        "units",
+        "domain",
+        "time",
+        "neighbour",
+        "stop",
+        "output",
+        "coupling",
+    ] {
         if let Some(info) = p.index.get(name) {
             sections.push((name, info.clone()));
         }
