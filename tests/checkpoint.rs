@@ -133,13 +133,14 @@ fn spoil_frames_from(path: &Path, from: usize) {
     file.sync().unwrap();
 }
 
-/// The summary without what depends on the machine (wall time, rate) and on
-/// the file names.
+/// The summary without what depends on the machine (wall time, rate, the
+/// measured peak memory) and on the file names.
 fn comparable(mut s: serde_json::Value) -> serde_json::Value {
     let o = s.as_object_mut().unwrap();
     for key in [
         "wall_seconds",
         "particle_steps_per_second",
+        "peak_memory_bytes",
         "output",
         "scene",
     ] {

@@ -569,8 +569,12 @@ fn derived_quantities_out_of_range_are_refused_at_their_keys() {
     let o = grit(&["check", write_scene(&dir, &text).to_str().unwrap()]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for bad in ["NaN", "inf", " 0e0 "] {
-        assert!(!out.contains(bad), "{bad} in:\n{out}");
+    // as words: "meminfo" holds "inf"
+    let words: Vec<&str> = out
+        .split(|c: char| !(c.is_alphanumeric() || c == '.' || c == '-' || c == '+'))
+        .collect();
+    for bad in ["NaN", "inf", "-inf", "0e0"] {
+        assert!(!words.contains(&bad), "{bad} in:\n{out}");
     }
 }
 

@@ -10,15 +10,14 @@ use std::process::{Command, Output};
 
 use common::{read_summary, scratch, write_scene};
 
-/// `grit ARGS` with `GRIT_MEMORY_LIMIT` set to `limit` (or unset).
-fn grit_within(limit: Option<&str>, args: &[&str]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_grit"));
-    c.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
-    match limit {
-        Some(l) => c.env("GRIT_MEMORY_LIMIT", l),
-        None => c.env_remove("GRIT_MEMORY_LIMIT"),
-    };
-    c.output().expect("grit runs")
+/// `grit ARGS` with `GRIT_MEMORY_LIMIT` set to `limit`.
+fn grit_within(limit: &str, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_grit"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("GRIT_MEMORY_LIMIT", limit)
+        .output()
+        .expect("grit runs")
 }
 
 /// A scene of one lattice of `count` cells (`kind`, 2D or 3D), `steps`
@@ -62,7 +61,7 @@ fn text(o: &Output) -> String {
 #[test]
 fn a_scene_larger_than_the_memory_is_refused_at_its_size_key_before_it_is_built() {
     let dir = scratch("memory", "refused");
-    // 4 · 160³ = 16.4 million particles: about 8 GiB, refused at a 1 GiB limit
+    // 4 · 160³ = 16.4 million particles: about 13 GiB, refused at a 1 GiB limit
     let scene = write_scene(&dir, &lattice([160, 160, 160], 3, false, None, 10));
     let s = scene.to_str().unwrap();
     let out = dir.join("out.nc");
@@ -71,7 +70,7 @@ fn a_scene_larger_than_the_memory_is_refused_at_its_size_key_before_it_is_built(
         vec!["run", s, "--out", out.to_str().unwrap()],
     ] {
         let started = std::time::Instant::now();
-        let r = grit_within(Some("1G"), &args);
+        let r = grit_within("1G", &args);
         let err = text(&r);
         assert!(!r.status.success(), "{args:?} ran: {err}");
         // refused before the 16 million particles were made (that alone takes
@@ -105,7 +104,7 @@ fn a_cholesky_factor_too_large_is_refused_at_the_solver_key() {
     // 3D, 4 · 20³ = 32,000 particles: the direct solver's factor (~80 MiB)
     // is the largest part
     let scene = write_scene(&dir, &lattice([20, 20, 20], 3, false, Some("direct"), 10));
-    let r = grit_within(Some("150M"), &["check", scene.to_str().unwrap()]);
+    let r = grit_within("150M", &["check", scene.to_str().unwrap()]);
     let err = text(&r);
     assert!(!r.status.success(), "{err}");
     assert!(
@@ -118,7 +117,7 @@ fn a_cholesky_factor_too_large_is_refused_at_the_solver_key() {
         &dir,
         &lattice([20, 20, 20], 3, false, Some("iterative"), 10),
     );
-    let r = grit_within(Some("150M"), &["check", cg.to_str().unwrap()]);
+    let r = grit_within("150M", &["check", cg.to_str().unwrap()]);
     assert!(r.status.success(), "{}", text(&r));
 }
 
@@ -126,7 +125,7 @@ fn a_cholesky_factor_too_large_is_refused_at_the_solver_key() {
 fn a_limit_that_is_not_a_size_is_refused_in_words() {
     let dir = scratch("memory", "limit");
     let scene = write_scene(&dir, &lattice([2, 2, 2], 3, false, None, 10));
-    let r = grit_within(Some("lots"), &["check", scene.to_str().unwrap()]);
+    let r = grit_within("lots", &["check", scene.to_str().unwrap()]);
     let err = text(&r);
     assert!(!r.status.success());
     assert!(
@@ -139,7 +138,7 @@ fn a_limit_that_is_not_a_size_is_refused_in_words() {
 fn check_prints_the_whole_estimate() {
     let dir = scratch("memory", "check");
     let scene = write_scene(&dir, &lattice([10, 10, 10], 3, true, Some("auto"), 10));
-    let r = grit_within(Some("20G"), &["check", scene.to_str().unwrap()]);
+    let r = grit_within("20G", &["check", scene.to_str().unwrap()]);
     let out = text(&r);
     assert!(r.status.success(), "{out}");
     for part in [
@@ -163,19 +162,7 @@ fn estimate_over_peak(dir: &Path, name: &str, scene_text: &str) -> (f64, f64) {
     std::fs::write(&scene, scene_text).unwrap();
     let out = dir.join(format!("{name}.nc"));
     let summary = dir.join(format!("{name}.json"));
-    let r = grit_within(
-        None,
-        &[
-            "run",
-            scene.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--summary",
-            summary.to_str().unwrap(),
-            "--threads",
-            "1",
-        ],
-    );
+    let r = common::grit_run(&scene, &out, &summary, &["--threads", "1"]);
     assert!(r.status.success(), "{name}: {}", text(&r));
     let s = read_summary(&summary);
     let estimate = s["memory_estimate_bytes"].as_f64().unwrap();

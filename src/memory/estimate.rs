@@ -20,10 +20,8 @@ pub const FRAME_FLOATS: f64 = 8.0;
 
 /// A joint's entry in the list of candidates the joints are chosen from
 /// (the two particles and their distance, and the list's growth).
-pub const CANDIDATE_BYTES: f64 = 80.0;
+pub const CANDIDATE_BYTES: f64 = 96.0;
 
-/// The heap copy of a particle's block name in its origin (`[[lattice]] #1`).
-pub const ORIGIN_NAME_BYTES: f64 = 32.0;
 
 /// The counts an estimate is made from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,16 +99,15 @@ impl Estimate {
         let joints = c.in_solids * joints_per_particle(c.dimension);
         let one = |l: mechanical::Lengths| mechanical::array_bytes(&l) as f64;
         let coupled = c.thermal.is_some();
-        // a particle: the solver's arrays, the set-up it was made from, where it
-        // came from in the file (its block's name), the spatial sort's key, the
-        // output frame
+        // a particle: the solver's arrays, the set-up it was made from (a
+        // second copy in a coupled run: the units' descriptions), the spatial
+        // sort's key, the output frame
+        let copies = if coupled { 2.0 } else { 1.0 };
         let particle = one(mechanical::Lengths {
             particles: 1,
             thermal: coupled,
             ..Default::default()
-        }) + std::mem::size_of::<grit_mechanical::setup::ParticleSpec>() as f64
-            + std::mem::size_of::<crate::scene::ParticleOrigin>() as f64
-            + ORIGIN_NAME_BYTES
+        }) + copies * std::mem::size_of::<grit_mechanical::setup::ParticleSpec>() as f64
             + 12.0
             + 8.0 * FRAME_FLOATS;
         // a pair: its entry and history, half as much again for the lists a

@@ -329,6 +329,7 @@ fn run_setting(
         if let Some(m) = s.as_object_mut() {
             m.remove("wall_seconds");
             m.remove("particle_steps_per_second");
+            m.remove("peak_memory_bytes");
         }
         s
     };

@@ -1,7 +1,8 @@
 //! The bytes the heat solver holds per node and per conductance, for the
 //! memory estimate a scene is checked against before anything is made
-//! (`grit`'s `memory` module). Measured with valgrind's massif on coupled
-//! 3D and 2D lattices (docs/memory.md), rounded up.
+//! (`grit`'s `memory` module). Calibrated against the peak resident memory
+//! of coupled 3D and 2D lattices, rounded up (docs/memory.md; `grit`'s
+//! `tests/memory.rs` holds the estimate within 1× and 2× of the peak).
 
 use crate::linear::auto::AutoRule;
 

@@ -21,7 +21,7 @@ use crate::scene::thermal::{
 /// A value finite and > 0 (not subnormal), if given.
 pub(super) fn positive(sec: &Section, v: Option<Loc<f64>>) -> Result<Option<Loc<f64>>, SceneError> {
     if let Some(l) = &v {
-        sec.check(l, l.v.is_finite(), "must be finite and > 0")?;
+        sec.check(l, l.v.is_finite() && l.v > 0.0, "must be finite and > 0")?;
     }
     super::materials::positive(sec, v)
 }
