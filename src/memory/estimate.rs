@@ -22,7 +22,6 @@ pub const FRAME_FLOATS: f64 = 8.0;
 /// (the two particles and their distance, and the list's growth).
 pub const CANDIDATE_BYTES: f64 = 96.0;
 
-
 /// The counts an estimate is made from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Counts {
@@ -107,7 +106,8 @@ impl Estimate {
             particles: 1,
             thermal: coupled,
             ..Default::default()
-        }) + copies * std::mem::size_of::<grit_mechanical::setup::ParticleSpec>() as f64
+        }) + copies
+            * std::mem::size_of::<grit_mechanical::setup::ParticleSpec>() as f64
             + 12.0
             + 8.0 * FRAME_FLOATS;
         // a pair: its entry and history, half as much again for the lists a
