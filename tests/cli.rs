@@ -578,20 +578,27 @@ fn derived_quantities_out_of_range_are_refused_at_their_keys() {
     }
 }
 
-/// A heat capacity m c that underflows is refused at set-up, naming the
-/// specific heat that leads there.
-#[test]
-fn a_heat_capacity_that_underflows_is_refused() {
+/// tests/data/small_sliding.toml and its first line that starts with `key`.
+fn small_sliding_line(key: &str) -> (String, String) {
     let base = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/small_sliding.toml"),
     )
     .unwrap();
     let line = base
         .lines()
-        .find(|l| l.trim_start().starts_with("specific_heat"))
-        .unwrap();
+        .find(|l| l.trim_start().starts_with(key))
+        .unwrap()
+        .to_string();
+    (base, line)
+}
+
+/// A heat capacity m c that underflows is refused at set-up, naming the
+/// specific heat that leads there.
+#[test]
+fn a_heat_capacity_that_underflows_is_refused() {
+    let (base, line) = small_sliding_line("specific_heat");
     // normal, but m c (m ~ 1.5e-3 kg per metre) is subnormal
-    let text = base.replace(line, "specific_heat = 1.0e-306");
+    let text = base.replace(&line, "specific_heat = 1.0e-306");
     let dir = scratch("heat-capacity");
     let scene = write_scene(&dir, &text);
     let o = grit(&["check", scene.to_str().unwrap()]);
@@ -608,7 +615,7 @@ fn a_heat_capacity_that_underflows_is_refused() {
         "{err}"
     );
     // a subnormal value itself is refused as one
-    let text = base.replace(line, "specific_heat = 1.0e-310");
+    let text = base.replace(&line, "specific_heat = 1.0e-310");
     let o = grit(&["check", write_scene(&dir, &text).to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -619,21 +626,14 @@ fn a_heat_capacity_that_underflows_is_refused() {
 
 #[test]
 fn a_conductance_out_of_range_is_refused_at_the_conductivity_key() {
-    let base = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/small_sliding.toml"),
-    )
-    .unwrap();
-    let line = base
-        .lines()
-        .find(|l| l.trim_start().starts_with("conductivity"))
-        .unwrap();
+    let (base, line) = small_sliding_line("conductivity");
     let dir = scratch("conductance");
     for (k, says) in [
         // k² of the harmonic mean overflows: the conductance is not a number
         ("1.0e300", "it overflows; conductivity 1e300 is too large"),
         ("1.0e-320", "must be at least 2.2e-308"),
     ] {
-        let text = base.replace(line, &format!("conductivity = {k}"));
+        let text = base.replace(&line, &format!("conductivity = {k}"));
         let scene = write_scene(&dir, &text);
         for command in ["check", "run"] {
             let out = dir.join("run.nc");
