@@ -312,7 +312,7 @@ fn memory(
         outln!(
             "  {:<22} {:>12} × {:>9} = {}",
             part.what,
-            count(part.count),
+            crate::build::common::num(part.count.round()),
             human(part.bytes_each),
             human(part.bytes())
         );
@@ -322,13 +322,4 @@ fn memory(
         human(m.memory_bytes() as f64)
     );
     Ok(())
-}
-
-/// A count for people: `864000`, `5.10e6`.
-fn count(x: f64) -> String {
-    if x < 1e6 {
-        format!("{:.0}", x)
-    } else {
-        format!("{x:.2e}")
-    }
 }

@@ -17,6 +17,8 @@ pub enum Source {
     ControlGroup,
     /// [`LIMIT_VARIABLE`].
     Variable,
+    /// A budget the caller gave (`scene::Budget::Bytes`).
+    Budget,
 }
 
 impl fmt::Display for Source {
@@ -25,6 +27,7 @@ impl fmt::Display for Source {
             Source::Kernel => "MemAvailable in /proc/meminfo",
             Source::ControlGroup => "the control group's memory.max less memory.current",
             Source::Variable => LIMIT_VARIABLE,
+            Source::Budget => "the budget given",
         })
     }
 }
@@ -74,9 +77,14 @@ pub fn available() -> Result<Option<Available>, LimitError> {
 
 /// `MemAvailable` of a `/proc/meminfo` text, in bytes.
 fn mem_available(meminfo: &str) -> Option<u64> {
-    let line = meminfo
+    kib_field(meminfo, "MemAvailable")
+}
+
+/// The field `key` of a `/proc` text of `Key:   N kB` lines, in bytes.
+pub(crate) fn kib_field(text: &str, key: &str) -> Option<u64> {
+    let line = text
         .lines()
-        .find_map(|l| l.strip_prefix("MemAvailable:"))?;
+        .find_map(|l| l.strip_prefix(key)?.strip_prefix(':'))?;
     let kib: u64 = line.trim().trim_end_matches("kB").trim().parse().ok()?;
     kib.checked_mul(1024)
 }

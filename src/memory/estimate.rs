@@ -22,6 +22,10 @@ pub const FRAME_FLOATS: f64 = 8.0;
 /// (the two particles and their distance, and the list's growth).
 pub const CANDIDATE_BYTES: f64 = 96.0;
 
+/// The name of the Cholesky factor's part (the refusal of a scene whose
+/// largest part it is names `[thermal] solver`).
+pub const FACTOR: &str = "heat: Cholesky factor";
+
 /// The counts an estimate is made from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Counts {
@@ -176,7 +180,7 @@ impl Estimate {
                 // structure and the numeric factorisation's workspace
                 let bytes = 1.5 * thermal::factor_bytes(c.dimension, n as usize).min(cap);
                 parts.push(Part {
-                    what: "heat: Cholesky factor",
+                    what: FACTOR,
                     count: 1.0,
                     bytes_each: bytes,
                 });

@@ -5,9 +5,7 @@
 /// Bytes at the peak so far; None where `/proc` does not say.
 pub fn peak_resident() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find_map(|l| l.strip_prefix("VmHWM:"))?;
-    let kib: u64 = line.trim().trim_end_matches("kB").trim().parse().ok()?;
-    kib.checked_mul(1024)
+    super::available::kib_field(&status, "VmHWM")
 }
 
 #[cfg(test)]

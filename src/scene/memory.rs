@@ -92,7 +92,7 @@ fn check(
         Budget::Machine => available().map_err(|e| p.cx.err(0, "", "", e.to_string()))?,
         Budget::Bytes(bytes) => Some(Available {
             bytes,
-            source: crate::memory::Source::Variable,
+            source: crate::memory::Source::Budget,
         }),
     };
     let plan = MemoryPlan {
@@ -116,7 +116,7 @@ fn refusal(p: &Parsed, r: &Resolved, plan: &MemoryPlan, a: Available) -> SceneEr
         human(a.bytes as f64),
         a.source,
     );
-    if e.largest().what == "heat: Cholesky factor"
+    if e.largest().what == crate::memory::estimate::FACTOR
         && let Some(sec) = Section::at(&p.cx, &p.index, "thermal")
     {
         return sec.err("solver", message);
