@@ -242,3 +242,50 @@ where
         .draw()
         .map_err(drawing)
 }
+
+/// Where a horizontal colour bar goes: the bar from `x0` to the area's width
+/// less 120 px between `y0` and `y1`; its `label` at (`label_x`, `y0` + 2)
+/// in `label_size` points.
+pub struct ColorBar<'a> {
+    pub x0: i32,
+    pub y0: i32,
+    pub y1: i32,
+    pub label: &'a str,
+    pub label_x: i32,
+    pub label_size: u32,
+}
+
+/// Draws `bar` on the viridis scale with five ticks below it, tick `k` of
+/// value v (over `range`) reading `tick(k, v)`.
+pub fn draw_color_bar(
+    area: &Area<'_>,
+    bar: &ColorBar<'_>,
+    range: (f64, f64),
+    tick: impl Fn(usize, f64) -> String,
+) -> Result<(), PlotError> {
+    let (w, _) = area.dim_in_pixel();
+    let (x0, x1) = (bar.x0, w as i32 - 120);
+    let span = (x1 - x0).max(1);
+    for x in x0..x1 {
+        let c = ViridisRGB.get_color_normalized(f64::from(x - x0), 0.0, f64::from(span));
+        area.draw(&Rectangle::new([(x, bar.y0), (x + 1, bar.y1)], c.filled()))
+            .map_err(drawing)?;
+    }
+    let style = TextStyle::from((FONT_FAMILY, 16).into_font())
+        .color(&BLACK)
+        .pos(text_anchor::Pos::new(
+            text_anchor::HPos::Center,
+            text_anchor::VPos::Top,
+        ));
+    for k in 0..5 {
+        let s = k as f64 / 4.0;
+        let x = x0 + (s * f64::from(span)).round() as i32;
+        let v = range.0 + s * (range.1 - range.0);
+        area.draw_text(&tick(k, v), &style, (x, bar.y1 + 4))
+            .map_err(drawing)?;
+    }
+    let text = TextStyle::from((FONT_FAMILY, bar.label_size).into_font()).color(&BLACK);
+    area.draw_text(bar.label, &text, (bar.label_x, bar.y0 + 2))
+        .map_err(drawing)?;
+    Ok(())
+}

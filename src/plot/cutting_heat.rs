@@ -6,13 +6,12 @@
 use std::path::Path;
 
 use plotters::prelude::*;
-use plotters::style::text_anchor;
 
-use super::chart::{Line, axis_label, color, draw_lines, number};
+use super::chart::{self, ColorBar, Line, axis_label, color, draw_lines, number};
 use super::cutting::{FRAMES, TOOL, draw_discs_with, draw_frames, four_frames, open_runs, view};
 use super::error::PlotError;
 use super::figure::{Area, Figure};
-use super::render::{FONT_FAMILY, drawing, render_with};
+use super::render::render_with;
 use crate::output::trajectory::{Particles, Trajectory};
 
 /// The colour range over `frames` (K): from the lowest particle temperature
@@ -60,32 +59,18 @@ fn temperature_color(p: &Particles, k: usize, range: (f64, f64)) -> RGBColor {
 /// A horizontal colour bar of `range` (K) across `area`, with five ticks;
 /// the last reads "≥" when some particle is hotter (`clipped`).
 fn draw_color_bar(area: &Area<'_>, (range, clipped): ((f64, f64), bool)) -> Result<(), PlotError> {
-    let (w, _) = area.dim_in_pixel();
-    let (x0, x1, y0, y1) = (120i32, w as i32 - 120, 8i32, 30i32);
-    let span = (x1 - x0).max(1);
-    for x in x0..x1 {
-        let c = ViridisRGB.get_color_normalized(f64::from(x - x0), 0.0, f64::from(span));
-        area.draw(&Rectangle::new([(x, y0), (x + 1, y1)], c.filled()))
-            .map_err(drawing)?;
-    }
-    let style = TextStyle::from((FONT_FAMILY, 16).into_font())
-        .color(&BLACK)
-        .pos(text_anchor::Pos::new(
-            text_anchor::HPos::Center,
-            text_anchor::VPos::Top,
-        ));
-    for k in 0..5 {
-        let s = f64::from(k) / 4.0;
-        let x = x0 + (s * f64::from(span)).round() as i32;
-        let t = range.0 + s * (range.1 - range.0);
+    let bar = ColorBar {
+        x0: 120,
+        y0: 8,
+        y1: 30,
+        label: "temperature",
+        label_x: 8,
+        label_size: 16,
+    };
+    chart::draw_color_bar(area, &bar, range, |k, t| {
         let above = if k == 4 && clipped { "≥ " } else { "" };
-        area.draw_text(&format!("{above}{} K", number(t)), &style, (x, y1 + 4))
-            .map_err(drawing)?;
-    }
-    let left = TextStyle::from((FONT_FAMILY, 16).into_font()).color(&BLACK);
-    area.draw_text("temperature", &left, (8, y0 + 2))
-        .map_err(drawing)?;
-    Ok(())
+        format!("{above}{} K", number(t))
+    })
 }
 
 /// A run's short name in a panel title: its file stem.

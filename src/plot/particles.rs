@@ -4,9 +4,8 @@
 //! x–z plane (seen from −y: the particles nearest the viewer drawn last).
 
 use plotters::prelude::*;
-use plotters::style::text_anchor;
 
-use super::chart::{color, number, pick_frames};
+use super::chart::{ColorBar, color, draw_color_bar, number, pick_frames};
 use super::cutting::{FRAMES, draw_discs_with};
 use super::error::PlotError;
 use super::figure::{Area, Figure, Options};
@@ -370,30 +369,16 @@ impl Key {
                 Ok(())
             }
             Key::Scale(label, units, range) => {
-                let (x0, x1, y0, y1) = (220i32, w as i32 - 120, 6i32, 26i32);
-                let span = (x1 - x0).max(1);
-                for x in x0..x1 {
-                    let c =
-                        ViridisRGB.get_color_normalized(f64::from(x - x0), 0.0, f64::from(span));
-                    area.draw(&Rectangle::new([(x, y0), (x + 1, y1)], c.filled()))
-                        .map_err(drawing)?;
-                }
-                let tick = TextStyle::from((FONT_FAMILY, 16).into_font())
-                    .color(&BLACK)
-                    .pos(text_anchor::Pos::new(
-                        text_anchor::HPos::Center,
-                        text_anchor::VPos::Top,
-                    ));
-                for k in 0..5 {
-                    let s = f64::from(k) / 4.0;
-                    let x = x0 + (s * f64::from(span)).round() as i32;
-                    let v = range.0 + s * (range.1 - range.0);
-                    area.draw_text(&scale_tick(v, range.1 - range.0), &tick, (x, y1 + 4))
-                        .map_err(drawing)?;
-                }
                 let name = super::chart::axis_label(label, units);
-                area.draw_text(&name, &text, (20, y0 + 2))
-                    .map_err(drawing)?;
+                let bar = ColorBar {
+                    x0: 220,
+                    y0: 6,
+                    y1: 26,
+                    label: &name,
+                    label_x: 20,
+                    label_size: 18,
+                };
+                draw_color_bar(area, &bar, *range, |_, v| scale_tick(v, range.1 - range.0))?;
                 Ok(())
             }
         }
