@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{grit, scratch, values, write_scene};
+use common::{grit, line_of, scratch, values, write_scene};
 
 const HERTZ: &str = r#"
 [domain]
@@ -32,14 +32,6 @@ positions = [[-0.00101, 0.0, 0.0], [0.00101, 0.0, 0.0]]
 radius = 0.001
 velocities = [[0.5, 0.0, 0.0], [-0.5, 0.0, 0.0]]
 "#;
-
-/// Line (1-based) of the first line of `text` that starts with `prefix`.
-fn line_of(text: &str, prefix: &str) -> usize {
-    text.lines()
-        .position(|l| l.trim_start().starts_with(prefix))
-        .unwrap()
-        + 1
-}
 
 /// `grit check` of a refused scene: its stderr.
 fn refused(name: &str, text: &str) -> String {

@@ -31,6 +31,14 @@ pub fn values(path: &Path, name: &str) -> Vec<f64> {
         .unwrap()
 }
 
+/// Line (1-based) of the first line of `text` that starts with `prefix`.
+pub fn line_of(text: &str, prefix: &str) -> usize {
+    text.lines()
+        .position(|l| l.trim_start().starts_with(prefix))
+        .unwrap()
+        + 1
+}
+
 /// Writes `text` as `dir/scene.toml`.
 pub fn write_scene(dir: &Path, text: &str) -> PathBuf {
     let path = dir.join("scene.toml");
