@@ -288,14 +288,20 @@ fn shortened(text: &str, steps: u64, every: u64) -> String {
 /// Runs `file` (relative to the repository), shortened when `steps` is
 /// given, and returns its summary.
 fn summary_of(name: &str, file: &str, steps: Option<u64>) -> Value {
-    let dir = scratch("summary-schema", name);
     let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(file))
         .expect("the scene reads");
     let text = match steps {
         Some(n) => shortened(&text, n, 100),
         None => text,
     };
-    let scene = write_scene(&dir, &text);
+    summary_of_text(name, &text)
+}
+
+/// Runs the scene `text` on one thread in a fresh folder and returns its
+/// summary.
+fn summary_of_text(name: &str, text: &str) -> Value {
+    let dir = scratch("summary-schema", name);
+    let scene = write_scene(&dir, text);
     run_with_summary(&scene, &dir.join("o.nc"), &dir.join("s.json"), "1")
 }
 
@@ -412,13 +418,7 @@ group = "bob"
 positions = [[0.0005, 0.0, -0.01]]
 radius = 0.001
 "#;
-    let dir = scratch("summary-schema", "turning");
-    let s = run_with_summary(
-        &write_scene(&dir, turning),
-        &dir.join("o.nc"),
-        &dir.join("s.json"),
-        "1",
-    );
+    let s = summary_of_text("turning", turning);
     assert_schema("turning", &s, false);
     assert!(
         s["groups"][1]["angular_momentum"].is_array(),
@@ -444,13 +444,7 @@ radius = 0.001
             &format!("{key}continuation_window = 2.0e-4\ncontinuation_tolerance = 0.05\n"),
         )
         .replace("steps = 6000", "steps = 60000");
-    let dir = scratch("summary-schema", "continuation");
-    let s = run_with_summary(
-        &write_scene(&dir, &text),
-        &dir.join("o.nc"),
-        &dir.join("s.json"),
-        "1",
-    );
+    let s = summary_of_text("continuation", &text);
     assert_schema("continuation", &s, true);
     assert!(
         s["thermal"]["continuation"]["solution"].is_object(),
