@@ -175,6 +175,23 @@ fn ms(d: std::time::Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
+/// CPU time of the process (all threads, user + system) in ms, from
+/// /proc/self/stat (clock ticks of 10 ms): on a shared machine it moves less
+/// than the wall clock with the other jobs' load.
+fn cpu_ms() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = stat.rsplit_once(')').map_or("", |(_, rest)| rest);
+    let fields: Vec<&str> = after.split_whitespace().collect();
+    let tick = |k: usize| {
+        fields
+            .get(k)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    // fields 14 and 15 of stat (utime, stime) are 11 and 12 after the name
+    (tick(11) + tick(12)) * 10.0
+}
+
 const MULTIPLES: [f64; 3] = [1.0, 100.0, 1e4];
 
 fn main() {
@@ -611,9 +628,9 @@ fn multigrid(args: &[String]) {
         rayon::current_num_threads()
     );
     println!(
-        "| N | Δt/Δt_e | step | CG iter | CSR build ms | hierarchy ms | solve ms | step ms | levels | entries/level | rebuilds | hierarchy MB |"
+        "| N | Δt/Δt_e | step | CG iter | CSR build ms | hierarchy ms | solve ms | step ms | CPU ms | levels | entries/level | rebuilds | hierarchy MB |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for &side in &sides {
         let p = problem(dim, side, 42);
         let n = p.capacity.len();
@@ -639,13 +656,15 @@ fn multigrid(args: &[String]) {
                         *h = h0 * (1.0 + 0.05 * (2.0 * jitter.next() - 1.0));
                     }
                 }
-                let start = Instant::now();
-                let r = solver.step(dt, &graph, &vec![0.0; n]).expect("step");
+                let source = vec![0.0; n];
+                let (start, cpu) = (Instant::now(), cpu_ms());
+                let r = solver.step(dt, &graph, &source).expect("step");
                 let total = ms(start.elapsed());
+                let cpu = cpu_ms() - cpu;
                 let t = solver.timings();
                 let stats = solver.multigrid_stats();
                 println!(
-                    "| {n} | {m:e} | {label} | {} | {:.0} | {:.0} | {:.0} | {total:.0} | {:?} | {:?} | {} | {:.0} |",
+                    "| {n} | {m:e} | {label} | {} | {:.0} | {:.0} | {:.0} | {total:.0} | {cpu:.0} | {:?} | {:?} | {} | {:.0} |",
                     r.cg_iterations,
                     if k == 0 { ms(t.symbolic) } else { 0.0 },
                     ms(t.numeric),

@@ -294,6 +294,7 @@ impl IterativeSolver {
         let col: Vec<u32> = entries.iter().map(|e| e.0).collect();
         let entry_pair: Vec<u32> = entries.iter().map(|e| e.1).collect();
         let chebyshev = matches!(self.preconditioner, Preconditioner::Chebyshev { .. });
+        let scaled = chebyshev || self.preconditioner == Preconditioner::Multigrid;
         let mut s = Structure {
             pattern_id: system.pattern_id,
             row_ptr,
@@ -301,8 +302,8 @@ impl IterativeSolver {
             entry_pair,
             val: vec![0.0; m],
             inv_diag: vec![1.0; n],
-            scaled_val: if chebyshev { vec![0.0; m] } else { Vec::new() },
-            scale: if chebyshev { vec![1.0; n] } else { Vec::new() },
+            scaled_val: if scaled { vec![0.0; m] } else { Vec::new() },
+            scale: if scaled { vec![1.0; n] } else { Vec::new() },
             chebyshev: ChebyshevCoefficients::default(),
             work: Mutex::new(if chebyshev {
                 vec![0.0; 3 * n]

@@ -144,6 +144,8 @@ pub(super) enum CgPrecond<'a> {
     Multigrid {
         /// The off-diagonal part of the fine matrix.
         fine: CsrRows<'a, f64>,
+        /// Â of the fine matrix, for the fine level's smoother.
+        scaled: ScaledMatrix<'a>,
         hierarchy: &'a Hierarchy,
     },
 }
@@ -160,7 +162,11 @@ impl CgPrecond<'_> {
     /// out = P r.
     pub(super) fn apply_slices(&self, r: &[f64], out: &mut [f64]) {
         match *self {
-            CgPrecond::Multigrid { fine, hierarchy } => hierarchy.apply(fine, r, out),
+            CgPrecond::Multigrid {
+                fine,
+                scaled,
+                hierarchy,
+            } => hierarchy.apply(fine, scaled, r, out),
             CgPrecond::Jacobi { inv_diag } => {
                 for_rows(out, |start, z| {
                     for (k, z) in z.iter_mut().enumerate() {
@@ -174,73 +180,92 @@ impl CgPrecond<'_> {
                 work,
             } => {
                 let n = self.len();
-                let scale = matrix.scale;
-                let theta = coefficients.theta;
-                let m = coefficients.steps.len();
-                if m == 0 {
-                    for_rows(out, |start, z| {
-                        for (k, z) in z.iter_mut().enumerate() {
-                            let s = scale[start + k];
-                            *z = s * s * r[start + k];
-                        }
-                    });
-                    return;
-                }
                 let mut guard = work.lock().unwrap_or_else(|e| e.into_inner());
                 let buffers: &mut Vec<f64> = &mut guard;
                 buffers.resize(3 * n, 0.0);
                 let (rhat, rest) = buffers.split_at_mut(n);
                 let (a, b) = rest.split_at_mut(n);
-                // w₁ = r̂ = D^{-½} r.
-                for_rows(rhat, |start, w| {
-                    for (k, w) in w.iter_mut().enumerate() {
-                        *w = scale[start + k] * r[start + k];
+                matrix.polynomial(coefficients, r, out, false, [rhat, a, b]);
+            }
+        }
+    }
+}
+
+impl ScaledMatrix<'_> {
+    /// out = D^{-½} p_m(Â) D^{-½} r (with `add`: out += …), the Chebyshev
+    /// polynomial of [`ChebyshevCoefficients`]: m products with Â, rows in
+    /// parallel over fixed chunks, each row on its own (the same bits on any
+    /// pool). `work`: r̂ and two iterates, each of the system's size.
+    pub(super) fn polynomial(
+        &self,
+        coefficients: &ChebyshevCoefficients,
+        r: &[f64],
+        out: &mut [f64],
+        add: bool,
+        work: [&mut [f64]; 3],
+    ) {
+        let scale = self.scale;
+        let theta = coefficients.theta;
+        let m = coefficients.steps.len();
+        let put = |z: &mut f64, v: f64| *z = if add { *z + v } else { v };
+        if m == 0 {
+            for_rows(out, |start, z| {
+                for (k, z) in z.iter_mut().enumerate() {
+                    let s = scale[start + k];
+                    put(z, s * s * r[start + k]);
+                }
+            });
+            return;
+        }
+        let [rhat, a, b] = work;
+        // w₁ = r̂ = D^{-½} r.
+        for_rows(rhat, |start, w| {
+            for (k, w) in w.iter_mut().enumerate() {
+                *w = scale[start + k] * r[start + k];
+            }
+        });
+        let rhat: &[f64] = rhat;
+        // w_{j+1} = f(w_j, w_{j−1}) per row: w₂ from r̂ into a, w₃ from a
+        // (w₁ = r̂) into b, then in place over the older one (w₄ over w₂ in
+        // a, …); the last one goes to `out`.
+        for (j, &(c1, c2, c3)) in coefficients.steps.iter().enumerate() {
+            let last = j + 1 == m;
+            let (cur, other): (&[f64], &mut [f64]) = match j {
+                0 => (rhat, &mut *a),
+                _ if j % 2 == 1 => (&*a, &mut *b),
+                _ => (&*b, &mut *a),
+            };
+            let next = |i: usize, older: f64| {
+                let wi = cur[i];
+                let aw = wi + self.off_row(i, cur);
+                wi + c1 * (wi - older) + c3 * rhat[i] - c2 * aw
+            };
+            let older_of = |i: usize, other: &[f64]| match j {
+                0 => 0.0,
+                1 => rhat[i],
+                _ => other[i],
+            };
+            if last {
+                // D^{-½} w_{m+1} / θ, straight into `out`.
+                let other: &[f64] = other;
+                for_rows(out, |start, z| {
+                    for (k, z) in z.iter_mut().enumerate() {
+                        let i = start + k;
+                        put(z, scale[i] / theta * next(i, older_of(i, other)));
                     }
                 });
-                let rhat: &[f64] = rhat;
-                // w_{j+1} = f(w_j, w_{j−1}) per row: w₂ from r̂ into a, w₃
-                // from a (w₁ = r̂) into b, then in place over the older one
-                // (w₄ over w₂ in a, …); the last one goes to `out`.
-                for (j, &(c1, c2, c3)) in coefficients.steps.iter().enumerate() {
-                    let last = j + 1 == m;
-                    let (cur, other): (&[f64], &mut [f64]) = match j {
-                        0 => (rhat, &mut *a),
-                        _ if j % 2 == 1 => (&*a, &mut *b),
-                        _ => (&*b, &mut *a),
-                    };
-                    let next = |i: usize, older: f64| {
-                        let wi = cur[i];
-                        let aw = wi + matrix.off_row(i, cur);
-                        wi + c1 * (wi - older) + c3 * rhat[i] - c2 * aw
-                    };
-                    let older_of = |i: usize, other: &[f64]| match j {
-                        0 => 0.0,
-                        1 => rhat[i],
-                        _ => other[i],
-                    };
-                    if last {
-                        // z = D^{-½} w_{m+1} / θ, straight into `out`.
-                        let other: &[f64] = other;
-                        for_rows(out, |start, z| {
-                            for (k, z) in z.iter_mut().enumerate() {
-                                let i = start + k;
-                                *z = scale[i] / theta * next(i, older_of(i, other));
-                            }
-                        });
-                    } else {
-                        for_rows(other, |start, w| {
-                            for (k, w) in w.iter_mut().enumerate() {
-                                let i = start + k;
-                                let older = match j {
-                                    0 => 0.0,
-                                    1 => rhat[i],
-                                    _ => *w,
-                                };
-                                *w = next(i, older);
-                            }
-                        });
+            } else {
+                for_rows(other, |start, w| {
+                    for (k, w) in w.iter_mut().enumerate() {
+                        let i = start + k;
+                        let older = match j {
+                            0 => 0.0,
+                            1 => rhat[i],
+                            _ => *w,
+                        };
+                        *w = next(i, older);
                     }
-                }
+                });
             }
         }
     }

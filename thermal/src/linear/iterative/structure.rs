@@ -18,8 +18,9 @@ pub(super) struct Structure {
     pub(super) entry_pair: Vec<u32>,
     pub(super) val: Vec<f64>,
     pub(super) inv_diag: Vec<f64>,
-    /// Chebyshev only: Â's off-diagonal entries (f32), a_ii^{-½}, the
-    /// coefficients for the current values, the work vectors.
+    /// Chebyshev and multigrid: Â's off-diagonal entries (f32) and
+    /// a_ii^{-½}; Chebyshev only: the coefficients for the current values,
+    /// the work vectors.
     pub(super) scaled_val: Vec<f32>,
     pub(super) scale: Vec<f64>,
     pub(super) chebyshev: ChebyshevCoefficients,
@@ -85,17 +86,24 @@ impl Structure {
             },
             Preconditioner::Multigrid => CgPrecond::Multigrid {
                 fine: self.off(&self.val),
+                scaled: ScaledMatrix {
+                    off: self.off(&self.scaled_val),
+                    scale: &self.scale,
+                },
                 hierarchy: &self.multigrid,
             },
         }
     }
 
     /// Refills the values from `system` (same pattern), in parallel over
-    /// fixed row chunks; for Chebyshev also Â and its coefficients. Returns
+    /// fixed row chunks; for Chebyshev and multigrid also Â. Returns
     /// the Gershgorin radius ρ = max_i Σ_j |a_ij| / a_ii (a max: the same
     /// whatever the chunking).
     pub(super) fn refill(&mut self, system: &SparseSystem<'_>, kind: Preconditioner) -> f64 {
-        let chebyshev = matches!(kind, Preconditioner::Chebyshev { .. });
+        let chebyshev = matches!(
+            kind,
+            Preconditioner::Chebyshev { .. } | Preconditioner::Multigrid
+        );
         let diag = system.diag;
         let off = system.off;
         for_rows(&mut self.inv_diag, |start, inv| {

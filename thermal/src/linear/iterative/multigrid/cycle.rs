@@ -1,80 +1,13 @@
-//! The passes of the V-cycle: Chebyshev smoothing, residual, restriction,
-//! prolongation, and the dense Cholesky factor of the coarsest level. Every
-//! pass runs over fixed row chunks (rayon), each row computed on its own in a
-//! fixed order; the Cholesky solve is sequential.
+//! The passes of the V-cycle besides the smoothing
+//! (`ScaledMatrix::polynomial`): residual, restriction, prolongation, and the
+//! dense Cholesky factor of the coarsest level. Every pass runs over fixed row
+//! chunks (rayon), each row computed on its own in a fixed order; the
+//! Cholesky solve is sequential.
 
 use super::super::operator::{CsrRows, Operator, for_rows};
-use super::super::precondition::ChebyshevCoefficients;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt;
 use faer::{MatMut, MatRef, Par};
-
-/// out = S r (or out += S r with `add`), S = p_m(D⁻¹A) D⁻¹ the Chebyshev
-/// polynomial of [`ChebyshevCoefficients`] (the iteration of
-/// `precondition.rs` written in the unscaled iterates w = D^{-½} ŵ:
-/// w₁ = D⁻¹r, w_{j+1} = w_j + c1_j (w_j − w_{j−1}) + D⁻¹(θ c2_j r − c2_j A w_j),
-/// S r = w_{m+1}/θ). `wa`, `wb`: work vectors of the level's size. m products.
-#[allow(clippy::too_many_arguments)]
-pub(super) fn smooth(
-    op: Operator<'_>,
-    inv_diag: &[f64],
-    coefficients: &ChebyshevCoefficients,
-    r: &[f64],
-    out: &mut [f64],
-    add: bool,
-    wa: &mut [f64],
-    wb: &mut [f64],
-) {
-    let theta = coefficients.theta;
-    let m = coefficients.steps.len();
-    if m == 0 {
-        for_rows(out, |start, z| {
-            for (k, z) in z.iter_mut().enumerate() {
-                let v = inv_diag[start + k] * r[start + k];
-                *z = if add { *z + v } else { v };
-            }
-        });
-        return;
-    }
-    for_rows(wb, |start, w| {
-        for (k, w) in w.iter_mut().enumerate() {
-            *w = inv_diag[start + k] * r[start + k];
-        }
-    });
-    // Step j reads w_j from `cur` and w_{j−1} from the other buffer (0 at
-    // j = 0), and writes w_{j+1} over w_{j−1}: w₂ into wa, w₃ into wb, ….
-    for (j, &(c1, c2, c3)) in coefficients.steps.iter().enumerate() {
-        let last = j + 1 == m;
-        let (cur, other): (&[f64], &mut [f64]) = if j % 2 == 0 {
-            (&*wb, &mut *wa)
-        } else {
-            (&*wa, &mut *wb)
-        };
-        let next = |i: usize, older: f64| {
-            let wi = cur[i];
-            let aw = op.row(i, |k| cur[k]);
-            wi + c1 * (wi - older) + (c3 * r[i] - c2 * aw) * inv_diag[i]
-        };
-        if last {
-            let other: &[f64] = other;
-            for_rows(out, |start, z| {
-                for (k, z) in z.iter_mut().enumerate() {
-                    let i = start + k;
-                    let older = if j == 0 { 0.0 } else { other[i] };
-                    let v = next(i, older) / theta;
-                    *z = if add { *z + v } else { v };
-                }
-            });
-        } else {
-            for_rows(other, |start, w| {
-                for (k, w) in w.iter_mut().enumerate() {
-                    let older = if j == 0 { 0.0 } else { *w };
-                    *w = next(start + k, older);
-                }
-            });
-        }
-    }
-}
 
 /// r = b − A x. One product.
 pub(super) fn residual(op: Operator<'_>, b: &[f64], x: &[f64], r: &mut [f64]) {

@@ -25,11 +25,14 @@
 //! longer shrink the level below [`MIN_COARSENING`] of its size (the last
 //! level then has no exact solve: its cycle is the smoothing alone).
 //!
-//! **Cycle.** On each level: pre-smoothing x = S b with S = p_m(D⁻¹A)D⁻¹,
-//! the Chebyshev polynomial of degree m = [`SMOOTHER_DEGREE`] (fine level)
-//! or [`COARSE_SMOOTHER_DEGREE`] on [β/30, β] of `precondition.rs`, β =
-//! 1 + max_i Σ_j |a_ij|/a_ii ≥ λ_max(D⁻¹A_l); r = b − Ax; the coarse correction
-//! x += P B_{l+1} Pᵀ r; post-smoothing x += S(b − Ax).
+//! **Cycle.** On each level: pre-smoothing x = S b with S = D^{-½}p_m(Â)D^{-½}
+//! = p_m(D⁻¹A)D⁻¹, the Chebyshev polynomial of degree m = [`SMOOTHER_DEGREE`]
+//! (fine level) or [`COARSE_SMOOTHER_DEGREE`] on [β/30, β] of
+//! `precondition.rs`, β = 1 + max_i Σ_j |a_ij|/a_ii ≥ λ_max(D⁻¹A_l), applied
+//! with Â = D^{-½}AD^{-½} stored in f32 (`ScaledMatrix::polynomial`, the
+//! Chebyshev preconditioner's own kernel: a third fewer bytes per product);
+//! r = b − Ax with A itself (f64); the coarse correction x += P B_{l+1} Pᵀ r;
+//! post-smoothing x += S(b − Ax).
 //!
 //! **Why B is symmetric positive definite.** With the same S before and
 //! after, B = S̄ + (I − SA) P B_{l+1} Pᵀ (I − AS), S̄ = 2S − SAS (S is a
@@ -40,7 +43,11 @@
 //! positive semidefinite when B_{l+1} is SPD — by induction, down to the
 //! Cholesky solve (or the smoothing alone) of the coarsest level. This
 //! holds for any coarse matrix, so it does not depend on the quality of the
-//! aggregates. In rounding, B is symmetric to ~10⁻¹⁴ (the tests measure it).
+//! aggregates. The f32 Â keeps S exactly symmetric (â_ij and â_ji round the
+//! same product) and moves its spectrum by at most 2⁻²⁴ρ, inside β's margin;
+//! S stays positive definite (p > 0 on (0, β] and near 0), so S^{½}AS^{½} is
+//! congruent to A and its spectrum stays in (0, 2). In rounding, B is
+//! symmetric to ~10⁻¹⁴ (the tests measure it).
 //!
 //! **Reuse.** [`Hierarchy::refresh`] builds the hierarchy from one matrix:
 //! the strong connections and all values (P, R, A P, the coarse matrices,
@@ -57,8 +64,8 @@
 //! where the strong graph changed, the sequential aggregation and the
 //! pattern unions (rows on rayon); a build allocates (per-task column maps,
 //! new patterns). A fine-level refresh: O(nnz(A)), no allocation. Per CG
-//! iteration: on each level 2m + 2 products with A_l (m per smoothing, two
-//! residuals) and one with P and R each; the coarse levels add their
+//! iteration: on each level 2m products with Â_l (m per smoothing), two with
+//! A_l (the residuals) and one with P and R each; the coarse levels add their
 //! operator complexity Σ nnz(A_l)/nnz(A_0) (1.8 on the 3D benchmark graph
 //! at large steps). Work vectors are kept: no allocation per cycle.
 
@@ -66,10 +73,11 @@ mod aggregate;
 mod cycle;
 mod galerkin;
 
-use super::operator::{CsrRows, Operator};
-use super::precondition::ChebyshevCoefficients;
+use super::operator::{CsrRows, Operator, ROW_CHUNK, row_chunks};
+use super::precondition::{ChebyshevCoefficients, ScaledMatrix};
 use cycle::DenseCholesky;
 use galerkin::{CoarseMatrix, Transfer};
+use rayon::prelude::*;
 use std::sync::Mutex;
 
 /// Largest level solved by dense Cholesky.
@@ -86,12 +94,16 @@ pub(crate) const COARSE_SMOOTHER_DEGREE: usize = 2;
 /// Strength threshold ε at level 0, halved per level.
 pub(crate) const STRENGTH: f64 = 0.08;
 
-/// One level: its matrix (level 0: the solver's operator), D⁻¹, the
-/// smoother, and the transfer to the level below (none at the last).
+/// One level: its matrix (level 0: the solver's operator), Â for the
+/// smoother (coarse levels; the fine level's is the solver's), the smoother,
+/// and the transfer to the level below (none at the last).
 #[derive(Debug, Default)]
 struct Level {
     matrix: CoarseMatrix,
-    inv_diag: Vec<f64>,
+    /// Â = D^{-½} A D^{-½}'s off-diagonal entries (f32) on the matrix's
+    /// pattern, and a_ii^{-½}; empty at level 0.
+    scaled: Vec<f32>,
+    scale: Vec<f64>,
     radius: f64,
     smoother: ChebyshevCoefficients,
     transfer: Option<Transfer>,
@@ -100,12 +112,13 @@ struct Level {
 }
 
 /// Work vectors of one level: right-hand side and iterate (coarse levels),
-/// residual and the smoother's two iterates.
+/// residual, and the smoother's D^{-½} r and two iterates.
 #[derive(Debug, Default)]
 struct Work {
     b: Vec<f64>,
     x: Vec<f64>,
     r: Vec<f64>,
+    rhat: Vec<f64>,
     wa: Vec<f64>,
     wb: Vec<f64>,
 }
@@ -203,7 +216,14 @@ impl Hierarchy {
         work.resize_with(self.depth, Work::default);
         for (w, level) in work.iter_mut().zip(&self.levels) {
             let n = level.matrix.diag.len();
-            for v in [&mut w.b, &mut w.x, &mut w.r, &mut w.wa, &mut w.wb] {
+            for v in [
+                &mut w.b,
+                &mut w.x,
+                &mut w.r,
+                &mut w.rhat,
+                &mut w.wa,
+                &mut w.wb,
+            ] {
                 v.resize(n, 0.0);
             }
         }
@@ -222,20 +242,57 @@ impl Hierarchy {
         Self::smoother(&mut self.levels[0], fine, 0);
     }
 
-    /// D⁻¹, the Gershgorin radius ρ = max_i Σ_j |a_ij|/a_ii and the
-    /// Chebyshev coefficients of level l. O(nnz), sequential.
+    /// The Gershgorin radius ρ = max_i Σ_j |a_ij|/a_ii (≥ λ_max(D⁻¹A) − 1),
+    /// the Chebyshev coefficients and, below level 0, Â of level l. O(nnz),
+    /// rows in parallel over fixed chunks (a max: the same on any pool).
     fn smoother(level: &mut Level, fine: CsrRows<'_, f64>, l: usize) {
-        let op = Self::operator(&level.matrix, fine, l);
-        level.inv_diag.clear();
-        level.inv_diag.extend(op.diag.iter().map(|d| 1.0 / d));
-        let mut radius = 0.0f64;
-        for (i, inv) in level.inv_diag.iter().enumerate() {
-            let s: f64 = op.off.val[op.off.row_ptr[i]..op.off.row_ptr[i + 1]]
-                .iter()
-                .map(|v| v.abs())
-                .sum();
-            radius = radius.max(s * inv);
+        let Level {
+            matrix,
+            scaled,
+            scale,
+            ..
+        } = level;
+        let op = Self::operator(matrix, fine, l);
+        let off = op.off;
+        let coarse = l > 0;
+        if coarse {
+            scale.clear();
+            scale.extend(op.diag.iter().map(|d| 1.0 / d.sqrt()));
+            scaled.resize(off.val.len(), 0.0);
+        } else {
+            scale.clear();
+            scaled.clear();
         }
+        let scale: &[f64] = scale;
+        let n = op.diag.len();
+        let mut chunks = if coarse {
+            row_chunks(scaled, off.row_ptr)
+        } else {
+            Vec::new()
+        };
+        chunks.resize_with(n.div_ceil(ROW_CHUNK), Default::default);
+        let radius = chunks
+            .into_par_iter()
+            .enumerate()
+            .map(|(c, out)| {
+                let first = c * ROW_CHUNK;
+                let base = off.row_ptr[first];
+                let mut worst = 0.0f64;
+                for i in first..(first + ROW_CHUNK).min(n) {
+                    let (lo, hi) = (off.row_ptr[i], off.row_ptr[i + 1]);
+                    let mut sum = 0.0;
+                    for e in lo..hi {
+                        sum += off.val[e].abs();
+                        if coarse {
+                            let j = off.col[e] as usize;
+                            out[e - base] = (off.val[e] * scale[i] * scale[j]) as f32;
+                        }
+                    }
+                    worst = worst.max(sum / op.diag[i]);
+                }
+                worst
+            })
+            .reduce(|| 0.0, f64::max);
         level.radius = radius;
         let degree = if l == 0 {
             SMOOTHER_DEGREE
@@ -303,10 +360,11 @@ impl Hierarchy {
             };
             s.sizes.push(n);
             s.entries.push(entries);
-            // diag, D⁻¹, five work vectors; coarse matrices 12 B per entry.
+            // diag, six work vectors; coarse matrices 12 B per entry, their
+            // Â 4 B per entry and D^{-½}.
             bytes += 7 * 8 * n + level.strong.len();
             if l > 0 {
-                bytes += 12 * entries + 8 * (n + 1);
+                bytes += 16 * entries + 8 * (n + 1) + 8 * n;
             }
             if let Some(t) = level.transfer.as_ref().filter(|_| l + 1 < levels.len()) {
                 bytes += 12 * t.entries() + 4 * n + t.strong.len();
@@ -322,12 +380,26 @@ impl Hierarchy {
 
     /// out = B r, one V-cycle (the module docs), with `fine` the
     /// off-diagonal part of level 0.
-    pub(super) fn apply(&self, fine: CsrRows<'_, f64>, r: &[f64], out: &mut [f64]) {
+    pub(super) fn apply(
+        &self,
+        fine: CsrRows<'_, f64>,
+        scaled: ScaledMatrix<'_>,
+        r: &[f64],
+        out: &mut [f64],
+    ) {
         let mut guard = self.work.lock().unwrap_or_else(|e| e.into_inner());
-        self.cycle(fine, 0, r, out, &mut guard[..self.depth]);
+        self.cycle(fine, scaled, 0, r, out, &mut guard[..self.depth]);
     }
 
-    fn cycle(&self, fine: CsrRows<'_, f64>, l: usize, b: &[f64], x: &mut [f64], work: &mut [Work]) {
+    fn cycle(
+        &self,
+        fine: CsrRows<'_, f64>,
+        scaled: ScaledMatrix<'_>,
+        l: usize,
+        b: &[f64],
+        x: &mut [f64],
+        work: &mut [Work],
+    ) {
         let level = &self.levels[l];
         let op = Self::operator(&level.matrix, fine, l);
         let last = l + 1 == self.depth;
@@ -338,10 +410,25 @@ impl Hierarchy {
         let Some((w, below)) = work.split_first_mut() else {
             return;
         };
-        let smooth = |r: &[f64], x: &mut [f64], add: bool, wa: &mut [f64], wb: &mut [f64]| {
-            cycle::smooth(op, &level.inv_diag, &level.smoother, r, x, add, wa, wb);
+        // Smoothing with Â in f32 (a third fewer bytes per product than A);
+        // the residuals with A itself.
+        let smoothing = if l == 0 {
+            scaled
+        } else {
+            ScaledMatrix {
+                off: CsrRows {
+                    row_ptr: op.off.row_ptr,
+                    col: op.off.col,
+                    val: &level.scaled,
+                },
+                scale: &level.scale,
+            }
         };
-        smooth(b, x, false, &mut w.wa, &mut w.wb);
+        let smooth = |r: &[f64], x: &mut [f64], add: bool, w: &mut Work| {
+            let work = [&mut w.rhat[..], &mut w.wa[..], &mut w.wb[..]];
+            smoothing.polynomial(&level.smoother, r, x, add, work);
+        };
+        smooth(b, x, false, w);
         if !last && let Some(t) = &level.transfer {
             cycle::residual(op, b, x, &mut w.r);
             let (mut bc, mut xc) = {
@@ -349,13 +436,15 @@ impl Hierarchy {
                 (std::mem::take(&mut c.b), std::mem::take(&mut c.x))
             };
             cycle::multiply(t.restriction(), &w.r, &mut bc, false);
-            self.cycle(fine, l + 1, &bc, &mut xc, below);
+            self.cycle(fine, scaled, l + 1, &bc, &mut xc, below);
             cycle::multiply(t.prolongator(), &xc, x, true);
             let c = &mut below[0];
             c.b = bc;
             c.x = xc;
         }
-        cycle::residual(op, b, x, &mut w.r);
-        smooth(&w.r, x, true, &mut w.wa, &mut w.wb);
+        let mut r = std::mem::take(&mut w.r);
+        cycle::residual(op, b, x, &mut r);
+        smooth(&r, x, true, w);
+        w.r = r;
     }
 }
