@@ -4,7 +4,8 @@
 //! Mandel & Brezina 1996, §2–3).
 //!
 //! Symbolic part (patterns of P, R, Q = A P and A_c), once per set of
-//! aggregates: sequential, O(nnz(Q) log) for the sorted unions. Numeric part,
+//! aggregates: unions of rows in parallel, each O(columns pushed) plus the
+//! sort of its distinct ones; R by a sequential counting sort. Numeric part,
 //! every solve: rows in parallel over fixed chunks, each row summed in a fixed
 //! order (the entries found by binary search in the row's sorted pattern), so
 //! the values do not depend on the thread count. Cost O(nnz(A)·nnz row(P) +
@@ -35,32 +36,43 @@ impl Pattern {
         }
     }
 
-    /// The rows' unions of the columns `push` gives (sorted, deduplicated;
-    /// `skip_diagonal` leaves column i out of row i). Rows in parallel over
-    /// fixed chunks, concatenated in order.
-    fn union(rows: usize, skip_diagonal: bool, push: impl Fn(usize, &mut Vec<u32>) + Sync) -> Self {
+    /// The rows' unions of the columns (< `cols`) `push` gives (sorted,
+    /// deduplicated; `skip_diagonal` leaves column i out of row i). Rows in
+    /// parallel over fixed chunks, concatenated in order. Duplicates are
+    /// dropped through a marker per column (the last row that took it, one
+    /// array per rayon task) before the sort, so a row costs O(pushed + u log u)
+    /// for u distinct columns: the coarse pattern's rows push ~400 columns for
+    /// ~35 distinct ones.
+    fn union(
+        rows: usize,
+        cols: usize,
+        skip_diagonal: bool,
+        push: impl Fn(usize, &mut Vec<u32>) + Sync,
+    ) -> Self {
         let chunks: Vec<(Vec<usize>, Vec<u32>)> = (0..rows.div_ceil(ROW_CHUNK))
             .into_par_iter()
-            .map(|c| {
-                let mut lens = Vec::with_capacity(ROW_CHUNK);
-                let mut col = Vec::new();
-                let mut buffer = Vec::new();
-                for i in c * ROW_CHUNK..((c + 1) * ROW_CHUNK).min(rows) {
-                    buffer.clear();
-                    push(i, &mut buffer);
-                    buffer.sort_unstable();
-                    buffer.dedup();
-                    let before = col.len();
-                    col.extend(
-                        buffer
-                            .iter()
-                            .copied()
-                            .filter(|&c| !(skip_diagonal && c as usize == i)),
-                    );
-                    lens.push(col.len() - before);
-                }
-                (lens, col)
-            })
+            .map_init(
+                || (vec![usize::MAX; cols], Vec::new()),
+                |(taken_by, buffer), c| {
+                    let mut lens = Vec::with_capacity(ROW_CHUNK);
+                    let mut col = Vec::new();
+                    for i in c * ROW_CHUNK..((c + 1) * ROW_CHUNK).min(rows) {
+                        buffer.clear();
+                        push(i, buffer);
+                        let before = col.len();
+                        for &k in buffer.iter() {
+                            let seen = &mut taken_by[k as usize];
+                            if *seen != i && !(skip_diagonal && k as usize == i) {
+                                *seen = i;
+                                col.push(k);
+                            }
+                        }
+                        col[before..].sort_unstable();
+                        lens.push(col.len() - before);
+                    }
+                    (lens, col)
+                },
+            )
             .collect();
         let mut row_ptr = Vec::with_capacity(rows + 1);
         row_ptr.push(0);
@@ -144,7 +156,7 @@ impl Transfer {
     ) -> (Self, CoarseMatrix) {
         let off = op.off;
         let n = op.diag.len();
-        let p = Pattern::union(n, false, |i, cols| {
+        let p = Pattern::union(n, coarse_len, false, |i, cols| {
             if agg[i] != NONE {
                 cols.push(agg[i]);
             }
@@ -179,13 +191,13 @@ impl Transfer {
             row_ptr: r_ptr,
             col: r_col,
         };
-        let q = Pattern::union(n, false, |i, cols| {
+        let q = Pattern::union(n, coarse_len, false, |i, cols| {
             cols.extend_from_slice(p.row(i));
             for &k in &off.col[off.row_ptr[i]..off.row_ptr[i + 1]] {
                 cols.extend_from_slice(p.row(k as usize));
             }
         });
-        let coarse = Pattern::union(coarse_len, true, |c, cols| {
+        let coarse = Pattern::union(coarse_len, coarse_len, true, |c, cols| {
             for &i in r.row(c) {
                 cols.extend_from_slice(q.row(i as usize));
             }
