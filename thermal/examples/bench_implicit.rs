@@ -605,6 +605,7 @@ fn precond(args: &[String]) {
 /// recomputed), the third with every conductance changed by up to ±5 %.
 ///
 /// --multigrid [--dim 3] [--sides 22,46,100] [--multiples 1,100,1e4] [--pre multigrid]
+/// [--tolerance 1e-8]
 fn multigrid(args: &[String]) {
     let dim: usize = flag(args, "--dim").map_or(3, |d| d.parse().expect("--dim"));
     let default_sides = if dim == 3 {
@@ -623,8 +624,9 @@ fn multigrid(args: &[String]) {
         .map(|m| m.parse().expect("--multiples"))
         .collect();
     let pre = parse_precond(flag(args, "--pre").unwrap_or("multigrid"));
+    let tolerance: f64 = flag(args, "--tolerance").map_or(1e-8, |t| t.parse().expect("--tolerance"));
     println!(
-        "{dim}D, {pre:?}, {} rayon threads",
+        "{dim}D, {pre:?}, tolerance {tolerance:e}, {} rayon threads",
         rayon::current_num_threads()
     );
     println!(
@@ -640,7 +642,7 @@ fn multigrid(args: &[String]) {
                 setup.dimension = dim;
                 setup.positions = Some(p.positions.clone());
                 setup.solver.kind = LinearSolverKind::Iterative;
-                setup.solver.tolerance = 1e-8;
+                setup.solver.tolerance = tolerance;
                 setup.solver.preconditioner = pre;
                 let solver = ThermalSolver::new(setup).expect("setup");
                 let mut graph =
