@@ -86,6 +86,17 @@ pub fn number(v: f64) -> String {
     }
 }
 
+/// A tick of an axis whose ticks are `step` apart: [`number`] when its four
+/// significant digits tell the ticks apart, else with the decimals that do
+/// (300.0015, 300.002, … over a span of 0.003).
+pub fn tick_number(v: f64, step: f64) -> String {
+    if !(step > 0.0 && step.is_finite()) || step >= 1e-2 * v.abs() {
+        return number(v);
+    }
+    let decimals = ((-step.log10()).ceil().max(0.0) as usize + 1).min(15);
+    format!("{v:.decimals$}")
+}
+
 /// Range of the finite values, padded by 5 % (a single value gets a small span).
 fn padded_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     let (lo, hi) = values
@@ -200,6 +211,9 @@ pub fn draw_empty(area: &Area<'_>, title: &str, message: &str) -> Result<(), Plo
     Ok(())
 }
 
+/// Ticks per axis of [`draw_mesh`] (plotters' own default).
+const MESH_LABELS: usize = 10;
+
 /// The axes of every chart here: labels, tick format, fonts and grid.
 pub fn draw_mesh<X, Y>(
     chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<X, Y>>,
@@ -210,13 +224,20 @@ where
     X: Ranged<ValueType = f64> + ValueFormatter<f64>,
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    let tick = |v: &f64| number(*v);
+    // plotters puts up to MESH_LABELS ticks on an axis: their step is at
+    // least span / MESH_LABELS.
+    let step = |r: std::ops::Range<f64>| (r.end - r.start) / MESH_LABELS as f64;
+    let (x_step, y_step) = (step(chart.x_range()), step(chart.y_range()));
+    let x_tick = |v: &f64| tick_number(*v, x_step);
+    let y_tick = |v: &f64| tick_number(*v, y_step);
     chart
         .configure_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
+        .x_labels(MESH_LABELS)
+        .y_labels(MESH_LABELS)
+        .x_label_formatter(&x_tick)
+        .y_label_formatter(&y_tick)
         .label_style((FONT_FAMILY, 15))
         .axis_desc_style((FONT_FAMILY, 18))
         .light_line_style(RGBColor(235, 235, 235))

@@ -5,7 +5,7 @@
 
 use plotters::prelude::*;
 
-use super::chart::{ColorBar, color, draw_color_bar, number, pick_frames};
+use super::chart::{ColorBar, color, draw_color_bar, number, pick_frames, tick_number};
 use super::cutting::{FRAMES, draw_discs_with};
 use super::error::PlotError;
 use super::figure::{Area, Figure, Options};
@@ -106,15 +106,10 @@ pub fn scale_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     }
 }
 
-/// A tick of a colour bar spanning `span`: [`number`] when that tells the
-/// five ticks apart, else with the decimals that do (293.125 … 293.175 K).
+/// A tick of a colour bar spanning `span` (five ticks): [`tick_number`]
+/// with their step, span/4 (293.125 … 293.175 K).
 pub fn scale_tick(v: f64, span: f64) -> String {
-    let step = span / 4.0;
-    if !(step > 0.0 && step.is_finite()) || step >= 1e-2 * v.abs() {
-        return number(v);
-    }
-    let decimals = (-step.log10()).ceil().max(0.0) as usize + 1;
-    format!("{v:.decimals$}")
+    tick_number(v, span / 4.0)
 }
 
 /// One frame as this figure draws it: the discs (x, z, radius), their depth

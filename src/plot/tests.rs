@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use plotters::prelude::*;
 
-use super::chart::{axis_label, color, number, pick_frames};
+use super::chart::{axis_label, color, number, pick_frames, tick_number};
 use super::friction::Friction;
 use super::groups::GroupForces;
 use super::heat_partition::{HeatPartition, heat_fluxes, heat_fractions};
@@ -504,6 +504,24 @@ fn atomic_write_leaves_nothing_on_error() {
     assert!(msg.contains("cannot write"), "{msg}");
     assert_eq!(dir.files(), ["fig.png"]);
     assert!(target.is_dir());
+}
+
+#[test]
+fn ticks_over_a_narrow_span_are_told_apart() {
+    // 300.0010 … 300.0040 K in steps of 0.0005: four significant digits
+    // would print "300" seven times.
+    let ticks: Vec<f64> = (0..7).map(|k| 300.001 + 0.0005 * k as f64).collect();
+    assert!(ticks.iter().all(|&v| number(v) == "300"));
+    let labels: Vec<String> = ticks
+        .iter()
+        .map(|&v| tick_number(v, 0.003 / 10.0))
+        .collect();
+    let distinct: std::collections::BTreeSet<&String> = labels.iter().collect();
+    assert_eq!(distinct.len(), ticks.len(), "{labels:?}");
+    assert_eq!(labels[1], "300.00150");
+    // wide spans keep the compact form
+    assert_eq!(tick_number(250.0, 10.0), "250");
+    assert_eq!(tick_number(0.125, 0.05), "0.125");
 }
 
 #[test]

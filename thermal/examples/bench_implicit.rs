@@ -624,7 +624,8 @@ fn multigrid(args: &[String]) {
         .map(|m| m.parse().expect("--multiples"))
         .collect();
     let pre = parse_precond(flag(args, "--pre").unwrap_or("multigrid"));
-    let tolerance: f64 = flag(args, "--tolerance").map_or(1e-8, |t| t.parse().expect("--tolerance"));
+    let tolerance: f64 =
+        flag(args, "--tolerance").map_or(1e-8, |t| t.parse().expect("--tolerance"));
     println!(
         "{dim}D, {pre:?}, tolerance {tolerance:e}, {} rayon threads",
         rayon::current_num_threads()
