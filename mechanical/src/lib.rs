@@ -20,6 +20,7 @@
 pub mod bond;
 pub mod cells;
 pub mod critical;
+pub mod decomposition;
 pub mod description;
 pub mod domain;
 pub mod energy;
