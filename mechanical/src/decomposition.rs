@@ -18,6 +18,12 @@
 //! `balance … shift` in one pass), each slab kept at least w wide.
 //!
 //! **Ranks.** Sub-box (i_x, i_y, i_z) is rank i_x + p_x (i_y + p_y i_z).
+//!
+//! **Ghosts.** [`Decomposition::ghost_destinations`] lists the ranks (with
+//! the periodic image shift) whose sub-box grown by w on every side holds a
+//! particle: every pair closer than w then has both particles on the rank
+//! that owns either of them (tested over random packings, corners and
+//! periodic images included).
 
 use thiserror::Error;
 
@@ -116,6 +122,96 @@ impl RankGrid {
     pub fn index_of(&self, rank: usize) -> [usize; 3] {
         let [px, py, _] = self.counts;
         [rank % px, (rank / px) % py, rank / (px * py)]
+    }
+}
+
+/// A rank grid with its cuts over a box: which rank owns a point, and where
+/// a particle is needed as a ghost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decomposition {
+    pub grid: RankGrid,
+    /// Per axis, the p_a − 1 increasing cuts between the box's ends.
+    pub cuts: [Vec<f64>; 3],
+    pub lower: [f64; 3],
+    pub upper: [f64; 3],
+    pub periodic: [bool; 3],
+    /// The interaction width w (cut-off plus skin).
+    pub width: f64,
+}
+
+impl Decomposition {
+    /// The rank whose sub-box holds `x` (a point outside the box on a
+    /// non-periodic axis goes to the end slab).
+    pub fn owner(&self, x: [f64; 3]) -> usize {
+        self.grid
+            .rank_of(std::array::from_fn(|a| slab_of(x[a], &self.cuts[a])))
+    }
+
+    /// Lower and upper corners of `rank`'s sub-box (the box's ends on the
+    /// outer faces).
+    pub fn sub_box(&self, rank: usize) -> ([f64; 3], [f64; 3]) {
+        let index = self.grid.index_of(rank);
+        let lo = std::array::from_fn(|a| {
+            let k = index[a];
+            if k == 0 {
+                self.lower[a]
+            } else {
+                self.cuts[a][k - 1]
+            }
+        });
+        let hi = std::array::from_fn(|a| {
+            let k = index[a];
+            self.cuts[a].get(k).copied().unwrap_or(self.upper[a])
+        });
+        (lo, hi)
+    }
+
+    /// Into `out` (cleared), sorted: every (rank, image shift s ∈ {−1, 0, 1}³)
+    /// whose sub-box grown by w holds x + s L, except the owner's own
+    /// (owner, 0). A shift is non-zero only on periodic axes.
+    pub fn ghost_destinations(&self, x: [f64; 3], out: &mut Vec<(usize, [i8; 3])>) {
+        out.clear();
+        // per axis, the (slab, shift) pairs whose grown slab holds the image
+        let per_axis: [Vec<(usize, i8)>; 3] = std::array::from_fn(|a| {
+            let length = self.upper[a] - self.lower[a];
+            let shifts: &[i8] = if self.periodic[a] { &[-1, 0, 1] } else { &[0] };
+            let slabs = self.cuts[a].len() + 1;
+            let mut found = Vec::new();
+            for &t in shifts {
+                let y = x[a] + f64::from(t) * length;
+                for k in 0..slabs {
+                    let lo = if k == 0 {
+                        self.lower[a]
+                    } else {
+                        self.cuts[a][k - 1]
+                    };
+                    let hi = self.cuts[a].get(k).copied().unwrap_or(self.upper[a]);
+                    let inside = if self.periodic[a] || (k > 0 && k + 1 < slabs) {
+                        y >= lo - self.width && y < hi + self.width
+                    } else {
+                        // an outer face of a non-periodic axis takes all beyond it
+                        (k == 0 || y >= lo - self.width) && (k + 1 == slabs || y < hi + self.width)
+                    };
+                    if inside {
+                        found.push((k, t));
+                    }
+                }
+            }
+            found
+        });
+        let owner = self.owner(x);
+        for &(kx, tx) in &per_axis[0] {
+            for &(ky, ty) in &per_axis[1] {
+                for &(kz, tz) in &per_axis[2] {
+                    let rank = self.grid.rank_of([kx, ky, kz]);
+                    let shift = [tx, ty, tz];
+                    if rank != owner || shift != [0, 0, 0] {
+                        out.push((rank, shift));
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
     }
 }
 
@@ -262,6 +358,112 @@ mod tests {
             RankGrid::choose(2, lengths, XYZ, 0.0),
             Err(DecompositionError::Width(0.0))
         );
+    }
+
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// Every pair closer than w, through the minimum image, has its second
+    /// particle on the first's owner: owned there, or as a ghost with the
+    /// shift that brings it next to the first.
+    fn assert_ghosts_cover_pairs(d: &Decomposition, points: &[[f64; 3]]) {
+        let length: [f64; 3] = std::array::from_fn(|a| d.upper[a] - d.lower[a]);
+        let mut dest = Vec::new();
+        let ghosts: Vec<Vec<(usize, [i8; 3])>> = points
+            .iter()
+            .map(|&p| {
+                d.ghost_destinations(p, &mut dest);
+                dest.clone()
+            })
+            .collect();
+        let mut pairs = 0;
+        for (i, &p) in points.iter().enumerate() {
+            for (j, &q) in points.iter().enumerate() {
+                if i == j {
+                    continue;
+                }
+                let mut shift = [0i8; 3];
+                let mut r2 = 0.0;
+                for a in 0..3 {
+                    let mut dx = q[a] - p[a];
+                    if d.periodic[a] {
+                        let t = -(dx / length[a]).round();
+                        dx += t * length[a];
+                        shift[a] = t as i8;
+                    }
+                    r2 += dx * dx;
+                }
+                if r2 >= d.width * d.width {
+                    continue;
+                }
+                pairs += 1;
+                let at = d.owner(p);
+                let here =
+                    (d.owner(q) == at && shift == [0, 0, 0]) || ghosts[j].contains(&(at, shift));
+                assert!(
+                    here,
+                    "pair {p:?} {q:?}: {q:?} is not on rank {at} (shift {shift:?}); ghosts {:?}",
+                    ghosts[j]
+                );
+            }
+        }
+        assert!(pairs > 0);
+    }
+
+    #[test]
+    fn ghosts_put_both_particles_of_every_close_pair_on_one_rank() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        for (ranks, periodic) in [
+            (4, [true, true, false]),
+            (8, [true, true, true]),
+            (3, [false, false, false]),
+            (2, [true, false, true]),
+            (12, [false, true, false]),
+        ] {
+            let (lower, upper) = ([0.0, 0.0, 0.0], [8.0, 6.0, 7.0]);
+            let width = 1.3;
+            let grid = RankGrid::choose(
+                ranks,
+                std::array::from_fn(|a| upper[a] - lower[a]),
+                XYZ,
+                width,
+            )
+            .unwrap();
+            let points: Vec<[f64; 3]> = (0..600)
+                .map(|_| std::array::from_fn(|a| lower[a] + (upper[a] - lower[a]) * rng.next()))
+                .collect();
+            let cuts = std::array::from_fn(|a| {
+                let x: Vec<f64> = points.iter().map(|p| p[a]).collect();
+                balanced_cuts(&x, lower[a], upper[a], grid.counts[a], width)
+            });
+            let d = Decomposition {
+                grid,
+                cuts,
+                lower,
+                upper,
+                periodic,
+                width,
+            };
+            assert_ghosts_cover_pairs(&d, &points);
+            // a point is never its own owner's ghost without a shift
+            let mut dest = Vec::new();
+            for &p in &points {
+                d.ghost_destinations(p, &mut dest);
+                assert!(!dest.contains(&(d.owner(p), [0, 0, 0])));
+                let (lo, hi) = d.sub_box(d.owner(p));
+                assert!(
+                    (0..3).all(|a| p[a] >= lo[a] && p[a] < hi[a]),
+                    "{p:?} outside {lo:?} {hi:?}"
+                );
+            }
+        }
     }
 
     #[test]
