@@ -13,5 +13,5 @@ pub mod unit;
 pub mod variable;
 
 pub use master::{Connection, Master, MasterError, Scheme, SendUnit, UnitWarning};
-pub use unit::{Call, LifeCycle, State, Unit, UnitError};
+pub use unit::{Call, LifeCycle, PairView, State, Unit, UnitError};
 pub use variable::{Causality, Variable, VariableBlock, Variables};

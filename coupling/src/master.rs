@@ -103,6 +103,9 @@ pub struct Master {
     /// Per connection, the first output and input when both are contiguous
     /// blocks (the usual case): exchanged by [`Unit::get_real_block`].
     blocks: Vec<Option<(u32, u32)>>,
+    /// Per connection, whether its two units may exchange it as a pair list
+    /// ([`Unit::get_pair_block`]); false from the first refusal on.
+    pair_lists: Vec<bool>,
     buffers: Vec<Vec<f64>>,
     /// Warnings of the units not yet taken, in step and unit order.
     warnings: Vec<UnitWarning>,
@@ -149,11 +152,12 @@ impl Master {
             .iter()
             .map(|c| vec![0.0; c.outputs.len()])
             .collect();
-        let blocks = connections
+        let blocks: Vec<Option<(u32, u32)>> = connections
             .iter()
             .map(|c| Some((contiguous(&c.outputs)?, contiguous(&c.inputs)?)))
             .collect();
         Ok(Master {
+            pair_lists: blocks.iter().map(Option::is_some).collect(),
             names,
             scheme,
             step,
@@ -233,9 +237,46 @@ impl Master {
         }
     }
 
-    /// Copies connection `k`: get from its source, set on its target (as
-    /// blocks when both ends are contiguous).
+    /// Hands connection `k` over as a pair list when both units hold it so
+    /// ([`Unit::get_pair_block`], [`Unit::set_pair_block`]); false: not done,
+    /// and not tried again.
+    fn transfer_pairs(
+        &mut self,
+        units: &mut [&mut dyn SendUnit],
+        k: usize,
+    ) -> Result<bool, MasterError> {
+        let (Some((output, input)), true) = (self.blocks[k], self.pair_lists[k]) else {
+            return Ok(false);
+        };
+        let c = &self.connections[k];
+        let (from, to) = (c.from, c.to);
+        // from ≠ to (checked by `new`): two distinct units
+        let (source, target) = if from < to {
+            let (a, b) = units.split_at_mut(to);
+            (&*a[from], &mut *b[0])
+        } else {
+            let (a, b) = units.split_at_mut(from);
+            (&*b[0], &mut *a[to])
+        };
+        let view = source
+            .get_pair_block(ReferenceBlock::known(output, &c.outputs))
+            .map_err(self.unit_error(from))?;
+        let taken = match view {
+            Some(view) if view.block_len() == c.inputs.len() => target
+                .set_pair_block(ReferenceBlock::known(input, &c.inputs), view)
+                .map_err(self.unit_error(to))?,
+            _ => false,
+        };
+        self.pair_lists[k] = taken;
+        Ok(taken)
+    }
+
+    /// Copies connection `k`: get from its source, set on its target (as a
+    /// pair list or as blocks when both ends are contiguous).
     fn transfer(&mut self, units: &mut [&mut dyn SendUnit], k: usize) -> Result<(), MasterError> {
+        if self.transfer_pairs(units, k)? {
+            return Ok(());
+        }
         let c = &self.connections[k];
         let (from, to) = (c.from, c.to);
         let mut buffer = std::mem::take(&mut self.buffers[k]);

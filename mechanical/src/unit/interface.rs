@@ -68,6 +68,23 @@ impl Unit for MechanicalUnit {
         Ok(())
     }
 
+    /// The pair outputs (`pair_count` and the four columns, exactly) as the
+    /// list held; any other block by values.
+    fn get_pair_block(&self, block: ReferenceBlock<'_>) -> Result<Option<PairView<'_>>, UnitError> {
+        self.references
+            .check_get_block(&self.life, block, block.len())?;
+        let q = &self.pairs;
+        let whole =
+            block.first() == self.pair_count_reference() && block.len() == 1 + 4 * self.capacity;
+        Ok(whole.then_some(PairView {
+            capacity: self.capacity,
+            i: &q.i,
+            j: &q.j,
+            radius: &q.radius,
+            length: &q.length,
+        }))
+    }
+
     /// Checked once; only the T block is settable, and is copied whole.
     fn set_real_block(
         &mut self,

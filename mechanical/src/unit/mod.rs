@@ -43,7 +43,7 @@ use crate::setup::Dimension;
 use crate::solver::{ConductionPairs, MechanicalSolver, MechanicalState};
 use grit_coupling::Variables;
 use grit_coupling::unit::{
-    Call, LifeCycle, ReferenceBlock, ReferenceTable, Unit, UnitError, check_interval,
+    Call, LifeCycle, PairView, ReferenceBlock, ReferenceTable, Unit, UnitError, check_interval,
     check_lengths, check_step,
 };
 
@@ -430,10 +430,20 @@ impl MechanicalUnit {
                     out[o..o + m].copy_from_slice(&self.heat[id..id + m]);
                     m
                 }
+                Slot::Particle(Block::Temperature, id) => {
+                    let m = (n - id).min(rest);
+                    out[o..o + m].copy_from_slice(&self.temperature[id..id + m]);
+                    m
+                }
                 Slot::Particle(block, id) => {
                     let m = (n - id).min(rest);
-                    for (k, d) in out[o..o + m].iter_mut().enumerate() {
-                        *d = self.value(Slot::Particle(block, id + k), &self.index);
+                    let p = self.solver.particles();
+                    let by_id = out[o..o + m].iter_mut().zip(&self.index[id..id + m]);
+                    match block {
+                        Block::X => by_id.for_each(|(d, &i)| *d = p.position[i as usize].x),
+                        Block::Y => by_id.for_each(|(d, &i)| *d = p.position[i as usize].y),
+                        Block::Z => by_id.for_each(|(d, &i)| *d = p.position[i as usize].z),
+                        _ => by_id.for_each(|(d, &i)| *d = p.radius[i as usize]),
                     }
                     m
                 }

@@ -4,7 +4,9 @@
 use super::ThermalUnit;
 use super::layout::{Scalar, Slot};
 use grit_coupling::Variables;
-use grit_coupling::unit::{Call, ReferenceBlock, Unit, UnitError, check_interval, check_lengths};
+use grit_coupling::unit::{
+    Call, PairView, ReferenceBlock, Unit, UnitError, check_interval, check_lengths,
+};
 
 impl Unit for ThermalUnit {
     fn variables(&self) -> &Variables {
@@ -59,8 +61,14 @@ impl Unit for ThermalUnit {
             .check_settable(&self.life, &self.variables, refs)?;
         for (&r, &v) in refs.iter().zip(values) {
             match self.layout.locate(r) {
-                Some(Slot::Scalar(Scalar::PairCount)) => self.pair_count = v,
+                Some(Slot::Scalar(Scalar::PairCount)) => {
+                    self.pair_count = v;
+                    self.pairs_set_by_value();
+                }
                 Some(Slot::Block(b, k)) => {
+                    if Self::is_pair_block(b) {
+                        self.pairs_set_by_value();
+                    }
                     if let Some(t) = self.input_block(b) {
                         t[k] = v;
                     }
@@ -90,6 +98,27 @@ impl Unit for ThermalUnit {
             .check_set_block(&self.life, &self.variables, block, values.len())?;
         self.set_range(block.first(), values);
         Ok(())
+    }
+
+    /// The pair inputs (`pair_count` and the four columns, exactly) of a
+    /// list of at most P pairs; checked as `set_real_block`.
+    fn set_pair_block(
+        &mut self,
+        block: ReferenceBlock<'_>,
+        pairs: PairView<'_>,
+    ) -> Result<bool, UnitError> {
+        self.references
+            .check_set_block(&self.life, &self.variables, block, pairs.block_len())?;
+        let p = self.pair_capacity();
+        let m = pairs.i.len();
+        let whole = block.first() == self.layout.scalar(Scalar::PairCount)
+            && pairs.capacity == p
+            && m <= p
+            && [pairs.j.len(), pairs.radius.len(), pairs.length.len()] == [m; 3];
+        if whole {
+            self.take_pairs(pairs);
+        }
+        Ok(whole)
     }
 
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), UnitError> {

@@ -61,7 +61,7 @@ use crate::report::OscillationTally;
 use crate::setup::{IntegratorKind, ThermalSetup};
 use crate::solver::{Checkpoint, ThermalSolver};
 use grit_coupling::Variables;
-use grit_coupling::unit::{LifeCycle, ReferenceTable};
+use grit_coupling::unit::{LifeCycle, PairView, ReferenceTable};
 use layout::{Layout, MAXIMUM_PRINCIPLE_OUTPUTS, Slot};
 
 /// A [`ThermalSolver`] behind the [`grit_coupling::Unit`] interface, fed by
@@ -112,6 +112,13 @@ pub struct ThermalUnit {
     balance_residual: f64,
     set_heat_in: Vec<f64>,
     reservoir_heat: Vec<f64>,
+    /// Slots of the four pair columns that may hold a value other than 0:
+    /// a pair list taken as such ([`grit_coupling::Unit::set_pair_block`])
+    /// zeroes only these past its end.
+    pair_extent: usize,
+    /// `pairs` holds the ids of the pair columns, taken as a pair list (no
+    /// value of them set since): the step checks them as ids, not as f64.
+    pairs_taken: bool,
     // Reused buffers and counters.
     pairs: Vec<[u32; 2]>,
     sub_heat: Vec<f64>,
@@ -281,6 +288,8 @@ impl ThermalUnit {
             balance_residual: 0.0,
             set_heat_in: vec![0.0; sets.len()],
             reservoir_heat: vec![0.0; groups.len()],
+            pair_extent: 0,
+            pairs_taken: false,
             pairs: Vec::with_capacity(pair_capacity),
             sub_heat: vec![0.0; nodes],
             flows: vec![0.0; sets.len() + groups.len()],
@@ -445,6 +454,47 @@ impl ThermalUnit {
         })
     }
 
+    fn is_pair_block(block: Block) -> bool {
+        matches!(
+            block,
+            Block::PairI | Block::PairJ | Block::PairRadius | Block::PairLength
+        )
+    }
+
+    /// A value of the pair list set by reference: any slot may now be
+    /// nonzero, and the ids are read from the f64 columns.
+    fn pairs_set_by_value(&mut self) {
+        self.pair_extent = self.pair_capacity();
+        self.pairs_taken = false;
+    }
+
+    /// Takes `pairs` as the values of the pair inputs: pair_count, the ids
+    /// + 1 and the radii and lengths of its m pairs, 0 in the slots from m to
+    /// the last one that may have held a value; `self.pairs` the ids.
+    fn take_pairs(&mut self, pairs: PairView<'_>) {
+        let m = pairs.i.len();
+        let stale = m..self.pair_extent.max(m);
+        self.pair_count = m as f64;
+        for (column, ids) in [(&mut self.pair_i, pairs.i), (&mut self.pair_j, pairs.j)] {
+            for (v, &id) in column[..m].iter_mut().zip(ids) {
+                *v = (id + 1) as f64;
+            }
+            column[stale.clone()].fill(0.0);
+        }
+        for (column, values) in [
+            (&mut self.pair_radius, pairs.radius),
+            (&mut self.pair_length, pairs.length),
+        ] {
+            column[..m].copy_from_slice(values);
+            column[stale.clone()].fill(0.0);
+        }
+        self.pairs.clear();
+        self.pairs
+            .extend(pairs.i.iter().zip(pairs.j).map(|(&i, &j)| [i, j]));
+        self.pair_extent = m;
+        self.pairs_taken = true;
+    }
+
     /// Sets the settable, contiguous references from `first` to `values`,
     /// a block segment at a time (the master's connections): the same as
     /// setting each in turn, with no dispatch per value.
@@ -455,10 +505,14 @@ impl ThermalUnit {
             let taken = match self.layout.locate(r) {
                 Some(Slot::Scalar(Scalar::PairCount)) => {
                     self.pair_count = values[o];
+                    self.pairs_set_by_value();
                     1
                 }
                 Some(Slot::Block(b, k)) => {
                     let m = (self.layout.first(b).1 as usize - k).min(rest);
+                    if Self::is_pair_block(b) {
+                        self.pairs_set_by_value();
+                    }
                     if let Some(t) = self.input_block(b) {
                         t[k..k + m].copy_from_slice(&values[o..o + m]);
                     }

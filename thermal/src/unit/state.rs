@@ -97,6 +97,7 @@ impl ThermalUnit {
         self.pair_j = s.pair_j;
         self.pair_radius = s.pair_radius;
         self.pair_length = s.pair_length;
+        self.pairs_set_by_value();
         self.heat_content = s.heat_content;
         self.balance_residual = s.balance_residual;
         self.set_heat_in = s.set_heat_in;

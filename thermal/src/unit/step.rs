@@ -76,6 +76,38 @@ impl PairRules<'_> {
         Ok([i, j])
     }
 
+    /// Whether no pair of a list given by 0-based ids (taken as such)
+    /// breaks a rule of [`Self::check`]: the radii and lengths checked a
+    /// column at a time, then the ids pair by pair.
+    fn valid_ids(&self, pairs: &[[u32; 2]], radius: &[f64], length: &[f64]) -> bool {
+        // finite and ≥ 0 ⟸ the bits, as u64, below those of +∞ (a −0.0, which
+        // is ≥ 0, is left to `check`): one max per value, no float classification
+        let largest = |m: u64, v: &f64| m.max(v.to_bits());
+        let bits = radius
+            .iter()
+            .fold(0, largest)
+            .max(length.iter().fold(0, largest));
+        if bits >= f64::INFINITY.to_bits() {
+            return false;
+        }
+        let (n, nodes) = (self.n as u32, self.nodes as u32);
+        let touching = |x: u32| x >= n || self.radius[x as usize] > 0.0;
+        let radii = self.radii_needed_by.is_some();
+        pairs
+            .iter()
+            .zip(radius)
+            .zip(length)
+            .all(|((&[i, j], &r), &l)| {
+                let walls = (i >= n) as u8 + (j >= n) as u8;
+                i < nodes
+                    && j < nodes
+                    && i != j
+                    && walls < 2
+                    && (walls == 0 || l == 0.0)
+                    && (!radii || l != 0.0 || r <= 0.0 || (touching(i) && touching(j)))
+            })
+    }
+
     /// The message of pair k's fault.
     #[cold]
     fn message(&self, k: usize, fault: PairFault) -> String {
@@ -211,12 +243,15 @@ impl ThermalUnit {
         }
     }
 
-    /// Checks the inputs and turns the pair list into `self.pairs` (0-based).
+    /// Checks the inputs and turns the pair list into `self.pairs` (0-based;
+    /// already there for a list taken as such, whose ids are checked as ids).
     fn read_pairs(&mut self) -> Result<(), UnitError> {
         let n = self.particle_count();
-        for (i, &q) in self.heat.iter().enumerate() {
-            if !q.is_finite() {
-                return Err(step_failed(format!("heat[{}] = {q} must be finite", i + 1)));
+        if !self.heat.iter().fold(true, |ok, q| ok & q.is_finite()) {
+            for (i, &q) in self.heat.iter().enumerate() {
+                if !q.is_finite() {
+                    return Err(step_failed(format!("heat[{}] = {q} must be finite", i + 1)));
+                }
             }
         }
         for (i, &r) in self.radius.iter().enumerate() {
@@ -241,14 +276,26 @@ impl ThermalUnit {
         }
         let nodes = self.heat.len();
         let count = count as usize;
-        self.pairs.clear();
-        self.pairs.reserve(count);
         let rules = PairRules {
             n,
             nodes,
             radii_needed_by: self.radii_needed_by,
             radius: &self.radius,
         };
+        // a list taken as such: its ids are checked as ids; a refused pair
+        // is found again, with its message, by the pass over the f64 columns
+        if self.pairs_taken
+            && self.pairs.len() == count
+            && rules.valid_ids(
+                &self.pairs,
+                &self.pair_radius[..count],
+                &self.pair_length[..count],
+            )
+        {
+            return Ok(());
+        }
+        self.pairs.clear();
+        self.pairs.reserve(count);
         let columns = self.pair_i[..count]
             .iter()
             .zip(&self.pair_j[..count])
