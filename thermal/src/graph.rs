@@ -126,8 +126,14 @@ impl ConductanceGraph {
         self.pattern_id
     }
 
-    /// Checks the conductances: finite and ≥ 0. Cost O(pairs).
+    /// Checks the conductances: finite and ≥ 0. Cost O(pairs): one max of
+    /// the bits per pair (finite and ≥ 0 ⟸ below the bits of +∞; a −0.0 is
+    /// left to the pass that names the pair refused).
     pub fn check_conductances(&self) -> Result<(), ThermalError> {
+        let bits = (self.conductance.iter()).fold(0, |m: u64, h| m.max(h.to_bits()));
+        if bits < f64::INFINITY.to_bits() {
+            return Ok(());
+        }
         for (k, h) in self.conductance.iter().enumerate() {
             if !(h.is_finite() && *h >= 0.0) {
                 return Err(ThermalError::invalid(

@@ -134,13 +134,16 @@ impl Structure {
                 let mut worst = 0.0f64;
                 for i in first_row..last_row {
                     let (lo, hi) = (row_ptr[i], row_ptr[i + 1]);
+                    let row = &mut vals[lo - base..hi - base];
                     let mut sum = 0.0;
-                    for e in lo..hi {
-                        let v = off[pair[e] as usize];
-                        vals[e - base] = v;
+                    for (v, &p) in row.iter_mut().zip(&pair[lo..hi]) {
+                        *v = off[p as usize];
                         sum += v.abs();
-                        if let Some(sv) = scaled.as_deref_mut() {
-                            sv[e - base] = (v * scale[i] * scale[col[e] as usize]) as f32;
+                    }
+                    if let Some(sv) = scaled.as_deref_mut() {
+                        let (si, entries) = (scale[i], row.iter().zip(&col[lo..hi]));
+                        for (s, (&v, &j)) in sv[lo - base..hi - base].iter_mut().zip(entries) {
+                            *s = (v * si * scale[j as usize]) as f32;
                         }
                     }
                     worst = worst.max(sum * inv_diag[i]);
