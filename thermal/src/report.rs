@@ -229,7 +229,7 @@ pub struct BalanceInput<'a> {
 }
 
 /// Fills the balance and maximum-principle fields of `report`. Cost O(pairs + N);
-/// `scratch` is resized to 2N (allocates only the first time).
+/// `scratch` is resized to 3N (allocates only the first time).
 pub fn fill_balance(report: &mut StepReport, b: &BalanceInput<'_>, scratch: &mut Vec<f64>) {
     let free = &b.unknowns.free_index;
     let (mut stored, mut source, mut flux, mut absorbed) = (0.0, 0.0, 0.0, 0.0);
@@ -260,11 +260,14 @@ pub fn fill_balance(report: &mut StepReport, b: &BalanceInput<'_>, scratch: &mut
     let n = free.len();
     scratch.clear();
     scratch.resize(2 * n, 0.0);
-    let (sum_h, sum_ht) = scratch.split_at_mut(n);
-    let weighted = |k: usize| theta * b.new[k] + (1.0 - theta) * b.old[k];
+    // T^θ of every node, once (not twice per pair)
+    scratch.extend((b.new.iter().zip(b.old)).map(|(&new, &old)| theta * new + (1.0 - theta) * old));
+    let (sum_h, rest) = scratch.split_at_mut(n);
+    let (sum_ht, weighted) = rest.split_at_mut(n);
+    let weighted: &[f64] = weighted;
     for (&[i, j], &h) in b.pairs.iter().zip(b.conductance) {
         let (i, j) = (i as usize, j as usize);
-        let (ti, tj) = (weighted(i), weighted(j));
+        let (ti, tj) = (weighted[i], weighted[j]);
         let (fi, fj) = (free[i] != NONE, free[j] != NONE);
         if fi != fj {
             let (tf, tg) = if fi { (ti, tj) } else { (tj, ti) };

@@ -475,9 +475,17 @@ impl ThermalUnit {
         let m = pairs.i.len();
         let stale = m..self.pair_extent.max(m);
         self.pair_count = m as f64;
+        // the ids of the last list taken are in the columns already
+        let same_ids = self.pairs_taken
+            && self.pairs.len() == m
+            && (self.pairs.iter())
+                .zip(pairs.i.iter().zip(pairs.j))
+                .all(|(&[i, j], (&pi, &pj))| i == pi && j == pj);
         for (column, ids) in [(&mut self.pair_i, pairs.i), (&mut self.pair_j, pairs.j)] {
-            for (v, &id) in column[..m].iter_mut().zip(ids) {
-                *v = (id + 1) as f64;
+            if !same_ids {
+                for (v, &id) in column[..m].iter_mut().zip(ids) {
+                    *v = (id + 1) as f64;
+                }
             }
             column[stale.clone()].fill(0.0);
         }
@@ -488,9 +496,11 @@ impl ThermalUnit {
             column[..m].copy_from_slice(values);
             column[stale.clone()].fill(0.0);
         }
-        self.pairs.clear();
-        self.pairs
-            .extend(pairs.i.iter().zip(pairs.j).map(|(&i, &j)| [i, j]));
+        if !same_ids {
+            self.pairs.clear();
+            self.pairs
+                .extend(pairs.i.iter().zip(pairs.j).map(|(&i, &j)| [i, j]));
+        }
         self.pair_extent = m;
         self.pairs_taken = true;
     }
