@@ -190,6 +190,10 @@ pub struct MechanicalUnit {
     pairs: ConductionPairs,
     /// Length of a pair list that did not fit in P.
     overflow: Option<usize>,
+    /// The heat of the communication step so far in storage order, and the
+    /// ids of that order (`sub_steps.rs`).
+    sums: Vec<f64>,
+    sum_ids: Vec<u32>,
 }
 
 impl MechanicalUnit {
@@ -276,6 +280,8 @@ impl MechanicalUnit {
             capacity,
             pairs,
             overflow: None,
+            sums: Vec::with_capacity(n),
+            sum_ids: Vec::with_capacity(n),
         };
         unit.check_capacity();
         unit

@@ -57,20 +57,50 @@ impl SubSteps {
 impl MechanicalUnit {
     /// `count` solver steps of its current Δt, the heat of each added to
     /// `heat`; a position that goes non-finite stops them with an error.
+    /// The heat is summed in storage order (one pass without an index per
+    /// step) and put into id order at the end and when a neighbour rebuild
+    /// may have reordered the particles: each particle's sum takes the same
+    /// additions in the same order as `heat[id] += d` each step would.
     pub(super) fn sub_steps(&mut self, count: u64) -> Result<(), UnitError> {
+        let p = self.solver.particles();
+        self.sum_ids.clone_from(&p.id);
+        self.sums.clear();
+        self.sums
+            .extend(self.sum_ids.iter().map(|&id| self.heat[id as usize]));
+        let mut builds = self.solver.neighbours().builds;
+        let mut result = Ok(());
         for _ in 0..count {
             self.solver.step();
+            if self.solver.neighbours().builds != builds {
+                builds = self.solver.neighbours().builds;
+                self.scatter_sums();
+                let p = self.solver.particles();
+                self.sum_ids.clone_from(&p.id);
+                for (s, &id) in self.sums.iter_mut().zip(&self.sum_ids) {
+                    *s = self.heat[id as usize];
+                }
+            }
             let p = self.solver.particles();
-            for (&id, &d) in p.id.iter().zip(&p.dissipated) {
-                self.heat[id as usize] += d;
+            for (s, &d) in self.sums.iter_mut().zip(&p.dissipated) {
+                *s += d;
             }
             if self.solver.went_non_finite() {
-                return Err(UnitError::StepFailed(format!(
+                result = Err(UnitError::StepFailed(format!(
                     "a particle position went non-finite at t = {:e}",
                     self.time()
                 )));
+                break;
             }
         }
-        Ok(())
+        self.scatter_sums();
+        result
+    }
+
+    /// `heat[id]` = the running sum of the particle `id` (`sums` in the
+    /// storage order `sum_ids`).
+    fn scatter_sums(&mut self) {
+        for (&s, &id) in self.sums.iter().zip(&self.sum_ids) {
+            self.heat[id as usize] = s;
+        }
     }
 }
