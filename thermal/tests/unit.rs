@@ -854,3 +854,109 @@ fn a_contiguous_set_is_the_same_as_one_value_at_a_time() {
     assert_eq!(bits(&a), bits(&b));
     assert!(temperatures(&a)[0] != 300.0);
 }
+
+#[test]
+fn a_pair_list_taken_as_such_is_the_same_as_its_values() {
+    use grit_coupling::PairView;
+    use grit_coupling::unit::ReferenceBlock;
+    let make = || {
+        let setup = with_scheme(
+            ThermalSetup::new(vec![1.0, 2.0, 3.0], vec![300.0, 350.0, 400.0]),
+            IntegratorKind::BackwardEuler,
+            LinearSolverKind::Direct,
+        );
+        initialised(ThermalUnit::new(setup, 4, vec![], "m", "J").unwrap())
+    };
+    let (mut taken, mut set) = (make(), make());
+    let first = taken.scalar_reference(Scalar::PairCount);
+    let refs: Vec<u32> = (first..=taken.reference(Block::PairLength, 3)).collect();
+    let block = ReferenceBlock::new(&refs).unwrap();
+    let all: Vec<u32> = (0..vars_len(&taken)).collect();
+    let same = |a: &ThermalUnit, b: &ThermalUnit| {
+        let (mut x, mut y) = (vec![0.0; all.len()], vec![0.0; all.len()]);
+        a.get_real(&all, &mut x).unwrap();
+        b.get_real(&all, &mut y).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|t| t.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&x), bits(&y));
+    };
+    let lists: [(&[u32], &[u32], &[f64], &[f64]); 5] = [
+        (&[0, 1], &[1, 2], &[0.01, 0.0], &[0.0, 0.0]),
+        (&[0, 0, 1], &[1, 2, 2], &[0.01, 0.2, 0.02], &[0.0, 1.5, 0.0]),
+        // the same ids, other radii
+        (&[0, 0, 1], &[1, 2, 2], &[0.0, 0.2, 0.03], &[0.0, 1.5, 0.0]),
+        // shorter: the slots past it read 0 again
+        (&[1], &[2], &[0.05], &[0.0]),
+        (
+            &[0, 1, 0, 1],
+            &[1, 2, 2, 0],
+            &[0.01, 0.0, 0.0, 0.0],
+            &[0.0; 4],
+        ),
+    ];
+    for (k, (i, j, radius, length)) in lists.into_iter().enumerate() {
+        let view = PairView {
+            capacity: 4,
+            i,
+            j,
+            radius,
+            length,
+        };
+        assert!(taken.set_pair_block(block, view).unwrap());
+        set.set_real_block(block, &view.values()).unwrap();
+        same(&taken, &set);
+        if k == 2 {
+            // a value set in between: the next list taken clears every slot
+            for u in [&mut taken, &mut set] {
+                u.set_real(&[u.reference(Block::PairRadius, 3)], &[0.5])
+                    .unwrap();
+            }
+            same(&taken, &set);
+            continue;
+        }
+        let (a, b) = (
+            taken.do_step(taken.time(), 1.0),
+            set.do_step(set.time(), 1.0),
+        );
+        // the last list joins particle 2 to 1 after 1 to 2: both accept it
+        // or both refuse it with one message
+        assert_eq!(a, b);
+        same(&taken, &set);
+    }
+    // a pair joining a particle to itself is refused with the values' message
+    let view = PairView {
+        capacity: 4,
+        i: &[0, 2],
+        j: &[1, 2],
+        radius: &[0.0; 2],
+        length: &[0.0; 2],
+    };
+    assert!(taken.set_pair_block(block, view).unwrap());
+    set.set_real_block(block, &view.values()).unwrap();
+    let e = taken.do_step(taken.time(), 1.0).unwrap_err();
+    assert_eq!(e, set.do_step(set.time(), 1.0).unwrap_err());
+    assert_eq!(
+        e.to_string(),
+        "step failed: pair 2: joins particle 3 to itself"
+    );
+    // a list of another capacity is refused as its values would be; a block
+    // other than the pair list goes by values
+    let other = PairView {
+        capacity: 3,
+        ..view
+    };
+    assert!(matches!(
+        taken.set_pair_block(block, other),
+        Err(UnitError::LengthMismatch { .. })
+    ));
+    let heat = taken.reference(Block::Heat, 0);
+    let heat: Vec<u32> = (heat..heat + 5).collect();
+    let one = PairView {
+        capacity: 1,
+        i: &[0],
+        j: &[1],
+        radius: &[0.0],
+        length: &[0.0],
+    };
+    let heat = ReferenceBlock::new(&heat).unwrap();
+    assert_eq!(taken.set_pair_block(heat, one), Ok(false));
+}

@@ -598,3 +598,39 @@ fn an_elastic_collision_keeps_its_energy_at_any_step() {
         assert!(dv <= 1e-2, "h = {m} Δt: {dv:e}");
     }
 }
+
+#[test]
+fn the_pair_list_handed_as_such_has_the_values_of_its_block() {
+    let mut u = MechanicalUnit::new(MechanicalSolver::new(&overlapping()).unwrap(), "m", "J");
+    let first = u.pair_count_reference();
+    let refs: Vec<u32> = (first..first + 1 + 4 * u.pair_capacity() as u32).collect();
+    let block = ReferenceBlock::new(&refs).unwrap();
+    // refused before initialisation, as a get of the values is
+    assert_eq!(
+        u.get_pair_block(block).unwrap_err(),
+        u.get_real_block(block, &mut vec![0.0; refs.len()])
+            .unwrap_err()
+    );
+    u.setup_experiment(0.0, None).unwrap();
+    u.enter_initialization_mode().unwrap();
+    u.exit_initialization_mode().unwrap();
+    for _ in 0..2 {
+        let view = u.get_pair_block(block).unwrap().unwrap();
+        assert!(!view.i.is_empty());
+        let mut values = vec![f64::NAN; refs.len()];
+        u.get_real_block(block, &mut values).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&view.values()), bits(&values));
+        u.do_step(u.time(), u.solver().time_step()).unwrap();
+    }
+    // any other block goes by values
+    let heat: Vec<u32> = (u.reference(Block::Heat, 0)..=u.reference(Block::Heat, 1)).collect();
+    assert_eq!(
+        u.get_pair_block(ReferenceBlock::new(&heat).unwrap()),
+        Ok(None)
+    );
+    assert_eq!(
+        u.get_pair_block(ReferenceBlock::new(&refs[..5]).unwrap()),
+        Ok(None)
+    );
+}
