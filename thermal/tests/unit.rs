@@ -879,28 +879,28 @@ fn a_pair_list_taken_as_such_is_the_same_as_its_values() {
         let bits = |v: &[f64]| v.iter().map(|t| t.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&x), bits(&y));
     };
-    let lists: [(&[u32], &[u32], &[f64], &[f64]); 5] = [
-        (&[0, 1], &[1, 2], &[0.01, 0.0], &[0.0, 0.0]),
-        (&[0, 0, 1], &[1, 2, 2], &[0.01, 0.2, 0.02], &[0.0, 1.5, 0.0]),
+    let list = |i, j, radius, length| PairView {
+        capacity: 4,
+        i,
+        j,
+        radius,
+        length,
+    };
+    let lists = [
+        list(&[0, 1], &[1, 2], &[0.01, 0.0], &[0.0, 0.0]),
+        list(&[0, 0, 1], &[1, 2, 2], &[0.01, 0.2, 0.02], &[0.0, 1.5, 0.0]),
         // the same ids, other radii
-        (&[0, 0, 1], &[1, 2, 2], &[0.0, 0.2, 0.03], &[0.0, 1.5, 0.0]),
+        list(&[0, 0, 1], &[1, 2, 2], &[0.0, 0.2, 0.03], &[0.0, 1.5, 0.0]),
         // shorter: the slots past it read 0 again
-        (&[1], &[2], &[0.05], &[0.0]),
-        (
+        list(&[1], &[2], &[0.05], &[0.0]),
+        list(
             &[0, 1, 0, 1],
             &[1, 2, 2, 0],
             &[0.01, 0.0, 0.0, 0.0],
             &[0.0; 4],
         ),
     ];
-    for (k, (i, j, radius, length)) in lists.into_iter().enumerate() {
-        let view = PairView {
-            capacity: 4,
-            i,
-            j,
-            radius,
-            length,
-        };
+    for (k, view) in lists.into_iter().enumerate() {
         assert!(taken.set_pair_block(block, view).unwrap());
         set.set_real_block(block, &view.values()).unwrap();
         same(&taken, &set);

@@ -469,8 +469,8 @@ impl ThermalUnit {
     }
 
     /// Takes `pairs` as the values of the pair inputs: pair_count, the ids
-    /// + 1 and the radii and lengths of its m pairs, 0 in the slots from m to
-    /// the last one that may have held a value; `self.pairs` the ids.
+    /// plus 1 and the radii and lengths of its m pairs, 0 in the slots from m
+    /// to the last one that may have held a value; `self.pairs` the ids.
     fn take_pairs(&mut self, pairs: PairView<'_>) {
         let m = pairs.i.len();
         let stale = m..self.pair_extent.max(m);
