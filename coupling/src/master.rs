@@ -3,8 +3,10 @@
 //!
 //! The master holds no unit: the caller keeps them (and reads their own state
 //! for output) and lends them to each call, in a fixed order. Everything is
-//! exchanged through [`Unit::get_real`] / [`Unit::set_real`], so the same master
-//! drives units in-process or behind a C ABI.
+//! exchanged through [`Unit::get_real`] / [`Unit::set_real`] (as blocks when
+//! contiguous), so the same master drives units in-process or behind a C ABI;
+//! two units that both hold a pair list hand it over as such
+//! ([`Unit::get_pair_block`]), with the same values.
 //!
 //! * [`Scheme::Sequential`] (Gauss–Seidel): unit k receives its inputs from the
 //!   current outputs of the others just before it steps, so a unit later in
