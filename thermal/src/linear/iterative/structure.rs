@@ -100,7 +100,7 @@ impl Structure {
     /// the Gershgorin radius ρ = max_i Σ_j |a_ij| / a_ii (a max: the same
     /// whatever the chunking).
     pub(super) fn refill(&mut self, system: &SparseSystem<'_>, kind: Preconditioner) -> f64 {
-        let chebyshev = matches!(
+        let with_scaled = matches!(
             kind,
             Preconditioner::Chebyshev { .. } | Preconditioner::Multigrid
         );
@@ -111,7 +111,7 @@ impl Structure {
                 *v = 1.0 / diag[start + k];
             }
         });
-        if chebyshev {
+        if with_scaled {
             let n = diag.len();
             self.scale.resize(n, 0.0);
             self.scaled_val.resize(self.col.len(), 0.0);
@@ -124,7 +124,7 @@ impl Structure {
         let (row_ptr, col, pair) = (&self.row_ptr, &self.col, &self.entry_pair);
         let (inv_diag, scale) = (&self.inv_diag, &self.scale);
         let val_chunks = row_chunks(&mut self.val, row_ptr);
-        let mut scaled_chunks = if chebyshev {
+        let mut scaled_chunks = if with_scaled {
             row_chunks(&mut self.scaled_val, row_ptr)
         } else {
             Vec::new()
