@@ -156,6 +156,42 @@ fn check_prints_the_whole_estimate() {
     }
 }
 
+/// A multigrid hierarchy is estimated where one may be held: the
+/// preconditioner asked for, or the automatic one from the size where it may
+/// pick multigrid (20,000 nodes); not for Chebyshev, nor below that size.
+#[test]
+fn a_multigrid_hierarchy_is_estimated_where_one_may_be_held() {
+    let dir = scratch("memory", "multigrid");
+    let part = "  heat: multigrid hierarchy ";
+    // fcc: 4 particles per cell
+    for (count, preconditioner, expected) in [
+        (10, "multigrid", true),
+        (20, "auto", true),
+        (10, "auto", false),
+        (20, "chebyshev4", false),
+    ] {
+        // without the key, the automatic choice
+        let key = match preconditioner {
+            "auto" => String::new(),
+            p => format!("preconditioner = \"{p}\"\n"),
+        };
+        let scene_text = lattice([count, count, count], 3, false, Some("iterative"), 10).replace(
+            "solver = \"iterative\"\n",
+            &format!("solver = \"iterative\"\n{key}"),
+        );
+        let scene = write_scene(&dir, &scene_text);
+        let r = grit_within("20G", &["check", scene.to_str().unwrap()]);
+        let out = text(&r);
+        assert!(r.status.success(), "{out}");
+        assert_eq!(
+            out.contains(part),
+            expected,
+            "{preconditioner}, {} particles:\n{out}",
+            4 * count * count * count
+        );
+    }
+}
+
 /// Runs `text` and gives the summary's estimate over the measured peak.
 fn estimate_over_peak(dir: &Path, name: &str, scene_text: &str) -> (f64, f64) {
     let scene = dir.join(format!("{name}.toml"));

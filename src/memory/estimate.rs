@@ -46,6 +46,9 @@ pub struct Counts {
 pub struct Heat {
     /// Whether a Cholesky factor may be held, and at most how large.
     pub factor: Factor,
+    /// Whether a multigrid hierarchy may be held (the preconditioner asked
+    /// for, or the automatic one at a size where it may pick it).
+    pub multigrid: bool,
 }
 
 /// A Cholesky factor the heat solver may hold.
@@ -175,6 +178,13 @@ impl Estimate {
                 count: pairs + joints,
                 bytes_each: thermal::EDGE_BYTES,
             });
+            if h.multigrid {
+                parts.push(Part {
+                    what: "heat: multigrid hierarchy",
+                    count: n,
+                    bytes_each: thermal::multigrid_node_bytes(c.dimension),
+                });
+            }
             if let Factor::UpTo(cap) = h.factor {
                 // the factor's values, and half as much again for its
                 // structure and the numeric factorisation's workspace

@@ -3,7 +3,7 @@
 //! the solvers allocate), refused when it exceeds what the machine leaves a
 //! run, at the key that sets the largest part.
 
-use grit_thermal::{IntegratorKind, LinearSolverKind};
+use grit_thermal::{IntegratorKind, LinearSolverKind, Preconditioner};
 
 use crate::memory::{Available, Counts, Estimate, Factor, Heat, available, human};
 
@@ -42,6 +42,15 @@ fn counts(r: &Resolved, particles: Option<(f64, f64)>) -> Counts {
         })
     });
     let thermal = r.thermal.as_ref().map(|t| Heat {
+        multigrid: t.integrator != IntegratorKind::ExplicitEuler
+            && t.solver.kind != LinearSolverKind::Direct
+            && match t.solver.preconditioner {
+                Preconditioner::Multigrid => true,
+                Preconditioner::Auto => {
+                    n >= grit_thermal::footprint::automatic_multigrid_min_nodes() as f64
+                }
+                _ => false,
+            },
         factor: match (t.integrator, t.solver.kind) {
             (IntegratorKind::ExplicitEuler, _) | (_, LinearSolverKind::Iterative) => Factor::None,
             (_, LinearSolverKind::Direct) => Factor::UpTo(t.solver.max_factor_bytes as f64),

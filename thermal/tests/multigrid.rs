@@ -439,3 +439,43 @@ fn the_automatic_rule_picks_multigrid_only_where_it_was_measured_faster() {
         assert_eq!(levels > 0, multigrid, "{multiple:e} ×");
     }
 }
+
+/// The memory estimate's bytes per node of a hierarchy
+/// (`footprint::MULTIGRID_NODE_BYTES`) hold a built one at 10⁴ × the limit,
+/// where hierarchies are deepest, with the fine Â and D^{-½} it adds to the
+/// solver; and they are not more than twice what it holds.
+#[test]
+fn a_hierarchy_stays_within_the_estimates_bytes_per_node() {
+    for (dimension, side) in [(3, 40), (2, 200)] {
+        let (pairs, pos) = if dimension == 3 {
+            lattice3d(side)
+        } else {
+            lattice2d(side)
+        };
+        let n = pos.len();
+        let mut rng = Rng::new(5);
+        let mut setup = with_scheme(
+            random_setup(&mut rng, &pos, dimension),
+            IntegratorKind::BackwardEuler,
+            LinearSolverKind::Iterative,
+        );
+        setup.solver.preconditioner = MG;
+        let mut solver = ThermalSolver::new(setup).unwrap();
+        let graph = random_graph(&mut rng, n, &pairs);
+        let dt = 1e4 * solver.explicit_limit(&graph).unwrap().0;
+        solver.step(dt, &graph, &vec![0.0; n]).unwrap();
+        let stats = solver.multigrid_stats();
+        let bytes = stats.bytes as f64 + 4.0 * 2.0 * pairs.len() as f64 + 8.0 * n as f64;
+        let per_node = bytes / n as f64;
+        let bound = grit_thermal::footprint::multigrid_node_bytes(dimension);
+        println!(
+            "{dimension}D {n} nodes at 10⁴ ×: levels {:?}, {per_node:.0} B per node (estimate {bound})",
+            stats.sizes
+        );
+        assert!(stats.sizes.len() >= 3, "{:?}", stats.sizes);
+        assert!(
+            (0.5 * bound..=bound).contains(&per_node),
+            "{dimension}D: {per_node:.0} B per node against the estimate's {bound}"
+        );
+    }
+}
