@@ -127,11 +127,10 @@ impl ConductanceGraph {
     }
 
     /// Checks the conductances: finite and ≥ 0. Cost O(pairs): one max of
-    /// the bits per pair (finite and ≥ 0 ⟸ below the bits of +∞; a −0.0 is
-    /// left to the pass that names the pair refused).
+    /// the bits per pair ([`all_finite_nonnegative`]), then, if that fails,
+    /// the pass that names the value refused.
     pub fn check_conductances(&self) -> Result<(), ThermalError> {
-        let bits = (self.conductance.iter()).fold(0, |m: u64, h| m.max(h.to_bits()));
-        if bits < f64::INFINITY.to_bits() {
+        if all_finite_nonnegative(&self.conductance) {
             return Ok(());
         }
         for (k, h) in self.conductance.iter().enumerate() {
@@ -144,4 +143,12 @@ impl ConductanceGraph {
         }
         Ok(())
     }
+}
+
+/// Whether every value is finite and ≥ 0, by one max of the bits per value:
+/// as u64, exactly the values in [+0, +∞) lie below the bits of +∞ (a −0.0,
+/// ≥ 0 but with the sign bit, gives false: the caller's value-by-value pass
+/// then decides). No float classification in the loop.
+pub(crate) fn all_finite_nonnegative(values: &[f64]) -> bool {
+    values.iter().fold(0, |m: u64, v| m.max(v.to_bits())) < f64::INFINITY.to_bits()
 }

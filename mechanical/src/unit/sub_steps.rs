@@ -62,11 +62,7 @@ impl MechanicalUnit {
     /// may have reordered the particles: each particle's sum takes the same
     /// additions in the same order as `heat[id] += d` each step would.
     pub(super) fn sub_steps(&mut self, count: u64) -> Result<(), UnitError> {
-        let p = self.solver.particles();
-        self.sum_ids.clone_from(&p.id);
-        self.sums.clear();
-        self.sums
-            .extend(self.sum_ids.iter().map(|&id| self.heat[id as usize]));
+        self.gather_sums();
         let mut builds = self.solver.neighbours().builds;
         let mut result = Ok(());
         for _ in 0..count {
@@ -74,11 +70,7 @@ impl MechanicalUnit {
             if self.solver.neighbours().builds != builds {
                 builds = self.solver.neighbours().builds;
                 self.scatter_sums();
-                let p = self.solver.particles();
-                self.sum_ids.clone_from(&p.id);
-                for (s, &id) in self.sums.iter_mut().zip(&self.sum_ids) {
-                    *s = self.heat[id as usize];
-                }
+                self.gather_sums();
             }
             let p = self.solver.particles();
             for (s, &d) in self.sums.iter_mut().zip(&p.dissipated) {
@@ -94,6 +86,14 @@ impl MechanicalUnit {
         }
         self.scatter_sums();
         result
+    }
+
+    /// `sums` = `heat` in the particles' current storage order `sum_ids`.
+    fn gather_sums(&mut self) {
+        self.sum_ids.clone_from(&self.solver.particles().id);
+        self.sums.clear();
+        self.sums
+            .extend(self.sum_ids.iter().map(|&id| self.heat[id as usize]));
     }
 
     /// `heat[id]` = the running sum of the particle `id` (`sums` in the

@@ -5,6 +5,7 @@
 
 use super::ThermalUnit;
 use super::sub_steps::{MAX_SUB_STEPS, explicit_sub_steps};
+use crate::graph::all_finite_nonnegative;
 use crate::report::{LastStep, OscillationTally, StepReport};
 use grit_coupling::unit::{Call, UnitError, check_step};
 
@@ -56,6 +57,15 @@ impl PairRules<'_> {
                 return Err(PairFault::Negative(what, v));
             }
         }
+        self.check_placement(i, j, r, l)?;
+        Ok([i, j])
+    }
+
+    /// The rules on the ends of a pair of distinct nodes i, j < nodes with
+    /// radius r and length l finite and ≥ 0: not two walls, a wall's length
+    /// 0, the particles' radii where the law reads them.
+    #[inline]
+    fn check_placement(&self, i: u32, j: u32, r: f64, l: f64) -> Result<(), PairFault> {
         let (wi, wj) = (i as usize >= self.n, j as usize >= self.n);
         if wi && wj {
             return Err(PairFault::TwoWalls(i, j));
@@ -73,39 +83,21 @@ impl PairRules<'_> {
                 }
             }
         }
-        Ok([i, j])
+        Ok(())
     }
 
     /// Whether no pair of a list given by 0-based ids (taken as such)
     /// breaks a rule of [`Self::check`]: the radii and lengths checked a
-    /// column at a time, then the ids pair by pair.
+    /// column at a time ([`all_finite_nonnegative`]), then the ids and
+    /// [`Self::check_placement`] pair by pair.
     fn valid_ids(&self, pairs: &[[u32; 2]], radius: &[f64], length: &[f64]) -> bool {
-        // finite and ≥ 0 ⟸ the bits, as u64, below those of +∞ (a −0.0, which
-        // is ≥ 0, is left to `check`): one max per value, no float classification
-        let largest = |m: u64, v: &f64| m.max(v.to_bits());
-        let bits = radius
-            .iter()
-            .fold(0, largest)
-            .max(length.iter().fold(0, largest));
-        if bits >= f64::INFINITY.to_bits() {
+        if !(all_finite_nonnegative(radius) && all_finite_nonnegative(length)) {
             return false;
         }
-        let (n, nodes) = (self.n as u32, self.nodes as u32);
-        let touching = |x: u32| x >= n || self.radius[x as usize] > 0.0;
-        let radii = self.radii_needed_by.is_some();
-        pairs
-            .iter()
-            .zip(radius)
-            .zip(length)
-            .all(|((&[i, j], &r), &l)| {
-                let walls = (i >= n) as u8 + (j >= n) as u8;
-                i < nodes
-                    && j < nodes
-                    && i != j
-                    && walls < 2
-                    && (walls == 0 || l == 0.0)
-                    && (!radii || l != 0.0 || r <= 0.0 || (touching(i) && touching(j)))
-            })
+        let nodes = self.nodes as u32;
+        (pairs.iter().zip(radius).zip(length)).all(|((&[i, j], &r), &l)| {
+            i < nodes && j < nodes && i != j && self.check_placement(i, j, r, l).is_ok()
+        })
     }
 
     /// The message of pair k's fault.
