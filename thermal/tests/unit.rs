@@ -960,3 +960,89 @@ fn a_pair_list_taken_as_such_is_the_same_as_its_values() {
     let heat = ReferenceBlock::new(&heat).unwrap();
     assert_eq!(taken.set_pair_block(heat, one), Ok(false));
 }
+
+#[test]
+fn a_list_taken_again_with_the_same_ids_is_checked_as_its_values() {
+    use grit_coupling::PairView;
+    use grit_coupling::unit::ReferenceBlock;
+    // 2D: the disc constriction reads the particles' radii; a wall node
+    let make = || {
+        let mut setup = with_scheme(
+            ThermalSetup::new(vec![1.0, 2.0], vec![300.0, 350.0]),
+            IntegratorKind::BackwardEuler,
+            LinearSolverKind::Direct,
+        );
+        setup.dimension = 2;
+        setup.walls = vec![grit_thermal::ThermalWall {
+            name: "heater".into(),
+            temperature: 400.0,
+        }];
+        let mut u = initialised(ThermalUnit::new(setup, 2, vec![], "m", "J").unwrap());
+        let r = [u.reference(Block::Radius, 0), u.reference(Block::Radius, 1)];
+        u.set_real(&r, &[0.05, 0.05]).unwrap();
+        u
+    };
+    let (mut taken, mut set) = (make(), make());
+    let first = taken.scalar_reference(Scalar::PairCount);
+    let refs: Vec<u32> = (first..=taken.reference(Block::PairLength, 1)).collect();
+    let block = ReferenceBlock::new(&refs).unwrap();
+    let bits = |u: &ThermalUnit| {
+        temperatures(u)
+            .iter()
+            .map(|t| t.to_bits())
+            .collect::<Vec<_>>()
+    };
+    let (i, j) = (&[0, 0][..], &[1, 2][..]);
+    let list = |radius, length| PairView {
+        capacity: 2,
+        i,
+        j,
+        radius,
+        length,
+    };
+    let mut outcomes = Vec::new();
+    for (k, view) in [
+        list(&[0.01, 0.02], &[0.0, 0.0]),
+        // the same ids: the fast check
+        list(&[0.02, 0.01], &[0.0, 0.0]),
+        list(&[0.02, 0.01], &[0.0, 0.5]),
+        list(&[0.02, -1.0], &[0.0, 0.0]),
+        list(&[0.02, 0.01], &[0.0, 0.0]),
+        list(&[0.02, 0.01], &[0.0, 0.0]),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        if k == 5 {
+            // a particle without a radius, which the law reads
+            for u in [&mut taken, &mut set] {
+                u.set_real(&[u.reference(Block::Radius, 0)], &[0.0])
+                    .unwrap();
+            }
+        }
+        assert!(taken.set_pair_block(block, view).unwrap());
+        set.set_real_block(block, &view.values()).unwrap();
+        let (a, b) = (
+            taken.do_step(taken.time(), 1.0),
+            set.do_step(set.time(), 1.0),
+        );
+        assert_eq!(a, b, "list {k}");
+        assert_eq!(bits(&taken), bits(&set), "list {k}");
+        outcomes.push(a.err().map(|e| e.to_string()));
+    }
+    assert_eq!(
+        outcomes,
+        [
+            None,
+            None,
+            Some(
+                "step failed: pair 2: a wall's pair is a contact, its pair_length[2] must be 0, got 0.5"
+                    .into()
+            ),
+            Some("step failed: pair 2: pair_radius[2] = -1 must be finite and ≥ 0".into()),
+            None,
+            Some("step failed: pair 1: the 2D contact law needs radius[1] > 0".into()),
+        ]
+    );
+    assert!(temperatures(&taken)[0] != 300.0);
+}

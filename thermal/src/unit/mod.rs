@@ -119,6 +119,10 @@ pub struct ThermalUnit {
     /// `pairs` holds the ids of the pair columns, taken as a pair list (no
     /// value of them set since): the step checks them as ids, not as f64.
     pairs_taken: bool,
+    /// The ids in `pairs` passed the id rules (range, distinct, not two
+    /// walls) since they last changed: a list taken again with the same ids
+    /// has only its radii and lengths checked.
+    ids_checked: bool,
     // Reused buffers and counters.
     pairs: Vec<[u32; 2]>,
     sub_heat: Vec<f64>,
@@ -290,6 +294,7 @@ impl ThermalUnit {
             reservoir_heat: vec![0.0; groups.len()],
             pair_extent: 0,
             pairs_taken: false,
+            ids_checked: false,
             pairs: Vec::with_capacity(pair_capacity),
             sub_heat: vec![0.0; nodes],
             flows: vec![0.0; sets.len() + groups.len()],
@@ -497,6 +502,7 @@ impl ThermalUnit {
             column[stale.clone()].fill(0.0);
         }
         if !same_ids {
+            self.ids_checked = false;
             self.pairs.clear();
             self.pairs
                 .extend(pairs.i.iter().zip(pairs.j).map(|(&i, &j)| [i, j]));

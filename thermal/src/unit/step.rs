@@ -100,6 +100,29 @@ impl PairRules<'_> {
         })
     }
 
+    /// Whether a list whose ids already passed [`Self::valid_ids`] breaks
+    /// no rule with these radii and lengths: the columns finite and ≥ 0, a
+    /// wall's length 0, and, where the law reads the particles' radii, the
+    /// smallest of them (`smallest_radius`) > 0 — otherwise the pair-by-pair
+    /// [`Self::valid_ids`] decides. Cost O(pairs) compares, none without walls.
+    fn valid_values(
+        &self,
+        pairs: &[[u32; 2]],
+        radius: &[f64],
+        length: &[f64],
+        smallest_radius: f64,
+    ) -> bool {
+        if self.radii_needed_by.is_some() && smallest_radius <= 0.0 {
+            return self.valid_ids(pairs, radius, length);
+        }
+        if !(all_finite_nonnegative(radius) && all_finite_nonnegative(length)) {
+            return false;
+        }
+        let n = self.n as u32;
+        self.nodes == self.n
+            || (pairs.iter().zip(length)).all(|(&[i, j], &l)| (i < n && j < n) || l == 0.0)
+    }
+
     /// The message of pair k's fault.
     #[cold]
     fn message(&self, k: usize, fault: PairFault) -> String {
@@ -246,6 +269,7 @@ impl ThermalUnit {
                 }
             }
         }
+        let mut smallest_radius = f64::INFINITY;
         for (i, &r) in self.radius.iter().enumerate() {
             if !(r.is_finite() && r >= 0.0) {
                 return Err(step_failed(format!(
@@ -253,6 +277,7 @@ impl ThermalUnit {
                     i + 1
                 )));
             }
+            smallest_radius = smallest_radius.min(r);
         }
         let p = self.pair_capacity();
         let count = self.pair_count;
@@ -274,18 +299,22 @@ impl ThermalUnit {
             radii_needed_by: self.radii_needed_by,
             radius: &self.radius,
         };
-        // a list taken as such: its ids are checked as ids; a refused pair
-        // is found again, with its message, by the pass over the f64 columns
-        if self.pairs_taken
-            && self.pairs.len() == count
-            && rules.valid_ids(
-                &self.pairs,
-                &self.pair_radius[..count],
-                &self.pair_length[..count],
-            )
-        {
-            return Ok(());
+        // a list taken as such: its ids are checked as ids (only its radii
+        // and lengths when the ids passed before); a refused pair is found
+        // again, with its message, by the pass over the f64 columns
+        if self.pairs_taken && self.pairs.len() == count {
+            let (radius, length) = (&self.pair_radius[..count], &self.pair_length[..count]);
+            let valid = if self.ids_checked {
+                rules.valid_values(&self.pairs, radius, length, smallest_radius)
+            } else {
+                rules.valid_ids(&self.pairs, radius, length)
+            };
+            if valid {
+                self.ids_checked = true;
+                return Ok(());
+            }
         }
+        self.ids_checked = false;
         self.pairs.clear();
         self.pairs.reserve(count);
         let columns = self.pair_i[..count]
