@@ -292,10 +292,9 @@ impl Variables {
         self.blocks.iter().find_map(|block| {
             let offset = match (block.first_index, parsed) {
                 (None, _) => (block.name == name).then_some(0)?,
-                (Some(first), Some((base, k))) => {
-                    (block.name == base && k >= first && k - first < block.count)
-                        .then_some(k - first)?
-                }
+                // k − first only for k ≥ first (`T[0]` of an array from 1)
+                (Some(first), Some((base, k))) => (k.checked_sub(first))
+                    .filter(|&offset| block.name == base && offset < block.count)?,
                 (Some(_), None) => None?,
             };
             Some(Variable { block, offset })
