@@ -7,6 +7,7 @@
 
 pub mod fmi2;
 pub mod master;
+mod pair_view;
 pub mod references;
 pub mod state;
 pub mod unit;
