@@ -166,6 +166,18 @@ impl Decomposition {
         (lo, hi)
     }
 
+    /// The periodic image x + s L of `x` for the image shift `s` of
+    /// [`Self::ghost_destinations`] (x itself, bit for bit, along an axis
+    /// where s is 0).
+    pub fn image(&self, mut x: [f64; 3], shift: [i8; 3]) -> [f64; 3] {
+        for a in 0..3 {
+            if shift[a] != 0 {
+                x[a] += f64::from(shift[a]) * (self.upper[a] - self.lower[a]);
+            }
+        }
+        x
+    }
+
     /// Into `out` (cleared), sorted: every (rank, image shift s ∈ {−1, 0, 1}³)
     /// whose sub-box grown by w holds x + s L, except the owner's own
     /// (owner, 0). A shift is non-zero only on periodic axes.

@@ -46,12 +46,7 @@ impl Domain {
     pub fn wrap(&self, x: &mut Vec3) {
         for a in 0..3 {
             if self.periodic[a] {
-                let l = self.length(a);
-                let shifted = x[a] - self.lower[a];
-                x[a] = self.lower[a] + shifted - l * (shifted / l).floor();
-                if x[a] >= self.upper[a] {
-                    x[a] = self.lower[a];
-                }
+                x[a] = wrap_along(x[a], self.lower[a], self.upper[a]);
             }
         }
     }
@@ -101,6 +96,17 @@ impl Domain {
         }
         code as u8
     }
+}
+
+/// `x` brought into [lower, upper) along a periodic axis: the one
+/// definition of wrapping ([`Domain::wrap`] and the exchange between ranks
+/// use it).
+#[inline]
+pub fn wrap_along(x: f64, lower: f64, upper: f64) -> f64 {
+    let l = upper - lower;
+    let shifted = x - lower;
+    let x = lower + shifted - l * (shifted / l).floor();
+    if x >= upper { lower } else { x }
 }
 
 /// Minimum image of the separation component `d` along a periodic axis of

@@ -22,6 +22,7 @@ pub mod cells;
 pub mod critical;
 pub mod decomposition;
 pub mod description;
+pub mod distributed;
 pub mod domain;
 pub mod energy;
 pub mod error;
