@@ -1,10 +1,12 @@
 # grit: build, run and test.
 #
 #   make run    build and run the default scene ($(SCENE)) into out/
-#   make test   the whole suite: lint, cargo tests (release), Python reader tests
+#   make test   the whole suite: lint, cargo tests (release), Python reader tests,
+#               the exchange layer over MPI on 2, 3 and 4 ranks (tests/mpi/run.sh)
 #
 # Needs the Rust toolchain, Python 3 with pip, and apt (for libnetcdf-dev, which
-# `deps` installs when `nc-config` is missing).
+# `deps` installs when `nc-config` is missing, and OpenMPI with libclang for the
+# MPI tests, installed when `mpicc`, `mpirun` or libclang is missing).
 
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
@@ -28,17 +30,24 @@ APT  := $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get
 
 help:
 	@echo "make run   - build and run $(SCENE) -> $(OUT)/$(NAME).nc, $(OUT)/$(NAME).json (and its figures, for a coupled scene)"
-	@echo "make test  - lint, cargo test --release, Python reader tests"
+	@echo "make test  - lint, cargo test --release, Python reader tests, MPI exchange on 2/3/4 ranks"
 	@echo "make bench - grit and LAMMPS on the reference bed of ../shared/bench"
 	@echo "make cutting - the four composite cuts, mechanics-only and coupled, and the 0° cut with compressive rupture -> $(OUT)/, figures side by side"
 	@echo "make deps | venv | build | lint"
 
-# System libraries: libnetcdf-dev (brings HDF5) for the netcdf crate, and the
-# venv module for the test readers. Quiet and quick when already there.
+# System libraries: libnetcdf-dev (brings HDF5) for the netcdf crate, OpenMPI
+# and libclang (bindgen) for grit-mechanical's `mpi` feature (the MPI tests
+# only: the plain build needs neither), and the venv module for the test
+# readers. Quiet and quick when already there.
 deps:
 	@if ! command -v nc-config >/dev/null 2>&1; then \
 	  echo "deps: installing libnetcdf-dev"; \
 	  $(APT) update -qq && $(APT) install -y -qq libnetcdf-dev pkg-config >/dev/null; \
+	fi
+	@if ! command -v mpicc >/dev/null 2>&1 || ! command -v mpirun >/dev/null 2>&1 \
+	    || ! compgen -G '/usr/lib/llvm-*/lib/libclang.so' >/dev/null; then \
+	  echo "deps: installing libopenmpi-dev openmpi-bin libclang-dev"; \
+	  $(APT) update -qq && $(APT) install -y -qq libopenmpi-dev openmpi-bin libclang-dev >/dev/null; \
 	fi
 	@if ! $(PYTHON) -c 'import ensurepip, venv' >/dev/null 2>&1; then \
 	  echo "deps: installing python3-venv"; \
@@ -63,13 +72,17 @@ run: deps build
 	$(GRIT) run $(SCENE) --out $(OUT)/$(NAME).nc --summary $(OUT)/$(NAME).json
 	@if grep -q '^\[thermal\]\|^\[cutting\]' $(SCENE); then $(GRIT) plot $(OUT)/$(NAME).nc; fi
 
+# The mpi feature's clippy in the release profile: its build scripts (bindgen)
+# are then the ones tests/mpi/run.sh builds with, compiled once.
 lint: deps
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(CARGO) clippy --release -p grit-mechanical --features mpi --all-targets -- -D warnings
 
 test: deps venv lint build
 	$(CARGO) test --workspace --release
 	GRIT=$(GRIT) $(VENV)/bin/python -m pytest -q -p no:cacheprovider tests/python
+	CARGO=$(CARGO) tests/mpi/run.sh
 
 # grit against LAMMPS and LIGGGHTS on the reference bed (installs both through apt if missing).
 bench: deps build
