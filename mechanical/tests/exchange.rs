@@ -200,3 +200,60 @@ fn mismatched_ranks_orientations_and_stale_ghosts_are_refused() {
         assert_eq!(ghosts, 1, "each rank holds the other's particle as a ghost");
     }
 }
+
+/// A decomposition of `counts` uniform cuts over a box of 10 per axis.
+fn uniform(counts: [usize; 3], periodic: [bool; 3]) -> Decomposition {
+    Decomposition {
+        grid: RankGrid { counts },
+        cuts: std::array::from_fn(|a| {
+            (1..counts[a])
+                .map(|k| 10.0 * k as f64 / counts[a] as f64)
+                .collect()
+        }),
+        lower: [0.0; 3],
+        upper: [10.0; 3],
+        periodic,
+        width: WIDTH,
+    }
+}
+
+#[test]
+fn the_neighbour_stencil_gives_the_message_counts_of_the_docs() {
+    let count = |counts, periodic, rank| {
+        Exchange::new(uniform(counts, periodic), rank)
+            .unwrap()
+            .neighbours()
+            .len()
+    };
+    // interior of 3D and 2D grids: 26 and 8
+    assert_eq!(count([3, 3, 3], [false; 3], 13), 26);
+    assert_eq!(count([3, 3, 3], [true; 3], 0), 26);
+    assert_eq!(count([3, 1, 3], [false; 3], 4), 8);
+    // the reference bed's 2 × 1 × 2, walled or periodic along x: 3
+    assert_eq!(count([2, 1, 2], [false; 3], 0), 3);
+    assert_eq!(count([2, 1, 2], [true, false, false], 3), 3);
+    // two ranks along a periodic axis: one neighbour, on both sides
+    assert_eq!(count([2, 1, 1], [true, false, false], 0), 1);
+    // a walled row of 4: the ends 1, the middle 2
+    assert_eq!(count([4, 1, 1], [false; 3], 0), 1);
+    assert_eq!(count([4, 1, 1], [false; 3], 2), 2);
+    // one rank: none, periodic or not
+    assert_eq!(count([1, 1, 1], [true; 3], 0), 0);
+    // symmetric: b is a's neighbour exactly when a is b's
+    for (counts, periodic) in [
+        ([4, 3, 2], [true, false, true]),
+        ([5, 1, 3], [false, false, true]),
+        ([2, 2, 2], [true, true, false]),
+    ] {
+        let d = uniform(counts, periodic);
+        let n = d.grid.ranks();
+        let lists: Vec<Vec<usize>> = (0..n)
+            .map(|r| Exchange::new(d.clone(), r).unwrap().neighbours().to_vec())
+            .collect();
+        for a in 0..n {
+            for &b in &lists[a] {
+                assert!(lists[b].contains(&a), "{counts:?}: {a} → {b} only");
+            }
+        }
+    }
+}
