@@ -184,11 +184,11 @@ impl Decomposition {
     pub fn ghost_destinations(&self, x: [f64; 3], out: &mut Vec<(usize, [i8; 3])>) {
         out.clear();
         // per axis, the (slab, shift) pairs whose grown slab holds the image
-        let per_axis: [Vec<(usize, i8)>; 3] = std::array::from_fn(|a| {
+        let per_axis: [Found; 3] = std::array::from_fn(|a| {
             let length = self.upper[a] - self.lower[a];
             let shifts: &[i8] = if self.periodic[a] { &[-1, 0, 1] } else { &[0] };
             let slabs = self.cuts[a].len() + 1;
-            let mut found = Vec::new();
+            let mut found = Found::default();
             for &t in shifts {
                 let y = x[a] + f64::from(t) * length;
                 for k in 0..slabs {
@@ -212,9 +212,9 @@ impl Decomposition {
             found
         });
         let owner = self.owner(x);
-        for &(kx, tx) in &per_axis[0] {
-            for &(ky, ty) in &per_axis[1] {
-                for &(kz, tz) in &per_axis[2] {
+        for &(kx, tx) in per_axis[0].iter() {
+            for &(ky, ty) in per_axis[1].iter() {
+                for &(kz, tz) in per_axis[2].iter() {
                     let rank = self.grid.rank_of([kx, ky, kz]);
                     let shift = [tx, ty, tz];
                     if rank != owner || shift != [0, 0, 0] {
@@ -224,6 +224,31 @@ impl Decomposition {
             }
         }
         out.sort_unstable();
+    }
+}
+
+/// The (slab, shift) pairs of one axis in [`Decomposition::ghost_destinations`]:
+/// held in place, without allocating, up to 9 (three slabs per image when
+/// every slab is at least one width wide); more only for narrower slabs.
+#[derive(Default)]
+struct Found {
+    inline: [(usize, i8); 9],
+    len: usize,
+    spill: Vec<(usize, i8)>,
+}
+
+impl Found {
+    fn push(&mut self, entry: (usize, i8)) {
+        if self.len < self.inline.len() {
+            self.inline[self.len] = entry;
+            self.len += 1;
+        } else {
+            self.spill.push(entry);
+        }
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &(usize, i8)> {
+        self.inline[..self.len].iter().chain(&self.spill)
     }
 }
 
@@ -476,6 +501,37 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn slabs_narrower_than_the_width_list_every_destination() {
+        // 40 slabs of 0.25 along a periodic x of 10, width 1.3: a point
+        // near x = 0 is within reach of 12 (slab, image) pairs, past the
+        // in-place capacity of one axis
+        let d = Decomposition {
+            grid: RankGrid { counts: [20, 1, 1] },
+            cuts: [(1..40).map(|k| 0.25 * k as f64).collect(), vec![], vec![]],
+            lower: [0.0; 3],
+            upper: [10.0, 1.0, 1.0],
+            periodic: [true, false, false],
+            width: 1.3,
+        };
+        let x = [0.2, 0.5, 0.5];
+        let mut expected = Vec::new();
+        for t in [-1i8, 0, 1] {
+            let y = x[0] + f64::from(t) * 10.0;
+            for k in 0..40 {
+                let (lo, hi) = (0.25 * k as f64, 0.25 * (k + 1) as f64);
+                if y >= lo - 1.3 && y < hi + 1.3 && (k != 0 || t != 0) {
+                    expected.push((k, [t, 0, 0]));
+                }
+            }
+        }
+        expected.sort_unstable();
+        let mut out = Vec::new();
+        d.ghost_destinations(x, &mut out);
+        assert_eq!(out.len(), 11, "{out:?}");
+        assert_eq!(out, expected);
     }
 
     #[test]
