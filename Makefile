@@ -6,7 +6,8 @@
 #
 # Needs the Rust toolchain, Python 3 with pip, and apt (for libnetcdf-dev, which
 # `deps` installs when `nc-config` is missing, and OpenMPI with libclang for the
-# MPI tests, installed when `mpicc`, `mpirun` or libclang is missing).
+# MPI tests, which `deps-mpi` installs when `mpicc`, `mpirun` or libclang is
+# missing).
 
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
@@ -26,32 +27,34 @@ GRIT    := $(CURDIR)/target/release/grit
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT  := $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get
 
-.PHONY: help deps venv build run lint test bench cutting
+.PHONY: help deps deps-mpi venv build run lint test bench cutting
 
 help:
 	@echo "make run   - build and run $(SCENE) -> $(OUT)/$(NAME).nc, $(OUT)/$(NAME).json (and its figures, for a coupled scene)"
 	@echo "make test  - lint, cargo test --release, Python reader tests, MPI exchange on 2/3/4 ranks"
 	@echo "make bench - grit and LAMMPS on the reference bed of ../shared/bench"
 	@echo "make cutting - the four composite cuts, mechanics-only and coupled, and the 0° cut with compressive rupture -> $(OUT)/, figures side by side"
-	@echo "make deps | venv | build | lint"
+	@echo "make deps | deps-mpi | venv | build | lint"
 
-# System libraries: libnetcdf-dev (brings HDF5) for the netcdf crate, OpenMPI
-# and libclang (bindgen) for grit-mechanical's `mpi` feature (the MPI tests
-# only: the plain build needs neither), and the venv module for the test
-# readers. Quiet and quick when already there.
+# System libraries: libnetcdf-dev (brings HDF5) for the netcdf crate, and the
+# venv module for the test readers. Quiet and quick when already there.
 deps:
 	@if ! command -v nc-config >/dev/null 2>&1; then \
 	  echo "deps: installing libnetcdf-dev"; \
 	  $(APT) update -qq && $(APT) install -y -qq libnetcdf-dev pkg-config >/dev/null; \
 	fi
-	@if ! command -v mpicc >/dev/null 2>&1 || ! command -v mpirun >/dev/null 2>&1 \
-	    || ! compgen -G '/usr/lib/llvm-*/lib/libclang.so' >/dev/null; then \
-	  echo "deps: installing libopenmpi-dev openmpi-bin libclang-dev"; \
-	  $(APT) update -qq && $(APT) install -y -qq libopenmpi-dev openmpi-bin libclang-dev >/dev/null; \
-	fi
 	@if ! $(PYTHON) -c 'import ensurepip, venv' >/dev/null 2>&1; then \
 	  echo "deps: installing python3-venv"; \
 	  $(APT) update -qq && $(APT) install -y -qq python3-venv >/dev/null; \
+	fi
+
+# OpenMPI and libclang (bindgen) for grit-mechanical's `mpi` feature: the MPI
+# tests and their lint only (the plain build and `make run` need neither).
+deps-mpi:
+	@if ! command -v mpicc >/dev/null 2>&1 || ! command -v mpirun >/dev/null 2>&1 \
+	    || ! compgen -G '/usr/lib/llvm-*/lib/libclang.so' >/dev/null; then \
+	  echo "deps-mpi: installing libopenmpi-dev openmpi-bin libclang-dev"; \
+	  $(APT) update -qq && $(APT) install -y -qq libopenmpi-dev openmpi-bin libclang-dev >/dev/null; \
 	fi
 
 # Python readers for tests/python (netCDF4, OVITO ~116 MB, pytest, numpy),
@@ -74,12 +77,12 @@ run: deps build
 
 # The mpi feature's clippy in the release profile: its build scripts (bindgen)
 # are then the ones tests/mpi/run.sh builds with, compiled once.
-lint: deps
+lint: deps deps-mpi
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	$(CARGO) clippy --release -p grit-mechanical --features mpi --all-targets -- -D warnings
 
-test: deps venv lint build
+test: deps deps-mpi venv lint build
 	$(CARGO) test --workspace --release
 	GRIT=$(GRIT) $(VENV)/bin/python -m pytest -q -p no:cacheprovider tests/python
 	CARGO=$(CARGO) tests/mpi/run.sh
