@@ -178,24 +178,55 @@ fn mismatched_ranks_orientations_and_stale_ghosts_are_refused() {
             got: 1
         })
     );
-    // arrays of different lengths; ghosts updated after a migration
+    // arrays of different lengths; ghosts updated after a migration: on
+    // rank 0 only, and rank 1 is told rather than left waiting
     let out = LocalTransport::run(2, |t| {
         let rank = t.rank();
         let mut ex = Exchange::new(d2.clone(), rank).unwrap();
-        let mut bad = at(&[[1.0, 1.0, 1.0]], 0);
-        bad.radius.clear();
-        let arrays = ex.migrate(t, &mut bad, Reach::All);
         let mut p = at(&[[4.0 + rank as f64, 1.0, 1.0]], rank as u32);
+        let mut bad = p.clone();
+        if rank == 0 {
+            bad.radius.clear();
+        }
+        let arrays = ex.migrate(t, &mut bad, Reach::All);
         let mut g = GhostSet::default();
+        let ghost_arrays = ex.build_ghosts(t, &bad, &mut g).map(|_| ());
         ex.build_ghosts(t, &p, &mut g).unwrap();
         let fresh = ex.update_ghosts(t, &p, &mut g);
+        let mut broken = g.clone();
+        if rank == 0 {
+            broken.velocity.pop();
+        }
+        let inconsistent = ex.update_ghosts(t, &p, &mut broken);
+        // rank 0's particles are not those the ghosts were built from
+        let other = if rank == 0 {
+            at(&[[4.0, 1.0, 1.0], [4.1, 1.0, 1.0]], 0)
+        } else {
+            p.clone()
+        };
+        let grown = ex.update_ghosts(t, &other, &mut g);
+        // after a migration, on every rank
         ex.migrate(t, &mut p, Reach::Neighbours).unwrap();
         let stale = ex.update_ghosts(t, &p, &mut g);
-        (arrays, fresh, stale, g.len())
+        (
+            arrays,
+            ghost_arrays,
+            fresh,
+            inconsistent,
+            grown,
+            stale,
+            g.len(),
+        )
     });
-    for (arrays, fresh, stale, ghosts) in out {
-        assert_eq!(arrays, Err(ExchangeError::Arrays(1)));
+    let mine = |e| [Err(e), Err(ExchangeError::PeerFailed(0))];
+    for (rank, (arrays, ghost_arrays, fresh, inconsistent, grown, stale, ghosts)) in
+        out.into_iter().enumerate()
+    {
+        assert_eq!(arrays.map(|_| ()), mine(ExchangeError::Arrays(1))[rank]);
+        assert_eq!(ghost_arrays, mine(ExchangeError::Arrays(1))[rank]);
         assert_eq!(fresh, Ok(()));
+        assert_eq!(inconsistent, mine(ExchangeError::Stale)[rank]);
+        assert_eq!(grown, mine(ExchangeError::Stale)[rank]);
         assert_eq!(stale, Err(ExchangeError::Stale));
         assert_eq!(ghosts, 1, "each rank holds the other's particle as a ghost");
     }

@@ -123,6 +123,31 @@ impl GhostSet {
         self.id.is_empty()
     }
 
+    /// Every array as long as the ids.
+    fn consistent(&self) -> bool {
+        let n = self.id.len();
+        let orientation = match &self.orientation {
+            Orientation::Untracked => n,
+            Orientation::Planar(t) => t.len(),
+            Orientation::Spatial(q) => q.len(),
+        };
+        [
+            self.shift.len(),
+            self.owner.len(),
+            self.position.len(),
+            self.velocity.len(),
+            self.angular_velocity.len(),
+            self.radius.len(),
+            self.mass.len(),
+            self.material.len(),
+            self.group.len(),
+            self.free.len(),
+            orientation,
+        ]
+        .iter()
+        .all(|&l| l == n)
+    }
+
     fn clear(&mut self, kind: u8) {
         self.id.clear();
         self.shift.clear();
@@ -551,6 +576,26 @@ impl Exchange {
         Ok(())
     }
 
+    /// Sends `peers` an empty message flagged failed, so that they return
+    /// [`ExchangeError::PeerFailed`] instead of waiting, and returns `error`.
+    fn abort<T: Transport>(
+        &mut self,
+        t: &mut T,
+        peers: &[usize],
+        kind: u8,
+        error: ExchangeError,
+    ) -> ExchangeError {
+        let n = peers.len();
+        for b in &mut self.send[..n] {
+            start(b, kind, UNTRACKED);
+            finish(b, 0, true);
+        }
+        match t.exchange(peers, &self.send[..n], &mut self.receive[..n]) {
+            Ok(()) => error,
+            Err(e) => e.into(),
+        }
+    }
+
     /// Sends every particle of `particles` (this rank's, owned ones only)
     /// that another rank owns to it, with all its arrays, and takes in those
     /// that arrive: positions are first wrapped into the box along periodic
@@ -581,7 +626,9 @@ impl Exchange {
         peers: &[usize],
     ) -> Result<Migrated, ExchangeError> {
         self.check_transport(t)?;
-        check_arrays(p)?;
+        if let Err(e) = check_arrays(p) {
+            return Err(self.abort(t, peers, MIGRATE, e));
+        }
         let d = &self.decomposition;
         let me = self.rank;
         let kind = orientation_kind(&p.orientation);
@@ -750,8 +797,13 @@ impl Exchange {
         ghosts: &mut GhostSet,
     ) -> Result<usize, ExchangeError> {
         self.check_transport(t)?;
-        check_arrays(particles)?;
         self.built = None;
+        if let Err(e) = check_arrays(particles) {
+            let peers = std::mem::take(&mut self.neighbours);
+            let e = self.abort(t, &peers, GHOSTS, e);
+            self.neighbours = peers;
+            return Err(e);
+        }
         let p = particles;
         let d = &self.decomposition;
         let me = self.rank;
@@ -880,14 +932,24 @@ impl Exchange {
         ghosts: &mut GhostSet,
     ) -> Result<(), ExchangeError> {
         self.check_transport(t)?;
-        check_arrays(particles)?;
         let p = particles;
         let kind = orientation_kind(&p.orientation);
-        if self.built != Some(p.len())
+        let refused = if let Err(e) = check_arrays(p) {
+            Some(e)
+        } else if self.built != Some(p.len())
             || ghosts.len() != self.place.len()
+            || !ghosts.consistent()
             || orientation_kind(&ghosts.orientation) != kind
         {
-            return Err(ExchangeError::Stale);
+            Some(ExchangeError::Stale)
+        } else {
+            None
+        };
+        if let Some(e) = refused {
+            let peers = std::mem::take(&mut self.neighbours);
+            let e = self.abort(t, &peers, UPDATE, e);
+            self.neighbours = peers;
+            return Err(e);
         }
         let d = &self.decomposition;
         let me = self.rank;
