@@ -49,6 +49,36 @@ impl ParticleSet {
         self.id.is_empty()
     }
 
+    /// Whether every per-particle array (orientations, where tracked,
+    /// included) holds `n` entries.
+    pub fn arrays_hold(&self, n: usize) -> bool {
+        let orientation = match &self.orientation {
+            Orientation::Untracked => n,
+            Orientation::Planar(t) => t.len(),
+            Orientation::Spatial(q) => q.len(),
+        };
+        [
+            self.id.len(),
+            self.position.len(),
+            self.velocity.len(),
+            self.angular_velocity.len(),
+            self.force.len(),
+            self.torque.len(),
+            self.radius.len(),
+            self.mass.len(),
+            self.inv_mass.len(),
+            self.inv_inertia.len(),
+            self.material.len(),
+            self.group.len(),
+            self.free.len(),
+            self.dissipated.len(),
+            self.dissipated_total.len(),
+            orientation,
+        ]
+        .iter()
+        .all(|&l| l == n)
+    }
+
     /// Reorders every per-particle array to `new[k] = old[order[k]]`.
     pub fn permute(&mut self, order: &[u32]) {
         fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {

@@ -221,28 +221,7 @@ fn orientation_kind(o: &Orientation) -> u8 {
 
 fn check_arrays(p: &ParticleSet) -> Result<(), ExchangeError> {
     let n = p.id.len();
-    let orientation_ok = match &p.orientation {
-        Orientation::Untracked => true,
-        Orientation::Planar(t) => t.len() == n,
-        Orientation::Spatial(q) => q.len() == n,
-    };
-    let lengths = [
-        p.position.len(),
-        p.velocity.len(),
-        p.angular_velocity.len(),
-        p.force.len(),
-        p.torque.len(),
-        p.radius.len(),
-        p.mass.len(),
-        p.inv_mass.len(),
-        p.inv_inertia.len(),
-        p.material.len(),
-        p.group.len(),
-        p.free.len(),
-        p.dissipated.len(),
-        p.dissipated_total.len(),
-    ];
-    if orientation_ok && lengths.iter().all(|&l| l == n) {
+    if p.arrays_hold(n) {
         Ok(())
     } else {
         Err(ExchangeError::Arrays(n))

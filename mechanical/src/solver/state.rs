@@ -9,7 +9,6 @@ pub use crate::error::RestoreError;
 use crate::forces::ChunkEnergies;
 use crate::group::Group;
 use crate::neighbour::NeighbourList;
-use crate::orientation::Orientation;
 use crate::particles::ParticleSet;
 
 /// What a group carries between steps (its driver is configuration).
@@ -151,24 +150,7 @@ impl MechanicalSolver {
     pub fn restore(&mut self, mut state: MechanicalState) -> Result<(), RestoreError> {
         let n = self.particles.len();
         let p = &state.particles;
-        let lengths = [
-            p.id.len(),
-            p.position.len(),
-            p.velocity.len(),
-            p.angular_velocity.len(),
-            p.force.len(),
-            p.torque.len(),
-            p.radius.len(),
-            p.mass.len(),
-            p.inv_mass.len(),
-            p.inv_inertia.len(),
-            p.material.len(),
-            p.group.len(),
-            p.free.len(),
-            p.dissipated.len(),
-            p.dissipated_total.len(),
-        ];
-        if lengths.iter().any(|&l| l != n) {
+        if !p.arrays_hold(n) {
             return Err(RestoreError::ParticleCount(n));
         }
         let mut seen = vec![false; n];
@@ -178,12 +160,9 @@ impl MechanicalSolver {
                 _ => return Err(RestoreError::ParticleIds),
             }
         }
-        let orientation_ok = match (&self.particles.orientation, &p.orientation) {
-            (Orientation::Untracked, Orientation::Untracked) => true,
-            (Orientation::Planar(_), Orientation::Planar(t)) => t.len() == n,
-            (Orientation::Spatial(_), Orientation::Spatial(q)) => q.len() == n,
-            _ => false,
-        };
+        // the same kind (the lengths are checked above)
+        let orientation_ok = std::mem::discriminant(&self.particles.orientation)
+            == std::mem::discriminant(&p.orientation);
         if !orientation_ok
             || p.group.iter().any(|&g| g as usize >= self.groups.len())
             || p.material

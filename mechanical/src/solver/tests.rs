@@ -45,6 +45,15 @@ fn a_restored_state_steps_on_bit_for_bit_and_another_scene_is_refused() {
     let e = other.restore(saved).unwrap_err();
     assert!(e.to_string().contains("another scene"), "{e}");
     assert_eq!(other.particles().position, before, "nothing changed");
+    // one array short (of those the id check would not catch), or
+    // orientations of another kind: refused, nothing changed
+    let mut short = a.state();
+    short.particles.inv_inertia.pop();
+    assert_eq!(b.restore(short), Err(RestoreError::ParticleCount(3)));
+    let mut turned = a.state();
+    turned.particles.orientation = crate::orientation::Orientation::Planar(vec![0.0; 3]);
+    assert_eq!(b.restore(turned), Err(RestoreError::Particles));
+    assert_eq!(bits(&a), bits(&b));
 }
 
 #[test]
