@@ -102,6 +102,34 @@ impl ParticleSet {
         self.orientation.permute(order);
     }
 
+    /// Keeps the particles whose `keep` is true, in order.
+    pub fn retain(&mut self, keep: &[bool]) {
+        fn apply<T>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut k = keep.iter();
+            v.retain(|_| k.next().copied().unwrap_or(false));
+        }
+        apply(&mut self.id, keep);
+        apply(&mut self.position, keep);
+        apply(&mut self.velocity, keep);
+        apply(&mut self.angular_velocity, keep);
+        apply(&mut self.force, keep);
+        apply(&mut self.torque, keep);
+        apply(&mut self.radius, keep);
+        apply(&mut self.mass, keep);
+        apply(&mut self.inv_mass, keep);
+        apply(&mut self.inv_inertia, keep);
+        apply(&mut self.material, keep);
+        apply(&mut self.group, keep);
+        apply(&mut self.free, keep);
+        apply(&mut self.dissipated, keep);
+        apply(&mut self.dissipated_total, keep);
+        match &mut self.orientation {
+            Orientation::Untracked => {}
+            Orientation::Planar(t) => apply(t, keep),
+            Orientation::Spatial(q) => apply(q, keep),
+        }
+    }
+
     /// `index[id]` = current index of the particle with that id.
     pub fn index_of_id(&self) -> Vec<u32> {
         let mut index = vec![0u32; self.len()];

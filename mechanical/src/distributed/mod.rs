@@ -30,11 +30,14 @@
 //! that ghost list in place.
 
 mod exchange;
+mod ghosts;
+mod message;
 #[cfg(feature = "mpi")]
 mod mpi;
 mod transport;
 
-pub use exchange::{Exchange, ExchangeError, GhostSet, Migrated, Reach};
+pub use exchange::{Exchange, ExchangeError, Migrated, Reach};
+pub use ghosts::GhostSet;
 #[cfg(feature = "mpi")]
 pub use mpi::MpiTransport;
 pub use transport::{LocalTransport, Transport, TransportError};
