@@ -431,25 +431,18 @@ impl MechanicalUnit {
                     dst[live..].fill(0.0);
                     m
                 }
-                Slot::Particle(Block::Heat, id) => {
-                    let m = (n - id).min(rest);
-                    out[o..o + m].copy_from_slice(&self.heat[id..id + m]);
-                    m
-                }
-                Slot::Particle(Block::Temperature, id) => {
-                    let m = (n - id).min(rest);
-                    out[o..o + m].copy_from_slice(&self.temperature[id..id + m]);
-                    m
-                }
                 Slot::Particle(block, id) => {
                     let m = (n - id).min(rest);
-                    let p = self.solver.particles();
-                    let by_id = out[o..o + m].iter_mut().zip(&self.index[id..id + m]);
+                    let (dst, p) = (&mut out[o..o + m], self.solver.particles());
+                    // the unit's own arrays are in id order; the solver's through the index
+                    let by_id = dst.iter_mut().zip(&self.index[id..id + m]);
                     match block {
+                        Block::Heat => dst.copy_from_slice(&self.heat[id..id + m]),
+                        Block::Temperature => dst.copy_from_slice(&self.temperature[id..id + m]),
                         Block::X => by_id.for_each(|(d, &i)| *d = p.position[i as usize].x),
                         Block::Y => by_id.for_each(|(d, &i)| *d = p.position[i as usize].y),
                         Block::Z => by_id.for_each(|(d, &i)| *d = p.position[i as usize].z),
-                        _ => by_id.for_each(|(d, &i)| *d = p.radius[i as usize]),
+                        Block::Radius => by_id.for_each(|(d, &i)| *d = p.radius[i as usize]),
                     }
                     m
                 }
